@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.25)
+project(uavform VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(UAVFORM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(UAVFORM_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 REQUIRED)
+find_package(tomlplusplus 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# The built-in default scene is scenes/paper_hexagon.toml, compiled in.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenes/paper_hexagon.toml UAVFORM_PAPER_SCENE)
+configure_file(cmake/builtin_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scene.cpp @ONLY)
+configure_file(cmake/uavform_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/uavform_version.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scenes/paper_hexagon.toml)
+
+# --- sim/: dynamics, assignment, game, controller, closed loop, scene files ---
+add_library(uavform_sim STATIC
+  sim/airframe.cpp
+  sim/assignment.cpp
+  sim/autopilot.cpp
+  sim/closed_loop.cpp
+  sim/cvode_integrator.cpp
+  sim/formation.cpp
+  sim/run_output.cpp
+  sim/scenario.cpp
+  sim/scene_file.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scene.cpp
+  sim/sng.cpp
+  sim/task_plan.cpp
+)
+target_include_directories(uavform_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(uavform_sim
+  PUBLIC Eigen3::Eigen
+  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
+          SUNDIALS::sunnonlinsolfixedpoint_shared)
+
+# --- app/: the uavform executable ---
+add_executable(uavform app/main.cpp app/progress.cpp)
+target_link_libraries(uavform PRIVATE uavform_sim CLI11::CLI11)
+
+if(UAVFORM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(UAVFORM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,67 @@
+#pragma once
+/// @file cvode_integrator.hpp
+/// Owner of one SUNDIALS CVODE integrator. Two methods:
+///  - kAdams: Adams-Moulton with a fixed-point (functional) nonlinear solver,
+///    for non-stiff problems; no Jacobian, no linear algebra.
+///  - kBdf: BDF with Newton and a banded direct linear solver (difference-
+///    quotient band Jacobian), for stiff problems.
+/// SUNDIALS headers stay in the .cpp.
+///
+/// Call order inside (SUNDIALS examples, cv_kpr.cpp): SUNContext -> N_Vector
+/// -> SUNBandMatrix -> SUNLinSol_Band -> CVodeCreate -> CVodeInit ->
+/// tolerances -> CVodeSetLinearSolver -> CVodeSetUserData. Every return code
+/// is checked; every handle is released in reverse order on any exit.
+
+#include <functional>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+namespace uavform {
+
+/// Thrown when CVODE fails; what() carries the function, the return flag name
+/// and CVODE's own message.
+class IntegratorError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class CvodeMethod { kAdams, kBdf };
+
+struct CvodeOptions {
+  CvodeMethod method = CvodeMethod::kAdams;
+  double rtol = 1e-6;
+  double atol = 1e-6;            ///< used where abs_tol is empty
+  std::span<const double> abs_tol;  ///< optional per-component absolute tolerance
+  int half_bandwidth = 0;        ///< kBdf: Jacobian half-bandwidth (mu = ml); n - 1 for dense
+  long max_steps = 20000;        ///< per AdvanceTo call
+  double max_step_s = 0;         ///< 0: no limit
+};
+
+class CvodeIntegrator {
+ public:
+  /// ydot = f(t, y). It may throw; the exception is stored, CVODE is told the
+  /// evaluation failed unrecoverably, and AdvanceTo() rethrows its message.
+  using Rhs = std::function<void(double t, std::span<const double> y, std::span<double> ydot)>;
+
+  CvodeIntegrator(int n, Rhs rhs, const CvodeOptions& options, double t0, std::span<const double> y0);
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  /// Restarts at (t0, y0) after a discontinuity of the right-hand side.
+  void Reset(double t0, std::span<const double> y0);
+
+  /// Integrates to t_stop exactly (CVodeSetStopTime) and writes y(t_stop).
+  void AdvanceTo(double t_stop, std::span<double> y);
+
+  long num_steps() const;
+  long num_rhs_evals() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace uavform

@@ -1,0 +1,76 @@
+#pragma once
+/// @file scenario.hpp
+/// Everything a closed-loop run needs, as plain values. Scene files
+/// (scene_file.hpp) produce a Scenario; tests and benchmarks build one
+/// directly. Defaults are the paper's printed values (Tables 1-3, Section 5),
+/// except where those do not fly (the thrust gains, autopilot.hpp) and where
+/// the paper is silent (command limiter, actuators, input limits, envelope);
+/// docs/scene-format.md lists every default beside the paper's value.
+
+#include <Eigen/Core>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "sim/airframe.hpp"
+#include "sim/autopilot.hpp"
+#include "sim/sng.hpp"
+
+namespace uavform {
+
+/// One UAV's identity and initial condition. Speed, inclination and heading
+/// default to the cruise state (the paper starts every UAV in cruise).
+struct UavSpec {
+  std::string id;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  std::optional<double> speed_mps;
+  std::optional<double> gamma_rad;
+  std::optional<double> psi_rad;
+};
+
+enum class AssignmentSolver { kAuto, kExhaustive, kPolynomial };
+
+struct Scenario {
+  std::string name = "unnamed";
+  std::string description;
+
+  // [simulation]
+  double t_end_s = 60.0;
+  double control_rate_hz = 50.0;  ///< Algorithm 1 sampling (zero-order hold)
+  double output_rate_hz = 50.0;   ///< trajectory.csv / w.csv sampling
+  double rtol = 1e-6;             ///< CVODE relative tolerance
+  double v_min_mps = 10.0;        ///< envelope: the run stops below this airspeed
+  double gamma_max_rad = 1.3962634015954636;  ///< envelope: |gamma| limit, 80 deg
+
+  // [airframe], [flight]
+  Airframe airframe;
+  double altitude_m = 500.0;  ///< ISA density is taken here and held constant
+  double gravity_mps2 = 9.80665;
+  Eigen::Vector3d cruise_velocity_mps{30.45, 0.0, 0.0};  ///< baseline motion, level (Table 2)
+  Eigen::Vector3d relative_origin_m{500.0, 0.0, 0.0};    ///< relative-motion frame origin at t = 0 (Table 2)
+
+  // [game]
+  GameWeights weights;
+  double weight_scale = 1.0;  ///< multiplies every Q (notes on scale)
+  SngSettings sng;
+  double converged_w_m2 = 1.0;  ///< varsigma_2
+
+  // [limiter], [autopilot]
+  VelocityLimiter limiter;
+  AutopilotGains gains;
+  InputLimits limits;
+  ActuatorLag lag;
+
+  // [assignment], [formation], [[uav]]
+  AssignmentSolver solver = AssignmentSolver::kAuto;
+  std::optional<std::string> pinned_leader;
+  std::map<std::string, int> pinned_slots;  ///< uav id -> slot index (0-based)
+  std::vector<Eigen::Vector3d> slots_m;     ///< d_i, offset of slot i from the leader
+  std::vector<UavSpec> uavs;
+
+  Environment environment() const;
+  GameWeights scaled_weights() const;  ///< weights with Q multiplied by weight_scale
+};
+
+}  // namespace uavform

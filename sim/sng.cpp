@@ -1,0 +1,203 @@
+#include "sim/sng.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace uavform {
+namespace {
+
+// One axis of the game: scalar data for the leader and n followers.
+struct AxisGame {
+  double w = 0, b0 = 0;
+  const std::vector<Eigen::Vector3d>* bf = nullptr;  // follower b_j, read at component a
+  int a = 0;
+  double q0 = 0, r0 = 0, qf = 0, rf = 0, c = 0, d = 0, k = 0;
+  int n = 0;
+  double b(int j) const { return (*bf)[j][a]; }
+};
+
+AxisGame MakeAxisGame(const FormationError& f, const GameWeights& g, int a) {
+  AxisGame ag;
+  ag.a = a;
+  ag.w = f.w_m2[a];
+  ag.b0 = f.b_leader_m[a];
+  ag.bf = &f.b_follower_m;
+  ag.n = static_cast<int>(f.b_follower_m.size());
+  ag.q0 = g.q_leader[a];
+  ag.r0 = g.r_leader[a];
+  ag.qf = g.q_follower[a];
+  ag.rf = g.r_follower[a];
+  ag.c = g.c[a];
+  ag.d = g.d[a];
+  ag.k = 1.0 - ag.n * ag.c * ag.d;
+  return ag;
+}
+
+// Policies (29)-(30) on one axis. dvf is resized by the caller.
+double AxisPolicies(const AxisGame& ag, double chi0, const double* chif, double* dvf) {
+  double sum_bd = 0, sum_cb_chi = 0;
+  for (int j = 0; j < ag.n; ++j) {
+    sum_bd += ag.b(j) * ag.d;
+    sum_cb_chi += ag.c * ag.b(j) * chif[j] / ag.rf;
+  }
+  const double dv0 = 0.5 * (sum_bd - ag.b0) * chi0 / (ag.k * ag.r0 * ag.k) + 0.5 * sum_cb_chi / ag.k;
+  for (int j = 0; j < ag.n; ++j) dvf[j] = -ag.d * dv0 - 0.5 * ag.b(j) * chif[j] / ag.rf;
+  return dv0;
+}
+
+struct AxisRates {
+  double f = 0;      // sum B dV
+  double scale = 0;  // sum |B dV|, to judge whether f vanished
+};
+
+AxisRates AxisRate(const AxisGame& ag, double dv0, const double* dvf) {
+  AxisRates r;
+  r.f = ag.b0 * dv0;
+  r.scale = std::abs(ag.b0 * dv0);
+  for (int j = 0; j < ag.n; ++j) {
+    r.f += ag.b(j) * dvf[j];
+    r.scale += std::abs(ag.b(j) * dvf[j]);
+  }
+  return r;
+}
+
+double LeaderUtility(const AxisGame& ag, double dv0, const double* dvf) {
+  double u = dv0;
+  for (int j = 0; j < ag.n; ++j) u += ag.c * dvf[j];
+  return 0.5 * ag.q0 * ag.w * ag.w + ag.r0 * u * u;
+}
+
+double FollowerUtility(const AxisGame& ag, double dv0, double dvj) {
+  const double v = dvj + ag.d * dv0;
+  return 0.5 * ag.qf * ag.w * ag.w + ag.rf * v * v;
+}
+
+}  // namespace
+
+const char* ToString(AxisStatus s) {
+  switch (s) {
+    case AxisStatus::kIterated: return "iterated";
+    case AxisStatus::kAtRest: return "at_rest";
+    case AxisStatus::kDegenerate: return "degenerate";
+    case AxisStatus::kDiverged: return "diverged";
+  }
+  return "unknown";
+}
+
+Eigen::Vector3d LeaderGainK(const GameWeights& g, int n_followers) {
+  return Eigen::Vector3d::Ones() - n_followers * g.c.cwiseProduct(g.d);
+}
+
+SngPolicy EvaluatePolicies(const FormationError& f, const GameWeights& g, const Eigen::Vector3d& chi_leader,
+                           const std::vector<Eigen::Vector3d>& chi_follower) {
+  const int n = static_cast<int>(f.b_follower_m.size());
+  if (static_cast<int>(chi_follower.size()) != n) {
+    throw std::invalid_argument("EvaluatePolicies(): one costate per follower is required");
+  }
+  SngPolicy p;
+  p.dv_follower_mps.assign(n, Eigen::Vector3d::Zero());
+  std::vector<double> chif(n), dvf(n);
+  for (int a = 0; a < 3; ++a) {
+    const AxisGame ag = MakeAxisGame(f, g, a);
+    for (int j = 0; j < n; ++j) chif[j] = chi_follower[j][a];
+    p.dv_leader_mps[a] = AxisPolicies(ag, chi_leader[a], chif.data(), dvf.data());
+    for (int j = 0; j < n; ++j) p.dv_follower_mps[j][a] = dvf[j];
+  }
+  return p;
+}
+
+Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const SngPolicy& p) {
+  const int n = static_cast<int>(f.b_follower_m.size());
+  Utilities u;
+  u.follower.assign(n, Eigen::Vector3d::Zero());
+  std::vector<double> dvf(n);
+  for (int a = 0; a < 3; ++a) {
+    const AxisGame ag = MakeAxisGame(f, g, a);
+    for (int j = 0; j < n; ++j) dvf[j] = p.dv_follower_mps[j][a];
+    u.leader[a] = LeaderUtility(ag, p.dv_leader_mps[a], dvf.data());
+    for (int j = 0; j < n; ++j) u.follower[j][a] = FollowerUtility(ag, p.dv_leader_mps[a], dvf[j]);
+  }
+  return u;
+}
+
+SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s) {
+  const int n = static_cast<int>(f.b_follower_m.size());
+  SngResult res;
+  res.policy.dv_follower_mps.assign(n, Eigen::Vector3d::Zero());
+  res.chi_follower.assign(n, s.chi0);
+  res.chi_leader = s.chi0;
+  res.converged = true;
+  std::vector<double> chif(n), chif_next(n), dvf(n), dvf_next(n);
+  for (int a = 0; a < 3; ++a) {
+    const AxisGame ag = MakeAxisGame(f, g, a);
+    if (!(ag.w > kAtRestW_m2) || n == 0) {
+      res.axis_status[a] = AxisStatus::kAtRest;
+      continue;
+    }
+    double chi0 = s.chi0[a];
+    std::fill(chif.begin(), chif.end(), s.chi0[a]);
+    double dv0 = AxisPolicies(ag, chi0, chif.data(), dvf.data());
+    AxisRates rate = AxisRate(ag, dv0, dvf.data());
+    AxisStatus status = AxisStatus::kIterated;
+    bool axis_converged = false;
+    double delta = 0;
+    int it = 0;
+    while (it < s.max_iterations) {
+      if (!(std::abs(rate.f) > kDegenerateRate * rate.scale) || rate.f == 0.0) {
+        status = AxisStatus::kDegenerate;
+        axis_converged = true;
+        break;
+      }
+      ++it;
+      // Steps 4-5: each player's HJB equation r_i + chi_i f = 0 at the new policy.
+      const double chi0_next = -LeaderUtility(ag, dv0, dvf.data()) / rate.f;
+      delta = std::abs(chi0_next - chi0);
+      for (int j = 0; j < n; ++j) {
+        chif_next[j] = -FollowerUtility(ag, dv0, dvf[j]) / rate.f;
+        delta = std::max(delta, std::abs(chif_next[j] - chif[j]));
+      }
+      // Steps 2-3: policies from the updated costates.
+      const double dv0_next = AxisPolicies(ag, chi0_next, chif_next.data(), dvf_next.data());
+      const AxisRates rate_next = AxisRate(ag, dv0_next, dvf_next.data());
+      if (!std::isfinite(dv0_next) || !std::isfinite(rate_next.f) || !std::isfinite(delta)) {
+        status = AxisStatus::kDiverged;
+        break;
+      }
+      if (delta <= s.tolerance) {
+        // chi^l -> chi^{l+1} moved by at most varsigma_1: stop, keeping the
+        // policy generated by chi^l (step 6: "choose dV^l").
+        axis_converged = true;
+        break;
+      }
+      chi0 = chi0_next;
+      chif.swap(chif_next);
+      dv0 = dv0_next;
+      dvf.swap(dvf_next);
+      rate = rate_next;
+    }
+    res.axis_status[a] = status;
+    res.iterations = std::max(res.iterations, it);
+    if (status == AxisStatus::kDiverged) {
+      res.converged = false;
+      res.policy.dv_leader_mps[a] = 0.0;
+      for (int j = 0; j < n; ++j) res.policy.dv_follower_mps[j][a] = 0.0;
+      continue;
+    }
+    res.final_delta_chi = std::max(res.final_delta_chi, delta);
+    if (!axis_converged) res.converged = false;
+    res.policy.dv_leader_mps[a] = dv0;
+    res.chi_leader[a] = chi0;
+    for (int j = 0; j < n; ++j) {
+      res.policy.dv_follower_mps[j][a] = dvf[j];
+      res.chi_follower[j][a] = chif[j];
+    }
+    res.dw_dt_m2ps[a] = rate.f;
+    double hjb = std::abs(LeaderUtility(ag, dv0, dvf.data()) + chi0 * rate.f);
+    for (int j = 0; j < n; ++j) hjb = std::max(hjb, std::abs(FollowerUtility(ag, dv0, dvf[j]) + chif[j] * rate.f));
+    res.hjb_residual_max[a] = hjb;
+  }
+  return res;
+}
+
+}  // namespace uavform
