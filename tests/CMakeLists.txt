@@ -1,1 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
 
+add_executable(uavform_sim_tests
+  sim/airframe_test.cpp
+  sim/assignment_test.cpp
+  sim/autopilot_test.cpp
+  sim/closed_loop_test.cpp
+  sim/formation_test.cpp
+  sim/run_output_test.cpp
+  sim/scene_file_test.cpp
+  sim/sng_test.cpp
+  app/cli_test.cpp
+)
+target_link_libraries(uavform_sim_tests PRIVATE uavform_sim GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(uavform_sim_tests PRIVATE
+  UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  UAVFORM_EXE="$<TARGET_FILE:uavform>")
+add_dependencies(uavform_sim_tests uavform)
+gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT 60)

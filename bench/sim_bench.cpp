@@ -1,0 +1,92 @@
+// Simulator benchmarks: the paper scenario, Algorithm 1 per call, assignment
+// at 10/50/200 UAVs, and a 50-UAV closed loop. Run:
+//   build/bench/uavform_sim_bench --benchmark_min_time=1
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "sim/assignment.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/scene_file.hpp"
+
+namespace uavform {
+namespace {
+
+Scenario Scene(const char* name) {
+  return LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/" + name + ".toml");
+}
+
+void BM_PaperScenario40s(benchmark::State& state) {
+  Scenario s = Scene("paper_hexagon");
+  s.t_end_s = 40.0;
+  for (auto _ : state) {
+    SimulationResult r = RunClosedLoop(s);
+    benchmark::DoNotOptimize(r.w_m2.back());
+  }
+  state.counters["sim_s_per_wall_s"] =
+      benchmark::Counter(40.0 * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PaperScenario40s)->Unit(benchmark::kMillisecond);
+
+void BM_Algorithm1PaperInitialState(benchmark::State& state) {
+  const Scenario s = Scene("paper_hexagon");
+  // The paper's t = 0 state with its pinned assignment.
+  const TaskPlan plan = PlanTasks(s);
+  std::vector<Eigen::Vector3d> followers, offsets;
+  for (size_t u = 0; u < s.uavs.size(); ++u) {
+    if (static_cast<int>(u) == plan.used.leader) continue;
+    followers.push_back(s.uavs[u].position_m);
+    offsets.push_back(s.slots_m[plan.used.slot_of_uav[u]]);
+  }
+  const FormationError f = ComputeFormationError(s.uavs[plan.used.leader].position_m, followers, offsets);
+  int iterations = 0;
+  for (auto _ : state) {
+    SngResult r = SolveSng(f, s.scaled_weights(), s.sng);
+    iterations = r.iterations;
+    benchmark::DoNotOptimize(r.policy.dv_leader_mps);
+  }
+  state.counters["pi_iterations"] = iterations;
+}
+BENCHMARK(BM_Algorithm1PaperInitialState)->Unit(benchmark::kMicrosecond);
+
+void BM_AssignmentPolynomial(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  std::mt19937 rng(n);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double spread = 20.0 * std::sqrt(n);
+  std::vector<Eigen::Vector3d> pos(n), slots(n - 1);
+  for (auto& p : pos) p = {spread * u(rng), spread * u(rng), 500 + 10 * u(rng)};
+  for (auto& d : slots) d = {0.7 * spread * u(rng), 0.7 * spread * u(rng), 0.0};
+  for (auto _ : state) {
+    Assignment a = SolveAssignmentPolynomial(pos, slots);
+    benchmark::DoNotOptimize(a.cost_m);
+  }
+}
+BENCHMARK(BM_AssignmentPolynomial)->Arg(10)->Arg(50)->Arg(200)->Unit(benchmark::kMillisecond);
+
+void BM_AssignmentExhaustivePaper(benchmark::State& state) {
+  const Scenario s = Scene("paper_hexagon");
+  std::vector<Eigen::Vector3d> pos;
+  for (const auto& u : s.uavs) pos.push_back(u.position_m);
+  for (auto _ : state) {
+    Assignment a = SolveAssignmentExhaustive(pos, s.slots_m);
+    benchmark::DoNotOptimize(a.cost_m);
+  }
+}
+BENCHMARK(BM_AssignmentExhaustivePaper)->Unit(benchmark::kMillisecond);
+
+void BM_Swarm50ClosedLoop60s(benchmark::State& state) {
+  Scenario s = Scene("swarm_64");
+  s.uavs.resize(50);  // 49 followers over the 63 grid slots
+  s.t_end_s = 60.0;
+  for (auto _ : state) {
+    SimulationResult r = RunClosedLoop(s);
+    benchmark::DoNotOptimize(r.w_m2.back());
+  }
+}
+BENCHMARK(BM_Swarm50ClosedLoop60s)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+}  // namespace
+}  // namespace uavform
+
+BENCHMARK_MAIN();

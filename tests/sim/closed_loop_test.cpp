@@ -1,0 +1,162 @@
+#include "sim/closed_loop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/units.hpp"
+#include "test_util.hpp"
+
+namespace uavform {
+namespace {
+
+// The paper scenario is simulated once and shared by the tests below.
+class PaperHexagon : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    scene_ = new Scenario(test::PaperScene());
+    result_ = new SimulationResult(RunClosedLoop(*scene_));
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete scene_;
+  }
+  static int IndexAt(double t_s) { return static_cast<int>(std::lround(t_s * scene_->output_rate_hz)); }
+  static Scenario* scene_;
+  static SimulationResult* result_;
+};
+Scenario* PaperHexagon::scene_ = nullptr;
+SimulationResult* PaperHexagon::result_ = nullptr;
+
+TEST_F(PaperHexagon, InitialDeviationLeaderAndCosts) {
+  const SimulationResult& r = *result_;
+  EXPECT_NEAR(r.w0_m2.x(), 323.02, 0.01);
+  EXPECT_NEAR(r.w0_m2.y(), 357.28, 0.01);
+  EXPECT_NEAR(r.w0_m2.z(), 1162.68, 0.01);
+  EXPECT_EQ(scene_->uavs[r.plan.used.leader].id, "s4");
+  EXPECT_NEAR(r.plan.optimal.cost_m, 138.96, 0.01);
+  EXPECT_NEAR(r.plan.used.cost_m, 147.36, 0.01);
+}
+
+TEST_F(PaperHexagon, ConvergesBeforeThePaperAndStaysConverged) {
+  const SimulationResult& r = *result_;
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.status_message;
+  ASSERT_TRUE(r.t_converged_s.has_value());
+  EXPECT_LE(*r.t_converged_s, 33.54);  // the paper's time
+  const Eigen::Vector3d w40 = r.w_m2[IndexAt(40.0)];
+  EXPECT_DOUBLE_EQ(r.t_s[IndexAt(40.0)], 40.0);
+  EXPECT_LE(w40.maxCoeff(), 1.0) << w40.transpose();
+  EXPECT_GE(r.min_separation_m, 8.0);
+  EXPECT_EQ(r.pi_unconverged_calls, 0);
+}
+
+TEST_F(PaperHexagon, NoNonFiniteValueAnywhere) {
+  for (const UavSample& s : result_->samples) {
+    for (double v : {s.state.x_m, s.state.y_m, s.state.z_m, s.state.V_mps, s.state.gamma_rad, s.state.psi_rad,
+                     s.input.thrust_N, s.input.alpha_rad, s.input.sigma_rad}) {
+      ASSERT_TRUE(std::isfinite(v));
+    }
+    ASSERT_TRUE(s.dv_raw_mps.allFinite() && s.dv_cmd_mps.allFinite());
+  }
+  for (const auto& w : result_->w_m2) ASSERT_TRUE(w.allFinite());
+}
+
+TEST_F(PaperHexagon, InputsStayInsideTheirLimitsAndReturnToTrim) {
+  const InputLimits& l = scene_->limits;
+  for (const UavSample& s : result_->samples) {
+    ASSERT_GE(s.input.thrust_N, l.thrust_min_N);
+    ASSERT_LE(s.input.thrust_N, l.thrust_max_N);
+    ASSERT_GE(s.input.alpha_rad, l.alpha_min_rad);
+    ASSERT_LE(s.input.alpha_rad, l.alpha_max_rad);
+    ASSERT_LE(std::abs(s.input.sigma_rad), l.sigma_max_rad);
+  }
+  const Trim& trim = result_->trim;
+  const int k60 = IndexAt(60.0);
+  for (int u = 0; u < result_->n_uav(); ++u) {
+    const UavInput& in = result_->at(k60, u).input;
+    EXPECT_NEAR(in.thrust_N, trim.thrust_N, 0.02 * trim.thrust_N) << scene_->uavs[u].id;
+    EXPECT_NEAR(RadToDeg(in.alpha_rad), RadToDeg(trim.alpha_rad), 0.1) << scene_->uavs[u].id;
+    EXPECT_LT(std::abs(RadToDeg(in.sigma_rad)), 0.5) << scene_->uavs[u].id;
+  }
+}
+
+TEST_F(PaperHexagon, FiniteDifferenceOfWMatchesSumOfBTimesDeltaV) {
+  // (14) along the simulated trajectory: dV_i = V_i - Vbar from each state.
+  const SimulationResult& r = *result_;
+  const double dt = 1.0 / scene_->output_rate_hz;
+  double worst = 0;
+  // From 0.2 s on: in the first instants the actuators' transients make w'''
+  // large and the central difference itself inaccurate.
+  for (int k = 10; k + 1 < static_cast<int>(r.t_s.size()); k += 7) {
+    const FormationError fe = FormationErrorAt(r, *scene_, k);
+    auto dv = [&](int u) {
+      const UavState& s = r.at(k, u).state;
+      const Eigen::Vector3d v(s.V_mps * std::cos(s.gamma_rad) * std::cos(s.psi_rad),
+                              s.V_mps * std::cos(s.gamma_rad) * std::sin(s.psi_rad), s.V_mps * std::sin(s.gamma_rad));
+      return Eigen::Vector3d(v - scene_->cruise_velocity_mps);
+    };
+    Eigen::Vector3d rate = fe.b_leader_m.cwiseProduct(dv(r.plan.used.leader));
+    int j = 0;
+    for (int u = 0; u < r.n_uav(); ++u) {
+      if (u == r.plan.used.leader) continue;
+      rate += fe.b_follower_m[j++].cwiseProduct(dv(u));
+    }
+    const Eigen::Vector3d fd = (r.w_m2[k + 1] - r.w_m2[k - 1]) / (2 * dt);
+    // Central differences err by O(dt^2 w'''); allow 1 % of the rate plus a floor.
+    const Eigen::Vector3d err = (fd - rate).cwiseAbs();
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_LE(err[a], 0.01 * std::abs(rate[a]) + 0.05) << "t = " << r.t_s[k] << " axis " << a;
+      worst = std::max(worst, err[a]);
+    }
+  }
+  RecordProperty("worst_abs_error_m2ps", std::to_string(worst));
+}
+
+TEST(ClosedLoop, PaperLiteralSettingsRunWithoutCrashing) {
+  const Scenario s = LoadSceneFile(test::SourcePath("scenes/paper_literal.toml"));
+  const SimulationResult r = RunClosedLoop(s);
+  EXPECT_FALSE(r.t_s.empty());
+  if (r.status != RunStatus::kCompleted) {
+    EXPECT_NE(r.status_message.find("UAV "), std::string::npos) << r.status_message;
+  }
+  // Without the limiter Algorithm 1 asks for hundreds of m/s.
+  EXPECT_GT(r.at(0, 0).dv_cmd_mps.cwiseAbs().maxCoeff(), 100.0);
+}
+
+TEST(ClosedLoop, LeavingTheEnvelopeStopsWithAMessageAndKeepsTheTrajectory) {
+  // With v_min at 29 m/s, the first UAV told to slow by more than 1.45 m/s
+  // leaves the envelope.
+  Scenario s = test::PaperScene();
+  s.v_min_mps = 29.0;
+  s.t_end_s = 30.0;
+  const SimulationResult r = RunClosedLoop(s);
+  ASSERT_EQ(r.status, RunStatus::kEnvelopeExit);
+  EXPECT_EQ(r.status_message.rfind("UAV s", 0), 0u) << r.status_message;
+  EXPECT_NE(r.status_message.find(" left the flight envelope at t = "), std::string::npos) << r.status_message;
+  EXPECT_NE(r.status_message.find("fell below v_min_mps = 29"), std::string::npos) << r.status_message;
+  EXPECT_LT(r.t_stop_s, s.t_end_s);
+  EXPECT_GT(r.t_stop_s, 0.0);
+  EXPECT_DOUBLE_EQ(r.t_s.back(), r.t_stop_s);
+
+  Scenario steep = test::PaperScene();
+  steep.gamma_max_rad = DegToRad(3.0);  // the 3 m/s climb commands need about 5.6 deg
+  const SimulationResult rs = RunClosedLoop(steep);
+  ASSERT_EQ(rs.status, RunStatus::kEnvelopeExit);
+  EXPECT_NE(rs.status_message.find("flight-path inclination"), std::string::npos) << rs.status_message;
+}
+
+TEST(ClosedLoop, ConvergenceTimeIsRecordedButTheRunContinues) {
+  Scenario s = test::PaperScene();
+  s.t_end_s = 45.0;
+  const SimulationResult r = RunClosedLoop(s);
+  ASSERT_TRUE(r.t_converged_s.has_value());
+  EXPECT_LT(*r.t_converged_s, 45.0);
+  EXPECT_DOUBLE_EQ(r.t_s.back(), 45.0);
+  // The time recorded is the first control sample with max(w) <= varsigma_2.
+  const int k = static_cast<int>(std::lround(*r.t_converged_s * s.output_rate_hz));
+  EXPECT_LE(r.w_m2[k].maxCoeff(), s.converged_w_m2);
+  EXPECT_GT(r.w_m2[k - 1].maxCoeff(), s.converged_w_m2);
+}
+
+}  // namespace
+}  // namespace uavform
