@@ -6,6 +6,7 @@ add_executable(uavform_sim_tests
   sim/assignment_test.cpp
   sim/autopilot_test.cpp
   sim/closed_loop_test.cpp
+  sim/cvode_integrator_test.cpp
   sim/formation_test.cpp
   sim/run_output_test.cpp
   sim/scene_file_test.cpp

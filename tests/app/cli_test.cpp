@@ -1,6 +1,7 @@
 // Runs the uavform executable as a user would.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -17,8 +18,11 @@ struct CliResult {
 };
 
 CliResult Exec(const std::string& args) {
+  // CTest runs tests in parallel processes: give each call its own files.
+  static int calls = 0;
+  const std::string tag = std::to_string(getpid()) + "_" + std::to_string(calls++);
   const fs::path dir = fs::temp_directory_path();
-  const fs::path out = dir / "uavform_cli_out.txt", err = dir / "uavform_cli_err.txt";
+  const fs::path out = dir / ("uavform_cli_out_" + tag + ".txt"), err = dir / ("uavform_cli_err_" + tag + ".txt");
   const std::string cmd = std::string(UAVFORM_EXE) + " " + args + " > " + out.string() + " 2> " + err.string();
   const int raw = std::system(cmd.c_str());
   auto slurp = [](const fs::path& p) {
@@ -27,7 +31,10 @@ CliResult Exec(const std::string& args) {
     s << f.rdbuf();
     return s.str();
   };
-  return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+  CliResult r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+  fs::remove(out);
+  fs::remove(err);
+  return r;
 }
 
 TEST(Cli, VersionAndHelp) {
