@@ -140,6 +140,7 @@ SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
   std::vector<Eigen::Vector3d> dv_raw(n, Eigen::Vector3d::Zero()), dv_cmd(n, Eigen::Vector3d::Zero());
   int held_iterations = 0;
   bool held_converged = true;
+  double held_delta_chi = 0, held_hjb = 0;
 
   const Eigen::Vector3d tau(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s);
   auto rhs = [&](double, std::span<const double> yy, std::span<double> ydot) {
@@ -200,6 +201,8 @@ SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
     r.w_m2.push_back(ErrorOf(roles, positions).w_m2);
     r.pi_iterations.push_back(held_iterations);
     r.pi_converged.push_back(held_converged ? 1 : 0);
+    r.pi_delta_chi.push_back(held_delta_chi);
+    r.pi_hjb_residual.push_back(held_hjb);
     const double sep = MinPairDistance(positions);
     if (sep < r.min_separation_m) {
       r.min_separation_m = sep;
@@ -238,6 +241,8 @@ SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
       if (!sng.converged) ++r.pi_unconverged_calls;
       held_iterations = sng.iterations;
       held_converged = sng.converged;
+      held_delta_chi = sng.final_delta_chi;
+      held_hjb = sng.hjb_residual_max.maxCoeff();
       dv_raw[roles.leader] = sng.policy.dv_leader_mps;
       for (size_t j = 0; j < roles.followers.size(); ++j) dv_raw[roles.followers[j]] = sng.policy.dv_follower_mps[j];
       for (int u = 0; u < n; ++u) {

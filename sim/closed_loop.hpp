@@ -53,6 +53,8 @@ struct SimulationResult {
   std::vector<Eigen::Vector3d> w_m2;
   std::vector<int> pi_iterations;   ///< of the Algorithm 1 call in effect
   std::vector<char> pi_converged;
+  std::vector<double> pi_delta_chi;       ///< its final max |chi^{l+1} - chi^l|
+  std::vector<double> pi_hjb_residual;    ///< its max HJB residual over axes and players
 
   Eigen::Vector3d w0_m2 = Eigen::Vector3d::Zero();
   std::optional<double> t_converged_s;

@@ -92,7 +92,11 @@ void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
       w += ',';
       AppendNumber(w, r.w_m2[k][a]);
     }
-    w += ',' + std::to_string(r.pi_iterations[k]) + ',' + std::to_string(static_cast<int>(r.pi_converged[k])) + '\n';
+    w += ',' + std::to_string(r.pi_iterations[k]) + ',' + std::to_string(static_cast<int>(r.pi_converged[k])) + ',';
+    AppendNumber(w, r.pi_delta_chi[k]);
+    w += ',';
+    AppendNumber(w, r.pi_hjb_residual[k]);
+    w += '\n';
   }
 
   nlohmann::json j;

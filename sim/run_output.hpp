@@ -18,7 +18,8 @@ inline constexpr const char* kTrajectoryHeader =
     "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
     "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps";
 /// Header of w.csv.
-inline constexpr const char* kWHeader = "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged";
+inline constexpr const char* kWHeader =
+    "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual";
 
 /// Creates dir if needed and writes the three files. Throws std::runtime_error
 /// naming the file and the system's reason if anything cannot be written.
