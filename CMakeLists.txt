@@ -47,9 +47,42 @@ target_link_libraries(uavform_sim
           SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 
+# --- render/: headless OpenGL renderer (reads run folders; no physics) ---
+find_package(assimp REQUIRED)
+find_package(PNG REQUIRED)
+find_package(Freetype REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+add_library(uavform_render STATIC
+  render/egl_context.cpp
+  render/frame_renderer.cpp
+  render/gl_api.cpp
+  render/gl_context.cpp
+  render/gl_objects.cpp
+  render/image_compare.cpp
+  render/mesh.cpp
+  render/osmesa_context.cpp
+  render/png_io.cpp
+  render/render_job.cpp
+  render/run_data.cpp
+  render/text.cpp
+)
+target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(uavform_render PRIVATE UAVFORM_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
+target_link_libraries(uavform_render
+  PUBLIC Eigen3::Eigen
+  PRIVATE PkgConfig::OSMESA PkgConfig::EGL assimp::assimp PNG::PNG Freetype::Freetype
+          nlohmann_json::nlohmann_json Threads::Threads)
+
+# The mesh generator; its output, assets/cessna172_0p35.glb, is committed.
+add_executable(uavform_make_mesh assets/generator/make_cessna.cpp)
+target_link_libraries(uavform_make_mesh PRIVATE Eigen3::Eigen assimp::assimp)
+
 # --- app/: the uavform executable ---
 add_executable(uavform app/main.cpp app/progress.cpp)
-target_link_libraries(uavform PRIVATE uavform_sim CLI11::CLI11)
+target_link_libraries(uavform PRIVATE uavform_sim uavform_render CLI11::CLI11)
 
 if(UAVFORM_BUILD_TESTS)
   enable_testing()

@@ -1,0 +1,73 @@
+#pragma once
+/// @file frame_renderer.hpp
+/// Draws one frame of a run: each UAV as the aircraft mesh posed by its
+/// heading psi, pitch attitude gamma + alpha and bank sigma (body rotation
+/// R = Rz(psi) Ry(-(gamma + alpha)) Rx(-sigma) in FLU body axes, so positive
+/// sigma rolls the lift toward +y, the centre of the turn it causes), a
+/// fading trail tube, a ground shadow and drop line, a ground grid, axes with
+/// tick labels in metres, a legend, the time and the live w readout.
+///
+/// Views:
+///  - kInertial: the whole flight in the inertial frame. y and z are
+///    stretched by a common factor (shown on the image) so that a 30 m
+///    formation is visible along a 1.2 km flight, as in the paper's Fig. 4.
+///  - kRelative: positions relative to the frame moving at the cruise
+///    velocity (origin from summary.json), true aspect, with the target
+///    slots drawn as rings around the leader (Fig. 5).
+/// The aircraft is drawn larger than life by a visibility scale, shown on the
+/// image: at true scale a 3 m aircraft over a 1.2 km flight is one pixel.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "render/mesh.hpp"
+#include "render/png_io.hpp"
+#include "render/run_data.hpp"
+
+namespace uavform::render {
+
+enum class View { kInertial, kRelative };
+const char* ToString(View v);
+
+enum class CameraPreset { kAuto, kChase, kTop, kSide };
+CameraPreset ParseCamera(const std::string& s);  ///< auto|chase|top|side; throws otherwise
+
+struct RenderOptions {
+  int width = 1280, height = 720;
+  int msaa_samples = 4;              ///< clamped to GL_MAX_SAMPLES
+  double trail_s = 0;                ///< trail length; 0 = the whole flight so far
+  Eigen::Vector3f background{1.0f, 1.0f, 1.0f};
+  CameraPreset camera = CameraPreset::kAuto;
+  double mesh_scale = 0;             ///< visibility scale; 0 = automatic (printed on the image)
+  double stretch = 0;                ///< inertial y/z stretch; 0 = automatic, 1 = true aspect
+  bool overlay = true;               ///< legend, time, w, axes labels
+};
+
+/// Time spent per stage, accumulated over Render() calls (seconds).
+struct RenderTimings {
+  double draw_s = 0, readback_s = 0;
+  int frames = 0;
+};
+
+class FrameRenderer {
+ public:
+  /// Needs a current GlContext. mesh must already be normalised (NormalizeMesh).
+  FrameRenderer(const RunData& run, const MeshData& mesh, View view, const RenderOptions& options);
+  ~FrameRenderer();
+  FrameRenderer(const FrameRenderer&) = delete;
+  FrameRenderer& operator=(const FrameRenderer&) = delete;
+
+  /// Renders the state at time t into img (top-down RGB).
+  void Render(double t_s, RgbImage& img);
+  const RenderTimings& timings() const { return timings_; }
+  double mesh_scale() const;
+  double stretch() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  RenderTimings timings_;
+};
+
+}  // namespace uavform::render

@@ -1,0 +1,44 @@
+#pragma once
+/// @file mesh.hpp
+/// Aircraft meshes, loaded through assimp (any format it reads) and
+/// normalised to the airframe: body axes FLU (+x nose, +y left wing, +z up),
+/// metres, origin at the centre of gravity, scaled so that the length along
+/// x equals the airframe's length.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace uavform::render {
+
+struct MeshData {
+  std::vector<Eigen::Vector3f> positions;
+  std::vector<Eigen::Vector3f> normals;
+  std::vector<uint32_t> indices;  ///< triangles
+  Eigen::Vector3f min = Eigen::Vector3f::Zero(), max = Eigen::Vector3f::Zero();
+};
+
+/// How the file's axes map to the body axes, e.g. forward "+x", up "+z" (our
+/// mesh) or forward "-z", up "+y" (a typical glTF model).
+struct MeshAxes {
+  std::string forward = "+x";
+  std::string up = "+z";
+};
+
+/// Reads every triangle of every mesh node (node transforms applied; smooth
+/// normals generated where the file has none). Throws std::runtime_error:
+/// "LoadMesh(): failed to open FILE: <assimp's message>" or "... has no
+/// triangles".
+MeshData LoadMesh(const std::filesystem::path& path);
+
+/// Rotates into body axes, scales to length_m along x and puts the origin at
+/// the CG (cg_fraction of the length behind the nose, centred in y and z).
+/// Throws std::invalid_argument for axes that are not two distinct signed axes.
+void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double cg_fraction);
+
+/// The mesh shipped in assets/: the path compiled in, overridable with
+/// UAVFORM_ASSET_DIR.
+std::filesystem::path DefaultMeshPath();
+
+}  // namespace uavform::render

@@ -1,0 +1,108 @@
+#include "render/png_io.hpp"
+
+#include <png.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace uavform::render {
+namespace {
+
+struct FileCloser {
+  void operator()(FILE* f) const { std::fclose(f); }
+};
+
+// libpng reports errors through a callback that must not return; throwing a
+// C++ exception through libpng's C frames is what its documentation allows
+// for C++ callers, and the owners below release everything on unwinding.
+[[noreturn]] void PngError(png_structp png, png_const_charp msg) {
+  const auto* where = static_cast<const std::string*>(png_get_error_ptr(png));
+  throw std::runtime_error(*where + ": libpng: " + msg);
+}
+void PngWarning(png_structp, png_const_charp) {}
+
+}  // namespace
+
+void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngOptions& opt) {
+  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  const std::string where = "WritePng(" + path.string() + ")";
+  {
+    std::unique_ptr<FILE, FileCloser> f(std::fopen(tmp.c_str(), "wb"));
+    if (!f) throw std::runtime_error(where + ": cannot open " + tmp.string() + ": " + std::strerror(errno));
+    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning);
+    png_infop info = png ? png_create_info_struct(png) : nullptr;
+    struct Guard {
+      png_structp* p;
+      png_infop* i;
+      ~Guard() { png_destroy_write_struct(p, i); }
+    } guard{&png, &info};
+    if (!png || !info) throw std::runtime_error(where + ": out of memory");
+    try {
+      png_init_io(png, f.get());
+      png_set_compression_level(png, opt.zlib_level);
+      png_set_filter(png, 0, opt.filter_up ? PNG_FILTER_UP : PNG_ALL_FILTERS);
+      png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                   PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+      png_write_info(png, info);
+      for (int y = 0; y < img.height; ++y) {
+        png_write_row(png, img.rgb.data() + static_cast<size_t>(y) * img.width * 3);
+      }
+      png_write_end(png, nullptr);
+    } catch (...) {
+      f.reset();
+      std::remove(tmp.c_str());
+      throw;
+    }
+    if (std::fflush(f.get()) != 0 || std::ferror(f.get())) {
+      const std::string why = std::strerror(errno);
+      f.reset();
+      std::remove(tmp.c_str());
+      throw std::runtime_error(where + ": write failed: " + why);
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(where + ": cannot rename into place: " + ec.message());
+  }
+}
+
+RgbImage ReadPng(const std::filesystem::path& path) {
+  const std::string where = "ReadPng(" + path.string() + ")";
+  std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
+  if (!f) throw std::runtime_error(where + ": cannot open: " + std::strerror(errno));
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  struct Guard {
+    png_structp* p;
+    png_infop* i;
+    ~Guard() { png_destroy_read_struct(p, i, nullptr); }
+  } guard{&png, &info};
+  if (!png || !info) throw std::runtime_error(where + ": out of memory");
+  png_init_io(png, f.get());
+  png_read_info(png, info);
+  png_set_strip_16(png);
+  png_set_palette_to_rgb(png);
+  png_set_expand_gray_1_2_4_to_8(png);
+  png_set_gray_to_rgb(png);
+  png_set_strip_alpha(png);
+  png_read_update_info(png, info);
+  RgbImage img;
+  img.width = static_cast<int>(png_get_image_width(png, info));
+  img.height = static_cast<int>(png_get_image_height(png, info));
+  if (png_get_rowbytes(png, info) != static_cast<size_t>(img.width) * 3) {
+    throw std::runtime_error(where + ": unsupported PNG layout");
+  }
+  img.rgb.resize(static_cast<size_t>(img.width) * img.height * 3);
+  std::vector<png_bytep> rows(img.height);
+  for (int y = 0; y < img.height; ++y) rows[y] = img.rgb.data() + static_cast<size_t>(y) * img.width * 3;
+  png_read_image(png, rows.data());
+  return img;
+}
+
+}  // namespace uavform::render

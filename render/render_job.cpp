@@ -1,0 +1,220 @@
+#include "render/render_job.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+
+#include "render/png_io.hpp"
+#include "render/run_data.hpp"
+
+namespace uavform::render {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// A bounded queue of images and the threads that encode them.
+class PngWriterPool {
+ public:
+  PngWriterPool(int threads, PngOptions opt) : opt_(opt) {
+    for (int i = 0; i < std::max(1, threads); ++i) workers_.emplace_back([this] { Work(); });
+  }
+  ~PngWriterPool() { Close(); }
+
+  void Submit(fs::path path, RgbImage img) {
+    std::unique_lock<std::mutex> lock(mu_);
+    space_.wait(lock, [&] { return queue_.size() < kMaxQueued || !error_.empty(); });
+    if (!error_.empty()) throw std::runtime_error(error_);
+    queue_.push_back({std::move(path), std::move(img)});
+    ready_.notify_one();
+  }
+
+  /// Waits for every queued image; rethrows the first encoding error.
+  void Close() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      closing_ = true;
+    }
+    ready_.notify_all();
+    for (auto& t : workers_) {
+      if (t.joinable()) t.join();
+    }
+    workers_.clear();
+  }
+  void ThrowIfFailed() const {
+    if (!error_.empty()) throw std::runtime_error(error_);
+  }
+  double encode_s() const { return encode_s_; }
+
+ private:
+  static constexpr size_t kMaxQueued = 6;
+  struct Item {
+    fs::path path;
+    RgbImage img;
+  };
+  void Work() {
+    for (;;) {
+      Item item;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        ready_.wait(lock, [&] { return !queue_.empty() || closing_; });
+        if (queue_.empty()) return;
+        item = std::move(queue_.front());
+        queue_.pop_front();
+        space_.notify_one();
+      }
+      const auto t0 = Clock::now();
+      try {
+        WritePng(item.path, item.img, opt_);
+      } catch (const std::exception& e) {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (error_.empty()) error_ = e.what();
+        space_.notify_all();
+      }
+      std::lock_guard<std::mutex> lock(mu_);
+      encode_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
+    }
+  }
+  PngOptions opt_;
+  std::mutex mu_;
+  std::condition_variable ready_, space_;
+  std::deque<Item> queue_;
+  std::vector<std::thread> workers_;
+  bool closing_ = false;
+  std::string error_;
+  double encode_s_ = 0;
+};
+
+void MakeWritableDir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create output folder " + dir.string() + ": " + ec.message());
+  if (access(dir.c_str(), W_OK) != 0) throw std::runtime_error("output folder " + dir.string() + " is not writable");
+}
+
+std::string FfmpegPath() {
+  const char* path = std::getenv("PATH");
+  std::string p = path ? path : "/usr/bin:/bin";
+  size_t start = 0;
+  while (start <= p.size()) {
+    const size_t end = p.find(':', start);
+    const fs::path cand = fs::path(p.substr(start, end - start)) / "ffmpeg";
+    if (access(cand.c_str(), X_OK) == 0) return cand.string();
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return {};
+}
+
+void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
+  const std::string ffmpeg = FfmpegPath();
+  if (ffmpeg.empty()) {
+    throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg; scripts/setup.sh installs it)");
+  }
+  const fs::path tmp = mp4.parent_path() / ("." + mp4.stem().string() + ".tmp.mp4");
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%g", fps);
+  const std::string cmd = "'" + ffmpeg + "' -nostdin -y -loglevel error -framerate " + rate + " -i '" +
+                          (frames_dir / "frame_%06d.png").string() +
+                          "' -c:v libx264 -preset medium -crf 18 -pix_fmt yuv420p -movflags +faststart '" + tmp.string() +
+                          "' 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) throw std::runtime_error("cannot start ffmpeg for " + mp4.string());
+  std::string output;
+  char buf[512];
+  while (std::fgets(buf, sizeof buf, pipe)) output += buf;
+  const int status = pclose(pipe);
+  if (status != 0) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw std::runtime_error("ffmpeg failed to encode " + mp4.string() + ": " + (output.empty() ? "exit status " + std::to_string(status) : output));
+  }
+  fs::rename(tmp, mp4);
+}
+
+}  // namespace
+
+int FrameCount(double t_begin_s, double t_end_s, double fps) {
+  return static_cast<int>(std::floor((t_end_s - t_begin_s) * fps + 1e-9)) + 1;
+}
+
+RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, int)>& progress) {
+  if (!(job.fps > 0 && job.fps <= 240)) throw std::invalid_argument("fps must be in (0, 240]");
+  if (job.shard_count < 1 || job.shard_index < 0 || job.shard_index >= job.shard_count) {
+    throw std::invalid_argument("--shard K/N needs 0 <= K < N");
+  }
+  const auto wall0 = Clock::now();
+  const RunData run = LoadRunFolder(job.run_dir);
+  MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
+  NormalizeMesh(mesh, job.mesh_axes, run.length_m, 0.37);
+  const int total = FrameCount(run.t_begin_s, run.t_end_s, job.fps);
+  const int a = std::clamp(job.first_frame.value_or(0), 0, total);
+  const int b = std::clamp(job.end_frame.value_or(total), a, total);
+  const bool every_frame = a == 0 && b == total && job.shard_count == 1;
+  if (job.video && !every_frame) {
+    throw std::invalid_argument("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
+  }
+  MakeWritableDir(job.out_dir);
+  auto ctx = CreateGlContext(job.backend);
+  RenderReport report;
+  report.gl_description = ctx->Describe();
+  int todo = 0;
+  for (int k = a; k < b; ++k) todo += (k % job.shard_count == job.shard_index);
+  todo *= static_cast<int>(job.views.size());
+  int done = 0;
+  PngWriterPool pool(job.encoder_threads, job.png);
+  for (View view : job.views) {
+    const fs::path frames_dir = job.out_dir / "frames" / ToString(view);
+    MakeWritableDir(frames_dir);
+    FrameRenderer renderer(run, mesh, view, job.options);
+    for (int k = a; k < b; ++k) {
+      if (k % job.shard_count != job.shard_index) continue;
+      RgbImage img;
+      renderer.Render(run.t_begin_s + k / job.fps, img);
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%06d.png", k);
+      pool.Submit(frames_dir / name, std::move(img));
+      ++done;
+      ++report.frames;
+      if (progress) progress(done, todo);
+    }
+    report.draw_s += renderer.timings().draw_s;
+    report.readback_s += renderer.timings().readback_s;
+    if (job.stills) {
+      RenderOptions still = job.options;
+      still.width = job.options.width * 3 / 2;
+      still.height = job.options.height * 3 / 2;
+      FrameRenderer sr(run, mesh, view, still);
+      RgbImage img;
+      sr.Render(run.t_end_s, img);
+      const fs::path path = job.out_dir / (std::string(ToString(view)) + ".png");
+      PngOptions best = job.png;
+      best.zlib_level = 6;
+      best.filter_up = false;
+      WritePng(path, img, best);
+      report.stills.push_back(path);
+    }
+  }
+  pool.Close();
+  pool.ThrowIfFailed();
+  report.encode_s = pool.encode_s();
+  if (job.video) {
+    for (View view : job.views) {
+      const fs::path mp4 = job.out_dir / (std::string(ToString(view)) + ".mp4");
+      EncodeVideo(job.out_dir / "frames" / ToString(view), job.fps, mp4);
+      report.videos.push_back(mp4);
+    }
+  }
+  report.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  return report;
+}
+
+}  // namespace uavform::render

@@ -1,0 +1,55 @@
+#pragma once
+/// @file render_job.hpp
+/// Renders a run folder into PNG frame sequences, stills and (optionally)
+/// H.264 videos:
+///   OUT/frames/<view>/frame_NNNNNN.png   frame k shows t = t_begin + k / fps
+///   OUT/<view>.png                       the final state, 1.5x the frame size
+///   OUT/<view>.mp4                       with video = true (ffmpeg, libx264)
+/// PNG encoding runs on worker threads so that it overlaps with drawing;
+/// every file is written under a temporary name and renamed into place.
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/frame_renderer.hpp"
+#include "render/gl_context.hpp"
+#include "render/mesh.hpp"
+
+namespace uavform::render {
+
+struct RenderJob {
+  std::filesystem::path run_dir;   ///< holds trajectory.csv (summary.json, w.csv optional)
+  std::filesystem::path out_dir;   ///< frames/, stills and videos go here
+  std::vector<View> views{View::kInertial, View::kRelative};
+  RenderOptions options;
+  double fps = 30;
+  std::optional<int> first_frame, end_frame;  ///< --frames A:B, half-open
+  int shard_index = 0, shard_count = 1;       ///< --shard K/N: frames with k % N == K
+  bool stills = true;
+  bool video = false;
+  Backend backend = Backend::kOsmesa;
+  std::filesystem::path mesh_path;            ///< empty: the shipped mesh
+  MeshAxes mesh_axes;
+  int encoder_threads = 2;
+  PngOptions png;
+};
+
+struct RenderReport {
+  int frames = 0;              ///< frames written (all views)
+  double wall_s = 0;
+  double draw_s = 0, readback_s = 0, encode_s = 0;  ///< encode: summed over worker threads
+  std::string gl_description;
+  std::vector<std::filesystem::path> stills, videos;
+};
+
+/// Throws std::runtime_error with a clear reason: unreadable run folder,
+/// unwritable output folder, bad mesh, missing ffmpeg, a failed encode.
+RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int done, int total)>& progress = {});
+
+/// Number of frames at fps for a run from t_begin to t_end.
+int FrameCount(double t_begin_s, double t_end_s, double fps);
+
+}  // namespace uavform::render

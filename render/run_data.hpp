@@ -1,0 +1,60 @@
+#pragma once
+/// @file run_data.hpp
+/// Reads a run folder written by the simulator (docs/output-format.md) or by
+/// any program that writes the same trajectory.csv columns. Only
+/// trajectory.csv is required; summary.json adds the slots, the assignment and
+/// the relative-motion frame, and w.csv the live w readout.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace uavform::render {
+
+/// One UAV at one instant (SI, inertial frame, z up).
+struct TrackSample {
+  double t_s = 0;
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double V_mps = 0, gamma_rad = 0, psi_rad = 0;
+  double thrust_N = 0, alpha_rad = 0, sigma_rad = 0;
+};
+
+struct UavTrack {
+  std::string id;
+  bool leader = false;
+  int slot = 0;  ///< 0 for the leader
+  std::vector<TrackSample> samples;  ///< increasing t_s
+};
+
+struct RunData {
+  std::string scene;
+  std::vector<UavTrack> uavs;  ///< in order of first appearance in trajectory.csv
+  double t_begin_s = 0, t_end_s = 0;
+  // From summary.json when present.
+  std::vector<Eigen::Vector3d> slots_m;
+  Eigen::Vector3d relative_origin_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d relative_velocity_mps = Eigen::Vector3d::Zero();
+  double length_m = 3.048, semi_span_m = 1.829;
+  double converged_w_m2 = 1.0;
+  std::optional<double> t_converged_s;
+  // From w.csv when present.
+  std::vector<double> w_t_s;
+  std::vector<Eigen::Vector3d> w_m2;
+
+  int leader_index() const;
+};
+
+/// Throws std::runtime_error "FILE:LINE: reason" for a missing column, a
+/// truncated row, a non-numeric or non-finite value, or time going backwards.
+RunData LoadTrajectoryCsv(const std::filesystem::path& csv);
+/// trajectory.csv plus, when present, summary.json and w.csv.
+RunData LoadRunFolder(const std::filesystem::path& dir);
+
+/// Linear interpolation in time (angles unwrapped), clamped to the track's span.
+TrackSample SampleAt(const UavTrack& track, double t_s);
+/// w at t (linear; zero vector when the run has no w.csv).
+Eigen::Vector3d WAt(const RunData& run, double t_s);
+
+}  // namespace uavform::render
