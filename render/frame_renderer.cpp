@@ -9,6 +9,7 @@
 
 #include "render/gl_objects.hpp"
 #include "render/palette.hpp"
+#include "render/pose.hpp"
 #include "render/text.hpp"
 
 namespace uavform::render {
@@ -377,11 +378,7 @@ struct FrameRenderer::Impl {
 
   Matrix4f Pose(const TrackSample& s, double t) const {
     const Vector3f p = Display(Real(s.position_m, t));
-    const Eigen::Matrix3f R =
-        (Eigen::AngleAxisf(static_cast<float>(s.psi_rad), Vector3f::UnitZ()) *
-         Eigen::AngleAxisf(static_cast<float>(-(s.gamma_rad + s.alpha_rad)), Vector3f::UnitY()) *
-         Eigen::AngleAxisf(static_cast<float>(-s.sigma_rad), Vector3f::UnitX()))
-            .toRotationMatrix();
+    const Eigen::Matrix3f R = AttitudeMatrix(s.psi_rad, s.gamma_rad + s.alpha_rad, s.sigma_rad);
     Matrix4f m = Matrix4f::Identity();
     m.block<3, 3>(0, 0) = R * static_cast<float>(scale_mesh);
     m.block<3, 1>(0, 3) = p;
@@ -548,9 +545,10 @@ struct FrameRenderer::Impl {
 
     // Title, time and w.
     const std::string title = run.scene + (view == View::kInertial ? "  \xC2\xB7  inertial frame" : "  \xC2\xB7  relative-motion frame");
-    tl.Add(title, m, m + atlas_large.ascender, ink);
     char buf[160];
     std::snprintf(buf, sizeof buf, "t = %6.2f s", t);
+    const bool roomy = atlas_large.Measure(title) + atlas_large.Measure(buf) + 4 * m < W;
+    (roomy ? tl : ts).Add(title, m, m + atlas_large.ascender, ink);
     tl.Add(buf, W - m, m + atlas_large.ascender, ink, 1.0f);
     if (!run.w_t_s.empty()) {
       const Vector3d w = WAt(run, t);

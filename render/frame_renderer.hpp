@@ -1,9 +1,9 @@
 #pragma once
 /// @file frame_renderer.hpp
 /// Draws one frame of a run: each UAV as the aircraft mesh posed by its
-/// heading psi, pitch attitude gamma + alpha and bank sigma (body rotation
-/// R = Rz(psi) Ry(-(gamma + alpha)) Rx(-sigma) in FLU body axes, so positive
-/// sigma rolls the lift toward +y, the centre of the turn it causes), a
+/// heading psi, pitch attitude gamma + alpha and bank sigma (pose.hpp:
+/// positive sigma rolls the lift toward +y, the centre of the turn it
+/// causes), a
 /// fading trail tube, a ground shadow and drop line, a ground grid, axes with
 /// tick labels in metres, a legend, the time and the live w readout.
 ///

@@ -19,3 +19,5 @@ target_compile_definitions(uavform_sim_tests PRIVATE
   UAVFORM_EXE="$<TARGET_FILE:uavform>")
 add_dependencies(uavform_sim_tests uavform)
 gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT 60)
+
+add_subdirectory(render)

@@ -24,7 +24,9 @@ namespace {
 using Eigen::Vector3d;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kLength = 3.048, kSemiSpan = 1.829, kCg = 0.37;
-constexpr double kNoseX = kCg * kLength;  // x of the firewall / cowling front
+constexpr double kSpinnerLength = 0.15;
+constexpr double kTipX = kCg * kLength;               // spinner tip: the nose, 37 % of the length ahead of the CG
+constexpr double kNoseX = kTipX - kSpinnerLength;     // cowling front, where the spinner starts
 
 struct Mesh {
   std::vector<Vector3d> p, n;
@@ -171,7 +173,8 @@ void FuselageShape(double s, double& a, double& b, double& zc) {
   }
 }
 
-double XAt(double s) { return kNoseX - s * kLength; }
+// x of the fuselage station s in [0, 1], from the cowling front to the tail.
+double XAt(double s) { return kNoseX - s * (kLength - kSpinnerLength); }
 
 Mesh BuildAircraft() {
   Mesh m;
@@ -243,7 +246,7 @@ Mesh BuildAircraft() {
     for (int i = 0; i <= 5; ++i) {
       const double t = static_cast<double>(i) / 5;
       const double r = 0.105 * std::sqrt(std::max(0.0, 1 - t * t)) + 1e-4;
-      sp.push_back(Section(kNoseX + 0.15 * t, 0.0, r, r, 12, 2.0));
+      sp.push_back(Section(kNoseX + kSpinnerLength * t, 0.0, r, r, 12, 2.0));
     }
     Loft(m, sp, true);
   }

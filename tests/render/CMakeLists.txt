@@ -1,0 +1,14 @@
+# GL-free renderer tests (label render) and tests that need an OpenGL context
+# through OSMesa or EGL (label gl).
+add_library(uavform_render_test_util STATIC render_test_util.cpp)
+target_link_libraries(uavform_render_test_util PUBLIC uavform_render GTest::gtest)
+target_compile_definitions(uavform_render_test_util PUBLIC
+  UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UAVFORM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+add_executable(uavform_render_tests image_compare_test.cpp mesh_test.cpp pose_test.cpp run_data_test.cpp)
+target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main)
+gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
+
+add_executable(uavform_gl_tests snapshot_test.cpp render_job_test.cpp)
+target_link_libraries(uavform_gl_tests PRIVATE uavform_render_test_util GTest::gtest_main)
+gtest_discover_tests(uavform_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)

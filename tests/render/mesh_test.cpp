@@ -1,0 +1,75 @@
+#include "render/mesh.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "render_test_util.hpp"
+
+namespace uavform::render {
+namespace {
+
+constexpr double kDimTol = 1e-4;  // m
+
+TEST(Mesh, ShippedMeshLoadsWithThePaperDimensions) {
+  MeshData m = LoadMesh(DefaultMeshPath());
+  EXPECT_GT(m.indices.size(), 3000u);
+  EXPECT_EQ(m.positions.size(), m.normals.size());
+  NormalizeMesh(m, {}, 3.048, 0.37);
+  EXPECT_NEAR(m.max.x() - m.min.x(), 3.048, kDimTol);  // Table 1 length
+  EXPECT_NEAR(m.max.x(), 0.37 * 3.048, kDimTol);      // CG 37 % behind the nose
+  EXPECT_NEAR(m.max.y(), 1.829, 0.02);                // semi-span (a wing-tip airfoil adds thickness)
+  EXPECT_NEAR(m.min.y(), -1.829, 0.02);
+  for (const auto& n : m.normals) ASSERT_NEAR(n.norm(), 1.0f, 1e-3f);
+}
+
+TEST(Mesh, ObjAndPlyWrittenHereLoadAndNormalise) {
+  const auto dir = test::TempDir("mesh");
+  // A unit tetrahedron-ish wedge 2 m long along +z ("nose" at +z), up +y.
+  std::ofstream(dir / "w.obj") << "v 0 0 2\nv 0.5 0 0\nv -0.5 0 0\nv 0 0.4 0\n"
+                                  "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
+  std::ofstream(dir / "w.ply") << "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                                  "property float z\nelement face 4\nproperty list uchar int vertex_indices\nend_header\n"
+                                  "0 0 2\n0.5 0 0\n-0.5 0 0\n0 0.4 0\n3 0 1 2\n3 0 2 3\n3 0 3 1\n3 1 3 2\n";
+  for (const char* f : {"w.obj", "w.ply"}) {
+    MeshData m = LoadMesh(dir / f);
+    ASSERT_EQ(m.indices.size(), 12u) << f;
+    NormalizeMesh(m, {"+z", "+y"}, 3.048, 0.37);
+    EXPECT_NEAR(m.max.x() - m.min.x(), 3.048, kDimTol) << f;
+    EXPECT_NEAR(m.max.x(), 0.37 * 3.048, kDimTol) << f;
+    // File +y (up) became body +z; the file's +x became body -y... (left = up x forward).
+    EXPECT_NEAR(m.max.z() - m.min.z(), 0.4 * 3.048 / 2, kDimTol) << f;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Mesh, BadFilesGiveAssimpsMessage) {
+  const auto dir = test::TempDir("badmesh");
+  std::ofstream(dir / "corrupt.glb") << "glTF this is not a binary glTF";
+  std::ofstream(dir / "empty.obj") << "# nothing here\n";
+  auto error_of = [](const std::filesystem::path& p) {
+    try {
+      LoadMesh(p);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  const std::string missing = error_of(dir / "missing.glb");
+  EXPECT_EQ(missing.rfind("LoadMesh(): failed to open " + (dir / "missing.glb").string() + ": ", 0), 0u) << missing;
+  EXPECT_GT(missing.size(), ("LoadMesh(): failed to open " + (dir / "missing.glb").string() + ": ").size()) << "assimp's own words";
+  const std::string corrupt = error_of(dir / "corrupt.glb");
+  EXPECT_EQ(corrupt.rfind("LoadMesh(): failed to open", 0), 0u) << corrupt;
+  const std::string empty = error_of(dir / "empty.obj");
+  EXPECT_NE(empty.find("LoadMesh()"), std::string::npos) << empty;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Mesh, AxesMustBeTwoDistinctSignedAxes) {
+  MeshData m = LoadMesh(DefaultMeshPath());
+  EXPECT_THROW(NormalizeMesh(m, {"+x", "-x"}, 3.0, 0.37), std::invalid_argument);
+  EXPECT_THROW(NormalizeMesh(m, {"forward", "+z"}, 3.0, 0.37), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace uavform::render

@@ -1,0 +1,118 @@
+#include "render/render_job.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "render_test_util.hpp"
+
+namespace uavform::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+RenderJob SmallJob(const fs::path& dir) {
+  test::WriteHandRun(dir, {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0, 0, 0.09, 0},
+                           {"f", false, 1, {-10, 10, 500}, {30, -2, 0}, 0, -0.07, 0.09, -0.2}},
+                     {{-10, 8, 0}});
+  RenderJob j;
+  j.run_dir = dir;
+  j.out_dir = dir / "out";
+  j.options.width = 160;
+  j.options.height = 96;
+  j.fps = 5;  // 2 s -> frames 0..10
+  return j;
+}
+
+TEST(RenderJob, WritesEveryFrameAndTheStillsWithNoTemporaryFilesLeft) {
+  const auto dir = test::TempDir("job");
+  const RenderJob j = SmallJob(dir);
+  const RenderReport r = RunRenderJob(j);
+  EXPECT_EQ(FrameCount(0.0, 2.0, 5.0), 11);
+  EXPECT_EQ(r.frames, 22);
+  for (const char* v : {"inertial", "relative"}) {
+    for (int k = 0; k <= 10; ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%06d.png", k);
+      const RgbImage img = ReadPng(j.out_dir / "frames" / v / name);
+      EXPECT_EQ(img.width, 160);
+      EXPECT_EQ(img.height, 96);
+    }
+    EXPECT_EQ(ReadPng(j.out_dir / (std::string(v) + ".png")).width, 240);  // stills are 1.5x
+  }
+  for (const auto& e : fs::recursive_directory_iterator(j.out_dir)) {
+    EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
+  }
+  fs::remove_all(dir);
+}
+
+TEST(RenderJob, ShardsPartitionTheFrames) {
+  const auto dir = test::TempDir("shard");
+  RenderJob j = SmallJob(dir);
+  j.views = {View::kInertial};
+  j.stills = false;
+  j.shard_count = 3;
+  int total = 0;
+  for (int k = 0; k < 3; ++k) {
+    j.shard_index = k;
+    total += RunRenderJob(j).frames;
+  }
+  EXPECT_EQ(total, 11);
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(j.out_dir / "frames" / "inertial")) files += e.is_regular_file();
+  EXPECT_EQ(files, 11);
+  j.shard_index = 0;
+  j.shard_count = 1;
+  j.first_frame = 4;
+  j.end_frame = 6;
+  EXPECT_EQ(RunRenderJob(j).frames, 2);
+  fs::remove_all(dir);
+}
+
+TEST(RenderJob, ClearErrors) {
+  const auto dir = test::TempDir("joberr");
+  RenderJob j = SmallJob(dir);
+  j.views = {View::kInertial};
+  j.stills = false;
+  // A file where the output folder should be.
+  std::ofstream(dir / "blocked") << "x";
+  j.out_dir = dir / "blocked" / "out";
+  try {
+    RunRenderJob(j);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot create output folder"), std::string::npos) << e.what();
+  }
+  // --video with only some frames.
+  j.out_dir = dir / "out";
+  j.video = true;
+  j.first_frame = 1;
+  EXPECT_THROW(RunRenderJob(j), std::invalid_argument);
+  // --video without ffmpeg on PATH.
+  j.first_frame.reset();
+  const std::string old_path = std::getenv("PATH");
+  setenv("PATH", "/nonexistent", 1);
+  try {
+    RunRenderJob(j);
+    ADD_FAILURE() << "expected a missing-ffmpeg error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ffmpeg"), std::string::npos) << e.what();
+  }
+  setenv("PATH", old_path.c_str(), 1);
+  fs::remove_all(dir);
+}
+
+TEST(RenderJob, EncodesAnH264Video) {
+  const auto dir = test::TempDir("video");
+  RenderJob j = SmallJob(dir);
+  j.views = {View::kRelative};
+  j.stills = false;
+  j.video = true;
+  const RenderReport r = RunRenderJob(j);
+  ASSERT_EQ(r.videos.size(), 1u);
+  EXPECT_GT(fs::file_size(r.videos[0]), 1000u);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::render

@@ -1,0 +1,83 @@
+#include "render_test_util.hpp"
+
+#include <cstdlib>
+#include <sstream>
+
+#include "render/gl_api.hpp"
+#include "render/text.hpp"
+
+namespace uavform::render::test {
+namespace {
+
+// FNV-1a 64-bit of the font file: enough to notice a different font build.
+std::string FontHash() {
+  std::ifstream f(DefaultFontPath(), std::ios::binary);
+  uint64_t h = 1469598103934665603ull;
+  char c;
+  while (f.get(c)) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+// What produced the pixels: GL version and renderer (Mesa, LLVM) and the font.
+std::string Environment() {
+  const GlApi& gl = Gl();
+  auto str = [&](GLenum e) { return std::string(reinterpret_cast<const char*>(gl.GetString(e))); };
+  return "gl_version: " + str(GL_VERSION) + "\ngl_renderer: " + str(GL_RENDERER) + "\nfont: " +
+         DefaultFontPath().string() + "\nfont_fnv1a64: " + FontHash() + "\n";
+}
+
+void CheckEnvironment(const fs::path& golden_dir, bool update) {
+  const fs::path file = golden_dir / "VERSIONS.txt";
+  const std::string now = Environment();
+  if (update) {
+    std::ofstream(file) << now;
+    return;
+  }
+  std::ifstream in(file);
+  std::stringstream recorded;
+  recorded << in.rdbuf();
+  if (recorded.str() != now) {
+    std::printf("NOTE: the goldens were made with\n%s\nthis machine has\n%s"
+                "small differences are expected and covered by the tolerance.\n",
+                recorded.str().c_str(), now.c_str());
+  }
+}
+
+}  // namespace
+
+void ExpectMatchesGolden(const std::string& name, const RgbImage& img) {
+  const fs::path golden = fs::path(UAVFORM_SOURCE_DIR) / "tests/render/golden" / (name + ".png");
+  const char* update = std::getenv("UAVFORM_UPDATE_GOLDENS");
+  const bool updating = update && std::string(update) == "1";
+  static bool checked = false;
+  if (!checked) {
+    CheckEnvironment(golden.parent_path(), updating);
+    checked = true;
+  }
+  if (updating) {
+    WritePng(golden, img, {6, false});
+    std::printf("updated golden %s\n", golden.c_str());
+    return;
+  }
+  ASSERT_TRUE(fs::exists(golden)) << "no golden " << golden << "; run with UAVFORM_UPDATE_GOLDENS=1 to create it";
+  const RgbImage expected = ReadPng(golden);
+  const CompareResult r = CompareImages(img, expected, SnapshotTolerance());
+  std::printf("snapshot %s: %s\n", name.c_str(), r.Describe().c_str());
+  if (r.match) return;
+  const fs::path dir = fs::path(UAVFORM_BINARY_DIR) / "snapshot_failures" / name;
+  fs::create_directories(dir);
+  WritePng(dir / "actual.png", img);
+  WritePng(dir / "expected.png", expected);
+  if (r.same_size) WritePng(dir / "diff.png", DiffImage(img, expected, SnapshotTolerance()));
+  std::ofstream html(dir / "index.html");
+  html << "<!doctype html><meta charset=utf-8><title>" << name << "</title><body style='font-family:sans-serif'>"
+       << "<h1>snapshot " << name << "</h1><p>" << r.Describe() << "</p>"
+       << "<table><tr><th>actual</th><th>expected</th><th>diff (x10, red: outside tolerance)</th></tr><tr>"
+       << "<td><img src=actual.png></td><td><img src=expected.png></td><td><img src=diff.png></td></tr></table>";
+  ADD_FAILURE() << "snapshot " << name << " differs from " << golden << ": " << r.Describe() << "\n  see "
+                << (dir / "index.html").string() << " (actual.png, expected.png, diff.png)";
+}
+
+}  // namespace uavform::render::test

@@ -1,0 +1,74 @@
+#pragma once
+// Helpers for renderer tests: hand-made run folders and snapshot comparison.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "render/frame_renderer.hpp"
+#include "render/image_compare.hpp"
+#include "render/png_io.hpp"
+
+namespace uavform::render::test {
+
+namespace fs = std::filesystem;
+
+inline fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("uavform_render_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+struct HandUav {
+  std::string id;
+  bool leader;
+  int slot;
+  // Position at t = 0, velocity (m/s), constant attitude.
+  Eigen::Vector3d p0, v;
+  double gamma, psi, alpha, sigma;
+};
+
+/// Writes trajectory.csv (2 s at 10 Hz, straight lines) and a summary.json
+/// with the slots into dir.
+inline void WriteHandRun(const fs::path& dir, const std::vector<HandUav>& uavs,
+                         const std::vector<Eigen::Vector3d>& slots = {}) {
+  std::ofstream f(dir / "trajectory.csv");
+  f << "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
+       "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps\n";
+  for (int k = 0; k <= 20; ++k) {
+    const double t = 0.1 * k;
+    for (const auto& u : uavs) {
+      const Eigen::Vector3d p = u.p0 + t * u.v;
+      f << t << "," << u.id << "," << (u.leader ? "leader" : "follower") << "," << u.slot << "," << p.x() << ","
+        << p.y() << "," << p.z() << "," << u.v.norm() << "," << u.gamma << "," << u.psi << ",70," << u.alpha << ","
+        << u.sigma << ",0,0,0,0,0,0\n";
+    }
+  }
+  {
+    // Always written, so that the title ("snapshot") does not depend on the folder name.
+    std::ofstream s(dir / "summary.json");
+    s << "{\"scene\": \"snapshot\", \"slots_m\": [";
+    for (size_t i = 0; i < slots.size(); ++i) {
+      s << (i ? "," : "") << "[" << slots[i].x() << "," << slots[i].y() << "," << slots[i].z() << "]";
+    }
+    s << "], \"relative_frame\": {\"origin_m\": [0, 0, 0], \"velocity_mps\": [30, 0, 0]}, "
+         "\"airframe\": {\"length_m\": 3.048, \"semi_span_m\": 1.829}, \"converged_w_m2\": 1.0, \"t_converged_s\": null}\n";
+  }
+}
+
+/// Compares img with tests/render/golden/<name>.png. With
+/// UAVFORM_UPDATE_GOLDENS=1 it writes the golden instead. On a mismatch it
+/// writes actual, expected, an amplified diff and an HTML page showing the
+/// three under build/snapshot_failures/<name>/ and fails with their paths.
+void ExpectMatchesGolden(const std::string& name, const RgbImage& img);
+
+/// The snapshot tolerance (documented in tests/render/golden/README.md).
+inline CompareTolerance SnapshotTolerance() { return {}; }
+
+}  // namespace uavform::render::test

@@ -1,0 +1,135 @@
+// Snapshot tests: small renders of hand-made states against committed goldens
+// (tests/render/golden/, tolerance in its README). Label: gl.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "render/frame_renderer.hpp"
+#include "render/gl_context.hpp"
+#include "render/mesh.hpp"
+#include "render/run_data.hpp"
+#include "render_test_util.hpp"
+
+namespace uavform::render {
+namespace {
+
+// Leader banked +30 deg (turning toward +y), a follower level and climbing
+// 5 deg, a third descending with negative bank.
+std::vector<test::HandUav> Uavs() {
+  return {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.52},
+          {"f1", false, 1, {-15, 15, 497}, {30, 0, 2.6}, 0.087, 0.0, 0.09, 0.0},
+          {"f2", false, 2, {-15, -15, 503}, {30, 0, -1.5}, -0.05, 0.0, 0.09, -0.35}};
+}
+std::vector<Eigen::Vector3d> Slots() { return {{-10, 12, 0}, {-10, -12, 0}}; }
+
+class Snapshot : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ctx_ = CreateGlContext(Backend::kOsmesa).release();
+    dir_ = new std::filesystem::path(test::TempDir("snapshot"));
+    test::WriteHandRun(*dir_, Uavs(), Slots());
+    run_ = new RunData(LoadRunFolder(*dir_));
+    mesh_ = new MeshData(LoadMesh(DefaultMeshPath()));
+    NormalizeMesh(*mesh_, {}, 3.048, 0.37);
+  }
+  static void TearDownTestSuite() {
+    delete mesh_;
+    delete run_;
+    std::filesystem::remove_all(*dir_);
+    delete dir_;
+    delete ctx_;
+  }
+  static RenderOptions Small() {
+    RenderOptions o;
+    o.width = 320;
+    o.height = 180;
+    o.trail_s = 1.0;
+    o.mesh_scale = 2.0;
+    return o;
+  }
+  static RgbImage Render(View v, const RenderOptions& o, double t = 2.0) {
+    FrameRenderer r(*run_, *mesh_, v, o);
+    RgbImage img;
+    r.Render(t, img);
+    return img;
+  }
+  static GlContext* ctx_;
+  static std::filesystem::path* dir_;
+  static RunData* run_;
+  static MeshData* mesh_;
+};
+GlContext* Snapshot::ctx_ = nullptr;
+std::filesystem::path* Snapshot::dir_ = nullptr;
+RunData* Snapshot::run_ = nullptr;
+MeshData* Snapshot::mesh_ = nullptr;
+
+TEST_F(Snapshot, InertialAutoCamera) { test::ExpectMatchesGolden("inertial_auto", Render(View::kInertial, Small())); }
+
+TEST_F(Snapshot, RelativeWithSlots) { test::ExpectMatchesGolden("relative_slots", Render(View::kRelative, Small())); }
+
+TEST_F(Snapshot, BankedAircraftFromBehind) {
+  // One aircraft banked +30 deg, seen from behind: its left (+y) wing, on the
+  // left of the image, must be the low one, the lift tilted toward +y.
+  const auto dir = test::TempDir("bank");
+  test::WriteHandRun(dir, {{"B", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.52}});
+  const RunData run = LoadRunFolder(dir);
+  RenderOptions o = Small();
+  o.camera = CameraPreset::kChase;
+  o.mesh_scale = 0;
+  o.trail_s = 0.3;
+  FrameRenderer r(run, *mesh_, View::kInertial, o);
+  RgbImage img;
+  r.Render(2.0, img);
+  test::ExpectMatchesGolden("bank_from_behind", img);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_F(Snapshot, TopCameraMidTrail) {
+  RenderOptions o = Small();
+  o.camera = CameraPreset::kTop;
+  o.overlay = false;
+  test::ExpectMatchesGolden("relative_top", Render(View::kRelative, o, 1.3));
+}
+
+TEST_F(Snapshot, SameInputGivesBitIdenticalPixels) {
+  const RgbImage a = Render(View::kInertial, Small()), b = Render(View::kInertial, Small());
+  EXPECT_TRUE(CompareImages(a, b).identical);
+}
+
+TEST_F(Snapshot, FramebufferHonoursMaxSamples) {
+  GLint max_samples = 0;
+  Gl().GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+  EXPECT_GE(max_samples, 1);
+  RenderOptions o = Small();
+  o.msaa_samples = 64;  // clamped, not an error
+  EXPECT_NO_THROW(Render(View::kInertial, o));
+}
+
+TEST(GlBackends, OsmesaAndEglRenderTheSameSnapshot) {
+  const auto dir = test::TempDir("backends");
+  test::WriteHandRun(dir, Uavs(), Slots());
+  const RunData run = LoadRunFolder(dir);
+  MeshData mesh = LoadMesh(DefaultMeshPath());
+  NormalizeMesh(mesh, {}, 3.048, 0.37);
+  RenderOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.mesh_scale = 2.0;
+  RgbImage images[2];
+  std::string describe[2];
+  const Backend backends[2] = {Backend::kOsmesa, Backend::kEgl};
+  for (int i = 0; i < 2; ++i) {
+    auto ctx = CreateGlContext(backends[i]);
+    describe[i] = ctx->Describe();
+    FrameRenderer r(run, mesh, View::kInertial, o);
+    r.Render(2.0, images[i]);
+  }
+  const CompareResult c = CompareImages(images[0], images[1], test::SnapshotTolerance());
+  std::printf("osmesa: %s\negl:    %s\nosmesa vs egl: %s\n", describe[0].c_str(), describe[1].c_str(), c.Describe().c_str());
+  RecordProperty("bit_identical", c.identical ? "yes" : "no");
+  EXPECT_TRUE(c.match) << c.Describe();
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::render
