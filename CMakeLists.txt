@@ -55,6 +55,11 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+# Reading run folders is GL-free and shared with figures/.
+add_library(uavform_run_data STATIC render/run_data.cpp)
+target_include_directories(uavform_run_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_run_data PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+
 add_library(uavform_render STATIC
   render/egl_context.cpp
   render/frame_renderer.cpp
@@ -66,13 +71,12 @@ add_library(uavform_render STATIC
   render/osmesa_context.cpp
   render/png_io.cpp
   render/render_job.cpp
-  render/run_data.cpp
   render/text.cpp
 )
 target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(uavform_render PRIVATE UAVFORM_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 target_link_libraries(uavform_render
-  PUBLIC Eigen3::Eigen
+  PUBLIC Eigen3::Eigen uavform_run_data
   PRIVATE PkgConfig::OSMESA PkgConfig::EGL assimp::assimp PNG::PNG Freetype::Freetype
           nlohmann_json::nlohmann_json Threads::Threads)
 
@@ -80,9 +84,20 @@ target_link_libraries(uavform_render
 add_executable(uavform_make_mesh assets/generator/make_cessna.cpp)
 target_link_libraries(uavform_make_mesh PRIVATE Eigen3::Eigen assimp::assimp)
 
+# --- figures/: the paper's plots and the run report, drawn with PLplot ---
+pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot-c++ plplot)
+add_library(uavform_figures STATIC
+  figures/figure_data.cpp
+  figures/figure_plot.cpp
+  figures/figures_job.cpp
+  figures/report.cpp
+)
+target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_figures PUBLIC uavform_run_data PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
+
 # --- app/: the uavform executable ---
 add_executable(uavform app/main.cpp app/progress.cpp)
-target_link_libraries(uavform PRIVATE uavform_sim uavform_render CLI11::CLI11)
+target_link_libraries(uavform PRIVATE uavform_sim uavform_render uavform_figures CLI11::CLI11)
 
 if(UAVFORM_BUILD_TESTS)
   enable_testing()

@@ -11,9 +11,11 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "app/progress.hpp"
+#include "figures/figures_job.hpp"
 #include "render/image_compare.hpp"
 #include "render/render_job.hpp"
 #include "sim/closed_loop.hpp"
@@ -203,6 +205,29 @@ int Render(const render::RenderJob& job) {
   return 0;
 }
 
+int Figures(const fs::path& run_dir, const fs::path& out_dir, const std::string& formats,
+            const std::optional<std::string>& compare) {
+  figures::FiguresJob job;
+  job.run_dir = run_dir;
+  job.out_dir = out_dir;
+  job.formats.clear();
+  std::stringstream ss(formats);
+  std::string f;
+  while (std::getline(ss, f, ',')) {
+    try {
+      job.formats.push_back(figures::ParseFormat(f));
+    } catch (const std::invalid_argument& e) {
+      throw BadInput(std::string("--format: ") + e.what());
+    }
+  }
+  if (job.formats.empty()) throw BadInput("--format: give at least one of png, svg, pdf");
+  if (compare) job.compare_dir = *compare;
+  const figures::FiguresReport rep = figures::RunFiguresJob(job);
+  std::printf("  figures      %zu files in %.1f s under %s/figures/%s\n", rep.files.size(), rep.wall_s,
+              out_dir.string().c_str(), compare ? "" : " and report.md, report.html");
+  return 0;
+}
+
 bool IsRunFolder(const std::string& p) {
   std::error_code ec;
   return fs::is_directory(p, ec) && fs::exists(fs::path(p) / "trajectory.csv", ec);
@@ -247,6 +272,15 @@ int main(int argc, char** argv) {
   run->add_option("--out", run_out, "output folder. Default: out/<scene name>/");
   AddRenderOptions(run, run_args, false);
 
+  std::string fig_target, fig_formats = "png,svg";
+  std::optional<std::string> fig_out, fig_compare;
+  CLI::App* fig = app.add_subcommand("figures", "Plot the paper's figures (3, 6-11) and more for a run, and write "
+                                                "report.md and report.html");
+  fig->add_option("TARGET", fig_target, "a run folder, or a scene file (simulated first)")->required();
+  fig->add_option("--format", fig_formats, "comma-separated: png, svg, pdf")->capture_default_str();
+  fig->add_option("--out", fig_out, "output folder. Default: the run folder");
+  fig->add_option("--compare", fig_compare, "a second run folder to overlay (dashed); writes *_compare figures only");
+
   std::string cmp_a, cmp_b;
   std::optional<std::string> cmp_diff;
   render::CompareTolerance tol;
@@ -282,9 +316,20 @@ int main(int argc, char** argv) {
       const int code = Simulate(run_scene, run_out, &run_dir);
       if (code != 0 && code != kExitStoppedEarly) return code;
       Render(MakeJob(run_args, run_dir, run_dir));
+      Figures(run_dir, run_dir, "png,svg", std::nullopt);
       return code;
     }
     if (*cmp) return Compare(cmp_a, cmp_b, tol, cmp_diff);
+    if (*fig) {
+      fs::path run_dir = fig_target;
+      if (!IsRunFolder(fig_target)) {
+        if (fs::is_directory(fig_target)) throw BadInput(fig_target + " is a folder without trajectory.csv");
+        const int code = Simulate(fig_target, fig_out, &run_dir);
+        if (code != 0 && code != kExitStoppedEarly) return code;
+      }
+      if (fig_compare && !IsRunFolder(*fig_compare)) throw BadInput(*fig_compare + " is not a run folder (no trajectory.csv)");
+      return Figures(run_dir, fig_out ? fs::path(*fig_out) : run_dir, fig_formats, fig_compare);
+    }
   } catch (const SceneError& e) {
     std::fprintf(stderr, "uavform: error: %s\n", e.what());
     return kExitBadInput;

@@ -2,3 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(uavform_sim_bench sim_bench.cpp)
 target_link_libraries(uavform_sim_bench PRIVATE uavform_sim benchmark::benchmark)
 target_compile_definitions(uavform_sim_bench PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(uavform_render_bench render_bench.cpp)
+target_link_libraries(uavform_render_bench PRIVATE uavform_sim uavform_render benchmark::benchmark)
+target_compile_definitions(uavform_render_bench PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

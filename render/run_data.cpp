@@ -76,6 +76,12 @@ RunData LoadTrajectoryCsv(const std::filesystem::path& csv) {
   std::vector<size_t> col;
   for (const char* n : numeric) col.push_back(c.Need(n, csv));
   const size_t uav_col = c.Need("uav", csv), role_col = c.Need("role", csv), slot_col = c.Need("slot", csv);
+  const char* dv_names[] = {"dvx_raw_mps", "dvy_raw_mps", "dvz_raw_mps", "dvx_cmd_mps", "dvy_cmd_mps", "dvz_cmd_mps"};
+  std::vector<size_t> dv_col;
+  for (const char* n : dv_names) {
+    if (c.index.count(n)) dv_col.push_back(c.index.at(n));
+  }
+  const bool has_dv = dv_col.size() == 6;
   const size_t ncols = c.index.size();
   RunData run;
   std::map<std::string, size_t> by_id;
@@ -101,6 +107,12 @@ RunData LoadTrajectoryCsv(const std::filesystem::path& csv) {
     s.thrust_N = v[7];
     s.alpha_rad = v[8];
     s.sigma_rad = v[9];
+    if (has_dv) {
+      for (int a = 0; a < 3; ++a) {
+        s.dv_raw_mps[a] = Number(f[dv_col[a]], csv, lineno, dv_names[a]);
+        s.dv_cmd_mps[a] = Number(f[dv_col[3 + a]], csv, lineno, dv_names[3 + a]);
+      }
+    }
     const std::string id(f[uav_col]);
     auto it = by_id.find(id);
     if (it == by_id.end()) {
@@ -116,6 +128,7 @@ RunData LoadTrajectoryCsv(const std::filesystem::path& csv) {
     t.samples.push_back(s);
   }
   if (run.uavs.empty()) Fail(csv, lineno, "no samples");
+  run.has_dv = has_dv;
   run.t_begin_s = 1e300;
   run.t_end_s = -1e300;
   for (const auto& t : run.uavs) {
@@ -135,9 +148,12 @@ RunData LoadRunFolder(const std::filesystem::path& dir) {
   const auto summary = dir / "summary.json";
   if (std::filesystem::exists(summary)) {
     std::ifstream in(summary);
+    std::stringstream text;
+    text << in.rdbuf();
+    run.summary_json = text.str();
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(in);
+      j = nlohmann::json::parse(run.summary_json);
       run.scene = j.value("scene", run.scene);
       if (j.contains("slots_m")) {
         for (const auto& d : j["slots_m"]) run.slots_m.emplace_back(d[0].get<double>(), d[1].get<double>(), d[2].get<double>());
@@ -173,6 +189,9 @@ RunData LoadRunFolder(const std::filesystem::path& dir) {
       run.w_t_s.push_back(Number(f[ct], wpath, lineno, "t_s"));
       run.w_m2.emplace_back(Number(f[cx], wpath, lineno, "wx_m2"), Number(f[cy], wpath, lineno, "wy_m2"),
                             Number(f[cz], wpath, lineno, "wz_m2"));
+      if (c.index.count("pi_iterations")) {
+        run.pi_iterations.push_back(static_cast<int>(Number(f[c.index.at("pi_iterations")], wpath, lineno, "pi_iterations")));
+      }
     }
   }
   return run;

@@ -19,6 +19,8 @@ struct TrackSample {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   double V_mps = 0, gamma_rad = 0, psi_rad = 0;
   double thrust_N = 0, alpha_rad = 0, sigma_rad = 0;
+  Eigen::Vector3d dv_raw_mps = Eigen::Vector3d::Zero();  ///< when the columns exist
+  Eigen::Vector3d dv_cmd_mps = Eigen::Vector3d::Zero();
 };
 
 struct UavTrack {
@@ -42,6 +44,9 @@ struct RunData {
   // From w.csv when present.
   std::vector<double> w_t_s;
   std::vector<Eigen::Vector3d> w_m2;
+  std::vector<int> pi_iterations;  ///< per w.csv row, when present
+  bool has_dv = false;             ///< trajectory.csv has the dv*_raw/cmd columns
+  std::string summary_json;        ///< summary.json's text, when present
 
   int leader_index() const;
 };

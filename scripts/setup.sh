@@ -12,6 +12,7 @@ PACKAGES=(
   libpng-dev libosmesa6-dev libegl-dev libegl-mesa0 libgl-dev
   libassimp-dev libfreetype-dev fonts-dejavu-core
   ffmpeg
+  libplplot-dev plplot-driver-cairo
 )
 
 missing=()

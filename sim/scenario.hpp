@@ -34,6 +34,7 @@ enum class AssignmentSolver { kAuto, kExhaustive, kPolynomial };
 struct Scenario {
   std::string name = "unnamed";
   std::string description;
+  std::string source;  ///< where the scene came from (file path, or a built-in's name)
 
   // [simulation]
   double t_end_s = 60.0;

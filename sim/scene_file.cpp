@@ -387,7 +387,9 @@ Scenario ParseScene(std::string_view toml_text, const std::string& source_name) 
                      "TOML syntax error: " + std::string(e.description()));
   }
   const std::string stem = std::filesystem::path(source_name).stem().string();
-  return ReadScene(root, source_name, stem.empty() ? "scene" : stem);
+  Scenario s = ReadScene(root, source_name, stem.empty() ? "scene" : stem);
+  s.source = source_name;
+  return s;
 }
 
 Scenario LoadSceneFile(const std::filesystem::path& path) {

@@ -21,3 +21,8 @@ add_dependencies(uavform_sim_tests uavform)
 gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(render)
+
+add_executable(uavform_figures_tests figures/figures_test.cpp)
+target_link_libraries(uavform_figures_tests PRIVATE uavform_figures uavform_sim uavform_render GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(uavform_figures_tests PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(uavform_figures_tests PROPERTIES LABELS "figures" DISCOVERY_TIMEOUT 60)

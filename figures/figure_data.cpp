@@ -1,0 +1,296 @@
+#include "figures/figure_data.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <functional>
+#include <cmath>
+#include <limits>
+
+#include "render/palette.hpp"
+
+namespace uavform::figures {
+namespace {
+
+using render::RunData;
+using render::TrackSample;
+using render::UavTrack;
+
+constexpr double kDeg = 180.0 / M_PI;
+
+Eigen::Vector3f ColorOf(const RunData& run, size_t i) {
+  if (run.uavs[i].leader) return {render::kLeaderColor[0], render::kLeaderColor[1], render::kLeaderColor[2]};
+  int k = 0;
+  for (size_t j = 0; j < i; ++j) k += !run.uavs[j].leader;
+  return render::FollowerColor(k);
+}
+
+std::string LabelOf(const UavTrack& u) { return u.leader ? u.id + " (leader)" : u.id + " (slot " + std::to_string(u.slot) + ")"; }
+
+Eigen::Vector3d Relative(const RunData& run, const TrackSample& s) {
+  return s.position_m - (run.relative_origin_m + s.t_s * run.relative_velocity_mps);
+}
+
+Series Make(const RunData& run, size_t i, const std::function<double(const TrackSample&)>& f) {
+  Series s;
+  s.label = LabelOf(run.uavs[i]);
+  s.color = ColorOf(run, i);
+  for (const auto& x : run.uavs[i].samples) {
+    s.x.push_back(x.t_s);
+    s.y.push_back(f(x));
+  }
+  return s;
+}
+
+const Eigen::Vector3f kAxisColors[3] = {{0.122f, 0.467f, 0.706f}, {1.0f, 0.498f, 0.055f}, {0.173f, 0.627f, 0.173f}};
+const char* kAxisNames[3] = {"x", "y", "z"};
+
+}  // namespace
+
+RunLimits ReadLimits(const RunData& run) {
+  RunLimits l;
+  if (run.summary_json.empty()) return l;
+  const nlohmann::json j = nlohmann::json::parse(run.summary_json, nullptr, false);
+  if (j.is_discarded()) return l;
+  auto get = [&](const nlohmann::json& o, const char* k, std::optional<double>& out) {
+    if (o.contains(k) && o[k].is_number()) out = o[k].get<double>();
+  };
+  if (j.contains("input_limits")) {
+    const auto& il = j["input_limits"];
+    get(il, "thrust_min_N", l.thrust_min_N);
+    get(il, "thrust_max_N", l.thrust_max_N);
+    get(il, "alpha_min_deg", l.alpha_min_deg);
+    get(il, "alpha_max_deg", l.alpha_max_deg);
+    get(il, "bank_max_deg", l.bank_max_deg);
+  }
+  if (j.contains("trim")) {
+    get(j["trim"], "thrust_N", l.trim_thrust_N);
+    get(j["trim"], "alpha_deg", l.trim_alpha_deg);
+  }
+  return l;
+}
+
+void SeparationSeries(const RunData& run, std::vector<double>& t, std::vector<double>& d) {
+  t.clear();
+  d.clear();
+  const size_t n = run.uavs.front().samples.size();
+  for (size_t k = 0; k < n; ++k) {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < run.uavs.size(); ++i) {
+      for (size_t j = i + 1; j < run.uavs.size(); ++j) {
+        if (k >= run.uavs[i].samples.size() || k >= run.uavs[j].samples.size()) continue;
+        best = std::min(best, (run.uavs[i].samples[k].position_m - run.uavs[j].samples[k].position_m).norm());
+      }
+    }
+    t.push_back(run.uavs.front().samples[k].t_s);
+    d.push_back(best);
+  }
+}
+
+std::vector<Figure> BuildFigures(const RunData& run) {
+  std::vector<Figure> figs;
+  const int li = run.leader_index();
+  const RunLimits lim = ReadLimits(run);
+
+  if (!run.w_t_s.empty()) {
+    Figure f{"fig03_w", "Formation deviation w (Fig. 3)", "t (s)", {}};
+    Panel p;
+    p.y_label = "w (m#u2#d)";
+    p.log_y = true;
+    for (int a = 0; a < 3; ++a) {
+      Series s;
+      s.label = std::string("w#d") + kAxisNames[a] + "#u";
+      s.color = kAxisColors[a];
+      s.x = run.w_t_s;
+      for (const auto& w : run.w_m2) s.y.push_back(w[a]);
+      p.series.push_back(s);
+    }
+    p.refs.push_back({false, run.converged_w_m2, "ς#d2#u", {0.3f, 0.3f, 0.3f}, LineStyle::kDashed});
+    if (run.t_converged_s) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "t = %.2f s", *run.t_converged_s);
+      p.refs.push_back({true, *run.t_converged_s, buf, {0.3f, 0.3f, 0.3f}, LineStyle::kDotted});
+    }
+    f.panels.push_back(p);
+    figs.push_back(f);
+  }
+
+  {
+    Figure f{"fig06_leader_position", "Leader in the relative-motion frame (Fig. 6)", "t (s)", {}};
+    for (int a = 0; a < 3; ++a) {
+      Panel p;
+      p.y_label = std::string(kAxisNames[a]) + " (m)";
+      p.series.push_back(Make(run, li, [&](const TrackSample& s) { return Relative(run, s)[a]; }));
+      f.panels.push_back(p);
+    }
+    f.legend = false;
+    figs.push_back(f);
+  }
+  {
+    Figure f{"fig07_followers_position", "Followers in the relative-motion frame (Fig. 7)", "t (s)", {}};
+    for (int a = 0; a < 3; ++a) {
+      Panel p;
+      p.y_label = std::string(kAxisNames[a]) + " (m)";
+      for (size_t i = 0; i < run.uavs.size(); ++i) {
+        if (!run.uavs[i].leader) p.series.push_back(Make(run, i, [&](const TrackSample& s) { return Relative(run, s)[a]; }));
+      }
+      f.panels.push_back(p);
+    }
+    figs.push_back(f);
+  }
+  auto input_panel = [&](int which, bool leader_only) {
+    Panel p;
+    const char* labels[3] = {"T (N)", "#ga (deg)", "#gs (deg)"};
+    p.y_label = labels[which];
+    for (size_t i = 0; i < run.uavs.size(); ++i) {
+      if (run.uavs[i].leader != leader_only) continue;
+      p.series.push_back(Make(run, i, [&](const TrackSample& s) {
+        return which == 0 ? s.thrust_N : (which == 1 ? s.alpha_rad * kDeg : s.sigma_rad * kDeg);
+      }));
+    }
+    const Eigen::Vector3f limit_c(0.75f, 0.2f, 0.2f), trim_c(0.35f, 0.35f, 0.35f);
+    if (which == 0) {
+      if (lim.thrust_min_N) p.refs.push_back({false, *lim.thrust_min_N, "limit", limit_c, LineStyle::kDashed});
+      if (lim.thrust_max_N) p.refs.push_back({false, *lim.thrust_max_N, "limit", limit_c, LineStyle::kDashed});
+      if (lim.trim_thrust_N) p.refs.push_back({false, *lim.trim_thrust_N, "trim", trim_c, LineStyle::kDotted});
+    } else if (which == 1) {
+      if (lim.alpha_min_deg) p.refs.push_back({false, *lim.alpha_min_deg, "limit", limit_c, LineStyle::kDashed});
+      if (lim.alpha_max_deg) p.refs.push_back({false, *lim.alpha_max_deg, "limit", limit_c, LineStyle::kDashed});
+      if (lim.trim_alpha_deg) p.refs.push_back({false, *lim.trim_alpha_deg, "trim", trim_c, LineStyle::kDotted});
+    } else {
+      if (lim.bank_max_deg) {
+        p.refs.push_back({false, *lim.bank_max_deg, "limit", limit_c, LineStyle::kDashed});
+        p.refs.push_back({false, -*lim.bank_max_deg, "limit", limit_c, LineStyle::kDashed});
+      }
+      p.refs.push_back({false, 0.0, "trim", trim_c, LineStyle::kDotted});
+    }
+    return p;
+  };
+  {
+    Figure f{"fig08_leader_inputs", "Leader's inputs (Fig. 8)", "t (s)", {}};
+    for (int w = 0; w < 3; ++w) f.panels.push_back(input_panel(w, true));
+    f.legend = false;
+    figs.push_back(f);
+  }
+  const char* names[3] = {"fig09_followers_thrust", "fig10_followers_alpha", "fig11_followers_bank"};
+  const char* titles[3] = {"Followers' thrust (Fig. 9)", "Followers' angle of attack (Fig. 10)",
+                           "Followers' bank angle (Fig. 11)"};
+  for (int w = 0; w < 3; ++w) {
+    Figure f{names[w], titles[w], "t (s)", {input_panel(w, false)}};
+    figs.push_back(f);
+  }
+  if (run.uavs.size() >= 2) {
+    Figure f{"separation", "Smallest distance between any two UAVs", "t (s)", {}};
+    Panel p;
+    p.y_label = "separation (m)";
+    Series s;
+    s.label = "min over pairs";
+    s.color = {0.2f, 0.2f, 0.25f};
+    SeparationSeries(run, s.x, s.y);
+    const size_t k = std::min_element(s.y.begin(), s.y.end()) - s.y.begin();
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "min %.2f m at t = %.2f s", s.y[k], s.x[k]);
+    p.refs.push_back({false, s.y[k], buf, {0.75f, 0.2f, 0.2f}, LineStyle::kDashed});
+    p.refs.push_back({true, s.x[k], "", {0.75f, 0.2f, 0.2f}, LineStyle::kDotted});
+    p.series.push_back(s);
+    f.panels.push_back(p);
+    figs.push_back(f);
+  }
+  if (!run.pi_iterations.empty()) {
+    Figure f{"pi_iterations", "Algorithm 1 iterations per call", "t (s)", {}};
+    Panel p;
+    p.y_label = "iterations";
+    Series s;
+    s.label = "iterations";
+    s.color = {0.122f, 0.467f, 0.706f};
+    s.x = run.w_t_s;
+    for (int it : run.pi_iterations) s.y.push_back(it);
+    p.series.push_back(s);
+    f.panels.push_back(p);
+    f.legend = false;
+    figs.push_back(f);
+  }
+  if (run.has_dv) {
+    Figure f{"velocity_tracking", "Leader's velocity change: commanded and achieved", "t (s)", {}};
+    const auto& track = run.uavs[li];
+    double cmd_max = 0;
+    for (const auto& s : track.samples) cmd_max = std::max(cmd_max, s.dv_cmd_mps.cwiseAbs().maxCoeff());
+    for (int a = 0; a < 3; ++a) {
+      Panel p;
+      p.y_label = std::string("#gDV#d") + kAxisNames[a] + "#u (m/s)";
+      Series raw{"Algorithm 1 (raw)", {0.6f, 0.6f, 0.65f}, LineStyle::kDotted, false, {}, {}};
+      Series cmd{"after the limiter", {0.839f, 0.153f, 0.157f}, LineStyle::kDashed, false, {}, {}};
+      Series got{"achieved", {0.13f, 0.13f, 0.15f}, LineStyle::kSolid, false, {}, {}};
+      for (const auto& s : track.samples) {
+        const Eigen::Vector3d v = s.V_mps * Eigen::Vector3d(std::cos(s.gamma_rad) * std::cos(s.psi_rad),
+                                                            std::cos(s.gamma_rad) * std::sin(s.psi_rad), std::sin(s.gamma_rad));
+        raw.x.push_back(s.t_s);
+        raw.y.push_back(s.dv_raw_mps[a]);
+        cmd.x.push_back(s.t_s);
+        cmd.y.push_back(s.dv_cmd_mps[a]);
+        got.x.push_back(s.t_s);
+        got.y.push_back((v - run.relative_velocity_mps)[a]);
+      }
+      p.series = {raw, cmd, got};
+      const double r = std::max(1.0, 1.6 * cmd_max);
+      p.y_range = std::make_pair(-r, r);  // the raw command runs off the scale early on
+      f.panels.push_back(p);
+    }
+    figs.push_back(f);
+  }
+  {
+    Figure f{"top_view", "Top view in the relative-motion frame: paths and assignment", "x (m)", {}};
+    Panel p;
+    p.y_label = "y (m)";
+    p.equal_aspect = true;
+    const TrackSample& l0 = run.uavs[li].samples.front();
+    const Eigen::Vector3d lrel0 = Relative(run, l0);
+    for (size_t i = 0; i < run.uavs.size(); ++i) {
+      const auto& u = run.uavs[i];
+      Series path;
+      path.label = LabelOf(u);
+      path.color = ColorOf(run, i);
+      for (const auto& s : u.samples) {
+        const Eigen::Vector3d r = Relative(run, s);
+        path.x.push_back(r.x());
+        path.y.push_back(r.y());
+      }
+      p.series.push_back(path);
+      Series start{"", path.color, LineStyle::kSolid, true, {path.x.front()}, {path.y.front()}};
+      p.series.push_back(start);
+      if (!u.leader && u.slot >= 1 && u.slot <= static_cast<int>(run.slots_m.size())) {
+        const Eigen::Vector3d slot = lrel0 + run.slots_m[u.slot - 1];
+        Series line{"", path.color, LineStyle::kDashed, false, {path.x.front(), slot.x()}, {path.y.front(), slot.y()}};
+        p.series.push_back(line);
+      }
+    }
+    f.panels.push_back(p);
+    figs.push_back(f);
+  }
+  return figs;
+}
+
+std::vector<Figure> OverlayFigures(const std::vector<Figure>& a, const std::vector<Figure>& b) {
+  std::vector<Figure> out;
+  for (const Figure& fa : a) {
+    const auto it = std::find_if(b.begin(), b.end(), [&](const Figure& f) { return f.name == fa.name; });
+    if (it == b.end() || it->panels.size() != fa.panels.size()) continue;
+    Figure f = fa;
+    f.name += "_compare";
+    f.title += " - A solid, B dashed";
+    for (size_t p = 0; p < f.panels.size(); ++p) {
+      for (auto& s : f.panels[p].series) {
+        if (!s.label.empty()) s.label += " (A)";
+      }
+      for (Series s : it->panels[p].series) {
+        if (!s.label.empty()) s.label += " (B)";
+        s.style = LineStyle::kDashed;
+        f.panels[p].series.push_back(s);
+      }
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+}  // namespace uavform::figures

@@ -1,0 +1,83 @@
+#pragma once
+/// @file figure_data.hpp
+/// The data of uavform's figures, extracted from a run folder with no
+/// plotting library involved, so that every plotted array can be tested
+/// against the CSV it came from. figure_plot.hpp draws them with PLplot.
+///
+/// Figures (numbers are the paper's, Zhu & Wu, Drones 2025, 9(6), 439):
+///   fig03_w                w_x, w_y, w_z (log), varsigma_2 and the convergence time
+///   fig06_leader_position  leader's x, y, z in the relative-motion frame
+///   fig07_followers_position  followers' x, y, z in that frame
+///   fig08_leader_inputs    leader's T, alpha, sigma with limits and trim
+///   fig09_followers_thrust, fig10_followers_alpha, fig11_followers_bank
+///   separation             minimum distance between any two UAVs, minimum marked
+///   pi_iterations          Algorithm 1 iterations per call
+///   velocity_tracking      leader's dV: Algorithm 1 (raw), after the limiter, achieved
+///   top_view               paths in the relative frame, starts, slots, assignment lines
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/run_data.hpp"
+
+namespace uavform::figures {
+
+enum class LineStyle { kSolid, kDashed, kDotted };
+
+struct Series {
+  std::string label;
+  Eigen::Vector3f color{0, 0, 0};
+  LineStyle style = LineStyle::kSolid;
+  bool markers_only = false;  ///< draw symbols, not a line
+  std::vector<double> x, y;
+};
+
+/// A horizontal (y = value) or vertical (x = value) reference line.
+struct RefLine {
+  bool vertical = false;
+  double value = 0;
+  std::string label;
+  Eigen::Vector3f color{0.4f, 0.4f, 0.4f};
+  LineStyle style = LineStyle::kDashed;
+};
+
+struct Panel {
+  std::string y_label;
+  bool log_y = false;
+  bool equal_aspect = false;
+  std::string x_label;  ///< empty: the figure's
+  std::vector<Series> series;
+  std::vector<RefLine> refs;
+  std::optional<std::pair<double, double>> y_range;  ///< fixed range (clips)
+};
+
+struct Figure {
+  std::string name;   ///< file stem
+  std::string title;
+  std::string x_label;
+  std::vector<Panel> panels;  ///< stacked vertically
+  bool legend = true;
+};
+
+/// Input limits and trim from summary.json (absent ones stay empty).
+struct RunLimits {
+  std::optional<double> thrust_min_N, thrust_max_N, alpha_min_deg, alpha_max_deg, bank_max_deg;
+  std::optional<double> trim_thrust_N, trim_alpha_deg;
+  std::optional<double> dv_max_mps;
+};
+RunLimits ReadLimits(const render::RunData& run);
+
+/// Every figure this run supports (those needing w.csv or the dV columns are
+/// left out when the files lack them).
+std::vector<Figure> BuildFigures(const render::RunData& run);
+
+/// Overlays run b on run a: b's series are dashed and labelled "(B)", a's "(A)".
+std::vector<Figure> OverlayFigures(const std::vector<Figure>& a, const std::vector<Figure>& b);
+
+/// Minimum distance between any two UAVs at each sample of the first UAV's
+/// time grid (the UAVs share it in simulator output).
+void SeparationSeries(const render::RunData& run, std::vector<double>& t_s, std::vector<double>& d_m);
+
+}  // namespace uavform::figures

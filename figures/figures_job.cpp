@@ -1,0 +1,50 @@
+#include "figures/figures_job.hpp"
+
+#include <chrono>
+#include <stdexcept>
+
+#include "figures/figure_data.hpp"
+#include "figures/report.hpp"
+#include "render/run_data.hpp"
+
+namespace uavform::figures {
+
+namespace fs = std::filesystem;
+
+FiguresReport RunFiguresJob(const FiguresJob& job) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const render::RunData run = render::LoadRunFolder(job.run_dir);
+  std::vector<Figure> figs = BuildFigures(run);
+  if (job.compare_dir) {
+    const render::RunData other = render::LoadRunFolder(*job.compare_dir);
+    figs = OverlayFigures(figs, BuildFigures(other));
+  }
+  if (!job.compare_dir && run.summary_json.empty()) {
+    throw std::runtime_error(job.run_dir.string() + ": no summary.json; the report needs it");
+  }
+  const fs::path fig_dir = job.out_dir / "figures";
+  std::error_code ec;
+  fs::create_directories(fig_dir, ec);
+  if (ec) throw std::runtime_error("cannot create output folder " + fig_dir.string() + ": " + ec.message());
+  FiguresReport rep;
+  std::vector<std::string> rel;
+  for (const Figure& f : figs) {
+    for (const auto& p : PlotFigure(f, fig_dir, job.formats, job.plot)) {
+      rep.files.push_back(p);
+      if (p.extension() == (job.formats.front() == Format::kSvg ? ".svg" : ".png")) rel.push_back("figures/" + p.filename().string());
+    }
+  }
+  if (!job.compare_dir) {
+    std::vector<std::string> stills;
+    for (const char* v : {"inertial.png", "relative.png"}) {
+      if (fs::exists(job.out_dir / v)) stills.push_back(v);
+    }
+    WriteReport(run, job.out_dir, rel, stills);
+    rep.files.push_back(job.out_dir / "report.md");
+    rep.files.push_back(job.out_dir / "report.html");
+  }
+  rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+}  // namespace uavform::figures

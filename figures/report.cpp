@@ -1,0 +1,194 @@
+#include "figures/report.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace uavform::figures {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The paper's printed values (Section 5 and Table 2).
+constexpr double kPaperW0[3] = {323.02, 357.29, 1162.68};
+constexpr double kPaperW40[3] = {0.682, 0.738, 0.762};
+constexpr double kPaperTConverged = 33.54;
+constexpr double kPaperTrimAlphaDeg = 7.681, kPaperTrimThrustN = 240.4;
+
+std::string Fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+std::string Vec3(const double* v, const char* f = "%.2f") {
+  return "[" + Fmt(f, v[0]) + ", " + Fmt(f, v[1]) + ", " + Fmt(f, v[2]) + "]";
+}
+
+void WriteAtomic(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, path);
+}
+
+std::string Html(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '<') o += "&lt;";
+    else if (c == '>') o += "&gt;";
+    else if (c == '&') o += "&amp;";
+    else o += c;
+  }
+  return o;
+}
+
+// The paper's settings against this run's, where they differ.
+std::vector<std::array<std::string, 3>> Deviations(const json& s) {
+  std::vector<std::array<std::string, 3>> out;
+  if (!s.contains("settings")) return out;
+  const json& g = s["settings"];
+  auto vec = [&](const char* k) {
+    const auto& v = g[k];
+    return "[" + Fmt("%g", v[0].get<double>()) + ", " + Fmt("%g", v[1].get<double>()) + ", " + Fmt("%g", v[2].get<double>()) + "]";
+  };
+  auto check = [&](const char* key, const std::string& paper, const std::string& ours) {
+    if (paper != ours) out.push_back({key, paper, ours});
+  };
+  check("Q (leader, followers)", "[1, 1, 1], [1, 1, 1]", vec("q_leader") + ", " + vec("q_follower"));
+  check("R (leader, followers)", "[1, 1, 1], [1, 1, 1]", vec("r_leader") + ", " + vec("r_follower"));
+  check("C", "[0.2, 0.2, 0.2]", vec("c"));
+  check("D", "[0.4, 0.4, 0.4]", vec("d"));
+  check("weight scale on Q", "1", Fmt("%g", g["weight_scale"].get<double>()));
+  check("varsigma_1", "1e-05", Fmt("%g", g["tolerance"].get<double>()));
+  check("command limiter", "none",
+        g["limiter"].get<std::string>() == "none" ? "none"
+                                                  : g["limiter"].get<std::string>() + ", " + Fmt("%g", g["dv_max_mps"].get<double>()) + " m/s");
+  check("K_p", "[100, 1, 10]", vec("kp"));
+  check("K_d", "[30, 0.3, 3]", vec("kd"));
+  check("actuator lag (s)", "none", vec("actuator_tau_s"));
+  check("cruise velocity (m/s)", "[30.45, 0, 0]", vec("cruise_velocity_mps"));
+  return out;
+}
+
+}  // namespace
+
+std::vector<ReportRow> CompareWithPaper(const render::RunData& run) {
+  if (run.summary_json.empty()) throw std::runtime_error("the run folder has no summary.json; the report needs it");
+  const json s = json::parse(run.summary_json);
+  std::vector<ReportRow> rows;
+  rows.push_back({"leader", "s4", s.value("leader", "?"), s.value("leader", "") == "s4" ? "same" : "differs"});
+  std::string mapping;
+  for (auto it = s["assignment"].begin(); it != s["assignment"].end(); ++it) {
+    if (it.value().get<int>() == 0) continue;
+    mapping += (mapping.empty() ? "" : ", ") + it.key() + "→" + std::to_string(it.value().get<int>());
+  }
+  const std::string paper_map = "s1→2, s2→1, s3→6, s5→4, s6→5, s7→3";
+  rows.push_back({"assignment", paper_map, mapping, mapping == paper_map ? "same" : "differs"});
+  const double cost = s["assignment_cost_m"].get<double>(), opt = s["optimal_assignment_cost_m"].get<double>();
+  rows.push_back({"assignment cost (m)", "not printed (147.36 for its mapping)", Fmt("%.2f", cost) + " (optimum " + Fmt("%.2f", opt) + ")",
+                  Fmt("%+.2f", cost - 147.36)});
+  double w0[3];
+  for (int a = 0; a < 3; ++a) w0[a] = s["w0_m2"][a].get<double>();
+  double d0[3] = {w0[0] - kPaperW0[0], w0[1] - kPaperW0[1], w0[2] - kPaperW0[2]};
+  rows.push_back({"w(0) (m²)", Vec3(kPaperW0), Vec3(w0), Vec3(d0, "%+.2f")});
+  if (s["t_converged_s"].is_null()) {
+    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), "never", "–"});
+  } else {
+    const double tc = s["t_converged_s"].get<double>();
+    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), Fmt("%.2f", tc), Fmt("%+.2f", tc - kPaperTConverged)});
+  }
+  if (!run.w_t_s.empty() && run.w_t_s.back() >= 40.0) {
+    const Eigen::Vector3d w40 = render::WAt(run, 40.0);
+    double w[3] = {w40.x(), w40.y(), w40.z()};
+    double d[3] = {w[0] - kPaperW40[0], w[1] - kPaperW40[1], w[2] - kPaperW40[2]};
+    rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), Vec3(w, "%.3f"), Vec3(d, "%+.3f")});
+  } else {
+    rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), "run shorter than 40 s", "–"});
+  }
+  rows.push_back({"minimum separation (m)", "not printed (\"no close contact\")",
+                  Fmt("%.2f", s["min_separation_m"].get<double>()) + " at t = " + Fmt("%.2f", s["min_separation_t_s"].get<double>()) + " s",
+                  "–"});
+  const double ta = s["trim"]["alpha_deg"].get<double>(), tt = s["trim"]["thrust_N"].get<double>();
+  rows.push_back({"trim α (deg), T (N)", Fmt("%.3f", kPaperTrimAlphaDeg) + ", " + Fmt("%.1f", kPaperTrimThrustN),
+                  Fmt("%.3f", ta) + ", " + Fmt("%.2f", tt), Fmt("%+.3f", ta - kPaperTrimAlphaDeg) + ", " + Fmt("%+.1f", tt - kPaperTrimThrustN)});
+  return rows;
+}
+
+void WriteReport(const render::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
+                 const std::vector<std::string>& stills) {
+  const std::vector<ReportRow> rows = CompareWithPaper(run);
+  const json s = json::parse(run.summary_json);
+  const auto dev = Deviations(s);
+  const std::string scene = s.value("scene", run.scene);
+  const std::string source = s.value("scene_source", "");
+  const std::string reproduce = "uavform run " + (source.empty() || source.find("built-in") != std::string::npos ? std::string() : source);
+
+  std::ostringstream md;
+  md << "# uavform run report: " << scene << "\n\n" << s.value("description", "") << "\n\n";
+  md << "Status: **" << s.value("status", "?") << "**";
+  if (!s.value("status_message", "").empty()) md << " (" << s["status_message"].get<std::string>() << ")";
+  md << "; simulated to " << Fmt("%.2f", s.value("t_stop_s", 0.0)) << " s in " << Fmt("%.2f", s.value("wall_time_s", 0.0)) << " s.\n\n";
+  md << "## Settings that differ from the paper\n\n";
+  if (dev.empty()) {
+    md << "None of the compared settings differ.\n\n";
+  } else {
+    md << "| setting | paper | this run |\n|---|---|---|\n";
+    for (const auto& d : dev) md << "| " << d[0] << " | " << d[1] << " | " << d[2] << " |\n";
+    md << "\nWhy: docs/paper-comparison.md. In short, the printed weights ask for velocity changes of about 1 km/s, "
+          "the printed thrust gain is weaker than the drag slope, and the paper's PD needs a realisation of its "
+          "derivative (first-order actuators here).\n\n";
+  }
+  md << "## This run against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
+  md << "| quantity | paper | this run | difference |\n|---|---|---|---|\n";
+  for (const auto& r : rows) md << "| " << r.quantity << " | " << r.paper << " | " << r.run << " | " << r.difference << " |\n";
+  if (!stills.empty()) {
+    md << "\n## 3-D views (Figs. 4 and 5)\n\n";
+    for (const auto& st : stills) md << "![" << st << "](" << st << ")\n\n";
+  }
+  md << "\n## Figures\n\n";
+  for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
+  md << "## Reproduce\n\n```sh\n" << reproduce << "\n```\n";
+  WriteAtomic(dir / "report.md", md.str());
+
+  std::ostringstream h;
+  h << "<!doctype html>\n<html lang=en><meta charset=utf-8><title>uavform: " << Html(scene) << "</title>\n"
+    << "<style>body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+       "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;text-align:left}"
+       "th{background:#f3f3f5}img{max-width:100%;border:1px solid #eee;margin:0.5em 0}code,pre{background:#f6f6f8}</style>\n";
+  h << "<h1>uavform run report: " << Html(scene) << "</h1>\n<p>" << Html(s.value("description", "")) << "</p>\n";
+  h << "<p>Status: <b>" << Html(s.value("status", "?")) << "</b> " << Html(s.value("status_message", "")) << "</p>\n";
+  h << "<h2>Settings that differ from the paper</h2>\n";
+  if (dev.empty()) {
+    h << "<p>None of the compared settings differ.</p>\n";
+  } else {
+    h << "<table><tr><th>setting</th><th>paper</th><th>this run</th></tr>\n";
+    for (const auto& d : dev) h << "<tr><td>" << Html(d[0]) << "</td><td>" << Html(d[1]) << "</td><td>" << Html(d[2]) << "</td></tr>\n";
+    h << "</table>\n";
+  }
+  h << "<h2>This run against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
+  h << "<table><tr><th>quantity</th><th>paper</th><th>this run</th><th>difference</th></tr>\n";
+  for (const auto& r : rows) {
+    h << "<tr><td>" << Html(r.quantity) << "</td><td>" << Html(r.paper) << "</td><td>" << Html(r.run) << "</td><td>"
+      << Html(r.difference) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  if (!stills.empty()) {
+    h << "<h2>3-D views (Figs. 4 and 5)</h2>\n";
+    for (const auto& st : stills) h << "<img src=\"" << Html(st) << "\" alt=\"" << Html(st) << "\">\n";
+  }
+  h << "<h2>Figures</h2>\n";
+  for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
+  h << "<h2>Reproduce</h2>\n<pre>" << Html(reproduce) << "</pre>\n</html>\n";
+  WriteAtomic(dir / "report.html", h.str());
+}
+
+}  // namespace uavform::figures

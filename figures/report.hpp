@@ -1,0 +1,30 @@
+#pragma once
+/// @file report.hpp
+/// The run report: OUT/report.md and a self-contained OUT/report.html (no
+/// server; images referenced relatively) with the scene, its deviations from
+/// the paper's settings, a table of this run against the paper's printed
+/// results (Zhu & Wu, Drones 2025, 9(6), 439, Section 5), the figures and
+/// the command that reproduces the run.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "render/run_data.hpp"
+
+namespace uavform::figures {
+
+/// One row of the comparison table.
+struct ReportRow {
+  std::string quantity, paper, run, difference;
+};
+
+/// The comparison rows, from summary.json and w.csv (w at 40 s).
+std::vector<ReportRow> CompareWithPaper(const render::RunData& run);
+
+/// Writes report.md and report.html into dir. figure_files are paths
+/// relative to dir (e.g. "figures/fig03_w.png"); stills likewise.
+void WriteReport(const render::RunData& run, const std::filesystem::path& dir,
+                 const std::vector<std::string>& figure_files, const std::vector<std::string>& stills);
+
+}  // namespace uavform::figures

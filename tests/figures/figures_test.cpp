@@ -1,0 +1,272 @@
+// Figures and report: data-level checks of every plotted series against the
+// CSV, valid non-blank image files, and the report's numbers against
+// summary.json and an independent recomputation from trajectory.csv.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <array>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "figures/figure_data.hpp"
+#include "figures/figures_job.hpp"
+#include "figures/report.hpp"
+#include "render/png_io.hpp"
+#include "render/run_data.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/run_output.hpp"
+#include "sim/scene_file.hpp"
+
+namespace uavform::figures {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Plain CSV reading, independent of render/run_data.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int Col(const std::string& n) const {
+    for (size_t i = 0; i < header.size(); ++i) if (header[i] == n) return static_cast<int>(i);
+    return -1;
+  }
+};
+Csv ReadCsv(const fs::path& p) {
+  Csv c;
+  std::ifstream in(p);
+  std::string line;
+  auto split = [](const std::string& s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string f;
+    while (std::getline(ss, f, ',')) out.push_back(f);
+    return out;
+  };
+  std::getline(in, line);
+  c.header = split(line);
+  while (std::getline(in, line)) c.rows.push_back(split(line));
+  return c;
+}
+
+class PaperFigures : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / ("uavform_figures_test_" + std::to_string(::getpid())));
+    fs::remove_all(*dir_);
+    Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
+    s.t_end_s = 42.0;
+    WriteRunOutputs(*dir_, s, RunClosedLoop(s));
+    run_ = new render::RunData(render::LoadRunFolder(*dir_));
+    figs_ = new std::vector<Figure>(BuildFigures(*run_));
+  }
+  static void TearDownTestSuite() {
+    delete figs_;
+    delete run_;
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static const Figure& Fig(const std::string& name) {
+    for (const auto& f : *figs_) if (f.name == name) return f;
+    throw std::runtime_error("no figure " + name);
+  }
+  static fs::path* dir_;
+  static render::RunData* run_;
+  static std::vector<Figure>* figs_;
+};
+fs::path* PaperFigures::dir_ = nullptr;
+render::RunData* PaperFigures::run_ = nullptr;
+std::vector<Figure>* PaperFigures::figs_ = nullptr;
+
+TEST_F(PaperFigures, EveryPromisedFigureIsBuilt) {
+  for (const char* n : {"fig03_w", "fig06_leader_position", "fig07_followers_position", "fig08_leader_inputs",
+                        "fig09_followers_thrust", "fig10_followers_alpha", "fig11_followers_bank", "separation",
+                        "pi_iterations", "velocity_tracking", "top_view"}) {
+    EXPECT_NO_THROW(Fig(n)) << n;
+  }
+}
+
+TEST_F(PaperFigures, WSeriesAreTheColumnsOfWCsv) {
+  const Csv w = ReadCsv(*dir_ / "w.csv");
+  const Figure& f = Fig("fig03_w");
+  ASSERT_EQ(f.panels[0].series.size(), 3u);
+  const char* cols[3] = {"wx_m2", "wy_m2", "wz_m2"};
+  for (int a = 0; a < 3; ++a) {
+    const Series& s = f.panels[0].series[a];
+    ASSERT_EQ(s.y.size(), w.rows.size());
+    for (size_t k = 0; k < w.rows.size(); k += 37) {
+      EXPECT_DOUBLE_EQ(s.y[k], std::stod(w.rows[k][w.Col(cols[a])]));
+      EXPECT_DOUBLE_EQ(s.x[k], std::stod(w.rows[k][w.Col("t_s")]));
+    }
+  }
+  EXPECT_TRUE(f.panels[0].log_y);
+  EXPECT_DOUBLE_EQ(f.panels[0].refs[0].value, 1.0);  // varsigma_2
+}
+
+TEST_F(PaperFigures, InputSeriesAreTrajectoryColumnsInDegreesAndNewtons) {
+  const Csv t = ReadCsv(*dir_ / "trajectory.csv");
+  std::map<std::string, std::vector<const std::vector<std::string>*>> by_uav;
+  for (const auto& r : t.rows) by_uav[r[t.Col("uav")]].push_back(&r);
+  const Figure& bank = Fig("fig11_followers_bank");
+  const Figure& thrust = Fig("fig09_followers_thrust");
+  for (size_t i = 0; i < bank.panels[0].series.size(); ++i) {
+    const Series& s = bank.panels[0].series[i];
+    const std::string id = s.label.substr(0, s.label.find(' '));
+    const auto& rows = by_uav.at(id);
+    ASSERT_EQ(rows.size(), s.y.size());
+    for (size_t k = 0; k < rows.size(); k += 53) {
+      EXPECT_NEAR(s.y[k], std::stod((*rows[k])[t.Col("sigma_rad")]) * 180.0 / M_PI, 1e-9);
+      EXPECT_DOUBLE_EQ(thrust.panels[0].series[i].y[k], std::stod((*rows[k])[t.Col("thrust_N")]));
+    }
+  }
+  // The leader's alpha (Fig. 8, second panel) and the limits from summary.json.
+  const Series& la = Fig("fig08_leader_inputs").panels[1].series[0];
+  const auto& lrows = by_uav.at("s4");
+  EXPECT_NEAR(la.y[100], std::stod((*lrows[100])[t.Col("alpha_rad")]) * 180.0 / M_PI, 1e-9);
+  bool has_limit = false;
+  for (const auto& r : Fig("fig08_leader_inputs").panels[1].refs) has_limit |= (r.label == "limit" && std::abs(r.value - 15.0) < 1e-9);
+  EXPECT_TRUE(has_limit);
+}
+
+TEST_F(PaperFigures, RelativeCoordinatesSubtractTheMovingOrigin) {
+  // Fig. 6: x_rel = x - (500 + 30.45 t), from the raw CSV.
+  const Csv t = ReadCsv(*dir_ / "trajectory.csv");
+  const Series& x = Fig("fig06_leader_position").panels[0].series[0];
+  size_t k = 0;
+  for (const auto& r : t.rows) {
+    if (r[t.Col("uav")] != "s4") continue;
+    if (k % 101 == 0) {
+      const double ts = std::stod(r[t.Col("t_s")]);
+      EXPECT_NEAR(x.y[k], std::stod(r[t.Col("x_m")]) - (500.0 + 30.45 * ts), 1e-9);
+    }
+    ++k;
+  }
+}
+
+TEST_F(PaperFigures, SeparationMatchesABruteForceRecomputation) {
+  const Csv t = ReadCsv(*dir_ / "trajectory.csv");
+  std::map<std::string, std::vector<std::array<double, 3>>> pos;
+  for (const auto& r : t.rows) {
+    pos[r[t.Col("uav")]].push_back({std::stod(r[t.Col("x_m")]), std::stod(r[t.Col("y_m")]), std::stod(r[t.Col("z_m")])});
+  }
+  const Series& s = Fig("separation").panels[0].series[0];
+  double overall = 1e300;
+  for (size_t k = 0; k < s.y.size(); ++k) {
+    double best = 1e300;
+    for (auto a = pos.begin(); a != pos.end(); ++a) {
+      for (auto b = std::next(a); b != pos.end(); ++b) {
+        const auto& p = a->second[k];
+        const auto& q = b->second[k];
+        best = std::min(best, std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
+      }
+    }
+    ASSERT_NEAR(s.y[k], best, 1e-9);
+    overall = std::min(overall, best);
+  }
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(*dir_ / "summary.json"));
+  EXPECT_NEAR(overall, j["min_separation_m"].get<double>(), 1e-6);
+}
+
+TEST_F(PaperFigures, ReportNumbersMatchSummaryAndARecomputation) {
+  const std::vector<ReportRow> rows = CompareWithPaper(*run_);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(*dir_ / "summary.json"));
+  std::map<std::string, ReportRow> by;
+  for (const auto& r : rows) by[r.quantity] = r;
+  EXPECT_EQ(by.at("leader").run, "s4");
+  char buf[128];
+  // w(0) recomputed from the first samples and the slots (eq. (13)), not from summary.json.
+  const Csv t = ReadCsv(*dir_ / "trajectory.csv");
+  std::map<std::string, std::array<double, 3>> p0;
+  std::map<std::string, int> slot;
+  for (size_t k = 0; k < 7; ++k) {
+    const auto& r = t.rows[k];
+    p0[r[t.Col("uav")]] = {std::stod(r[t.Col("x_m")]), std::stod(r[t.Col("y_m")]), std::stod(r[t.Col("z_m")])};
+    slot[r[t.Col("uav")]] = std::stoi(r[t.Col("slot")]);
+  }
+  double w0[3] = {0, 0, 0};
+  for (const auto& [id, s] : slot) {
+    if (s == 0) continue;
+    for (int a = 0; a < 3; ++a) {
+      const double e = p0["s4"][a] - p0[id][a] + j["slots_m"][s - 1][a].get<double>();
+      w0[a] += 0.5 * e * e;
+    }
+  }
+  std::snprintf(buf, sizeof buf, "[%.2f, %.2f, %.2f]", w0[0], w0[1], w0[2]);
+  EXPECT_EQ(by.at("w(0) (m²)").run, buf);
+  std::snprintf(buf, sizeof buf, "%.2f", j["t_converged_s"].get<double>());
+  EXPECT_EQ(by.at("time to max w ≤ 1 m² (s)").run, buf);
+  std::snprintf(buf, sizeof buf, "%.2f at t = %.2f s", j["min_separation_m"].get<double>(), j["min_separation_t_s"].get<double>());
+  EXPECT_EQ(by.at("minimum separation (m)").run, buf);
+  EXPECT_EQ(by.at("assignment").run, by.at("assignment").paper);  // pinned
+}
+
+TEST_F(PaperFigures, FilesAreValidNonBlankImagesOfTheRequestedSize) {
+  FiguresJob job;
+  job.run_dir = *dir_;
+  job.out_dir = *dir_;
+  job.formats = {Format::kPng, Format::kSvg, Format::kPdf};
+  job.plot.png_width = 900;
+  job.plot.png_height = 600;
+  const FiguresReport rep = RunFiguresJob(job);
+  int png = 0, svg = 0, pdf = 0;
+  for (const auto& f : rep.files) {
+    if (f.extension() == ".png") {
+      const render::RgbImage img = render::ReadPng(f);
+      EXPECT_EQ(img.width, 900) << f;
+      EXPECT_EQ(img.height, 600) << f;
+      size_t dark = 0;
+      for (size_t i = 0; i < img.rgb.size(); i += 3) dark += img.rgb[i] < 128;
+      EXPECT_GT(dark, 2000u) << f << " looks blank";
+      ++png;
+    } else if (f.extension() == ".svg") {
+      std::ifstream in(f);
+      std::stringstream ss;
+      ss << in.rdbuf();
+      EXPECT_NE(ss.str().find("<svg"), std::string::npos) << f;
+      EXPECT_NE(ss.str().find("width=\"540"), std::string::npos) << f;
+      EXPECT_GT(ss.str().size(), 5000u) << f;
+      ++svg;
+    } else if (f.extension() == ".pdf") {
+      std::ifstream in(f);
+      char head[5] = {0};
+      in.read(head, 4);
+      EXPECT_EQ(std::string(head), "%PDF") << f;
+      ++pdf;
+    }
+  }
+  EXPECT_EQ(png, 11);
+  EXPECT_EQ(svg, 11);
+  EXPECT_EQ(pdf, 11);
+  EXPECT_TRUE(fs::exists(*dir_ / "report.md"));
+  std::ifstream html(*dir_ / "report.html");
+  std::stringstream hs;
+  hs << html.rdbuf();
+  EXPECT_NE(hs.str().find("<img src=\"figures/fig03_w.png\""), std::string::npos);
+  EXPECT_EQ(hs.str().find("http"), std::string::npos) << "the report must be self-contained";
+}
+
+TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {
+  const fs::path dir = fs::temp_directory_path() / ("uavform_figures_bad_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "trajectory.csv") << "t_s,uav,role,slot,x_m\n0,a,leader,0,1\n";
+  FiguresJob job;
+  job.run_dir = dir;
+  job.out_dir = dir;
+  try {
+    RunFiguresJob(job);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("trajectory.csv:1: missing column"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "figures"));
+  EXPECT_FALSE(fs::exists(dir / "report.md"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::figures
