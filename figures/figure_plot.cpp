@@ -66,7 +66,7 @@ void Draw(plstream& pls, const Figure& f, bool vector) {
       yr.lo = std::max(yr.lo, Y(p, p.y_range->first));
       yr.hi = std::min(yr.hi, Y(p, p.y_range->second));
     }
-    xr.Pad(0.0);
+    xr.Pad(p.equal_aspect ? 0.03 : 0.0);
     yr.Pad(0.05);
     const double y1 = top - i * (h + gap), y0 = y1 - h;
     if (p.equal_aspect) {

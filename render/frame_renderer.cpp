@@ -121,7 +121,7 @@ struct Geometry {
 
 // A tube along a polyline with per-point colour (trails, rings).
 void Tube(Geometry& g, const std::vector<Vector3f>& pts, const std::vector<Vector4f>& colors, float radius, bool closed) {
-  const int sides = 6;
+  const int sides = 5;
   const size_t n = pts.size();
   if (n < 2) return;
   Vector3f prev_u = Vector3f::UnitZ();
@@ -178,7 +178,7 @@ struct FrameRenderer::Impl {
   VertexBuffer dyn{{3, 3, 4}};       // per-frame lit triangles (trails, rings)
   VertexBuffer lines{{3, 3, 4}};     // per-frame unlit lines
   VertexBuffer static_lines{{3, 3, 4}};  // grid and axes
-  VertexBuffer shadow_quad{{3, 3, 4}};
+  VertexBuffer shadow_buf{{3, 3, 4}};  // the mesh's roughly horizontal triangles
   GlyphAtlas atlas_small, atlas_large;
   std::unique_ptr<TextRenderer> text_small, text_large;
   std::vector<Vector3f> colors;  // per UAV
@@ -204,6 +204,16 @@ struct FrameRenderer::Impl {
     for (size_t i = 0; i < mesh.positions.size(); ++i) g.Add(mesh.positions[i], mesh.normals[i], Vector4f(1, 1, 1, 1));
     g.idx = mesh.indices;
     mesh_buf.Upload(g.v, g.idx);
+    // The shadow needs only the triangles facing up in body axes: half the
+    // work, and no double-darkened overlaps.
+    Geometry sg;
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const Vector3f& a = mesh.positions[mesh.indices[t]];
+      const Vector3f n = (mesh.positions[mesh.indices[t + 1]] - a).cross(mesh.positions[mesh.indices[t + 2]] - a);
+      if (std::abs(n.z()) < 0.3f * n.norm()) continue;
+      for (int k = 0; k < 3; ++k) sg.Add(mesh.positions[mesh.indices[t + k]], Vector3f::UnitZ(), Vector4f(1, 1, 1, 1));
+    }
+    shadow_buf.Upload(sg.v);
     const int small = std::max(10, o.height / 50), large = std::max(12, o.height / 34);
     atlas_small = BuildGlyphAtlas(DefaultFontPath(), small);
     atlas_large = BuildGlyphAtlas(DefaultFontPath(), large);
@@ -428,7 +438,7 @@ struct FrameRenderer::Impl {
     SetTint(Vector4f(0.1f, 0.1f, 0.12f, 0.22f), true);
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       SetModel(flatten * Pose(now[i], t));
-      mesh_buf.Draw(GL_TRIANGLES);
+      shadow_buf.Draw(GL_TRIANGLES);
     }
     Geometry lg;
     for (size_t i = 0; i < run.uavs.size(); ++i) {
@@ -459,8 +469,8 @@ struct FrameRenderer::Impl {
       std::vector<Vector3f> pts;
       std::vector<Vector4f> cols;
       const double t0 = t - trail;
-      // At most about 250 points per trail.
-      const size_t stride = std::max<size_t>(1, s.size() / 250);
+      // At most about 160 points per trail.
+      const size_t stride = std::max<size_t>(1, s.size() / 160);
       auto push = [&](const Vector3d& pos, double ts) {
         const double age = std::clamp((t - ts) / std::max(trail, 1e-6), 0.0, 1.0);
         const float a = static_cast<float>(0.95 - 0.8 * age);
