@@ -47,7 +47,7 @@ void Draw(plstream& pls, const Figure& f, bool vector) {
   const size_t np = f.panels.size();
   pls.schr(0, vector ? 0.85 : 1.05);
   // The page: left margin for labels, right margin for the legend.
-  const double left = 0.11, right = f.legend ? 0.76 : 0.95, top = 0.91, bottom = 0.09, gap = 0.025;
+  const double left = 0.11, right = f.legend ? 0.72 : 0.95, top = 0.91, bottom = 0.09, gap = 0.025;
   const double h = (top - bottom - gap * (np - 1)) / np;
   int color = kFirstSeries;
   for (size_t i = 0; i < np; ++i) {

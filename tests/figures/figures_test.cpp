@@ -249,6 +249,31 @@ TEST_F(PaperFigures, FilesAreValidNonBlankImagesOfTheRequestedSize) {
   EXPECT_EQ(hs.str().find("http"), std::string::npos) << "the report must be self-contained";
 }
 
+TEST_F(PaperFigures, CompareOverlaysTheSecondRunDashed) {
+  // Run B: the literal settings for 10 s.
+  const fs::path b = *dir_ / "run_b";
+  Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_literal.toml");
+  s.t_end_s = 10.0;
+  WriteRunOutputs(b, s, RunClosedLoop(s));
+  const render::RunData rb = render::LoadRunFolder(b);
+  const std::vector<Figure> over = OverlayFigures(*figs_, BuildFigures(rb));
+  ASSERT_EQ(over.size(), figs_->size());
+  const Figure& w = over[0];
+  EXPECT_EQ(w.name, "fig03_w_compare");
+  ASSERT_EQ(w.panels[0].series.size(), 6u);
+  EXPECT_EQ(w.panels[0].series[0].label.substr(w.panels[0].series[0].label.size() - 3), "(A)");
+  EXPECT_EQ(w.panels[0].series[3].style, LineStyle::kDashed);
+  EXPECT_DOUBLE_EQ(w.panels[0].series[3].y.back(), rb.w_m2.back().x());
+  FiguresJob job;
+  job.run_dir = *dir_;
+  job.out_dir = *dir_ / "cmp";
+  job.formats = {Format::kPng};
+  job.compare_dir = b;
+  const FiguresReport rep = RunFiguresJob(job);
+  EXPECT_TRUE(fs::exists(*dir_ / "cmp/figures/fig03_w_compare.png"));
+  EXPECT_EQ(rep.files.size(), over.size());
+}
+
 TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {
   const fs::path dir = fs::temp_directory_path() / ("uavform_figures_bad_" + std::to_string(::getpid()));
   fs::remove_all(dir);
