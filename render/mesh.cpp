@@ -92,9 +92,10 @@ void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double
   mesh.max = (hi - origin) * scale;
 }
 
-std::filesystem::path DefaultMeshPath() {
-  if (const char* dir = std::getenv("UAVFORM_ASSET_DIR")) return std::filesystem::path(dir) / "cessna172_0p35.glb";
-  return std::filesystem::path(UAVFORM_ASSET_DIR) / "cessna172_0p35.glb";
+std::filesystem::path DefaultMeshPath(bool coarse) {
+  const char* name = coarse ? "cessna172_0p35_lod1.glb" : "cessna172_0p35.glb";
+  if (const char* dir = std::getenv("UAVFORM_ASSET_DIR")) return std::filesystem::path(dir) / name;
+  return std::filesystem::path(UAVFORM_ASSET_DIR) / name;
 }
 
 }  // namespace uavform::render

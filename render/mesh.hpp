@@ -38,7 +38,8 @@ MeshData LoadMesh(const std::filesystem::path& path);
 void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double cg_fraction);
 
 /// The mesh shipped in assets/: the path compiled in, overridable with
-/// UAVFORM_ASSET_DIR.
-std::filesystem::path DefaultMeshPath();
+/// UAVFORM_ASSET_DIR. coarse: its 1 060-triangle level of detail (3 372 in
+/// the full one), for aircraft that cover few pixels.
+std::filesystem::path DefaultMeshPath(bool coarse = false);
 
 }  // namespace uavform::render

@@ -155,6 +155,15 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   const RunData run = LoadRunFolder(job.run_dir);
   MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
   NormalizeMesh(mesh, job.mesh_axes, run.length_m, 0.37);
+  // Frames of the shipped mesh use its coarse level of detail unless the
+  // aircraft are drawn large (chase camera, big frames); stills use the full one.
+  const bool coarse_frames = job.mesh_path.empty() && job.options.camera != CameraPreset::kChase && job.options.width <= 1600;
+  MeshData coarse;
+  if (coarse_frames) {
+    coarse = LoadMesh(DefaultMeshPath(true));
+    NormalizeMesh(coarse, job.mesh_axes, run.length_m, 0.37);
+  }
+  const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
   const int total = FrameCount(run.t_begin_s, run.t_end_s, job.fps);
   const int a = std::clamp(job.first_frame.value_or(0), 0, total);
   const int b = std::clamp(job.end_frame.value_or(total), a, total);
@@ -174,7 +183,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   for (View view : job.views) {
     const fs::path frames_dir = job.out_dir / "frames" / ToString(view);
     MakeWritableDir(frames_dir);
-    FrameRenderer renderer(run, mesh, view, job.options);
+    FrameRenderer renderer(run, frame_mesh, view, job.options);
     for (int k = a; k < b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
       RgbImage img;

@@ -8,7 +8,8 @@
 // area-weighted mean of the adjoining faces within a part (smooth shading),
 // so the only creases are between parts.
 //
-//   uavform_make_mesh OUT.glb
+//   uavform_make_mesh assets/cessna172_0p35.glb
+//   uavform_make_mesh assets/cessna172_0p35_lod1.glb --coarse
 #include <assimp/Exporter.hpp>
 #include <assimp/scene.h>
 
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace {
@@ -27,6 +29,16 @@ constexpr double kLength = 3.048, kSemiSpan = 1.829, kCg = 0.37;
 constexpr double kSpinnerLength = 0.15;
 constexpr double kTipX = kCg * kLength;               // spinner tip: the nose, 37 % of the length ahead of the CG
 constexpr double kNoseX = kTipX - kSpinnerLength;     // cowling front, where the spinner starts
+
+// Tessellation. kFull is the shipped mesh; kCoarse the level of detail the
+// renderer uses when an aircraft covers fewer than about 100 pixels.
+struct Detail {
+  int section, airfoil, rod, wheel_around, wheel_tube, fuselage_rings, wing_spans, htail_spans, vtail_spans,
+      spinner_rings, spinner_around, blade_spans;
+};
+constexpr Detail kFull{18, 16, 6, 14, 6, 26, 8, 6, 8, 5, 12, 4};
+constexpr Detail kCoarse{10, 10, 4, 8, 4, 12, 3, 2, 3, 2, 8, 2};
+Detail g_detail = kFull;
 
 struct Mesh {
   std::vector<Vector3d> p, n;
@@ -84,7 +96,7 @@ void Loft(Mesh& out, const std::vector<std::vector<Vector3d>>& rings, bool caps)
 }
 
 // Superellipse ring in the y-z plane at x: half-width a, half-height b.
-std::vector<Vector3d> Section(double x, double zc, double a, double b, int m = 18, double e = 2.6) {
+std::vector<Vector3d> Section(double x, double zc, double a, double b, int m, double e = 2.6) {
   std::vector<Vector3d> r;
   for (int j = 0; j < m; ++j) {
     const double t = 2 * kPi * j / m;
@@ -99,7 +111,8 @@ std::vector<Vector3d> Section(double x, double zc, double a, double b, int m = 1
 // A cambered airfoil ring (NACA 4-digit-like, 2 % camber, thickness t) with
 // chord c, leading edge at le, in the plane spanned by the chord direction
 // (-x) and the thickness direction `up`.
-std::vector<Vector3d> Airfoil(const Vector3d& le, double c, double t, const Vector3d& up, int m = 16) {
+std::vector<Vector3d> Airfoil(const Vector3d& le, double c, double t, const Vector3d& up) {
+  const int m = g_detail.airfoil;
   std::vector<Vector3d> r;
   for (int j = 0; j < m; ++j) {
     // Run from the trailing edge over the upper surface to the leading edge and back.
@@ -115,7 +128,8 @@ std::vector<Vector3d> Airfoil(const Vector3d& le, double c, double t, const Vect
 }
 
 // Round tube from a to b with radius r (struts, gear legs).
-void Rod(Mesh& out, const Vector3d& a, const Vector3d& b, double ra, double rb, int m = 6) {
+void Rod(Mesh& out, const Vector3d& a, const Vector3d& b, double ra, double rb) {
+  const int m = g_detail.rod;
   const Vector3d ax = (b - a).normalized();
   const Vector3d u = ax.cross(std::abs(ax.z()) < 0.9 ? Vector3d::UnitZ() : Vector3d::UnitX()).normalized();
   const Vector3d v = ax.cross(u);
@@ -136,7 +150,7 @@ void Rod(Mesh& out, const Vector3d& a, const Vector3d& b, double ra, double rb, 
 // Wheel: a torus-like tyre around the y axis at centre c.
 void Wheel(Mesh& out, const Vector3d& c, double radius, double width) {
   std::vector<std::vector<Vector3d>> rings;
-  const int n = 14, m = 6;
+  const int n = g_detail.wheel_around, m = g_detail.wheel_tube;
   for (int i = 0; i <= n; ++i) {
     const double phi = 2 * kPi * i / n;
     std::vector<Vector3d> ring;
@@ -180,11 +194,12 @@ Mesh BuildAircraft() {
   Mesh m;
   // Fuselage.
   std::vector<std::vector<Vector3d>> rings;
-  for (int i = 0; i <= 26; ++i) {
-    const double s = static_cast<double>(i) / 26;
+  const int rings_n = g_detail.fuselage_rings;
+  for (int i = 0; i <= rings_n; ++i) {
+    const double s = static_cast<double>(i) / rings_n;
     double a, b, zc;
     FuselageShape(s, a, b, zc);
-    rings.push_back(Section(XAt(s), zc, a, b));
+    rings.push_back(Section(XAt(s), zc, a, b, g_detail.section));
   }
   Loft(m, rings, true);
 
@@ -194,7 +209,7 @@ Mesh BuildAircraft() {
   const double le_x = XAt(0.245);
   for (int side : {1, -1}) {
     std::vector<std::vector<Vector3d>> w;
-    const int n = 8;
+    const int n = g_detail.wing_spans;
     for (int i = 0; i <= n; ++i) {
       const double y = kSemiSpan * i / n;
       const double z = wing_z + std::tan(dihedral) * y;
@@ -220,10 +235,11 @@ Mesh BuildAircraft() {
   // Horizontal tail.
   for (int side : {1, -1}) {
     std::vector<std::vector<Vector3d>> h;
-    for (int i = 0; i <= 6; ++i) {
-      const double y = 0.03 + 0.57 * i / 6;
-      const double chord = 0.36 - 0.12 * i / 6;
-      h.push_back(Airfoil(Vector3d(XAt(0.86) - 0.03 * i / 6, side * y, 0.17), chord, 0.09, Vector3d::UnitZ()));
+    const int n = g_detail.htail_spans;
+    for (int i = 0; i <= n; ++i) {
+      const double y = 0.03 + 0.57 * i / n;
+      const double chord = 0.36 - 0.12 * i / n;
+      h.push_back(Airfoil(Vector3d(XAt(0.86) - 0.03 * i / n, side * y, 0.17), chord, 0.09, Vector3d::UnitZ()));
     }
     if (side < 0) std::reverse(h.begin(), h.end());
     Loft(m, h, true);
@@ -231,10 +247,11 @@ Mesh BuildAircraft() {
   // Vertical tail, swept, with a dorsal fillet start.
   {
     std::vector<std::vector<Vector3d>> v;
-    for (int i = 0; i <= 8; ++i) {
-      const double z = 0.18 + 0.48 * i / 8;
-      const double chord = 0.52 - 0.27 * i / 8;
-      const double le = XAt(0.79) - 0.26 * i / 8;
+    const int n = g_detail.vtail_spans;
+    for (int i = 0; i <= n; ++i) {
+      const double z = 0.18 + 0.48 * i / n;
+      const double chord = 0.52 - 0.27 * i / n;
+      const double le = XAt(0.79) - 0.26 * i / n;
       std::vector<Vector3d> ring = Airfoil(Vector3d(le, 0, z), chord, 0.09, Vector3d::UnitY());
       v.push_back(ring);
     }
@@ -243,10 +260,11 @@ Mesh BuildAircraft() {
   // Spinner.
   {
     std::vector<std::vector<Vector3d>> sp;
-    for (int i = 0; i <= 5; ++i) {
-      const double t = static_cast<double>(i) / 5;
+    const int n = g_detail.spinner_rings;
+    for (int i = 0; i <= n; ++i) {
+      const double t = static_cast<double>(i) / n;
       const double r = 0.105 * std::sqrt(std::max(0.0, 1 - t * t)) + 1e-4;
-      sp.push_back(Section(kNoseX + kSpinnerLength * t, 0.0, r, r, 12, 2.0));
+      sp.push_back(Section(kNoseX + kSpinnerLength * t, 0.0, r, r, g_detail.spinner_around, 2.0));
     }
     Loft(m, sp, true);
   }
@@ -254,9 +272,10 @@ Mesh BuildAircraft() {
   for (double ang : {0.35, 0.35 + kPi}) {
     const Vector3d radial(0, std::cos(ang), std::sin(ang));
     std::vector<std::vector<Vector3d>> b;
-    for (int i = 0; i <= 4; ++i) {
-      const double r = 0.08 + 0.25 * i / 4;
-      const double chord = 0.06 - 0.025 * i / 4;
+    const int n = g_detail.blade_spans;
+    for (int i = 0; i <= n; ++i) {
+      const double r = 0.08 + 0.25 * i / n;
+      const double chord = 0.06 - 0.025 * i / n;
       const Vector3d le = Vector3d(kNoseX + 0.07, 0, 0) + r * radial + Vector3d(0.5 * chord, 0, 0);
       std::vector<Vector3d> ring = Airfoil(le, chord, 0.12, radial.cross(Vector3d::UnitX()));
       // Airfoil() runs the chord along -x: a blade's chord lies in the disc.
@@ -270,10 +289,11 @@ Mesh BuildAircraft() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: uavform_make_mesh OUT.glb\n");
+  if (argc < 2 || argc > 3 || (argc == 3 && std::string(argv[2]) != "--coarse")) {
+    std::fprintf(stderr, "usage: uavform_make_mesh OUT.glb [--coarse]\n");
     return 2;
   }
+  if (argc == 3) g_detail = kCoarse;
   const Mesh m = BuildAircraft();
   aiScene scene;
   scene.mRootNode = new aiNode("uavform_cessna172_0p35");

@@ -23,6 +23,16 @@ TEST(Mesh, ShippedMeshLoadsWithThePaperDimensions) {
   for (const auto& n : m.normals) ASSERT_NEAR(n.norm(), 1.0f, 1e-3f);
 }
 
+TEST(Mesh, CoarseLevelOfDetailHasTheSameDimensions) {
+  MeshData full = LoadMesh(DefaultMeshPath()), coarse = LoadMesh(DefaultMeshPath(true));
+  EXPECT_LT(coarse.indices.size() * 3, full.indices.size());
+  NormalizeMesh(full, {}, 3.048, 0.37);
+  NormalizeMesh(coarse, {}, 3.048, 0.37);
+  EXPECT_NEAR(coarse.max.x(), full.max.x(), kDimTol);
+  EXPECT_NEAR(coarse.min.x(), full.min.x(), kDimTol);
+  EXPECT_NEAR(coarse.max.y(), full.max.y(), 0.02);
+}
+
 TEST(Mesh, ObjAndPlyWrittenHereLoadAndNormalise) {
   const auto dir = test::TempDir("mesh");
   // A unit tetrahedron-ish wedge 2 m long along +z ("nose" at +z), up +y.
