@@ -233,6 +233,17 @@ bool IsRunFolder(const std::string& p) {
   return fs::is_directory(p, ec) && fs::exists(fs::path(p) / "trajectory.csv", ec);
 }
 
+// A run folder as given, or a scene simulated into one; returns Simulate's
+// exit code (0 for a folder).
+int ToRunFolder(const std::string& target, const std::optional<std::string>& out, fs::path& run_dir) {
+  if (IsRunFolder(target)) {
+    run_dir = target;
+    return 0;
+  }
+  if (fs::is_directory(target)) throw BadInput(target + " is a folder without trajectory.csv");
+  return Simulate(target, out, &run_dir);
+}
+
 int Compare(const std::string& a, const std::string& b, const render::CompareTolerance& tol, const std::optional<std::string>& diff) {
   const render::RgbImage ia = render::ReadPng(a), ib = render::ReadPng(b);
   const render::CompareResult r = render::CompareImages(ia, ib, tol);
@@ -302,12 +313,8 @@ int main(int argc, char** argv) {
   try {
     if (*sim) return Simulate(scene, out);
     if (*ren) {
-      fs::path run_dir = target;
-      if (!IsRunFolder(target)) {
-        if (fs::is_directory(target)) throw BadInput(target + " is a folder without trajectory.csv");
-        const int code = Simulate(target, rout, &run_dir);
-        if (code != 0 && code != kExitStoppedEarly) return code;
-      }
+      fs::path run_dir;
+      if (const int code = ToRunFolder(target, rout, run_dir); code != 0 && code != kExitStoppedEarly) return code;
       const fs::path out_dir = rout ? fs::path(*rout) : run_dir;
       return Render(MakeJob(rargs, run_dir, out_dir));
     }
@@ -321,12 +328,8 @@ int main(int argc, char** argv) {
     }
     if (*cmp) return Compare(cmp_a, cmp_b, tol, cmp_diff);
     if (*fig) {
-      fs::path run_dir = fig_target;
-      if (!IsRunFolder(fig_target)) {
-        if (fs::is_directory(fig_target)) throw BadInput(fig_target + " is a folder without trajectory.csv");
-        const int code = Simulate(fig_target, fig_out, &run_dir);
-        if (code != 0 && code != kExitStoppedEarly) return code;
-      }
+      fs::path run_dir;
+      if (const int code = ToRunFolder(fig_target, fig_out, run_dir); code != 0 && code != kExitStoppedEarly) return code;
       if (fig_compare && !IsRunFolder(*fig_compare)) throw BadInput(*fig_compare + " is not a run folder (no trajectory.csv)");
       return Figures(run_dir, fig_out ? fs::path(*fig_out) : run_dir, fig_formats, fig_compare);
     }

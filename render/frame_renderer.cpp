@@ -509,10 +509,10 @@ struct FrameRenderer::Impl {
     dyn.Draw(GL_TRIANGLES);
     gl.DepthMask(GL_TRUE);
 
-    if (opt.overlay) DrawOverlay(cam, t, now);
+    if (opt.overlay) DrawOverlay(cam, t);
   }
 
-  void DrawOverlay(const Camera& cam, double t, const std::vector<TrackSample>& now) {
+  void DrawOverlay(const Camera& cam, double t) {
     const GlApi& gl = Gl();
     gl.Disable(GL_DEPTH_TEST);
     const int W = opt.width, H = opt.height;
@@ -616,7 +616,6 @@ struct FrameRenderer::Impl {
     SetTint(Vector4f(1, 1, 1, 1), true);
     lines.Upload(sw.v);
     lines.Draw(GL_TRIANGLES);
-    (void)now;
     ts.Flush(W, H);
     tl.Flush(W, H);
     gl.Enable(GL_DEPTH_TEST);
