@@ -72,3 +72,31 @@ TEST(Cli, SimulateWritesTheRunFolder) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, CompareExitsZeroForAMatchAndOneForADifference) {
+  const std::string golden = std::string(UAVFORM_SOURCE_DIR) + "/tests/render/golden/";
+  const CliResult same = Exec("compare " + golden + "inertial_auto.png " + golden + "inertial_auto.png");
+  EXPECT_EQ(same.status, 0) << same.err;
+  EXPECT_NE(same.out.find("bit-identical"), std::string::npos) << same.out;
+  const fs::path diff = fs::temp_directory_path() / ("uavform_cli_diff_" + std::to_string(getpid()) + ".png");
+  const CliResult other = Exec("compare " + golden + "inertial_auto.png " + golden + "relative_slots.png --diff " + diff.string());
+  EXPECT_EQ(other.status, 1);
+  EXPECT_NE(other.out.find("MISMATCH"), std::string::npos) << other.out;
+  EXPECT_TRUE(fs::exists(diff));
+  fs::remove(diff);
+}
+
+TEST(Cli, RenderAndFiguresRefuseAFolderWithoutATrajectory) {
+  const fs::path dir = fs::temp_directory_path() / ("uavform_cli_empty_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  for (const char* cmd : {"render ", "figures "}) {
+    const CliResult r = Exec(std::string(cmd) + dir.string());
+    EXPECT_EQ(r.status, 2) << cmd;
+    EXPECT_EQ(r.err, "uavform: error: " + dir.string() + " is a folder without trajectory.csv\n") << cmd;
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
