@@ -7,6 +7,15 @@
 
 namespace uavform {
 
+const char* ToString(LimiterKind k) {
+  switch (k) {
+    case LimiterKind::kNone: return "none";
+    case LimiterKind::kClamp: return "clamp";
+    case LimiterKind::kTanh: return "tanh";
+  }
+  return "unknown";
+}
+
 Eigen::Vector3d LimitVelocityCommand(const Eigen::Vector3d& dv_mps, const VelocityLimiter& lim) {
   switch (lim.kind) {
     case LimiterKind::kNone: return dv_mps;

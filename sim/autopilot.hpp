@@ -52,6 +52,7 @@ struct ActuatorLag {
 };
 
 enum class LimiterKind { kNone, kClamp, kTanh };
+const char* ToString(LimiterKind k);  ///< "none", "clamp" or "tanh", as in scene files
 
 /// Command limiter applied per axis to Algorithm 1's dV (not in the paper):
 ///   none: dV;  clamp: clip(dV, -L, L);  tanh: L tanh(dV / L).

@@ -137,13 +137,12 @@ void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
   j["relative_frame"] = {{"origin_m", Vec(s.relative_origin_m)}, {"velocity_mps", Vec(s.cruise_velocity_mps)}};
   j["airframe"] = {{"length_m", s.airframe.length_m}, {"semi_span_m", s.airframe.semi_span_m}};
   j["scene_source"] = s.source;
-  const char* limiter = s.limiter.kind == LimiterKind::kNone ? "none" : (s.limiter.kind == LimiterKind::kClamp ? "clamp" : "tanh");
   j["settings"] = {{"q_leader", Vec(s.weights.q_leader)},     {"r_leader", Vec(s.weights.r_leader)},
                    {"q_follower", Vec(s.weights.q_follower)}, {"r_follower", Vec(s.weights.r_follower)},
                    {"c", Vec(s.weights.c)},                   {"d", Vec(s.weights.d)},
                    {"weight_scale", s.weight_scale},          {"chi0", Vec(s.sng.chi0)},
                    {"tolerance", s.sng.tolerance},            {"max_iterations", s.sng.max_iterations},
-                   {"limiter", limiter},                      {"dv_max_mps", s.limiter.dv_max_mps},
+                   {"limiter", ToString(s.limiter.kind)},                      {"dv_max_mps", s.limiter.dv_max_mps},
                    {"kp", Vec(s.gains.kp)},                   {"kd", Vec(s.gains.kd)},
                    {"actuator_tau_s", Vec(Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s))},
                    {"altitude_m", s.altitude_m},              {"cruise_velocity_mps", Vec(s.cruise_velocity_mps)}};

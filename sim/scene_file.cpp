@@ -236,7 +236,7 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
   }
   {
     TableReader t = top.Sub("limiter");
-    const std::string kind = t.String("kind", "tanh");
+    const std::string kind = t.String("kind", ToString(s.limiter.kind));
     if (kind == "none") s.limiter.kind = LimiterKind::kNone;
     else if (kind == "clamp") s.limiter.kind = LimiterKind::kClamp;
     else if (kind == "tanh") s.limiter.kind = LimiterKind::kTanh;
