@@ -18,6 +18,11 @@ find_package(CLI11 2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 reports a false -Wrestrict overlap inside std::string's operator+
+# ("text" + std::string) at -O2 (GCC bug 105329); nothing in our code aliases.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
 
 # The built-in default scene is scenes/paper_hexagon.toml, compiled in.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenes/paper_hexagon.toml UAVFORM_PAPER_SCENE)
