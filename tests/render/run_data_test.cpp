@@ -37,7 +37,7 @@ TEST(RunData, ReadsAHandWrittenRunAndInterpolates) {
 
 TEST(RunData, HeadingInterpolatesAcrossTheWrap) {
   UavTrack t;
-  t.samples = {{0.0, {}, 30, 0, 3.1, 0, 0, 0}, {1.0, {}, 30, 0, -3.1, 0, 0, 0}};
+  t.samples = {{0.0, Eigen::Vector3d::Zero(), 30, 0, 3.1, 0, 0, 0}, {1.0, Eigen::Vector3d::Zero(), 30, 0, -3.1, 0, 0, 0}};
   // Halfway between 3.1 and -3.1 the short way round is pi, not 0.
   EXPECT_NEAR(std::abs(SampleAt(t, 0.5).psi_rad), M_PI, 1e-9);
 }
