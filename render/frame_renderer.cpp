@@ -267,6 +267,16 @@ struct FrameRenderer::Impl {
     scale_mesh = opt.mesh_scale > 0 ? opt.mesh_scale
                  : chase           ? 1.0
                                    : std::max(1.0, std::round(fraction * extent / run.length_m));
+    if (opt.mesh_scale <= 0 && view == View::kRelative && !run.slots_m.empty()) {
+      // In the relative view neighbours in the target shape must not overlap:
+      // the span stays below 60 % of the closest pair of slots (the leader at 0).
+      double spacing = 1e300;
+      for (size_t i = 0; i < run.slots_m.size(); ++i) {
+        spacing = std::min(spacing, run.slots_m[i].norm());
+        for (size_t j = i + 1; j < run.slots_m.size(); ++j) spacing = std::min(spacing, (run.slots_m[i] - run.slots_m[j]).norm());
+      }
+      scale_mesh = std::min(scale_mesh, std::max(1.0, std::floor(0.6 * spacing / (2 * run.semi_span_m))));
+    }
     formation_radius = 10.0;
     for (const auto& d : run.slots_m) formation_radius = std::max(formation_radius, d.norm());
     tube_radius = static_cast<float>(chase ? 0.004 * formation_radius : 0.0018 * extent);
