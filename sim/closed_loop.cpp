@@ -166,7 +166,8 @@ SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
   // Absolute tolerances: rtol times a typical size per component. The
   // actuator outputs get 100x looser ones (1e-5 rad, 0.01 N at rtol 1e-6):
   // their errors reach the flight path only through V, gamma and psi, which
-  // stay under the tight ones, and this halves the steps in manoeuvres.
+  // stay under the tight ones. On the paper scenario this cut the run time
+  // by about 40 % (161 ms to 99 ms for 40 s when measured).
   const double typical[kStatesPerUav] = {100.0, 100.0, 100.0, cruise_speed, 0.1, 0.1, 1e4, 10.0, 10.0};
   std::vector<double> abstol(y.size());
   for (size_t i = 0; i < y.size(); ++i) abstol[i] = s.rtol * typical[i % kStatesPerUav];
