@@ -18,23 +18,14 @@ using render::UavTrack;
 
 constexpr double kDeg = 180.0 / M_PI;
 
-Eigen::Vector3f ColorOf(const RunData& run, size_t i) {
-  if (run.uavs[i].leader) return {render::kLeaderColor[0], render::kLeaderColor[1], render::kLeaderColor[2]};
-  int k = 0;
-  for (size_t j = 0; j < i; ++j) k += !run.uavs[j].leader;
-  return render::FollowerColor(k);
-}
-
 std::string LabelOf(const UavTrack& u) { return u.leader ? u.id + " (leader)" : u.id + " (slot " + std::to_string(u.slot) + ")"; }
 
-Eigen::Vector3d Relative(const RunData& run, const TrackSample& s) {
-  return s.position_m - (run.relative_origin_m + s.t_s * run.relative_velocity_mps);
-}
+Eigen::Vector3d Relative(const RunData& run, const TrackSample& s) { return render::RelativePosition(run, s.position_m, s.t_s); }
 
 Series Make(const RunData& run, size_t i, const std::function<double(const TrackSample&)>& f) {
   Series s;
   s.label = LabelOf(run.uavs[i]);
-  s.color = ColorOf(run, i);
+  s.color = render::UavColors(run)[i];
   for (const auto& x : run.uavs[i].samples) {
     s.x.push_back(x.t_s);
     s.y.push_back(f(x));
@@ -245,11 +236,12 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     p.equal_aspect = true;
     const TrackSample& l0 = run.uavs[li].samples.front();
     const Eigen::Vector3d lrel0 = Relative(run, l0);
+    const std::vector<Eigen::Vector3f> colors = render::UavColors(run);
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       const auto& u = run.uavs[i];
       Series path;
       path.label = LabelOf(u);
-      path.color = ColorOf(run, i);
+      path.color = colors[i];
       for (const auto& s : u.samples) {
         const Eigen::Vector3d r = Relative(run, s);
         path.x.push_back(r.x());

@@ -195,10 +195,7 @@ struct FrameRenderer::Impl {
   Impl(const RunData& r, const MeshData& mesh, View v, const RenderOptions& o)
       : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples) {
     // Colours: leader near black, followers by order of appearance.
-    int k = 0;
-    for (const auto& u : run.uavs) {
-      colors.push_back(u.leader ? Vector3f(kLeaderColor[0], kLeaderColor[1], kLeaderColor[2]) : FollowerColor(k++));
-    }
+    colors = UavColors(run);
     // Mesh (static).
     Geometry g;
     for (size_t i = 0; i < mesh.positions.size(); ++i) g.Add(mesh.positions[i], mesh.normals[i], Vector4f(1, 1, 1, 1));
@@ -225,8 +222,7 @@ struct FrameRenderer::Impl {
   // Real coordinates of a sample in this view (m): inertial, or relative to
   // the frame moving at the cruise velocity.
   Vector3d Real(const Vector3d& p, double t) const {
-    if (view == View::kInertial) return p;
-    return p - (run.relative_origin_m + t * run.relative_velocity_mps);
+    return view == View::kInertial ? p : RelativePosition(run, p, t);
   }
   Vector3f Display(const Vector3d& real) const {
     const Vector3d d = real - center;

@@ -7,6 +7,9 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <vector>
+
+#include "render/run_data.hpp"
 
 namespace uavform::render {
 
@@ -21,6 +24,16 @@ inline constexpr std::array<float, 3> kLeaderColor{0.13f, 0.13f, 0.15f};
 inline Eigen::Vector3f FollowerColor(int k) {
   const auto& c = kFollowerPalette[static_cast<size_t>(k) % kFollowerPalette.size()];
   return {c[0], c[1], c[2]};
+}
+
+/// Colour of every UAV of a run, in run.uavs order.
+inline std::vector<Eigen::Vector3f> UavColors(const RunData& run) {
+  std::vector<Eigen::Vector3f> c;
+  int k = 0;
+  for (const auto& u : run.uavs) {
+    c.push_back(u.leader ? Eigen::Vector3f(kLeaderColor[0], kLeaderColor[1], kLeaderColor[2]) : FollowerColor(k++));
+  }
+  return c;
 }
 
 }  // namespace uavform::render

@@ -197,6 +197,10 @@ RunData LoadRunFolder(const std::filesystem::path& dir) {
   return run;
 }
 
+Eigen::Vector3d RelativePosition(const RunData& run, const Eigen::Vector3d& p, double t) {
+  return p - (run.relative_origin_m + t * run.relative_velocity_mps);
+}
+
 TrackSample SampleAt(const UavTrack& track, double t) {
   const auto& s = track.samples;
   if (t <= s.front().t_s) return s.front();

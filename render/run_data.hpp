@@ -57,6 +57,10 @@ RunData LoadTrajectoryCsv(const std::filesystem::path& csv);
 /// trajectory.csv plus, when present, summary.json and w.csv.
 RunData LoadRunFolder(const std::filesystem::path& dir);
 
+/// Position relative to the frame moving at the cruise velocity:
+/// p - (relative_origin_m + t relative_velocity_mps).
+Eigen::Vector3d RelativePosition(const RunData& run, const Eigen::Vector3d& p_m, double t_s);
+
 /// Linear interpolation in time (angles unwrapped), clamped to the track's span.
 TrackSample SampleAt(const UavTrack& track, double t_s);
 /// w at t (linear; zero vector when the run has no w.csv).
