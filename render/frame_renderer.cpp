@@ -187,6 +187,7 @@ struct FrameRenderer::Impl {
   double k_stretch = 1;
   double scale_mesh = 1;
   Vector3f box_lo, box_hi;  // display coordinates
+  Vector3d real_lo, real_hi;  // the same box in real metres of this view
   float floor_z = 0;
   double grid_step_x = 1, grid_step_y = 1, grid_step_z = 1;
   float tube_radius = 0.1f;
@@ -282,6 +283,8 @@ struct FrameRenderer::Impl {
     grid_step_x = NiceStep(ext.x(), 8);
     grid_step_y = NiceStep(ext.y(), view == View::kInertial ? 4 : 6);
     grid_step_z = NiceStep(ext.z(), 4);
+    real_lo = lo;
+    real_hi = hi;
     BuildStaticLines(lo, hi);
   }
 
@@ -529,28 +532,27 @@ struct FrameRenderer::Impl {
     const float lh = static_cast<float>(atlas_small.line_height);
 
     // Tick labels along the axes (real metres).
-    auto real_lo = [&](int a) { return center[a] + (a == 0 ? box_lo.x() : (a == 1 ? box_lo.y() : box_lo.z())) / (a == 0 ? 1 : k_stretch); };
-    auto real_hi = [&](int a) { return center[a] + (a == 0 ? box_hi.x() : (a == 1 ? box_hi.y() : box_hi.z())) / (a == 0 ? 1 : k_stretch); };
+    const Vector3d& lo = real_lo;
+    const Vector3d& hi = real_hi;
     const double steps[3] = {grid_step_x, grid_step_y, grid_step_z};
     const char* names[3] = {"x (m)", "y (m)", "z (m)"};
     for (int a = 0; a < 3; ++a) {
-      const double lo = real_lo(a), hi = real_hi(a), st = steps[a];
+      // Ticks run along the front edge (x), the left edge (y) and the back-left corner (z).
+      const Vector3d base(lo.x(), a == 2 ? hi.y() : lo.y(), 0);
+      const double st = steps[a];
       Eigen::Vector2f px;
-      for (double v = std::ceil(lo / st) * st; v <= hi + 1e-9; v += st) {
-        Vector3d q(real_lo(0), real_lo(1), 0);
-        if (a == 1) q.x() = real_lo(0);
-        if (a == 2) q.y() = real_hi(1);
+      for (double v = std::ceil(lo[a] / st) * st; v <= hi[a] + 1e-9; v += st) {
+        Vector3d q = base;
         q[a] = v;
         Vector3f d = Display(q);
         if (a != 2) d.z() = floor_z;
         if (Project(cam.view_proj, d, W, H, px)) {
           const float dx = a == 2 ? -8.0f : 0.0f, dy = a == 2 ? 0.35f * lh : (a == 0 ? 1.1f * lh : 0.9f * lh);
-          ts.Add(FormatTick(v, st), px.x() + dx, px.y() + dy, faint, a == 2 ? 1.0f : (a == 1 ? 1.0f : 0.5f));
+          ts.Add(FormatTick(v, st), px.x() + dx, px.y() + dy, faint, a == 0 ? 0.5f : 1.0f);
         }
       }
-      Vector3d q(0.5 * (real_lo(0) + real_hi(0)), real_lo(1), 0);
-      if (a == 1) q = Vector3d(real_lo(0), 0.5 * (real_lo(1) + real_hi(1)), 0);
-      if (a == 2) q = Vector3d(real_lo(0), real_hi(1), real_hi(2));
+      Vector3d q = base;
+      q[a] = a == 2 ? hi.z() : 0.5 * (lo[a] + hi[a]);
       Vector3f d = Display(q);
       if (a != 2) d.z() = floor_z;
       if (Project(cam.view_proj, d, W, H, px)) {
