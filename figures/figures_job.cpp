@@ -1,5 +1,6 @@
 #include "figures/figures_job.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -27,11 +28,14 @@ FiguresReport RunFiguresJob(const FiguresJob& job) {
   fs::create_directories(fig_dir, ec);
   if (ec) throw std::runtime_error("cannot create output folder " + fig_dir.string() + ": " + ec.message());
   FiguresReport rep;
+  // The report shows the PNGs when they were drawn, else the SVGs (a PDF cannot be an <img>).
+  auto drawn = [&](Format f) { return std::find(job.formats.begin(), job.formats.end(), f) != job.formats.end(); };
+  const std::string shown = drawn(Format::kPng) ? ".png" : (drawn(Format::kSvg) ? ".svg" : "");
   std::vector<std::string> rel;
   for (const Figure& f : figs) {
     for (const auto& p : PlotFigure(f, fig_dir, job.formats, job.plot)) {
       rep.files.push_back(p);
-      if (p.extension() == (job.formats.front() == Format::kSvg ? ".svg" : ".png")) rel.push_back("figures/" + p.filename().string());
+      if (p.extension() == shown) rel.push_back("figures/" + p.filename().string());
     }
   }
   if (!job.compare_dir) {
