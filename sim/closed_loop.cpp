@@ -143,13 +143,17 @@ SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
   double held_delta_chi = 0, held_hjb = 0;
 
   const Eigen::Vector3d tau(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s);
+  // The airframe's rate and the autopilot's command for UAV u in state yy.
+  auto evaluate = [&](std::span<const double> yy, int u, UavStateRate& rate) {
+    const UavState st = StateOf(yy, u);
+    rate = Dynamics(st, InputOf(yy, u), s.airframe, env);
+    return AutopilotCommand(st, rate, target[u], cruise_speed, trim_input, s.gains, s.limits);
+  };
   auto rhs = [&](double, std::span<const double> yy, std::span<double> ydot) {
     for (int u = 0; u < n; ++u) {
-      const UavState st = StateOf(yy, u);
       const UavInput in = InputOf(yy, u);
-      const UavStateRate rate = Dynamics(st, in, s.airframe, env);
-      const AutopilotOutput cmd =
-          AutopilotCommand(st, rate, target[u], cruise_speed, trim_input, s.gains, s.limits);
+      UavStateRate rate;
+      const AutopilotOutput cmd = evaluate(yy, u, rate);
       double* d = ydot.data() + u * kStatesPerUav;
       d[0] = rate.dx_mps;
       d[1] = rate.dy_mps;
@@ -252,9 +256,8 @@ SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
       }
       // Input saturation at this sample, with the new targets.
       for (int u = 0; u < n; ++u) {
-        const UavState st = StateOf(y, u);
-        const UavStateRate rate = Dynamics(st, InputOf(y, u), s.airframe, env);
-        saturated_count += AutopilotCommand(st, rate, target[u], cruise_speed, trim_input, s.gains, s.limits).saturated;
+        UavStateRate rate;
+        saturated_count += evaluate(y, u, rate).saturated;
         ++saturation_checks;
       }
       if (next_control > 0) {
