@@ -19,12 +19,17 @@ Scenario Scene(const char* name) {
 void BM_PaperScenario40s(benchmark::State& state) {
   Scenario s = Scene("paper_hexagon");
   s.t_end_s = 40.0;
+  long steps = 0, rhs = 0;
   for (auto _ : state) {
     SimulationResult r = RunClosedLoop(s);
     benchmark::DoNotOptimize(r.w_m2.back());
+    steps = r.cvode_steps;
+    rhs = r.rhs_evals;
   }
   state.counters["sim_s_per_wall_s"] =
       benchmark::Counter(40.0 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["cvode_steps"] = static_cast<double>(steps);
+  state.counters["rhs_evals"] = static_cast<double>(rhs);
 }
 BENCHMARK(BM_PaperScenario40s)->Unit(benchmark::kMillisecond);
 

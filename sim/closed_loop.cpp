@@ -51,18 +51,20 @@ FormationError ErrorOf(const Roles& roles, const std::vector<Eigen::Vector3d>& p
 }
 
 // Checks the envelope where the model holds; returns an empty string if fine.
+// Called at every output sample, so the stream is only built for a message.
 std::string EnvelopeViolation(const Scenario& s, const UavState& st, const UavInput& in) {
-  std::ostringstream m;
   const double vals[] = {st.x_m, st.y_m, st.z_m, st.V_mps, st.gamma_rad, st.psi_rad,
                          in.thrust_N, in.alpha_rad, in.sigma_rad};
   for (double v : vals) {
     if (!std::isfinite(v)) return "the state is no longer finite";
   }
   if (st.V_mps < s.v_min_mps) {
+    std::ostringstream m;
     m << "airspeed " << st.V_mps << " m/s fell below v_min_mps = " << s.v_min_mps;
     return m.str();
   }
   if (std::abs(st.gamma_rad) > s.gamma_max_rad) {
+    std::ostringstream m;
     m << "flight-path inclination " << RadToDeg(st.gamma_rad) << " deg exceeds gamma_max_deg = "
       << RadToDeg(s.gamma_max_rad) << " (the point-mass model is singular at 90 deg)";
     return m.str();

@@ -1,5 +1,7 @@
 #include "sim/cvode_integrator.hpp"
 
+#include "sim/cvode_vector_ops.hpp"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -99,6 +101,7 @@ CvodeIntegrator::CvodeIntegrator(int n, Rhs rhs, const CvodeOptions& options, do
   m.ctx.reset(ctx);
   m.y.reset(N_VNew_Serial(n, ctx));
   if (!m.y) throw IntegratorError("CvodeIntegrator: N_VNew_Serial failed");
+  InstallFastSerialOps(m.y.get());  // every vector CVODE clones from y inherits them
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m.y.get()));
   const bool bdf = options.method == CvodeMethod::kBdf;
   if (bdf) {
@@ -122,6 +125,7 @@ CvodeIntegrator::CvodeIntegrator(int n, Rhs rhs, const CvodeOptions& options, do
     }
     m.abstol.reset(N_VNew_Serial(n, ctx));
     if (!m.abstol) throw IntegratorError("CvodeIntegrator: N_VNew_Serial failed");
+    InstallFastSerialOps(m.abstol.get());
     std::copy(options.abs_tol.begin(), options.abs_tol.end(), N_VGetArrayPointer(m.abstol.get()));
     m.Check(CVodeSVtolerances(mem, options.rtol, m.abstol.get()), "CVodeSVtolerances");
   } else {
@@ -141,13 +145,13 @@ CvodeIntegrator::~CvodeIntegrator() = default;
 
 void CvodeIntegrator::Reset(double t0, std::span<const double> y0) {
   Impl& m = *impl_;
-  // Start from the last step size instead of CVODE's initial-step estimate,
-  // which costs several right-hand sides and norms per restart.
-  sunrealtype h_last = 0;
-  CVodeGetCurrentStep(m.mem.get(), &h_last);
+  // CVODE estimates the first step again. Starting from the last step size
+  // instead was measured 4 % slower on the paper scenario (24 099 right-hand
+  // sides in 40 s against 21 869), because the step before a stop time is
+  // shortened to land on it and the next interval then starts too small or,
+  // after a quiet interval, too large and fails its error test.
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m.y.get()));
   m.Check(CVodeReInit(m.mem.get(), t0, m.y.get()), "CVodeReInit");
-  if (h_last > 0) m.Check(CVodeSetInitStep(m.mem.get(), h_last), "CVodeSetInitStep");
 }
 
 void CvodeIntegrator::AdvanceTo(double t_stop, std::span<double> y) {

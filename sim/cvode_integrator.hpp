@@ -5,7 +5,9 @@
 ///    for non-stiff problems; no Jacobian, no linear algebra.
 ///  - kBdf: BDF with Newton and a banded direct linear solver (difference-
 ///    quotient band Jacobian), for stiff problems.
-/// SUNDIALS headers stay in the .cpp.
+/// SUNDIALS headers stay in the .cpp. The state vector is SUNDIALS' serial
+/// N_Vector with uavform's compiled kernels in its operation table
+/// (sim/cvode_vector_ops.hpp): Debian's serial kernels are unoptimised.
 ///
 /// Call order inside (SUNDIALS examples, cv_kpr.cpp): SUNContext -> N_Vector
 /// -> SUNBandMatrix -> SUNLinSol_Band -> CVodeCreate -> CVodeInit ->
@@ -50,7 +52,8 @@ class CvodeIntegrator {
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
-  /// Restarts at (t0, y0) after a discontinuity of the right-hand side.
+  /// Restarts at (t0, y0) after a discontinuity of the right-hand side
+  /// (CVodeReInit: order 1, CVODE's own estimate of the first step).
   void Reset(double t0, std::span<const double> y0);
 
   /// Integrates to t_stop exactly (CVodeSetStopTime) and writes y(t_stop).

@@ -7,22 +7,28 @@
 namespace uavform {
 namespace {
 
-// One axis of the game: scalar data for the leader and n followers.
+// One axis of the game: scalar data for the leader and n followers, with the
+// coefficients of the policies (29)-(30), which do not change while
+// Algorithm 1 iterates on the costates:
+//   dV0 = g0 chi0 + sum_j gf_j chi_j,   dVj = -d dV0 - hf_j chi_j
+// with g0 = (d sum_j b_j - b0) / (2 k^2 r0), gf_j = c b_j / (2 k rf),
+// hf_j = b_j / (2 rf).
 struct AxisGame {
   double w = 0, b0 = 0;
-  const std::vector<Eigen::Vector3d>* bf = nullptr;  // follower b_j, read at component a
-  int a = 0;
-  double q0 = 0, r0 = 0, qf = 0, rf = 0, c = 0, d = 0, k = 0;
   int n = 0;
-  double b(int j) const { return (*bf)[j][a]; }
+  double q0 = 0, r0 = 0, qf = 0, rf = 0, c = 0, d = 0, k = 0;
+  double g0 = 0;
+  double leader_state_cost = 0, follower_state_cost = 0;  // q w^2 / 2
+  std::vector<double> coef;  // b_j, gf_j, hf_j, n each
+  const double* b() const { return coef.data(); }
+  const double* gf() const { return coef.data() + n; }
+  const double* hf() const { return coef.data() + 2 * n; }
 };
 
-AxisGame MakeAxisGame(const FormationError& f, const GameWeights& g, int a) {
-  AxisGame ag;
-  ag.a = a;
+// Fills ag for axis a, reusing its storage.
+void MakeAxisGame(const FormationError& f, const GameWeights& g, int a, AxisGame& ag) {
   ag.w = f.w_m2[a];
   ag.b0 = f.b_leader_m[a];
-  ag.bf = &f.b_follower_m;
   ag.n = static_cast<int>(f.b_follower_m.size());
   ag.q0 = g.q_leader[a];
   ag.r0 = g.r_leader[a];
@@ -31,18 +37,29 @@ AxisGame MakeAxisGame(const FormationError& f, const GameWeights& g, int a) {
   ag.c = g.c[a];
   ag.d = g.d[a];
   ag.k = 1.0 - ag.n * ag.c * ag.d;
-  return ag;
+  ag.coef.resize(3 * static_cast<size_t>(ag.n));
+  double* b = ag.coef.data();
+  double* gf = b + ag.n;
+  double* hf = b + 2 * ag.n;
+  double sum_b = 0;
+  for (int j = 0; j < ag.n; ++j) {
+    b[j] = f.b_follower_m[j][a];
+    sum_b += b[j];
+    gf[j] = 0.5 * ag.c * b[j] / (ag.rf * ag.k);
+    hf[j] = 0.5 * b[j] / ag.rf;
+  }
+  ag.g0 = 0.5 * (ag.d * sum_b - ag.b0) / (ag.k * ag.r0 * ag.k);
+  ag.leader_state_cost = 0.5 * ag.q0 * ag.w * ag.w;
+  ag.follower_state_cost = 0.5 * ag.qf * ag.w * ag.w;
 }
 
-// Policies (29)-(30) on one axis. dvf is resized by the caller.
+// Policies (29)-(30) on one axis. dvf holds n entries.
 double AxisPolicies(const AxisGame& ag, double chi0, const double* chif, double* dvf) {
-  double sum_bd = 0, sum_cb_chi = 0;
-  for (int j = 0; j < ag.n; ++j) {
-    sum_bd += ag.b(j) * ag.d;
-    sum_cb_chi += ag.c * ag.b(j) * chif[j] / ag.rf;
-  }
-  const double dv0 = 0.5 * (sum_bd - ag.b0) * chi0 / (ag.k * ag.r0 * ag.k) + 0.5 * sum_cb_chi / ag.k;
-  for (int j = 0; j < ag.n; ++j) dvf[j] = -ag.d * dv0 - 0.5 * ag.b(j) * chif[j] / ag.rf;
+  const double* gf = ag.gf();
+  const double* hf = ag.hf();
+  double dv0 = ag.g0 * chi0;
+  for (int j = 0; j < ag.n; ++j) dv0 += gf[j] * chif[j];
+  for (int j = 0; j < ag.n; ++j) dvf[j] = -ag.d * dv0 - hf[j] * chif[j];
   return dv0;
 }
 
@@ -55,9 +72,10 @@ AxisRates AxisRate(const AxisGame& ag, double dv0, const double* dvf) {
   AxisRates r;
   r.f = ag.b0 * dv0;
   r.scale = std::abs(ag.b0 * dv0);
+  const double* b = ag.b();
   for (int j = 0; j < ag.n; ++j) {
-    r.f += ag.b(j) * dvf[j];
-    r.scale += std::abs(ag.b(j) * dvf[j]);
+    r.f += b[j] * dvf[j];
+    r.scale += std::abs(b[j] * dvf[j]);
   }
   return r;
 }
@@ -65,12 +83,12 @@ AxisRates AxisRate(const AxisGame& ag, double dv0, const double* dvf) {
 double LeaderUtility(const AxisGame& ag, double dv0, const double* dvf) {
   double u = dv0;
   for (int j = 0; j < ag.n; ++j) u += ag.c * dvf[j];
-  return 0.5 * ag.q0 * ag.w * ag.w + ag.r0 * u * u;
+  return ag.leader_state_cost + ag.r0 * u * u;
 }
 
 double FollowerUtility(const AxisGame& ag, double dv0, double dvj) {
   const double v = dvj + ag.d * dv0;
-  return 0.5 * ag.qf * ag.w * ag.w + ag.rf * v * v;
+  return ag.follower_state_cost + ag.rf * v * v;
 }
 
 }  // namespace
@@ -98,8 +116,9 @@ SngPolicy EvaluatePolicies(const FormationError& f, const GameWeights& g, const 
   SngPolicy p;
   p.dv_follower_mps.assign(n, Eigen::Vector3d::Zero());
   std::vector<double> chif(n), dvf(n);
+  AxisGame ag;
   for (int a = 0; a < 3; ++a) {
-    const AxisGame ag = MakeAxisGame(f, g, a);
+    MakeAxisGame(f, g, a, ag);
     for (int j = 0; j < n; ++j) chif[j] = chi_follower[j][a];
     p.dv_leader_mps[a] = AxisPolicies(ag, chi_leader[a], chif.data(), dvf.data());
     for (int j = 0; j < n; ++j) p.dv_follower_mps[j][a] = dvf[j];
@@ -112,8 +131,9 @@ Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const
   Utilities u;
   u.follower.assign(n, Eigen::Vector3d::Zero());
   std::vector<double> dvf(n);
+  AxisGame ag;
   for (int a = 0; a < 3; ++a) {
-    const AxisGame ag = MakeAxisGame(f, g, a);
+    MakeAxisGame(f, g, a, ag);
     for (int j = 0; j < n; ++j) dvf[j] = p.dv_follower_mps[j][a];
     u.leader[a] = LeaderUtility(ag, p.dv_leader_mps[a], dvf.data());
     for (int j = 0; j < n; ++j) u.follower[j][a] = FollowerUtility(ag, p.dv_leader_mps[a], dvf[j]);
@@ -129,8 +149,9 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
   res.chi_leader = s.chi0;
   res.converged = true;
   std::vector<double> chif(n), chif_next(n), dvf(n), dvf_next(n);
+  AxisGame ag;
   for (int a = 0; a < 3; ++a) {
-    const AxisGame ag = MakeAxisGame(f, g, a);
+    MakeAxisGame(f, g, a, ag);
     if (!(ag.w > kAtRestW_m2) || n == 0) {
       res.axis_status[a] = AxisStatus::kAtRest;
       continue;

@@ -7,13 +7,15 @@ add_executable(uavform_sim_tests
   sim/autopilot_test.cpp
   sim/closed_loop_test.cpp
   sim/cvode_integrator_test.cpp
+  sim/cvode_vector_ops_test.cpp
   sim/formation_test.cpp
   sim/run_output_test.cpp
   sim/scene_file_test.cpp
   sim/sng_test.cpp
   app/cli_test.cpp
 )
-target_link_libraries(uavform_sim_tests PRIVATE uavform_sim GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(uavform_sim_tests PRIVATE uavform_sim GTest::gtest_main nlohmann_json::nlohmann_json
+                      SUNDIALS::nvecserial_shared)
 target_compile_definitions(uavform_sim_tests PRIVATE
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UAVFORM_EXE="$<TARGET_FILE:uavform>")

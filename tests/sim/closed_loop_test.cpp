@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/units.hpp"
@@ -110,6 +111,27 @@ TEST_F(PaperHexagon, FiniteDifferenceOfWMatchesSumOfBTimesDeltaV) {
     }
   }
   RecordProperty("worst_abs_error_m2ps", std::to_string(worst));
+}
+
+TEST_F(PaperHexagon, DefaultToleranceAgreesWithATightIntegration) {
+  // The same scenario integrated at rtol = 1e-10 is the reference. With the
+  // default 1e-6 the positions stayed within 1.7 cm of it over the 60 s
+  // (the saturated leader amplifies integration error: the commands switch
+  // sign on it), and the convergence time was the same sample.
+  Scenario tight = *scene_;
+  tight.rtol = 1e-10;
+  const SimulationResult ref = RunClosedLoop(tight);
+  const SimulationResult& r = *result_;
+  ASSERT_EQ(ref.samples.size(), r.samples.size());
+  double worst_m = 0;
+  for (size_t i = 0; i < r.samples.size(); ++i) {
+    const UavState &a = r.samples[i].state, &b = ref.samples[i].state;
+    worst_m = std::max({worst_m, std::abs(a.x_m - b.x_m), std::abs(a.y_m - b.y_m), std::abs(a.z_m - b.z_m)});
+  }
+  RecordProperty("worst_position_difference_m", std::to_string(worst_m));
+  EXPECT_LT(worst_m, 0.05);
+  ASSERT_TRUE(ref.t_converged_s && r.t_converged_s);
+  EXPECT_NEAR(*r.t_converged_s, *ref.t_converged_s, 1.0 / scene_->control_rate_hz + 1e-9);
 }
 
 TEST(ClosedLoop, PaperLiteralSettingsRunWithoutCrashing) {
