@@ -30,6 +30,10 @@ configure_file(cmake/builtin_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/
 configure_file(cmake/uavform_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/uavform_version.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scenes/paper_hexagon.toml)
 
+# --- io/: writing files atomically, shared by sim/, render/ and figures/ ---
+add_library(uavform_io STATIC io/atomic_write.cpp)
+target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # --- sim/: dynamics, assignment, game, controller, closed loop, scene files ---
 add_library(uavform_sim STATIC
   sim/airframe.cpp
@@ -49,7 +53,7 @@ add_library(uavform_sim STATIC
 target_include_directories(uavform_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(uavform_sim
   PUBLIC Eigen3::Eigen
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 
@@ -83,7 +87,7 @@ target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(uavform_render PRIVATE UAVFORM_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 target_link_libraries(uavform_render
   PUBLIC Eigen3::Eigen uavform_run_data
-  PRIVATE PkgConfig::OSMESA PkgConfig::EGL assimp::assimp PNG::PNG Freetype::Freetype
+  PRIVATE uavform_io PkgConfig::OSMESA PkgConfig::EGL assimp::assimp PNG::PNG Freetype::Freetype
           nlohmann_json::nlohmann_json Threads::Threads)
 
 # The mesh generator; its output, assets/cessna172_0p35.glb, is committed.
@@ -99,7 +103,7 @@ add_library(uavform_figures STATIC
   figures/report.cpp
 )
 target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_figures PUBLIC uavform_run_data PRIVATE PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
+target_link_libraries(uavform_figures PUBLIC uavform_run_data PRIVATE uavform_io PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
 
 # --- app/: the uavform executable ---
 add_executable(uavform app/main.cpp app/progress.cpp)

@@ -1,5 +1,7 @@
 #include "figures/figure_plot.hpp"
 
+#include "io/atomic_write.hpp"
+
 #include <plplot/plstream.h>
 
 #include <algorithm>
@@ -162,26 +164,25 @@ std::vector<fs::path> PlotFigure(const Figure& f, const fs::path& dir, const std
   std::vector<fs::path> written;
   for (Format fmt : formats) {
     const fs::path path = dir / (f.name + "." + Extension(fmt));
-    const fs::path tmp = dir / ("." + f.name + ".tmp." + Extension(fmt));
-    {
-      plstream pls;
-      pls.sdev(fmt == Format::kPng ? "pngcairo" : (fmt == Format::kSvg ? "svgcairo" : "pdfcairo"));
-      pls.sfnam(tmp.c_str());
-      const bool vector = fmt != Format::kPng;
-      pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, vector ? opt.vector_height : opt.png_height, 0, 0);
-      pls.scmap0n(256);
-      pls.scolbg(255, 255, 255);
-      pls.scol0(kAxisColor, 30, 30, 36);
-      pls.init();
-      pls.adv(0);
-      Draw(pls, f, vector);
-    }  // ~plstream ends the page and closes the file
-    std::error_code ec;
-    if (!fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0) {
-      throw std::runtime_error("PlotFigure(): PLplot wrote nothing to " + tmp.string());
-    }
-    fs::rename(tmp, path, ec);
-    if (ec) throw std::runtime_error("PlotFigure(): cannot rename " + tmp.string() + ": " + ec.message());
+    io::WriteAtomically(path, "PlotFigure(" + f.name + ")", [&](const fs::path& tmp) {
+      {
+        plstream pls;
+        pls.sdev(fmt == Format::kPng ? "pngcairo" : (fmt == Format::kSvg ? "svgcairo" : "pdfcairo"));
+        pls.sfnam(tmp.c_str());
+        const bool vector = fmt != Format::kPng;
+        pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, vector ? opt.vector_height : opt.png_height, 0, 0);
+        pls.scmap0n(256);
+        pls.scolbg(255, 255, 255);
+        pls.scol0(kAxisColor, 30, 30, 36);
+        pls.init();
+        pls.adv(0);
+        Draw(pls, f, vector);
+      }  // ~plstream ends the page and closes the file
+      std::error_code ec;
+      if (!fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0) {
+        throw std::runtime_error("PlotFigure(): PLplot wrote nothing to " + tmp.string());
+      }
+    });
     written.push_back(path);
   }
   return written;

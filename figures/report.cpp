@@ -1,5 +1,7 @@
 #include "figures/report.hpp"
 
+#include "io/atomic_write.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -28,16 +30,6 @@ std::string Fmt(const char* f, double v) {
 }
 std::string Vec3(const double* v, const char* f = "%.2f") {
   return "[" + Fmt(f, v[0]) + ", " + Fmt(f, v[1]) + ", " + Fmt(f, v[2]) + "]";
-}
-
-void WriteAtomic(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
 }
 
 std::string Html(const std::string& s) {
@@ -157,7 +149,7 @@ void WriteReport(const render::RunData& run, const fs::path& dir, const std::vec
   md << "\n## Figures\n\n";
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
   md << "## Reproduce\n\n```sh\n" << reproduce << "\n```\n";
-  WriteAtomic(dir / "report.md", md.str());
+  io::WriteFileAtomic(dir / "report.md", md.str(), "WriteReport()");
 
   std::ostringstream h;
   h << "<!doctype html>\n<html lang=en><meta charset=utf-8><title>uavform: " << Html(scene) << "</title>\n"
@@ -188,7 +180,7 @@ void WriteReport(const render::RunData& run, const fs::path& dir, const std::vec
   h << "<h2>Figures</h2>\n";
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
   h << "<h2>Reproduce</h2>\n<pre>" << Html(reproduce) << "</pre>\n</html>\n";
-  WriteAtomic(dir / "report.html", h.str());
+  io::WriteFileAtomic(dir / "report.html", h.str(), "WriteReport()");
 }
 
 }  // namespace uavform::figures

@@ -1,5 +1,7 @@
 #include "render/png_io.hpp"
 
+#include "io/atomic_write.hpp"
+
 #include <png.h>
 
 #include <cerrno>
@@ -28,9 +30,8 @@ void PngWarning(png_structp, png_const_charp) {}
 }  // namespace
 
 void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngOptions& opt) {
-  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
   const std::string where = "WritePng(" + path.string() + ")";
-  {
+  io::WriteAtomically(path, where, [&](const std::filesystem::path& tmp) {
     std::unique_ptr<FILE, FileCloser> f(std::fopen(tmp.c_str(), "wb"));
     if (!f) throw std::runtime_error(where + ": cannot open " + tmp.string() + ": " + std::strerror(errno));
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning);
@@ -41,35 +42,20 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
       ~Guard() { png_destroy_write_struct(p, i); }
     } guard{&png, &info};
     if (!png || !info) throw std::runtime_error(where + ": out of memory");
-    try {
-      png_init_io(png, f.get());
-      png_set_compression_level(png, opt.zlib_level);
-      png_set_filter(png, 0, opt.filter_up ? PNG_FILTER_UP : PNG_ALL_FILTERS);
-      png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                   PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-      png_write_info(png, info);
-      for (int y = 0; y < img.height; ++y) {
-        png_write_row(png, img.rgb.data() + static_cast<size_t>(y) * img.width * 3);
-      }
-      png_write_end(png, nullptr);
-    } catch (...) {
-      f.reset();
-      std::remove(tmp.c_str());
-      throw;
+    png_init_io(png, f.get());
+    png_set_compression_level(png, opt.zlib_level);
+    png_set_filter(png, 0, opt.filter_up ? PNG_FILTER_UP : PNG_ALL_FILTERS);
+    png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
+                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+    png_write_info(png, info);
+    for (int y = 0; y < img.height; ++y) {
+      png_write_row(png, img.rgb.data() + static_cast<size_t>(y) * img.width * 3);
     }
+    png_write_end(png, nullptr);
     if (std::fflush(f.get()) != 0 || std::ferror(f.get())) {
-      const std::string why = std::strerror(errno);
-      f.reset();
-      std::remove(tmp.c_str());
-      throw std::runtime_error(where + ": write failed: " + why);
+      throw std::runtime_error(where + ": write failed: " + std::strerror(errno));
     }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(where + ": cannot rename into place: " + ec.message());
-  }
+  });
 }
 
 RgbImage ReadPng(const std::filesystem::path& path) {

@@ -1,5 +1,7 @@
 #include "render/render_job.hpp"
 
+#include "io/atomic_write.hpp"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -119,25 +121,24 @@ void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
   if (ffmpeg.empty()) {
     throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg; scripts/setup.sh installs it)");
   }
-  const fs::path tmp = mp4.parent_path() / ("." + mp4.stem().string() + ".tmp.mp4");
   char rate[32];
   std::snprintf(rate, sizeof rate, "%g", fps);
-  const std::string cmd = "'" + ffmpeg + "' -nostdin -y -loglevel error -framerate " + rate + " -i '" +
-                          (frames_dir / "frame_%06d.png").string() +
-                          "' -c:v libx264 -preset medium -crf 18 -pix_fmt yuv420p -movflags +faststart '" + tmp.string() +
-                          "' 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) throw std::runtime_error("cannot start ffmpeg for " + mp4.string());
-  std::string output;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, pipe)) output += buf;
-  const int status = pclose(pipe);
-  if (status != 0) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw std::runtime_error("ffmpeg failed to encode " + mp4.string() + ": " + (output.empty() ? "exit status " + std::to_string(status) : output));
-  }
-  fs::rename(tmp, mp4);
+  io::WriteAtomically(mp4, "EncodeVideo(" + mp4.string() + ")", [&](const fs::path& tmp) {
+    const std::string cmd = "'" + ffmpeg + "' -nostdin -y -loglevel error -framerate " + rate + " -i '" +
+                            (frames_dir / "frame_%06d.png").string() +
+                            "' -c:v libx264 -preset medium -crf 18 -pix_fmt yuv420p -movflags +faststart '" +
+                            tmp.string() + "' 2>&1";
+    FILE* pipe = popen(cmd.c_str(), "r");
+    if (!pipe) throw std::runtime_error("cannot start ffmpeg for " + mp4.string());
+    std::string output;
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, pipe)) output += buf;
+    const int status = pclose(pipe);
+    if (status != 0) {
+      throw std::runtime_error("ffmpeg failed to encode " + mp4.string() + ": " +
+                               (output.empty() ? "exit status " + std::to_string(status) : output));
+    }
+  });
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "sim/run_output.hpp"
 
+#include "io/atomic_write.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -32,28 +34,6 @@ nlohmann::json MappingJson(const Scenario& s, const Assignment& a) {
 }
 
 }  // namespace
-
-void WriteFileAtomic(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path tmp = path.parent_path() / ("." + path.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) {
-      const std::string why = std::strerror(errno);
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + tmp.string() + ": " + why);
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
-  }
-}
 
 void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const SimulationResult& r) {
   std::error_code ec;
@@ -153,9 +133,9 @@ void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
   j["cvode"] = {{"steps", r.cvode_steps}, {"rhs_evals", r.rhs_evals}};
 
   // The summary goes last: its presence marks a complete run folder.
-  WriteFileAtomic(dir / "trajectory.csv", traj);
-  WriteFileAtomic(dir / "w.csv", w);
-  WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  io::WriteFileAtomic(dir / "trajectory.csv", traj, "WriteRunOutputs()");
+  io::WriteFileAtomic(dir / "w.csv", w, "WriteRunOutputs()");
+  io::WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n", "WriteRunOutputs()");
 }
 
 }  // namespace uavform

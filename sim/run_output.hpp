@@ -25,7 +25,4 @@ inline constexpr const char* kWHeader =
 /// naming the file and the system's reason if anything cannot be written.
 void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const SimulationResult& r);
 
-/// Writes text to path atomically (temporary file, then rename).
-void WriteFileAtomic(const std::filesystem::path& path, const std::string& text);
-
 }  // namespace uavform

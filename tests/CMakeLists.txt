@@ -13,8 +13,9 @@ add_executable(uavform_sim_tests
   sim/scene_file_test.cpp
   sim/sng_test.cpp
   app/cli_test.cpp
+  io/atomic_write_test.cpp
 )
-target_link_libraries(uavform_sim_tests PRIVATE uavform_sim GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_io GTest::gtest_main nlohmann_json::nlohmann_json
                       SUNDIALS::nvecserial_shared)
 target_compile_definitions(uavform_sim_tests PRIVATE
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
