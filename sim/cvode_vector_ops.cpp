@@ -70,16 +70,22 @@ void AddConst(N_Vector x, Real b, N_Vector z) {
   for (Index i = 0; i < n; ++i) zd[i] = xd[i] + b;
 }
 
-Real DotProd(N_Vector x, N_Vector y) {
-  const Index n = Len(x);
-  const Real *xd = Data(x), *yd = Data(y);
+// Sum of term(i) over i < n in four partial sums, which lets the compiler
+// keep four independent additions in flight.
+template <class Term>
+Real Sum4(Index n, Term term) {
   Real s[4] = {0, 0, 0, 0};
   Index i = 0;
   for (; i + 4 <= n; i += 4) {
-    for (int k = 0; k < 4; ++k) s[k] += xd[i + k] * yd[i + k];
+    for (int k = 0; k < 4; ++k) s[k] += term(i + k);
   }
-  for (; i < n; ++i) s[0] += xd[i] * yd[i];
+  for (; i < n; ++i) s[0] += term(i);
   return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+Real DotProd(N_Vector x, N_Vector y) {
+  const Real *xd = Data(x), *yd = Data(y);
+  return Sum4(Len(x), [&](Index i) { return xd[i] * yd[i]; });
 }
 
 Real MaxNorm(N_Vector x) {
@@ -92,21 +98,11 @@ Real MaxNorm(N_Vector x) {
 
 // Sum of (x_i w_i)^2, optionally over the entries with id_i > 0.
 Real WSqrSum(N_Vector x, N_Vector w) {
-  const Index n = Len(x);
   const Real *xd = Data(x), *wd = Data(w);
-  Real s[4] = {0, 0, 0, 0};
-  Index i = 0;
-  for (; i + 4 <= n; i += 4) {
-    for (int k = 0; k < 4; ++k) {
-      const Real p = xd[i + k] * wd[i + k];
-      s[k] += p * p;
-    }
-  }
-  for (; i < n; ++i) {
+  return Sum4(Len(x), [&](Index i) {
     const Real p = xd[i] * wd[i];
-    s[0] += p * p;
-  }
-  return (s[0] + s[1]) + (s[2] + s[3]);
+    return p * p;
+  });
 }
 
 Real WSqrSumMask(N_Vector x, N_Vector w, N_Vector id) {
