@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -17,6 +19,7 @@ namespace fs = std::filesystem;
 constexpr int kAxisColor = 1;    // cmap0 index for axes and text
 constexpr int kFirstSeries = 16;  // cmap0 indices from here on are set per figure
 constexpr int kMaxLegend = 14;
+constexpr double kPlotLeft = 0.11;  // left edge of the plots, fraction of the page
 
 // PLplot reports fatal errors through plexit(); make them exceptions.
 int ThrowOnPlplotExit(PLCHAR_VECTOR message) { throw std::runtime_error(std::string("PLplot: ") + message); }
@@ -45,16 +48,96 @@ struct Range {
 
 double Y(const Panel& p, double v) { return p.log_y ? std::log10(std::max(v, 1e-12)) : v; }
 
-void Draw(plstream& pls, const Figure& f, bool vector) {
+// Width of a label as PLplot draws it, in widths of a digit: escapes (#d,
+// #u, #g, #(nnnn)) take no room of their own, sub- and superscripts are
+// drawn at about 0.7 of the size, and DejaVu Sans' narrow glyphs (space,
+// brackets, i, l, punctuation) take about half a digit, m and w one and a half.
+double VisibleWidth_chars(const std::string& label) {
+  double w = 0;
+  int level = 0;
+  for (size_t i = 0; i < label.size(); ++i) {
+    char c = label[i];
+    if (c == '#' && i + 1 < label.size()) {
+      c = label[++i];
+      if (c == 'd') --level;
+      if (c == 'u') ++level;
+      if (c == '(') {
+        while (i < label.size() && label[i] != ')') ++i;
+        w += level == 0 ? 1.0 : 0.7;
+      }
+      continue;  // #g: the next character is drawn as Greek and counted there
+    }
+    const double glyph = std::strchr(" ()[]il.,:;'|!-", c) ? 0.55 : (c == 'm' || c == 'w' || c == 'M' || c == 'W' ? 1.5 : 1.0);
+    w += glyph * (level == 0 ? 1.0 : 0.7);
+  }
+  return w;
+}
+
+// Right edge of the plots (fraction of the page) that leaves room for the
+// legend outside them, ending at 0.975 of the page. Measured on the
+// 1500 x 1000 PNGs with the right edge at 0.60, 0.72 and 0.85: the legend's
+// box ends 0.1 w + 0.050 + 0.0087 n to the right of the plots, where w is the
+// plots' width (PLplot sizes the line samples and offsets in viewport units)
+// and n the width of the longest label (VisibleWidth_chars). The SVGs and
+// PDFs agree to 0.01.
+double PlotRightEdge(const Figure& f) {
+  if (!f.legend) return 0.95;
+  double widest = 0;
+  int entries = 0;
+  for (const Panel& p : f.panels) {
+    for (const auto& s : p.series) {
+      if (s.label.empty() || entries >= kMaxLegend) continue;
+      ++entries;
+      widest = std::max(widest, VisibleWidth_chars(s.label));
+    }
+  }
+  if (entries == 0) return 0.95;
+  // right + 0.1 (right - kPlotLeft) + 0.050 + 0.0087 n = 0.975
+  return std::clamp((0.975 + 0.1 * kPlotLeft - 0.050 - 0.0087 * widest) / 1.1, 0.6, 0.95);
+}
+
+// Characters in the widest y tick label PLplot prints for [lo, hi]: on a
+// log axis "10" and an exponent, on a linear one the multiples of a 1-2-5
+// step of about a sixth of the range, to that step's decimals (PLplot picks
+// its own step, which this approximates; the error is a character at most).
+double TickLabelWidth_chars(double lo, double hi, bool log_axis) {
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return 3.0;
+  if (log_axis) {
+    const double e = std::max(std::abs(std::floor(lo)), std::abs(std::ceil(hi)));
+    const bool negative = std::floor(lo) < 0;
+    return 2.0 + 0.7 * ((e >= 10 ? 2.0 : 1.0) + (negative ? 1.0 : 0.0));
+  }
+  const double raw = (hi - lo) / 6.0;
+  const double p10 = std::pow(10.0, std::floor(std::log10(raw)));
+  const double step = raw / p10 < 1.5 ? p10 : (raw / p10 < 3.5 ? 2 * p10 : (raw / p10 < 7.5 ? 5 * p10 : 10 * p10));
+  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  double widest = 0;
+  for (double v : {std::ceil(lo / step) * step, std::floor(hi / step) * step}) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.*f", decimals, v == 0.0 ? 0.0 : v);
+    widest = std::max(widest, static_cast<double>(std::strlen(b)));
+  }
+  return widest;
+}
+
+// char_scale: PLplot character size factor. PLplot sizes text in millimetres
+// of the device, so it is scaled with the page to keep the layout (margins,
+// legend, labels) the same at any size.
+void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
   const size_t np = f.panels.size();
-  pls.schr(0, vector ? 0.85 : 1.05);
+  pls.schr(0, char_scale);
   // The page: left margin for labels, right margin for the legend.
-  const double left = 0.11, right = f.legend ? 0.72 : 0.95, top = 0.91, bottom = 0.09, gap = 0.025;
+  const double left = kPlotLeft, right = PlotRightEdge(f), top = 0.91, bottom = 0.09, gap = 0.025;
   const double h = (top - bottom - gap * (np - 1)) / np;
   int color = kFirstSeries;
+  // Axis ranges first: the y labels of all panels share one distance from
+  // the axes, so that they line up.
+  std::vector<Range> xranges(np), yranges(np);
+  double y_label_disp = 4.2;
   for (size_t i = 0; i < np; ++i) {
     const Panel& p = f.panels[i];
-    Range xr, yr;
+    Range& xr = xranges[i];
+    Range& yr = yranges[i];
     for (const auto& s : p.series) {
       for (double x : s.x) xr.Add(x);
       for (double y : s.y) {
@@ -70,6 +153,16 @@ void Draw(plstream& pls, const Figure& f, bool vector) {
     }
     xr.Pad(p.equal_aspect ? 0.03 : 0.0);
     yr.Pad(0.05);
+    // The y label clears the tick labels: they start 0.6 character heights
+    // from the axis and take about 0.77 of one per character (DejaVu Sans
+    // digits, measured on the PNGs); the label's own glyphs begin 0.4 before
+    // its baseline distance, and 0.4 more keeps them apart.
+    y_label_disp = std::max(y_label_disp, 1.8 + 0.77 * TickLabelWidth_chars(yr.lo, yr.hi, p.log_y));
+  }
+  for (size_t i = 0; i < np; ++i) {
+    const Panel& p = f.panels[i];
+    const Range& xr = xranges[i];
+    const Range& yr = yranges[i];
     const double y1 = top - i * (h + gap), y0 = y1 - h;
     if (p.equal_aspect) {
       pls.vpas(left, right, y0, y1, (yr.hi - yr.lo) / (xr.hi - xr.lo));
@@ -81,7 +174,7 @@ void Draw(plstream& pls, const Figure& f, bool vector) {
     pls.width(vector ? 0.6 : 1.0);
     const bool last = i + 1 == np;
     pls.box(last ? "bcnst" : "bcst", 0.0, 0, p.log_y ? "bcnstvl" : "bcnstv", 0.0, 0);
-    pls.mtex("l", 4.2, 0.5, 0.5, p.y_label.c_str());
+    pls.mtex("l", y_label_disp, 0.5, 0.5, p.y_label.c_str());
     if (last) pls.mtex("b", 2.8, 0.5, 0.5, (p.x_label.empty() ? f.x_label : p.x_label).c_str());
     if (i == 0) pls.mtex("t", 1.2, 0.5, 0.5, f.title.c_str());
     // Reference lines.
@@ -116,7 +209,7 @@ void Draw(plstream& pls, const Figure& f, bool vector) {
       std::vector<PLFLT> ys(s.y.size());
       std::transform(s.y.begin(), s.y.end(), ys.begin(), [&](double v) { return Y(p, v); });
       if (s.markers_only) {
-        pls.schr(0, vector ? 0.85 : 1.05);
+        pls.schr(0, char_scale);
         pls.poin(static_cast<PLINT>(s.x.size()), s.x.data(), ys.data(), 17);
       } else {
         pls.lsty(Style(s.style));
@@ -176,7 +269,10 @@ std::vector<fs::path> PlotFigure(const Figure& f, const fs::path& dir, const std
         pls.scol0(kAxisColor, 30, 30, 36);
         pls.init();
         pls.adv(0);
-        Draw(pls, f, vector);
+        // The layout was tuned at 1500 x 1000 pixels and 540 x 360 points.
+        const double page_scale = vector ? std::min(opt.vector_width / 540.0, opt.vector_height / 360.0)
+                                         : std::min(opt.png_width / 1500.0, opt.png_height / 1000.0);
+        Draw(pls, f, vector, (vector ? 0.85 : 1.05) * page_scale);
       }  // ~plstream ends the page and closes the file
       std::error_code ec;
       if (!fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0) {

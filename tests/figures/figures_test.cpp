@@ -221,6 +221,19 @@ TEST_F(PaperFigures, FilesAreValidNonBlankImagesOfTheRequestedSize) {
       size_t dark = 0;
       for (size_t i = 0; i < img.rgb.size(); i += 3) dark += img.rgb[i] < 128;
       EXPECT_GT(dark, 2000u) << f << " looks blank";
+      // Nothing runs off the page: the outermost 1 % on the left and right
+      // (where the y label and the legend come closest) is background.
+      size_t edge_dark = 0;
+      const int margin = img.width / 100;
+      for (int y = 0; y < img.height; ++y) {
+        for (int x : {0, 1}) {
+          for (int k = 0; k < margin; ++k) {
+            const int xx = x == 0 ? k : img.width - 1 - k;
+            edge_dark += img.rgb[(static_cast<size_t>(y) * img.width + xx) * 3] < 128;
+          }
+        }
+      }
+      EXPECT_EQ(edge_dark, 0u) << f << " has ink at its left or right edge";
       ++png;
     } else if (f.extension() == ".svg") {
       std::ifstream in(f);
