@@ -77,6 +77,7 @@ add_library(uavform_render STATIC
   render/gl_context.cpp
   render/gl_objects.cpp
   render/image_compare.cpp
+  render/label_layout.cpp
   render/mesh.cpp
   render/osmesa_context.cpp
   render/png_io.cpp

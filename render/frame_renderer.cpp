@@ -1,5 +1,7 @@
 #include "render/frame_renderer.hpp"
 
+#include "render/label_layout.hpp"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
@@ -531,50 +533,28 @@ struct FrameRenderer::Impl {
     const float m = 0.02f * H;
     const float lh = static_cast<float>(atlas_small.line_height);
 
-    // Tick labels along the axes (real metres).
-    const Vector3d& lo = real_lo;
-    const Vector3d& hi = real_hi;
-    const double steps[3] = {grid_step_x, grid_step_y, grid_step_z};
-    const char* names[3] = {"x (m)", "y (m)", "z (m)"};
-    for (int a = 0; a < 3; ++a) {
-      // Ticks run along the front edge (x), the left edge (y) and the back-left corner (z).
-      const Vector3d base(lo.x(), a == 2 ? hi.y() : lo.y(), 0);
-      const double st = steps[a];
-      Eigen::Vector2f px;
-      for (double v = std::ceil(lo[a] / st) * st; v <= hi[a] + 1e-9; v += st) {
-        Vector3d q = base;
-        q[a] = v;
-        Vector3f d = Display(q);
-        if (a != 2) d.z() = floor_z;
-        if (Project(cam.view_proj, d, W, H, px)) {
-          const float dx = a == 2 ? -8.0f : 0.0f, dy = a == 2 ? 0.35f * lh : (a == 0 ? 1.1f * lh : 0.9f * lh);
-          ts.Add(FormatTick(v, st), px.x() + dx, px.y() + dy, faint, a == 0 ? 0.5f : 1.0f);
-        }
-      }
-      Vector3d q = base;
-      q[a] = a == 2 ? hi.z() : 0.5 * (lo[a] + hi[a]);
-      Vector3f d = Display(q);
-      if (a != 2) d.z() = floor_z;
-      if (Project(cam.view_proj, d, W, H, px)) {
-        ts.Add(names[a], px.x() + (a == 1 ? -3.2f * lh : (a == 2 ? -8.0f : 0.0f)), px.y() + (a == 2 ? -0.6f * lh : 2.3f * lh), ink,
-               a == 0 ? 0.5f : 1.0f);
-      }
-    }
+    // Required text first, each box reserved; then the tick labels, each left
+    // out where it would leave the image or touch a reserved box.
+    LabelLayout layout(W, H, 0.3f * lh);
+    auto put = [&](TextRenderer& r, const std::string& s, float x, float y, const Vector4f& c, float align) {
+      r.Add(s, x, y, c, align);
+      layout.Reserve(TextRect(r.atlas(), s, x, y, align));
+    };
 
     // Title, time and w.
     const std::string title = run.scene + (view == View::kInertial ? "  \xC2\xB7  inertial frame" : "  \xC2\xB7  relative-motion frame");
     char buf[160];
     std::snprintf(buf, sizeof buf, "t = %6.2f s", t);
     const bool roomy = atlas_large.Measure(title) + atlas_large.Measure(buf) + 4 * m < W;
-    (roomy ? tl : ts).Add(title, m, m + atlas_large.ascender, ink);
-    tl.Add(buf, W - m, m + atlas_large.ascender, ink, 1.0f);
+    put(roomy ? tl : ts, title, m, m + atlas_large.ascender, ink, 0.0f);
+    put(tl, buf, W - m, m + atlas_large.ascender, ink, 1.0f);
     if (!run.w_t_s.empty()) {
       const Vector3d w = WAt(run, t);
       std::snprintf(buf, sizeof buf, "w = [%.2f, %.2f, %.2f] m\xC2\xB2", w.x(), w.y(), w.z());
-      ts.Add(buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 4, ink, 1.0f);
+      put(ts, buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 4, ink, 1.0f);
       if (run.t_converged_s && t >= *run.t_converged_s) {
         std::snprintf(buf, sizeof buf, "converged (max w <= %g m\xC2\xB2) at t = %.2f s", run.converged_w_m2, *run.t_converged_s);
-        ts.Add(buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 6 + lh, faint, 1.0f);
+        put(ts, buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 6 + lh, faint, 1.0f);
       }
     }
     // Scale notes.
@@ -590,7 +570,7 @@ struct FrameRenderer::Impl {
     }
     std::snprintf(buf, sizeof buf, "aircraft drawn \xC3\x97%g", scale_mesh);
     note += buf;
-    ts.Add(note, W - m, H - m, faint, 1.0f);
+    put(ts, note, W - m, H - m, faint, 1.0f);
 
     // Legend: swatch, id, role/slot.
     Geometry sw;
@@ -605,14 +585,52 @@ struct FrameRenderer::Impl {
                             Vector3f(sx, y0, 0), Vector3f(sx + box, y1, 0), Vector3f(sx, y1, 0)}) {
         sw.Add(p, Vector3f::Zero(), c);
       }
+      layout.Reserve({sx, y0, sx + box, y1});
       std::snprintf(buf, sizeof buf, "%s  %s", u.id.c_str(), u.leader ? "leader" : ("slot " + std::to_string(u.slot)).c_str());
-      ts.Add(buf, sx + box + 8, y + atlas_small.ascender, ink);
+      put(ts, buf, sx + box + 8, y + atlas_small.ascender, ink, 0.0f);
       y += lh * 1.05f;
     }
     if (run.uavs.size() > 24) {
       std::snprintf(buf, sizeof buf, "... %zu UAVs in all", run.uavs.size());
-      ts.Add(buf, sx, y + atlas_small.ascender, faint);
+      put(ts, buf, sx, y + atlas_small.ascender, faint, 0.0f);
     }
+
+    // Axes (real metres): names reserved, then the tick labels that fit.
+    // Ticks run along the front edge (x), the left edge (y) and the
+    // back-left corner (z).
+    const Vector3d& lo = real_lo;
+    const Vector3d& hi = real_hi;
+    const double steps[3] = {grid_step_x, grid_step_y, grid_step_z};
+    const char* names[3] = {"x (m)", "y (m)", "z (m)"};
+    auto axis_base = [&](int a) { return Vector3d(lo.x(), a == 2 ? hi.y() : lo.y(), 0); };
+    Eigen::Vector2f px;
+    for (int a = 0; a < 3; ++a) {
+      Vector3d q = axis_base(a);
+      q[a] = a == 2 ? hi.z() : 0.5 * (lo[a] + hi[a]);
+      Vector3f d = Display(q);
+      if (a != 2) d.z() = floor_z;
+      if (Project(cam.view_proj, d, W, H, px)) {
+        put(ts, names[a], px.x() + (a == 1 ? -3.2f * lh : (a == 2 ? -8.0f : 0.0f)), px.y() + (a == 2 ? -0.6f * lh : 2.3f * lh),
+            ink, a == 0 ? 0.5f : 1.0f);
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      const double st = steps[a];
+      for (double v = std::ceil(lo[a] / st) * st; v <= hi[a] + 1e-9; v += st) {
+        Vector3d q = axis_base(a);
+        q[a] = v;
+        Vector3f d = Display(q);
+        if (a != 2) d.z() = floor_z;
+        if (!Project(cam.view_proj, d, W, H, px)) continue;
+        const float dx = a == 2 ? -8.0f : 0.0f, dy = a == 2 ? 0.35f * lh : (a == 0 ? 1.1f * lh : 0.9f * lh);
+        const std::string label = FormatTick(v, st);
+        const float align = a == 0 ? 0.5f : 1.0f;
+        if (layout.TryPlace(TextRect(ts.atlas(), label, px.x() + dx, px.y() + dy, align))) {
+          ts.Add(label, px.x() + dx, px.y() + dy, faint, align);
+        }
+      }
+    }
+
     Matrix4f ortho = Matrix4f::Identity();
     ortho(0, 0) = 2.0f / W;
     ortho(0, 3) = -1;
