@@ -287,7 +287,53 @@ struct FrameRenderer::Impl {
     grid_step_z = NiceStep(ext.z(), 4);
     real_lo = lo;
     real_hi = hi;
+    if (opt.mesh_scale <= 0 && !chase) CapScaleBySeparationOnScreen();
     BuildStaticLines(lo, hi);
+  }
+
+  // The automatic scale makes aircraft visible across the whole flight; in a
+  // dense formation that draws neighbours into one another. Cap it so that an
+  // aircraft's drawn length is at most 2.5 times the median distance on the
+  // screen from a UAV to its nearest neighbour at the end of the run (the
+  // cameras other than the chase camera do not move). Measured at 1280 x 720:
+  // the paper's hexagon has a median of 12.8 true-size lengths, so its x30
+  // stays; the 8 x 8 grid of swarm_64 has 6.5, so x49 (one block of colour)
+  // becomes x16 and the grid shows.
+  void CapScaleBySeparationOnScreen() {
+    if (run.uavs.size() < 2) return;
+    const Camera cam = MakeCamera(run.t_end_s);
+    const int W = opt.width, H = opt.height;
+    std::vector<Eigen::Vector2f> px;
+    Vector3f centroid = Vector3f::Zero();
+    int count = 0;
+    for (const auto& u : run.uavs) {
+      if (u.samples.empty()) continue;
+      const TrackSample& s = u.samples.back();
+      const Vector3f d = Display(Real(s.position_m, s.t_s));
+      centroid += d;
+      ++count;
+      Eigen::Vector2f p;
+      if (Project(cam.view_proj, d, W, H, p)) px.push_back(p);
+    }
+    if (px.size() < 2) return;
+    centroid /= static_cast<float>(count);
+    std::vector<float> nearest(px.size(), 1e30f);
+    for (size_t i = 0; i < px.size(); ++i) {
+      for (size_t j = 0; j < px.size(); ++j) {
+        if (i != j) nearest[i] = std::min(nearest[i], (px[i] - px[j]).norm());
+      }
+    }
+    std::sort(nearest.begin(), nearest.end());
+    const float median_nearest = nearest[nearest.size() / 2];
+    // Drawn length of a true-size aircraft along x at the formation's centre.
+    Eigen::Vector2f a, b;
+    if (!Project(cam.view_proj, centroid, W, H, a) ||
+        !Project(cam.view_proj, centroid + Vector3f(static_cast<float>(run.length_m), 0, 0), W, H, b)) {
+      return;
+    }
+    const float length_px = (b - a).norm();
+    if (!(length_px > 0)) return;
+    scale_mesh = std::min(scale_mesh, std::max(1.0, std::floor(2.5 * median_nearest / length_px)));
   }
 
   void BuildStaticLines(const Vector3d& lo, const Vector3d& hi) {
@@ -572,19 +618,30 @@ struct FrameRenderer::Impl {
     note += buf;
     put(ts, note, W - m, H - m, faint, 1.0f);
 
-    // Legend: swatch, id, role/slot.
+    // Pixel-space quads (the note's backing, the legend's swatches), drawn
+    // below with an orthographic matrix before the text.
     Geometry sw;
+    auto quad = [&](float x0, float y0, float x1, float y1, const Vector4f& c) {
+      for (const auto& p : {Vector3f(x0, y0, 0), Vector3f(x1, y0, 0), Vector3f(x1, y1, 0), Vector3f(x0, y0, 0),
+                            Vector3f(x1, y1, 0), Vector3f(x0, y1, 0)}) {
+        sw.Add(p, Vector3f::Zero(), c);
+      }
+    };
+    {
+      // The note sits in the scene's corner, where axes and grid lines pass:
+      // a backing in the background colour keeps it legible.
+      const PixelRect r = TextRect(ts.atlas(), note, W - m, H - m, 1.0f);
+      quad(r.x0 - 4, r.y0 - 2, r.x1 + 4, r.y1 + 2, Vector4f(opt.background.x(), opt.background.y(), opt.background.z(), 0.85f));
+    }
+
+    // Legend: swatch, id, role/slot.
     float y = m + atlas_large.line_height + 10;
     const float sx = m, box = 0.8f * lh;
     for (size_t i = 0; i < run.uavs.size() && i < 24; ++i) {
       const auto& u = run.uavs[i];
       const Vector4f c(colors[i].x(), colors[i].y(), colors[i].z(), 1.0f);
       const float y0 = y + 0.15f * lh, y1 = y0 + box;
-      // Swatch in pixel coordinates, drawn below with an orthographic matrix.
-      for (const auto& p : {Vector3f(sx, y0, 0), Vector3f(sx + box, y0, 0), Vector3f(sx + box, y1, 0),
-                            Vector3f(sx, y0, 0), Vector3f(sx + box, y1, 0), Vector3f(sx, y1, 0)}) {
-        sw.Add(p, Vector3f::Zero(), c);
-      }
+      quad(sx, y0, sx + box, y1, c);
       layout.Reserve({sx, y0, sx + box, y1});
       std::snprintf(buf, sizeof buf, "%s  %s", u.id.c_str(), u.leader ? "leader" : ("slot " + std::to_string(u.slot)).c_str());
       put(ts, buf, sx + box + 8, y + atlas_small.ascender, ink, 0.0f);

@@ -105,6 +105,36 @@ TEST_F(Snapshot, FramebufferHonoursMaxSamples) {
   EXPECT_NO_THROW(Render(View::kInertial, o));
 }
 
+TEST_F(Snapshot, AutomaticScaleShrinksForDenseFormations) {
+  // 16 UAVs on a 4 x 4 grid covering 3 km in 2 s: the flight's length sets
+  // the automatic scale (about x44); a grid 10 m apart must be drawn much
+  // smaller than one 300 m apart so that neighbours stay apart on screen.
+  auto grid = [](double spacing_m) {
+    std::vector<test::HandUav> u;
+    for (int i = 0; i < 16; ++i) {
+      u.push_back({"u" + std::to_string(i), i == 0, i, {-spacing_m * (i % 4), spacing_m * (i / 4), 500}, {1500, 0, 0},
+                   0.0, 0.0, 0.09, 0.0});
+    }
+    return u;
+  };
+  double scale[2] = {0, 0};
+  const double spacing[2] = {300.0, 10.0};
+  for (int k = 0; k < 2; ++k) {
+    const auto dir = test::TempDir("dense" + std::to_string(k));
+    test::WriteHandRun(dir, grid(spacing[k]));
+    const RunData run = LoadRunFolder(dir);
+    RenderOptions o = Small();
+    o.mesh_scale = 0;
+    scale[k] = FrameRenderer(run, *mesh_, View::kInertial, o).mesh_scale();
+    std::filesystem::remove_all(dir);
+  }
+  RecordProperty("scale_sparse", std::to_string(scale[0]));
+  RecordProperty("scale_dense", std::to_string(scale[1]));
+  EXPECT_GE(scale[0], 30.0);
+  EXPECT_LE(scale[1], scale[0] / 5);
+  EXPECT_GE(scale[1], 1.0);
+}
+
 TEST(GlBackends, OsmesaAndEglRenderTheSameSnapshot) {
   const auto dir = test::TempDir("backends");
   test::WriteHandRun(dir, Uavs(), Slots());
