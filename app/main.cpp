@@ -224,7 +224,7 @@ int Figures(const fs::path& run_dir, const fs::path& out_dir, const std::string&
   if (compare) job.compare_dir = *compare;
   const figures::FiguresReport rep = figures::RunFiguresJob(job);
   std::printf("  figures      %zu files in %.1f s under %s/figures/%s\n", rep.files.size(), rep.wall_s,
-              out_dir.string().c_str(), compare ? "" : " and report.md, report.html");
+              out_dir.string().c_str(), compare ? " and compare.md, compare.html" : " and report.md, report.html");
   return 0;
 }
 
@@ -290,7 +290,7 @@ int main(int argc, char** argv) {
   fig->add_option("TARGET", fig_target, "a run folder, or a scene file (simulated first)")->required();
   fig->add_option("--format", fig_formats, "comma-separated: png, svg, pdf")->capture_default_str();
   fig->add_option("--out", fig_out, "output folder. Default: the run folder");
-  fig->add_option("--compare", fig_compare, "a second run folder to overlay (dashed); writes *_compare figures only");
+  fig->add_option("--compare", fig_compare, "a second run folder to overlay (dashed); writes *_compare figures and compare.md/.html instead of the report");
 
   std::string cmp_a, cmp_b;
   std::optional<std::string> cmp_diff;

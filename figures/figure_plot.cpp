@@ -127,7 +127,7 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
   const size_t np = f.panels.size();
   pls.schr(0, char_scale);
   // The page: left margin for labels, right margin for the legend.
-  const double left = kPlotLeft, right = PlotRightEdge(f), top = 0.91, bottom = 0.09, gap = 0.025;
+  const double left = kPlotLeft, right = PlotRightEdge(f), top = 0.91, bottom = 0.105, gap = 0.025;
   const double h = (top - bottom - gap * (np - 1)) / np;
   int color = kFirstSeries;
   // Axis ranges first: the y labels of all panels share one distance from
@@ -159,6 +159,10 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
     // its baseline distance, and 0.4 more keeps them apart.
     y_label_disp = std::max(y_label_disp, 1.8 + 0.77 * TickLabelWidth_chars(yr.lo, yr.hi, p.log_y));
   }
+  // The legend: the first panel's labelled series.
+  std::vector<std::string> texts;
+  std::vector<PLINT> opts, lcolors, lstyles, tcolors;
+  std::vector<PLFLT> lwidths;
   for (size_t i = 0; i < np; ++i) {
     const Panel& p = f.panels[i];
     const Range& xr = xranges[i];
@@ -198,9 +202,6 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
     }
     pls.lsty(1);
     // Series, clipped to the window by PLplot.
-    std::vector<std::string> texts;
-    std::vector<PLINT> opts, lcolors, lstyles, tcolors;
-    std::vector<PLFLT> lwidths;
     for (const auto& s : p.series) {
       if (color >= 255) color = kFirstSeries;
       pls.scol0a(color, static_cast<int>(255 * s.color.x()), static_cast<int>(255 * s.color.y()),
@@ -217,7 +218,7 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
         pls.line(static_cast<PLINT>(s.x.size()), s.x.data(), ys.data());
         pls.lsty(1);
       }
-      if (!s.label.empty() && static_cast<int>(texts.size()) < kMaxLegend) {
+      if (i == 0 && !s.label.empty() && static_cast<int>(texts.size()) < kMaxLegend) {  // panels share their series
         texts.push_back(s.label);
         opts.push_back(PL_LEGEND_LINE);
         lcolors.push_back(color);
@@ -227,16 +228,19 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
       }
       ++color;
     }
-    if (f.legend && !texts.empty() && (i == 0 || f.panels.size() == 1)) {
-      std::vector<const char*> tp;
-      for (const auto& t : texts) tp.push_back(t.c_str());
-      PLFLT lw = 0, lh = 0;
-      pls.width(vector ? 0.5 : 1.0);
-      pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_OUTSIDE | PL_POSITION_RIGHT,
-                 0.02, 0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(texts.size()), opts.data(), 0.8, 0.75, 1.8, 0.0,
-                 tcolors.data(), tp.data(), nullptr, nullptr, nullptr, nullptr, lcolors.data(), lstyles.data(),
-                 lwidths.data(), nullptr, nullptr, nullptr, nullptr);
-    }
+  }
+  if (f.legend && !texts.empty()) {
+    // Beside the single panel, or centred beside the whole column of panels
+    // (a long legend is taller than one panel).
+    if (np > 1) pls.vpor(left, right, bottom, top);
+    std::vector<const char*> tp;
+    for (const auto& t : texts) tp.push_back(t.c_str());
+    PLFLT lw = 0, lh = 0;
+    pls.width(vector ? 0.5 : 1.0);
+    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02,
+               0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(texts.size()), opts.data(), 0.8, 0.75, 1.8, 0.0,
+               tcolors.data(), tp.data(), nullptr, nullptr, nullptr, nullptr, lcolors.data(), lstyles.data(),
+               lwidths.data(), nullptr, nullptr, nullptr, nullptr);
   }
 }
 

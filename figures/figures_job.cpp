@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 
 #include "figures/figure_data.hpp"
@@ -15,14 +16,17 @@ namespace fs = std::filesystem;
 FiguresReport RunFiguresJob(const FiguresJob& job) {
   const auto t0 = std::chrono::steady_clock::now();
   const render::RunData run = render::LoadRunFolder(job.run_dir);
-  std::vector<Figure> figs = BuildFigures(run);
-  if (job.compare_dir) {
-    const render::RunData other = render::LoadRunFolder(*job.compare_dir);
-    figs = OverlayFigures(figs, BuildFigures(other));
-  }
-  if (!job.compare_dir && run.summary_json.empty()) {
+  std::optional<render::RunData> other;
+  if (job.compare_dir) other = render::LoadRunFolder(*job.compare_dir);
+  // Both reports need summary.json; say so before anything is drawn.
+  if (run.summary_json.empty()) {
     throw std::runtime_error(job.run_dir.string() + ": no summary.json; the report needs it");
   }
+  if (other && other->summary_json.empty()) {
+    throw std::runtime_error(job.compare_dir->string() + ": no summary.json; the comparison report needs it");
+  }
+  std::vector<Figure> figs = BuildFigures(run);
+  if (other) figs = OverlayFigures(figs, BuildFigures(*other));
   const fs::path fig_dir = job.out_dir / "figures";
   std::error_code ec;
   fs::create_directories(fig_dir, ec);
@@ -38,7 +42,11 @@ FiguresReport RunFiguresJob(const FiguresJob& job) {
       if (p.extension() == shown) rel.push_back("figures/" + p.filename().string());
     }
   }
-  if (!job.compare_dir) {
+  if (other) {
+    WriteComparisonReport(run, job.run_dir, *other, *job.compare_dir, job.out_dir, rel);
+    rep.files.push_back(job.out_dir / "compare.md");
+    rep.files.push_back(job.out_dir / "compare.html");
+  } else {
     std::vector<std::string> stills;
     for (const char* v : {"inertial.png", "relative.png"}) {
       if (fs::exists(job.out_dir / v)) stills.push_back(v);

@@ -1,7 +1,9 @@
 #pragma once
 /// @file figures_job.hpp
-/// `uavform figures`: every figure of a run folder (optionally overlaid with
-/// a second run) into OUT/figures/, plus OUT/report.md and OUT/report.html.
+/// `uavform figures`: every figure of a run folder into OUT/figures/, plus
+/// OUT/report.md and OUT/report.html; with a second run (compare_dir), the
+/// figures overlaid (A solid, B dashed) as OUT/figures/<name>_compare.<ext>
+/// plus OUT/compare.md and OUT/compare.html instead.
 
 #include <filesystem>
 #include <optional>

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -41,6 +42,14 @@ std::string Html(const std::string& s) {
     else o += c;
   }
   return o;
+}
+
+// The start of a self-contained HTML page (no external resources).
+std::string HtmlHead(const std::string& title) {
+  return "<!doctype html>\n<html lang=en><meta charset=utf-8><title>" + Html(title) + "</title>\n"
+         "<style>body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;text-align:left}"
+         "th{background:#f3f3f5}img{max-width:100%;border:1px solid #eee;margin:0.5em 0}code,pre{background:#f6f6f8}</style>\n";
 }
 
 // The paper's settings against this run's, where they differ.
@@ -152,10 +161,7 @@ void WriteReport(const render::RunData& run, const fs::path& dir, const std::vec
   io::WriteFileAtomic(dir / "report.md", md.str(), "WriteReport()");
 
   std::ostringstream h;
-  h << "<!doctype html>\n<html lang=en><meta charset=utf-8><title>uavform: " << Html(scene) << "</title>\n"
-    << "<style>body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-       "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;text-align:left}"
-       "th{background:#f3f3f5}img{max-width:100%;border:1px solid #eee;margin:0.5em 0}code,pre{background:#f6f6f8}</style>\n";
+  h << HtmlHead("uavform: " + scene);
   h << "<h1>uavform run report: " << Html(scene) << "</h1>\n<p>" << Html(s.value("description", "")) << "</p>\n";
   h << "<p>Status: <b>" << Html(s.value("status", "?")) << "</b> " << Html(s.value("status_message", "")) << "</p>\n";
   h << "<h2>Settings that differ from the paper</h2>\n";
@@ -181,6 +187,98 @@ void WriteReport(const render::RunData& run, const fs::path& dir, const std::vec
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
   h << "<h2>Reproduce</h2>\n<pre>" << Html(reproduce) << "</pre>\n</html>\n";
   io::WriteFileAtomic(dir / "report.html", h.str(), "WriteReport()");
+}
+
+std::vector<SettingDifference> DifferingSettings(const render::RunData& a, const render::RunData& b) {
+  if (a.summary_json.empty() || b.summary_json.empty()) {
+    throw std::runtime_error("comparing settings needs summary.json in both run folders");
+  }
+  const json sa = json::parse(a.summary_json), sb = json::parse(b.summary_json);
+  const json ga = sa.value("settings", json::object()), gb = sb.value("settings", json::object());
+  std::vector<SettingDifference> out;
+  // Numbers as %g, arrays of them as [a, b, c], strings without quotes.
+  std::function<std::string(const json&)> show = [&](const json& v) -> std::string {
+    if (v.is_number()) return Fmt("%g", v.get<double>());
+    if (v.is_string()) return v.get<std::string>();
+    if (v.is_array()) {
+      std::string o = "[";
+      for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + show(v[i]);
+      return o + "]";
+    }
+    return v.dump();
+  };
+  auto text = [&](const json& j, const std::string& k) { return j.contains(k) ? show(j[k]) : std::string("(not set)"); };
+  json keys = json::object();
+  for (auto it = ga.begin(); it != ga.end(); ++it) keys[it.key()] = true;
+  for (auto it = gb.begin(); it != gb.end(); ++it) keys[it.key()] = true;
+  for (auto it = keys.begin(); it != keys.end(); ++it) {  // nlohmann's object keeps keys sorted
+    const std::string& k = it.key();
+    if (!ga.contains(k) || !gb.contains(k) || ga[k] != gb[k]) out.push_back({k, text(ga, k), text(gb, k)});
+  }
+  return out;
+}
+
+void WriteComparisonReport(const render::RunData& a, const fs::path& a_dir, const render::RunData& b,
+                           const fs::path& b_dir, const fs::path& dir, const std::vector<std::string>& figure_files) {
+  const std::vector<ReportRow> ra = CompareWithPaper(a), rb = CompareWithPaper(b);
+  const std::vector<SettingDifference> diff = DifferingSettings(a, b);
+  const json sa = json::parse(a.summary_json), sb = json::parse(b.summary_json);
+  const std::string name_a = sa.value("scene", a.scene), name_b = sb.value("scene", b.scene);
+  auto status = [](const json& s) {
+    std::string st = s.value("status", "?");
+    if (!s.value("status_message", "").empty()) st += " (" + s["status_message"].get<std::string>() + ")";
+    return st;
+  };
+
+  std::ostringstream md;
+  md << "# uavform comparison: " << name_a << " (A) and " << name_b << " (B)\n\n";
+  md << "- A: `" << a_dir.string() << "`, " << sa.value("description", "") << "; status **" << status(sa) << "**\n";
+  md << "- B: `" << b_dir.string() << "`, " << sb.value("description", "") << "; status **" << status(sb) << "**\n\n";
+  md << "In the figures A is drawn solid and B dashed.\n\n## Settings that differ\n\n";
+  if (diff.empty()) {
+    md << "None: both runs have the same scene settings.\n\n";
+  } else {
+    md << "| setting | A | B |\n|---|---|---|\n";
+    for (const auto& d : diff) md << "| " << d.key << " | " << d.a << " | " << d.b << " |\n";
+    md << "\n";
+  }
+  md << "## Both runs against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
+  md << "| quantity | paper | A | B |\n|---|---|---|---|\n";
+  for (size_t i = 0; i < ra.size() && i < rb.size(); ++i) {
+    md << "| " << ra[i].quantity << " | " << ra[i].paper << " | " << ra[i].run << " | " << rb[i].run << " |\n";
+  }
+  md << "\n## Figures\n\n";
+  for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
+  md << "## Reproduce\n\n```sh\nuavform figures " << a_dir.string() << " --compare " << b_dir.string() << " --out "
+     << dir.string() << "\n```\n";
+  io::WriteFileAtomic(dir / "compare.md", md.str(), "WriteComparisonReport()");
+
+  std::ostringstream h;
+  h << HtmlHead("uavform: " + name_a + " and " + name_b);
+  h << "<h1>uavform comparison: " << Html(name_a) << " (A) and " << Html(name_b) << " (B)</h1>\n<ul>\n";
+  h << "<li>A: <code>" << Html(a_dir.string()) << "</code>, " << Html(sa.value("description", "")) << "; status <b>"
+    << Html(status(sa)) << "</b></li>\n";
+  h << "<li>B: <code>" << Html(b_dir.string()) << "</code>, " << Html(sb.value("description", "")) << "; status <b>"
+    << Html(status(sb)) << "</b></li>\n</ul>\n<p>In the figures A is drawn solid and B dashed.</p>\n";
+  h << "<h2>Settings that differ</h2>\n";
+  if (diff.empty()) {
+    h << "<p>None: both runs have the same scene settings.</p>\n";
+  } else {
+    h << "<table><tr><th>setting</th><th>A</th><th>B</th></tr>\n";
+    for (const auto& d : diff) h << "<tr><td>" << Html(d.key) << "</td><td>" << Html(d.a) << "</td><td>" << Html(d.b) << "</td></tr>\n";
+    h << "</table>\n";
+  }
+  h << "<h2>Both runs against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
+  h << "<table><tr><th>quantity</th><th>paper</th><th>A</th><th>B</th></tr>\n";
+  for (size_t i = 0; i < ra.size() && i < rb.size(); ++i) {
+    h << "<tr><td>" << Html(ra[i].quantity) << "</td><td>" << Html(ra[i].paper) << "</td><td>" << Html(ra[i].run)
+      << "</td><td>" << Html(rb[i].run) << "</td></tr>\n";
+  }
+  h << "</table>\n<h2>Figures</h2>\n";
+  for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
+  h << "<h2>Reproduce</h2>\n<pre>uavform figures " << Html(a_dir.string()) << " --compare " << Html(b_dir.string())
+    << " --out " << Html(dir.string()) << "</pre>\n</html>\n";
+  io::WriteFileAtomic(dir / "compare.html", h.str(), "WriteComparisonReport()");
 }
 
 }  // namespace uavform::figures

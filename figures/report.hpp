@@ -27,4 +27,20 @@ std::vector<ReportRow> CompareWithPaper(const render::RunData& run);
 void WriteReport(const render::RunData& run, const std::filesystem::path& dir,
                  const std::vector<std::string>& figure_files, const std::vector<std::string>& stills);
 
+/// A scene setting (summary.json "settings") that differs between two runs.
+struct SettingDifference {
+  std::string key, a, b;
+};
+/// Every key of summary.json's "settings" whose value differs between a and
+/// b, or that only one of them has, in key order.
+std::vector<SettingDifference> DifferingSettings(const render::RunData& a, const render::RunData& b);
+
+/// Writes compare.md and compare.html into dir: the settings that differ
+/// between runs A and B, both runs against the paper's printed results side
+/// by side (the rows of CompareWithPaper), and the overlaid figures. Both runs
+/// need summary.json.
+void WriteComparisonReport(const render::RunData& a, const std::filesystem::path& a_dir, const render::RunData& b,
+                           const std::filesystem::path& b_dir, const std::filesystem::path& dir,
+                           const std::vector<std::string>& figure_files);
+
 }  // namespace uavform::figures

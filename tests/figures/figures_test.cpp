@@ -221,19 +221,18 @@ TEST_F(PaperFigures, FilesAreValidNonBlankImagesOfTheRequestedSize) {
       size_t dark = 0;
       for (size_t i = 0; i < img.rgb.size(); i += 3) dark += img.rgb[i] < 128;
       EXPECT_GT(dark, 2000u) << f << " looks blank";
-      // Nothing runs off the page: the outermost 1 % on the left and right
-      // (where the y label and the legend come closest) is background.
+      // Nothing runs off the page: the outermost 1 % on every side (the y
+      // label, the legend, the title and the x label come closest) is
+      // background.
       size_t edge_dark = 0;
-      const int margin = img.width / 100;
+      const int mx = img.width / 100, my = img.height / 100;
       for (int y = 0; y < img.height; ++y) {
-        for (int x : {0, 1}) {
-          for (int k = 0; k < margin; ++k) {
-            const int xx = x == 0 ? k : img.width - 1 - k;
-            edge_dark += img.rgb[(static_cast<size_t>(y) * img.width + xx) * 3] < 128;
-          }
+        for (int x = 0; x < img.width; ++x) {
+          const bool edge = x < mx || x >= img.width - mx || y < my || y >= img.height - my;
+          if (edge) edge_dark += img.rgb[(static_cast<size_t>(y) * img.width + x) * 3] < 128;
         }
       }
-      EXPECT_EQ(edge_dark, 0u) << f << " has ink at its left or right edge";
+      EXPECT_EQ(edge_dark, 0u) << f << " has ink at its edge";
       ++png;
     } else if (f.extension() == ".svg") {
       std::ifstream in(f);
@@ -284,7 +283,56 @@ TEST_F(PaperFigures, CompareOverlaysTheSecondRunDashed) {
   job.compare_dir = b;
   const FiguresReport rep = RunFiguresJob(job);
   EXPECT_TRUE(fs::exists(*dir_ / "cmp/figures/fig03_w_compare.png"));
-  EXPECT_EQ(rep.files.size(), over.size());
+  EXPECT_EQ(rep.files.size(), over.size() + 2);  // the figures, compare.md and compare.html
+  EXPECT_FALSE(fs::exists(*dir_ / "cmp/report.md"));
+
+  // The comparison report: both runs' numbers, read here from each run's own
+  // summary.json, and the settings that differ (the literal scene has no
+  // limiter and the printed gains).
+  std::ifstream in(*dir_ / "cmp/compare.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string md = ss.str();
+  auto summary = [](const fs::path& d) {
+    std::ifstream f(d / "summary.json");
+    return nlohmann::json::parse(f);
+  };
+  const nlohmann::json ja = summary(*dir_), jb = summary(b);
+  char row[200];
+  const std::string tc_a = ja["t_converged_s"].is_null() ? "never" : [&] {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.2f", ja["t_converged_s"].get<double>());
+    return std::string(t);
+  }();
+  ASSERT_TRUE(jb["t_converged_s"].is_null());  // 10 s of the literal settings do not converge
+  std::snprintf(row, sizeof row, "| time to max w ≤ 1 m² (s) | 33.54 | %s | never |", tc_a.c_str());
+  EXPECT_NE(md.find(row), std::string::npos) << md;
+  EXPECT_NE(md.find("| limiter | tanh | none |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| kp | [3000, 1, 10] | [100, 1, 10] |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("| c |"), std::string::npos) << "c is the same in both scenes";
+  EXPECT_NE(md.find("![figures/fig03_w_compare.png](figures/fig03_w_compare.png)"), std::string::npos);
+  std::ifstream html(*dir_ / "cmp/compare.html");
+  std::stringstream hs;
+  hs << html.rdbuf();
+  EXPECT_NE(hs.str().find("<img src=\"figures/fig03_w_compare.png\""), std::string::npos);
+}
+
+TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
+  render::RunData a, b;
+  a.summary_json = R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "tanh", "kp": [1, 2, 3]}})";
+  b.summary_json = R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "none", "extra": 1}})";
+  const auto d = DifferingSettings(a, b);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_EQ(d[0].key, "extra");
+  EXPECT_EQ(d[0].a, "(not set)");
+  EXPECT_EQ(d[0].b, "1");
+  EXPECT_EQ(d[1].key, "kp");
+  EXPECT_EQ(d[1].b, "(not set)");
+  EXPECT_EQ(d[2].key, "limiter");
+  EXPECT_EQ(d[2].a, "tanh");
+  EXPECT_EQ(d[1].a, "[1, 2, 3]");
+  render::RunData empty;
+  EXPECT_THROW(DifferingSettings(a, empty), std::runtime_error);
 }
 
 TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {
