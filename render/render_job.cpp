@@ -141,6 +141,12 @@ void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
   });
 }
 
+std::string FormatFps(double fps) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", fps);
+  return b;
+}
+
 }  // namespace
 
 int FrameCount(double t_begin_s, double t_end_s, double fps) {
@@ -166,6 +172,15 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   }
   const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
   const int total = FrameCount(run.t_begin_s, run.t_end_s, job.fps);
+  if (job.first_frame && job.end_frame && *job.end_frame <= *job.first_frame) {
+    throw std::invalid_argument("--frames A:B: need A < B, got " + std::to_string(*job.first_frame) + ":" +
+                                std::to_string(*job.end_frame));
+  }
+  if (job.first_frame && (*job.first_frame < 0 || *job.first_frame >= total)) {
+    throw std::invalid_argument("--frames A:B: A = " + std::to_string(*job.first_frame) + " is not a frame of this run (" +
+                                std::to_string(total) + " frames at " + FormatFps(job.fps) + " fps: 0.." +
+                                std::to_string(total - 1) + ")");
+  }
   const int a = std::clamp(job.first_frame.value_or(0), 0, total);
   const int b = std::clamp(job.end_frame.value_or(total), a, total);
   const bool every_frame = a == 0 && b == total && job.shard_count == 1;

@@ -88,6 +88,26 @@ TEST(RenderJob, ClearErrors) {
   j.video = true;
   j.first_frame = 1;
   EXPECT_THROW(RunRenderJob(j), std::invalid_argument);
+  // --frames outside the run, or empty. SmallJob renders 2 s at 5 fps: 11 frames.
+  j.video = false;
+  j.first_frame = 11;
+  try {
+    RunRenderJob(j);
+    ADD_FAILURE() << "expected an out-of-range error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "--frames A:B: A = 11 is not a frame of this run (11 frames at 5 fps: 0..10)");
+  }
+  j.first_frame = 5;
+  j.end_frame = 5;
+  try {
+    RunRenderJob(j);
+    ADD_FAILURE() << "expected an empty-range error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "--frames A:B: need A < B, got 5:5");
+  }
+  EXPECT_FALSE(fs::exists(dir / "out" / "frames")) << "nothing is written for a bad range";
+  j.end_frame.reset();
+  j.video = true;
   // --video without ffmpeg on PATH.
   j.first_frame.reset();
   const std::string old_path = std::getenv("PATH");
