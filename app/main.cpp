@@ -164,7 +164,10 @@ render::RenderJob MakeJob(const RenderArgs& a, const fs::path& run_dir, const fs
   j.options.camera = render::ParseCamera(a.camera);
   j.options.mesh_scale = a.mesh_scale;
   j.options.stretch = a.stretch;
-  if (a.background.size() != 7 || a.background[0] != '#') throw BadInput("--background: expected #rrggbb");
+  if (a.background.size() != 7 || a.background[0] != '#' ||
+      a.background.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos) {
+    throw BadInput("--background: expected #rrggbb with six hex digits, got \"" + a.background + "\"");
+  }
   const unsigned long rgb = std::stoul(a.background.substr(1), nullptr, 16);
   j.options.background = {((rgb >> 16) & 255) / 255.0f, ((rgb >> 8) & 255) / 255.0f, (rgb & 255) / 255.0f};
   j.fps = a.fps;
@@ -205,11 +208,9 @@ int Render(const render::RenderJob& job) {
   return 0;
 }
 
-int Figures(const fs::path& run_dir, const fs::path& out_dir, const std::string& formats,
-            const std::optional<std::string>& compare) {
+// Checks the options of `figures` (before anything is simulated or written).
+figures::FiguresJob MakeFiguresJob(const std::string& formats, const std::optional<std::string>& compare) {
   figures::FiguresJob job;
-  job.run_dir = run_dir;
-  job.out_dir = out_dir;
   job.formats.clear();
   std::stringstream ss(formats);
   std::string f;
@@ -222,9 +223,15 @@ int Figures(const fs::path& run_dir, const fs::path& out_dir, const std::string&
   }
   if (job.formats.empty()) throw BadInput("--format: give at least one of png, svg, pdf");
   if (compare) job.compare_dir = *compare;
+  return job;
+}
+
+int Figures(figures::FiguresJob job, const fs::path& run_dir, const fs::path& out_dir) {
+  job.run_dir = run_dir;
+  job.out_dir = out_dir;
   const figures::FiguresReport rep = figures::RunFiguresJob(job);
   std::printf("  figures      %zu files in %.1f s under %s/figures/%s\n", rep.files.size(), rep.wall_s,
-              out_dir.string().c_str(), compare ? " and compare.md, compare.html" : " and report.md, report.html");
+              out_dir.string().c_str(), job.compare_dir ? " and compare.md, compare.html" : " and report.md, report.html");
   return 0;
 }
 
@@ -245,7 +252,15 @@ int ToRunFolder(const std::string& target, const std::optional<std::string>& out
 }
 
 int Compare(const std::string& a, const std::string& b, const render::CompareTolerance& tol, const std::optional<std::string>& diff) {
-  const render::RgbImage ia = render::ReadPng(a), ib = render::ReadPng(b);
+  // An image that cannot be read is bad input (exit 2), not a difference (exit 1).
+  auto read = [](const std::string& path) {
+    try {
+      return render::ReadPng(path);
+    } catch (const std::exception& e) {
+      throw BadInput(e.what());
+    }
+  };
+  const render::RgbImage ia = read(a), ib = read(b);
   const render::CompareResult r = render::CompareImages(ia, ib, tol);
   std::printf("%s\n", r.Describe().c_str());
   if (diff && r.same_size) render::WritePng(*diff, render::DiffImage(ia, ib, tol));
@@ -312,26 +327,33 @@ int main(int argc, char** argv) {
 
   try {
     if (*sim) return Simulate(scene, out);
+    // Every option is checked before a scene is simulated or a file written.
     if (*ren) {
+      render::RenderJob job = MakeJob(rargs, {}, {});
       fs::path run_dir;
       if (const int code = ToRunFolder(target, rout, run_dir); code != 0 && code != kExitStoppedEarly) return code;
-      const fs::path out_dir = rout ? fs::path(*rout) : run_dir;
-      return Render(MakeJob(rargs, run_dir, out_dir));
+      job.run_dir = run_dir;
+      job.out_dir = rout ? fs::path(*rout) : run_dir;
+      return Render(job);
     }
     if (*run) {
+      render::RenderJob job = MakeJob(run_args, {}, {});
+      const figures::FiguresJob fjob = MakeFiguresJob("png,svg", std::nullopt);
       fs::path run_dir;
       const int code = Simulate(run_scene, run_out, &run_dir);
       if (code != 0 && code != kExitStoppedEarly) return code;
-      Render(MakeJob(run_args, run_dir, run_dir));
-      Figures(run_dir, run_dir, "png,svg", std::nullopt);
+      job.run_dir = job.out_dir = run_dir;
+      Render(job);
+      Figures(fjob, run_dir, run_dir);
       return code;
     }
     if (*cmp) return Compare(cmp_a, cmp_b, tol, cmp_diff);
     if (*fig) {
+      const figures::FiguresJob fjob = MakeFiguresJob(fig_formats, fig_compare);
+      if (fig_compare && !IsRunFolder(*fig_compare)) throw BadInput(*fig_compare + " is not a run folder (no trajectory.csv)");
       fs::path run_dir;
       if (const int code = ToRunFolder(fig_target, fig_out, run_dir); code != 0 && code != kExitStoppedEarly) return code;
-      if (fig_compare && !IsRunFolder(*fig_compare)) throw BadInput(*fig_compare + " is not a run folder (no trajectory.csv)");
-      return Figures(run_dir, fig_out ? fs::path(*fig_out) : run_dir, fig_formats, fig_compare);
+      return Figures(fjob, run_dir, fig_out ? fs::path(*fig_out) : run_dir);
     }
   } catch (const SceneError& e) {
     std::fprintf(stderr, "uavform: error: %s\n", e.what());

@@ -86,6 +86,35 @@ TEST(Cli, CompareExitsZeroForAMatchAndOneForADifference) {
   EXPECT_NE(other.out.find("MISMATCH"), std::string::npos) << other.out;
   EXPECT_TRUE(fs::exists(diff));
   fs::remove(diff);
+  // A missing image is bad input, not a difference.
+  const CliResult missing = Exec("compare " + golden + "inertial_auto.png /nonexistent/b.png");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_EQ(missing.err, "uavform: error: ReadPng(/nonexistent/b.png): cannot open: No such file or directory\n");
+}
+
+TEST(Cli, BadBackgroundColourIsAnErrorBeforeAnythingIsRendered) {
+  const fs::path out = fs::temp_directory_path() / ("uavform_cli_bg_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  for (const char* bg : {"#12345g", "#zzzzzz", "123456", "#1234567"}) {
+    const CliResult r = Exec("render --out " + out.string() + " --background '" + bg + "' " +
+                             std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
+    EXPECT_EQ(r.status, 2) << bg;
+    EXPECT_EQ(r.err, std::string("uavform: error: --background: expected #rrggbb with six hex digits, got \"") + bg + "\"\n");
+    EXPECT_FALSE(fs::exists(out)) << bg;
+  }
+}
+
+TEST(Cli, FiguresOptionsAreCheckedBeforeTheSceneIsSimulated) {
+  const fs::path out = fs::temp_directory_path() / ("uavform_cli_fig_" + std::to_string(getpid()));
+  fs::remove_all(out);
+  const std::string scene = std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml";
+  const CliResult gif = Exec("figures " + scene + " --format png,gif --out " + out.string());
+  EXPECT_EQ(gif.status, 2);
+  EXPECT_EQ(gif.err, "uavform: error: --format: unknown figure format \"gif\" (use png, svg or pdf)\n");
+  const CliResult cmp = Exec("figures " + scene + " --compare /nonexistent --out " + out.string());
+  EXPECT_EQ(cmp.status, 2);
+  EXPECT_EQ(cmp.err, "uavform: error: /nonexistent is not a run folder (no trajectory.csv)\n");
+  EXPECT_FALSE(fs::exists(out));
 }
 
 TEST(Cli, RenderAndFiguresRefuseAFolderWithoutATrajectory) {
