@@ -172,10 +172,11 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
       }
       ++it;
       // Steps 4-5: each player's HJB equation r_i + chi_i f = 0 at the new policy.
-      const double chi0_next = -LeaderUtility(ag, dv0, dvf.data()) / rate.f;
+      const double minus_inv_f = -1.0 / rate.f;
+      const double chi0_next = LeaderUtility(ag, dv0, dvf.data()) * minus_inv_f;
       delta = std::abs(chi0_next - chi0);
       for (int j = 0; j < n; ++j) {
-        chif_next[j] = -FollowerUtility(ag, dv0, dvf[j]) / rate.f;
+        chif_next[j] = FollowerUtility(ag, dv0, dvf[j]) * minus_inv_f;
         delta = std::max(delta, std::abs(chif_next[j] - chif[j]));
       }
       // Steps 2-3: policies from the updated costates.
