@@ -663,7 +663,12 @@ struct FrameRenderer::Impl {
     Eigen::Vector2f px;
     for (int a = 0; a < 3; ++a) {
       Vector3d q = axis_base(a);
-      q[a] = a == 2 ? hi.z() : 0.5 * (lo[a] + hi[a]);
+      // x: halfway between the two ticks around the axis' middle, so that
+      // the name sits in a gap of the tick labels below it; y: the middle
+      // (its name stands off to the left of the tick labels); z: the top.
+      const double mid = 0.5 * (lo[a] + hi[a]);
+      const double gap = (std::floor(mid / steps[a]) + 0.5) * steps[a];
+      q[a] = a == 2 ? hi.z() : (a == 0 && gap >= lo[a] && gap <= hi[a] ? gap : mid);
       Vector3f d = Display(q);
       if (a != 2) d.z() = floor_z;
       if (Project(cam.view_proj, d, W, H, px)) {
