@@ -18,7 +18,6 @@ namespace fs = std::filesystem;
 
 constexpr int kAxisColor = 1;    // cmap0 index for axes and text
 constexpr int kFirstSeries = 16;  // cmap0 indices from here on are set per figure
-constexpr int kMaxLegend = 14;
 constexpr double kPlotLeft = 0.11;  // left edge of the plots, fraction of the page
 
 // PLplot reports fatal errors through plexit(); make them exceptions.
@@ -80,17 +79,14 @@ double VisibleWidth_chars(const std::string& label) {
 // plots' width (PLplot sizes the line samples and offsets in viewport units)
 // and n the width of the longest label (VisibleWidth_chars). The SVGs and
 // PDFs agree to 0.01.
+// The legend's last line when it cannot list every series.
+std::string LegendNote(size_t series) { return "... " + std::to_string(series) + " series in all"; }
+
 double PlotRightEdge(const Figure& f) {
-  if (!f.legend) return 0.95;
+  const std::vector<std::string> lines = LegendLines(f);
   double widest = 0;
-  int entries = 0;
-  for (const Panel& p : f.panels) {
-    for (const auto& s : p.series) {
-      if (s.label.empty() || entries >= kMaxLegend) continue;
-      ++entries;
-      widest = std::max(widest, VisibleWidth_chars(s.label));
-    }
-  }
+  for (const auto& l : lines) widest = std::max(widest, VisibleWidth_chars(l));
+  const size_t entries = lines.size();
   if (entries == 0) return 0.95;
   // right + 0.1 (right - kPlotLeft) + 0.050 + 0.0087 n = 0.975
   return std::clamp((0.975 + 0.1 * kPlotLeft - 0.050 - 0.0087 * widest) / 1.1, 0.6, 0.95);
@@ -179,7 +175,7 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
     const bool last = i + 1 == np;
     pls.box(last ? "bcnst" : "bcst", 0.0, 0, p.log_y ? "bcnstvl" : "bcnstv", 0.0, 0);
     pls.mtex("l", y_label_disp, 0.5, 0.5, p.y_label.c_str());
-    if (last) pls.mtex("b", 2.8, 0.5, 0.5, (p.x_label.empty() ? f.x_label : p.x_label).c_str());
+    if (last) pls.mtex("b", 3.1, 0.5, 0.5, (p.x_label.empty() ? f.x_label : p.x_label).c_str());
     if (i == 0) pls.mtex("t", 1.2, 0.5, 0.5, f.title.c_str());
     // Reference lines.
     for (const auto& r : p.refs) {
@@ -218,7 +214,7 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
         pls.line(static_cast<PLINT>(s.x.size()), s.x.data(), ys.data());
         pls.lsty(1);
       }
-      if (i == 0 && !s.label.empty() && static_cast<int>(texts.size()) < kMaxLegend) {  // panels share their series
+      if (i == 0 && !s.label.empty()) {  // panels share their series
         texts.push_back(s.label);
         opts.push_back(PL_LEGEND_LINE);
         lcolors.push_back(color);
@@ -228,6 +224,23 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
       }
       ++color;
     }
+  }
+  const std::vector<std::string> lines = LegendLines(f);
+  if (!lines.empty() && lines.size() < texts.size()) {
+    // Too many to tell apart: the first ones and how many there are.
+    const size_t keep = lines.size() - 1;
+    texts.resize(keep);
+    opts.resize(keep);
+    lcolors.resize(keep);
+    lstyles.resize(keep);
+    lwidths.resize(keep);
+    tcolors.resize(keep);
+    texts.push_back(lines.back());
+    opts.push_back(PL_LEGEND_NONE);
+    lcolors.push_back(kAxisColor);
+    lstyles.push_back(1);
+    lwidths.push_back(1.0);
+    tcolors.push_back(kAxisColor);
   }
   if (f.legend && !texts.empty()) {
     // Beside the single panel, or centred beside the whole column of panels
@@ -245,6 +258,20 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
 }
 
 }  // namespace
+
+std::vector<std::string> LegendLines(const Figure& f) {
+  std::vector<std::string> lines;
+  if (!f.legend || f.panels.empty()) return lines;
+  for (const auto& s : f.panels[0].series) {
+    if (!s.label.empty()) lines.push_back(s.label);
+  }
+  if (static_cast<int>(lines.size()) > kMaxLegendLines) {
+    const size_t all = lines.size();
+    lines.resize(kMaxLegendLines - 1);
+    lines.push_back(LegendNote(all));
+  }
+  return lines;
+}
 
 Format ParseFormat(const std::string& s) {
   if (s == "png") return Format::kPng;

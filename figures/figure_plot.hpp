@@ -20,6 +20,14 @@ enum class Format { kPng, kSvg, kPdf };
 Format ParseFormat(const std::string& s);  ///< png, svg or pdf; throws otherwise
 const char* Extension(Format f);
 
+/// Most lines a legend shows; a figure with more labelled series lists the
+/// first kMaxLegendLines - 1 and a last line "... N series in all".
+inline constexpr int kMaxLegendLines = 14;
+
+/// The legend's lines: the labels of the first panel's series (the panels of
+/// a figure share their series), capped as above. Empty without a legend.
+std::vector<std::string> LegendLines(const Figure& f);
+
 struct PlotOptions {
   int png_width = 1500, png_height = 1000;     ///< pixels
   int vector_width = 540, vector_height = 360;  ///< points (7.5 in x 5 in)

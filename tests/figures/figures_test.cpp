@@ -317,6 +317,33 @@ TEST_F(PaperFigures, CompareOverlaysTheSecondRunDashed) {
   EXPECT_NE(hs.str().find("<img src=\"figures/fig03_w_compare.png\""), std::string::npos);
 }
 
+TEST(Figures, LegendListsEverySeriesOrSaysHowManyItLeavesOut) {
+  auto figure = [](int n) {
+    Figure f;
+    f.legend = true;
+    f.panels.resize(2);
+    for (int k = 0; k < n; ++k) {
+      Series s;
+      s.label = "u" + std::to_string(k);
+      f.panels[0].series.push_back(s);
+      s.label = "other panel";
+      f.panels[1].series.push_back(s);
+    }
+    f.panels[0].series.push_back(Series{});  // an unlabelled reference series
+    return f;
+  };
+  const auto all = LegendLines(figure(kMaxLegendLines));
+  ASSERT_EQ(all.size(), static_cast<size_t>(kMaxLegendLines));
+  EXPECT_EQ(all.back(), "u" + std::to_string(kMaxLegendLines - 1));
+  const auto capped = LegendLines(figure(63));
+  ASSERT_EQ(capped.size(), static_cast<size_t>(kMaxLegendLines));
+  EXPECT_EQ(capped[kMaxLegendLines - 2], "u" + std::to_string(kMaxLegendLines - 2));
+  EXPECT_EQ(capped.back(), "... 63 series in all");
+  Figure none = figure(3);
+  none.legend = false;
+  EXPECT_TRUE(LegendLines(none).empty());
+}
+
 TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
   render::RunData a, b;
   a.summary_json = R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "tanh", "kp": [1, 2, 3]}})";
