@@ -399,12 +399,30 @@ struct FrameRenderer::Impl {
       case CameraPreset::kChase: {
         const auto& l = run.uavs[run.leader_index()];
         const TrackSample s = SampleAt(l, t);
-        const Vector3f p = Display(Real(s.position_m, t));
         const Vector3f fwd = view == View::kInertial
                                  ? Vector3f(static_cast<float>(std::cos(s.psi_rad)), static_cast<float>(std::sin(s.psi_rad)), 0)
                                  : Vector3f(1, 0, 0);
-        // Behind, above and to the right of the leader, framing the formation.
-        const float span = static_cast<float>(2.0 * formation_radius * std::max(1.0, scale_mesh));
+        // Behind, above and to the right of the formation, far enough back
+        // that every UAV at time t fits in the view: span is at least twice
+        // the largest slot offset, and more while the UAVs are spread wider
+        // than the target shape (early in a reconfiguration).
+        Vector3f centre = Vector3f::Zero();
+        std::vector<Vector3f> now_display;
+        for (const auto& u : run.uavs) {
+          const TrackSample su = SampleAt(u, t);
+          now_display.push_back(Display(Real(su.position_m, t)));
+          centre += now_display.back();
+        }
+        centre /= static_cast<float>(std::max<size_t>(1, now_display.size()));
+        float spread = 0;
+        for (const auto& q : now_display) spread = std::max(spread, (q - centre).norm());
+        spread += static_cast<float>(run.length_m);
+        // The eye sits about 1.05 span from the target (the offsets below); at
+        // the chase camera's 48 deg field of view a sphere of radius R fits
+        // at a distance R / tan(24 deg), with 20 % to spare.
+        const float fit = 1.2f * spread / std::tan(fov * 1.1f) / 1.05f;
+        const float span = std::max(static_cast<float>(2.0 * formation_radius * std::max(1.0, scale_mesh)), fit);
+        const Vector3f p = centre;  // the leader alone when it flies alone
         target = p + 0.1f * span * fwd;
         const Vector3f right(fwd.y(), -fwd.x(), 0);
         const Vector3f eye = p - 0.85f * span * fwd + 0.32f * span * Vector3f::UnitZ() + 0.3f * span * right;

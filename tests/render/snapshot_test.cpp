@@ -135,6 +135,41 @@ TEST_F(Snapshot, AutomaticScaleShrinksForDenseFormations) {
   EXPECT_GE(scale[1], 1.0);
 }
 
+TEST_F(Snapshot, ChaseCameraKeepsEveryUavInView) {
+  // Followers 40 m either side of the leader, outside their slots 16 m away
+  // (a reconfiguration's start): the chase camera must back off until both
+  // are in the picture (framing the slots alone left both out). Followers
+  // are blue and orange.
+  const auto dir = test::TempDir("chase");
+  test::WriteHandRun(dir,
+                     {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0},
+                      {"f1", false, 1, {0, 40, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0},
+                      {"f2", false, 2, {0, -40, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0}},
+                     Slots());
+  const RunData run = LoadRunFolder(dir);
+  RenderOptions o = Small();
+  o.camera = CameraPreset::kChase;
+  o.mesh_scale = 0;
+  o.overlay = false;
+  o.trail_s = 0.5;
+  o.width = 640;
+  o.height = 360;
+  FrameRenderer r(run, *mesh_, View::kInertial, o);
+  RgbImage img;
+  r.Render(2.0, img);
+  int blue = 0, orange = 0;
+  for (size_t i = 0; i < img.rgb.size(); i += 3) {
+    const int R = img.rgb[i], G = img.rgb[i + 1], B = img.rgb[i + 2];
+    blue += B > R + 50 && B > G + 20;                  // Tableau blue (31, 119, 180), shaded
+    orange += R > G + 50 && G > B + 40 && R > 150;     // Tableau orange (255, 127, 14), shaded
+  }
+  RecordProperty("blue_pixels", std::to_string(blue));
+  RecordProperty("orange_pixels", std::to_string(orange));
+  EXPECT_GT(blue, 20);
+  EXPECT_GT(orange, 20);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(GlBackends, OsmesaAndEglRenderTheSameSnapshot) {
   const auto dir = test::TempDir("backends");
   test::WriteHandRun(dir, Uavs(), Slots());
