@@ -301,22 +301,19 @@ struct FrameRenderer::Impl {
   // becomes x16 and the grid shows.
   void CapScaleBySeparationOnScreen() {
     if (run.uavs.size() < 2) return;
-    const Camera cam = MakeCamera(run.t_end_s);
+    const std::vector<TrackSample> end = SamplesAt(run.t_end_s);
+    const Camera cam = MakeCamera(run.t_end_s, end);
     const int W = opt.width, H = opt.height;
     std::vector<Eigen::Vector2f> px;
     Vector3f centroid = Vector3f::Zero();
-    int count = 0;
-    for (const auto& u : run.uavs) {
-      if (u.samples.empty()) continue;
-      const TrackSample& s = u.samples.back();
-      const Vector3f d = Display(Real(s.position_m, s.t_s));
+    for (const TrackSample& s : end) {
+      const Vector3f d = Display(Real(s.position_m, run.t_end_s));
       centroid += d;
-      ++count;
       Eigen::Vector2f p;
       if (Project(cam.view_proj, d, W, H, p)) px.push_back(p);
     }
     if (px.size() < 2) return;
-    centroid /= static_cast<float>(count);
+    centroid /= static_cast<float>(end.size());
     std::vector<float> nearest(px.size(), 1e30f);
     for (size_t i = 0; i < px.size(); ++i) {
       for (size_t j = 0; j < px.size(); ++j) {
@@ -375,7 +372,16 @@ struct FrameRenderer::Impl {
     Vector3f eye;
   };
 
-  Camera MakeCamera(double t) const {
+  // Every UAV's sample at time t, in the order of run.uavs.
+  std::vector<TrackSample> SamplesAt(double t) const {
+    std::vector<TrackSample> now;
+    now.reserve(run.uavs.size());
+    for (const auto& u : run.uavs) now.push_back(SampleAt(u, t));
+    return now;
+  }
+
+  // now: SamplesAt(t); the chase camera follows it, the others do not move.
+  Camera MakeCamera(double t, const std::vector<TrackSample>& now) const {
     const float aspect = static_cast<float>(opt.width) / opt.height;
     const float fov = 22.0f * static_cast<float>(M_PI) / 180.0f;
     const Vector3f c = 0.5f * (box_lo + box_hi);
@@ -397,8 +403,7 @@ struct FrameRenderer::Impl {
         dist = std::max(half.x() / aspect, half.z()) / std::tan(fov / 2) * 1.08f + half.y();
         break;
       case CameraPreset::kChase: {
-        const auto& l = run.uavs[run.leader_index()];
-        const TrackSample s = SampleAt(l, t);
+        const TrackSample& s = now[run.leader_index()];
         const Vector3f fwd = view == View::kInertial
                                  ? Vector3f(static_cast<float>(std::cos(s.psi_rad)), static_cast<float>(std::sin(s.psi_rad)), 0)
                                  : Vector3f(1, 0, 0);
@@ -406,16 +411,15 @@ struct FrameRenderer::Impl {
         // that every UAV at time t fits in the view: span is at least twice
         // the largest slot offset, and more while the UAVs are spread wider
         // than the target shape (early in a reconfiguration).
+        std::vector<Vector3f> at;
         Vector3f centre = Vector3f::Zero();
-        std::vector<Vector3f> now_display;
-        for (const auto& u : run.uavs) {
-          const TrackSample su = SampleAt(u, t);
-          now_display.push_back(Display(Real(su.position_m, t)));
-          centre += now_display.back();
+        for (const TrackSample& su : now) {
+          at.push_back(Display(Real(su.position_m, t)));
+          centre += at.back();
         }
-        centre /= static_cast<float>(std::max<size_t>(1, now_display.size()));
+        centre /= static_cast<float>(at.size());
         float spread = 0;
-        for (const auto& q : now_display) spread = std::max(spread, (q - centre).norm());
+        for (const auto& q : at) spread = std::max(spread, (q - centre).norm());
         spread += static_cast<float>(run.length_m);
         // The eye sits about 1.05 span from the target (the offsets below); at
         // the chase camera's 48 deg field of view a sphere of radius R fits
@@ -490,7 +494,8 @@ struct FrameRenderer::Impl {
     gl.DepthFunc(GL_LEQUAL);
     gl.Enable(GL_BLEND);
     gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-    const Camera cam = MakeCamera(t);
+    const std::vector<TrackSample> now = SamplesAt(t);
+    const Camera cam = MakeCamera(t, now);
     program.Use();
     gl.UniformMatrix4fv(program.Uniform("view_proj"), 1, GL_FALSE, cam.view_proj.data());
     const Vector3f light(0.35f, -0.45f, 1.0f);
@@ -501,9 +506,6 @@ struct FrameRenderer::Impl {
     SetModel(Matrix4f::Identity());
     SetTint(Vector4f(1, 1, 1, 1), true);
     static_lines.Draw(GL_LINES);
-
-    std::vector<TrackSample> now;
-    for (const auto& u : run.uavs) now.push_back(SampleAt(u, t));
 
     // Shadows on the floor and drop lines: the contact cue.
     gl.DepthMask(GL_FALSE);
