@@ -116,13 +116,18 @@ std::string FfmpegPath() {
   return {};
 }
 
+std::string FormatFps(double fps) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", fps);
+  return b;
+}
+
 void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
   const std::string ffmpeg = FfmpegPath();
   if (ffmpeg.empty()) {
     throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg; scripts/setup.sh installs it)");
   }
-  char rate[32];
-  std::snprintf(rate, sizeof rate, "%g", fps);
+  const std::string rate = FormatFps(fps);
   io::WriteAtomically(mp4, "EncodeVideo(" + mp4.string() + ")", [&](const fs::path& tmp) {
     const std::string cmd = "'" + ffmpeg + "' -nostdin -y -loglevel error -framerate " + rate + " -i '" +
                             (frames_dir / "frame_%06d.png").string() +
@@ -141,12 +146,6 @@ void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
   });
 }
 
-std::string FormatFps(double fps) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", fps);
-  return b;
-}
-
 }  // namespace
 
 int FrameCount(double t_begin_s, double t_end_s, double fps) {
@@ -160,17 +159,6 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   }
   const auto wall0 = Clock::now();
   const RunData run = LoadRunFolder(job.run_dir);
-  MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
-  NormalizeMesh(mesh, job.mesh_axes, run.length_m, 0.37);
-  // Frames of the shipped mesh use its coarse level of detail unless the
-  // aircraft are drawn large (chase camera, big frames); stills use the full one.
-  const bool coarse_frames = job.mesh_path.empty() && job.options.camera != CameraPreset::kChase && job.options.width <= 1600;
-  MeshData coarse;
-  if (coarse_frames) {
-    coarse = LoadMesh(DefaultMeshPath(true));
-    NormalizeMesh(coarse, job.mesh_axes, run.length_m, 0.37);
-  }
-  const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
   const int total = FrameCount(run.t_begin_s, run.t_end_s, job.fps);
   if (job.first_frame && job.end_frame && *job.end_frame <= *job.first_frame) {
     throw std::invalid_argument("--frames A:B: need A < B, got " + std::to_string(*job.first_frame) + ":" +
@@ -187,6 +175,17 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   if (job.video && !every_frame) {
     throw std::invalid_argument("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
   }
+  MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
+  NormalizeMesh(mesh, job.mesh_axes, run.length_m, 0.37);
+  // Frames of the shipped mesh use its coarse level of detail unless the
+  // aircraft are drawn large (chase camera, big frames); stills use the full one.
+  const bool coarse_frames = job.mesh_path.empty() && job.options.camera != CameraPreset::kChase && job.options.width <= 1600;
+  MeshData coarse;
+  if (coarse_frames) {
+    coarse = LoadMesh(DefaultMeshPath(true));
+    NormalizeMesh(coarse, job.mesh_axes, run.length_m, 0.37);
+  }
+  const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
   MakeWritableDir(job.out_dir);
   auto ctx = CreateGlContext(job.backend);
   RenderReport report;
