@@ -72,6 +72,9 @@ double VisibleWidth_chars(const std::string& label) {
   return w;
 }
 
+// The legend's last line when it cannot list every series.
+std::string LegendNote(size_t series) { return "... " + std::to_string(series) + " series in all"; }
+
 // Right edge of the plots (fraction of the page) that leaves room for the
 // legend outside them, ending at 0.975 of the page. Measured on the
 // 1500 x 1000 PNGs with the right edge at 0.60, 0.72 and 0.85: the legend's
@@ -79,15 +82,11 @@ double VisibleWidth_chars(const std::string& label) {
 // plots' width (PLplot sizes the line samples and offsets in viewport units)
 // and n the width of the longest label (VisibleWidth_chars). The SVGs and
 // PDFs agree to 0.01.
-// The legend's last line when it cannot list every series.
-std::string LegendNote(size_t series) { return "... " + std::to_string(series) + " series in all"; }
-
 double PlotRightEdge(const Figure& f) {
   const std::vector<std::string> lines = LegendLines(f);
   double widest = 0;
   for (const auto& l : lines) widest = std::max(widest, VisibleWidth_chars(l));
-  const size_t entries = lines.size();
-  if (entries == 0) return 0.95;
+  if (lines.empty()) return 0.95;
   // right + 0.1 (right - kPlotLeft) + 0.050 + 0.0087 n = 0.975
   return std::clamp((0.975 + 0.1 * kPlotLeft - 0.050 - 0.0087 * widest) / 1.1, 0.6, 0.95);
 }
@@ -156,9 +155,12 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
     y_label_disp = std::max(y_label_disp, 1.8 + 0.77 * TickLabelWidth_chars(yr.lo, yr.hi, p.log_y));
   }
   // The legend: the first panel's labelled series.
-  std::vector<std::string> texts;
-  std::vector<PLINT> opts, lcolors, lstyles, tcolors;
-  std::vector<PLFLT> lwidths;
+  struct LegendEntry {
+    std::string text;
+    PLINT opt, color, style;
+    PLFLT width;
+  };
+  std::vector<LegendEntry> legend;
   for (size_t i = 0; i < np; ++i) {
     const Panel& p = f.panels[i];
     const Range& xr = xranges[i];
@@ -215,44 +217,37 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
         pls.lsty(1);
       }
       if (i == 0 && !s.label.empty()) {  // panels share their series
-        texts.push_back(s.label);
-        opts.push_back(PL_LEGEND_LINE);
-        lcolors.push_back(color);
-        lstyles.push_back(Style(s.style));
-        lwidths.push_back(vector ? 1.0 : 2.0);
-        tcolors.push_back(kAxisColor);
+        legend.push_back({s.label, PL_LEGEND_LINE, color, Style(s.style), vector ? 1.0 : 2.0});
       }
       ++color;
     }
   }
   const std::vector<std::string> lines = LegendLines(f);
-  if (!lines.empty() && lines.size() < texts.size()) {
+  if (!lines.empty() && lines.size() < legend.size()) {
     // Too many to tell apart: the first ones and how many there are.
-    const size_t keep = lines.size() - 1;
-    texts.resize(keep);
-    opts.resize(keep);
-    lcolors.resize(keep);
-    lstyles.resize(keep);
-    lwidths.resize(keep);
-    tcolors.resize(keep);
-    texts.push_back(lines.back());
-    opts.push_back(PL_LEGEND_NONE);
-    lcolors.push_back(kAxisColor);
-    lstyles.push_back(1);
-    lwidths.push_back(1.0);
-    tcolors.push_back(kAxisColor);
+    legend.resize(lines.size() - 1);
+    legend.push_back({lines.back(), PL_LEGEND_NONE, kAxisColor, 1, 1.0});
   }
-  if (f.legend && !texts.empty()) {
+  if (f.legend && !legend.empty()) {
     // Beside the single panel, or centred beside the whole column of panels
     // (a long legend is taller than one panel).
     if (np > 1) pls.vpor(left, right, bottom, top);
-    std::vector<const char*> tp;
-    for (const auto& t : texts) tp.push_back(t.c_str());
+    std::vector<const char*> texts;
+    std::vector<PLINT> opts, lcolors, lstyles;
+    std::vector<PLFLT> lwidths;
+    for (const auto& e : legend) {
+      texts.push_back(e.text.c_str());
+      opts.push_back(e.opt);
+      lcolors.push_back(e.color);
+      lstyles.push_back(e.style);
+      lwidths.push_back(e.width);
+    }
+    const std::vector<PLINT> tcolors(legend.size(), kAxisColor);
     PLFLT lw = 0, lh = 0;
     pls.width(vector ? 0.5 : 1.0);
     pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02,
-               0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(texts.size()), opts.data(), 0.8, 0.75, 1.8, 0.0,
-               tcolors.data(), tp.data(), nullptr, nullptr, nullptr, nullptr, lcolors.data(), lstyles.data(),
+               0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(legend.size()), opts.data(), 0.8, 0.75, 1.8, 0.0,
+               tcolors.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, lcolors.data(), lstyles.data(),
                lwidths.data(), nullptr, nullptr, nullptr, nullptr);
   }
 }
