@@ -7,8 +7,8 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -52,15 +52,31 @@ std::string HtmlHead(const std::string& title) {
          "th{background:#f3f3f5}img{max-width:100%;border:1px solid #eee;margin:0.5em 0}code,pre{background:#f6f6f8}</style>\n";
 }
 
+// A summary.json value for people: numbers as %g, arrays as [a, b, c],
+// strings without quotes.
+std::string SettingText(const json& v) {
+  if (v.is_number()) return Fmt("%g", v.get<double>());
+  if (v.is_string()) return v.get<std::string>();
+  if (v.is_array()) {
+    std::string o = "[";
+    for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + SettingText(v[i]);
+    return o + "]";
+  }
+  return v.dump();
+}
+
+// summary.json of a run, parsed; `needs` says what for when it is missing.
+json ParseSummary(const render::RunData& run, const char* needs) {
+  if (run.summary_json.empty()) throw std::runtime_error(std::string("the run folder has no summary.json; ") + needs);
+  return json::parse(run.summary_json);
+}
+
 // The paper's settings against this run's, where they differ.
 std::vector<std::array<std::string, 3>> Deviations(const json& s) {
   std::vector<std::array<std::string, 3>> out;
   if (!s.contains("settings")) return out;
   const json& g = s["settings"];
-  auto vec = [&](const char* k) {
-    const auto& v = g[k];
-    return "[" + Fmt("%g", v[0].get<double>()) + ", " + Fmt("%g", v[1].get<double>()) + ", " + Fmt("%g", v[2].get<double>()) + "]";
-  };
+  auto vec = [&](const char* k) { return SettingText(g[k]); };
   auto check = [&](const char* key, const std::string& paper, const std::string& ours) {
     if (paper != ours) out.push_back({key, paper, ours});
   };
@@ -80,11 +96,7 @@ std::vector<std::array<std::string, 3>> Deviations(const json& s) {
   return out;
 }
 
-}  // namespace
-
-std::vector<ReportRow> CompareWithPaper(const render::RunData& run) {
-  if (run.summary_json.empty()) throw std::runtime_error("the run folder has no summary.json; the report needs it");
-  const json s = json::parse(run.summary_json);
+std::vector<ReportRow> RowsAgainstPaper(const json& s, const render::RunData& run) {
   std::vector<ReportRow> rows;
   rows.push_back({"leader", "s4", s.value("leader", "?"), s.value("leader", "") == "s4" ? "same" : "differs"});
   std::string mapping;
@@ -124,10 +136,29 @@ std::vector<ReportRow> CompareWithPaper(const render::RunData& run) {
   return rows;
 }
 
+std::vector<SettingDifference> SettingsDiff(const json& sa, const json& sb) {
+  const json ga = sa.value("settings", json::object()), gb = sb.value("settings", json::object());
+  auto text = [](const json& j, const std::string& k) { return j.contains(k) ? SettingText(j[k]) : std::string("(not set)"); };
+  std::set<std::string> keys;
+  for (auto it = ga.begin(); it != ga.end(); ++it) keys.insert(it.key());
+  for (auto it = gb.begin(); it != gb.end(); ++it) keys.insert(it.key());
+  std::vector<SettingDifference> out;
+  for (const std::string& k : keys) {
+    if (!ga.contains(k) || !gb.contains(k) || ga[k] != gb[k]) out.push_back({k, text(ga, k), text(gb, k)});
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<ReportRow> CompareWithPaper(const render::RunData& run) {
+  return RowsAgainstPaper(ParseSummary(run, "the report needs it"), run);
+}
+
 void WriteReport(const render::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
                  const std::vector<std::string>& stills) {
-  const std::vector<ReportRow> rows = CompareWithPaper(run);
-  const json s = json::parse(run.summary_json);
+  const json s = ParseSummary(run, "the report needs it");
+  const std::vector<ReportRow> rows = RowsAgainstPaper(s, run);
   const auto dev = Deviations(s);
   const std::string scene = s.value("scene", run.scene);
   const std::string source = s.value("scene_source", "");
@@ -190,39 +221,14 @@ void WriteReport(const render::RunData& run, const fs::path& dir, const std::vec
 }
 
 std::vector<SettingDifference> DifferingSettings(const render::RunData& a, const render::RunData& b) {
-  if (a.summary_json.empty() || b.summary_json.empty()) {
-    throw std::runtime_error("comparing settings needs summary.json in both run folders");
-  }
-  const json sa = json::parse(a.summary_json), sb = json::parse(b.summary_json);
-  const json ga = sa.value("settings", json::object()), gb = sb.value("settings", json::object());
-  std::vector<SettingDifference> out;
-  // Numbers as %g, arrays of them as [a, b, c], strings without quotes.
-  std::function<std::string(const json&)> show = [&](const json& v) -> std::string {
-    if (v.is_number()) return Fmt("%g", v.get<double>());
-    if (v.is_string()) return v.get<std::string>();
-    if (v.is_array()) {
-      std::string o = "[";
-      for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + show(v[i]);
-      return o + "]";
-    }
-    return v.dump();
-  };
-  auto text = [&](const json& j, const std::string& k) { return j.contains(k) ? show(j[k]) : std::string("(not set)"); };
-  json keys = json::object();
-  for (auto it = ga.begin(); it != ga.end(); ++it) keys[it.key()] = true;
-  for (auto it = gb.begin(); it != gb.end(); ++it) keys[it.key()] = true;
-  for (auto it = keys.begin(); it != keys.end(); ++it) {  // nlohmann's object keeps keys sorted
-    const std::string& k = it.key();
-    if (!ga.contains(k) || !gb.contains(k) || ga[k] != gb[k]) out.push_back({k, text(ga, k), text(gb, k)});
-  }
-  return out;
+  return SettingsDiff(ParseSummary(a, "comparing settings needs it"), ParseSummary(b, "comparing settings needs it"));
 }
 
 void WriteComparisonReport(const render::RunData& a, const fs::path& a_dir, const render::RunData& b,
                            const fs::path& b_dir, const fs::path& dir, const std::vector<std::string>& figure_files) {
-  const std::vector<ReportRow> ra = CompareWithPaper(a), rb = CompareWithPaper(b);
-  const std::vector<SettingDifference> diff = DifferingSettings(a, b);
-  const json sa = json::parse(a.summary_json), sb = json::parse(b.summary_json);
+  const json sa = ParseSummary(a, "the comparison report needs it"), sb = ParseSummary(b, "the comparison report needs it");
+  const std::vector<ReportRow> ra = RowsAgainstPaper(sa, a), rb = RowsAgainstPaper(sb, b);
+  const std::vector<SettingDifference> diff = SettingsDiff(sa, sb);
   const std::string name_a = sa.value("scene", a.scene), name_b = sb.value("scene", b.scene);
   auto status = [](const json& s) {
     std::string st = s.value("status", "?");
