@@ -149,10 +149,10 @@ std::pair<int, int> ParsePair(const std::string& s, char sep, const char* what) 
   }
 }
 
-render::RenderJob MakeJob(const RenderArgs& a, const fs::path& run_dir, const fs::path& out_dir) {
+// Checks the render options and turns them into a job; the caller sets the
+// run and output folders once the run exists.
+render::RenderJob MakeJob(const RenderArgs& a) {
   render::RenderJob j;
-  j.run_dir = run_dir;
-  j.out_dir = out_dir;
   if (a.view == "inertial") j.views = {render::View::kInertial};
   if (a.view == "relative") j.views = {render::View::kRelative};
   const auto [w, h] = ParsePair(a.size, 'x', "--size");
@@ -208,6 +208,11 @@ int Render(const render::RenderJob& job) {
   return 0;
 }
 
+bool IsRunFolder(const std::string& p) {
+  std::error_code ec;
+  return fs::is_directory(p, ec) && fs::exists(fs::path(p) / "trajectory.csv", ec);
+}
+
 // Checks the options of `figures` (before anything is simulated or written).
 figures::FiguresJob MakeFiguresJob(const std::string& formats, const std::optional<std::string>& compare) {
   figures::FiguresJob job;
@@ -222,6 +227,7 @@ figures::FiguresJob MakeFiguresJob(const std::string& formats, const std::option
     }
   }
   if (job.formats.empty()) throw BadInput("--format: give at least one of png, svg, pdf");
+  if (compare && !IsRunFolder(*compare)) throw BadInput(*compare + " is not a run folder (no trajectory.csv)");
   if (compare) job.compare_dir = *compare;
   return job;
 }
@@ -233,11 +239,6 @@ int Figures(figures::FiguresJob job, const fs::path& run_dir, const fs::path& ou
   std::printf("  figures      %zu files in %.1f s under %s/figures/%s\n", rep.files.size(), rep.wall_s,
               out_dir.string().c_str(), job.compare_dir ? " and compare.md, compare.html" : " and report.md, report.html");
   return 0;
-}
-
-bool IsRunFolder(const std::string& p) {
-  std::error_code ec;
-  return fs::is_directory(p, ec) && fs::exists(fs::path(p) / "trajectory.csv", ec);
 }
 
 // A run folder as given, or a scene simulated into one; returns Simulate's
@@ -310,7 +311,7 @@ int main(int argc, char** argv) {
   std::string cmp_a, cmp_b;
   std::optional<std::string> cmp_diff;
   render::CompareTolerance tol;
-  CLI::App* cmp = app.add_subcommand("compare", "Compare two PNGs with a tolerance; exit 0 if they match, 1 if not");
+  CLI::App* cmp = app.add_subcommand("compare", "Compare two PNGs with a tolerance; exit 0 if they match, 1 if not, 2 if one cannot be read");
   cmp->add_option("A", cmp_a, "first image")->required();
   cmp->add_option("B", cmp_b, "second image")->required();
   cmp->add_option("--tolerance", tol.channel_tolerance, "per-channel difference a pixel may have and still pass")->capture_default_str();
@@ -329,7 +330,7 @@ int main(int argc, char** argv) {
     if (*sim) return Simulate(scene, out);
     // Every option is checked before a scene is simulated or a file written.
     if (*ren) {
-      render::RenderJob job = MakeJob(rargs, {}, {});
+      render::RenderJob job = MakeJob(rargs);
       fs::path run_dir;
       if (const int code = ToRunFolder(target, rout, run_dir); code != 0 && code != kExitStoppedEarly) return code;
       job.run_dir = run_dir;
@@ -337,7 +338,7 @@ int main(int argc, char** argv) {
       return Render(job);
     }
     if (*run) {
-      render::RenderJob job = MakeJob(run_args, {}, {});
+      render::RenderJob job = MakeJob(run_args);
       const figures::FiguresJob fjob = MakeFiguresJob("png,svg", std::nullopt);
       fs::path run_dir;
       const int code = Simulate(run_scene, run_out, &run_dir);
@@ -350,7 +351,6 @@ int main(int argc, char** argv) {
     if (*cmp) return Compare(cmp_a, cmp_b, tol, cmp_diff);
     if (*fig) {
       const figures::FiguresJob fjob = MakeFiguresJob(fig_formats, fig_compare);
-      if (fig_compare && !IsRunFolder(*fig_compare)) throw BadInput(*fig_compare + " is not a run folder (no trajectory.csv)");
       fs::path run_dir;
       if (const int code = ToRunFolder(fig_target, fig_out, run_dir); code != 0 && code != kExitStoppedEarly) return code;
       return Figures(fjob, run_dir, fig_out ? fs::path(*fig_out) : run_dir);
