@@ -34,6 +34,12 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scenes/paper_hexa
 add_library(uavform_io STATIC io/atomic_write.cpp)
 target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
+# --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
+# the streaming writer and the validating reader, below sim/, render/ and figures/ ---
+add_library(uavform_run STATIC run/line_reader.cpp run/run_data.cpp run/run_writer.cpp)
+target_include_directories(uavform_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_run PUBLIC Eigen3::Eigen PRIVATE uavform_io nlohmann_json::nlohmann_json)
+
 # --- sim/: dynamics, assignment, game, controller, closed loop, scene files ---
 add_library(uavform_sim STATIC
   sim/airframe.cpp
@@ -53,7 +59,7 @@ add_library(uavform_sim STATIC
 target_include_directories(uavform_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(uavform_sim
   PUBLIC Eigen3::Eigen
-  PRIVATE uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE uavform_run uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 
@@ -65,10 +71,6 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
-# Reading run folders is GL-free and shared with figures/.
-add_library(uavform_run_data STATIC render/run_data.cpp)
-target_include_directories(uavform_run_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_run_data PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(uavform_render STATIC
   render/egl_context.cpp
@@ -87,7 +89,7 @@ add_library(uavform_render STATIC
 target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(uavform_render PRIVATE UAVFORM_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 target_link_libraries(uavform_render
-  PUBLIC Eigen3::Eigen uavform_run_data
+  PUBLIC Eigen3::Eigen uavform_run
   PRIVATE uavform_io PkgConfig::OSMESA PkgConfig::EGL assimp::assimp PNG::PNG Freetype::Freetype
           nlohmann_json::nlohmann_json Threads::Threads)
 
@@ -104,10 +106,17 @@ add_library(uavform_figures STATIC
   figures/report.cpp
 )
 target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_figures PUBLIC uavform_run_data PRIVATE uavform_io PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
+target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
 
 # --- app/: the uavform executable ---
-add_executable(uavform app/main.cpp app/progress.cpp)
+add_executable(uavform
+  app/main.cpp
+  app/compare_command.cpp
+  app/figures_command.cpp
+  app/progress.cpp
+  app/render_command.cpp
+  app/simulate_command.cpp
+)
 target_link_libraries(uavform PRIVATE uavform_sim uavform_render uavform_figures CLI11::CLI11)
 
 if(UAVFORM_BUILD_TESTS)

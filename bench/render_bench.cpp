@@ -14,7 +14,7 @@
 #include "render/mesh.hpp"
 #include "render/png_io.hpp"
 #include "render/render_job.hpp"
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/run_output.hpp"
 #include "sim/scene_file.hpp"
@@ -30,7 +30,7 @@ const fs::path& PaperRun() {
     Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
     s.t_end_s = 40.0;
     const fs::path d = fs::temp_directory_path() / "uavform_render_bench_run";
-    WriteRunOutputs(d, s, RunClosedLoop(s));
+    SimulateToFolder(d, s);
     return d;
   }();
   return dir;
@@ -39,7 +39,7 @@ const fs::path& PaperRun() {
 void BM_RenderFrame(benchmark::State& state) {
   const render::View view = state.range(0) == 0 ? render::View::kInertial : render::View::kRelative;
   auto ctx = render::CreateGlContext(render::Backend::kOsmesa);
-  const render::RunData run = render::LoadRunFolder(PaperRun());
+  const run::RunData run = run::LoadRunFolder(PaperRun());
   render::MeshData mesh = render::LoadMesh(render::DefaultMeshPath());
   render::NormalizeMesh(mesh, {}, run.length_m, 0.37);
   render::FrameRenderer r(run, mesh, view, render::RenderOptions{});
@@ -57,7 +57,7 @@ BENCHMARK(BM_RenderFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_EncodePng(benchmark::State& state) {
   auto ctx = render::CreateGlContext(render::Backend::kOsmesa);
-  const render::RunData run = render::LoadRunFolder(PaperRun());
+  const run::RunData run = run::LoadRunFolder(PaperRun());
   render::MeshData mesh = render::LoadMesh(render::DefaultMeshPath());
   render::NormalizeMesh(mesh, {}, run.length_m, 0.37);
   render::FrameRenderer r(run, mesh, render::View::kInertial, render::RenderOptions{});

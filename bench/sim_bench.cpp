@@ -22,7 +22,7 @@ void BM_PaperScenario40s(benchmark::State& state) {
   long steps = 0, rhs = 0;
   for (auto _ : state) {
     SimulationResult r = RunClosedLoop(s);
-    benchmark::DoNotOptimize(r.w_m2.back());
+    benchmark::DoNotOptimize(r.w_final_m2);
     steps = r.cvode_steps;
     rhs = r.rhs_evals;
   }
@@ -86,7 +86,7 @@ void BM_Swarm50ClosedLoop60s(benchmark::State& state) {
   s.t_end_s = 60.0;
   for (auto _ : state) {
     SimulationResult r = RunClosedLoop(s);
-    benchmark::DoNotOptimize(r.w_m2.back());
+    benchmark::DoNotOptimize(r.w_final_m2);
   }
 }
 BENCHMARK(BM_Swarm50ClosedLoop60s)->Unit(benchmark::kMillisecond)->Iterations(2);

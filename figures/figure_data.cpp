@@ -7,25 +7,25 @@
 #include <cmath>
 #include <limits>
 
-#include "render/palette.hpp"
+#include "run/uav_colors.hpp"
 
 namespace uavform::figures {
 namespace {
 
-using render::RunData;
-using render::TrackSample;
-using render::UavTrack;
+using run::RunData;
+using run::TrackSample;
+using run::UavTrack;
 
 constexpr double kDeg = 180.0 / M_PI;
 
 std::string LabelOf(const UavTrack& u) { return u.leader ? u.id + " (leader)" : u.id + " (slot " + std::to_string(u.slot) + ")"; }
 
-Eigen::Vector3d Relative(const RunData& run, const TrackSample& s) { return render::RelativePosition(run, s.position_m, s.t_s); }
+Eigen::Vector3d Relative(const RunData& run, const TrackSample& s) { return run::RelativePosition(run, s.position_m, s.t_s); }
 
 Series Make(const RunData& run, size_t i, const std::function<double(const TrackSample&)>& f) {
   Series s;
   s.label = LabelOf(run.uavs[i]);
-  s.color = render::UavColors(run)[i];
+  s.color = run::UavColors(run)[i];
   for (const auto& x : run.uavs[i].samples) {
     s.x.push_back(x.t_s);
     s.y.push_back(f(x));
@@ -236,7 +236,7 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     p.equal_aspect = true;
     const TrackSample& l0 = run.uavs[li].samples.front();
     const Eigen::Vector3d lrel0 = Relative(run, l0);
-    const std::vector<Eigen::Vector3f> colors = render::UavColors(run);
+    const std::vector<Eigen::Vector3f> colors = run::UavColors(run);
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       const auto& u = run.uavs[i];
       Series path;

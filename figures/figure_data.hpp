@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 
 namespace uavform::figures {
 
@@ -67,17 +67,17 @@ struct RunLimits {
   std::optional<double> trim_thrust_N, trim_alpha_deg;
   std::optional<double> dv_max_mps;
 };
-RunLimits ReadLimits(const render::RunData& run);
+RunLimits ReadLimits(const run::RunData& run);
 
 /// Every figure this run supports (those needing w.csv or the dV columns are
 /// left out when the files lack them).
-std::vector<Figure> BuildFigures(const render::RunData& run);
+std::vector<Figure> BuildFigures(const run::RunData& run);
 
 /// Overlays run b on run a: b's series are dashed and labelled "(B)", a's "(A)".
 std::vector<Figure> OverlayFigures(const std::vector<Figure>& a, const std::vector<Figure>& b);
 
 /// Minimum distance between any two UAVs at each sample of the first UAV's
 /// time grid (the UAVs share it in simulator output).
-void SeparationSeries(const render::RunData& run, std::vector<double>& t_s, std::vector<double>& d_m);
+void SeparationSeries(const run::RunData& run, std::vector<double>& t_s, std::vector<double>& d_m);
 
 }  // namespace uavform::figures

@@ -7,7 +7,7 @@
 
 #include "figures/figure_data.hpp"
 #include "figures/report.hpp"
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 
 namespace uavform::figures {
 
@@ -15,9 +15,9 @@ namespace fs = std::filesystem;
 
 FiguresReport RunFiguresJob(const FiguresJob& job) {
   const auto t0 = std::chrono::steady_clock::now();
-  const render::RunData run = render::LoadRunFolder(job.run_dir);
-  std::optional<render::RunData> other;
-  if (job.compare_dir) other = render::LoadRunFolder(*job.compare_dir);
+  const run::RunData run = run::LoadRunFolder(job.run_dir);
+  std::optional<run::RunData> other;
+  if (job.compare_dir) other = run::LoadRunFolder(*job.compare_dir);
   // Both reports need summary.json; say so before anything is drawn.
   if (run.summary_json.empty()) {
     throw std::runtime_error(job.run_dir.string() + ": no summary.json; the report needs it");

@@ -65,7 +65,7 @@ std::string SettingText(const json& v) {
 }
 
 // summary.json of a run, parsed; `needs` says what for when it is missing.
-json ParseSummary(const render::RunData& run, const char* needs) {
+json ParseSummary(const run::RunData& run, const char* needs) {
   if (run.summary_json.empty()) throw std::runtime_error(std::string("the run folder has no summary.json; ") + needs);
   return json::parse(run.summary_json);
 }
@@ -95,7 +95,7 @@ std::vector<std::array<std::string, 3>> Deviations(const json& s) {
   return out;
 }
 
-std::vector<ReportRow> RowsAgainstPaper(const json& s, const render::RunData& run) {
+std::vector<ReportRow> RowsAgainstPaper(const json& s, const run::RunData& run) {
   std::vector<ReportRow> rows;
   rows.push_back({"leader", "s4", s.value("leader", "?"), s.value("leader", "") == "s4" ? "same" : "differs"});
   std::string mapping;
@@ -119,7 +119,7 @@ std::vector<ReportRow> RowsAgainstPaper(const json& s, const render::RunData& ru
     rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), Fmt("%.2f", tc), Fmt("%+.2f", tc - kPaperTConverged)});
   }
   if (!run.w_t_s.empty() && run.w_t_s.back() >= 40.0) {
-    const Eigen::Vector3d w40 = render::WAt(run, 40.0);
+    const Eigen::Vector3d w40 = run::WAt(run, 40.0);
     double w[3] = {w40.x(), w40.y(), w40.z()};
     double d[3] = {w[0] - kPaperW40[0], w[1] - kPaperW40[1], w[2] - kPaperW40[2]};
     rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), Vec3(w, "%.3f"), Vec3(d, "%+.3f")});
@@ -150,11 +150,11 @@ std::vector<SettingDifference> SettingsDiff(const json& sa, const json& sb) {
 
 }  // namespace
 
-std::vector<ReportRow> CompareWithPaper(const render::RunData& run) {
+std::vector<ReportRow> CompareWithPaper(const run::RunData& run) {
   return RowsAgainstPaper(ParseSummary(run, "the report needs it"), run);
 }
 
-void WriteReport(const render::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
+void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
                  const std::vector<std::string>& stills) {
   const json s = ParseSummary(run, "the report needs it");
   const std::vector<ReportRow> rows = RowsAgainstPaper(s, run);
@@ -219,11 +219,11 @@ void WriteReport(const render::RunData& run, const fs::path& dir, const std::vec
   io::WriteFileAtomic(dir / "report.html", h.str(), "WriteReport()");
 }
 
-std::vector<SettingDifference> DifferingSettings(const render::RunData& a, const render::RunData& b) {
+std::vector<SettingDifference> DifferingSettings(const run::RunData& a, const run::RunData& b) {
   return SettingsDiff(ParseSummary(a, "comparing settings needs it"), ParseSummary(b, "comparing settings needs it"));
 }
 
-void WriteComparisonReport(const render::RunData& a, const fs::path& a_dir, const render::RunData& b,
+void WriteComparisonReport(const run::RunData& a, const fs::path& a_dir, const run::RunData& b,
                            const fs::path& b_dir, const fs::path& dir, const std::vector<std::string>& figure_files) {
   const json sa = ParseSummary(a, "the comparison report needs it"), sb = ParseSummary(b, "the comparison report needs it");
   const std::vector<ReportRow> ra = RowsAgainstPaper(sa, a), rb = RowsAgainstPaper(sb, b);

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 
 namespace uavform::figures {
 
@@ -20,11 +20,11 @@ struct ReportRow {
 };
 
 /// The comparison rows, from summary.json and w.csv (w at 40 s).
-std::vector<ReportRow> CompareWithPaper(const render::RunData& run);
+std::vector<ReportRow> CompareWithPaper(const run::RunData& run);
 
 /// Writes report.md and report.html into dir. figure_files are paths
 /// relative to dir (e.g. "figures/fig03_w.png"); stills likewise.
-void WriteReport(const render::RunData& run, const std::filesystem::path& dir,
+void WriteReport(const run::RunData& run, const std::filesystem::path& dir,
                  const std::vector<std::string>& figure_files, const std::vector<std::string>& stills);
 
 /// A scene setting (summary.json "settings") that differs between two runs.
@@ -33,13 +33,13 @@ struct SettingDifference {
 };
 /// Every key of summary.json's "settings" whose value differs between a and
 /// b, or that only one of them has, in key order.
-std::vector<SettingDifference> DifferingSettings(const render::RunData& a, const render::RunData& b);
+std::vector<SettingDifference> DifferingSettings(const run::RunData& a, const run::RunData& b);
 
 /// Writes compare.md and compare.html into dir: the settings that differ
 /// between runs A and B, both runs against the paper's printed results side
 /// by side (the rows of CompareWithPaper), and the overlaid figures. Both runs
 /// need summary.json.
-void WriteComparisonReport(const render::RunData& a, const std::filesystem::path& a_dir, const render::RunData& b,
+void WriteComparisonReport(const run::RunData& a, const std::filesystem::path& a_dir, const run::RunData& b,
                            const std::filesystem::path& b_dir, const std::filesystem::path& dir,
                            const std::vector<std::string>& figure_files);
 

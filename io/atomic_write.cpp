@@ -1,46 +1,159 @@
 #include "io/atomic_write.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
+#include <vector>
 
 namespace uavform::io {
 
 namespace fs = std::filesystem;
 
-fs::path TemporaryPathFor(const fs::path& path) {
-  return path.parent_path() / ("." + path.stem().string() + ".tmp" + path.extension().string());
+namespace {
+
+std::string Why(int err) { return std::strerror(err); }
+
+[[noreturn]] void Throw(std::string_view who, const std::string& what) {
+  throw std::runtime_error(std::string(who) + ": " + what);
 }
 
-void WriteAtomically(const fs::path& path, std::string_view who, const std::function<void(const fs::path& tmp)>& write) {
-  const fs::path tmp = TemporaryPathFor(path);
-  auto fail = [&](const std::string& why) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error(std::string(who) + ": " + why);
-  };
+void RemoveQuietly(const fs::path& p) {
+  std::error_code ignored;
+  fs::remove(p, ignored);
+}
+
+}  // namespace
+
+fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
+  const std::string ext = path.extension().string();
+  const std::string suffix = ".tmp" + ext;
+  const fs::path pattern = path.parent_path() / ("." + path.stem().string() + ".XXXXXX" + suffix);
+  const std::string text = pattern.string();
+  std::vector<char> name(text.begin(), text.end());
+  name.push_back('\0');
+  const int fd = ::mkstemps(name.data(), static_cast<int>(suffix.size()));
+  if (fd < 0) Throw(who, "cannot write " + pattern.string() + ": " + Why(errno));
+  // mkstemps makes the file 0600; outputs are ordinary readable files.
+  ::fchmod(fd, 0644);
+  ::close(fd);
+  return fs::path(name.data());
+}
+
+bool IsTemporaryName(const std::string& f) {
+  // .STEM.XXXXXX.tmp[.EXT]
+  if (f.size() < 12 || f[0] != '.') return false;
+  const size_t tmp = f.rfind(".tmp");
+  if (tmp == std::string::npos || tmp < 8) return false;
+  if (tmp + 4 != f.size() && f[tmp + 4] != '.') return false;
+  return f[tmp - 7] == '.';
+}
+
+void SyncPath(const fs::path& p, std::string_view who) {
+  const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) Throw(who, "cannot open " + p.string() + " to sync it: " + Why(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  // Some file systems cannot sync folders (EINVAL); the data itself was synced.
+  if (rc != 0 && err != EINVAL) Throw(who, "cannot sync " + p.string() + ": " + Why(err));
+}
+
+void CommitTemporary(const fs::path& tmp, const fs::path& path, std::string_view who) {
   try {
-    write(tmp);
+    SyncPath(tmp, who);
   } catch (...) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
+    RemoveQuietly(tmp);
     throw;
   }
   std::error_code ec;
-  if (!fs::is_regular_file(tmp, ec)) fail("nothing was written to " + tmp.string());
   fs::rename(tmp, path, ec);
-  if (ec) fail("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  if (ec) {
+    RemoveQuietly(tmp);
+    Throw(who, "cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  }
+  const fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+  SyncPath(dir, who);
+}
+
+void WriteAtomically(const fs::path& path, std::string_view who, const std::function<void(const fs::path& tmp)>& write) {
+  const fs::path tmp = CreateTemporaryBeside(path, who);
+  try {
+    write(tmp);
+  } catch (...) {
+    RemoveQuietly(tmp);
+    throw;
+  }
+  std::error_code ec;
+  if (!fs::is_regular_file(tmp, ec) || fs::file_size(tmp, ec) == 0 || ec) {
+    RemoveQuietly(tmp);
+    Throw(who, "nothing was written to " + tmp.string());
+  }
+  CommitTemporary(tmp, path, who);
 }
 
 void WriteFileAtomic(const fs::path& path, std::string_view text, std::string_view who) {
-  WriteAtomically(path, who, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(std::string(who) + ": cannot write " + tmp.string() + ": " + std::strerror(errno));
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.flush();
-    if (!out) throw std::runtime_error(std::string(who) + ": cannot write " + tmp.string() + ": " + std::strerror(errno));
-  });
+  StreamingFile f(path, std::string(who));
+  f.Append(text);
+  f.Commit();
+}
+
+StreamingFile::StreamingFile(fs::path path, std::string who) : path_(std::move(path)), who_(std::move(who)) {
+  tmp_ = CreateTemporaryBeside(path_, who_);
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+  if (fd_ < 0) {
+    const int err = errno;
+    RemoveQuietly(tmp_);
+    Throw(who_, "cannot write " + tmp_.string() + ": " + Why(err));
+  }
+  buffer_.resize(kBufferBytes);
+}
+
+StreamingFile::~StreamingFile() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!done_) RemoveQuietly(tmp_);
+}
+
+void StreamingFile::Fail(const std::string& what, int err) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  done_ = true;
+  RemoveQuietly(tmp_);
+  Throw(who_, what + " " + path_.string() + ": " + Why(err));
+}
+
+void StreamingFile::Flush(size_t need) {
+  size_t off = 0;
+  while (off < used_) {
+    const ssize_t n = ::write(fd_, buffer_.data() + off, used_ - off);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      Fail("cannot write", errno);
+    }
+    off += static_cast<size_t>(n);
+  }
+  used_ = 0;
+  if (need > buffer_.size()) buffer_.resize(need);
+}
+
+fs::path StreamingFile::Finish() {
+  Flush(0);
+  if (::fsync(fd_) != 0) Fail("cannot sync", errno);
+  if (::close(fd_) != 0) {
+    fd_ = -1;
+    Fail("cannot write", errno);
+  }
+  fd_ = -1;
+  return tmp_;
+}
+
+void StreamingFile::Commit() {
+  if (fd_ >= 0) Finish();
+  done_ = true;
+  CommitTemporary(tmp_, path_, who_);
 }
 
 }  // namespace uavform::io

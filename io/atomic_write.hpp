@@ -1,10 +1,18 @@
 #pragma once
 /// @file atomic_write.hpp
 /// Every file uavform writes (run outputs, frames, stills, videos, figures,
-/// reports) is written under a temporary name beside its destination and
-/// renamed into place, so a reader never sees half a file and a failed write
-/// leaves nothing behind. std::filesystem::rename is atomic within one file
-/// system (POSIX rename(2)), and the temporary sits in the same folder.
+/// reports, study results) is written under a temporary name beside its
+/// destination and renamed into place, so a reader never sees half a file
+/// and a failed write leaves nothing behind.
+///
+///  - The temporary name is unique (mkstemps: DIR/.STEM.XXXXXX.tmp.EXT), so
+///    two processes or threads writing the same destination never share a
+///    temporary file; the last rename wins, whole.
+///  - The data is fsync'ed before the rename and the folder after it, so a
+///    power cut leaves the old file or the new one, never an empty file
+///    under the final name.
+///  - std::filesystem::rename is atomic within one file system (POSIX
+///    rename(2)), and the temporary sits in the same folder.
 
 #include <filesystem>
 #include <functional>
@@ -13,18 +21,80 @@
 
 namespace uavform::io {
 
-/// The temporary name for path: DIR/.STEM.tmp.EXT (the extension is kept,
-/// for writers that choose a format by it, such as ffmpeg).
-std::filesystem::path TemporaryPathFor(const std::filesystem::path& path);
+/// Creates an empty file with a unique temporary name beside path:
+/// DIR/.STEM.XXXXXX.tmp.EXT (the extension is kept, for writers that choose a
+/// format by it, such as ffmpeg). Throws std::runtime_error naming `who`.
+std::filesystem::path CreateTemporaryBeside(const std::filesystem::path& path, std::string_view who);
 
-/// Calls write(tmp) with tmp = TemporaryPathFor(path), then renames tmp to
-/// path. If write throws, or leaves no file, or the rename fails, tmp is
-/// removed and a std::runtime_error names `who`, the file and the reason;
-/// an existing file at path is left as it was.
+/// True for a name CreateTemporaryBeside makes (".STEM.XXXXXX.tmp[.EXT]").
+bool IsTemporaryName(const std::string& filename);
+
+/// fsync of a file or folder by path; throws naming `who` and the reason.
+void SyncPath(const std::filesystem::path& p, std::string_view who);
+
+/// Renames tmp onto path after fsync'ing tmp, then fsyncs the folder.
+/// Throws naming `who`; on failure tmp is removed and path is left as it was.
+void CommitTemporary(const std::filesystem::path& tmp, const std::filesystem::path& path, std::string_view who);
+
+/// Calls write(tmp) with a fresh temporary tmp beside path (it exists, empty,
+/// and the writer may truncate or replace it), then commits it onto path. If
+/// write throws, leaves an empty file, or the commit fails, tmp is removed and
+/// a std::runtime_error names `who`, the file and the reason; an existing
+/// file at path is left as it was.
 void WriteAtomically(const std::filesystem::path& path, std::string_view who,
                      const std::function<void(const std::filesystem::path& tmp)>& write);
 
 /// WriteAtomically for a file whose whole content is text.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view text, std::string_view who = "WriteFileAtomic()");
+
+/// A file written in pieces (a streamed CSV) under a temporary name and
+/// renamed into place by Commit(). Writes go through a fixed buffer, so the
+/// memory used does not grow with the file. Destroyed without Commit() (an
+/// exception, an interruption), it removes its temporary file.
+class StreamingFile {
+ public:
+  static constexpr size_t kBufferBytes = 1 << 20;
+
+  StreamingFile(std::filesystem::path path, std::string who);
+  ~StreamingFile();
+  StreamingFile(const StreamingFile&) = delete;
+  StreamingFile& operator=(const StreamingFile&) = delete;
+
+  /// Room for at least n more bytes at the returned pointer; call Advance(k)
+  /// with the k <= n bytes written there.
+  char* Reserve(size_t n) {
+    if (buffer_.size() - used_ < n) Flush(n);
+    return buffer_.data() + used_;
+  }
+  void Advance(size_t k) { used_ += k; }
+  void Append(std::string_view s) {
+    char* p = Reserve(s.size());
+    s.copy(p, s.size());
+    Advance(s.size());
+  }
+
+  /// Writes what is buffered, fsyncs, closes and renames onto the final
+  /// path. Throws naming the file and the system's reason (e.g. "No space
+  /// left on device"); the temporary is then removed.
+  void Commit();
+  /// Writes what is buffered, fsyncs and closes, but does not rename yet:
+  /// for sets of files that must all be complete before any is replaced
+  /// (Finish() each, then Commit() each). Throws as Commit() does.
+  std::filesystem::path Finish();
+
+  const std::filesystem::path& path() const { return path_; }
+  const std::filesystem::path& temporary() const { return tmp_; }
+
+ private:
+  void Flush(size_t need);
+  [[noreturn]] void Fail(const std::string& what, int err);
+
+  std::filesystem::path path_, tmp_;
+  std::string who_;
+  int fd_ = -1;
+  bool done_ = false;
+  std::string buffer_;
+  size_t used_ = 0;
+};
 
 }  // namespace uavform::io

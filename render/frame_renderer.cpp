@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "render/gl_objects.hpp"
-#include "render/palette.hpp"
+#include "run/uav_colors.hpp"
 #include "render/pose.hpp"
 #include "render/text.hpp"
 

@@ -23,9 +23,16 @@
 
 #include "render/mesh.hpp"
 #include "render/png_io.hpp"
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 
 namespace uavform::render {
+
+// A run as the renderer sees it: read from a run folder by run/ (the
+// renderer never runs physics).
+using run::LoadRunFolder;
+using run::RunData;
+using run::TrackSample;
+using run::UavTrack;
 
 enum class View { kInertial, kRelative };
 const char* ToString(View v);

@@ -15,7 +15,7 @@
 #include <thread>
 
 #include "render/png_io.hpp"
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 
 namespace uavform::render {
 namespace {
@@ -176,14 +176,14 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
     throw std::invalid_argument("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
   }
   MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
-  NormalizeMesh(mesh, job.mesh_axes, run.length_m, 0.37);
+  NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
   // Frames of the shipped mesh use its coarse level of detail unless the
   // aircraft are drawn large (chase camera, big frames); stills use the full one.
   const bool coarse_frames = job.mesh_path.empty() && job.options.camera != CameraPreset::kChase && job.options.width <= 1600;
   MeshData coarse;
   if (coarse_frames) {
     coarse = LoadMesh(DefaultMeshPath(true));
-    NormalizeMesh(coarse, job.mesh_axes, run.length_m, 0.37);
+    NormalizeMesh(coarse, job.mesh_axes, run.length_m, run.cg_fraction);
   }
   const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
   MakeWritableDir(job.out_dir);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 
 #include "sim/autopilot.hpp"
@@ -91,71 +92,130 @@ const char* ToString(RunStatus s) {
   return "unknown";
 }
 
-FormationError FormationErrorAt(const SimulationResult& r, const Scenario& s, int k) {
+void SampleRecorder::Record(const FormationSample& s) {
+  t_s.push_back(s.t_s);
+  samples.insert(samples.end(), s.uavs.begin(), s.uavs.end());
+  w_m2.push_back(s.w_m2);
+  pi_iterations.push_back(s.pi_iterations);
+  pi_converged.push_back(s.pi_converged ? 1 : 0);
+  pi_delta_chi.push_back(s.pi_delta_chi);
+  pi_hjb_residual.push_back(s.pi_hjb_residual);
+}
+
+FormationError FormationErrorAt(const SampleRecorder& rec, const SimulationResult& r, const Scenario& s, int k) {
   const Roles roles = MakeRoles(r.plan.used, s.slots_m);
   std::vector<Eigen::Vector3d> pos(r.n_uav());
   for (int u = 0; u < r.n_uav(); ++u) {
-    const UavState& st = r.at(k, u).state;
+    const UavState& st = rec.at(k, u).state;
     pos[u] = {st.x_m, st.y_m, st.z_m};
   }
   return ErrorOf(roles, pos);
 }
 
-SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
-  const auto wall_start = std::chrono::steady_clock::now();
-  const int n = static_cast<int>(s.uavs.size());
-  if (n < 2) throw std::invalid_argument("RunClosedLoop(): a formation needs at least two UAVs");
+namespace {
+
+// One run of Algorithm 2, as its steps: plan and trim (constructor), then
+// per control sample Algorithm 1, the limiter and the new targets
+// (ControlStep), integration to the next control or output time (Advance),
+// and the output samples (Record).
+class ClosedLoopRun {
+ public:
+  ClosedLoopRun(const Scenario& s, SampleSink* sink, const ProgressFn& progress);
+  SimulationResult Finish() &&;
+  void Run();
+
+ private:
+  bool EnvelopeHolds(double t);
+  void ControlStep(double t);
+  void Record(double t);
+  bool Advance(double t_next);
+  void UpdatePositions();
+
+  const Scenario& s_;
+  SampleSink* sink_;
+  const ProgressFn& progress_;
+  std::chrono::steady_clock::time_point wall_start_ = std::chrono::steady_clock::now();
+  int n_;
+  SimulationResult r_;
+  Roles roles_;
+  Environment env_;
+  double cruise_speed_;
+  UavInput trim_input_;
+  GameWeights weights_;
+  Eigen::Vector3d tau_;
+
+  std::vector<double> y_;
+  std::vector<double> abstol_;
+  std::unique_ptr<CvodeIntegrator> integrator_;
+  std::vector<Eigen::Vector3d> positions_;
+  std::vector<UavSample> uav_samples_;
+
+  // Held commands, updated at every control sample.
+  std::vector<FlightPathTarget> target_;
+  std::vector<Eigen::Vector3d> dv_raw_, dv_cmd_;
+  int held_iterations_ = 0;
+  bool held_converged_ = false;  // no Algorithm 1 call yet
+  double held_delta_chi_ = 0, held_hjb_ = 0;
+
+  long iterations_sum_ = 0;
+  long saturated_count_ = 0, saturation_checks_ = 0;
+  double t_ = 0;
+  double last_recorded_t_ = -std::numeric_limits<double>::infinity();
+
+  // The airframe's rate and the autopilot's command for UAV u in state yy.
+  AutopilotOutput Evaluate(std::span<const double> yy, int u, UavStateRate& rate) const {
+    const UavState st = StateOf(yy, u);
+    rate = Dynamics(st, InputOf(yy, u), s_.airframe, env_);
+    return AutopilotCommand(st, rate, target_[u], cruise_speed_, trim_input_, s_.gains, s_.limits);
+  }
+};
+
+ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const ProgressFn& progress)
+    : s_(s), sink_(sink), progress_(progress), n_(static_cast<int>(s.uavs.size())) {
+  if (n_ < 2) throw std::invalid_argument("RunClosedLoop(): a formation needs at least two UAVs");
   if (std::abs(s.cruise_velocity_mps.z()) > 1e-12) {
     throw std::invalid_argument("RunClosedLoop(): the baseline motion must be level (cruise_velocity_mps z = 0)");
   }
-  SimulationResult r;
-  r.plan = PlanTasks(s);
-  const Roles roles = MakeRoles(r.plan.used, s.slots_m);
-  r.slot_number.assign(n, 0);
-  for (int u = 0; u < n; ++u) r.slot_number[u] = u == roles.leader ? 0 : r.plan.used.slot_of_uav[u] + 1;
+  // Step 1 of Algorithm 2: the task assignment (15).
+  r_.plan = PlanTasks(s);
+  roles_ = MakeRoles(r_.plan.used, s.slots_m);
+  r_.slot_number.assign(n_, 0);
+  for (int u = 0; u < n_; ++u) r_.slot_number[u] = u == roles_.leader ? 0 : r_.plan.used.slot_of_uav[u] + 1;
 
-  const Environment env = s.environment();
-  const double cruise_speed = s.cruise_velocity_mps.norm();
+  env_ = s.environment();
+  cruise_speed_ = s.cruise_velocity_mps.norm();
   const double cruise_heading = std::atan2(s.cruise_velocity_mps.y(), s.cruise_velocity_mps.x());
-  r.trim = SolveTrim(cruise_speed, s.airframe, env);
-  const UavInput trim_input{r.trim.thrust_N, r.trim.alpha_rad, 0.0};
-  const GameWeights weights = s.scaled_weights();
+  r_.trim = SolveTrim(cruise_speed_, s.airframe, env_);
+  trim_input_ = {r_.trim.thrust_N, r_.trim.alpha_rad, 0.0};
+  weights_ = s.scaled_weights();
+  tau_ = Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s);
 
   // Initial state: cruise at trim unless the scene says otherwise.
-  std::vector<double> y(static_cast<size_t>(n) * kStatesPerUav);
-  for (int u = 0; u < n; ++u) {
+  y_.resize(static_cast<size_t>(n_) * kStatesPerUav);
+  for (int u = 0; u < n_; ++u) {
     const UavSpec& spec = s.uavs[u];
-    double* p = y.data() + u * kStatesPerUav;
+    double* p = y_.data() + u * kStatesPerUav;
     p[0] = spec.position_m.x();
     p[1] = spec.position_m.y();
     p[2] = spec.position_m.z();
-    p[3] = spec.speed_mps.value_or(cruise_speed);
+    p[3] = spec.speed_mps.value_or(cruise_speed_);
     p[4] = spec.gamma_rad.value_or(0.0);
     p[5] = spec.psi_rad.value_or(cruise_heading);
-    p[6] = trim_input.thrust_N;
-    p[7] = trim_input.alpha_rad;
-    p[8] = trim_input.sigma_rad;
+    p[6] = trim_input_.thrust_N;
+    p[7] = trim_input_.alpha_rad;
+    p[8] = trim_input_.sigma_rad;
   }
+  target_.resize(n_);
+  dv_raw_.assign(n_, Eigen::Vector3d::Zero());
+  dv_cmd_.assign(n_, Eigen::Vector3d::Zero());
+  positions_.resize(n_);
+  uav_samples_.resize(n_);
 
-  // Held commands, updated at every control sample.
-  std::vector<FlightPathTarget> target(n);
-  std::vector<Eigen::Vector3d> dv_raw(n, Eigen::Vector3d::Zero()), dv_cmd(n, Eigen::Vector3d::Zero());
-  int held_iterations = 0;
-  bool held_converged = true;
-  double held_delta_chi = 0, held_hjb = 0;
-
-  const Eigen::Vector3d tau(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s);
-  // The airframe's rate and the autopilot's command for UAV u in state yy.
-  auto evaluate = [&](std::span<const double> yy, int u, UavStateRate& rate) {
-    const UavState st = StateOf(yy, u);
-    rate = Dynamics(st, InputOf(yy, u), s.airframe, env);
-    return AutopilotCommand(st, rate, target[u], cruise_speed, trim_input, s.gains, s.limits);
-  };
-  auto rhs = [&](double, std::span<const double> yy, std::span<double> ydot) {
-    for (int u = 0; u < n; ++u) {
+  auto rhs = [this](double, std::span<const double> yy, std::span<double> ydot) {
+    for (int u = 0; u < n_; ++u) {
       const UavInput in = InputOf(yy, u);
       UavStateRate rate;
-      const AutopilotOutput cmd = evaluate(yy, u, rate);
+      const AutopilotOutput cmd = Evaluate(yy, u, rate);
       double* d = ydot.data() + u * kStatesPerUav;
       d[0] = rate.dx_mps;
       d[1] = rate.dy_mps;
@@ -163,155 +223,189 @@ SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress) {
       d[3] = rate.dV_mps2;
       d[4] = rate.dgamma_radps;
       d[5] = rate.dpsi_radps;
-      d[6] = (cmd.command.thrust_N - in.thrust_N) / tau[0];
-      d[7] = (cmd.command.alpha_rad - in.alpha_rad) / tau[1];
-      d[8] = (cmd.command.sigma_rad - in.sigma_rad) / tau[2];
+      d[6] = (cmd.command.thrust_N - in.thrust_N) / tau_[0];
+      d[7] = (cmd.command.alpha_rad - in.alpha_rad) / tau_[1];
+      d[8] = (cmd.command.sigma_rad - in.sigma_rad) / tau_[2];
     }
   };
-
   // Absolute tolerances: rtol times a typical size per component. The
   // actuator outputs get 100x looser ones (1e-5 rad, 0.01 N at rtol 1e-6):
   // their errors reach the flight path only through V, gamma and psi, which
   // stay under the tight ones. On the paper scenario this cut the run time
   // by about 40 % (161 ms to 99 ms for 40 s when measured).
-  const double typical[kStatesPerUav] = {100.0, 100.0, 100.0, cruise_speed, 0.1, 0.1, 1e4, 10.0, 10.0};
-  std::vector<double> abstol(y.size());
-  for (size_t i = 0; i < y.size(); ++i) abstol[i] = s.rtol * typical[i % kStatesPerUav];
+  const double typical[kStatesPerUav] = {100.0, 100.0, 100.0, cruise_speed_, 0.1, 0.1, 1e4, 10.0, 10.0};
+  abstol_.resize(y_.size());
+  for (size_t i = 0; i < y_.size(); ++i) abstol_[i] = s.rtol * typical[i % kStatesPerUav];
   CvodeOptions opt;
   opt.rtol = s.rtol;
-  opt.abs_tol = abstol;
+  opt.abs_tol = abstol_;
   opt.half_bandwidth = kStatesPerUav - 1;
-  CvodeIntegrator integrator(static_cast<int>(y.size()), rhs, opt, 0.0, y);
+  integrator_ = std::make_unique<CvodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
 
-  std::vector<Eigen::Vector3d> positions(n);
-  auto update_positions = [&] {
-    for (int u = 0; u < n; ++u) positions[u] = Eigen::Vector3d(y[u * kStatesPerUav], y[u * kStatesPerUav + 1],
-                                                               y[u * kStatesPerUav + 2]);
-  };
+  // w(0) is a property of the start, whatever happens next.
+  UpdatePositions();
+  r_.w0_m2 = ErrorOf(roles_, positions_).w_m2;
+  r_.min_separation_m = std::numeric_limits<double>::infinity();
+  if (sink_) sink_->Begin(r_);
+}
 
-  const long n_control = static_cast<long>(std::floor(s.t_end_s * s.control_rate_hz + 1e-9));
-  const long n_output = static_cast<long>(std::floor(s.t_end_s * s.output_rate_hz + 1e-9));
-  r.t_s.reserve(n_output + 2);
-  r.samples.reserve(static_cast<size_t>(n_output + 2) * n);
-  long next_control = 0, next_output = 0;
-  long iterations_sum = 0;
-  long saturated_count = 0, saturation_checks = 0;
-  r.min_separation_m = std::numeric_limits<double>::infinity();
-  double t = 0.0;
-
-  auto record = [&](double tt) {
-    update_positions();
-    r.t_s.push_back(tt);
-    for (int u = 0; u < n; ++u) {
-      r.samples.push_back({StateOf(y, u), InputOf(y, u), dv_raw[u], dv_cmd[u]});
-    }
-    r.w_m2.push_back(ErrorOf(roles, positions).w_m2);
-    r.pi_iterations.push_back(held_iterations);
-    r.pi_converged.push_back(held_converged ? 1 : 0);
-    r.pi_delta_chi.push_back(held_delta_chi);
-    r.pi_hjb_residual.push_back(held_hjb);
-    const double sep = MinPairDistance(positions);
-    if (sep < r.min_separation_m) {
-      r.min_separation_m = sep;
-      r.min_separation_t_s = tt;
-    }
-  };
-
-  auto check_envelope = [&](double tt) -> bool {
-    for (int u = 0; u < n; ++u) {
-      const std::string why = EnvelopeViolation(s, StateOf(y, u), InputOf(y, u));
-      if (!why.empty()) {
-        std::ostringstream m;
-        m << "UAV " << s.uavs[u].id << " left the flight envelope at t = " << tt << " s: " << why;
-        r.status = RunStatus::kEnvelopeExit;
-        r.status_message = m.str();
-        return false;
-      }
-    }
-    return true;
-  };
-
-  bool ok = check_envelope(0.0);
-  while (ok) {
-    const double t_control = next_control / s.control_rate_hz;
-    const double t_output = next_output / s.output_rate_hz;
-    if (next_control <= n_control && t >= t_control - 1e-9) {
-      // Algorithm 1 at the present state, then the limiter and the targets.
-      update_positions();
-      const FormationError fe = ErrorOf(roles, positions);
-      if (next_control == 0) r.w0_m2 = fe.w_m2;
-      if (!r.t_converged_s && fe.w_m2.maxCoeff() <= s.converged_w_m2) r.t_converged_s = t;
-      const SngResult sng = SolveSng(fe, weights, s.sng);
-      ++r.sng_calls;
-      iterations_sum += sng.iterations;
-      r.pi_iterations_max = std::max(r.pi_iterations_max, sng.iterations);
-      if (!sng.converged) ++r.pi_unconverged_calls;
-      held_iterations = sng.iterations;
-      held_converged = sng.converged;
-      held_delta_chi = sng.final_delta_chi;
-      held_hjb = sng.hjb_residual_max.maxCoeff();
-      dv_raw[roles.leader] = sng.policy.dv_leader_mps;
-      for (size_t j = 0; j < roles.followers.size(); ++j) dv_raw[roles.followers[j]] = sng.policy.dv_follower_mps[j];
-      for (int u = 0; u < n; ++u) {
-        dv_cmd[u] = LimitVelocityCommand(dv_raw[u], s.limiter);
-        target[u] = DesiredFlightPath(s.cruise_velocity_mps, dv_cmd[u]);
-      }
-      // Input saturation at this sample, with the new targets.
-      for (int u = 0; u < n; ++u) {
-        UavStateRate rate;
-        saturated_count += evaluate(y, u, rate).saturated;
-        ++saturation_checks;
-      }
-      if (next_control > 0) {
-        // CVodeReInit() zeroes CVODE's counters; keep the totals here.
-        r.cvode_steps += integrator.num_steps();
-        r.rhs_evals += integrator.num_rhs_evals();
-        integrator.Reset(t, y);
-      }
-      ++next_control;
-      if (progress) progress(t);
-    }
-    if (next_output <= n_output && t >= t_output - 1e-9) {
-      record(t);
-      ++next_output;
-    }
-    if (next_output > n_output && next_control > n_control) break;
-    const double t_next = std::min(next_control <= n_control ? next_control / s.control_rate_hz : s.t_end_s,
-                                   next_output <= n_output ? next_output / s.output_rate_hz : s.t_end_s);
-    try {
-      integrator.AdvanceTo(t_next, y);
-    } catch (const std::exception& e) {
-      // Name the UAV most likely responsible: the slowest or steepest one.
-      int worst = 0;
-      double worst_margin = std::numeric_limits<double>::infinity();
-      for (int u = 0; u < n; ++u) {
-        const UavState st = StateOf(y, u);
-        const double margin = std::min(st.V_mps / s.v_min_mps, s.gamma_max_rad / std::max(1e-9, std::abs(st.gamma_rad)));
-        if (margin < worst_margin) {
-          worst_margin = margin;
-          worst = u;
-        }
-      }
-      const UavState st = StateOf(y, worst);
-      std::ostringstream m;
-      m << "integration failed after t = " << t << " s (UAV " << s.uavs[worst].id << " nearest the envelope edge: V = "
-        << st.V_mps << " m/s, gamma = " << RadToDeg(st.gamma_rad) << " deg): " << e.what();
-      r.status = RunStatus::kIntegratorFailure;
-      r.status_message = m.str();
-      break;
-    }
-    t = t_next;
-    ok = check_envelope(t);
+void ClosedLoopRun::UpdatePositions() {
+  for (int u = 0; u < n_; ++u) {
+    positions_[u] = Eigen::Vector3d(y_[u * kStatesPerUav], y_[u * kStatesPerUav + 1], y_[u * kStatesPerUav + 2]);
   }
-  if (r.status != RunStatus::kCompleted && (r.t_s.empty() || r.t_s.back() < t)) record(t);
-  if (r.min_separation_m == std::numeric_limits<double>::infinity()) r.min_separation_m = 0;
-  r.t_stop_s = t;
-  r.pi_iterations_mean = r.sng_calls ? static_cast<double>(iterations_sum) / r.sng_calls : 0.0;
-  r.input_saturation_fraction = saturation_checks ? static_cast<double>(saturated_count) / saturation_checks : 0.0;
-  r.cvode_steps += integrator.num_steps();
-  r.rhs_evals += integrator.num_rhs_evals();
-  r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  return r;
+}
+
+// Checks the envelope where the model holds; on a violation sets the status.
+bool ClosedLoopRun::EnvelopeHolds(double t) {
+  for (int u = 0; u < n_; ++u) {
+    const std::string why = EnvelopeViolation(s_, StateOf(y_, u), InputOf(y_, u));
+    if (!why.empty()) {
+      std::ostringstream m;
+      m << "UAV " << s_.uavs[u].id << " left the flight envelope at t = " << t << " s: " << why;
+      r_.status = RunStatus::kEnvelopeExit;
+      r_.status_message = m.str();
+      return false;
+    }
+  }
+  return true;
+}
+
+// Algorithm 1 at the present state, then the limiter and the targets.
+void ClosedLoopRun::ControlStep(double t) {
+  UpdatePositions();
+  const FormationError fe = ErrorOf(roles_, positions_);
+  if (!r_.t_converged_s && fe.w_m2.maxCoeff() <= s_.converged_w_m2) r_.t_converged_s = t;
+  if (!r_.t_converged_1m2_s && fe.w_m2.maxCoeff() <= 1.0) r_.t_converged_1m2_s = t;
+  const SngResult sng = SolveSng(fe, weights_, s_.sng);
+  ++r_.sng_calls;
+  iterations_sum_ += sng.iterations;
+  r_.pi_iterations_max = std::max(r_.pi_iterations_max, sng.iterations);
+  if (!sng.converged) ++r_.pi_unconverged_calls;
+  held_iterations_ = sng.iterations;
+  held_converged_ = sng.converged;
+  held_delta_chi_ = sng.final_delta_chi;
+  held_hjb_ = sng.hjb_residual_max.maxCoeff();
+  dv_raw_[roles_.leader] = sng.policy.dv_leader_mps;
+  for (size_t j = 0; j < roles_.followers.size(); ++j) dv_raw_[roles_.followers[j]] = sng.policy.dv_follower_mps[j];
+  for (int u = 0; u < n_; ++u) {
+    dv_cmd_[u] = LimitVelocityCommand(dv_raw_[u], s_.limiter);
+    target_[u] = DesiredFlightPath(s_.cruise_velocity_mps, dv_cmd_[u]);
+  }
+  // Input saturation at this sample, with the new targets.
+  for (int u = 0; u < n_; ++u) {
+    UavStateRate rate;
+    saturated_count_ += Evaluate(y_, u, rate).saturated;
+    ++saturation_checks_;
+  }
+  if (r_.sng_calls > 1) {
+    // The held command jumps here: restart CVODE. CVodeReInit() zeroes its
+    // counters; keep the totals here.
+    r_.cvode_steps += integrator_->num_steps();
+    r_.rhs_evals += integrator_->num_rhs_evals();
+    integrator_->Reset(t, y_);
+  }
+  if (progress_) progress_(t);
+}
+
+void ClosedLoopRun::Record(double t) {
+  UpdatePositions();
+  FormationSample fs;
+  fs.t_s = t;
+  fs.w_m2 = ErrorOf(roles_, positions_).w_m2;
+  fs.pi_iterations = held_iterations_;
+  fs.pi_converged = held_converged_;
+  fs.pi_delta_chi = held_delta_chi_;
+  fs.pi_hjb_residual = held_hjb_;
+  for (int u = 0; u < n_; ++u) uav_samples_[u] = {StateOf(y_, u), InputOf(y_, u), dv_raw_[u], dv_cmd_[u]};
+  fs.uavs = uav_samples_;
+  const double sep = MinPairDistance(positions_);
+  if (sep < r_.min_separation_m) {
+    r_.min_separation_m = sep;
+    r_.min_separation_t_s = t;
+  }
+  r_.w_final_m2 = fs.w_m2;
+  ++r_.output_samples;
+  last_recorded_t_ = t;
+  if (sink_) sink_->Record(fs);
+}
+
+// Integrates to t_next; on a CVODE failure sets the status and returns false.
+bool ClosedLoopRun::Advance(double t_next) {
+  try {
+    integrator_->AdvanceTo(t_next, y_);
+    return true;
+  } catch (const std::exception& e) {
+    // Name the UAV most likely responsible: the slowest or steepest one.
+    int worst = 0;
+    double worst_margin = std::numeric_limits<double>::infinity();
+    for (int u = 0; u < n_; ++u) {
+      const UavState st = StateOf(y_, u);
+      const double margin = std::min(st.V_mps / s_.v_min_mps, s_.gamma_max_rad / std::max(1e-9, std::abs(st.gamma_rad)));
+      if (margin < worst_margin) {
+        worst_margin = margin;
+        worst = u;
+      }
+    }
+    const UavState st = StateOf(y_, worst);
+    std::ostringstream m;
+    m << "integration failed after t = " << t_ << " s (UAV " << s_.uavs[worst].id << " nearest the envelope edge: V = "
+      << st.V_mps << " m/s, gamma = " << RadToDeg(st.gamma_rad) << " deg): " << e.what();
+    r_.status = RunStatus::kIntegratorFailure;
+    r_.status_message = m.str();
+    return false;
+  }
+}
+
+void ClosedLoopRun::Run() {
+  const double t_end = s_.t_end_s;
+  constexpr double kTimeEps = 1e-9;
+  // Control samples k / control_rate_hz and output samples m / output_rate_hz
+  // up to t_end; t_end itself is always an output time.
+  const long n_control = static_cast<long>(std::floor(t_end * s_.control_rate_hz + kTimeEps));
+  const long n_output = static_cast<long>(std::floor(t_end * s_.output_rate_hz + kTimeEps));
+  long next_control = 0, next_output = 0;
+  if (!EnvelopeHolds(0.0)) {
+    Record(0.0);
+    return;
+  }
+  for (;;) {
+    if (next_control <= n_control && t_ >= next_control / s_.control_rate_hz - kTimeEps) {
+      ControlStep(t_);
+      ++next_control;
+    }
+    const bool at_end = t_ >= t_end - kTimeEps;
+    if ((next_output <= n_output && t_ >= next_output / s_.output_rate_hz - kTimeEps) ||
+        (at_end && last_recorded_t_ < t_end - kTimeEps)) {
+      Record(t_);
+      if (next_output <= n_output && t_ >= next_output / s_.output_rate_hz - kTimeEps) ++next_output;
+    }
+    if (at_end) break;
+    const double t_next = std::min({next_control <= n_control ? next_control / s_.control_rate_hz : t_end,
+                                    next_output <= n_output ? next_output / s_.output_rate_hz : t_end, t_end});
+    if (!Advance(t_next)) break;
+    t_ = t_next;
+    if (!EnvelopeHolds(t_)) break;
+  }
+  if (r_.status != RunStatus::kCompleted && last_recorded_t_ < t_) Record(t_);
+}
+
+SimulationResult ClosedLoopRun::Finish() && {
+  if (r_.min_separation_m == std::numeric_limits<double>::infinity()) r_.min_separation_m = 0;
+  r_.t_stop_s = t_;
+  r_.pi_iterations_mean = r_.sng_calls ? static_cast<double>(iterations_sum_) / r_.sng_calls : 0.0;
+  r_.input_saturation_fraction = saturation_checks_ ? static_cast<double>(saturated_count_) / saturation_checks_ : 0.0;
+  r_.cvode_steps += integrator_->num_steps();
+  r_.rhs_evals += integrator_->num_rhs_evals();
+  r_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+  return std::move(r_);
+}
+
+}  // namespace
+
+SimulationResult RunClosedLoop(const Scenario& s, SampleSink* sink, const ProgressFn& progress) {
+  ClosedLoopRun run(s, sink, progress);
+  run.Run();
+  return std::move(run).Finish();
 }
 
 }  // namespace uavform

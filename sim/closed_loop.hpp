@@ -10,8 +10,10 @@
 /// Jacobian is block diagonal and a banded solver (half-bandwidth 8) is exact.
 /// CVODE is restarted at every control sample, where the held command jumps.
 ///
-/// The run goes to t_end whatever w does; the first control sample with
-/// max(w) <= varsigma_2 is recorded as the convergence time. It stops early,
+/// The run goes to t_end whatever w does (a last output sample is taken at
+/// t_end even when it is not a multiple of the output period); the first
+/// control sample with max(w) <= varsigma_2 is recorded as the convergence
+/// time. It stops early,
 /// with a message naming the UAV, the time and the cause, if a UAV leaves the
 /// envelope where the model holds (V < v_min, |gamma| > gamma_max, a
 /// non-finite state) or CVODE fails; the samples up to there are kept.
@@ -19,6 +21,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -42,22 +45,18 @@ struct UavSample {
 enum class RunStatus { kCompleted, kEnvelopeExit, kIntegratorFailure };
 const char* ToString(RunStatus s);
 
+/// What a run found. The samples themselves go to a SampleSink as the run
+/// produces them (a file, or memory for tests): the result holds only what
+/// summaries need, so its size does not depend on the run's length.
 struct SimulationResult {
   TaskPlan plan;
   Trim trim;
   std::vector<int> slot_number;  ///< per UAV: 0 for the leader, 1..M for followers
 
-  // Output samples; samples[k * n_uav + u] is UAV u at t_s[k].
-  std::vector<double> t_s;
-  std::vector<UavSample> samples;
-  std::vector<Eigen::Vector3d> w_m2;
-  std::vector<int> pi_iterations;   ///< of the Algorithm 1 call in effect
-  std::vector<char> pi_converged;
-  std::vector<double> pi_delta_chi;       ///< its final max |chi^{l+1} - chi^l|
-  std::vector<double> pi_hjb_residual;    ///< its max HJB residual over axes and players
-
-  Eigen::Vector3d w0_m2 = Eigen::Vector3d::Zero();
-  std::optional<double> t_converged_s;
+  Eigen::Vector3d w0_m2 = Eigen::Vector3d::Zero();  ///< w at t = 0, from the start positions
+  std::optional<Eigen::Vector3d> w_final_m2;        ///< w at the last output sample
+  std::optional<double> t_converged_s;              ///< first control sample with max(w) <= converged_w_m2
+  std::optional<double> t_converged_1m2_s;          ///< the same for the paper's varsigma_2 = 1 m^2
   double min_separation_m = 0;
   double min_separation_t_s = 0;
   double pi_iterations_mean = 0;
@@ -65,6 +64,7 @@ struct SimulationResult {
   int pi_unconverged_calls = 0;
   int sng_calls = 0;
   double input_saturation_fraction = 0;  ///< UAV-control-samples with any input clipped
+  long output_samples = 0;               ///< output times recorded
 
   RunStatus status = RunStatus::kCompleted;
   std::string status_message;
@@ -74,17 +74,62 @@ struct SimulationResult {
   long rhs_evals = 0;
 
   int n_uav() const { return static_cast<int>(slot_number.size()); }
-  const UavSample& at(int k, int u) const { return samples[static_cast<size_t>(k) * slot_number.size() + u]; }
 };
 
-/// Called at every control sample with the simulated time (s).
+/// The formation at one output time.
+struct FormationSample {
+  double t_s = 0;
+  std::span<const UavSample> uavs;  ///< indexed like Scenario::uavs
+  Eigen::Vector3d w_m2 = Eigen::Vector3d::Zero();
+  int pi_iterations = 0;     ///< of the Algorithm 1 call in effect (0 before the first)
+  bool pi_converged = false;  ///< of that call (false before the first)
+  double pi_delta_chi = 0;     ///< its final max |chi^{l+1} - chi^l|
+  double pi_hjb_residual = 0;  ///< its max HJB residual over axes and players
+};
+
+/// Receives a run's output samples as they are produced.
+class SampleSink {
+ public:
+  virtual ~SampleSink() = default;
+  /// Once, after the task assignment and the trim, before the first sample
+  /// (header has plan, trim and slot_number).
+  virtual void Begin(const SimulationResult& header) { (void)header; }
+  virtual void Record(const FormationSample& sample) = 0;
+};
+
+/// Keeps every sample in memory: for tests, benchmarks and small runs.
+class SampleRecorder final : public SampleSink {
+ public:
+  void Begin(const SimulationResult& header) override { n_uav_ = header.n_uav(); }
+  void Record(const FormationSample& s) override;
+
+  // samples[k * n_uav + u] is UAV u at t_s[k].
+  std::vector<double> t_s;
+  std::vector<UavSample> samples;
+  std::vector<Eigen::Vector3d> w_m2;
+  std::vector<int> pi_iterations;
+  std::vector<char> pi_converged;
+  std::vector<double> pi_delta_chi;
+  std::vector<double> pi_hjb_residual;
+
+  int n_uav() const { return n_uav_; }
+  const UavSample& at(int k, int u) const { return samples[static_cast<size_t>(k) * n_uav_ + u]; }
+
+ private:
+  int n_uav_ = 0;
+};
+
+/// Called at every control sample with the simulated time (s). It may throw
+/// (e.g. to stop an interrupted run); the exception leaves RunClosedLoop.
 using ProgressFn = std::function<void(double t_s)>;
 
-/// Runs the scenario. Throws std::invalid_argument for an inconsistent
+/// Runs the scenario from t = 0 to t_end_s, giving each output sample to
+/// sink (if any): every output time k / output_rate_hz <= t_end_s, and
+/// t_end_s itself. Throws std::invalid_argument for an inconsistent
 /// scenario; run-time failures end in status, not exceptions.
-SimulationResult RunClosedLoop(const Scenario& s, const ProgressFn& progress = {});
+SimulationResult RunClosedLoop(const Scenario& s, SampleSink* sink = nullptr, const ProgressFn& progress = {});
 
-/// Formation error of the samples at index k (leader and slots from result).
-FormationError FormationErrorAt(const SimulationResult& r, const Scenario& s, int k);
+/// Formation error of recorded sample k (leader and slots from result).
+FormationError FormationErrorAt(const SampleRecorder& rec, const SimulationResult& r, const Scenario& s, int k);
 
 }  // namespace uavform

@@ -1,93 +1,93 @@
 #include "sim/run_output.hpp"
 
-#include "io/atomic_write.hpp"
-
-#include <cmath>
-#include <cstdio>
-#include <stdexcept>
-
 #include <nlohmann/json.hpp>
 
+#include <memory>
+
+#include "run/run_writer.hpp"
 #include "sim/units.hpp"
 
 namespace uavform {
 namespace {
-
-// Shortest text that reads back as the same double.
-void AppendNumber(std::string& out, double v) {
-  char buf[32];
-  const int n = std::snprintf(buf, sizeof buf, "%.10g", v);
-  out.append(buf, n);
-}
 
 nlohmann::json Vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
 nlohmann::json MappingJson(const Scenario& s, const Assignment& a) {
   nlohmann::json m = nlohmann::json::object();
   for (size_t u = 0; u < s.uavs.size(); ++u) {
-    m[s.uavs[u].id] = static_cast<int>(u) == a.leader ? 0 : a.slot_of_uav[u] + 1;
+    m[run::ValidUtf8(s.uavs[u].id)] = static_cast<int>(u) == a.leader ? 0 : a.slot_of_uav[u] + 1;
   }
   return m;
 }
 
+run::TrackSample ToTrackSample(double t_s, const UavSample& x) {
+  run::TrackSample s;
+  s.t_s = t_s;
+  s.position_m = {x.state.x_m, x.state.y_m, x.state.z_m};
+  s.V_mps = x.state.V_mps;
+  s.gamma_rad = x.state.gamma_rad;
+  s.psi_rad = x.state.psi_rad;
+  s.thrust_N = x.input.thrust_N;
+  s.alpha_rad = x.input.alpha_rad;
+  s.sigma_rad = x.input.sigma_rad;
+  s.dv_raw_mps = x.dv_raw_mps;
+  s.dv_cmd_mps = x.dv_cmd_mps;
+  return s;
+}
+
+run::WSample ToWSample(const FormationSample& f) {
+  run::WSample w;
+  w.t_s = f.t_s;
+  w.w_m2 = f.w_m2;
+  w.pi_iterations = f.pi_iterations;
+  w.pi_converged = f.pi_converged;
+  w.pi_delta_chi = f.pi_delta_chi;
+  w.pi_hjb_residual = f.pi_hjb_residual;
+  return w;
+}
+
+// Streams each sample into a run folder as the run produces it.
+class RunFolderSink final : public SampleSink {
+ public:
+  RunFolderSink(std::filesystem::path dir, const Scenario& s) : dir_(std::move(dir)), s_(s) {}
+  void Begin(const SimulationResult& header) override {
+    std::vector<run::UavRole> roles;
+    for (int u = 0; u < header.n_uav(); ++u) {
+      roles.push_back({s_.uavs[u].id, header.slot_number[u] == 0, header.slot_number[u]});
+    }
+    row_.resize(roles.size());
+    writer_ = std::make_unique<run::RunFolderWriter>(dir_, std::move(roles), "WriteRunOutputs()");
+  }
+  void Record(const FormationSample& f) override {
+    for (size_t u = 0; u < f.uavs.size(); ++u) row_[u] = ToTrackSample(f.t_s, f.uavs[u]);
+    writer_->Append(f.t_s, row_, ToWSample(f));
+  }
+  run::RunFolderWriter* writer() { return writer_.get(); }
+
+ private:
+  std::filesystem::path dir_;
+  const Scenario& s_;
+  std::unique_ptr<run::RunFolderWriter> writer_;
+  std::vector<run::TrackSample> row_;
+};
+
 }  // namespace
 
-void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const SimulationResult& r) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create output folder " + dir.string() + ": " + ec.message());
-  const int n = r.n_uav();
-
-  std::string traj;
-  traj.reserve(r.samples.size() * 200);
-  traj += kTrajectoryHeader;
-  traj += '\n';
-  for (size_t k = 0; k < r.t_s.size(); ++k) {
-    for (int u = 0; u < n; ++u) {
-      const UavSample& x = r.at(static_cast<int>(k), u);
-      AppendNumber(traj, r.t_s[k]);
-      traj += ',';
-      traj += s.uavs[u].id;
-      traj += r.slot_number[u] == 0 ? ",leader," : ",follower,";
-      traj += std::to_string(r.slot_number[u]);
-      for (double v : {x.state.x_m, x.state.y_m, x.state.z_m, x.state.V_mps, x.state.gamma_rad, x.state.psi_rad,
-                       x.input.thrust_N, x.input.alpha_rad, x.input.sigma_rad, x.dv_raw_mps.x(), x.dv_raw_mps.y(),
-                       x.dv_raw_mps.z(), x.dv_cmd_mps.x(), x.dv_cmd_mps.y(), x.dv_cmd_mps.z()}) {
-        traj += ',';
-        AppendNumber(traj, v);
-      }
-      traj += '\n';
-    }
-  }
-
-  std::string w;
-  w += kWHeader;
-  w += '\n';
-  for (size_t k = 0; k < r.t_s.size(); ++k) {
-    AppendNumber(w, r.t_s[k]);
-    for (int a = 0; a < 3; ++a) {
-      w += ',';
-      AppendNumber(w, r.w_m2[k][a]);
-    }
-    w += ',' + std::to_string(r.pi_iterations[k]) + ',' + std::to_string(static_cast<int>(r.pi_converged[k])) + ',';
-    AppendNumber(w, r.pi_delta_chi[k]);
-    w += ',';
-    AppendNumber(w, r.pi_hjb_residual[k]);
-    w += '\n';
-  }
-
+std::string SummaryJson(const Scenario& s, const SimulationResult& r, const std::vector<std::string>& command_line) {
+  using run::ValidUtf8;
+  auto id = [&](int u) { return ValidUtf8(s.uavs[u].id); };
   nlohmann::json j;
-  j["scene"] = s.name;
-  j["description"] = s.description;
+  j["scene"] = ValidUtf8(s.name);
+  j["description"] = ValidUtf8(s.description);
   j["status"] = ToString(r.status);
-  j["status_message"] = r.status_message;
+  j["status_message"] = ValidUtf8(r.status_message);
   j["t_stop_s"] = r.t_stop_s;
-  j["leader"] = s.uavs[r.plan.used.leader].id;
+  j["leader"] = id(r.plan.used.leader);
   j["assignment"] = MappingJson(s, r.plan.used);
   j["assignment_cost_m"] = r.plan.used.cost_m;
   j["assignment_pinned"] = r.plan.pinned;
   j["assignment_solver"] = r.plan.solver;
-  j["optimal_leader"] = s.uavs[r.plan.optimal.leader].id;
+  j["optimal_leader"] = id(r.plan.optimal.leader);
   j["optimal_assignment"] = MappingJson(s, r.plan.optimal);
   j["optimal_assignment_cost_m"] = r.plan.optimal.cost_m;
   j["slots_m"] = nlohmann::json::array();
@@ -95,7 +95,8 @@ void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
   j["w0_m2"] = Vec(r.w0_m2);
   j["converged_w_m2"] = s.converged_w_m2;
   j["t_converged_s"] = r.t_converged_s ? nlohmann::json(*r.t_converged_s) : nlohmann::json(nullptr);
-  j["w_final_m2"] = r.w_m2.empty() ? nlohmann::json(nullptr) : Vec(r.w_m2.back());
+  j["t_converged_1m2_s"] = r.t_converged_1m2_s ? nlohmann::json(*r.t_converged_1m2_s) : nlohmann::json(nullptr);
+  j["w_final_m2"] = r.w_final_m2 ? Vec(*r.w_final_m2) : nlohmann::json(nullptr);
   j["min_separation_m"] = r.min_separation_m;
   j["min_separation_t_s"] = r.min_separation_t_s;
   j["trim"] = {{"alpha_deg", RadToDeg(r.trim.alpha_rad)},
@@ -112,14 +113,16 @@ void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
                        {"alpha_max_deg", RadToDeg(s.limits.alpha_max_rad)},
                        {"bank_max_deg", RadToDeg(s.limits.sigma_max_rad)}};
   j["relative_frame"] = {{"origin_m", Vec(s.relative_origin_m)}, {"velocity_mps", Vec(s.cruise_velocity_mps)}};
-  j["airframe"] = {{"length_m", s.airframe.length_m}, {"semi_span_m", s.airframe.semi_span_m}};
-  j["scene_source"] = s.source;
+  j["airframe"] = {{"length_m", s.airframe.length_m},
+                   {"semi_span_m", s.airframe.semi_span_m},
+                   {"cg_fraction", s.airframe.cg_fraction}};
+  j["scene_source"] = ValidUtf8(s.source);
   j["settings"] = {{"q_leader", Vec(s.weights.q_leader)},     {"r_leader", Vec(s.weights.r_leader)},
                    {"q_follower", Vec(s.weights.q_follower)}, {"r_follower", Vec(s.weights.r_follower)},
                    {"c", Vec(s.weights.c)},                   {"d", Vec(s.weights.d)},
                    {"weight_scale", s.weight_scale},          {"chi0", Vec(s.sng.chi0)},
                    {"tolerance", s.sng.tolerance},            {"max_iterations", s.sng.max_iterations},
-                   {"limiter", ToString(s.limiter.kind)},                      {"dv_max_mps", s.limiter.dv_max_mps},
+                   {"limiter", ToString(s.limiter.kind)},     {"dv_max_mps", s.limiter.dv_max_mps},
                    {"kp", Vec(s.gains.kp)},                   {"kd", Vec(s.gains.kd)},
                    {"actuator_tau_s", Vec(Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s))},
                    {"altitude_m", s.altitude_m},              {"cruise_velocity_mps", Vec(s.cruise_velocity_mps)}};
@@ -128,11 +131,41 @@ void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const 
   j["output_rate_hz"] = s.output_rate_hz;
   j["wall_time_s"] = r.wall_time_s;
   j["cvode"] = {{"steps", r.cvode_steps}, {"rhs_evals", r.rhs_evals}};
+  if (!command_line.empty()) {
+    j["command"] = nlohmann::json::array();
+    for (const std::string& a : command_line) j["command"].push_back(ValidUtf8(a));
+  }
+  return j.dump(2) + "\n";
+}
 
-  // The summary goes last: its presence marks a complete run folder.
-  io::WriteFileAtomic(dir / "trajectory.csv", traj, "WriteRunOutputs()");
-  io::WriteFileAtomic(dir / "w.csv", w, "WriteRunOutputs()");
-  io::WriteFileAtomic(dir / "summary.json", j.dump(2) + "\n", "WriteRunOutputs()");
+SimulationResult SimulateToFolder(const std::filesystem::path& dir, const Scenario& s, const ProgressFn& progress,
+                                  const std::vector<std::string>& command_line) {
+  RunFolderSink sink(dir, s);
+  const SimulationResult r = RunClosedLoop(s, &sink, progress);
+  // Build the summary before anything under a final name changes.
+  const std::string summary = SummaryJson(s, r, command_line);
+  sink.writer()->Commit(summary);
+  return r;
+}
+
+void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const SimulationResult& r,
+                     const SampleRecorder& rec) {
+  std::vector<run::UavRole> roles;
+  for (int u = 0; u < r.n_uav(); ++u) roles.push_back({s.uavs[u].id, r.slot_number[u] == 0, r.slot_number[u]});
+  run::RunFolderWriter w(dir, roles, "WriteRunOutputs()");
+  std::vector<run::TrackSample> row(roles.size());
+  for (size_t k = 0; k < rec.t_s.size(); ++k) {
+    for (int u = 0; u < r.n_uav(); ++u) row[u] = ToTrackSample(rec.t_s[k], rec.at(static_cast<int>(k), u));
+    run::WSample ws;
+    ws.t_s = rec.t_s[k];
+    ws.w_m2 = rec.w_m2[k];
+    ws.pi_iterations = rec.pi_iterations[k];
+    ws.pi_converged = rec.pi_converged[k];
+    ws.pi_delta_chi = rec.pi_delta_chi[k];
+    ws.pi_hjb_residual = rec.pi_hjb_residual[k];
+    w.Append(rec.t_s[k], row, ws);
+  }
+  w.Commit(SummaryJson(s, r));
 }
 
 }  // namespace uavform

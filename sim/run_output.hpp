@@ -1,28 +1,34 @@
 #pragma once
 /// @file run_output.hpp
-/// Writes a run's files into a folder: trajectory.csv, w.csv, summary.json
-/// (schema: docs/output-format.md). Each file is written to a temporary name
-/// in the same folder and renamed into place, so a reader never sees a
-/// truncated file under its final name.
+/// A simulation written as a run folder (trajectory.csv, w.csv,
+/// summary.json; schema in run/schema.hpp and docs/output-format.md). The
+/// samples are streamed to disk as the run goes (run/run_writer.hpp), so the
+/// memory used does not grow with the run's length; nothing under a final
+/// name changes until the run is over and its summary is built.
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "sim/closed_loop.hpp"
 #include "sim/scenario.hpp"
 
 namespace uavform {
 
-/// Header of trajectory.csv; columns may be added at the end, never renamed.
-inline constexpr const char* kTrajectoryHeader =
-    "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
-    "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps";
-/// Header of w.csv.
-inline constexpr const char* kWHeader =
-    "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual";
+/// Runs s and writes the run folder dir. command_line, when given, is
+/// recorded in summary.json ("command") so the report can say how to
+/// reproduce the run. Throws std::invalid_argument for an inconsistent
+/// scenario and std::runtime_error naming the file and the system's reason
+/// if anything cannot be written; the folder is then left as it was.
+SimulationResult SimulateToFolder(const std::filesystem::path& dir, const Scenario& s, const ProgressFn& progress = {},
+                                  const std::vector<std::string>& command_line = {});
 
-/// Creates dir if needed and writes the three files. Throws std::runtime_error
-/// naming the file and the system's reason if anything cannot be written.
-void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const SimulationResult& r);
+/// The text of summary.json for a finished run (UTF-8 whatever the bytes of
+/// file names in the scene: invalid bytes are written as "\xHH").
+std::string SummaryJson(const Scenario& s, const SimulationResult& r, const std::vector<std::string>& command_line = {});
+
+/// A finished run, held in memory, written as a run folder (tests, benchmarks).
+void WriteRunOutputs(const std::filesystem::path& dir, const Scenario& s, const SimulationResult& r,
+                     const SampleRecorder& samples);
 
 }  // namespace uavform

@@ -13,15 +13,20 @@ add_executable(uavform_sim_tests
   sim/scene_file_test.cpp
   sim/sng_test.cpp
   app/cli_test.cpp
+  app/run_folder_cli_test.cpp
   io/atomic_write_test.cpp
 )
-target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_io GTest::gtest_main nlohmann_json::nlohmann_json
+target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io GTest::gtest_main nlohmann_json::nlohmann_json
                       SUNDIALS::nvecserial_shared)
 target_compile_definitions(uavform_sim_tests PRIVATE
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UAVFORM_EXE="$<TARGET_FILE:uavform>")
 add_dependencies(uavform_sim_tests uavform)
 gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT 60)
+
+add_executable(uavform_run_tests run/run_data_test.cpp run/run_writer_test.cpp)
+target_link_libraries(uavform_run_tests PRIVATE uavform_run GTest::gtest_main)
+gtest_discover_tests(uavform_run_tests PROPERTIES LABELS "run" DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(render)
 

@@ -1,41 +1,17 @@
 // Runs the uavform executable as a user would.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+
+#include "cli_util.hpp"
 
 namespace {
 
+using uavform::test::CliResult;
+using uavform::test::Exec;
 namespace fs = std::filesystem;
-
-struct CliResult {
-  int status;
-  std::string out, err;
-};
-
-CliResult Exec(const std::string& args) {
-  // CTest runs tests in parallel processes: give each call its own files.
-  static int calls = 0;
-  const std::string tag = std::to_string(getpid()) + "_" + std::to_string(calls++);
-  const fs::path dir = fs::temp_directory_path();
-  const fs::path out = dir / ("uavform_cli_out_" + tag + ".txt"), err = dir / ("uavform_cli_err_" + tag + ".txt");
-  const std::string cmd = std::string(UAVFORM_EXE) + " " + args + " > " + out.string() + " 2> " + err.string();
-  const int raw = std::system(cmd.c_str());
-  auto slurp = [](const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  };
-  CliResult r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
-  fs::remove(out);
-  fs::remove(err);
-  return r;
-}
 
 TEST(Cli, VersionAndHelp) {
   const CliResult v = Exec("--version");

@@ -17,7 +17,7 @@
 #include "figures/figures_job.hpp"
 #include "figures/report.hpp"
 #include "render/png_io.hpp"
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/run_output.hpp"
 #include "sim/scene_file.hpp"
@@ -60,8 +60,8 @@ class PaperFigures : public ::testing::Test {
     fs::remove_all(*dir_);
     Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
     s.t_end_s = 42.0;
-    WriteRunOutputs(*dir_, s, RunClosedLoop(s));
-    run_ = new render::RunData(render::LoadRunFolder(*dir_));
+    SimulateToFolder(*dir_, s);
+    run_ = new run::RunData(run::LoadRunFolder(*dir_));
     figs_ = new std::vector<Figure>(BuildFigures(*run_));
   }
   static void TearDownTestSuite() {
@@ -75,11 +75,11 @@ class PaperFigures : public ::testing::Test {
     throw std::runtime_error("no figure " + name);
   }
   static fs::path* dir_;
-  static render::RunData* run_;
+  static run::RunData* run_;
   static std::vector<Figure>* figs_;
 };
 fs::path* PaperFigures::dir_ = nullptr;
-render::RunData* PaperFigures::run_ = nullptr;
+run::RunData* PaperFigures::run_ = nullptr;
 std::vector<Figure>* PaperFigures::figs_ = nullptr;
 
 TEST_F(PaperFigures, EveryPromisedFigureIsBuilt) {
@@ -266,8 +266,8 @@ TEST_F(PaperFigures, CompareOverlaysTheSecondRunDashed) {
   const fs::path b = *dir_ / "run_b";
   Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_literal.toml");
   s.t_end_s = 10.0;
-  WriteRunOutputs(b, s, RunClosedLoop(s));
-  const render::RunData rb = render::LoadRunFolder(b);
+  SimulateToFolder(b, s);
+  const run::RunData rb = run::LoadRunFolder(b);
   const std::vector<Figure> over = OverlayFigures(*figs_, BuildFigures(rb));
   ASSERT_EQ(over.size(), figs_->size());
   const Figure& w = over[0];
@@ -345,7 +345,7 @@ TEST(Figures, LegendListsEverySeriesOrSaysHowManyItLeavesOut) {
 }
 
 TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
-  render::RunData a, b;
+  run::RunData a, b;
   a.summary_json = R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "tanh", "kp": [1, 2, 3]}})";
   b.summary_json = R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "none", "extra": 1}})";
   const auto d = DifferingSettings(a, b);
@@ -358,7 +358,7 @@ TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
   EXPECT_EQ(d[2].key, "limiter");
   EXPECT_EQ(d[2].a, "tanh");
   EXPECT_EQ(d[1].a, "[1, 2, 3]");
-  render::RunData empty;
+  run::RunData empty;
   EXPECT_THROW(DifferingSettings(a, empty), std::runtime_error);
 }
 
@@ -374,7 +374,7 @@ TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {
     RunFiguresJob(job);
     FAIL();
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("trajectory.csv:1: missing column"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("trajectory.csv:1: y_m: missing column"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "figures"));
   EXPECT_FALSE(fs::exists(dir / "report.md"));

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace uavform::io {
 namespace {
@@ -35,9 +36,40 @@ int EntriesIn(const fs::path& d) {
 }
 
 TEST(AtomicWrite, TemporarySitsBesideTheFileAndKeepsItsExtension) {
-  EXPECT_EQ(TemporaryPathFor("/a/b/inertial.mp4"), fs::path("/a/b/.inertial.tmp.mp4"));
-  EXPECT_EQ(TemporaryPathFor("out/summary.json"), fs::path("out/.summary.tmp.json"));
-  EXPECT_EQ(TemporaryPathFor("README"), fs::path(".README.tmp"));
+  const fs::path d = FreshDir("names");
+  const fs::path a = CreateTemporaryBeside(d / "inertial.mp4", "test"), b = CreateTemporaryBeside(d / "inertial.mp4", "test");
+  EXPECT_EQ(a.parent_path(), d);
+  EXPECT_NE(a, b);  // unique
+  const std::string f = a.filename().string();
+  EXPECT_EQ(f.rfind(".inertial.", 0), 0u) << f;
+  EXPECT_EQ(f.substr(f.size() - 8), ".tmp.mp4") << f;
+  EXPECT_EQ(f.size(), std::string(".inertial.XXXXXX.tmp.mp4").size()) << f;
+  EXPECT_TRUE(IsTemporaryName(f));
+  EXPECT_TRUE(IsTemporaryName(CreateTemporaryBeside(d / "README", "test").filename().string()));
+  EXPECT_FALSE(IsTemporaryName("inertial.mp4"));
+  EXPECT_FALSE(IsTemporaryName(".hidden"));
+  EXPECT_EQ(fs::status(a).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
+  fs::remove_all(d);
+}
+
+// Issue 12 item 15: every writer used the fixed name .STEM.tmp.EXT, so two
+// writers of one file shared one temporary and could leave a mix of both.
+TEST(AtomicWrite, WritersCanCollideRegression) {
+  const fs::path d = FreshDir("collide");
+  const std::string a(3 << 20, 'a'), b(2 << 20, 'b');
+  std::thread ta([&] {
+    for (int i = 0; i < 8; ++i) WriteFileAtomic(d / "still.png", a);
+  });
+  std::thread tb([&] {
+    for (int i = 0; i < 8; ++i) WriteFileAtomic(d / "still.png", b);
+  });
+  ta.join();
+  tb.join();
+  const std::string got = Slurp(d / "still.png");
+  EXPECT_TRUE(got == a || got == b) << "a mix of two writers: " << got.size() << " bytes";
+  EXPECT_EQ(EntriesIn(d), 1);
+  fs::remove_all(d);
 }
 
 TEST(AtomicWrite, WritesTheTextAndLeavesNoTemporary) {
@@ -70,7 +102,9 @@ TEST(AtomicWrite, AWriterThatWritesNothingIsAnErrorNamingTheCaller) {
     WriteAtomically(d / "g.svg", "PlotFigure(g)", [](const fs::path&) {});
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
-    EXPECT_EQ(std::string(e.what()), "PlotFigure(g): nothing was written to " + (d / ".g.tmp.svg").string());
+    const std::string m = e.what();
+    EXPECT_EQ(m.rfind("PlotFigure(g): nothing was written to " + (d / ".g.").string(), 0), 0u) << m;
+    EXPECT_EQ(m.substr(m.size() - 8), ".tmp.svg") << m;
   }
   EXPECT_EQ(EntriesIn(d), 0);
   fs::remove_all(d);
@@ -83,7 +117,7 @@ TEST(AtomicWrite, AMissingFolderIsAnErrorNamingTheFile) {
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     const std::string m = e.what();
-    EXPECT_EQ(m.rfind("WriteRunOutputs(): cannot write " + (d / ".w.tmp.csv").string() + ": ", 0), 0u) << m;
+    EXPECT_EQ(m, "WriteRunOutputs(): cannot write " + (d / ".w.XXXXXX.tmp.csv").string() + ": No such file or directory");
   }
   fs::remove_all(d.parent_path().parent_path());
 }

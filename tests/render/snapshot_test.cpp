@@ -7,7 +7,7 @@
 #include "render/frame_renderer.hpp"
 #include "render/gl_context.hpp"
 #include "render/mesh.hpp"
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 #include "render_test_util.hpp"
 
 namespace uavform::render {

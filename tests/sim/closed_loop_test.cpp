@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/scene_file.hpp"
 #include "sim/units.hpp"
 #include "test_util.hpp"
 
@@ -16,17 +17,21 @@ class PaperHexagon : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     scene_ = new Scenario(test::PaperScene());
-    result_ = new SimulationResult(RunClosedLoop(*scene_));
+    rec_ = new SampleRecorder;
+    result_ = new SimulationResult(RunClosedLoop(*scene_, rec_));
   }
   static void TearDownTestSuite() {
     delete result_;
+    delete rec_;
     delete scene_;
   }
   static int IndexAt(double t_s) { return static_cast<int>(std::lround(t_s * scene_->output_rate_hz)); }
   static Scenario* scene_;
+  static SampleRecorder* rec_;
   static SimulationResult* result_;
 };
 Scenario* PaperHexagon::scene_ = nullptr;
+SampleRecorder* PaperHexagon::rec_ = nullptr;
 SimulationResult* PaperHexagon::result_ = nullptr;
 
 TEST_F(PaperHexagon, InitialDeviationLeaderAndCosts) {
@@ -44,27 +49,27 @@ TEST_F(PaperHexagon, ConvergesBeforeThePaperAndStaysConverged) {
   ASSERT_EQ(r.status, RunStatus::kCompleted) << r.status_message;
   ASSERT_TRUE(r.t_converged_s.has_value());
   EXPECT_LE(*r.t_converged_s, 33.54);  // the paper's time
-  const Eigen::Vector3d w40 = r.w_m2[IndexAt(40.0)];
-  EXPECT_DOUBLE_EQ(r.t_s[IndexAt(40.0)], 40.0);
+  const Eigen::Vector3d w40 = rec_->w_m2[IndexAt(40.0)];
+  EXPECT_DOUBLE_EQ(rec_->t_s[IndexAt(40.0)], 40.0);
   EXPECT_LE(w40.maxCoeff(), 1.0) << w40.transpose();
   EXPECT_GE(r.min_separation_m, 8.0);
   EXPECT_EQ(r.pi_unconverged_calls, 0);
 }
 
 TEST_F(PaperHexagon, NoNonFiniteValueAnywhere) {
-  for (const UavSample& s : result_->samples) {
+  for (const UavSample& s : rec_->samples) {
     for (double v : {s.state.x_m, s.state.y_m, s.state.z_m, s.state.V_mps, s.state.gamma_rad, s.state.psi_rad,
                      s.input.thrust_N, s.input.alpha_rad, s.input.sigma_rad}) {
       ASSERT_TRUE(std::isfinite(v));
     }
     ASSERT_TRUE(s.dv_raw_mps.allFinite() && s.dv_cmd_mps.allFinite());
   }
-  for (const auto& w : result_->w_m2) ASSERT_TRUE(w.allFinite());
+  for (const auto& w : rec_->w_m2) ASSERT_TRUE(w.allFinite());
 }
 
 TEST_F(PaperHexagon, InputsStayInsideTheirLimitsAndReturnToTrim) {
   const InputLimits& l = scene_->limits;
-  for (const UavSample& s : result_->samples) {
+  for (const UavSample& s : rec_->samples) {
     ASSERT_GE(s.input.thrust_N, l.thrust_min_N);
     ASSERT_LE(s.input.thrust_N, l.thrust_max_N);
     ASSERT_GE(s.input.alpha_rad, l.alpha_min_rad);
@@ -74,7 +79,7 @@ TEST_F(PaperHexagon, InputsStayInsideTheirLimitsAndReturnToTrim) {
   const Trim& trim = result_->trim;
   const int k60 = IndexAt(60.0);
   for (int u = 0; u < result_->n_uav(); ++u) {
-    const UavInput& in = result_->at(k60, u).input;
+    const UavInput& in = rec_->at(k60, u).input;
     EXPECT_NEAR(in.thrust_N, trim.thrust_N, 0.02 * trim.thrust_N) << scene_->uavs[u].id;
     EXPECT_NEAR(RadToDeg(in.alpha_rad), RadToDeg(trim.alpha_rad), 0.1) << scene_->uavs[u].id;
     EXPECT_LT(std::abs(RadToDeg(in.sigma_rad)), 0.5) << scene_->uavs[u].id;
@@ -84,14 +89,15 @@ TEST_F(PaperHexagon, InputsStayInsideTheirLimitsAndReturnToTrim) {
 TEST_F(PaperHexagon, FiniteDifferenceOfWMatchesSumOfBTimesDeltaV) {
   // (14) along the simulated trajectory: dV_i = V_i - Vbar from each state.
   const SimulationResult& r = *result_;
+  const SampleRecorder& rec = *rec_;
   const double dt = 1.0 / scene_->output_rate_hz;
   double worst = 0;
   // From 0.2 s on: in the first instants the actuators' transients make w'''
   // large and the central difference itself inaccurate.
-  for (int k = 10; k + 1 < static_cast<int>(r.t_s.size()); k += 7) {
-    const FormationError fe = FormationErrorAt(r, *scene_, k);
+  for (int k = 10; k + 1 < static_cast<int>(rec.t_s.size()); k += 7) {
+    const FormationError fe = FormationErrorAt(rec, r, *scene_, k);
     auto dv = [&](int u) {
-      const UavState& s = r.at(k, u).state;
+      const UavState& s = rec.at(k, u).state;
       const Eigen::Vector3d v(s.V_mps * std::cos(s.gamma_rad) * std::cos(s.psi_rad),
                               s.V_mps * std::cos(s.gamma_rad) * std::sin(s.psi_rad), s.V_mps * std::sin(s.gamma_rad));
       return Eigen::Vector3d(v - scene_->cruise_velocity_mps);
@@ -102,11 +108,11 @@ TEST_F(PaperHexagon, FiniteDifferenceOfWMatchesSumOfBTimesDeltaV) {
       if (u == r.plan.used.leader) continue;
       rate += fe.b_follower_m[j++].cwiseProduct(dv(u));
     }
-    const Eigen::Vector3d fd = (r.w_m2[k + 1] - r.w_m2[k - 1]) / (2 * dt);
+    const Eigen::Vector3d fd = (rec.w_m2[k + 1] - rec.w_m2[k - 1]) / (2 * dt);
     // Central differences err by O(dt^2 w'''); allow 1 % of the rate plus a floor.
     const Eigen::Vector3d err = (fd - rate).cwiseAbs();
     for (int a = 0; a < 3; ++a) {
-      EXPECT_LE(err[a], 0.01 * std::abs(rate[a]) + 0.05) << "t = " << r.t_s[k] << " axis " << a;
+      EXPECT_LE(err[a], 0.01 * std::abs(rate[a]) + 0.05) << "t = " << rec.t_s[k] << " axis " << a;
       worst = std::max(worst, err[a]);
     }
   }
@@ -120,12 +126,13 @@ TEST_F(PaperHexagon, DefaultToleranceAgreesWithATightIntegration) {
   // sign on it), and the convergence time was the same sample.
   Scenario tight = *scene_;
   tight.rtol = 1e-10;
-  const SimulationResult ref = RunClosedLoop(tight);
+  SampleRecorder ref_rec;
+  const SimulationResult ref = RunClosedLoop(tight, &ref_rec);
   const SimulationResult& r = *result_;
-  ASSERT_EQ(ref.samples.size(), r.samples.size());
+  ASSERT_EQ(ref_rec.samples.size(), rec_->samples.size());
   double worst_m = 0;
-  for (size_t i = 0; i < r.samples.size(); ++i) {
-    const UavState &a = r.samples[i].state, &b = ref.samples[i].state;
+  for (size_t i = 0; i < rec_->samples.size(); ++i) {
+    const UavState &a = rec_->samples[i].state, &b = ref_rec.samples[i].state;
     worst_m = std::max({worst_m, std::abs(a.x_m - b.x_m), std::abs(a.y_m - b.y_m), std::abs(a.z_m - b.z_m)});
   }
   RecordProperty("worst_position_difference_m", std::to_string(worst_m));
@@ -136,13 +143,14 @@ TEST_F(PaperHexagon, DefaultToleranceAgreesWithATightIntegration) {
 
 TEST(ClosedLoop, PaperLiteralSettingsRunWithoutCrashing) {
   const Scenario s = LoadSceneFile(test::SourcePath("scenes/paper_literal.toml"));
-  const SimulationResult r = RunClosedLoop(s);
-  EXPECT_FALSE(r.t_s.empty());
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(s, &rec);
+  EXPECT_FALSE(rec.t_s.empty());
   if (r.status != RunStatus::kCompleted) {
     EXPECT_NE(r.status_message.find("UAV "), std::string::npos) << r.status_message;
   }
   // Without the limiter Algorithm 1 asks for hundreds of m/s.
-  EXPECT_GT(r.at(0, 0).dv_cmd_mps.cwiseAbs().maxCoeff(), 100.0);
+  EXPECT_GT(rec.at(0, 0).dv_cmd_mps.cwiseAbs().maxCoeff(), 100.0);
 }
 
 TEST(ClosedLoop, LeavingTheEnvelopeStopsWithAMessageAndKeepsTheTrajectory) {
@@ -151,14 +159,15 @@ TEST(ClosedLoop, LeavingTheEnvelopeStopsWithAMessageAndKeepsTheTrajectory) {
   Scenario s = test::PaperScene();
   s.v_min_mps = 29.0;
   s.t_end_s = 30.0;
-  const SimulationResult r = RunClosedLoop(s);
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(s, &rec);
   ASSERT_EQ(r.status, RunStatus::kEnvelopeExit);
   EXPECT_EQ(r.status_message.rfind("UAV s", 0), 0u) << r.status_message;
   EXPECT_NE(r.status_message.find(" left the flight envelope at t = "), std::string::npos) << r.status_message;
   EXPECT_NE(r.status_message.find("fell below v_min_mps = 29"), std::string::npos) << r.status_message;
   EXPECT_LT(r.t_stop_s, s.t_end_s);
   EXPECT_GT(r.t_stop_s, 0.0);
-  EXPECT_DOUBLE_EQ(r.t_s.back(), r.t_stop_s);
+  EXPECT_DOUBLE_EQ(rec.t_s.back(), r.t_stop_s);
 
   Scenario steep = test::PaperScene();
   steep.gamma_max_rad = DegToRad(3.0);  // the 3 m/s climb commands need about 5.6 deg
@@ -170,14 +179,81 @@ TEST(ClosedLoop, LeavingTheEnvelopeStopsWithAMessageAndKeepsTheTrajectory) {
 TEST(ClosedLoop, ConvergenceTimeIsRecordedButTheRunContinues) {
   Scenario s = test::PaperScene();
   s.t_end_s = 45.0;
-  const SimulationResult r = RunClosedLoop(s);
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(s, &rec);
   ASSERT_TRUE(r.t_converged_s.has_value());
   EXPECT_LT(*r.t_converged_s, 45.0);
-  EXPECT_DOUBLE_EQ(r.t_s.back(), 45.0);
+  EXPECT_DOUBLE_EQ(rec.t_s.back(), 45.0);
   // The time recorded is the first control sample with max(w) <= varsigma_2.
   const int k = static_cast<int>(std::lround(*r.t_converged_s * s.output_rate_hz));
-  EXPECT_LE(r.w_m2[k].maxCoeff(), s.converged_w_m2);
-  EXPECT_GT(r.w_m2[k - 1].maxCoeff(), s.converged_w_m2);
+  EXPECT_LE(rec.w_m2[k].maxCoeff(), s.converged_w_m2);
+  EXPECT_GT(rec.w_m2[k - 1].maxCoeff(), s.converged_w_m2);
+}
+
+// The review's scene B (issue 12): three UAVs into two slots.
+Scenario SceneB() {
+  return ParseScene(R"(name = "rot_0"
+[simulation]
+t_end_s = 20.0
+[flight]
+cruise_velocity_mps = [30.45, 0.0, 0.0]
+relative_origin_m = [0.0, 0.0, 0.0]
+[formation]
+slots_m = [[-20.0, 20.0, 0.0], [-20.0, -20.0, 0.0]]
+[[uav]]
+id = "a"
+position_m = [0.0, 0.0, 500.0]
+[[uav]]
+id = "b"
+position_m = [-10.0, 5.0, 500.0]
+[[uav]]
+id = "c"
+position_m = [-15.0, -25.0, 505.0]
+)",
+                    "B.toml");
+}
+
+// Issue 12 item 3: with t_end_s = 1.01 and 30/7 Hz rates the run ended at
+// 1.0 s and said "completed".
+TEST(ClosedLoop, RunStopsShortOfTEndRegression) {
+  Scenario s = SceneB();
+  s.t_end_s = 1.01;
+  s.control_rate_hz = 30.0;
+  s.output_rate_hz = 7.0;
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(s, &rec);
+  EXPECT_EQ(r.status, RunStatus::kCompleted);
+  EXPECT_DOUBLE_EQ(r.t_stop_s, 1.01);
+  ASSERT_EQ(rec.t_s.size(), 9u);  // 0, 1/7, ..., 7/7 and 1.01
+  EXPECT_DOUBLE_EQ(rec.t_s[7], 1.0);
+  EXPECT_DOUBLE_EQ(rec.t_s[8], 1.01);
+  // The last sample is the state at 1.01 s: it moved on from 1.0 s at about cruise speed.
+  const double dx = rec.at(8, 0).state.x_m - rec.at(7, 0).state.x_m;
+  EXPECT_NEAR(dx, 0.01 * 30.45, 0.01 * 5.0);
+  EXPECT_EQ(r.output_samples, 9);
+}
+
+// Issue 12 item 4: a run that leaves the envelope at t = 0 reported
+// w(0) = [0, 0, 0] and pi_converged = 1 although Algorithm 1 never ran.
+TEST(ClosedLoop, EnvelopeExitAtTZeroReportsW0Regression) {
+  Scenario s = SceneB();
+  s.uavs[1].speed_mps = 9.0;  // below v_min_mps = 10 from the start
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(s, &rec);
+  ASSERT_EQ(r.status, RunStatus::kEnvelopeExit);
+  EXPECT_DOUBLE_EQ(r.t_stop_s, 0.0);
+  // w(0) by hand: leader a (the optimum here), b -> slot 1, c -> slot 2:
+  // e_b = X_a - X_b + d_1 = (0+10-20, 0-5+20, 0) = (-10, 15, 0),
+  // e_c = X_a - X_c + d_2 = (0+15-20, 0+25-20, -5) = (-5, 5, -5).
+  ASSERT_EQ(s.uavs[r.plan.used.leader].id, "a");
+  EXPECT_NEAR(r.w0_m2.x(), 0.5 * (100 + 25), 1e-12);
+  EXPECT_NEAR(r.w0_m2.y(), 0.5 * (225 + 25), 1e-12);
+  EXPECT_NEAR(r.w0_m2.z(), 0.5 * 25, 1e-12);
+  ASSERT_EQ(rec.t_s.size(), 1u);
+  EXPECT_EQ(rec.w_m2[0], r.w0_m2);
+  EXPECT_EQ(rec.pi_iterations[0], 0);
+  EXPECT_EQ(rec.pi_converged[0], 0);
+  EXPECT_EQ(r.sng_calls, 0);
 }
 
 }  // namespace

@@ -7,7 +7,12 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "run/run_data.hpp"
+#include "run/schema.hpp"
+#include "sim/formation.hpp"
 #include "test_util.hpp"
+
+#include <unistd.h>
 
 namespace uavform {
 namespace {
@@ -17,15 +22,14 @@ namespace fs = std::filesystem;
 TEST(RunOutput, WritesTheDocumentedSchema) {
   Scenario s = test::PaperScene();
   s.t_end_s = 2.0;
-  const SimulationResult r = RunClosedLoop(s);
-  const fs::path dir = fs::temp_directory_path() / "uavform_run_output_test";
+  const fs::path dir = fs::temp_directory_path() / ("uavform_run_output_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  WriteRunOutputs(dir, s, r);
+  SimulateToFolder(dir, s);
 
   std::ifstream traj(dir / "trajectory.csv");
   std::string header;
   std::getline(traj, header);
-  EXPECT_EQ(header, kTrajectoryHeader);
+  EXPECT_EQ(header, run::HeaderLine(run::kTrajectoryColumns));
   int rows = 0;
   std::string line, first;
   while (std::getline(traj, line)) {
@@ -37,7 +41,7 @@ TEST(RunOutput, WritesTheDocumentedSchema) {
 
   std::ifstream wf(dir / "w.csv");
   std::getline(wf, header);
-  EXPECT_EQ(header, kWHeader);
+  EXPECT_EQ(header, run::HeaderLine(run::kWColumns));
 
   std::ifstream js(dir / "summary.json");
   const nlohmann::json j = nlohmann::json::parse(js);
@@ -63,16 +67,44 @@ TEST(RunOutput, WritesTheDocumentedSchema) {
 TEST(RunOutput, UnwritableFolderIsAClearError) {
   Scenario s = test::PaperScene();
   s.t_end_s = 0.1;
-  const SimulationResult r = RunClosedLoop(s);
-  const fs::path file = fs::temp_directory_path() / "uavform_not_a_dir";
+  const fs::path file = fs::temp_directory_path() / ("uavform_not_a_dir_" + std::to_string(::getpid()));
   std::ofstream(file) << "x";
   try {
-    WriteRunOutputs(file / "sub", s, r);
+    SimulateToFolder(file / "sub", s);
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("cannot create output folder"), std::string::npos) << e.what();
   }
   fs::remove(file);
+}
+
+// Issue 12 item 12: with %.10g, scene B moved by 1e6 m gave w_x = 0.000720
+// recomputed from trajectory.csv against 0.000736 in w.csv.
+TEST(RunOutput, CsvLosesPrecisionRegression) {
+  Scenario s = test::PaperScene();
+  s.t_end_s = 40.0;
+  s.relative_origin_m += Eigen::Vector3d(1e6, -1e6, 0);
+  for (UavSpec& u : s.uavs) u.position_m += Eigen::Vector3d(1e6, -1e6, 0);
+  const fs::path dir = fs::temp_directory_path() / ("uavform_run_output_far_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const SimulationResult r = SimulateToFolder(dir, s);
+  const run::RunData run = run::LoadRunFolder(dir);
+  // w recomputed from the positions in the file (eq. (13)) against w.csv, at
+  // the end where w is small and cancellation is worst.
+  const size_t k = run.w_t_s.size() - 1;
+  const int leader = run.leader_index();
+  std::vector<Eigen::Vector3d> followers, offsets;
+  for (size_t u = 0; u < run.uavs.size(); ++u) {
+    if (static_cast<int>(u) == leader) continue;
+    followers.push_back(run.uavs[u].samples[k].position_m);
+    offsets.push_back(s.slots_m[run.uavs[u].slot - 1]);
+  }
+  const FormationError fe = ComputeFormationError(run.uavs[leader].samples[k].position_m, followers, offsets);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_NEAR(fe.w_m2[a], run.w_m2[k][a], 1e-12 * 1e6 * 1e3) << "axis " << a;  // round-off of 1e6-m differences only
+    EXPECT_DOUBLE_EQ(run.w_m2[k][a], (*r.w_final_m2)[a]);
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 #pragma once
-/// @file palette.hpp
+/// @file uav_colors.hpp
 /// UAV colours shared by the renderer and the figures: the leader is near
 /// black; followers take a qualitative palette (Tableau 10) in the order they
 /// first appear in trajectory.csv, skipping the leader, so a UAV keeps its
@@ -9,9 +9,9 @@
 #include <array>
 #include <vector>
 
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 
-namespace uavform::render {
+namespace uavform::run {
 
 inline constexpr std::array<std::array<float, 3>, 10> kFollowerPalette{{
     {0.122f, 0.467f, 0.706f}, {1.000f, 0.498f, 0.055f}, {0.173f, 0.627f, 0.173f}, {0.839f, 0.153f, 0.157f},
@@ -36,4 +36,4 @@ inline std::vector<Eigen::Vector3f> UavColors(const RunData& run) {
   return c;
 }
 
-}  // namespace uavform::render
+}  // namespace uavform::run

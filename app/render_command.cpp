@@ -1,0 +1,178 @@
+// `uavform render` and `uavform run`: frames, stills and videos of a run.
+
+#include <cstdio>
+
+#include "app/cli.hpp"
+#include "app/figures_command.hpp"
+#include "app/progress.hpp"
+#include "render/render_job.hpp"
+
+namespace fs = std::filesystem;
+
+namespace uavform::app {
+namespace {
+
+struct RenderArgs {
+  std::string view = "both";
+  std::string size = "1280x720";
+  double fps = 30;
+  std::optional<std::string> frames, shard;
+  bool video = false;
+  std::string backend = "osmesa";
+  std::optional<std::string> mesh;
+  std::string mesh_forward = "+x", mesh_up = "+z";
+  std::string camera = "auto";
+  int msaa = 4;
+  double trail_s = 0;
+  std::string background = "#ffffff";
+  double mesh_scale = 0, stretch = 0;
+  bool no_stills = false;
+  int threads = 2;
+  int zlib_level = 1;
+};
+
+void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
+  c->add_option("--view", a.view, "inertial, relative or both")->check(CLI::IsMember({"inertial", "relative", "both"}))->capture_default_str();
+  c->add_option("--size", a.size, "frame size WxH in pixels (stills are 1.5x)")->capture_default_str();
+  c->add_option("--fps", a.fps, "frames per simulated second")->check(CLI::Range(0.1, 240.0))->capture_default_str();
+  if (full) {
+    c->add_option("--frames", a.frames, "render frames A:B only (half-open, 0-based; either end may be empty)");
+    c->add_option("--shard", a.shard, "render every N-th frame starting at K (K/N), for splitting a render across jobs");
+  }
+  c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg)");
+  c->add_option("--backend", a.backend, "OpenGL backend: osmesa (default) or egl")->check(CLI::IsMember({"osmesa", "egl"}))->capture_default_str();
+  c->add_option("--mesh", a.mesh, "aircraft mesh, any format assimp reads (default: assets/cessna172_0p35.glb)");
+  c->add_option("--mesh-forward", a.mesh_forward, "the mesh file's nose axis: +x -x +y -y +z -z")->capture_default_str();
+  c->add_option("--mesh-up", a.mesh_up, "the mesh file's up axis")->capture_default_str();
+  c->add_option("--camera", a.camera, "auto, chase, top or side")->check(CLI::IsMember({"auto", "chase", "top", "side"}))->capture_default_str();
+  c->add_option("--msaa", a.msaa, "multisample count (clamped to GL_MAX_SAMPLES, 4 on llvmpipe)")->check(CLI::Range(1, 16))->capture_default_str();
+  c->add_option("--trail", a.trail_s, "trail length in seconds; 0 = the whole flight so far")->check(CLI::NonNegativeNumber)->capture_default_str();
+  c->add_option("--background", a.background, "background colour #rrggbb")->capture_default_str();
+  c->add_option("--mesh-scale", a.mesh_scale, "aircraft visibility scale; 0 = automatic (shown on the image)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  c->add_option("--stretch", a.stretch, "inertial view y/z stretch; 0 = automatic, 1 = true aspect")->check(CLI::NonNegativeNumber)->capture_default_str();
+  c->add_flag("--no-stills", a.no_stills, "skip the final stills");
+  c->add_option("--threads", a.threads, "PNG encoder threads")->check(CLI::Range(1, 64))->capture_default_str();
+  c->add_option("--png-level", a.zlib_level, "zlib level of frames, 0-9")->check(CLI::Range(0, 9))->capture_default_str();
+}
+
+std::pair<int, int> ParsePair(const std::string& s, char sep, const char* what) {
+  const size_t p = s.find(sep);
+  if (p == std::string::npos) throw BadInput(std::string(what) + ": expected two numbers separated by '" + sep + "', got \"" + s + "\"");
+  try {
+    const std::string a = s.substr(0, p), b = s.substr(p + 1);
+    return {a.empty() ? -1 : std::stoi(a), b.empty() ? -1 : std::stoi(b)};
+  } catch (const std::exception&) {
+    throw BadInput(std::string(what) + ": expected integers, got \"" + s + "\"");
+  }
+}
+
+// Checks the render options and turns them into a job; the caller sets the
+// run and output folders once the run exists.
+render::RenderJob MakeJob(const RenderArgs& a) {
+  render::RenderJob j;
+  if (a.view == "inertial") j.views = {render::View::kInertial};
+  if (a.view == "relative") j.views = {render::View::kRelative};
+  const auto [w, h] = ParsePair(a.size, 'x', "--size");
+  if (w < 16 || h < 16 || w > 8192 || h > 8192) throw BadInput("--size: width and height must be in 16..8192");
+  j.options.width = w;
+  j.options.height = h;
+  j.options.msaa_samples = a.msaa;
+  j.options.trail_s = a.trail_s;
+  j.options.camera = render::ParseCamera(a.camera);
+  j.options.mesh_scale = a.mesh_scale;
+  j.options.stretch = a.stretch;
+  if (a.background.size() != 7 || a.background[0] != '#' ||
+      a.background.find_first_not_of("0123456789abcdefABCDEF", 1) != std::string::npos) {
+    throw BadInput("--background: expected #rrggbb with six hex digits, got \"" + a.background + "\"");
+  }
+  const unsigned long rgb = std::stoul(a.background.substr(1), nullptr, 16);
+  j.options.background = {((rgb >> 16) & 255) / 255.0f, ((rgb >> 8) & 255) / 255.0f, (rgb & 255) / 255.0f};
+  j.fps = a.fps;
+  if (a.frames) {
+    const auto [f0, f1] = ParsePair(*a.frames, ':', "--frames");
+    if (f0 >= 0) j.first_frame = f0;
+    if (f1 >= 0) j.end_frame = f1;
+  }
+  if (a.shard) {
+    const auto [k, n] = ParsePair(*a.shard, '/', "--shard");
+    if (n < 1 || k < 0 || k >= n) throw BadInput("--shard K/N: need 0 <= K < N");
+    j.shard_index = k;
+    j.shard_count = n;
+  }
+  j.video = a.video;
+  j.stills = !a.no_stills;
+  j.backend = render::ParseBackend(a.backend);
+  if (a.mesh) j.mesh_path = *a.mesh;
+  j.mesh_axes = {a.mesh_forward, a.mesh_up};
+  j.encoder_threads = a.threads;
+  j.png.zlib_level = a.zlib_level;
+  return j;
+}
+
+int Render(const render::RenderJob& job) {
+  render::RenderReport rep;
+  {
+    ProgressBar bar("render", 1.0);
+    rep = render::RunRenderJob(job, [&](int done, int total) { bar.Update(total ? double(done) / total : 1.0); });
+  }
+  std::printf("  render       %d frames in %.1f s (%.1f frames/s): draw %.1f s, readback %.1f s, PNG %.1f s on %d threads\n",
+              rep.frames, rep.wall_s, rep.wall_s > 0 ? rep.frames / rep.wall_s : 0.0, rep.draw_s, rep.readback_s,
+              rep.encode_s, job.encoder_threads);
+  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(job.backend));
+  std::printf("  frames       %s/frames/<view>/frame_NNNNNN.png\n", job.out_dir.string().c_str());
+  for (const auto& p : rep.stills) std::printf("  still        %s\n", p.string().c_str());
+  for (const auto& p : rep.videos) std::printf("  video        %s\n", p.string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command AddRenderCommand(CLI::App& app) {
+  struct Args {
+    RenderArgs render;
+    std::string target;
+    std::optional<std::string> out;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* c = app.add_subcommand("render", "Render a run folder (or a scene, simulated first) into PNG frames, stills "
+                                             "and optionally videos");
+  c->add_option("TARGET", a->target, "a run folder holding trajectory.csv, or a scene file")->required();
+  c->add_option("--out", a->out, "output folder. Default: the run folder (for a scene: out/<scene name>/)");
+  AddRenderOptions(c, a->render, true);
+  return {c, [a] {
+            // Every option is checked before a scene is simulated or a file written.
+            render::RenderJob job = MakeJob(a->render);
+            fs::path run_dir;
+            const int code = ToRunFolder(a->target, a->out, run_dir);
+            if (code != 0 && code != kExitStoppedEarly) return code;
+            job.run_dir = run_dir;
+            job.out_dir = a->out ? fs::path(*a->out) : run_dir;
+            return Combine(code, Render(job));
+          }};
+}
+
+Command AddRunCommand(CLI::App& app) {
+  struct Args {
+    RenderArgs render;
+    std::optional<std::string> scene, out;
+  };
+  auto a = std::make_shared<Args>();
+  a->render.video = true;
+  CLI::App* c = app.add_subcommand("run", "The main job: simulate a scene, render both views with videos and stills");
+  c->add_option("SCENE", a->scene, "scene file. Default: the built-in paper scenario");
+  c->add_option("--out", a->out, "output folder. Default: out/<scene name>/");
+  AddRenderOptions(c, a->render, false);
+  return {c, [a] {
+            render::RenderJob job = MakeJob(a->render);
+            const figures::FiguresJob fjob = MakeFiguresJob("png,svg", std::nullopt);
+            fs::path run_dir;
+            const int code = Simulate(a->scene, a->out, &run_dir);
+            if (code != 0 && code != kExitStoppedEarly) return code;
+            job.run_dir = job.out_dir = run_dir;
+            Render(job);
+            Figures(fjob, run_dir, run_dir);
+            return code;
+          }};
+}
+
+}  // namespace uavform::app

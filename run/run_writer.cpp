@@ -1,0 +1,160 @@
+#include "run/run_writer.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "io/atomic_write.hpp"
+#include "run/number_text.hpp"
+#include "run/schema.hpp"
+
+namespace uavform::run {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Longest formatted trajectory row: 16 doubles, a slot, an id, a role.
+constexpr size_t kMaxRowChars = 16 * (kMaxDoubleChars + 1) + 24 + 64 + 12;
+
+}  // namespace
+
+RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs, std::string who)
+    : dir_(dir), uavs_(std::move(uavs)), who_(std::move(who)) {
+  for (const UavRole& u : uavs_) {
+    if (u.id.empty() || u.id.size() > 64) throw std::invalid_argument(who_ + ": UAV id \"" + u.id + "\" is not 1 to 64 characters");
+  }
+  std::error_code ec;
+  fs::create_directories(dir_, ec);
+  if (ec) throw std::runtime_error(who_ + ": cannot create output folder " + dir_.string() + ": " + ec.message());
+  traj_ = std::make_unique<io::StreamingFile>(dir_ / kTrajectoryFile, who_);
+  w_ = std::make_unique<io::StreamingFile>(dir_ / kWFile, who_);
+  traj_->Append(HeaderLine(kTrajectoryColumns));
+  traj_->Append("\n");
+  w_->Append(HeaderLine(kWColumns));
+  w_->Append("\n");
+}
+
+RunFolderWriter::~RunFolderWriter() = default;
+
+void RunFolderWriter::Append(double t_s, std::span<const TrackSample> per_uav, const WSample& ws) {
+  if (per_uav.size() != uavs_.size()) {
+    throw std::invalid_argument(who_ + ": " + std::to_string(per_uav.size()) + " samples for " +
+                                std::to_string(uavs_.size()) + " UAVs");
+  }
+  char t_text[kMaxDoubleChars];
+  const size_t t_len = static_cast<size_t>(FormatDouble(t_text, t_s) - t_text);
+  for (size_t u = 0; u < uavs_.size(); ++u) {
+    const TrackSample& s = per_uav[u];
+    const UavRole& role = uavs_[u];
+    char* const start = traj_->Reserve(kMaxRowChars);
+    char* p = start;
+    p = std::copy(t_text, t_text + t_len, p);
+    *p++ = ',';
+    p = std::copy(role.id.begin(), role.id.end(), p);
+    const std::string_view r = role.leader ? ",leader," : ",follower,";
+    p = std::copy(r.begin(), r.end(), p);
+    p = FormatInt(p, role.slot);
+    const double values[] = {s.position_m.x(), s.position_m.y(), s.position_m.z(), s.V_mps, s.gamma_rad, s.psi_rad,
+                             s.thrust_N, s.alpha_rad, s.sigma_rad, s.dv_raw_mps.x(), s.dv_raw_mps.y(), s.dv_raw_mps.z(),
+                             s.dv_cmd_mps.x(), s.dv_cmd_mps.y(), s.dv_cmd_mps.z()};
+    for (double v : values) {
+      *p++ = ',';
+      p = FormatDouble(p, v);
+    }
+    *p++ = '\n';
+    traj_->Advance(static_cast<size_t>(p - start));
+  }
+  char* const start = w_->Reserve(8 * (kMaxDoubleChars + 1));
+  char* p = std::copy(t_text, t_text + t_len, start);
+  for (int a = 0; a < 3; ++a) {
+    *p++ = ',';
+    p = FormatDouble(p, ws.w_m2[a]);
+  }
+  *p++ = ',';
+  p = FormatInt(p, ws.pi_iterations);
+  *p++ = ',';
+  *p++ = ws.pi_converged ? '1' : '0';
+  *p++ = ',';
+  p = FormatDouble(p, ws.pi_delta_chi);
+  *p++ = ',';
+  p = FormatDouble(p, ws.pi_hjb_residual);
+  *p++ = '\n';
+  w_->Advance(static_cast<size_t>(p - start));
+  ++rows_;
+}
+
+void RunFolderWriter::Commit(const std::string& summary_json) {
+  // Both CSVs complete and synced before anything under a final name changes.
+  traj_->Finish();
+  w_->Finish();
+  io::StreamingFile summary(dir_ / kSummaryFile, who_);
+  summary.Append(summary_json);
+  summary.Finish();
+  // From here the folder is incomplete until the new summary.json is in place.
+  std::error_code ec;
+  fs::remove(dir_ / kSummaryFile, ec);
+  if (ec) throw std::runtime_error(who_ + ": cannot remove the old " + (dir_ / kSummaryFile).string() + ": " + ec.message());
+  traj_->Commit();
+  w_->Commit();
+  summary.Commit();
+}
+
+void WriteRunFolder(const fs::path& dir, const RunData& run, const std::string& summary_json) {
+  std::vector<UavRole> roles;
+  for (const UavTrack& t : run.uavs) roles.push_back({t.id, t.leader, t.slot});
+  RunFolderWriter w(dir, roles, "WriteRunFolder()");
+  const size_t n = run.uavs.empty() ? 0 : run.uavs.front().samples.size();
+  std::vector<TrackSample> row(run.uavs.size());
+  for (size_t k = 0; k < n; ++k) {
+    for (size_t u = 0; u < run.uavs.size(); ++u) {
+      if (run.uavs[u].samples.size() != n) throw std::invalid_argument("WriteRunFolder(): the UAVs' samples differ in number");
+      row[u] = run.uavs[u].samples[k];
+    }
+    WSample ws;
+    ws.t_s = row.front().t_s;
+    if (k < run.w_m2.size()) ws.w_m2 = run.w_m2[k];
+    if (k < run.pi_iterations.size()) ws.pi_iterations = run.pi_iterations[k];
+    if (k < run.pi_converged.size()) ws.pi_converged = run.pi_converged[k];
+    if (k < run.pi_delta_chi.size()) ws.pi_delta_chi = run.pi_delta_chi[k];
+    if (k < run.pi_hjb_residual.size()) ws.pi_hjb_residual = run.pi_hjb_residual[k];
+    w.Append(ws.t_s, row, ws);
+  }
+  w.Commit(summary_json);
+}
+
+std::string ValidUtf8(std::string_view s) {
+  std::string o;
+  o.reserve(s.size());
+  size_t i = 0;
+  auto cont = [&](size_t k) { return k < s.size() && (static_cast<unsigned char>(s[k]) & 0xC0) == 0x80; };
+  while (i < s.size()) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    size_t len = 0;
+    if (c < 0x80) len = 1;
+    else if (c >= 0xC2 && c <= 0xDF) len = 2;
+    else if (c >= 0xE0 && c <= 0xEF) len = 3;
+    else if (c >= 0xF0 && c <= 0xF4) len = 4;
+    bool ok = len > 0 && i + len <= s.size();
+    for (size_t k = 1; ok && k < len; ++k) ok = cont(i + k);
+    if (ok && len == 3) {
+      const unsigned char c1 = static_cast<unsigned char>(s[i + 1]);
+      ok = !(c == 0xE0 && c1 < 0xA0) && !(c == 0xED && c1 >= 0xA0);  // overlong, surrogates
+    }
+    if (ok && len == 4) {
+      const unsigned char c1 = static_cast<unsigned char>(s[i + 1]);
+      ok = !(c == 0xF0 && c1 < 0x90) && !(c == 0xF4 && c1 >= 0x90);
+    }
+    if (ok) {
+      o.append(s.substr(i, len));
+      i += len;
+    } else {
+      char b[5];
+      std::snprintf(b, sizeof b, "\\x%02x", c);
+      o += b;
+      ++i;
+    }
+  }
+  return o;
+}
+
+}  // namespace uavform::run

@@ -1,0 +1,107 @@
+#pragma once
+// Runs the uavform executable as a user would, from a shell.
+
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace uavform::test {
+
+struct CliResult {
+  int status;  ///< exit status, or -1 if killed by a signal
+  std::string out, err;
+};
+
+/// The binary under test: the one built with the tests, or $UAVFORM_TEST_EXE
+/// (to run the CLI tests against another build, e.g. to see a regression
+/// test fail on the code before its fix).
+inline std::string Exe() {
+  const char* e = std::getenv("UAVFORM_TEST_EXE");
+  return e && *e ? e : UAVFORM_EXE;
+}
+
+/// Runs `uavform ARGS` through /bin/sh (ARGS is shell text: quote as needed).
+inline CliResult Exec(const std::string& args) {
+  // CTest runs tests in parallel processes: give each call its own files.
+  static int calls = 0;
+  const std::string tag = std::to_string(getpid()) + "_" + std::to_string(calls++);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path();
+  const std::filesystem::path out = dir / ("uavform_cli_out_" + tag + ".txt"), err = dir / ("uavform_cli_err_" + tag + ".txt");
+  const std::string cmd = Exe() + " " + args + " > " + out.string() + " 2> " + err.string();
+  const int raw = std::system(cmd.c_str());
+  auto slurp = [](const std::filesystem::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  CliResult r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
+  return r;
+}
+
+/// A fresh folder under the temporary directory, unique to this process.
+inline std::filesystem::path FreshDir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() / ("uavform_cli_" + name + "_" + std::to_string(getpid()));
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+/// The review's base scene B (issue 12): three UAVs, two slots, 20 s.
+inline std::string SceneB(const std::string& extra_simulation = "", const std::string& extra_flight = "") {
+  return "name = \"rot_0\"\n[simulation]\nt_end_s = 20.0\n" + extra_simulation +
+         "[flight]\ncruise_velocity_mps = [30.45, 0.0, 0.0]\nrelative_origin_m = [0.0, 0.0, 0.0]\n" + extra_flight +
+         "[formation]\nslots_m = [[-20.0, 20.0, 0.0], [-20.0, -20.0, 0.0]]\n"
+         "[[uav]]\nid = \"a\"\nposition_m = [0.0, 0.0, 500.0]\n"
+         "[[uav]]\nid = \"b\"\nposition_m = [-10.0, 5.0, 500.0]\n"
+         "[[uav]]\nid = \"c\"\nposition_m = [-15.0, -25.0, 505.0]\n";
+}
+
+}  // namespace uavform::test
+
+#include <spawn.h>
+#include <sys/resource.h>
+
+#include <vector>
+
+extern char** environ;
+
+namespace uavform::test {
+
+/// Replaces the first `from` in s by `to` (scene variants in tests).
+inline std::string Replace(std::string s, const std::string& from, const std::string& to) {
+  const size_t p = s.find(from);
+  if (p != std::string::npos) s.replace(p, from.size(), to);
+  return s;
+}
+
+/// Runs uavform with args (no shell), output to /dev/null; returns the exit
+/// status and the child's peak resident memory in bytes.
+inline std::pair<int, long> ExecMeasuringMemory(const std::vector<std::string>& args) {
+  std::vector<std::string> all = {Exe()};
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, 2, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  if (posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ) != 0) return {-1, 0};
+  posix_spawn_file_actions_destroy(&fa);
+  int status = 0;
+  struct rusage ru {};
+  wait4(pid, &status, 0, &ru);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, ru.ru_maxrss * 1024L};
+}
+
+}  // namespace uavform::test

@@ -1,0 +1,86 @@
+// The run folder as the command line writes it: regression tests for the
+// review's defects (issue 12) that show only in the real binary.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli_util.hpp"
+
+namespace uavform::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string LastLine(const fs::path& p) {
+  std::ifstream in(p);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+// Issue 12 item 2: `figures SCENE` exited 0 although the simulation ended in
+// envelope_exit (README: 3). `render SCENE` is checked in the gl tests.
+TEST(CliRunFolder, FiguresOfARunThatStoppedEarlyExitsThree) {
+  const fs::path dir = FreshDir("stopped");
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 5.0\nv_min_mps = 30.0");
+  const CliResult r = Exec("figures " + (dir / "b.toml").string() + " --out " + (dir / "o").string() + " --format png");
+  EXPECT_EQ(r.status, 3) << r.err;
+  EXPECT_NE(r.err.find("simulation stopped early: UAV "), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "o" / "figures" / "fig03_w.png"));  // the figures of what was simulated
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "o" / "summary.json"));
+  EXPECT_EQ(j["status"], "envelope_exit");
+  fs::remove_all(dir);
+}
+
+// Issue 12 item 5: a failed write (here: JSON refused the file name's bytes)
+// left the new CSVs beside the old summary.json. File names are data now.
+TEST(CliRunFolder, AFailedWriteLeavesAFolderThatLooksCompleteRegression) {
+  const fs::path dir = FreshDir("utf8");
+  const fs::path o = dir / "o";
+  std::ofstream(dir / "b.toml") << SceneB();
+  ASSERT_EQ(Exec("simulate " + (dir / "b.toml").string() + " --out " + o.string()).status, 0);
+  const std::string bad_name = "bad\xff.toml";
+  std::ofstream(dir / bad_name) << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 3.0");
+  const CliResult r = Exec("simulate '" + (dir / bad_name).string() + "' --out " + o.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(o / "summary.json"));
+  EXPECT_EQ(j["scene_source"], (dir / "bad\\xff.toml").string());
+  EXPECT_DOUBLE_EQ(j["t_stop_s"].get<double>(), 3.0);
+  // Every file of the folder is of the same (second) run.
+  EXPECT_EQ(LastLine(o / "trajectory.csv").rfind("3,c,", 0), 0u) << LastLine(o / "trajectory.csv");
+  EXPECT_EQ(LastLine(o / "w.csv").rfind("3,", 0), 0u) << LastLine(o / "w.csv");
+  fs::remove_all(dir);
+}
+
+// Issue 12 item 13: the whole run was held in memory (8 GB for 1e5 s of B;
+// bad_alloc at output_rate_hz = 1e4). Samples are streamed to disk now.
+TEST(CliRunFolder, MemoryGrowsWithTheRunRegression) {
+  const fs::path dir = FreshDir("memory");
+  // 100 s at 1 kHz: 300 000 trajectory rows, about 90 MB of CSV.
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 100.0\noutput_rate_hz = 1000.0");
+  std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 0.1\noutput_rate_hz = 1000.0");
+  const auto [status, peak_bytes] = ExecMeasuringMemory({"simulate", (dir / "b.toml").string(), "--out", (dir / "o").string()});
+  const auto [short_status, base_bytes] =
+      ExecMeasuringMemory({"simulate", (dir / "short.toml").string(), "--out", (dir / "s").string()});
+  EXPECT_EQ(status, 0);
+  EXPECT_EQ(short_status, 0);
+  const auto csv_bytes = static_cast<long>(fs::file_size(dir / "o" / "trajectory.csv"));
+  RecordProperty("peak_rss_MB", std::to_string(peak_bytes / 1e6));
+  RecordProperty("peak_rss_of_a_0.1_s_run_MB", std::to_string(base_bytes / 1e6));
+  RecordProperty("trajectory_MB", std::to_string(csv_bytes / 1e6));
+  EXPECT_GT(csv_bytes, 60'000'000L);
+  // What the run adds to the process is a fixed buffer, not the run: the
+  // 1000x longer run needs at most a few MB more than the 0.1 s one.
+  EXPECT_LT(peak_bytes - base_bytes, 8'000'000L)
+      << "peak " << peak_bytes / 1e6 << " MB against " << base_bytes / 1e6 << " MB for a 0.1 s run; " << csv_bytes / 1e6
+      << " MB of CSV";
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::test

@@ -1,0 +1,181 @@
+// run/run_data.hpp: reading run folders, and rejecting bad ones word for word.
+
+#include "run/run_data.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "run_test_util.hpp"
+
+namespace uavform::run {
+namespace {
+
+using test::Write;
+
+const std::string kHeader = "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad\n";
+
+std::string ErrorOf(const std::filesystem::path& dir) {
+  try {
+    LoadRunFolder(dir);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// Two UAVs, a (leader) and b (slot 1), at t = 0 and t = 1.
+std::string TwoUavRows() {
+  return "0,a,leader,0,0,0,500,30,0,0,70,0.09,0\n"
+         "0,b,follower,1,-10,10,500,30,0,0.1,70,0.09,0.2\n"
+         "1,a,leader,0,30,0,500,30,0,0,70,0.09,0\n"
+         "1,b,follower,1,20,13,500,30,0,0.1,70,0.09,0.2\n";
+}
+
+TEST(RunData, ReadsAHandWrittenRunAndInterpolates) {
+  const auto dir = test::FreshDir("read");
+  Write(dir / "trajectory.csv", kHeader + TwoUavRows());
+  Write(dir / "summary.json", R"({"scene": "hand", "slots_m": [[-10, 10, 0]], "airframe": {"cg_fraction": 0.3}})");
+  const RunData r = LoadRunFolder(dir);
+  ASSERT_EQ(r.uavs.size(), 2u);
+  EXPECT_EQ(r.scene, "hand");
+  EXPECT_TRUE(r.uavs[0].leader);
+  EXPECT_EQ(r.uavs[1].slot, 1);
+  EXPECT_DOUBLE_EQ(r.t_end_s, 1.0);
+  EXPECT_EQ(r.slots_m.size(), 1u);
+  EXPECT_DOUBLE_EQ(r.cg_fraction, 0.3);
+  EXPECT_FALSE(r.has_dv);
+  const TrackSample s = SampleAt(r.uavs[1], 0.25);
+  EXPECT_NEAR(s.position_m.x(), -10 + 30 * 0.25, 1e-12);
+  EXPECT_NEAR(s.position_m.y(), 10 + 3 * 0.25, 1e-12);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RunData, HeadingInterpolatesAcrossTheWrap) {
+  UavTrack t;
+  t.samples.resize(2);
+  t.samples[0].psi_rad = 3.1;
+  t.samples[1].t_s = 1.0;
+  t.samples[1].psi_rad = -3.1;
+  // Halfway between 3.1 and -3.1 the short way round is pi, not 0.
+  EXPECT_NEAR(std::abs(SampleAt(t, 0.5).psi_rad), M_PI, 1e-9);
+}
+
+TEST(RunData, BadTrajectoriesNameTheFileLineAndColumn) {
+  const auto dir = test::FreshDir("badtraj");
+  const std::string csv = (dir / "trajectory.csv").string();
+  const std::string row0 = "0,a,leader,0,0,0,500,30,0,0,70,0.09,0\n";
+  struct Case {
+    std::string text, error;
+  } cases[] = {
+      {"", csv + ":1: header: the file is empty"},
+      {"t_s,uav,role,slot,x_m,y_m,z_m\n" + row0, csv + ":1: V_mps: missing column"},
+      {"t_s,uav,t_s\n", csv + ":1: t_s: the column appears twice"},
+      {kHeader, csv + ":1: row: the file has a header but no samples"},
+      {kHeader + row0 + "0.1,a,leader,0,3,0", csv + ":3: row: expected 13 fields, got 6 (truncated file?)"},
+      {kHeader + row0 + "0.1,a,leader,0,nan,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: the value nan is not finite"},
+      {kHeader + row0 + "0.1,a,leader,0,abc,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: \"abc\" is not a number"},
+      // Issue 9: an absurd value is refused before it reaches a plot or the GL pipeline.
+      {kHeader + row0 + "0.1,a,leader,0,1e308,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: 1e+308 is outside [-1e+08, 1e+08]"},
+      {kHeader + row0 + "0.1,a,leader,0,0,0,500,-1,0,0,70,0.09,0\n", csv + ":3: V_mps: -1 is outside [0, 1e+05]"},
+      {kHeader + row0 + "0.1,a,pilot,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":3: role: expected leader or follower, got \"pilot\""},
+      {kHeader + row0 + "0.1,a,leader,1.5,0,0,500,30,0,0,70,0.09,0\n", csv + ":3: slot: \"1.5\" is not an integer"},
+      {kHeader + "0,a,follower,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: slot: a follower's slot is 1 or more, got 0"},
+      {kHeader + "0,a,follower,1,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: role: no UAV is the leader (exactly one row per time must have role leader)"},
+      {kHeader + ",a,leader,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: t_s: \"\" is not a number"},
+      {kHeader + "0,,leader,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: uav: \"\" is not a UAV id (1 to 64 printable characters)"},
+  };
+  for (const Case& c : cases) {
+    Write(dir / "trajectory.csv", c.text);
+    EXPECT_EQ(ErrorOf(dir), c.error) << c.text;
+  }
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(ErrorOf(dir), csv + ": cannot read: No such file or directory");
+}
+
+// Issue 9: two rows for one UAV at one time (and none for another) were accepted.
+TEST(RunData, EveryTimeNeedsOneRowForEveryUav) {
+  const auto dir = test::FreshDir("blocks");
+  const std::string csv = (dir / "trajectory.csv").string();
+  const std::string a0 = "0,a,leader,0,0,0,500,30,0,0,70,0.09,0\n", b0 = "0,b,follower,1,-10,10,500,30,0,0,70,0.09,0\n";
+  const std::string a1 = "1,a,leader,0,30,0,500,30,0,0,70,0.09,0\n", b1 = "1,b,follower,1,20,10,500,30,0,0,70,0.09,0\n";
+  struct Case {
+    std::string rows, error;
+  } cases[] = {
+      {a0 + b0 + a1 + a1, csv + ":5: uav: UAV a has two rows at t = 1 s"},
+      {a0 + b0 + a1, csv + ":4: uav: UAV b has no row at t = 1 s (rows from line 4; every time needs one row for every UAV)"},
+      {a0 + a0, csv + ":3: uav: UAV a has two rows at t = 0 s (lines 2 and 3)"},
+      {a0 + b0 + a1 + "1,c,follower,2,0,0,500,30,0,0,70,0.09,0\n",
+       csv + ":5: uav: UAV c has no row at the first time t = 0 s (every time needs the same UAVs)"},
+      {a1 + "1,b,follower,1,0,0,500,30,0,0,70,0.09,0\n" + a0, csv + ":4: t_s: time goes backwards: 0 s after 1 s"},
+      {a0 + b0 + a1 + "1,b,follower,2,20,10,500,30,0,0,70,0.09,0\n", csv + ":5: slot: UAV b was a follower in slot 1 in the rows before"},
+      {a0 + "0,b,leader,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: role: 2 UAVs are leaders; a formation has one"},
+  };
+  for (const Case& c : cases) {
+    Write(dir / "trajectory.csv", kHeader + c.rows);
+    EXPECT_EQ(ErrorOf(dir), c.error) << c.rows;
+  }
+  // Rows of one time in any order are fine.
+  Write(dir / "trajectory.csv", kHeader + a0 + b0 + b1 + a1);
+  EXPECT_EQ(ErrorOf(dir), "(no error)");
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 9: a summary.json with a wrong type said only "type must be string, but is number".
+TEST(RunData, BadSummariesNameTheKeyAndLine) {
+  const auto dir = test::FreshDir("badsummary");
+  Write(dir / "trajectory.csv", kHeader + TwoUavRows());
+  const std::string js = (dir / "summary.json").string();
+  struct Case {
+    std::string text, error;
+  } cases[] = {
+      {"{\n  \"scene\": 7\n}\n", js + ":2: scene: expected a string, got a number"},
+      {"{\n  \"scene\": \"x\",\n  \"relative_frame\": {\n    \"origin_m\": [0, \"0\", 0]\n  }\n}\n",
+       js + ":4: relative_frame.origin_m: expected an array of 3 numbers, component 2 is a string"},
+      {"{\"slots_m\": [[1, 2, 3], [1, 2]]}", js + ":1: slots_m: expected an array of 3 numbers, got an array (entry 2)"},
+      {"{\"airframe\": {\"length_m\": -3}}", js + ":1: airframe.length_m: -3 is outside [0.01, 1000]"},
+      {"{\"t_converged_s\": \"soon\"}", js + ":1: t_converged_s: expected a number or null, got a string"},
+      {"{\"assignment\": {\"a\": 0, \"b\": \"one\"}}", js + ":1: assignment: UAV b: expected a slot number >= 0, got \"one\""},
+      {"{\"pi_iterations\": {\"max\": 2.5}}", js + ":1: pi_iterations.max: expected an integer, got a number"},
+      {"[1, 2]", js + ":1: summary: expected a JSON object, got an array"},
+      {"{\n\"scene\": \"x\",\n\"leader\" \"a\"}",
+       js + ":3: summary: JSON syntax error while parsing object separator - unexpected string literal; expected ':'"},
+  };
+  for (const Case& c : cases) {
+    Write(dir / "summary.json", c.text);
+    EXPECT_EQ(ErrorOf(dir), c.error) << c.text;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RunData, BadWFilesNameTheFileLineAndColumn) {
+  const auto dir = test::FreshDir("badw");
+  Write(dir / "trajectory.csv", kHeader + TwoUavRows());
+  const std::string w = (dir / "w.csv").string();
+  struct Case {
+    std::string text, error;
+  } cases[] = {
+      {"t_s,wx_m2,wy_m2\n", w + ":1: wz_m2: missing column"},
+      {"t_s,wx_m2,wy_m2,wz_m2\n0,1,1,1\n0,1,1,1\n", w + ":3: t_s: time 0 does not increase (the row before is at 0)"},
+      {"t_s,wx_m2,wy_m2,wz_m2\n0,1,-1,1\n", w + ":2: wy_m2: -1 is outside [0, 1e+30]"},
+      {"t_s,wx_m2,wy_m2,wz_m2,pi_iterations\n0,1,1,1,3\n",
+       w + ":1: pi_converged: missing column (the columns pi_iterations to pi_hjb_residual come all together or not at all)"},
+      {"t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual\n0,1,1,1,3,2,0,0\n",
+       w + ":2: pi_converged: 2 is outside [0, 1]"},
+  };
+  for (const Case& c : cases) {
+    Write(dir / "w.csv", c.text);
+    EXPECT_EQ(ErrorOf(dir), c.error) << c.text;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RunData, AFolderGivenAsAFileIsNamedAsSuch) {
+  const auto dir = test::FreshDir("folderfile");
+  std::filesystem::create_directories(dir / "trajectory.csv");
+  EXPECT_EQ(ErrorOf(dir), (dir / "trajectory.csv").string() + ": cannot read: it is a folder, not a file");
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::run
