@@ -47,11 +47,22 @@ FiguresReport RunFiguresJob(const FiguresJob& job) {
     rep.files.push_back(job.out_dir / "compare.md");
     rep.files.push_back(job.out_dir / "compare.html");
   } else {
-    std::vector<std::string> stills;
-    for (const char* v : {"inertial.png", "relative.png"}) {
-      if (fs::exists(job.out_dir / v)) stills.push_back(v);
-    }
-    WriteReport(run, job.out_dir, rel, stills);
+    // Stills and videos live in the run folder (render writes them there by
+    // default) or in the output folder; the report links them relatively.
+    auto find = [&](std::initializer_list<const char*> names) {
+      std::vector<std::string> found;
+      for (const char* v : names) {
+        for (const fs::path& dir : {job.out_dir, job.run_dir}) {
+          std::error_code e;
+          if (fs::is_regular_file(dir / v, e)) {
+            found.push_back(fs::relative(dir / v, job.out_dir, e).generic_string());
+            break;
+          }
+        }
+      }
+      return found;
+    };
+    WriteReport(run, job.out_dir, rel, find({"inertial.png", "relative.png"}), find({"inertial.mp4", "relative.mp4"}));
     rep.files.push_back(job.out_dir / "report.md");
     rep.files.push_back(job.out_dir / "report.html");
   }

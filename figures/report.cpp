@@ -64,6 +64,38 @@ std::string SettingText(const json& v) {
   return v.dump();
 }
 
+// A command line as shell text: arguments quoted where the shell would
+// split or expand them.
+std::string ShellCommand(const std::vector<std::string>& args) {
+  std::string out;
+  for (size_t i = 0; i < args.size(); ++i) {
+    std::string a = args[i];
+    if (i == 0 && fs::path(a).filename() == "uavform") a = "uavform";
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=/.,:@%") == std::string::npos;
+    if (!out.empty()) out += ' ';
+    if (plain) {
+      out += a;
+    } else {
+      out += '\'';
+      for (char c : a) {
+        if (c == '\'') out += "'\\''";
+        else out += c;
+      }
+      out += '\'';
+    }
+  }
+  return out;
+}
+
+// The command that reproduces the run: the one recorded in summary.json, or
+// (for runs made by older versions or other programs) `uavform run SCENE`.
+std::string ReproduceCommand(const json& s) {
+  if (s.contains("command") && !s["command"].empty()) return ShellCommand(s["command"].get<std::vector<std::string>>());
+  const std::string source = s.value("scene_source", "");
+  if (source.empty() || source.find("built-in") != std::string::npos) return "uavform run";
+  return ShellCommand({"uavform", "run", source});
+}
+
 // summary.json of a run, parsed; `needs` says what for when it is missing.
 json ParseSummary(const run::RunData& run, const char* needs) {
   if (run.summary_json.empty()) throw std::runtime_error(std::string("the run folder has no summary.json; ") + needs);
@@ -112,11 +144,21 @@ std::vector<ReportRow> RowsAgainstPaper(const json& s, const run::RunData& run) 
   for (int a = 0; a < 3; ++a) w0[a] = s["w0_m2"][a].get<double>();
   double d0[3] = {w0[0] - kPaperW0[0], w0[1] - kPaperW0[1], w0[2] - kPaperW0[2]};
   rows.push_back({"w(0) (m²)", Vec3(kPaperW0), Vec3(w0), Vec3(d0, "%+.2f")});
-  if (s["t_converged_s"].is_null()) {
-    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), "never", "–"});
+  // The paper's time is to max w <= 1 m^2; compare with it only at that
+  // threshold, whatever varsigma_2 the scene used.
+  const double threshold = s.value("converged_w_m2", 1.0);
+  auto time_text = [](const json& v) { return v.is_null() ? std::string("never") : Fmt("%.2f", v.get<double>()); };
+  const json t1 = s.contains("t_converged_1m2_s") ? s["t_converged_1m2_s"]
+                                                   : (threshold == 1.0 ? s.value("t_converged_s", json()) : json("not recorded"));
+  if (t1.is_string()) {
+    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), "not recorded by this run", "–"});
   } else {
-    const double tc = s["t_converged_s"].get<double>();
-    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), Fmt("%.2f", tc), Fmt("%+.2f", tc - kPaperTConverged)});
+    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), time_text(t1),
+                    t1.is_null() ? "–" : Fmt("%+.2f", t1.get<double>() - kPaperTConverged)});
+  }
+  if (threshold != 1.0) {
+    rows.push_back({"time to max w ≤ " + Fmt("%g", threshold) + " m² (s), this scene's ς2", "not printed",
+                    time_text(s.value("t_converged_s", json())), "–"});
   }
   if (!run.w_t_s.empty() && run.w_t_s.back() >= 40.0) {
     const Eigen::Vector3d w40 = run::WAt(run, 40.0);
@@ -155,13 +197,12 @@ std::vector<ReportRow> CompareWithPaper(const run::RunData& run) {
 }
 
 void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
-                 const std::vector<std::string>& stills) {
+                 const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
   const json s = ParseSummary(run, "the report needs it");
   const std::vector<ReportRow> rows = RowsAgainstPaper(s, run);
   const auto dev = Deviations(s);
   const std::string scene = s.value("scene", run.scene);
-  const std::string source = s.value("scene_source", "");
-  const std::string reproduce = "uavform run " + (source.empty() || source.find("built-in") != std::string::npos ? std::string() : source);
+  const std::string reproduce = ReproduceCommand(s);
 
   std::ostringstream md;
   md << "# uavform run report: " << scene << "\n\n" << s.value("description", "") << "\n\n";
@@ -184,6 +225,10 @@ void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector
   if (!stills.empty()) {
     md << "\n## 3-D views (Figs. 4 and 5)\n\n";
     for (const auto& st : stills) md << "![" << st << "](" << st << ")\n\n";
+  }
+  if (!videos.empty()) {
+    md << "\n## Videos\n\n";
+    for (const auto& v : videos) md << "- [" << v << "](" << v << ")\n";
   }
   md << "\n## Figures\n\n";
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
@@ -212,6 +257,13 @@ void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector
   if (!stills.empty()) {
     h << "<h2>3-D views (Figs. 4 and 5)</h2>\n";
     for (const auto& st : stills) h << "<img src=\"" << Html(st) << "\" alt=\"" << Html(st) << "\">\n";
+  }
+  if (!videos.empty()) {
+    h << "<h2>Videos</h2>\n";
+    for (const auto& v : videos) {
+      h << "<figure><video controls preload=metadata width=960 src=\"" << Html(v) << "\"></video><figcaption><a href=\""
+        << Html(v) << "\">" << Html(v) << "</a></figcaption></figure>\n";
+    }
   }
   h << "<h2>Figures</h2>\n";
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";

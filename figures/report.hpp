@@ -23,9 +23,12 @@ struct ReportRow {
 std::vector<ReportRow> CompareWithPaper(const run::RunData& run);
 
 /// Writes report.md and report.html into dir. figure_files are paths
-/// relative to dir (e.g. "figures/fig03_w.png"); stills likewise.
+/// relative to dir (e.g. "figures/fig03_w.png"); stills and videos (shown
+/// with <video controls> and linked from the Markdown) likewise. The
+/// "Reproduce" section prints the command line recorded in summary.json.
 void WriteReport(const run::RunData& run, const std::filesystem::path& dir,
-                 const std::vector<std::string>& figure_files, const std::vector<std::string>& stills);
+                 const std::vector<std::string>& figure_files, const std::vector<std::string>& stills,
+                 const std::vector<std::string>& videos = {});
 
 /// A scene setting (summary.json "settings") that differs between two runs.
 struct SettingDifference {

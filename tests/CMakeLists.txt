@@ -28,9 +28,16 @@ add_executable(uavform_run_tests run/run_data_test.cpp run/run_writer_test.cpp)
 target_link_libraries(uavform_run_tests PRIVATE uavform_run GTest::gtest_main)
 gtest_discover_tests(uavform_run_tests PROPERTIES LABELS "run" DISCOVERY_TIMEOUT 60)
 
+# Command-line tests that render (need an OpenGL context).
+add_executable(uavform_cli_gl_tests app/cli_gl_test.cpp)
+target_link_libraries(uavform_cli_gl_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(uavform_cli_gl_tests PRIVATE UAVFORM_EXE="$<TARGET_FILE:uavform>")
+add_dependencies(uavform_cli_gl_tests uavform)
+gtest_discover_tests(uavform_cli_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
+
 add_subdirectory(render)
 
-add_executable(uavform_figures_tests figures/figures_test.cpp)
+add_executable(uavform_figures_tests figures/figures_test.cpp figures/report_test.cpp)
 target_link_libraries(uavform_figures_tests PRIVATE uavform_figures uavform_sim uavform_render GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(uavform_figures_tests PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(uavform_figures_tests PROPERTIES LABELS "figures" DISCOVERY_TIMEOUT 60)
