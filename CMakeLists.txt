@@ -16,6 +16,7 @@ find_package(SUNDIALS 6 REQUIRED)
 find_package(tomlplusplus 3 REQUIRED)
 find_package(CLI11 2 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12 reports a false -Wrestrict overlap inside std::string's operator+
@@ -29,6 +30,17 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenes/paper_hexagon.toml UAVFORM_PAPER_SC
 configure_file(cmake/builtin_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scene.cpp @ONLY)
 configure_file(cmake/uavform_version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/uavform_version.hpp @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS scenes/paper_hexagon.toml)
+# Every shipped scene, compiled in by name (studies name their base scene).
+file(GLOB UAVFORM_SCENE_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/*.toml)
+list(SORT UAVFORM_SCENE_FILES)
+set(UAVFORM_BUILTIN_SCENE_ENTRIES "")
+foreach(f ${UAVFORM_SCENE_FILES})
+  get_filename_component(stem ${f} NAME_WE)
+  file(READ ${f} text)
+  string(APPEND UAVFORM_BUILTIN_SCENE_ENTRIES "    {\"${stem}\", R\"uavform_scene(${text})uavform_scene\"},\n")
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
+endforeach()
+configure_file(cmake/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scenes.cpp @ONLY)
 
 # --- io/: writing files atomically, shared by sim/, render/ and figures/ ---
 add_library(uavform_io STATIC io/atomic_write.cpp)
@@ -36,7 +48,7 @@ target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
 # the streaming writer and the validating reader, below sim/, render/ and figures/ ---
-add_library(uavform_run STATIC run/line_reader.cpp run/run_data.cpp run/run_writer.cpp)
+add_library(uavform_run STATIC run/line_reader.cpp run/results_table.cpp run/run_data.cpp run/run_writer.cpp)
 target_include_directories(uavform_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_run PUBLIC Eigen3::Eigen PRIVATE uavform_io nlohmann_json::nlohmann_json)
 
@@ -53,6 +65,7 @@ add_library(uavform_sim STATIC
   sim/scenario.cpp
   sim/scene_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scene.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scenes.cpp
   sim/sng.cpp
   sim/task_plan.cpp
 )
@@ -63,11 +76,23 @@ target_link_libraries(uavform_sim
           SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 
+# --- study/: sweeps and Monte Carlo over scenes, on a thread pool, in shards ---
+add_library(uavform_study STATIC
+  study/aggregates.cpp
+  study/scene_edit.cpp
+  study/study_runner.cpp
+  study/study_spec.cpp
+  study/variants.cpp
+)
+target_include_directories(uavform_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_study
+  PUBLIC uavform_sim uavform_run
+  PRIVATE uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+
 # --- render/: headless OpenGL renderer (reads run folders; no physics) ---
 find_package(assimp REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
-find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
@@ -116,8 +141,9 @@ add_executable(uavform
   app/progress.cpp
   app/render_command.cpp
   app/simulate_command.cpp
+  app/study_command.cpp
 )
-target_link_libraries(uavform PRIVATE uavform_sim uavform_render uavform_figures CLI11::CLI11)
+target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_figures CLI11::CLI11)
 
 if(UAVFORM_BUILD_TESTS)
   enable_testing()

@@ -66,5 +66,6 @@ Command AddRenderCommand(CLI::App& app);
 Command AddRunCommand(CLI::App& app);
 Command AddFiguresCommand(CLI::App& app);
 Command AddCompareCommand(CLI::App& app);
+Command AddStudyCommand(CLI::App& app);
 
 }  // namespace uavform::app

@@ -9,6 +9,7 @@
 
 #include "app/cli.hpp"
 #include "run/run_data.hpp"
+#include "study/study_spec.hpp"
 #include "sim/scene_file.hpp"
 #include "uavform_version.hpp"
 
@@ -23,7 +24,7 @@ int main(int argc, char** argv) {
 
   const std::vector<app::Command> commands = {app::AddSimulateCommand(app), app::AddRenderCommand(app),
                                               app::AddRunCommand(app), app::AddFiguresCommand(app),
-                                              app::AddCompareCommand(app)};
+                                              app::AddCompareCommand(app), app::AddStudyCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -36,6 +37,9 @@ int main(int argc, char** argv) {
       if (c.parser->parsed()) return c.run();
     }
   } catch (const SceneError& e) {
+    std::fprintf(stderr, "uavform: error: %s\n", e.what());
+    return app::kExitBadInput;
+  } catch (const study::StudyError& e) {
     std::fprintf(stderr, "uavform: error: %s\n", e.what());
     return app::kExitBadInput;
   } catch (const run::RunFolderError& e) {

@@ -12,7 +12,9 @@ ProgressBar::ProgressBar(std::string label, double total)
 
 ProgressBar::~ProgressBar() { Finish(); }
 
-void ProgressBar::Update(double value) {
+void ProgressBar::Update(double value) { Update(value, std::string()); }
+
+void ProgressBar::Update(double value, const std::string& note) {
   if (!enabled_ || finished_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now - last_ < std::chrono::milliseconds(50) && value < total_) return;
@@ -22,7 +24,8 @@ void ProgressBar::Update(double value) {
   const int filled = static_cast<int>(f * kWidth);
   std::string bar(filled, '#');
   bar.append(kWidth - filled, '.');
-  std::fprintf(stderr, "\r%s [%s] %5.1f%%", label_.c_str(), bar.c_str(), 100.0 * f);
+  std::fprintf(stderr, "\r%s [%s] %5.1f%%%s%s\033[K", label_.c_str(), bar.c_str(), 100.0 * f, note.empty() ? "" : "  ",
+               note.c_str());
   std::fflush(stderr);
 }
 

@@ -17,6 +17,8 @@ class ProgressBar {
 
   /// Redraws at most 20 times a second.
   void Update(double value);
+  /// The same, with a note after the percentage ("417/1000 variants, ...").
+  void Update(double value, const std::string& note);
   /// Clears the line.
   void Finish();
 

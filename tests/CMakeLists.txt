@@ -14,6 +14,7 @@ add_executable(uavform_sim_tests
   sim/sng_test.cpp
   app/cli_test.cpp
   app/run_folder_cli_test.cpp
+  app/study_cli_test.cpp
   io/atomic_write_test.cpp
 )
 target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io GTest::gtest_main nlohmann_json::nlohmann_json
@@ -27,6 +28,10 @@ gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT
 add_executable(uavform_run_tests run/run_data_test.cpp run/run_writer_test.cpp)
 target_link_libraries(uavform_run_tests PRIVATE uavform_run GTest::gtest_main)
 gtest_discover_tests(uavform_run_tests PROPERTIES LABELS "run" DISCOVERY_TIMEOUT 60)
+
+add_executable(uavform_study_tests study/study_test.cpp)
+target_link_libraries(uavform_study_tests PRIVATE uavform_study uavform_run GTest::gtest_main)
+gtest_discover_tests(uavform_study_tests PROPERTIES LABELS "study" DISCOVERY_TIMEOUT 60)
 
 # Command-line tests that render (need an OpenGL context).
 add_executable(uavform_cli_gl_tests app/cli_gl_test.cpp)

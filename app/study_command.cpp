@@ -1,0 +1,152 @@
+// `uavform study`: sweeps and Monte Carlo over a scene (docs/studies.md).
+
+#include <cstdio>
+#include <thread>
+
+#include "app/cli.hpp"
+#include "app/progress.hpp"
+#include "study/study_runner.hpp"
+#include "study/variants.hpp"
+#include "io/atomic_write.hpp"
+
+namespace fs = std::filesystem;
+
+namespace uavform::app {
+namespace {
+
+std::pair<int, int> ParseShard(const std::string& s) {
+  const size_t slash = s.find('/');
+  auto number = [&](const std::string& t) {
+    if (t.empty() || t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos) {
+      throw BadInput("--shard: expected K/N with whole numbers 0 <= K < N, got \"" + s + "\"");
+    }
+    return std::stoi(t);
+  };
+  if (slash == std::string::npos) throw BadInput("--shard: expected K/N with whole numbers 0 <= K < N, got \"" + s + "\"");
+  const int k = number(s.substr(0, slash)), n = number(s.substr(slash + 1));
+  if (n < 1 || k >= n) throw BadInput("--shard: expected K/N with whole numbers 0 <= K < N, got \"" + s + "\"");
+  return {k, n};
+}
+
+void PrintAggregates(const study::StudyAggregates& a, const fs::path& dir) {
+  std::printf("  variants     %ld (%ld ran", a.variants, a.ran);
+  for (const auto& [status, n] : a.statuses) std::printf(", %ld %s", n, status.c_str());
+  std::printf(")\n");
+  std::printf("  converged    %ld of %ld (%.1f %%, 95 %% interval %.1f-%.1f %%)\n", a.converged, a.ran, 100 * a.share_converged,
+              100 * a.share_converged_95.lo, 100 * a.share_converged_95.hi);
+  if (a.t_converged_s) {
+    const auto& q = a.t_converged_s->q;
+    std::printf("  t_converged  median %.2f s (5-95 %%: %.2f-%.2f s)\n", q[2], q[0], q[4]);
+  }
+  if (a.min_separation_m) {
+    const auto& q = a.min_separation_m->q;
+    std::printf("  separation   median minimum %.2f m (5 %%: %.2f m); %ld below the %.2f m wing span\n", q[2], q[0],
+                a.below_wing_span, a.wing_span_m);
+  }
+  std::printf("  results      %s/{results.csv, study.json, timings.csv}\n", dir.string().c_str());
+}
+
+}  // namespace
+
+Command AddStudyCommand(CLI::App& app) {
+  struct Args {
+    std::string study;
+    std::optional<std::string> out, shard;
+    int jobs = 0;
+    bool resume = false;
+    std::optional<long> keep;
+    std::string merge_dir;
+    std::optional<long> merge_keep;
+    std::string scene_dir;
+    long scene_index = -1;
+    std::optional<std::string> scene_out;
+  };
+  auto a = std::make_shared<Args>();
+  CLI::App* c = app.add_subcommand("study", "Run a study: many variants of a scene (grid, random draws, clouds) on every "
+                                            "core, or one shard of it; see docs/studies.md");
+  c->add_option("STUDY", a->study, "study file (TOML)");
+  c->add_option("--out", a->out, "study folder. Default: out/<study name>/");
+  c->add_option("--jobs", a->jobs, "threads; 0 = every core")->check(CLI::Range(0, 1024))->capture_default_str();
+  c->add_option("--shard", a->shard, "run only the variants with index = K (mod N), into DIR/shards/K-of-N.csv; "
+                                     "combine with `study merge`");
+  c->add_flag("--resume", a->resume, "skip variants already in results.csv or the shard file (after a kill or a time limit)");
+  c->add_option("--keep", a->keep, "also write run folders DIR/runs/<index>/ of the N slowest-to-converge or failed and "
+                                   "the N fastest variants")->check(CLI::Range(0L, 10000L));
+  CLI::App* merge = c->add_subcommand("merge", "Combine every shard of a study folder into results.csv and study.json");
+  merge->add_option("DIR", a->merge_dir, "study folder")->required();
+  merge->add_option("--keep", a->merge_keep, "as for study (default: what the shards were run with)")->check(CLI::Range(0L, 10000L));
+  CLI::App* scene = c->add_subcommand("scene", "Write the exact scene file of one variant (simulate reproduces its row)");
+  scene->add_option("DIR", a->scene_dir, "study folder")->required();
+  scene->add_option("INDEX", a->scene_index, "variant index")->required()->check(CLI::NonNegativeNumber);
+  scene->add_option("--out", a->scene_out, "write it here instead of standard output");
+  c->require_subcommand(0, 1);
+
+  return {c, [a, merge, scene] {
+            if (merge->parsed()) {
+              study::MergeOptions m;
+              m.keep = a->merge_keep;
+              m.command_line = CommandLine();
+              const study::MergeReport r = study::MergeStudy(a->merge_dir, m);
+              PrintAggregates(r.aggregates, a->merge_dir);
+              return 0;
+            }
+            if (scene->parsed()) {
+              const study::StudySpec spec = study::LoadStudyFolder(a->scene_dir);
+              if (a->scene_index >= spec.variant_count()) {
+                throw BadInput("INDEX: the study has variants 0.." + std::to_string(spec.variant_count() - 1) + ", not " +
+                               std::to_string(a->scene_index));
+              }
+              const study::VariantMaker maker(spec);
+              const study::Variant v = maker.Make(a->scene_index);
+              if (a->scene_out) {
+                io::WriteFileAtomic(*a->scene_out, v.scene_toml, "study scene");
+              } else {
+                std::fwrite(v.scene_toml.data(), 1, v.scene_toml.size(), stdout);
+              }
+              if (!v.problem.empty()) std::fprintf(stderr, "uavform: variant %ld is not a scene: %s\n", v.index, v.problem.c_str());
+              return 0;
+            }
+            if (a->study.empty()) throw BadInput("study: give a study file, or one of: merge, scene");
+            study::StudyRunOptions o;
+            if (a->shard) std::tie(o.shard_index, o.shard_count) = ParseShard(*a->shard);
+            const study::StudySpec spec = study::LoadStudyFile(a->study);  // StudyError before anything is written
+            o.out_dir = a->out ? fs::path(*a->out) : fs::path("out") / spec.name;
+            o.jobs = a->jobs;
+            o.resume = a->resume;
+            o.keep = a->keep;
+            o.command_line = CommandLine();
+            const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency());
+            std::printf("uavform study %s: %ld variants (%ld grid points x %ld samples), shard %d/%d, %d threads\n",
+                        spec.name.c_str(), spec.variant_count(), spec.grid_points(), spec.samples, o.shard_index, o.shard_count,
+                        jobs);
+            study::StudyRunReport rep;
+            {
+              ProgressBar bar("study " + spec.name, 1.0);
+              const auto t0 = std::chrono::steady_clock::now();
+              long first = -1;
+              o.progress = [&](long done, long total) {
+                if (first < 0) first = done - 1;
+                const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                const double rate = el > 0 ? (done - first) / el : 0;
+                char note[128];
+                std::snprintf(note, sizeof note, "%ld/%ld variants, %.1f/s, %.0f s left", done, total, rate,
+                              rate > 0 ? (total - done) / rate : 0.0);
+                bar.Update(total ? static_cast<double>(done) / total : 1.0, note);
+              };
+              rep = study::RunStudy(spec, o);
+            }
+            std::printf("  ran          %ld variants in %.1f s (%.1f variants/s; %ld already done); thread time: simulate %.1f s, "
+                        "make %.2f s, write %.2f s\n",
+                        rep.ran, rep.wall_s, rep.wall_s > 0 ? rep.ran / rep.wall_s : 0.0, rep.skipped, rep.simulate_s, rep.make_s,
+                        rep.write_s);
+            if (rep.merge) {
+              PrintAggregates(rep.merge->aggregates, o.out_dir);
+            } else {
+              std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),
+                          o.out_dir.string().c_str());
+            }
+            return 0;
+          }};
+}
+
+}  // namespace uavform::app

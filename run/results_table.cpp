@@ -1,0 +1,206 @@
+#include "run/results_table.hpp"
+
+#include <cmath>
+
+#include "io/atomic_write.hpp"
+#include "run/line_reader.hpp"
+#include "run/number_text.hpp"
+#include "run/run_data.hpp"
+
+namespace uavform::run {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void AppendText(std::string& out, std::string_view s) {
+  if (s.find_first_of(",\"\n\r") == std::string_view::npos) {
+    out += s;
+    return;
+  }
+  out += '"';
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  out += '"';
+}
+
+void AppendDouble(std::string& out, double v) {
+  char b[kMaxDoubleChars];
+  out.append(b, FormatDouble(b, v));
+}
+
+void AppendOptional(std::string& out, const std::optional<double>& v) {
+  if (v) AppendDouble(out, *v);
+}
+
+void AppendOptional(std::string& out, const std::optional<long long>& v) {
+  if (v) out += std::to_string(*v);
+}
+
+// Splits a line into fields, honouring RFC 4180 quotes. Returns false for an
+// unterminated quote.
+bool SplitQuoted(std::string_view line, std::vector<std::string>& fields) {
+  fields.clear();
+  std::string cur;
+  size_t i = 0;
+  for (;;) {
+    cur.clear();
+    if (i < line.size() && line[i] == '"') {
+      ++i;
+      for (;;) {
+        if (i >= line.size()) return false;
+        if (line[i] == '"') {
+          if (i + 1 < line.size() && line[i + 1] == '"') {
+            cur += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        cur += line[i++];
+      }
+      fields.push_back(cur);
+      if (i == line.size()) return true;
+      if (line[i] != ',') return false;
+      ++i;
+    } else {
+      const size_t c = line.find(',', i);
+      fields.emplace_back(line.substr(i, c == std::string_view::npos ? std::string_view::npos : c - i));
+      if (c == std::string_view::npos) return true;
+      i = c + 1;
+    }
+  }
+}
+
+[[noreturn]] void Fail(const fs::path& f, size_t line, std::string_view col, const std::string& why) {
+  throw RunFolderError(f.string() + ":" + std::to_string(line) + ": " + std::string(col) + ": " + why);
+}
+
+}  // namespace
+
+std::string ResultsHeader(const std::vector<std::string>& varied) {
+  std::string h = "index";
+  for (const auto& v : varied) {
+    h += ',';
+    AppendText(h, v);
+  }
+  for (auto c : kResultColumns) {
+    h += ',';
+    h += c;
+  }
+  return h + "\n";
+}
+
+void AppendResultRow(std::string& out, const VariantRow& r) {
+  out += std::to_string(r.index);
+  for (double v : r.varied) {
+    out += ',';
+    AppendDouble(out, v);
+  }
+  out += ',';
+  AppendText(out, r.status);
+  out += r.converged ? ",1," : ",0,";
+  AppendOptional(out, r.t_converged_s);
+  for (const auto* v : {&r.w_final_max_m2, &r.min_separation_m, &r.min_separation_t_s, &r.input_saturation_fraction,
+                        &r.assignment_cost_m, &r.optimal_assignment_cost_m}) {
+    out += ',';
+    AppendOptional(out, *v);
+  }
+  out += ',';
+  AppendText(out, r.leader);
+  out += ',';
+  AppendOptional(out, r.pi_iterations_mean);
+  out += ',';
+  AppendOptional(out, r.pi_iterations_max);
+  out += ',';
+  AppendOptional(out, r.pi_unconverged_calls);
+  out += ',';
+  AppendText(out, r.message);
+  out += '\n';
+}
+
+ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
+  LineReader in(csv);
+  std::string_view line;
+  if (!in.Next(line)) Fail(csv, 1, "header", "the file is empty");
+  std::vector<std::string> f;
+  if (!SplitQuoted(line, f) || f.empty() || f[0] != "index") Fail(csv, 1, "header", "expected a results header starting with index");
+  const size_t fixed = kResultColumns.size();
+  if (f.size() < 1 + fixed) Fail(csv, 1, "header", "expected the columns index, the varied keys, then status ... message");
+  ResultsTable t;
+  t.varied_columns.assign(f.begin() + 1, f.end() - static_cast<long>(fixed));
+  for (size_t c = 0; c < fixed; ++c) {
+    if (f[1 + t.varied_columns.size() + c] != kResultColumns[c]) {
+      Fail(csv, 1, f[1 + t.varied_columns.size() + c], "expected column " + std::string(kResultColumns[c]) + " here");
+    }
+  }
+  const size_t ncols = f.size();
+  while (in.Next(line)) {
+    const size_t ln = in.line_number();
+    if (in.last_line_unterminated() && allow_torn_tail) break;
+    if (line.empty()) continue;
+    if (!SplitQuoted(line, f)) Fail(csv, ln, "row", "unterminated quote");
+    if (f.size() != ncols) Fail(csv, ln, "row", "expected " + std::to_string(ncols) + " fields, got " + std::to_string(f.size()));
+    VariantRow r;
+    const auto idx = ParseInt(f[0]);
+    if (!idx || *idx < 0) Fail(csv, ln, "index", "\"" + f[0] + "\" is not an index");
+    r.index = static_cast<long>(*idx);
+    size_t c = 1;
+    auto number = [&](std::string_view name) -> std::optional<double> {
+      const std::string& s = f[c++];
+      if (s.empty()) return std::nullopt;
+      const auto v = ParseDouble(s);
+      if (!v || !std::isfinite(*v)) Fail(csv, ln, name, "\"" + s + "\" is not a finite number");
+      return v;
+    };
+    for (const auto& name : t.varied_columns) {
+      const auto v = number(name);
+      if (!v) Fail(csv, ln, name, "a varied value cannot be empty");
+      r.varied.push_back(*v);
+    }
+    r.status = f[c++];
+    if (r.status != "completed" && r.status != "envelope_exit" && r.status != "integrator_failure" && r.status != "invalid") {
+      Fail(csv, ln, "status", "\"" + r.status + "\" is not completed, envelope_exit, integrator_failure or invalid");
+    }
+    const std::string conv = f[c++];
+    if (conv != "0" && conv != "1") Fail(csv, ln, "converged", "expected 0 or 1, got \"" + conv + "\"");
+    r.converged = conv == "1";
+    r.t_converged_s = number("t_converged_s");
+    r.w_final_max_m2 = number("w_final_max_m2");
+    r.min_separation_m = number("min_separation_m");
+    r.min_separation_t_s = number("min_separation_t_s");
+    r.input_saturation_fraction = number("input_saturation_fraction");
+    r.assignment_cost_m = number("assignment_cost_m");
+    r.optimal_assignment_cost_m = number("optimal_assignment_cost_m");
+    r.leader = f[c++];
+    r.pi_iterations_mean = number("pi_iterations_mean");
+    for (auto* slot : {&r.pi_iterations_max, &r.pi_unconverged_calls}) {
+      const std::string& s = f[c++];
+      if (s.empty()) continue;
+      const auto v = ParseInt(s);
+      if (!v || *v < 0) Fail(csv, ln, slot == &r.pi_iterations_max ? "pi_iterations_max" : "pi_unconverged_calls", "\"" + s + "\" is not a count");
+      *slot = *v;
+    }
+    r.message = f[c++];
+    if (r.converged != r.t_converged_s.has_value()) Fail(csv, ln, "t_converged_s", "must be given exactly when converged is 1");
+    t.rows.push_back(std::move(r));
+  }
+  return t;
+}
+
+void WriteResults(const fs::path& csv, const ResultsTable& t) {
+  io::StreamingFile f(csv, "WriteResults()");
+  f.Append(ResultsHeader(t.varied_columns));
+  std::string row;
+  for (const VariantRow& r : t.rows) {
+    row.clear();
+    AppendResultRow(row, r);
+    f.Append(row);
+  }
+  f.Commit();
+}
+
+}  // namespace uavform::run

@@ -1,0 +1,62 @@
+#pragma once
+/// @file results_table.hpp
+/// The results table of a study (results.csv, and the shard files it is
+/// merged from): one row per variant, sorted by index in results.csv.
+///
+/// Columns: index, one column per varied key (named by the study), then
+/// kResultColumns. Numbers are the shortest round-trip text; a value that
+/// does not apply (an invalid variant's outcomes, t_converged_s of a
+/// variant that never converged) is an empty field. Text fields are quoted
+/// (RFC 4180) when they hold a comma, a quote or a line break. Nothing that
+/// changes from run to run (wall time, host, date) is in it, so one study
+/// gives the same bytes everywhere.
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace uavform::run {
+
+inline constexpr std::array<std::string_view, 14> kResultColumns = {
+    "status",           "converged",         "t_converged_s",        "w_final_max_m2",
+    "min_separation_m", "min_separation_t_s", "input_saturation_fraction", "assignment_cost_m",
+    "optimal_assignment_cost_m", "leader",   "pi_iterations_mean",   "pi_iterations_max",
+    "pi_unconverged_calls",      "message"};
+
+/// The outcome of one variant.
+struct VariantRow {
+  long index = 0;
+  std::vector<double> varied;  ///< one per varied column
+  std::string status;          ///< completed, envelope_exit, integrator_failure or invalid
+  bool converged = false;
+  std::optional<double> t_converged_s;
+  std::optional<double> w_final_max_m2, min_separation_m, min_separation_t_s, input_saturation_fraction;
+  std::optional<double> assignment_cost_m, optimal_assignment_cost_m;
+  std::string leader;  ///< empty for an invalid variant
+  std::optional<double> pi_iterations_mean;
+  std::optional<long long> pi_iterations_max, pi_unconverged_calls;
+  std::string message;  ///< why it stopped early or is invalid; empty otherwise
+};
+
+struct ResultsTable {
+  std::vector<std::string> varied_columns;
+  std::vector<VariantRow> rows;
+};
+
+/// The header line (with '\n').
+std::string ResultsHeader(const std::vector<std::string>& varied_columns);
+/// Appends one row (with '\n') to out.
+void AppendResultRow(std::string& out, const VariantRow& row);
+
+/// Reads a results or shard file, checking every field (RunFolderError
+/// "FILE:LINE: COLUMN: reason"). With allow_torn_tail, a last line without
+/// its '\n' (a study killed while writing it) is ignored instead of an error.
+ResultsTable ReadResults(const std::filesystem::path& csv, bool allow_torn_tail = false);
+
+/// Writes the table atomically (io/atomic_write.hpp).
+void WriteResults(const std::filesystem::path& csv, const ResultsTable& table);
+
+}  // namespace uavform::run

@@ -1,0 +1,58 @@
+#pragma once
+/// @file aggregates.hpp
+/// What a study found, summed up from its results table (study.json):
+///  - the share of variants that converged, with its Wilson score 95 %
+///    interval: for k successes in n, p = k/n, z = 1.959964,
+///    centre (p + z²/2n) / (1 + z²/n), half-width
+///    z sqrt(p(1-p)/n + z²/4n²) / (1 + z²/n);
+///  - quantiles (5, 25, 50, 75, 95 %) of t_converged_s over the converged
+///    variants and of min_separation_m over the variants that ran, by
+///    linear interpolation between order statistics (Hyndman and Fan's
+///    type 7, numpy's default): q(p) = x[floor(h)] + (h - floor(h))
+///    (x[floor(h)+1] - x[floor(h)]) with h = (n - 1) p on sorted x;
+///  - the variants whose closest approach was below the wing span;
+///  - the statuses counted.
+/// Shares are of the variants that ran (status other than invalid).
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "run/results_table.hpp"
+
+namespace uavform::study {
+
+struct Interval {
+  double lo = 0, hi = 0;
+};
+
+/// Wilson score interval for k successes in n trials (n > 0), z = 1.959964 (95 %).
+Interval WilsonInterval(long k, long n, double z = 1.959963984540054);
+
+/// Type-7 quantile of sorted (ascending, non-empty) x at p in [0, 1].
+double Quantile(const std::vector<double>& sorted, double p);
+
+inline constexpr double kQuantileLevels[5] = {0.05, 0.25, 0.50, 0.75, 0.95};
+
+struct Quantiles {
+  double q[5] = {0, 0, 0, 0, 0};  ///< at kQuantileLevels
+  long n = 0;                     ///< values they are taken over
+};
+
+struct StudyAggregates {
+  long variants = 0;
+  long ran = 0;  ///< not invalid
+  long converged = 0;
+  double share_converged = 0;  ///< converged / ran
+  Interval share_converged_95;
+  std::optional<Quantiles> t_converged_s;
+  std::optional<Quantiles> min_separation_m;
+  double wing_span_m = 0;
+  long below_wing_span = 0;
+  std::map<std::string, long> statuses;
+};
+
+StudyAggregates Aggregate(const run::ResultsTable& table, double wing_span_m);
+
+}  // namespace uavform::study

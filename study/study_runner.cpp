@@ -1,0 +1,441 @@
+#include "study/study_runner.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "io/atomic_write.hpp"
+#include "run/line_reader.hpp"
+#include "run/number_text.hpp"
+#include "run/run_data.hpp"
+#include "sim/closed_loop.hpp"
+#include "sim/run_output.hpp"
+#include "sim/scene_file.hpp"
+#include "study/variants.hpp"
+
+namespace uavform::study {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kResolvedFile = "study.resolved.json";
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string ShardName(int k, int n) { return std::to_string(k) + "-of-" + std::to_string(n); }
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw std::runtime_error(p.string() + ": cannot read: " + std::strerror(errno));
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A file rows are appended to as they finish: each row is one write(2) of a
+// whole line, so a killed process leaves complete lines (and at worst a torn
+// last one, which --resume drops).
+class AppendFile {
+ public:
+  AppendFile(const fs::path& p, const std::string& header_if_new) : path_(p) {
+    std::error_code ec;
+    const bool fresh = !fs::exists(p, ec) || fs::file_size(p, ec) == 0;
+    fd_ = ::open(p.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error("RunStudy(): cannot write " + p.string() + ": " + std::strerror(errno));
+    if (fresh) Write(header_if_new);
+  }
+  ~AppendFile() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  AppendFile(const AppendFile&) = delete;
+  AppendFile& operator=(const AppendFile&) = delete;
+  void Write(std::string_view s) {
+    size_t off = 0;
+    while (off < s.size()) {
+      const ssize_t n = ::write(fd_, s.data() + off, s.size() - off);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        throw std::runtime_error("RunStudy(): cannot write " + path_.string() + ": " + std::strerror(errno));
+      }
+      off += static_cast<size_t>(n);
+    }
+  }
+  void Sync() {
+    if (::fsync(fd_) != 0) throw std::runtime_error("RunStudy(): cannot sync " + path_.string() + ": " + std::strerror(errno));
+  }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
+// Cuts a torn last line (no '\n') off a file appended to by a killed run.
+void DropTornTail(const fs::path& p) {
+  const std::string text = ReadText(p);
+  const size_t nl = text.rfind('\n');
+  const size_t keep = nl == std::string::npos ? 0 : nl + 1;
+  if (keep != text.size() && ::truncate(p.c_str(), static_cast<off_t>(keep)) != 0) {
+    throw std::runtime_error("RunStudy(): cannot truncate " + p.string() + ": " + std::strerror(errno));
+  }
+}
+
+// Writes study.resolved.json, or checks that dir holds this study.
+void ClaimFolder(const fs::path& dir, const StudySpec& spec) {
+  std::error_code ec;
+  fs::create_directories(dir / "shards", ec);
+  if (ec) throw std::runtime_error("RunStudy(): cannot create output folder " + (dir / "shards").string() + ": " + ec.message());
+  const fs::path resolved = dir / kResolvedFile;
+  if (fs::exists(resolved, ec)) {
+    const StudySpec old = StudyFromResolvedJson(ReadText(resolved), resolved.string());
+    if (StudyHash(old) != StudyHash(spec)) {
+      throw StudyError(dir.string() + ": holds another study (" + old.name + ", hash " + StudyHash(old) + "; this one is " +
+                       StudyHash(spec) + "): use another --out, or remove the folder");
+    }
+  }
+  io::WriteFileAtomic(resolved, ResolvedStudyJson(spec), "RunStudy()");
+}
+
+std::string Reason(const SceneError& e) {
+  // "FILE:LINE: KEY: reason" -> "KEY: reason": the file is the variant itself.
+  const std::string m = e.what();
+  if (!e.key().empty()) {
+    const size_t at = m.find(e.key() + ": ");
+    if (at != std::string::npos) return m.substr(at);
+  }
+  const size_t c = m.find(": ");
+  return c == std::string::npos ? m : m.substr(c + 2);
+}
+
+}  // namespace
+
+run::VariantRow RunVariant(long index, const std::vector<double>& varied, const std::string& scene_toml,
+                           const std::string& problem, const std::function<void(double)>& progress) {
+  run::VariantRow row;
+  row.index = index;
+  row.varied = varied;
+  auto invalid = [&](const std::string& why) {
+    row.status = "invalid";
+    row.message = why;
+    return row;
+  };
+  if (!problem.empty()) return invalid(problem);
+  Scenario s;
+  try {
+    s = ParseScene(scene_toml, "variant_" + std::to_string(index) + ".toml");
+  } catch (const SceneError& e) {
+    return invalid(Reason(e));
+  }
+  SimulationResult r;
+  try {
+    r = RunClosedLoop(s, nullptr, progress);
+  } catch (const std::invalid_argument& e) {
+    return invalid(e.what());
+  }
+  row.status = ToString(r.status);
+  row.converged = r.t_converged_s.has_value();
+  row.t_converged_s = r.t_converged_s;
+  row.w_final_max_m2 = r.w_final_m2 ? std::optional<double>(r.w_final_m2->maxCoeff()) : std::nullopt;
+  row.min_separation_m = r.min_separation_m;
+  row.min_separation_t_s = r.min_separation_t_s;
+  row.input_saturation_fraction = r.input_saturation_fraction;
+  row.assignment_cost_m = r.plan.used.cost_m;
+  row.optimal_assignment_cost_m = r.plan.optimal.cost_m;
+  row.leader = s.uavs[r.plan.used.leader].id;
+  row.pi_iterations_mean = r.pi_iterations_mean;
+  row.pi_iterations_max = r.pi_iterations_max;
+  row.pi_unconverged_calls = r.pi_unconverged_calls;
+  row.message = r.status_message;
+  return row;
+}
+
+StudySpec LoadStudyFolder(const fs::path& dir) {
+  const fs::path p = dir / kResolvedFile;
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) {
+    throw StudyError(dir.string() + ": not a study folder (no " + std::string(kResolvedFile) + "; run `uavform study` into it first)");
+  }
+  return StudyFromResolvedJson(ReadText(p), p.string());
+}
+
+StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
+  const auto t0 = Clock::now();
+  if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
+    throw std::invalid_argument("RunStudy(): shard " + std::to_string(o.shard_index) + "/" + std::to_string(o.shard_count));
+  }
+  const VariantMaker maker(spec);
+  ClaimFolder(o.out_dir, spec);
+  const std::string hash = StudyHash(spec);
+  const std::string shard = ShardName(o.shard_index, o.shard_count);
+  const fs::path shard_csv = o.out_dir / "shards" / (shard + ".csv");
+  const fs::path timings_csv = o.out_dir / "shards" / (shard + ".timings.csv");
+  const std::string header = run::ResultsHeader(maker.columns());
+  std::error_code ec;
+
+  std::set<long> done;
+  if (o.resume) {
+    for (const fs::path& p : {o.out_dir / "results.csv", shard_csv}) {
+      if (!fs::exists(p, ec)) continue;
+      const run::ResultsTable t = run::ReadResults(p, true);
+      if (t.varied_columns != maker.columns()) {
+        throw StudyError(p.string() + ": its columns are not this study's; it cannot be resumed (remove it, or use another --out)");
+      }
+      for (const auto& r : t.rows) done.insert(r.index);
+    }
+    if (fs::exists(shard_csv, ec)) DropTornTail(shard_csv);
+    if (fs::exists(timings_csv, ec)) DropTornTail(timings_csv);
+  } else {
+    // A fresh run: what an earlier run of this shard left is replaced, and
+    // the merged results are stale until the next merge.
+    for (const fs::path& p : {shard_csv, timings_csv}) fs::remove(p, ec);
+    for (const char* f : {"results.csv", "study.json", "timings.csv"}) fs::remove(o.out_dir / f, ec);
+  }
+  const long keep = o.keep.value_or(spec.keep);
+  io::WriteFileAtomic(o.out_dir / "shards" / (shard + ".json"),
+                      nlohmann::json{{"study_hash", hash}, {"shard", o.shard_index}, {"of", o.shard_count}, {"keep", keep}}.dump(2) + "\n",
+                      "RunStudy()");
+
+  std::vector<long> todo;
+  StudyRunReport rep;
+  rep.shard_csv = shard_csv;
+  for (long i = o.shard_index; i < spec.variant_count(); i += o.shard_count) {
+    ++rep.in_shard;
+    if (done.count(i)) {
+      ++rep.skipped;
+    } else {
+      todo.push_back(i);
+    }
+  }
+
+  AppendFile rows(shard_csv, header), times(timings_csv, "index,wall_s\n");
+  std::atomic<size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  std::exception_ptr failure;
+  long finished = rep.skipped;
+  double simulate_s = 0, make_s = 0, write_s = 0;
+  const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
+  struct Stopped {};
+  auto worker = [&] {
+    std::string line;
+    for (;;) {
+      if (stop.load()) return;
+      if (o.should_stop && o.should_stop()) {
+        stop.store(true);
+        return;
+      }
+      const size_t k = next.fetch_add(1);
+      if (k >= todo.size()) return;
+      try {
+        const auto tm = Clock::now();
+        const Variant v = maker.Make(todo[k]);
+        const double t_make = Since(tm);
+        const auto ts = Clock::now();
+        const run::VariantRow row = RunVariant(v.index, v.varied, v.scene_toml, v.problem, [&](double) {
+          if (o.should_stop && o.should_stop()) throw Stopped{};
+        });
+        const double t_sim = Since(ts);
+        line.clear();
+        run::AppendResultRow(line, row);
+        char wall[run::kMaxDoubleChars];
+        const std::string timing = std::to_string(v.index) + "," + std::string(wall, run::FormatDouble(wall, t_make + t_sim)) + "\n";
+        const auto tw = Clock::now();
+        std::lock_guard<std::mutex> lock(mu);
+        rows.Write(line);
+        times.Write(timing);
+        write_s += Since(tw);
+        make_s += t_make;
+        simulate_s += t_sim;
+        ++finished;
+        ++rep.ran;
+        if (o.progress) o.progress(finished, rep.in_shard);
+      } catch (const Stopped&) {
+        stop.store(true);
+        return;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (!failure) failure = std::current_exception();
+        stop.store(true);
+        return;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int j = 0; j < jobs && static_cast<size_t>(j) < todo.size(); ++j) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  rows.Sync();
+  times.Sync();
+  if (failure) std::rethrow_exception(failure);
+  if (stop.load() && o.stop_error) std::rethrow_exception(o.stop_error());
+  rep.simulate_s = simulate_s;
+  rep.make_s = make_s;
+  rep.write_s = write_s;
+  if (o.shard_count == 1) {
+    MergeOptions m;
+    m.keep = keep;
+    m.command_line = o.command_line;
+    rep.merge = MergeStudy(o.out_dir, m);
+    rep.merged = true;
+  }
+  rep.wall_s = Since(t0);
+  return rep;
+}
+
+std::vector<long> SelectKept(const run::ResultsTable& t, long keep) {
+  std::vector<const run::VariantRow*> ran;
+  for (const auto& r : t.rows) {
+    if (r.status != "invalid") ran.push_back(&r);
+  }
+  // Slowest first: failed, then never converged, then the latest convergence.
+  auto slowness = [](const run::VariantRow* r) {
+    const int failed = r->status != "completed" ? 2 : (!r->converged ? 1 : 0);
+    return std::make_tuple(failed, r->t_converged_s.value_or(0.0), -r->index);
+  };
+  std::vector<const run::VariantRow*> slow = ran;
+  std::stable_sort(slow.begin(), slow.end(), [&](auto* a, auto* b) { return slowness(a) > slowness(b); });
+  std::vector<const run::VariantRow*> fast;
+  for (auto* r : ran) {
+    if (r->status == "completed" && r->converged) fast.push_back(r);
+  }
+  std::stable_sort(fast.begin(), fast.end(), [](auto* a, auto* b) {
+    return std::make_pair(*a->t_converged_s, a->index) < std::make_pair(*b->t_converged_s, b->index);
+  });
+  std::vector<long> out;
+  std::set<long> seen;
+  for (long k = 0; k < keep && k < static_cast<long>(slow.size()); ++k) {
+    if (seen.insert(slow[k]->index).second) out.push_back(slow[k]->index);
+  }
+  for (long k = 0; k < keep && k < static_cast<long>(fast.size()); ++k) {
+    if (seen.insert(fast[k]->index).second) out.push_back(fast[k]->index);
+  }
+  return out;
+}
+
+MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
+  const StudySpec spec = LoadStudyFolder(dir);
+  const std::string hash = StudyHash(spec);
+  const VariantMaker maker(spec);
+  std::error_code ec;
+  // Every shard file of this study, whatever the sharding that made it.
+  std::map<long, run::VariantRow> rows;
+  std::map<long, std::string> timings;
+  long keep = 0;
+  std::vector<fs::path> metas;
+  if (fs::is_directory(dir / "shards", ec)) {
+    for (const auto& e : fs::directory_iterator(dir / "shards")) {
+      const fs::path p = e.path();
+      if (p.extension() == ".json" && !io::IsTemporaryName(p.filename().string())) metas.push_back(p);
+    }
+  }
+  std::sort(metas.begin(), metas.end());
+  for (const fs::path& meta : metas) {
+    nlohmann::json j;
+    try {
+      j = nlohmann::json::parse(ReadText(meta));
+    } catch (const nlohmann::json::exception& e) {
+      throw StudyError(meta.string() + ": not a shard description: " + e.what());
+    }
+    if (j.value("study_hash", "") != hash) {
+      throw StudyError(meta.string() + ": the shard belongs to another study (hash " + j.value("study_hash", "?") + ", this study's is " +
+                       hash + ")");
+    }
+    keep = std::max<long>(keep, j.value("keep", 0L));
+    const fs::path csv = meta.parent_path() / (meta.stem().string() + ".csv");
+    if (!fs::exists(csv, ec)) continue;
+    const run::ResultsTable t = run::ReadResults(csv, true);
+    if (t.varied_columns != maker.columns()) throw StudyError(csv.string() + ": its columns are not this study's");
+    for (const auto& r : t.rows) {
+      if (r.index >= spec.variant_count()) throw StudyError(csv.string() + ": variant " + std::to_string(r.index) + " is not in the study");
+      rows.emplace(r.index, r);
+    }
+    const fs::path tcsv = meta.parent_path() / (meta.stem().string() + ".timings.csv");
+    if (fs::exists(tcsv, ec)) {
+      run::LineReader in(tcsv);
+      std::string_view line;
+      in.Next(line);
+      while (in.Next(line)) {
+        if (in.last_line_unterminated()) break;
+        const size_t c = line.find(',');
+        if (c == std::string_view::npos) continue;
+        if (const auto idx = run::ParseInt(line.substr(0, c))) timings.emplace(static_cast<long>(*idx), std::string(line));
+      }
+    }
+  }
+  // All there?
+  std::vector<long> missing;
+  for (long i = 0; i < spec.variant_count(); ++i) {
+    if (!rows.count(i)) missing.push_back(i);
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (size_t k = 0; k < missing.size() && k < 20; ++k) list += (k ? ", " : "") + std::to_string(missing[k]);
+    if (missing.size() > 20) list += ", ...";
+    throw StudyError(dir.string() + ": " + std::to_string(missing.size()) + " of " + std::to_string(spec.variant_count()) +
+                     " variants have no result yet: " + list + " (run the missing shards, or `uavform study ... --resume`)");
+  }
+  MergeReport rep;
+  rep.variants = spec.variant_count();
+  rep.table.varied_columns = maker.columns();
+  for (auto& [i, r] : rows) rep.table.rows.push_back(std::move(r));
+  const Scenario base = ParseScene(spec.base_text, spec.base_source);
+  rep.aggregates = Aggregate(rep.table, 2 * base.airframe.semi_span_m);
+
+  // Kept run folders, simulated again (a variant is a pure function of the
+  // study and its index, so they are the runs the rows describe).
+  const long n_keep = o.keep.value_or(keep);
+  rep.kept = SelectKept(rep.table, n_keep);
+  fs::remove_all(dir / "runs", ec);
+  for (long i : rep.kept) {
+    const Variant v = maker.Make(i);
+    const fs::path run_dir = dir / "runs" / std::to_string(i);
+    const Scenario s = ParseScene(v.scene_toml, (run_dir / "scene.toml").string());
+    SimulateToFolder(run_dir, s, {}, {"uavform", "simulate", (run_dir / "scene.toml").string(), "--out", run_dir.string()});
+    io::WriteFileAtomic(run_dir / "scene.toml", v.scene_toml, "MergeStudy()");
+  }
+
+  std::string timing_text = "index,wall_s\n";
+  for (const auto& [i, line] : timings) timing_text += line + "\n";
+  io::WriteFileAtomic(dir / "timings.csv", timing_text, "MergeStudy()");
+
+  nlohmann::json j;
+  j["study"] = nlohmann::json::parse(ResolvedStudyJson(spec));
+  j["study_hash"] = hash;
+  const StudyAggregates& a = rep.aggregates;
+  auto quantiles = [](const std::optional<Quantiles>& q) {
+    if (!q) return nlohmann::json(nullptr);
+    return nlohmann::json{{"p05", q->q[0]}, {"p25", q->q[1]}, {"p50", q->q[2]}, {"p75", q->q[3]}, {"p95", q->q[4]}, {"n", q->n}};
+  };
+  j["aggregates"] = {{"variants", a.variants},
+                     {"ran", a.ran},
+                     {"converged", a.converged},
+                     {"share_converged", a.share_converged},
+                     {"share_converged_wilson95", {a.share_converged_95.lo, a.share_converged_95.hi}},
+                     {"t_converged_s", quantiles(a.t_converged_s)},
+                     {"min_separation_m", quantiles(a.min_separation_m)},
+                     {"wing_span_m", a.wing_span_m},
+                     {"below_wing_span", a.below_wing_span},
+                     {"statuses", a.statuses}};
+  j["kept"] = rep.kept;
+  // results.csv last but one, study.json last: its presence marks a merged study.
+  fs::remove(dir / "study.json", ec);
+  run::WriteResults(dir / "results.csv", rep.table);
+  io::WriteFileAtomic(dir / "study.json", j.dump(2) + "\n", "MergeStudy()");
+  return rep;
+}
+
+}  // namespace uavform::study

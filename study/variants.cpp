@@ -1,0 +1,287 @@
+#include "study/variants.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <functional>
+#include <stdexcept>
+
+#include "sim/scene_file.hpp"
+#include "sim/units.hpp"
+#include "study/scene_edit.hpp"
+
+namespace uavform::study {
+
+std::uint64_t Fnv1a64(std::string_view text) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+namespace {
+
+std::uint64_t Mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+DrawStream::DrawStream(std::uint64_t seed, long index, const std::string& key)
+    : state_(Mix(Mix(seed + 0x9e3779b97f4a7c15ULL) ^ (static_cast<std::uint64_t>(index) * 0xd1b54a32d192ed03ULL)) ^
+             Fnv1a64(key)) {}
+
+std::uint64_t DrawStream::NextBits() {
+  state_ += 0x9e3779b97f4a7c15ULL;  // SplitMix64
+  return Mix(state_);
+}
+
+double DrawStream::Uniform01() { return static_cast<double>(NextBits() >> 11) * 0x1.0p-53; }
+
+double DrawStream::Normal() {
+  // Box-Muller with u1 in (0, 1]: the same two draws give the same number everywhere.
+  const double u1 = 1.0 - Uniform01(), u2 = Uniform01();
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+struct VariantMaker::Impl {
+  const StudySpec& spec;
+  toml::table base;
+  Scenario base_scene;
+  std::vector<std::string> columns;
+  std::vector<std::string> uav_ids;  // of the base scene
+};
+
+namespace {
+
+// One draw of a distribution that is not a jitter.
+double Draw(const RandomKey& rk, DrawStream& d) {
+  const auto& p = rk.params;
+  switch (rk.dist) {
+    case Distribution::kUniform: return p[0] + (p[1] - p[0]) * d.Uniform01();
+    case Distribution::kLogUniform: return std::exp(std::log(p[0]) + (std::log(p[1]) - std::log(p[0])) * d.Uniform01());
+    case Distribution::kNormal: return p[0] + p[1] * d.Normal();
+    default: return 0;
+  }
+}
+
+double Jitter(const RandomKey& rk, DrawStream& d, int component) {
+  const double p = rk.params[rk.params.size() == 3 ? component : 0];
+  return rk.dist == Distribution::kJitterNormal ? p * d.Normal() : p * (2.0 * d.Uniform01() - 1.0);
+}
+
+int Components(KeyKind k) { return k == KeyKind::kVector3 ? 3 : 1; }
+
+void AddColumns(std::vector<std::string>& cols, const std::string& name, KeyKind kind) {
+  if (kind == KeyKind::kVector3) {
+    for (int i = 0; i < 3; ++i) cols.push_back(name + "[" + std::to_string(i) + "]");
+  } else {
+    cols.push_back(name);
+  }
+}
+
+// The default of a per-UAV key the base scene leaves out.
+std::vector<double> UavDefault(const Scenario& s, const std::string& sub) {
+  if (sub == "speed_mps") return {s.cruise_velocity_mps.norm()};
+  if (sub == "heading_deg") return {RadToDeg(std::atan2(s.cruise_velocity_mps.y(), s.cruise_velocity_mps.x()))};
+  return {0.0};  // gamma_deg
+}
+
+// Replaces the base's UAVs and slots with a generated cloud; returns N and
+// the factor applied to c and d (1 when K needed no help). Throws
+// std::runtime_error when the UAVs do not fit the box.
+std::pair<int, double> MakeCloud(const CloudSpec& c, const Scenario& base_scene, toml::table& t, DrawStream& d) {
+  const int n = c.n_uav_min + static_cast<int>(d.NextBits() % static_cast<std::uint64_t>(c.n_uav_max - c.n_uav_min + 1));
+  const Eigen::Vector3d centre = base_scene.uavs.front().position_m;
+  std::vector<Eigen::Vector3d> p;
+  for (int u = 0; u < n; ++u) {
+    Eigen::Vector3d x;
+    bool placed = false;
+    for (int attempt = 0; attempt < 2000 && !placed; ++attempt) {
+      for (int a = 0; a < 3; ++a) x[a] = centre[a] + c.box_m[a] * (d.Uniform01() - 0.5);
+      placed = true;
+      for (const auto& q : p) placed = placed && (q - x).norm() >= c.min_spacing_m;
+    }
+    if (!placed) {
+      throw std::runtime_error("cloud: cannot place " + std::to_string(n) + " UAVs " + std::to_string(c.min_spacing_m) +
+                               " m apart in the box (UAV " + std::to_string(u + 1) + " found no room)");
+    }
+    p.push_back(x);
+  }
+  toml::array uavs;
+  for (int u = 0; u < n; ++u) {
+    toml::table ut;
+    ut.insert("id", "u" + std::to_string(u + 1));
+    ut.insert("position_m", toml::array{p[u].x(), p[u].y(), p[u].z()});
+    uavs.push_back(std::move(ut));
+  }
+  t.insert_or_assign("uav", std::move(uavs));
+  // Slots: a grid behind the leader, as square as N - 1 allows.
+  const int m = n - 1;
+  const int cols = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(m))));
+  toml::array slots;
+  for (int k = 0; k < m; ++k) {
+    const int row = k / cols, col = k % cols;
+    slots.push_back(toml::array{-(row + 1) * c.slot_spacing_m, (col - 0.5 * (cols - 1)) * c.slot_spacing_m, 0.0});
+  }
+  toml::table* f = t["formation"].as_table();
+  if (!f) {
+    t.insert("formation", toml::table{});
+    f = t["formation"].as_table();
+  }
+  f->insert_or_assign("slots_m", std::move(slots));
+  // The base's pins name its own UAVs; the cloud's are chosen by the solver.
+  if (toml::table* a = t["assignment"].as_table()) {
+    a->erase("leader");
+    a->erase("slots");
+    a->insert_or_assign("solver", n <= 8 ? "exhaustive" : "polynomial");
+  }
+  // K = 1 - N c d > 0 on every axis: scale c and d together where needed.
+  double scale = 1.0;
+  const Eigen::Vector3d cd = base_scene.weights.c.cwiseProduct(base_scene.weights.d);
+  const double worst = m * cd.maxCoeff();
+  if (worst > c.max_cd_product) scale = std::sqrt(c.max_cd_product / worst);
+  if (scale < 1.0) {
+    const Eigen::Vector3d cc = scale * base_scene.weights.c, dd = scale * base_scene.weights.d;
+    detail::SetValue(t, "game.c", KeyKind::kVector3, {cc.x(), cc.y(), cc.z()});
+    detail::SetValue(t, "game.d", KeyKind::kVector3, {dd.x(), dd.y(), dd.z()});
+  }
+  return {n, scale};
+}
+
+}  // namespace
+
+VariantMaker::VariantMaker(const StudySpec& spec) : impl_(new Impl{spec, {}, {}, {}, {}}) {
+  try {
+    impl_->base = toml::parse(spec.base_text, spec.base_source);
+    impl_->base_scene = ParseScene(spec.base_text, spec.base_source);
+  } catch (const std::exception& e) {
+    throw StudyError(spec.base_source + ": the base scene cannot be read: " + e.what());
+  }
+  for (const auto& u : impl_->base_scene.uavs) impl_->uav_ids.push_back(u.id);
+  auto add = [&](const VariedKey& k) {
+    if (!k.per_uav) {
+      AddColumns(impl_->columns, k.key, k.kind);
+    } else if (!spec.cloud) {
+      for (const auto& id : impl_->uav_ids) AddColumns(impl_->columns, "uav[" + id + "]." + k.key.substr(4), k.kind);
+    }
+  };
+  for (const GridAxis& g : spec.grid) add(g.key);
+  for (const RandomKey& r : spec.random) add(r.key);
+  if (spec.cloud) {
+    impl_->columns.push_back("cloud.n_uav");
+    impl_->columns.push_back("cloud.cd_scale");
+  }
+}
+
+VariantMaker::~VariantMaker() = default;
+
+const std::vector<std::string>& VariantMaker::columns() const { return impl_->columns; }
+
+Variant VariantMaker::Make(long index) const {
+  const StudySpec& s = impl_->spec;
+  if (index < 0 || index >= s.variant_count()) {
+    throw std::out_of_range("study " + s.name + " has variants 0.." + std::to_string(s.variant_count() - 1) + ", not " +
+                            std::to_string(index));
+  }
+  Variant v;
+  v.index = index;
+  toml::table t = impl_->base;
+  std::vector<double> grid_vals, random_vals;
+  // Grid point: the last axis varies fastest.
+  long g = index / s.samples;
+  std::vector<size_t> pick(s.grid.size());
+  for (size_t a = s.grid.size(); a-- > 0;) {
+    pick[a] = static_cast<size_t>(g % static_cast<long>(s.grid[a].values.size()));
+    g /= static_cast<long>(s.grid[a].values.size());
+  }
+  std::string cloud_problem;
+  int cloud_n = 0;
+  double cloud_scale = 1.0;
+  if (s.cloud) {
+    DrawStream d(s.seed, index, "cloud");
+    try {
+      std::tie(cloud_n, cloud_scale) = MakeCloud(*s.cloud, impl_->base_scene, t, d);
+    } catch (const std::runtime_error& e) {
+      cloud_problem = e.what();
+    }
+  }
+  toml::array* uavs = detail::UavArray(t);
+  auto set_per_uav = [&](const VariedKey& k, const std::function<std::vector<double>(size_t u, toml::table&)>& value,
+                         std::vector<double>& record) {
+    if (!uavs) return;
+    for (size_t u = 0; u < uavs->size(); ++u) {
+      toml::table* ut = uavs->get(u)->as_table();
+      if (!ut) continue;
+      const std::vector<double> x = value(u, *ut);
+      detail::SetValue(*ut, k.key.substr(4), k.kind, x);
+      if (!s.cloud) {
+        for (int c = 0; c < Components(k.kind); ++c) record.push_back(k.kind == KeyKind::kInteger ? std::llround(x[c]) : x[c]);
+      }
+    }
+  };
+  for (size_t a = 0; a < s.grid.size(); ++a) {
+    const GridAxis& ax = s.grid[a];
+    const std::vector<double>& x = ax.values[pick[a]];
+    if (ax.key.per_uav) {
+      set_per_uav(ax.key, [&](size_t, toml::table&) { return x; }, grid_vals);
+    } else {
+      detail::SetValue(t, ax.key.key, ax.key.kind, x);
+      for (double c : x) grid_vals.push_back(c);
+    }
+  }
+  for (const RandomKey& rk : s.random) {
+    DrawStream d(s.seed, index, rk.key.key);
+    const bool jitter = rk.dist == Distribution::kJitterNormal || rk.dist == Distribution::kJitterUniform;
+    const int nc = Components(rk.key.kind);
+    auto drawn = [&](const std::vector<double>& base_value) {
+      std::vector<double> x(nc);
+      if (jitter) {
+        for (int c = 0; c < nc; ++c) x[c] = base_value[base_value.size() == 1 ? 0 : c] + Jitter(rk, d, c);
+      } else {
+        const double one = Draw(rk, d);  // a scalar distribution sets every component to one draw
+        for (int c = 0; c < nc; ++c) x[c] = rk.key.kind == KeyKind::kInteger ? static_cast<double>(std::llround(one)) : one;
+      }
+      return x;
+    };
+    if (rk.key.per_uav) {
+      const std::string sub = rk.key.key.substr(4);
+      set_per_uav(rk.key,
+                  [&](size_t, toml::table& ut) {
+                    const auto have = detail::GetValue(ut, sub);
+                    return drawn(have ? *have : UavDefault(impl_->base_scene, sub));
+                  },
+                  random_vals);
+    } else {
+      const auto have = detail::GetValue(t, rk.key.key);
+      const std::vector<double> x = drawn(have ? *have : std::vector<double>(nc, 0.0));
+      detail::SetValue(t, rk.key.key, rk.key.kind, x);
+      for (double c : x) random_vals.push_back(c);
+    }
+  }
+  // Each variant is its own scene: its own name (the default output folder).
+  t.insert_or_assign("name", s.name + "_" + std::to_string(index));
+  t.insert_or_assign("description", "variant " + std::to_string(index) + " of study " + s.name);
+  v.varied = grid_vals;
+  v.varied.insert(v.varied.end(), random_vals.begin(), random_vals.end());
+  if (s.cloud) {
+    v.varied.push_back(cloud_n);
+    v.varied.push_back(cloud_scale);
+  }
+  v.scene_toml = "# Variant " + std::to_string(index) + " of study " + s.name + " (" + s.source +
+                 "), made by uavform study scene.\n";
+  if (!cloud_problem.empty()) {
+    // Not a scene: the study records the variant as invalid with this reason.
+    v.scene_toml += "# No scene: " + cloud_problem + "\n";
+    v.problem = cloud_problem;
+    return v;
+  }
+  v.scene_toml += detail::Format(t);
+  return v;
+}
+
+}  // namespace uavform::study

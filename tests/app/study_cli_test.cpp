@@ -1,0 +1,103 @@
+// `uavform study` as a user runs it.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli_util.hpp"
+
+namespace uavform::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  std::string x;
+  while (std::getline(ss, x, ',')) f.push_back(x);
+  if (!line.empty() && line.back() == ',') f.emplace_back();
+  return f;
+}
+
+const std::string kStudy =
+    "name = \"cli\"\nbase = \"b.toml\"\nsamples = 4\nseed = 3\n[random]\n"
+    "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n\"game.weight_scale\" = { log_uniform = [0.05, 0.5] }\n";
+
+TEST(CliStudy, ASceneOfAVariantReproducesItsRowBitForBit) {
+  const fs::path dir = FreshDir("study_scene");
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 10.0");
+  std::ofstream(dir / "s.toml") << kStudy;
+  const CliResult r = Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --jobs 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("  variants     4 (4 ran, 4 completed)"), std::string::npos) << r.out;
+  const CliResult sc = Exec("study scene " + (dir / "o").string() + " 2 --out " + (dir / "v2.toml").string());
+  ASSERT_EQ(sc.status, 0) << sc.err;
+  ASSERT_EQ(Exec("simulate " + (dir / "v2.toml").string() + " --out " + (dir / "v2").string()).status, 0);
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "v2" / "summary.json"));
+  std::ifstream results(dir / "o" / "results.csv");
+  std::string header, line;
+  std::getline(results, header);
+  const std::vector<std::string> cols = Split(header);
+  std::vector<std::string> row;
+  while (std::getline(results, line)) {
+    if (line.rfind("2,", 0) == 0) row = Split(line);
+  }
+  ASSERT_EQ(row.size(), cols.size());
+  auto field = [&](const std::string& c) {
+    for (size_t i = 0; i < cols.size(); ++i) {
+      if (cols[i] == c) return row[i];
+    }
+    return std::string("?");
+  };
+  // The shortest round-trip text of the same double, so equal as numbers.
+  EXPECT_EQ(std::stod(field("min_separation_m")), j["min_separation_m"].get<double>());
+  EXPECT_EQ(std::stod(field("min_separation_t_s")), j["min_separation_t_s"].get<double>());
+  EXPECT_EQ(std::stod(field("input_saturation_fraction")), j["input_saturation_fraction"].get<double>());
+  EXPECT_EQ(std::stod(field("pi_iterations_mean")), j["pi_iterations"]["mean"].get<double>());
+  EXPECT_EQ(std::stod(field("assignment_cost_m")), j["assignment_cost_m"].get<double>());
+  EXPECT_EQ(field("leader"), j["leader"].get<std::string>());
+  EXPECT_EQ(field("status"), j["status"].get<std::string>());
+  fs::remove_all(dir);
+}
+
+TEST(CliStudy, ABadStudyExitsTwoWithFileLineKeyAndWritesNothing) {
+  const fs::path dir = FreshDir("study_bad");
+  std::ofstream(dir / "b.toml") << SceneB();
+  std::ofstream(dir / "s.toml") << "name = \"x\"\nbase = \"b.toml\"\n[grid]\n\"limiter.dv_max_mps\" = [0.0]\n";
+  const CliResult r = Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: " + (dir / "s.toml").string() +
+                       ":4: grid.limiter.dv_max_mps: value 0 makes the base scene invalid: limiter.dv_max_mps: must be positive, got 0\n");
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  const CliResult shard = Exec("study " + (dir / "s.toml").string() + " --shard 2/2");
+  EXPECT_EQ(shard.status, 2);
+  EXPECT_EQ(shard.err, "uavform: error: --shard: expected K/N with whole numbers 0 <= K < N, got \"2/2\"\n");
+  const CliResult merge = Exec("study merge " + (dir / "nothing").string());
+  EXPECT_EQ(merge.status, 2);
+  EXPECT_EQ(merge.err, "uavform: error: " + (dir / "nothing").string() +
+                           ": not a study folder (no study.resolved.json; run `uavform study` into it first)\n");
+  fs::remove_all(dir);
+}
+
+TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
+  const fs::path dir = FreshDir("study_merge");
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
+  std::ofstream(dir / "s.toml") << kStudy;
+  ASSERT_EQ(Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 0/2").status, 0);
+  const CliResult m = Exec("study merge " + (dir / "o").string());
+  EXPECT_EQ(m.status, 2);
+  EXPECT_EQ(m.err, "uavform: error: " + (dir / "o").string() +
+                       ": 2 of 4 variants have no result yet: 1, 3 (run the missing shards, or `uavform study ... --resume`)\n");
+  ASSERT_EQ(Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 1/2").status, 0);
+  EXPECT_EQ(Exec("study merge " + (dir / "o").string()).status, 0);
+  EXPECT_TRUE(fs::exists(dir / "o" / "results.csv"));
+  EXPECT_TRUE(fs::exists(dir / "o" / "study.json"));
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::test

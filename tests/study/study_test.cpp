@@ -1,0 +1,383 @@
+// study/: variants as pure functions of (study, index); runs that give the
+// same bytes whatever the threads or shards; aggregates against a hand
+// computation; bad study files rejected word for word.
+
+#include "study/study_runner.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <atomic>
+#include <mutex>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "run/results_table.hpp"
+#include "study/aggregates.hpp"
+#include "study/variants.hpp"
+
+namespace uavform::study {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Fresh(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("uavform_study_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Three UAVs into two slots, 4 s: a variant takes a few milliseconds.
+const char* kBase = R"(name = "tiny"
+[simulation]
+t_end_s = 4.0
+[flight]
+cruise_velocity_mps = [30.45, 0.0, 0.0]
+relative_origin_m = [0.0, 0.0, 0.0]
+[game]
+weight_scale = 0.1
+converged_w_m2 = 50.0
+[limiter]
+dv_max_mps = 3.0
+[formation]
+slots_m = [[-20.0, 20.0, 0.0], [-20.0, -20.0, 0.0]]
+[[uav]]
+id = "a"
+position_m = [0.0, 0.0, 500.0]
+[[uav]]
+id = "b"
+position_m = [-10.0, 5.0, 500.0]
+[[uav]]
+id = "c"
+position_m = [-15.0, -25.0, 505.0]
+)";
+
+StudySpec Study(const fs::path& dir, const std::string& body) {
+  std::ofstream(dir / "tiny.toml") << kBase;
+  std::ofstream(dir / "study.toml") << body;
+  return LoadStudyFile(dir / "study.toml");
+}
+
+const std::string kStudy = R"(name = "t"
+base = "tiny.toml"
+samples = 6
+seed = 7
+[grid]
+"limiter.dv_max_mps" = [2.0, 4.0]
+[random]
+"game.weight_scale" = { log_uniform = [0.01, 1.0] }
+"autopilot.actuator_tau_s" = { uniform = [0.02, 0.1] }
+"uav.position_m" = { jitter_normal_m = [10.0, 10.0, 5.0] }
+)";
+
+TEST(Study, AVariantIsAFunctionOfTheStudyAndItsIndex) {
+  const fs::path d = Fresh("variant");
+  const StudySpec s = Study(d, kStudy);
+  ASSERT_EQ(s.variant_count(), 12);
+  const VariantMaker m1(s), m2(s);
+  EXPECT_EQ(m1.Make(7).scene_toml, m2.Make(7).scene_toml);
+  EXPECT_NE(m1.Make(7).scene_toml, m1.Make(8).scene_toml);
+  // Columns: grid, then random keys in key order, vectors by component, per-UAV keys per UAV.
+  const std::vector<std::string> cols = m1.columns();
+  ASSERT_EQ(cols.size(), 1u + 3u + 1u + 9u);
+  EXPECT_EQ(cols[0], "limiter.dv_max_mps");
+  EXPECT_EQ(cols[1], "autopilot.actuator_tau_s[0]");
+  EXPECT_EQ(cols[4], "game.weight_scale");
+  EXPECT_EQ(cols[5], "uav[a].position_m[0]");
+  EXPECT_EQ(cols[13], "uav[c].position_m[2]");
+  // Variant 7 is grid point 1 (dv_max 4), draw 1.
+  const Variant v = m1.Make(7);
+  EXPECT_DOUBLE_EQ(v.varied[0], 4.0);
+  // A scalar range on a 3-vector key: one draw for all three components.
+  EXPECT_EQ(v.varied[1], v.varied[2]);
+  EXPECT_EQ(v.varied[1], v.varied[3]);
+  EXPECT_GE(v.varied[1], 0.02);
+  EXPECT_LT(v.varied[1], 0.1);
+  EXPECT_GE(v.varied[4], 0.01);
+  EXPECT_LT(v.varied[4], 1.0);
+  // Jitter is added to the base value, independently per UAV.
+  EXPECT_NE(v.varied[5], 0.0);
+  EXPECT_NE(v.varied[5] - 0.0, v.varied[8] - (-10.0));
+  // The same index with another key added: the other keys' draws do not move.
+  const fs::path d2 = Fresh("variant2");
+  const StudySpec s2 = Study(d2, kStudy + "\"autopilot.thrust_max_N\" = { uniform = [350.0, 450.0] }\n");
+  const VariantMaker m3(s2);
+  const Variant w = m3.Make(7);
+  auto at = [](const VariantMaker& m, const Variant& x, const std::string& col) {
+    for (size_t i = 0; i < m.columns().size(); ++i) {
+      if (m.columns()[i] == col) return x.varied[i];
+    }
+    ADD_FAILURE() << "no column " << col;
+    return 0.0;
+  };
+  for (const char* col : {"game.weight_scale", "autopilot.actuator_tau_s[0]", "uav[b].position_m[1]"}) {
+    EXPECT_EQ(at(m3, w, col), at(m1, v, col)) << col;
+  }
+  fs::remove_all(d);
+  fs::remove_all(d2);
+}
+
+TEST(Study, DrawsAreUniformAndNormal) {
+  // Moments of 20 000 draws against their expectations (5 standard errors).
+  double sum = 0, sum2 = 0, nsum = 0, nsum2 = 0;
+  const int n = 20000;
+  for (int i = 0; i < n; ++i) {
+    DrawStream d(3, i, "x");
+    const double u = d.Uniform01(), z = d.Normal();
+    sum += u;
+    sum2 += u * u;
+    nsum += z;
+    nsum2 += z * z;
+  }
+  EXPECT_NEAR(sum / n, 0.5, 5 * std::sqrt(1.0 / 12 / n));
+  EXPECT_NEAR(sum2 / n - (sum / n) * (sum / n), 1.0 / 12, 0.005);
+  EXPECT_NEAR(nsum / n, 0.0, 5 / std::sqrt(n));
+  EXPECT_NEAR(nsum2 / n, 1.0, 0.05);
+}
+
+TEST(Study, ResultsAreTheSameBytesWhateverTheThreadsAndShards) {
+  const fs::path d = Fresh("bytes");
+  const StudySpec s = Study(d, kStudy);
+  auto run = [&](const std::string& name, int jobs, int k, int n) {
+    StudyRunOptions o;
+    o.out_dir = d / name;
+    o.jobs = jobs;
+    o.shard_index = k;
+    o.shard_count = n;
+    return RunStudy(s, o);
+  };
+  run("j1", 1, 0, 1);
+  run("j2", 2, 0, 1);
+  const std::string ref = Slurp(d / "j1" / "results.csv");
+  ASSERT_FALSE(ref.empty());
+  EXPECT_EQ(Slurp(d / "j2" / "results.csv"), ref);
+  for (int n : {3, 4}) {
+    const std::string name = "shards" + std::to_string(n);
+    for (int k = n - 1; k >= 0; --k) run(name, 2, k, n);
+    EXPECT_FALSE(fs::exists(d / name / "results.csv"));  // only merge writes it
+    MergeStudy(d / name);
+    EXPECT_EQ(Slurp(d / name / "results.csv"), ref) << n << " shards";
+  }
+  // 13 lines: the header and 12 variants, sorted by index.
+  const run::ResultsTable t = run::ReadResults(d / "j1" / "results.csv");
+  ASSERT_EQ(t.rows.size(), 12u);
+  for (size_t i = 0; i < t.rows.size(); ++i) EXPECT_EQ(t.rows[i].index, static_cast<long>(i));
+  fs::remove_all(d);
+}
+
+TEST(Study, AStoppedRunResumesToTheSameResults) {
+  const fs::path d = Fresh("resume");
+  const StudySpec s = Study(d, kStudy);
+  StudyRunOptions o;
+  o.out_dir = d / "ref";
+  o.jobs = 2;
+  RunStudy(s, o);
+  // Stop after 5 variants, as SIGTERM would; then tear the last line as SIGKILL might.
+  StudyRunOptions stop = o;
+  stop.out_dir = d / "stopped";
+  std::atomic<long> finished{0};
+  stop.jobs = 1;
+  stop.progress = [&](long done, long) { finished = done; };
+  stop.should_stop = [&] { return finished.load() >= 5; };
+  stop.stop_error = [] { return std::make_exception_ptr(std::runtime_error("interrupted")); };
+  EXPECT_THROW(RunStudy(s, stop), std::runtime_error);
+  const fs::path shard = d / "stopped" / "shards" / "0-of-1.csv";
+  const run::ResultsTable partial = run::ReadResults(shard);
+  ASSERT_GT(partial.rows.size(), 0u);
+  ASSERT_LT(partial.rows.size(), 12u);
+  EXPECT_FALSE(fs::exists(d / "stopped" / "results.csv"));
+  std::ofstream(shard, std::ios::app) << "11,4,0.05";  // a torn line
+  StudyRunOptions resume = o;
+  resume.out_dir = d / "stopped";
+  resume.resume = true;
+  const StudyRunReport rep = RunStudy(s, resume);
+  EXPECT_EQ(rep.skipped, static_cast<long>(partial.rows.size()));
+  EXPECT_EQ(rep.ran, 12 - rep.skipped);
+  EXPECT_EQ(Slurp(d / "stopped" / "results.csv"), Slurp(d / "ref" / "results.csv"));
+  fs::remove_all(d);
+}
+
+TEST(Study, MergeNamesTheMissingVariantsAndRefusesAnotherStudy) {
+  const fs::path d = Fresh("merge");
+  const StudySpec s = Study(d, kStudy);
+  StudyRunOptions o;
+  o.out_dir = d / "m";
+  o.shard_index = 1;
+  o.shard_count = 3;
+  RunStudy(s, o);
+  try {
+    MergeStudy(d / "m");
+    FAIL() << "merged with shards 0 and 2 missing";
+  } catch (const StudyError& e) {
+    EXPECT_EQ(std::string(e.what()), (d / "m").string() + ": 8 of 12 variants have no result yet: 0, 2, 3, 5, 6, 8, 9, 11 "
+                                                        "(run the missing shards, or `uavform study ... --resume`)");
+  }
+  // A shard of another study in the same folder.
+  const StudySpec other = Study(d, std::string(kStudy).replace(kStudy.find("seed = 7"), 8, "seed = 8"));
+  o.shard_index = 0;
+  EXPECT_THROW(RunStudy(other, o), StudyError);
+  fs::remove_all(d);
+}
+
+TEST(Study, AggregatesMatchAHandComputation) {
+  // Wilson 95 % interval for 5 of 10: p = 0.5, z = 1.959964:
+  // centre = (0.5 + 0.19208) / 1.38415 = 0.5, half = z sqrt(0.025 + 0.0096) / 1.38415 = 0.26339.
+  const Interval w = WilsonInterval(5, 10);
+  EXPECT_NEAR(w.lo, 0.23659, 1e-5);
+  EXPECT_NEAR(w.hi, 0.76341, 1e-5);
+  // 8 of 8: lower end n / (n + z^2) = 8 / 11.8415 = 0.67559.
+  EXPECT_NEAR(WilsonInterval(8, 8).lo, 0.67559, 1e-5);
+  EXPECT_DOUBLE_EQ(WilsonInterval(8, 8).hi, 1.0);
+  // Type-7 quantiles of 1..4: h = 3p.
+  const std::vector<double> x = {1, 2, 3, 4};
+  EXPECT_DOUBLE_EQ(Quantile(x, 0.25), 1.75);
+  EXPECT_DOUBLE_EQ(Quantile(x, 0.5), 2.5);
+  EXPECT_DOUBLE_EQ(Quantile(x, 0.95), 3.85);
+  EXPECT_DOUBLE_EQ(Quantile(x, 1.0), 4.0);
+  run::ResultsTable t;
+  auto row = [](long i, const char* status, std::optional<double> tc, std::optional<double> sep) {
+    run::VariantRow r;
+    r.index = i;
+    r.status = status;
+    r.converged = tc.has_value();
+    r.t_converged_s = tc;
+    r.min_separation_m = sep;
+    return r;
+  };
+  t.rows = {row(0, "completed", 10.0, 5.0), row(1, "completed", 20.0, 2.0), row(2, "completed", std::nullopt, 8.0),
+            row(3, "envelope_exit", std::nullopt, 1.0), row(4, "invalid", std::nullopt, std::nullopt)};
+  const StudyAggregates a = Aggregate(t, 3.658);
+  EXPECT_EQ(a.variants, 5);
+  EXPECT_EQ(a.ran, 4);
+  EXPECT_EQ(a.converged, 2);
+  EXPECT_DOUBLE_EQ(a.share_converged, 0.5);
+  EXPECT_EQ(a.below_wing_span, 2);
+  ASSERT_TRUE(a.t_converged_s);
+  EXPECT_DOUBLE_EQ(a.t_converged_s->q[2], 15.0);
+  ASSERT_TRUE(a.min_separation_m);
+  EXPECT_DOUBLE_EQ(a.min_separation_m->q[2], 3.5);  // of 1, 2, 5, 8
+  EXPECT_EQ(a.statuses.at("invalid"), 1);
+  EXPECT_EQ(a.statuses.at("envelope_exit"), 1);
+}
+
+TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
+  const fs::path d = Fresh("invalid");
+  // d up to 1.2: K = 1 - 2 * 0.2 * d <= 0 from d = 2.5 on; pick [0.4, 3.0].
+  const StudySpec s = Study(d, "name = \"k\"\nbase = \"tiny.toml\"\nsamples = 8\n[random]\n\"game.d\" = { uniform = [0.4, 3.0] }\n");
+  StudyRunOptions o;
+  o.out_dir = d / "k";
+  RunStudy(s, o);
+  const run::ResultsTable t = run::ReadResults(d / "k" / "results.csv");
+  int invalid = 0;
+  for (const auto& r : t.rows) {
+    const bool k_fails = r.varied[0] >= 2.5 || r.varied[1] >= 2.5 || r.varied[2] >= 2.5;
+    EXPECT_EQ(r.status == "invalid", k_fails) << r.index << " " << r.message;
+    if (r.status == "invalid") {
+      ++invalid;
+      EXPECT_EQ(r.message.rfind("game.", 0), 0u) << r.message;
+      EXPECT_FALSE(r.t_converged_s || r.min_separation_m);
+    }
+  }
+  EXPECT_GT(invalid, 0);
+  fs::remove_all(d);
+}
+
+struct BadStudy {
+  std::string body, error;  // error after "FILE:"
+};
+
+TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
+  const fs::path d = Fresh("bad");
+  std::ofstream(d / "tiny.toml") << kBase;
+  const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n";
+  const BadStudy cases[] = {
+      {head + "sample = 3\n", "3: sample: unknown key (name, description, base, samples, seed, keep, [grid], [random], [cloud])"},
+      {head + "[random]\n\"limiter.dv_max_mpz\" = { uniform = [1.0, 2.0] }\n", "4: random.limiter.dv_max_mpz: \"limiter.dv_max_mpz\" is not a scene key"},
+      {head + "[random]\n\"limitr.dv_max_mps\" = { uniform = [1.0, 2.0] }\n", "4: random.limitr.dv_max_mps: \"limitr.dv_max_mps\" is not a scene key"},
+      {head + "[grid]\n\"limiter.dv_max_mps\" = [2.0, -1.0]\n",
+       "4: grid.limiter.dv_max_mps: value -1 makes the base scene invalid: limiter.dv_max_mps: must be positive, got -1"},
+      {head + "[random]\n\"limiter.dv_max_mps\" = { uniform = [-1.0, 2.0] }\n",
+       "4: random.limiter.dv_max_mps.uniform: lo -1 makes the base scene invalid: limiter.dv_max_mps: must be positive, got -1"},
+      {head + "[random]\n\"game.weight_scale\" = { log_uniform = [0.0, 1.0] }\n", "4: random.game.weight_scale.log_uniform: needs 0 < lo, got 0"},
+      {head + "[random]\n\"game.weight_scale\" = { uniform = [2.0, 1.0] }\n", "4: random.game.weight_scale.uniform: needs lo < hi, got [2, 1]"},
+      {head + "[random]\n\"game.weight_scale\" = { normal = [1.0] }\n", "4: random.game.weight_scale.normal: expected [mean, sd]"},
+      {head + "[random]\n\"game.weight_scale\" = { jitter_normal_m = [1.0, 1.0, 1.0] }\n",
+       "4: random.game.weight_scale.jitter_normal_m: a scalar key takes one sd"},
+      {head + "[random]\n\"game.max_iterations\" = { jitter_normal_m = 3.0 }\n",
+       "4: random.game.max_iterations.jitter_normal_m: an integer key cannot be jittered; use uniform or normal"},
+      {head + "[random]\n\"game.weight_scale\" = { poisson = [1.0] }\n",
+       "4: random.game.weight_scale: unknown distribution \"poisson\" (uniform, log_uniform, normal, jitter_normal_m, jitter_uniform_m)"},
+      {head + "[random]\n\"limiter.kind\" = { uniform = [1.0, 2.0] }\n",
+       "4: random.limiter.kind: \"limiter.kind\" is not a numeric scene key (the scene parser says: expected a string, got a floating-point number)"},
+      {head + "[random]\n\"game.tolerance\" = { jitter_normal_m = 0.1 }\n",
+       "4: random.game.tolerance.jitter_normal_m: jitter is added to the base value, and the base scene does not set "
+       "game.tolerance; set it there or use uniform or normal"},
+      {head + "samples = 3\n", "3: samples: more than one sample per grid point needs a [random] key or a [cloud]; the draws would be identical"},
+      {head + "[grid]\n\"limiter.dv_max_mps\" = [2.0]\n[random]\n\"limiter.dv_max_mps\" = { uniform = [1.0, 2.0] }\n",
+       "6: random.limiter.dv_max_mps: the key is also in [grid]; vary it in one of them"},
+      {"name = \"../x\"\nbase = \"tiny.toml\"\n", "1: name: must not start with '.' (it names the output folder out/<name>/)"},
+      {"name = \"a/b\"\nbase = \"tiny.toml\"\n", "1: name: must be a plain name, without '/' or '\\' (it names the output folder out/<name>/)"},
+      {"name = \"b\"\nbase = \"nope.toml\"\n", "2: base: no built-in scene \"nope.toml\" and no file " + (d / "nope.toml").string() +
+                                                " (built-in scenes: echelon_climb, paper_hexagon, paper_literal, swarm_64, vee_nine)"},
+      {"name = \"b\"\nbase = \"tiny.toml\"\nseed = -1\n", "3: seed: must be in [0, 9223372036854775807], got -1"},
+      {"name = \"b\"\nbase = \"tiny.toml\"\n[grid\n", "3: TOML syntax error: Error while parsing table header: expected ']', saw '\\n'"},
+  };
+  for (const BadStudy& c : cases) {
+    std::ofstream(d / "s.toml") << c.body;
+    try {
+      LoadStudyFile(d / "s.toml");
+      ADD_FAILURE() << "accepted:\n" << c.body;
+    } catch (const StudyError& e) {
+      EXPECT_EQ(std::string(e.what()), (d / "s.toml").string() + ":" + c.error) << c.body;
+    }
+  }
+  // An invalid base scene: its own error, inside the study's.
+  std::ofstream(d / "bad_base.toml") << "[airframe]\nmass_kg = -1\n";
+  std::ofstream(d / "s.toml") << "name = \"b\"\nbase = \"bad_base.toml\"\n";
+  try {
+    LoadStudyFile(d / "s.toml");
+    ADD_FAILURE();
+  } catch (const StudyError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind((d / "s.toml").string() + ":2: base: the base scene is invalid: " + (d / "bad_base.toml").string() + ":", 0), 0u)
+        << e.what();
+  }
+  fs::remove_all(d);
+}
+
+TEST(Study, TheMinimumStudyOfTheIssueWorksAsWritten) {
+  const fs::path d = Fresh("minimum");
+  std::ofstream(d / "s.toml") << R"(name = "paper_robustness"          # output folder out/<name>/ by default
+description = "..."
+base = "paper_hexagon"             # a built-in scene name, or a path relative to this file
+samples = 1000                     # random draws; with a [grid], draws per grid point
+seed = 1
+
+[grid]                             # cartesian product; any scene key by its dotted path
+"limiter.dv_max_mps" = [2.0, 3.0, 5.0]
+
+[random]                           # distributions
+"game.weight_scale" = { log_uniform = [0.01, 1.0] }
+"autopilot.actuator_tau_s" = { uniform = [0.02, 0.1] }      # a scalar range for a 3-vector key sets all three components to one draw
+"uav.position_m" = { jitter_normal_m = [10.0, 10.0, 5.0] }  # every UAV's start, independently
+)";
+  const StudySpec s = LoadStudyFile(d / "s.toml");
+  EXPECT_EQ(s.variant_count(), 3000);
+  EXPECT_EQ(s.base_source, "paper_hexagon (built-in)");
+  const Variant v = VariantMaker(s).Make(2999);
+  EXPECT_DOUBLE_EQ(v.varied[0], 5.0);
+  fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace uavform::study
