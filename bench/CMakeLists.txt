@@ -6,3 +6,6 @@ target_compile_definitions(uavform_sim_bench PRIVATE UAVFORM_SOURCE_DIR="${PROJE
 add_executable(uavform_render_bench render_bench.cpp)
 target_link_libraries(uavform_render_bench PRIVATE uavform_sim uavform_render benchmark::benchmark)
 target_compile_definitions(uavform_render_bench PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(uavform_run_bench run_bench.cpp)
+target_link_libraries(uavform_run_bench PRIVATE uavform_run benchmark::benchmark)
