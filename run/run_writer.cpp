@@ -1,7 +1,11 @@
 #include "run/run_writer.hpp"
 
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 #include "io/atomic_write.hpp"
 #include "run/number_text.hpp"
@@ -18,8 +22,30 @@ constexpr size_t kMaxRowChars = 16 * (kMaxDoubleChars + 1) + 24 + 64 + 12;
 
 }  // namespace
 
+// Output times waiting to be formatted.
+struct RunFolderWriter::Batch {
+  std::vector<double> t_s;
+  std::vector<TrackSample> samples;  // t_s.size() x UAVs
+  std::vector<WSample> w;
+  void Clear() {
+    t_s.clear();
+    samples.clear();
+    w.clear();
+  }
+};
+
+// The thread that formats and writes batches, in order.
+struct RunFolderWriter::Worker {
+  std::mutex mu;
+  std::condition_variable cv;
+  std::deque<std::unique_ptr<Batch>> queue, spare;
+  bool closing = false;
+  std::exception_ptr error;
+  std::thread thread;
+};
+
 RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs, std::string who)
-    : dir_(dir), uavs_(std::move(uavs)), who_(std::move(who)) {
+    : dir_(dir), uavs_(std::move(uavs)), who_(std::move(who)), current_(new Batch), worker_(new Worker) {
   for (const UavRole& u : uavs_) {
     if (u.id.empty() || u.id.size() > 64) throw std::invalid_argument(who_ + ": UAV id \"" + u.id + "\" is not 1 to 64 characters");
   }
@@ -32,58 +58,137 @@ RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs,
   traj_->Append("\n");
   w_->Append(HeaderLine(kWColumns));
   w_->Append("\n");
+  worker_->thread = std::thread([this] {
+    Worker& w = *worker_;
+    for (;;) {
+      std::unique_ptr<Batch> b;
+      {
+        std::unique_lock<std::mutex> lock(w.mu);
+        w.cv.wait(lock, [&] { return !w.queue.empty() || w.closing; });
+        if (w.queue.empty()) return;
+        b = std::move(w.queue.front());
+        w.queue.pop_front();
+      }
+      bool failed;
+      {
+        std::lock_guard<std::mutex> lock(w.mu);
+        failed = w.error != nullptr;
+      }
+      if (!failed) {
+        try {
+          Format(*b);
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(w.mu);
+          w.error = std::current_exception();
+        }
+      }
+      b->Clear();
+      std::lock_guard<std::mutex> lock(w.mu);
+      w.spare.push_back(std::move(b));
+      w.cv.notify_all();
+    }
+  });
 }
 
-RunFolderWriter::~RunFolderWriter() = default;
+RunFolderWriter::~RunFolderWriter() {
+  // Abandoned (an exception, an interruption): drop what is queued, stop the
+  // thread; the files' destructors remove the temporaries.
+  {
+    std::lock_guard<std::mutex> lock(worker_->mu);
+    worker_->queue.clear();
+    worker_->closing = true;
+  }
+  worker_->cv.notify_all();
+  if (worker_->thread.joinable()) worker_->thread.join();
+}
 
 void RunFolderWriter::Append(double t_s, std::span<const TrackSample> per_uav, const WSample& ws) {
   if (per_uav.size() != uavs_.size()) {
     throw std::invalid_argument(who_ + ": " + std::to_string(per_uav.size()) + " samples for " +
                                 std::to_string(uavs_.size()) + " UAVs");
   }
-  char t_text[kMaxDoubleChars];
-  const size_t t_len = static_cast<size_t>(FormatDouble(t_text, t_s) - t_text);
-  for (size_t u = 0; u < uavs_.size(); ++u) {
-    const TrackSample& s = per_uav[u];
-    const UavRole& role = uavs_[u];
-    char* const start = traj_->Reserve(kMaxRowChars);
-    char* p = start;
-    p = std::copy(t_text, t_text + t_len, p);
-    *p++ = ',';
-    p = std::copy(role.id.begin(), role.id.end(), p);
-    const std::string_view r = role.leader ? ",leader," : ",follower,";
-    p = std::copy(r.begin(), r.end(), p);
-    p = FormatInt(p, role.slot);
-    const double values[] = {s.position_m.x(), s.position_m.y(), s.position_m.z(), s.V_mps, s.gamma_rad, s.psi_rad,
-                             s.thrust_N, s.alpha_rad, s.sigma_rad, s.dv_raw_mps.x(), s.dv_raw_mps.y(), s.dv_raw_mps.z(),
-                             s.dv_cmd_mps.x(), s.dv_cmd_mps.y(), s.dv_cmd_mps.z()};
-    for (double v : values) {
-      *p++ = ',';
-      p = FormatDouble(p, v);
-    }
-    *p++ = '\n';
-    traj_->Advance(static_cast<size_t>(p - start));
-  }
-  char* const start = w_->Reserve(8 * (kMaxDoubleChars + 1));
-  char* p = std::copy(t_text, t_text + t_len, start);
-  for (int a = 0; a < 3; ++a) {
-    *p++ = ',';
-    p = FormatDouble(p, ws.w_m2[a]);
-  }
-  *p++ = ',';
-  p = FormatInt(p, ws.pi_iterations);
-  *p++ = ',';
-  *p++ = ws.pi_converged ? '1' : '0';
-  *p++ = ',';
-  p = FormatDouble(p, ws.pi_delta_chi);
-  *p++ = ',';
-  p = FormatDouble(p, ws.pi_hjb_residual);
-  *p++ = '\n';
-  w_->Advance(static_cast<size_t>(p - start));
+  current_->t_s.push_back(t_s);
+  current_->samples.insert(current_->samples.end(), per_uav.begin(), per_uav.end());
+  current_->w.push_back(ws);
   ++rows_;
+  if (current_->t_s.size() >= kBatchTimes) Submit();
+}
+
+void RunFolderWriter::Submit() {
+  Worker& w = *worker_;
+  std::unique_ptr<Batch> next;
+  {
+    std::unique_lock<std::mutex> lock(w.mu);
+    // Back-pressure: at most kBatchesInFlight batches wait.
+    w.cv.wait(lock, [&] { return w.queue.size() < kBatchesInFlight || w.error; });
+    if (w.error) std::rethrow_exception(w.error);
+    w.queue.push_back(std::move(current_));
+    if (!w.spare.empty()) {
+      next = std::move(w.spare.front());
+      w.spare.pop_front();
+    }
+  }
+  w.cv.notify_all();
+  current_ = next ? std::move(next) : std::make_unique<Batch>();
+}
+
+void RunFolderWriter::Format(const Batch& b) {
+  const size_t n = uavs_.size();
+  for (size_t k = 0; k < b.t_s.size(); ++k) {
+    const double t_s = b.t_s[k];
+    const std::span<const TrackSample> per_uav(b.samples.data() + k * n, n);
+    const WSample& ws = b.w[k];
+    char t_text[kMaxDoubleChars];
+    const size_t t_len = static_cast<size_t>(FormatDouble(t_text, t_s) - t_text);
+    for (size_t u = 0; u < uavs_.size(); ++u) {
+      const TrackSample& s = per_uav[u];
+      const UavRole& role = uavs_[u];
+      char* const start = traj_->Reserve(kMaxRowChars);
+      char* p = start;
+      p = std::copy(t_text, t_text + t_len, p);
+      *p++ = ',';
+      p = std::copy(role.id.begin(), role.id.end(), p);
+      const std::string_view r = role.leader ? ",leader," : ",follower,";
+      p = std::copy(r.begin(), r.end(), p);
+      p = FormatInt(p, role.slot);
+      const double values[] = {s.position_m.x(), s.position_m.y(), s.position_m.z(), s.V_mps, s.gamma_rad, s.psi_rad,
+                               s.thrust_N, s.alpha_rad, s.sigma_rad, s.dv_raw_mps.x(), s.dv_raw_mps.y(), s.dv_raw_mps.z(),
+                               s.dv_cmd_mps.x(), s.dv_cmd_mps.y(), s.dv_cmd_mps.z()};
+      for (double v : values) {
+        *p++ = ',';
+        p = FormatDouble(p, v);
+      }
+      *p++ = '\n';
+      traj_->Advance(static_cast<size_t>(p - start));
+    }
+    char* const start = w_->Reserve(8 * (kMaxDoubleChars + 1));
+    char* p = std::copy(t_text, t_text + t_len, start);
+    for (int a = 0; a < 3; ++a) {
+      *p++ = ',';
+      p = FormatDouble(p, ws.w_m2[a]);
+    }
+    *p++ = ',';
+    p = FormatInt(p, ws.pi_iterations);
+    *p++ = ',';
+    *p++ = ws.pi_converged ? '1' : '0';
+    *p++ = ',';
+    p = FormatDouble(p, ws.pi_delta_chi);
+    *p++ = ',';
+    p = FormatDouble(p, ws.pi_hjb_residual);
+    *p++ = '\n';
+    w_->Advance(static_cast<size_t>(p - start));
+  }
 }
 
 void RunFolderWriter::Commit(const std::string& summary_json) {
+  if (!current_->t_s.empty()) Submit();
+  {
+    std::lock_guard<std::mutex> lock(worker_->mu);
+    worker_->closing = true;
+  }
+  worker_->cv.notify_all();
+  worker_->thread.join();
+  if (worker_->error) std::rethrow_exception(worker_->error);
   // Both CSVs complete and synced before anything under a final name changes.
   traj_->Finish();
   w_->Finish();

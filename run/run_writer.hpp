@@ -3,7 +3,11 @@
 /// Writes a run folder (schema.hpp) while the run is going: every sample is
 /// formatted (std::to_chars, shortest round-trip text) into a fixed buffer
 /// and streamed to temporary files beside trajectory.csv and w.csv, so the
-/// memory used does not grow with the run's length.
+/// memory used does not grow with the run's length. The formatting and
+/// writing happen on a thread of the writer's own, a few batches behind the
+/// simulation (at most kBatchesInFlight batches of kBatchTimes output times
+/// are held), so a run and its output share the machine's cores; the text
+/// is the same as if it were written in line.
 ///
 /// Nothing under a final name changes until Commit(): then both CSVs are
 /// completed and synced, the old summary.json is removed (its presence marks
@@ -28,6 +32,9 @@ namespace uavform::run {
 
 class RunFolderWriter {
  public:
+  static constexpr size_t kBatchTimes = 512;
+  static constexpr size_t kBatchesInFlight = 3;
+
   /// Creates dir if needed and opens the temporary files. uavs: each UAV's
   /// id and role, in the order of every Append(). Throws std::runtime_error
   /// naming `who`, the folder or file and the system's reason.
@@ -37,6 +44,8 @@ class RunFolderWriter {
   RunFolderWriter& operator=(const RunFolderWriter&) = delete;
 
   /// One output time: per_uav[u] is UAV u (its t_s is ignored; t_s is used).
+  /// Throws the writer thread's error (e.g. "No space left on device") at
+  /// the first call after it happened.
   void Append(double t_s, std::span<const TrackSample> per_uav, const WSample& w);
 
   /// Completes the folder with summary_json (the text of summary.json).
@@ -46,10 +55,17 @@ class RunFolderWriter {
   long rows() const { return rows_; }
 
  private:
+  struct Batch;
+  struct Worker;
+  void Submit();
+  void Format(const Batch& b);
+
   std::filesystem::path dir_;
   std::vector<UavRole> uavs_;
   std::string who_;
   std::unique_ptr<io::StreamingFile> traj_, w_;
+  std::unique_ptr<Batch> current_;
+  std::unique_ptr<Worker> worker_;
   long rows_ = 0;
 };
 
