@@ -99,6 +99,7 @@ pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
 
 add_library(uavform_render STATIC
   render/egl_context.cpp
+  render/folder_compare.cpp
   render/frame_renderer.cpp
   render/gl_api.cpp
   render/gl_context.cpp
@@ -109,6 +110,8 @@ add_library(uavform_render STATIC
   render/osmesa_context.cpp
   render/png_io.cpp
   render/render_job.cpp
+  render/snapshot_manifest.cpp
+  render/snapshot_report.cpp
   render/text.cpp
 )
 target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

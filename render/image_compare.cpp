@@ -6,12 +6,24 @@
 
 namespace uavform::render {
 
+std::string CompareResult::Figures() const {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "%.4f %% of pixels within tolerance, mean |diff| %.3f, max |diff| %d",
+                100.0 * pass_fraction, mean_abs_diff, max_abs_diff);
+  return buf;
+}
+
 std::string CompareResult::Describe() const {
   if (!same_size) return "images differ in size";
+  return std::string(match ? "match" : "MISMATCH") + ": " + Figures() + (identical ? " (bit-identical)" : "");
+}
+
+std::string DescribeTolerance(const CompareTolerance& tol) {
   char buf[200];
-  std::snprintf(buf, sizeof buf, "%s: %.4f %% of pixels within tolerance, mean |diff| %.3f, max |diff| %d%s",
-                match ? "match" : "MISMATCH", 100.0 * pass_fraction, mean_abs_diff, max_abs_diff,
-                identical ? " (bit-identical)" : "");
+  std::snprintf(buf, sizeof buf,
+                "a pixel passes within %d levels per channel; an image matches with at least %g %% passing pixels "
+                "and a mean |diff| of at most %g",
+                tol.channel_tolerance, 100.0 * tol.min_pass_fraction, tol.max_mean_abs_diff);
   return buf;
 }
 

@@ -26,8 +26,16 @@ struct CompareResult {
   double pass_fraction = 0;
   double mean_abs_diff = 0;
   int max_abs_diff = 0;
+  /// "match: 99.9500 % of pixels within tolerance, mean |diff| 0.100, max |diff| 255"
+  /// (MISMATCH when not a match; " (bit-identical)" appended when identical).
   std::string Describe() const;
+  /// The figures alone: "99.9500 % of pixels within tolerance, mean |diff| 0.100, max |diff| 255".
+  std::string Figures() const;
 };
+
+/// "a pixel passes within 3 levels per channel; an image matches with at
+/// least 99.9 % passing pixels and a mean |diff| of at most 0.5".
+std::string DescribeTolerance(const CompareTolerance& tol);
 
 CompareResult CompareImages(const RgbImage& a, const RgbImage& b, const CompareTolerance& tol = {});
 

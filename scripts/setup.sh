@@ -13,6 +13,8 @@ PACKAGES=(
   libassimp-dev libfreetype-dev fonts-dejavu-core
   ffmpeg
   libplplot-dev plplot-driver-cairo
+  # tests only: libxml2 reads the JUnit and HTML reports back; headless Chromium opens the HTML report
+  libxml2-dev chromium
 )
 
 missing=()

@@ -5,8 +5,12 @@ target_link_libraries(uavform_render_test_util PUBLIC uavform_render GTest::gtes
 target_compile_definitions(uavform_render_test_util PUBLIC
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UAVFORM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-add_executable(uavform_render_tests image_compare_test.cpp label_layout_test.cpp mesh_test.cpp pose_test.cpp)
-target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main)
+# libxml2 reads the JUnit and HTML reports back; headless Chromium opens the
+# HTML report (snapshot_report_test.cpp).
+find_package(LibXml2 REQUIRED)
+add_executable(uavform_render_tests folder_compare_test.cpp image_compare_test.cpp label_layout_test.cpp mesh_test.cpp
+               pose_test.cpp snapshot_manifest_test.cpp snapshot_report_test.cpp)
+target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main LibXml2::LibXml2)
 gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
 
 add_executable(uavform_gl_tests snapshot_test.cpp render_job_test.cpp)

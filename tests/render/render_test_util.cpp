@@ -4,21 +4,14 @@
 #include <sstream>
 
 #include "render/gl_api.hpp"
+#include "render/snapshot_manifest.hpp"
 #include "render/text.hpp"
 
 namespace uavform::render::test {
 namespace {
 
 // FNV-1a 64-bit of the font file: enough to notice a different font build.
-std::string FontHash() {
-  std::ifstream f(DefaultFontPath(), std::ios::binary);
-  uint64_t h = 1469598103934665603ull;
-  char c;
-  while (f.get(c)) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
+std::string FontHash() { return FileFnv1a64(DefaultFontPath()); }
 
 // What produced the pixels: GL version and renderer (Mesa, LLVM) and the font.
 std::string Environment() {

@@ -1,0 +1,187 @@
+#include "render/snapshot_manifest.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <utility>
+
+namespace uavform::render {
+namespace {
+
+namespace fs = std::filesystem;
+// ordered_json keeps the keys in the order written: "format" first.
+using json = nlohmann::ordered_json;
+
+constexpr const char* kFormat = "uavform snapshot 1";
+
+std::string JoinTimes(const std::vector<double>& t) {
+  std::string s;
+  for (double v : t) s += (s.empty() ? "" : ",") + FormatSnapshotTime(v);
+  return s;
+}
+std::string Join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
+  return s;
+}
+
+// "KEY X (baseline), Y (this run)" for each differing key, joined by "; ".
+class Differences {
+ public:
+  Differences(std::string expected_label, std::string actual_label)
+      : expected_(std::move(expected_label)), actual_(std::move(actual_label)) {}
+  void Add(const std::string& key, const std::string& expected, const std::string& actual) {
+    if (expected == actual) return;
+    text_ += (text_.empty() ? "" : "; ") + key + " " + Shown(expected) + " (" + expected_ + "), " + Shown(actual) +
+             " (" + actual_ + ")";
+  }
+  bool empty() const { return text_.empty(); }
+  const std::string& text() const { return text_; }
+
+ private:
+  static std::string Shown(const std::string& v) { return v.empty() ? "(none)" : v; }
+  std::string expected_, actual_, text_;
+};
+
+}  // namespace
+
+std::string FormatSnapshotTime(double t_s) {
+  const long long us = std::llround(t_s * 1e6);
+  const unsigned long long mag = static_cast<unsigned long long>(us < 0 ? -us : us);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%s%llu.%06llu", us < 0 ? "-" : "", mag / 1000000ull, mag % 1000000ull);
+  std::string s = buf;
+  while (s.back() == '0') s.pop_back();
+  if (s.back() == '.') s.pop_back();
+  return s;
+}
+
+std::string FileFnv1a64(const fs::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw std::runtime_error("FileFnv1a64(" + file.string() + "): cannot open");
+  uint64_t h = 0xcbf29ce484222325ull;  // the FNV-1a 64-bit offset basis
+  char buf[1 << 16];
+  while (f) {
+    f.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < f.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
+  }
+  char out[20];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+std::pair<std::string, std::string> MesaAndLlvmVersions(const std::string& gl) {
+  std::smatch m;
+  std::string mesa, llvm;
+  if (std::regex_search(gl, m, std::regex(R"(Mesa ([0-9][0-9A-Za-z.\-]*))"))) mesa = m[1];
+  if (std::regex_search(gl, m, std::regex(R"(LLVM ([0-9][0-9.]*))"))) llvm = m[1];
+  return {mesa, llvm};
+}
+
+std::string ManifestJson(const SnapshotManifest& m) {
+  json options = json::object();
+  for (const auto& [k, v] : m.options) options[k] = v;
+  json j = json::object();
+  j["format"] = kFormat;
+  j["uavform_version"] = m.uavform_version;
+  j["renderer"] = {{"backend", m.renderer.backend},
+                   {"gl", m.renderer.gl},
+                   {"mesa_version", m.renderer.mesa_version},
+                   {"llvm_version", m.renderer.llvm_version},
+                   {"llvmpipe_threads", m.renderer.llvmpipe_threads},
+                   {"font", m.renderer.font},
+                   {"font_fnv1a64", m.renderer.font_fnv1a64}};
+  j["size"] = m.size;
+  j["views"] = m.views;
+  j["times_s"] = m.times_s;
+  j["options"] = options;
+  j["input"] = {{"scene", m.scene}, {"trajectory_fnv1a64", m.trajectory_fnv1a64}};
+  j["images"] = m.images;
+  return j.dump(2) + "\n";
+}
+
+SnapshotManifest ParseManifest(const std::string& text, const std::string& where) {
+  try {
+    const json j = json::parse(text);
+    if (!j.is_object() || j.value("format", "") != kFormat) {
+      throw ManifestError(where + ": not a uavform snapshot.json: \"format\" is not \"" + kFormat + "\"");
+    }
+    SnapshotManifest m;
+    m.uavform_version = j.at("uavform_version").get<std::string>();
+    const json& r = j.at("renderer");
+    m.renderer = {r.at("backend").get<std::string>(),          r.at("gl").get<std::string>(),
+                  r.at("mesa_version").get<std::string>(),     r.at("llvm_version").get<std::string>(),
+                  r.at("llvmpipe_threads").get<std::string>(), r.at("font").get<std::string>(),
+                  r.at("font_fnv1a64").get<std::string>()};
+    m.size = j.at("size").get<std::string>();
+    m.views = j.at("views").get<std::vector<std::string>>();
+    m.times_s = j.at("times_s").get<std::vector<double>>();
+    for (const auto& [k, v] : j.at("options").items()) m.options.emplace_back(k, v.get<std::string>());
+    m.scene = j.at("input").at("scene").get<std::string>();
+    m.trajectory_fnv1a64 = j.at("input").at("trajectory_fnv1a64").get<std::string>();
+    m.images = j.at("images").get<std::vector<std::string>>();
+    return m;
+  } catch (const json::exception& e) {
+    throw ManifestError(where + ": not a uavform snapshot.json: " + e.what());
+  }
+}
+
+SnapshotManifest ReadManifest(const fs::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw ManifestError(file.string() + ": cannot open");
+  std::stringstream s;
+  s << f.rdbuf();
+  return ParseManifest(s.str(), file.string());
+}
+
+std::vector<std::string> ManifestNotes(const SnapshotManifest& b, const SnapshotManifest& n, const std::string& bl,
+                                       const std::string& nl) {
+  std::vector<std::string> notes;
+  Differences renderer(bl, nl);
+  renderer.Add("backend", b.renderer.backend, n.renderer.backend);
+  renderer.Add("gl", b.renderer.gl, n.renderer.gl);
+  renderer.Add("llvmpipe_threads", b.renderer.llvmpipe_threads, n.renderer.llvmpipe_threads);
+  renderer.Add("font", b.renderer.font, n.renderer.font);
+  renderer.Add("font_fnv1a64", b.renderer.font_fnv1a64, n.renderer.font_fnv1a64);
+  if (!renderer.empty()) {
+    notes.push_back("renderer differs: " + renderer.text() +
+                    ". Images from another Mesa, LLVM, thread count or font may differ by more than the tolerance.");
+  }
+  Differences options(bl, nl);
+  options.Add("size", b.size, n.size);
+  options.Add("views", Join(b.views), Join(n.views));
+  options.Add("times_s", JoinTimes(b.times_s), JoinTimes(n.times_s));
+  auto value = [](const SnapshotManifest& m, const std::string& k) {
+    for (const auto& [key, v] : m.options) {
+      if (key == k) return v;
+    }
+    return std::string();
+  };
+  std::vector<std::string> keys;
+  for (const auto* m : {&b, &n}) {
+    for (const auto& kv : m->options) {
+      if (std::find(keys.begin(), keys.end(), kv.first) == keys.end()) keys.push_back(kv.first);
+    }
+  }
+  for (const auto& k : keys) options.Add(k, value(b, k), value(n, k));
+  if (!options.empty()) notes.push_back("options differ: " + options.text() + ".");
+  Differences input(bl, nl);
+  input.Add("scene", b.scene, n.scene);
+  input.Add("trajectory_fnv1a64", b.trajectory_fnv1a64, n.trajectory_fnv1a64);
+  if (!input.empty()) {
+    notes.push_back("input differs: " + input.text() +
+                    ". The simulation or the run folder changed, so the images show another flight.");
+  }
+  Differences version(bl, nl);
+  version.Add("uavform", b.uavform_version, n.uavform_version);
+  if (!version.empty()) notes.push_back("version differs: " + version.text() + ".");
+  return notes;
+}
+
+}  // namespace uavform::render

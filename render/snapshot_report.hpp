@@ -1,0 +1,70 @@
+#pragma once
+/// @file snapshot_report.hpp
+/// What a folder comparison (folder_compare.hpp) leaves for people and CI
+/// systems to read. GL-free.
+///  - An HTML report: DIR/index.html with one row per failing image (its
+///    path, why it fails, the figures, and the expected, actual and amplified
+///    difference images), passing images only counted. The images are copied
+///    into DIR/images/ and referred to by relative paths, so the folder is
+///    self-contained: it opens from disk or as a CI artifact, and moving it
+///    moves everything. Image paths are named by row number, never by the
+///    user's file names; those are escaped wherever they are shown.
+///  - A JUnit XML file: one <testcase> per image, a <failure> with the reason
+///    and the figures for each failing one, read by GitLab, GitHub Actions
+///    (through a JUnit reporter action) and Jenkins. With an HTML report, a
+///    failing case names its difference image as a GitLab / Jenkins
+///    attachment ("[[ATTACHMENT|PATH]]" in <system-out>).
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/folder_compare.hpp"
+
+namespace uavform::render {
+
+/// Text around the table.
+struct ReportText {
+  std::string title;           ///< "uavform compare", "uavform snapshot paper_hexagon"
+  std::string expected_label;  ///< names the expected side in reasons: "A", "the baseline"
+  std::string actual_label;    ///< names the actual side: "B", "this run"
+  std::vector<std::string> notes;  ///< shown above the table (a different renderer, different options)
+};
+
+/// Where failing row `row` (1-based, in path order) keeps its images, relative
+/// to the report folder: images/0001_expected.png, _actual.png, _diff.png.
+struct RowImages {
+  std::string expected, actual, diff;
+};
+RowImages ReportRowImages(int row);
+
+/// The page (pure). Row k shows the images of ReportRowImages(k) that exist
+/// for its status: no actual for a missing image, no expected for an extra
+/// one, no difference for images of different sizes.
+std::string ReportHtml(const FolderComparison& c, const ReportText& text);
+
+/// Writes dir/index.html and the images of every failing row into
+/// dir/images/ (copies of the two sides, the difference from DiffImage),
+/// after removing the images an earlier report left there (only files named
+/// as ReportRowImages names them). Every file is written atomically. Throws
+/// std::runtime_error naming the file that cannot be written or read.
+void WriteHtmlReport(const std::filesystem::path& dir, const FolderComparison& c, const ReportText& text);
+
+/// The JUnit XML document (pure). suite names the <testsuite> and is every
+/// case's classname (GitLab shows the classname as the suite); each case is
+/// named by its image path. report_dir: the HTML report's folder as the user
+/// gave it, to name difference images as attachments; nullopt for none.
+std::string JunitXml(const FolderComparison& c, const ReportText& text, const std::string& suite,
+                     const std::optional<std::filesystem::path>& report_dir);
+
+/// JunitXml written atomically to file. Throws std::runtime_error.
+void WriteJunit(const std::filesystem::path& file, const FolderComparison& c, const ReportText& text,
+                const std::string& suite, const std::optional<std::filesystem::path>& report_dir);
+
+/// Text safe inside HTML or XML elements and quoted attributes: & < > " '
+/// as entities; bytes that are not valid UTF-8 and control characters other
+/// than tab and newline (not allowed in XML 1.0) become U+FFFD.
+std::string EscapeMarkup(const std::string& s);
+
+}  // namespace uavform::render

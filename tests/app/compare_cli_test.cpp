@@ -1,0 +1,160 @@
+// `uavform compare` on folders, run as a user would: exit codes, every line
+// of output word for word, the report and the JUnit file. Label: render
+// (GL-free).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "../render/folder_test_util.hpp"
+#include "../render/xml_test_util.hpp"
+#include "cli_util.hpp"
+
+namespace uavform::test {
+namespace {
+
+namespace fs = std::filesystem;
+using render::test::FillRect;
+using render::test::FlatImage;
+using render::test::Put;
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A: same.png, differ.png, missing.png, sub/deep.png; B: same.png,
+// differ.png (a 10 x 10 magenta block on the 64 x 48 teal), extra.png, sub/deep.png.
+struct Folders {
+  fs::path root, a, b;
+};
+Folders Make(const std::string& name) {
+  Folders f;
+  f.root = FreshDir(name);
+  f.a = f.root / "A";
+  f.b = f.root / "B";
+  const render::RgbImage teal = FlatImage(64, 48, {0, 160, 160});
+  render::RgbImage changed = teal;
+  FillRect(changed, 5, 5, 10, 10, {255, 0, 255});
+  Put(f.a / "same.png", teal);
+  Put(f.b / "same.png", teal);
+  Put(f.a / "differ.png", teal);
+  Put(f.b / "differ.png", changed);
+  Put(f.a / "missing.png", FlatImage(8, 8, {0, 0, 200}));
+  Put(f.b / "extra.png", FlatImage(8, 8, {200, 100, 0}));
+  Put(f.a / "sub/deep.png", FlatImage(8, 8, {1, 2, 3}));
+  Put(f.b / "sub/deep.png", FlatImage(8, 8, {1, 2, 3}));
+  return f;
+}
+
+TEST(CompareCli, FoldersWithMissingExtraDifferingAndMatchingImages) {
+  const Folders f = Make("cmp_outcomes");
+  const std::string A = f.a.string(), B = f.b.string();
+  const CliResult r = Exec("compare " + A + " " + B);
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.out, "differs  differ.png: 96.7448 % of pixels within tolerance, mean |diff| 5.534, max |diff| 255\n"
+                   "extra    extra.png: in " + B + ", not in " + A + "\n"
+                   "missing  missing.png: in " + A + ", not in " + B + "\n"
+                   "5 images: 2 matching (2 bit-identical), 1 differing, 1 missing, 1 extra\n");
+  // The same with one thread or several.
+  for (const char* jobs : {"1", "3"}) EXPECT_EQ(Exec("compare --jobs " + std::string(jobs) + " " + A + " " + B).out, r.out);
+  // A looser tolerance lets differ.png pass; missing and extra still fail.
+  const CliResult loose = Exec("compare " + A + " " + B + " --min-pass 0.9 --max-mean 6");
+  EXPECT_EQ(loose.status, 1);
+  EXPECT_EQ(loose.out, "extra    extra.png: in " + B + ", not in " + A + "\n"
+                       "missing  missing.png: in " + A + ", not in " + B + "\n"
+                       "5 images: 3 matching (2 bit-identical), 0 differing, 1 missing, 1 extra\n");
+  fs::remove_all(f.root);
+}
+
+TEST(CompareCli, MatchingFoldersExitZero) {
+  const Folders f = Make("cmp_match");
+  const CliResult r = Exec("compare " + f.a.string() + " " + f.a.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, "4 images: 4 matching (4 bit-identical), 0 differing, 0 missing, 0 extra\n");
+  fs::remove_all(f.root);
+}
+
+// Regression: given two folders, compare tried to read the first as a PNG
+// and said "ReadPng(DIR): libpng: Read Error".
+TEST(CompareCli, TwoFoldersAreComparedInsteadOfLibpngReadError) {
+  const Folders f = Make("cmp_regression");
+  const CliResult r = Exec("compare " + f.b.string() + " " + f.b.string());
+  EXPECT_EQ(r.err, "");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, "4 images: 4 matching (4 bit-identical), 0 differing, 0 missing, 0 extra\n");
+  fs::remove_all(f.root);
+}
+
+TEST(CompareCli, ReportAndJunitFiles) {
+  const Folders f = Make("cmp_report");
+  const fs::path report = f.root / "report", junit = f.root / "ci/junit.xml";
+  const CliResult r = Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + report.string() +
+                           " --junit " + junit.string());
+  EXPECT_EQ(r.status, 1) << r.err;
+  const std::string tail = "report: " + (report / "index.html").string() + "\njunit: " + junit.string() + "\n";
+  ASSERT_GE(r.out.size(), tail.size());
+  EXPECT_EQ(r.out.substr(r.out.size() - tail.size()), tail);
+  const XmlDoc html = ParseHtml(Slurp(report / "index.html"));
+  ASSERT_TRUE(html);
+  const auto rows = Select(html.get(), "//tbody/tr");
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(Attr(rows[0], "class"), "differing");
+  EXPECT_EQ(Select(html.get(), ".//img", rows[0]).size(), 3u);
+  const XmlDoc xml = ParseXml(Slurp(junit));
+  ASSERT_TRUE(xml);
+  EXPECT_EQ(Select(xml.get(), "//testcase").size(), 5u);
+  EXPECT_EQ(Select(xml.get(), "//testcase/failure").size(), 3u);
+  EXPECT_EQ(Attr(Select(xml.get(), "/testsuites/testsuite")[0], "name"), f.a.string());
+  fs::remove_all(f.root);
+}
+
+TEST(CompareCli, AFolderWhereAFileIsExpectedIsNamedAsSuch) {
+  const Folders f = Make("cmp_kinds");
+  const std::string A = f.a.string(), file = (f.a / "same.png").string();
+  CliResult r = Exec("compare " + A + " " + file);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: compare: A (" + A + ") is a folder and B (" + file +
+                       ") is not; give two PNG files or two folders\n");
+  r = Exec("compare " + file + " " + A);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: compare: B (" + A + ") is a folder and A (" + file +
+                       ") is not; give two PNG files or two folders\n");
+  r = Exec("compare " + A + " " + f.b.string() + " --diff " + (f.root / "d.png").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: --diff needs two files; for two folders use --report DIR\n");
+  r = Exec("compare " + file + " " + file + " --report " + (f.root / "rep").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: --report and --junit need two folders; for two files use --diff\n");
+  EXPECT_FALSE(fs::exists(f.root / "rep"));
+  EXPECT_FALSE(fs::exists(f.root / "d.png"));
+  fs::remove_all(f.root);
+}
+
+TEST(CompareCli, UnreadableImageInAFolderIsBadInputAndWritesNothing) {
+  const Folders f = Make("cmp_unreadable");
+  std::ofstream(f.b / "sub/deep.png") << "not a png";
+  const CliResult r = Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + (f.root / "rep").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: ReadPng(" + (f.b / "sub/deep.png").string() + "): libpng: Not a PNG file\n");
+  EXPECT_EQ(r.out, "");
+  EXPECT_FALSE(fs::exists(f.root / "rep"));
+  fs::remove_all(f.root);
+}
+
+TEST(CompareCli, FoldersWithoutImagesAreBadInput) {
+  const fs::path root = FreshDir("cmp_empty");
+  fs::create_directories(root / "A");
+  fs::create_directories(root / "B");
+  const CliResult r = Exec("compare " + (root / "A").string() + " " + (root / "B").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: compare: no PNG files in A (" + (root / "A").string() + ") or B (" +
+                       (root / "B").string() + ")\n");
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace uavform::test

@@ -1,0 +1,161 @@
+// Folder comparison: pairing by relative path, the four outcomes, counts and
+// messages word for word, independence from the thread count. Label: render.
+#include "render/folder_compare.hpp"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "folder_test_util.hpp"
+#include "render_test_util.hpp"
+
+namespace uavform::render {
+namespace {
+
+namespace fs = std::filesystem;
+using test::FlatImage;
+using test::Rgb;
+
+// A: same.png, differ.png, missing.png, sub/deep.png, .hidden.png, notes.txt
+// B: same.png, differ.png, extra.png,   sub/deep.png, .git/x.png
+// differ.png: B has a 10 x 10 magenta block on A's 64 x 48 teal.
+struct Folders {
+  fs::path a, b;
+};
+Folders MakeFolders(const std::string& name) {
+  const fs::path root = test::TempDir(name);
+  Folders f{root / "A", root / "B"};
+  const RgbImage teal = FlatImage(64, 48, {0, 160, 160});
+  RgbImage changed = teal;
+  test::FillRect(changed, 5, 5, 10, 10, {255, 0, 255});
+  test::Put(f.a / "same.png", teal);
+  test::Put(f.b / "same.png", teal);
+  test::Put(f.a / "differ.png", teal);
+  test::Put(f.b / "differ.png", changed);
+  test::Put(f.a / "missing.png", FlatImage(8, 8, {0, 0, 200}));
+  test::Put(f.b / "extra.png", FlatImage(8, 8, {200, 100, 0}));
+  fs::create_directories(f.a / "sub");
+  fs::create_directories(f.b / "sub");
+  test::Put(f.a / "sub/deep.png", FlatImage(8, 8, {1, 2, 3}));
+  test::Put(f.b / "sub/deep.png", FlatImage(8, 8, {1, 2, 3}));
+  test::Put(f.a / ".hidden.png", FlatImage(8, 8, {9, 9, 9}));
+  fs::create_directories(f.b / ".git");
+  test::Put(f.b / ".git/x.png", FlatImage(8, 8, {9, 9, 9}));
+  std::ofstream(f.a / "notes.txt") << "not an image\n";
+  return f;
+}
+
+TEST(FolderCompare, ListsPngFilesRecursivelySkippingHiddenNames) {
+  const Folders f = MakeFolders("list");
+  EXPECT_EQ(ListPngFiles(f.a), (std::vector<std::string>{"differ.png", "missing.png", "same.png", "sub/deep.png"}));
+  EXPECT_EQ(ListPngFiles(f.b), (std::vector<std::string>{"differ.png", "extra.png", "same.png", "sub/deep.png"}));
+  fs::remove_all(f.a.parent_path());
+}
+
+TEST(FolderCompare, MissingExtraDifferingAndMatchingWithCountsAndMessages) {
+  const Folders f = MakeFolders("outcomes");
+  const FolderComparison c = CompareFolders(f.a, f.b, {}, 2);
+  ASSERT_EQ(c.images.size(), 5u);
+  EXPECT_EQ(c.images[0].path, "differ.png");
+  EXPECT_EQ(c.images[0].status, ImageStatus::kDiffering);
+  EXPECT_EQ(c.images[1].status, ImageStatus::kExtra);
+  EXPECT_EQ(c.images[2].status, ImageStatus::kMissing);
+  EXPECT_EQ(c.images[3].status, ImageStatus::kMatching);
+  EXPECT_EQ(c.images[4].status, ImageStatus::kMatching);
+  EXPECT_EQ(c.matching, 2);
+  EXPECT_EQ(c.identical, 2);
+  EXPECT_EQ(c.differing, 1);
+  EXPECT_EQ(c.missing, 1);
+  EXPECT_EQ(c.extra, 1);
+  EXPECT_FALSE(c.ok());
+  // By hand: 100 of 3072 pixels fail; each changed pixel differs by
+  // 255 + 160 + 95 = 510 over three channels: mean 100 * 510 / 9216.
+  EXPECT_NEAR(c.images[0].result.pass_fraction, 1.0 - 100.0 / 3072.0, 1e-12);
+  EXPECT_NEAR(c.images[0].result.mean_abs_diff, 100.0 * 510.0 / 9216.0, 1e-12);
+  EXPECT_EQ(c.images[0].result.max_abs_diff, 255);
+  EXPECT_EQ(c.Summary(), "5 images: 2 matching (2 bit-identical), 1 differing, 1 missing, 1 extra");
+  EXPECT_EQ(c.FailureLines("A", "B"),
+            (std::vector<std::string>{
+                "differs  differ.png: 96.7448 % of pixels within tolerance, mean |diff| 5.534, max |diff| 255",
+                "extra    extra.png: in B, not in A", "missing  missing.png: in A, not in B"}));
+  fs::remove_all(f.a.parent_path());
+}
+
+TEST(FolderCompare, AllMatchingIsOk) {
+  const fs::path root = test::TempDir("allmatch");
+  test::Put(root / "A/x.png", FlatImage(8, 8, {10, 10, 10}));
+  test::Put(root / "B/x.png", FlatImage(8, 8, {12, 10, 10}));  // within 3 levels, mean 2/3 > 0.5: fails
+  test::Put(root / "A/y.png", FlatImage(8, 8, {10, 10, 10}));
+  test::Put(root / "B/y.png", FlatImage(8, 8, {10, 10, 10}));
+  FolderComparison c = CompareFolders(root / "A", root / "B", {}, 1);
+  EXPECT_EQ(c.differing, 1);
+  CompareTolerance loose;
+  loose.max_mean_abs_diff = 1.0;
+  c = CompareFolders(root / "A", root / "B", loose, 1);
+  EXPECT_TRUE(c.ok());
+  EXPECT_EQ(c.Summary(), "2 images: 2 matching (1 bit-identical), 0 differing, 0 missing, 0 extra");
+  EXPECT_TRUE(c.FailureLines("A", "B").empty());
+  fs::remove_all(root);
+}
+
+TEST(FolderCompare, ImagesOfAnotherSizeDifferAndSaySo) {
+  const fs::path root = test::TempDir("size");
+  test::Put(root / "A/x.png", FlatImage(64, 48, {10, 10, 10}));
+  test::Put(root / "B/x.png", FlatImage(32, 24, {10, 10, 10}));
+  const FolderComparison c = CompareFolders(root / "A", root / "B", {}, 1);
+  EXPECT_EQ(c.differing, 1);
+  EXPECT_EQ(c.FailureLines("A", "B"), (std::vector<std::string>{"differs  x.png: 64x48 in A, 32x24 in B"}));
+  fs::remove_all(root);
+}
+
+TEST(FolderCompare, ResultDoesNotDependOnTheNumberOfThreads) {
+  const fs::path root = test::TempDir("jobs");
+  for (int i = 0; i < 23; ++i) {
+    const std::string n = "img_" + std::to_string(i) + ".png";
+    test::Put(root / "A" / n, FlatImage(16, 16, {uint8_t(i), 0, 0}));
+    test::Put(root / "B" / n, FlatImage(16, 16, {uint8_t(i % 3 == 0 ? i + 9 : i), 0, 0}));
+  }
+  const FolderComparison one = CompareFolders(root / "A", root / "B", {}, 1);
+  for (int jobs : {2, 4, 64}) {
+    const FolderComparison many = CompareFolders(root / "A", root / "B", {}, jobs);
+    EXPECT_EQ(many.Summary(), one.Summary()) << jobs;
+    EXPECT_EQ(many.FailureLines("A", "B"), one.FailureLines("A", "B")) << jobs;
+  }
+  EXPECT_EQ(one.differing, 8);  // i = 0, 3, ..., 21
+  fs::remove_all(root);
+}
+
+TEST(FolderCompare, UnreadableImageOrFolderNamesTheFile) {
+  const fs::path root = test::TempDir("unreadable");
+  test::Put(root / "A/a.png", FlatImage(8, 8, {1, 1, 1}));
+  test::Put(root / "B/a.png", FlatImage(8, 8, {1, 1, 1}));
+  for (const char* n : {"b.png", "c.png"}) {
+    test::Put(root / "A" / n, FlatImage(8, 8, {1, 1, 1}));
+    std::ofstream(root / "B" / n) << "not a png";
+  }
+  for (int jobs : {1, 3}) {
+    try {
+      CompareFolders(root / "A", root / "B", {}, jobs);
+      ADD_FAILURE() << "no error";
+    } catch (const ImageReadError& e) {
+      // The first unreadable file in path order, whatever the scheduling.
+      EXPECT_EQ(std::string(e.what()), "ReadPng(" + (root / "B/b.png").string() + "): libpng: Not a PNG file") << jobs;
+    }
+  }
+  try {
+    ListPngFiles(root / "A/a.png");
+    ADD_FAILURE() << "no error";
+  } catch (const ImageReadError& e) {
+    EXPECT_EQ(std::string(e.what()), (root / "A/a.png").string() + ": is a file, not a folder");
+  }
+  try {
+    ListPngFiles(root / "nowhere");
+    ADD_FAILURE() << "no error";
+  } catch (const ImageReadError& e) {
+    EXPECT_EQ(std::string(e.what()), (root / "nowhere").string() + ": no such folder");
+  }
+  fs::remove_all(root);
+}
+
+}  // namespace
+}  // namespace uavform::render
