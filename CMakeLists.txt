@@ -144,6 +144,7 @@ add_executable(uavform
   app/progress.cpp
   app/render_command.cpp
   app/simulate_command.cpp
+  app/snapshot_command.cpp
   app/study_command.cpp
 )
 target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_figures CLI11::CLI11)

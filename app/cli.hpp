@@ -66,6 +66,7 @@ Command AddRenderCommand(CLI::App& app);
 Command AddRunCommand(CLI::App& app);
 Command AddFiguresCommand(CLI::App& app);
 Command AddCompareCommand(CLI::App& app);
+Command AddSnapshotCommand(CLI::App& app);
 Command AddStudyCommand(CLI::App& app);
 
 }  // namespace uavform::app

@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
 
   const std::vector<app::Command> commands = {app::AddSimulateCommand(app), app::AddRenderCommand(app),
                                               app::AddRunCommand(app), app::AddFiguresCommand(app),
-                                              app::AddCompareCommand(app), app::AddStudyCommand(app)};
+                                              app::AddCompareCommand(app), app::AddSnapshotCommand(app),
+                                              app::AddStudyCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

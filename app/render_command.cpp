@@ -5,41 +5,16 @@
 #include "app/cli.hpp"
 #include "app/figures_command.hpp"
 #include "app/progress.hpp"
+#include "app/render_options.hpp"
 #include "render/render_job.hpp"
 
 namespace fs = std::filesystem;
 
 namespace uavform::app {
-namespace {
 
-struct RenderArgs {
-  std::string view = "both";
-  std::string size = "1280x720";
-  double fps = 30;
-  std::optional<std::string> frames, shard;
-  bool video = false;
-  std::string backend = "osmesa";
-  std::optional<std::string> mesh;
-  std::string mesh_forward = "+x", mesh_up = "+z";
-  std::string camera = "auto";
-  int msaa = 4;
-  double trail_s = 0;
-  std::string background = "#ffffff";
-  double mesh_scale = 0, stretch = 0;
-  bool no_stills = false;
-  int threads = 2;
-  int zlib_level = 1;
-};
-
-void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
+void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help) {
   c->add_option("--view", a.view, "inertial, relative or both")->check(CLI::IsMember({"inertial", "relative", "both"}))->capture_default_str();
-  c->add_option("--size", a.size, "frame size WxH in pixels (stills are 1.5x)")->capture_default_str();
-  c->add_option("--fps", a.fps, "frames per simulated second")->check(CLI::Range(0.1, 240.0))->capture_default_str();
-  if (full) {
-    c->add_option("--frames", a.frames, "render frames A:B only (half-open, 0-based; either end may be empty)");
-    c->add_option("--shard", a.shard, "render every N-th frame starting at K (K/N), for splitting a render across jobs");
-  }
-  c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg)");
+  c->add_option("--size", a.size, size_help)->capture_default_str();
   c->add_option("--backend", a.backend, "OpenGL backend: osmesa (default) or egl")->check(CLI::IsMember({"osmesa", "egl"}))->capture_default_str();
   c->add_option("--mesh", a.mesh, "aircraft mesh, any format assimp reads (default: assets/cessna172_0p35.glb)");
   c->add_option("--mesh-forward", a.mesh_forward, "the mesh file's nose axis: +x -x +y -y +z -z")->capture_default_str();
@@ -50,6 +25,16 @@ void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
   c->add_option("--background", a.background, "background colour #rrggbb")->capture_default_str();
   c->add_option("--mesh-scale", a.mesh_scale, "aircraft visibility scale; 0 = automatic (shown on the image)")->check(CLI::NonNegativeNumber)->capture_default_str();
   c->add_option("--stretch", a.stretch, "inertial view y/z stretch; 0 = automatic, 1 = true aspect")->check(CLI::NonNegativeNumber)->capture_default_str();
+}
+
+void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
+  AddDrawOptions(c, a, "frame size WxH in pixels (stills are 1.5x)");
+  c->add_option("--fps", a.fps, "frames per simulated second")->check(CLI::Range(0.1, 240.0))->capture_default_str();
+  if (full) {
+    c->add_option("--frames", a.frames, "render frames A:B only (half-open, 0-based; either end may be empty)");
+    c->add_option("--shard", a.shard, "render every N-th frame starting at K (K/N), for splitting a render across jobs");
+  }
+  c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg)");
   c->add_flag("--no-stills", a.no_stills, "skip the final stills");
   c->add_option("--threads", a.threads, "PNG encoder threads")->check(CLI::Range(1, 64))->capture_default_str();
   c->add_option("--png-level", a.zlib_level, "zlib level of frames, 0-9")->check(CLI::Range(0, 9))->capture_default_str();
@@ -66,8 +51,6 @@ std::pair<int, int> ParsePair(const std::string& s, char sep, const char* what) 
   }
 }
 
-// Checks the render options and turns them into a job; the caller sets the
-// run and output folders once the run exists.
 render::RenderJob MakeJob(const RenderArgs& a) {
   render::RenderJob j;
   if (a.view == "inertial") j.views = {render::View::kInertial};
@@ -108,6 +91,8 @@ render::RenderJob MakeJob(const RenderArgs& a) {
   j.png.zlib_level = a.zlib_level;
   return j;
 }
+
+namespace {
 
 int Render(const render::RenderJob& job) {
   render::RenderReport rep;

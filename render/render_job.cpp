@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -237,6 +238,40 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
       report.videos.push_back(mp4);
     }
   }
+  report.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  return report;
+}
+
+RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std::vector<StillRequest>& stills) {
+  const auto wall0 = Clock::now();
+  MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
+  NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
+  for (const StillRequest& s : stills) MakeWritableDir(s.path.parent_path().empty() ? "." : s.path.parent_path());
+  auto ctx = CreateGlContext(job.backend);
+  RenderReport report;
+  report.gl_description = ctx->Describe();
+  PngWriterPool pool(job.encoder_threads, job.png);
+  // One renderer per view, in the order the views first appear.
+  std::vector<View> views;
+  for (const StillRequest& s : stills) {
+    if (std::find(views.begin(), views.end(), s.view) == views.end()) views.push_back(s.view);
+  }
+  for (View view : views) {
+    FrameRenderer renderer(run, mesh, view, job.options);
+    for (const StillRequest& s : stills) {
+      if (s.view != view) continue;
+      RgbImage img;
+      renderer.Render(s.t_s, img);
+      pool.Submit(s.path, std::move(img));
+      report.stills.push_back(s.path);
+      ++report.frames;
+    }
+    report.draw_s += renderer.timings().draw_s;
+    report.readback_s += renderer.timings().readback_s;
+  }
+  pool.Close();
+  pool.ThrowIfFailed();
+  report.encode_s = pool.encode_s();
   report.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   return report;
 }

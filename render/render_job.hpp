@@ -52,4 +52,19 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int don
 /// Number of frames at fps for a run from t_begin to t_end.
 int FrameCount(double t_begin_s, double t_end_s, double fps);
 
+/// One image of a set of stills: the state at t_s in view, written to path.
+struct StillRequest {
+  View view = View::kInertial;
+  double t_s = 0;
+  std::filesystem::path path;
+};
+
+/// Renders each request of a run already loaded, at job.options' size (not
+/// 1.5x) with the full mesh, on job.backend; PNGs (job.png) are encoded on
+/// job.encoder_threads threads while drawing. Uses only those fields and
+/// job.mesh_path, job.mesh_axes. Creates the folders of the paths; the same
+/// t_s in the same view gives the same pixels whatever else is requested.
+/// Throws as RunRenderJob.
+RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std::vector<StillRequest>& stills);
+
 }  // namespace uavform::render

@@ -47,10 +47,10 @@ target_link_libraries(uavform_figures_tests PRIVATE uavform_figures uavform_sim 
 target_compile_definitions(uavform_figures_tests PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(uavform_figures_tests PROPERTIES LABELS "figures" DISCOVERY_TIMEOUT 60)
 
-# `uavform compare` on folders (GL-free, label render), run as a user would.
-# libxml2 reads its reports back.
+# `uavform compare` on folders (GL-free, label render) and `uavform snapshot`
+# (renders, label gl), run as a user would. libxml2 reads their reports back.
 find_package(LibXml2 REQUIRED)
-foreach(t compare)
+foreach(t compare snapshot)
   add_executable(uavform_${t}_cli_tests app/${t}_cli_test.cpp)
   target_link_libraries(uavform_${t}_cli_tests PRIVATE uavform_render GTest::gtest_main LibXml2::LibXml2)
   target_compile_definitions(uavform_${t}_cli_tests PRIVATE
@@ -59,3 +59,4 @@ foreach(t compare)
   add_dependencies(uavform_${t}_cli_tests uavform)
 endforeach()
 gtest_discover_tests(uavform_compare_cli_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(uavform_snapshot_cli_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,53 @@
+#pragma once
+/// @file render_options.hpp
+/// The rendering options of `render`, `run` and `snapshot`, defined once:
+/// the drawing options all three take (view, size, backend, mesh, camera,
+/// msaa, trail, background, mesh scale, stretch) and the frame options of
+/// `render` and `run` (fps, frames, shard, video, stills, threads, PNG level).
+
+#include <CLI/CLI.hpp>
+
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "render/render_job.hpp"
+
+namespace uavform::app {
+
+struct RenderArgs {
+  std::string view = "both";
+  std::string size = "1280x720";
+  double fps = 30;
+  std::optional<std::string> frames, shard;
+  bool video = false;
+  std::string backend = "osmesa";
+  std::optional<std::string> mesh;
+  std::string mesh_forward = "+x", mesh_up = "+z";
+  std::string camera = "auto";
+  int msaa = 4;
+  double trail_s = 0;
+  std::string background = "#ffffff";
+  double mesh_scale = 0, stretch = 0;
+  bool no_stills = false;
+  int threads = 2;
+  int zlib_level = 1;
+};
+
+/// --view, --size (size_help describes it), --backend, --mesh, --mesh-forward,
+/// --mesh-up, --camera, --msaa, --trail, --background, --mesh-scale, --stretch.
+void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help);
+
+/// The drawing options and --fps, --video, --no-stills, --threads,
+/// --png-level; with full (render) also --frames and --shard.
+void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full);
+
+/// Checks the options and turns them into a job (exit 2 through BadInput for
+/// a bad value); the caller sets the run and output folders.
+render::RenderJob MakeJob(const RenderArgs& a);
+
+/// "AxB" or "A:B" into two integers (-1 for an empty side). Throws BadInput
+/// naming `what`.
+std::pair<int, int> ParsePair(const std::string& s, char sep, const char* what);
+
+}  // namespace uavform::app

@@ -1,0 +1,339 @@
+// `uavform snapshot`: stills of a run at chosen simulated times, compared
+// with a baseline folder (or, with --update, written into it).
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "app/cli.hpp"
+#include "app/compare_options.hpp"
+#include "app/render_options.hpp"
+#include "io/atomic_write.hpp"
+#include "render/folder_compare.hpp"
+#include "render/render_job.hpp"
+#include "render/snapshot_manifest.hpp"
+#include "render/snapshot_report.hpp"
+#include "render/text.hpp"
+#include "run/run_data.hpp"
+#include "uavform_version.hpp"
+
+namespace fs = std::filesystem;
+
+namespace uavform::app {
+namespace {
+
+constexpr const char* kManifestName = "snapshot.json";
+constexpr size_t kMaxTimes = 1000;
+constexpr double kTimeSlack_s = 1e-9;  // a time this far outside the run still counts as its end
+
+struct SnapshotArgs {
+  RenderArgs render;
+  std::string target, baseline;
+  std::vector<double> at;
+  std::optional<double> every;
+  bool update = false;
+  std::optional<std::string> report, junit, out;
+  int jobs = DefaultJobs();
+  render::CompareTolerance tol;
+};
+
+// The baseline as found before anything is simulated or rendered.
+struct Baseline {
+  bool exists = false;  ///< holds a snapshot.json
+  render::SnapshotManifest manifest;
+};
+
+Baseline CheckBaseline(const std::string& dir, bool update) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  const std::string where = "--baseline " + dir;
+  if (fs::exists(st) && !fs::is_directory(st)) throw BadInput(where + ": is a file, not a folder");
+  const fs::path manifest = fs::path(dir) / kManifestName;
+  Baseline b;
+  if (fs::exists(manifest, ec)) {
+    try {
+      b.manifest = render::ReadManifest(manifest);
+    } catch (const render::ManifestError& e) {
+      throw BadInput(e.what());
+    }
+    b.exists = true;
+    return b;
+  }
+  if (!update) {
+    if (!fs::exists(st)) throw BadInput(where + ": no such folder; run with --update to create the baseline");
+    throw BadInput(where + ": no snapshot.json, so no baseline there yet; run with --update to create it");
+  }
+  if (fs::exists(st) && !fs::is_empty(dir, ec)) {
+    throw BadInput(where + ": holds other files but no snapshot.json; --update writes a baseline only into a new or "
+                           "empty folder or over an earlier baseline");
+  }
+  return b;
+}
+
+// The times of the stills: --at, --every, or the run's start, middle and end.
+std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) {
+  const double t0 = run.t_begin_s, t1 = run.t_end_s;
+  auto span = [&] {
+    return "the run spans " + render::FormatSnapshotTime(t0) + " to " + render::FormatSnapshotTime(t1) + " s";
+  };
+  std::vector<double> times;
+  if (!a.at.empty()) {
+    for (double t : a.at) {
+      if (!std::isfinite(t) || t < t0 - kTimeSlack_s || t > t1 + kTimeSlack_s) {
+        throw BadInput("--at " + render::FormatSnapshotTime(t) + ": outside the run (" + span() + ")");
+      }
+      times.push_back(t);
+    }
+  } else if (a.every) {
+    const double n = std::floor((t1 - t0) / *a.every + 1e-9) + 1;
+    if (n > kMaxTimes) {
+      throw BadInput("--every " + render::FormatSnapshotTime(*a.every) + ": " + std::to_string(static_cast<long long>(n)) +
+                     " times (" + span() + "); at most " + std::to_string(kMaxTimes));
+    }
+    for (int k = 0; k < static_cast<int>(n); ++k) times.push_back(t0 + k * *a.every);
+  } else {
+    times = {t0, 0.5 * (t0 + t1), t1};
+  }
+  // The name is the time: render exactly the time the name states.
+  std::vector<double> out;
+  for (double t : times) {
+    const double named = std::stod(render::FormatSnapshotTime(t));
+    for (double o : out) {
+      if (o == named && !a.at.empty()) {
+        throw BadInput("--at: two times give the same image name t_" + render::FormatSnapshotTime(t) +
+                       ".png (times are rounded to the microsecond)");
+      }
+    }
+    if (std::find(out.begin(), out.end(), named) == out.end()) out.push_back(named);
+  }
+  return out;
+}
+
+std::string ImageName(render::View v, double t_s) {
+  return std::string(render::ToString(v)) + "/t_" + render::FormatSnapshotTime(t_s) + ".png";
+}
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+
+std::string HashOrWhy(const fs::path& f) {
+  try {
+    return render::FileFnv1a64(f);
+  } catch (const std::exception&) {
+    return "(unreadable)";
+  }
+}
+
+render::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::RenderJob& job, const run::RunData& run,
+                                      const fs::path& run_dir, const render::RenderReport& rep,
+                                      const std::vector<double>& times, const std::vector<std::string>& images) {
+  render::SnapshotManifest m;
+  m.uavform_version = kUavformVersion;
+  m.renderer.backend = render::ToString(job.backend);
+  m.renderer.gl = rep.gl_description;
+  std::tie(m.renderer.mesa_version, m.renderer.llvm_version) = render::MesaAndLlvmVersions(rep.gl_description);
+  const char* threads = std::getenv("LP_NUM_THREADS");
+  m.renderer.llvmpipe_threads = threads ? threads : "";
+  m.renderer.font = render::DefaultFontPath().string();
+  m.renderer.font_fnv1a64 = HashOrWhy(render::DefaultFontPath());
+  m.size = std::to_string(job.options.width) + "x" + std::to_string(job.options.height);
+  for (render::View v : job.views) m.views.push_back(render::ToString(v));
+  m.times_s = times;
+  const fs::path mesh = job.mesh_path.empty() ? render::DefaultMeshPath() : job.mesh_path;
+  m.options = {{"camera", a.render.camera},
+               {"msaa", std::to_string(a.render.msaa)},
+               {"trail_s", Num(a.render.trail_s)},
+               {"background", a.render.background},
+               {"mesh_scale", Num(a.render.mesh_scale)},
+               {"stretch", Num(a.render.stretch)},
+               {"mesh", (job.mesh_path.empty() ? "(shipped) " : "") + mesh.filename().string()},
+               {"mesh_fnv1a64", HashOrWhy(mesh)},
+               {"mesh_forward", a.render.mesh_forward},
+               {"mesh_up", a.render.mesh_up}};
+  m.scene = run.scene;
+  m.trajectory_fnv1a64 = HashOrWhy(run_dir / "trajectory.csv");
+  m.images = images;
+  return m;
+}
+
+void CopyInto(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::create_directories(to.parent_path(), ec);
+  if (ec) throw std::runtime_error("cannot create " + to.parent_path().string() + ": " + ec.message());
+  io::WriteAtomically(to, "snapshot --update (" + to.string() + ")", [&](const fs::path& tmp) {
+    fs::copy_file(from, tmp, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw std::runtime_error("cannot copy " + from.string() + ": " + ec.message());
+  });
+}
+
+// Removes the images an earlier snapshot listed in dir/snapshot.json (so
+// that a folder never mixes two snapshots' images); other files stay.
+void RemoveListedImages(const fs::path& dir, const std::vector<std::string>& keep) {
+  std::error_code ec;
+  if (!fs::exists(dir / kManifestName, ec)) return;
+  try {
+    for (const std::string& p : render::ReadManifest(dir / kManifestName).images) {
+      if (std::find(keep.begin(), keep.end(), p) == keep.end()) fs::remove(dir / p, ec);
+    }
+  } catch (const render::ManifestError&) {
+    // An unreadable manifest in our own output folder: overwritten below.
+  }
+}
+
+// --update: the new images replace the baseline's; says what changed.
+int Update(const SnapshotArgs& a, const Baseline& old, const render::SnapshotManifest& now, const fs::path& fresh,
+           const std::vector<std::string>& images) {
+  const fs::path base = a.baseline;
+  render::FolderComparison cmp;
+  if (old.exists) {
+    try {
+      cmp = render::ComparePngSets(base, render::ListPngFiles(base), fresh, images, a.tol, a.jobs);
+    } catch (const render::ImageReadError& e) {
+      throw BadInput(e.what());
+    }
+    for (const std::string& n : render::ManifestNotes(old.manifest, now)) std::printf("  note         %s\n", n.c_str());
+  }
+  int added = 0, changed = 0, within = 0, unchanged = 0, removed = 0;
+  std::vector<std::string> lines;
+  for (const std::string& p : images) {
+    const render::ImagePair* pair = nullptr;
+    for (const auto& q : cmp.images) {
+      if (q.path == p) pair = &q;
+    }
+    if (pair && pair->status == render::ImageStatus::kMatching && pair->result.identical) {
+      ++unchanged;  // pixel for pixel the same: the file is left as it is
+      continue;
+    }
+    CopyInto(fresh / p, base / p);
+    if (!pair || pair->status == render::ImageStatus::kExtra) {
+      ++added;
+      if (old.exists) lines.push_back("  added        " + p);
+    } else if (pair->status == render::ImageStatus::kDiffering) {
+      ++changed;
+      lines.push_back("  changed      " + p + ": " + render::FailureReason(*pair, "the baseline", "this run"));
+    } else {
+      ++within;
+      lines.push_back("  changed      " + p + ": within the tolerance: " + pair->result.Figures());
+    }
+  }
+  for (const auto& q : cmp.images) {
+    if (q.status != render::ImageStatus::kMissing) continue;
+    const bool ours = std::find(old.manifest.images.begin(), old.manifest.images.end(), q.path) != old.manifest.images.end();
+    if (!ours) {
+      lines.push_back("  kept         " + q.path + ": not rendered now, and not listed in the old snapshot.json");
+      continue;
+    }
+    std::error_code ec;
+    fs::remove(base / q.path, ec);
+    if (ec) throw std::runtime_error("snapshot --update: cannot remove " + (base / q.path).string() + ": " + ec.message());
+    fs::remove((base / q.path).parent_path(), ec);  // only if now empty
+    ++removed;
+    lines.push_back("  removed      " + q.path);
+  }
+  io::WriteFileAtomic(base / kManifestName, render::ManifestJson(now), "snapshot --update");
+  if (!old.exists) {
+    std::printf("  baseline     %s: written, %zu images and snapshot.json\n", a.baseline.c_str(), images.size());
+  } else {
+    std::printf("  baseline     %s: updated, %d added, %d changed, %d changed within the tolerance, %d unchanged, %d removed\n",
+                a.baseline.c_str(), added, changed, within, unchanged, removed);
+  }
+  for (const std::string& l : lines) std::printf("%s\n", l.c_str());
+  if (a.report && old.exists) {
+    const render::ReportText text{"uavform snapshot --update " + now.scene, "the baseline before the update", "this run",
+                                  render::ManifestNotes(old.manifest, now)};
+    WriteComparisonOutputs(cmp, text, a.report, std::nullopt, a.baseline);
+    std::printf("  report       %s\n", (fs::path(*a.report) / "index.html").string().c_str());
+  }
+  return 0;
+}
+
+// The baseline compared with this run's images.
+int Check(const SnapshotArgs& a, const Baseline& base, const render::SnapshotManifest& now, const fs::path& fresh,
+          const std::vector<std::string>& images) {
+  render::FolderComparison cmp;
+  try {
+    cmp = render::ComparePngSets(a.baseline, render::ListPngFiles(a.baseline), fresh, images, a.tol, a.jobs);
+  } catch (const render::ImageReadError& e) {
+    throw BadInput(e.what());
+  }
+  const render::ReportText text{"uavform snapshot " + now.scene, "the baseline", "this run",
+                                render::ManifestNotes(base.manifest, now)};
+  for (const std::string& n : text.notes) std::printf("  note         %s\n", n.c_str());
+  std::printf("  baseline     %s: %s\n", a.baseline.c_str(), cmp.Summary().c_str());
+  for (const std::string& l : cmp.FailureLines(text.expected_label, text.actual_label)) std::printf("  %s\n", l.c_str());
+  WriteComparisonOutputs(cmp, text, a.report, a.junit, a.baseline);
+  if (a.report) std::printf("  report       %s\n", (fs::path(*a.report) / "index.html").string().c_str());
+  if (a.junit) std::printf("  junit        %s\n", a.junit->c_str());
+  return cmp.ok() ? 0 : 1;
+}
+
+int Snapshot(const SnapshotArgs& a) {
+  // Every option and the baseline are checked before a scene is simulated.
+  render::RenderJob job = MakeJob(a.render);
+  if (a.every && !(std::isfinite(*a.every) && *a.every > 0)) throw BadInput("--every: needs a time step > 0 s");
+  if (a.update && a.junit) throw BadInput("--junit: not with --update, which writes the baseline instead of testing it");
+  const Baseline base = CheckBaseline(a.baseline, a.update);
+  fs::path run_dir;
+  const int code = ToRunFolder(a.target, a.out, run_dir);
+  if (code != 0 && code != kExitStoppedEarly) return code;
+  const run::RunData run = run::LoadRunFolder(run_dir);
+  const std::vector<double> times = ChooseTimes(a, run);
+
+  const fs::path fresh = (a.out ? fs::path(*a.out) : run_dir) / "snapshot";
+  std::error_code ec;
+  if (fs::weakly_canonical(fresh, ec) == fs::weakly_canonical(a.baseline, ec)) {
+    throw BadInput("--baseline " + a.baseline + ": is where this run's images go; keep the baseline in another folder");
+  }
+  std::vector<render::StillRequest> stills;
+  std::vector<std::string> images;
+  for (render::View v : job.views) {
+    for (double t : times) {
+      images.push_back(ImageName(v, t));
+      stills.push_back({v, t, fresh / images.back()});
+    }
+  }
+  RemoveListedImages(fresh, images);
+  job.png = {6, false};  // baselines are committed: small files (zlib 6, adaptive filters)
+  job.encoder_threads = a.jobs;
+  const render::RenderReport rep = render::RenderStillsAt(job, run, stills);
+  const render::SnapshotManifest now = MakeManifest(a, job, run, run_dir, rep, times, images);
+  io::WriteFileAtomic(fresh / kManifestName, render::ManifestJson(now), "snapshot");
+
+  std::string at;
+  for (double t : times) at += (at.empty() ? "" : ", ") + render::FormatSnapshotTime(t);
+  std::printf("  snapshot     %d images at t = %s s, %s, in %.2f s: %s/<view>/t_<time>.png\n", rep.frames, at.c_str(),
+              now.size.c_str(), rep.wall_s, fresh.string().c_str());
+  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(job.backend));
+  return Combine(code, a.update ? Update(a, base, now, fresh, images) : Check(a, base, now, fresh, images));
+}
+
+}  // namespace
+
+Command AddSnapshotCommand(CLI::App& app) {
+  auto a = std::make_shared<SnapshotArgs>();
+  CLI::App* c = app.add_subcommand(
+      "snapshot",
+      "Render stills of a run (or a scene, simulated first) at chosen times and compare them with a baseline folder; "
+      "exit 0 if all match, 1 if any differs or is missing, 2 for bad input or a missing baseline");
+  c->add_option("TARGET", a->target, "a run folder holding trajectory.csv, or a scene file")->required();
+  c->add_option("--baseline", a->baseline, "the baseline folder: <view>/t_<time>.png and snapshot.json")->required();
+  CLI::Option* at = c->add_option("--at", a->at, "simulated times in seconds, comma-separated (default: the run's start, middle and end)")
+                        ->delimiter(',');
+  CLI::Option* every = c->add_option("--every", a->every, "a still every S simulated seconds from the run's start");
+  at->excludes(every);
+  c->add_flag("--update", a->update, "write (or replace) the baseline instead of comparing, and say what changed");
+  c->add_option("--report", a->report, "write DIR/index.html showing every failing image");
+  c->add_option("--junit", a->junit, "write a JUnit XML file, one test case per image");
+  c->add_option("--out", a->out,
+                "output folder: the run folder of a scene and snapshot/ with this run's images. Default: the run folder "
+                "(for a scene: out/<scene name>/)");
+  c->add_option("--jobs", a->jobs, "PNG encoding and comparison threads (default: the number of CPUs)")->check(CLI::Range(1, 256));
+  AddToleranceOptions(c, a->tol);
+  AddDrawOptions(c, a->render, "image size WxH in pixels");
+  return {c, [a] { return Snapshot(*a); }};
+}
+
+}  // namespace uavform::app
