@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <unistd.h>
 
 #include "app/cli.hpp"
 #include "app/compare_options.hpp"
@@ -127,6 +128,23 @@ std::string HashOrWhy(const fs::path& f) {
   }
 }
 
+// The variables Mesa reads that can change what llvmpipe draws (LP_PERF,
+// LP_NATIVE_VECTOR_WIDTH, GALLIUM_DRIVER, MESA_GL_VERSION_OVERRIDE, ...),
+// sorted, but LP_NUM_THREADS, which is recorded on its own.
+std::string MesaEnvironment() {
+  std::vector<std::string> vars;
+  for (char** e = environ; *e; ++e) {
+    const std::string v = *e;
+    for (const char* prefix : {"LP_", "GALLIUM_", "MESA_", "LIBGL_", "DRAW_"}) {
+      if (v.rfind(prefix, 0) == 0 && v.rfind("LP_NUM_THREADS=", 0) != 0) vars.push_back(v);
+    }
+  }
+  std::sort(vars.begin(), vars.end());
+  std::string s;
+  for (const auto& v : vars) s += (s.empty() ? "" : " ") + v;
+  return s;
+}
+
 render::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::RenderJob& job, const run::RunData& run,
                                       const fs::path& run_dir, const render::RenderReport& rep,
                                       const std::vector<double>& times, const std::vector<std::string>& images) {
@@ -137,6 +155,8 @@ render::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::Rende
   std::tie(m.renderer.mesa_version, m.renderer.llvm_version) = render::MesaAndLlvmVersions(rep.gl_description);
   const char* threads = std::getenv("LP_NUM_THREADS");
   m.renderer.llvmpipe_threads = threads ? threads : "";
+  m.renderer.environment = MesaEnvironment();
+  m.renderer.freetype_version = render::FreeTypeVersion();
   m.renderer.font = render::DefaultFontPath().string();
   m.renderer.font_fnv1a64 = HashOrWhy(render::DefaultFontPath());
   m.size = std::to_string(job.options.width) + "x" + std::to_string(job.options.height);

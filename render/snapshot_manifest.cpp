@@ -95,6 +95,8 @@ std::string ManifestJson(const SnapshotManifest& m) {
                    {"mesa_version", m.renderer.mesa_version},
                    {"llvm_version", m.renderer.llvm_version},
                    {"llvmpipe_threads", m.renderer.llvmpipe_threads},
+                   {"environment", m.renderer.environment},
+                   {"freetype_version", m.renderer.freetype_version},
                    {"font", m.renderer.font},
                    {"font_fnv1a64", m.renderer.font_fnv1a64}};
   j["size"] = m.size;
@@ -115,10 +117,10 @@ SnapshotManifest ParseManifest(const std::string& text, const std::string& where
     SnapshotManifest m;
     m.uavform_version = j.at("uavform_version").get<std::string>();
     const json& r = j.at("renderer");
-    m.renderer = {r.at("backend").get<std::string>(),          r.at("gl").get<std::string>(),
-                  r.at("mesa_version").get<std::string>(),     r.at("llvm_version").get<std::string>(),
-                  r.at("llvmpipe_threads").get<std::string>(), r.at("font").get<std::string>(),
-                  r.at("font_fnv1a64").get<std::string>()};
+    auto text = [](const json& o, const char* key) { return o.at(key).get<std::string>(); };
+    m.renderer = {text(r, "backend"),          text(r, "gl"),          text(r, "mesa_version"),
+                  text(r, "llvm_version"),     text(r, "llvmpipe_threads"), text(r, "environment"),
+                  text(r, "freetype_version"), text(r, "font"),        text(r, "font_fnv1a64")};
     m.size = j.at("size").get<std::string>();
     m.views = j.at("views").get<std::vector<std::string>>();
     m.times_s = j.at("times_s").get<std::vector<double>>();
@@ -147,11 +149,13 @@ std::vector<std::string> ManifestNotes(const SnapshotManifest& b, const Snapshot
   renderer.Add("backend", b.renderer.backend, n.renderer.backend);
   renderer.Add("gl", b.renderer.gl, n.renderer.gl);
   renderer.Add("llvmpipe_threads", b.renderer.llvmpipe_threads, n.renderer.llvmpipe_threads);
+  renderer.Add("environment", b.renderer.environment, n.renderer.environment);
+  renderer.Add("freetype_version", b.renderer.freetype_version, n.renderer.freetype_version);
   renderer.Add("font", b.renderer.font, n.renderer.font);
   renderer.Add("font_fnv1a64", b.renderer.font_fnv1a64, n.renderer.font_fnv1a64);
   if (!renderer.empty()) {
     notes.push_back("renderer differs: " + renderer.text() +
-                    ". Images from another Mesa, LLVM, thread count or font may differ by more than the tolerance.");
+                    ". Images from another Mesa, LLVM, FreeType or font may differ by more than the tolerance.");
   }
   Differences options(bl, nl);
   options.Add("size", b.size, n.size);

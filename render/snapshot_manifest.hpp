@@ -3,7 +3,8 @@
 /// snapshot.json: what made a set of snapshot images (`uavform snapshot`),
 /// kept beside them in a baseline folder and in each fresh output folder.
 /// It records the renderer (backend, OpenGL/Mesa/LLVM strings, llvmpipe's
-/// thread count, the font file and its hash), the image size, views, times
+/// thread count and other Mesa variables, FreeType's version, the font file
+/// and its hash), the image size, views, times
 /// and drawing options, the input (scene name and a hash of trajectory.csv)
 /// and the list of images. Comparing two manifests tells a user why images
 /// may differ: another Mesa or font, other options, another simulation.
@@ -30,6 +31,8 @@ struct RendererInfo {
   std::string mesa_version;      ///< "22.3.6" (from gl; empty when not Mesa)
   std::string llvm_version;      ///< "15.0.6" (from gl; empty when not llvmpipe)
   std::string llvmpipe_threads;  ///< LP_NUM_THREADS at render time
+  std::string environment;       ///< other Mesa variables set (LP_*, GALLIUM_*, MESA_*, LIBGL_*), "NAME=VALUE ..."
+  std::string freetype_version;  ///< FreeType at run time: it rasterises the text
   std::string font;              ///< the font file the overlay text is drawn with
   std::string font_fnv1a64;      ///< FileFnv1a64 of it
 };

@@ -52,6 +52,13 @@ struct FtFace {
 
 std::filesystem::path DefaultFontPath() { return "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"; }
 
+std::string FreeTypeVersion() {
+  FtLibrary ft;
+  FT_Int major = 0, minor = 0, patch = 0;
+  FT_Library_Version(ft.lib, &major, &minor, &patch);
+  return std::to_string(major) + "." + std::to_string(minor) + "." + std::to_string(patch);
+}
+
 std::vector<unsigned> DecodeLatin1(const std::string& s) {
   std::vector<unsigned> out;
   for (size_t i = 0; i < s.size(); ++i) {

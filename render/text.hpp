@@ -17,6 +17,10 @@ namespace uavform::render {
 /// The font the renderer uses: DejaVu Sans from fonts-dejavu-core.
 std::filesystem::path DefaultFontPath();
 
+/// The FreeType library's version at run time, "2.12.1" (its rasteriser
+/// shapes every glyph, so another version can change the text's pixels).
+std::string FreeTypeVersion();
+
 /// Glyph metrics and coverage for one pixel size (GL-free; testable alone).
 /// Decodes UTF-8 into Latin-1 code points ('?' for anything else).
 std::vector<unsigned> DecodeLatin1(const std::string& utf8);

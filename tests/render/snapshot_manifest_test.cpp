@@ -15,7 +15,7 @@ SnapshotManifest Sample() {
   SnapshotManifest m;
   m.uavform_version = "0.1.0";
   m.renderer = {"osmesa", "OpenGL 4.5 (Core Profile) Mesa 22.3.6; llvmpipe (LLVM 15.0.6, 256 bits)", "22.3.6", "15.0.6",
-                "2", "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "8b16602ae78239d0"};
+                "2",      "",       "2.12.1", "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf", "adadfef763426946"};
   m.size = "320x180";
   m.views = {"inertial", "relative"};
   m.times_s = {0, 30.5, 60};
@@ -53,14 +53,16 @@ TEST(SnapshotManifest, NotesSayWhatDiffers) {
   const SnapshotManifest base = Sample();
   SnapshotManifest now = Sample();
   now.renderer.gl = "OpenGL 4.5 (Core Profile) Mesa 25.0.7; llvmpipe (LLVM 19.1.7, 256 bits)";
+  now.renderer.environment = "LP_PERF=no_mipmap";
   now.options[1].second = "2";
   now.trajectory_fnv1a64 = "fedcba9876543210";
   const std::vector<std::string> notes = ManifestNotes(base, now);
   ASSERT_EQ(notes.size(), 3u);
   EXPECT_EQ(notes[0],
             "renderer differs: gl OpenGL 4.5 (Core Profile) Mesa 22.3.6; llvmpipe (LLVM 15.0.6, 256 bits) (baseline), "
-            "OpenGL 4.5 (Core Profile) Mesa 25.0.7; llvmpipe (LLVM 19.1.7, 256 bits) (this run). Images from another "
-            "Mesa, LLVM, thread count or font may differ by more than the tolerance.");
+            "OpenGL 4.5 (Core Profile) Mesa 25.0.7; llvmpipe (LLVM 19.1.7, 256 bits) (this run); environment (none) "
+            "(baseline), LP_PERF=no_mipmap (this run). Images from another Mesa, LLVM, FreeType or font may differ by "
+            "more than the tolerance.");
   EXPECT_EQ(notes[1], "options differ: mesh_scale 0 (baseline), 2 (this run).");
   EXPECT_EQ(notes[2],
             "input differs: trajectory_fnv1a64 0123456789abcdef (baseline), fedcba9876543210 (this run). The simulation "
