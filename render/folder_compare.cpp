@@ -41,6 +41,7 @@ void ComparePair(const fs::path& expected, const fs::path& actual, const Compare
   p.actual_width = a.width, p.actual_height = a.height;
   p.result = CompareImages(a, e, tol);
   p.status = p.result.match ? ImageStatus::kMatching : ImageStatus::kDiffering;
+  if (!p.result.match && p.result.same_size) p.close_up = FailureCloseUp(a, e, tol);
   p.seconds = Since(t0);
 }
 

@@ -34,6 +34,7 @@ struct ImagePair {
   std::string path;  ///< relative, '/'-separated: "inertial/t_30.png"
   ImageStatus status = ImageStatus::kMatching;
   CompareResult result;  ///< for kMatching and kDiffering
+  PixelBox close_up;     ///< kDiffering of the same size: FailureCloseUp, the region a report enlarges
   int expected_width = 0, expected_height = 0;  ///< 0 when missing from that side
   int actual_width = 0, actual_height = 0;
   double seconds = 0;  ///< reading and comparing this pair

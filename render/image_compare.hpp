@@ -19,6 +19,14 @@ struct CompareTolerance {
   double max_mean_abs_diff = 0.5;
 };
 
+/// A rectangle of pixels, half-open: x0 <= x < x1, y0 <= y < y1.
+struct PixelBox {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+};
+
 struct CompareResult {
   bool same_size = false;
   bool match = false;
@@ -26,6 +34,7 @@ struct CompareResult {
   double pass_fraction = 0;
   double mean_abs_diff = 0;
   int max_abs_diff = 0;
+  PixelBox failing_box;  ///< the smallest box holding every pixel outside the tolerance (empty if none)
   /// "match: 99.9500 % of pixels within tolerance, mean |diff| 0.100, max |diff| 255"
   /// (MISMATCH when not a match; " (bit-identical)" appended when identical).
   std::string Describe() const;
@@ -41,5 +50,16 @@ CompareResult CompareImages(const RgbImage& a, const RgbImage& b, const CompareT
 
 /// |a - b| per channel, amplified x10 and clipped; failing pixels are red on grey.
 RgbImage DiffImage(const RgbImage& a, const RgbImage& b, const CompareTolerance& tol = {});
+
+/// The pixels of img inside box (clipped to the image).
+RgbImage Crop(const RgbImage& img, const PixelBox& box);
+
+/// Where a report should look closer at two images of the same size: the
+/// pixels outside the tolerance with 16 px around them (at least 64 x 64)
+/// when that fits in a quarter of the image's width and height (at least
+/// 64 px), else the window of that quarter size holding the most failing
+/// pixels (the first, scanning rows top down, among equals). Empty when no
+/// pixel fails, the sizes differ, or the region would be the whole image.
+PixelBox FailureCloseUp(const RgbImage& a, const RgbImage& b, const CompareTolerance& tol = {});
 
 }  // namespace uavform::render

@@ -32,8 +32,12 @@ std::string Headline(const FolderComparison& c) {
          (c.failing() == 1 ? "s" : "");
 }
 
-std::string ImageCell(const std::string& src, const std::string& alt) {
-  return "<td><a href=\"" + src + "\"><img src=\"" + src + "\" alt=\"" + EscapeMarkup(alt) + "\"></a></td>\n";
+std::string Img(const std::string& src, const std::string& alt, const char* cls = nullptr) {
+  return "<a href=\"" + src + "\"><img" + (cls ? std::string(" class=\"") + cls + "\"" : "") + " src=\"" + src +
+         "\" alt=\"" + EscapeMarkup(alt) + "\"></a>";
+}
+std::string ImageCell(const std::string& src, const std::string& alt, const std::string& zoom = {}) {
+  return "<td>" + Img(src, alt) + (zoom.empty() ? "" : Img(zoom, "close-up of " + alt, "zoom")) + "</td>\n";
 }
 std::string AbsentCell(const std::string& why) { return "<td class=\"absent\">" + EscapeMarkup(why) + "</td>\n"; }
 
@@ -92,8 +96,18 @@ std::string EscapeMarkup(const std::string& s) {
 RowImages ReportRowImages(int row) {
   char b[32];
   std::snprintf(b, sizeof b, "images/%04d_", row);
-  return {std::string(b) + "expected.png", std::string(b) + "actual.png", std::string(b) + "diff.png"};
+  const std::string s = b;
+  return {s + "expected.png",      s + "actual.png",      s + "diff.png",
+          s + "expected_zoom.png", s + "actual_zoom.png", s + "diff_zoom.png"};
 }
+
+namespace {
+// The region to enlarge, if any.
+std::optional<PixelBox> Zoom(const ImagePair& p) {
+  if (!HasDiff(p) || p.close_up.empty()) return std::nullopt;
+  return p.close_up;
+}
+}  // namespace
 
 std::string ReportHtml(const FolderComparison& c, const ReportText& text) {
   std::ostringstream h;
@@ -111,6 +125,8 @@ std::string ReportHtml(const FolderComparison& c, const ReportText& text) {
        "th.name,td.name{width:15em}\n"
        "td.name div{margin-bottom:.3em}\n"
        "td img{display:block;max-width:100%;height:auto}\n"
+       "td img.zoom{width:100%;image-rendering:pixelated;margin-top:.4em;outline:1px solid #999}\n"
+       ".where{color:#555;font-size:.9em}\n"
        ".path{font-family:monospace;font-weight:bold;word-break:break-all}\n"
        ".status{font-weight:bold;color:#b00020}\n"
        ".absent{color:#666;font-style:italic}\n"
@@ -140,11 +156,17 @@ std::string ReportHtml(const FolderComparison& c, const ReportText& text) {
       } else {
         h << "<div>" << EscapeMarkup(FailureReason(p, text.expected_label, text.actual_label)) << "</div>";
       }
+      const std::optional<PixelBox> zoom = Zoom(p);
+      if (zoom) {
+        h << "<div class=\"where\">under each image, enlarged: x " << zoom->x0 << "&ndash;" << zoom->x1 << ", y " << zoom->y0
+          << "&ndash;" << zoom->y1 << ", where the failing pixels are (or most of them)</div>";
+      }
       h << "</td>\n";
-      h << (HasExpected(p) ? ImageCell(img.expected, "expected " + p.path)
+      h << (HasExpected(p) ? ImageCell(img.expected, "expected " + p.path, zoom ? img.expected_zoom : "")
                            : AbsentCell("not in " + text.expected_label));
-      h << (HasActual(p) ? ImageCell(img.actual, "actual " + p.path) : AbsentCell("not in " + text.actual_label));
-      h << (HasDiff(p) ? ImageCell(img.diff, "difference " + p.path)
+      h << (HasActual(p) ? ImageCell(img.actual, "actual " + p.path, zoom ? img.actual_zoom : "")
+                         : AbsentCell("not in " + text.actual_label));
+      h << (HasDiff(p) ? ImageCell(img.diff, "difference " + p.path, zoom ? img.diff_zoom : "")
             : p.status == ImageStatus::kDiffering ? AbsentCell("sizes differ")
                                                   : AbsentCell("-"));
       h << "</tr>\n";
@@ -160,7 +182,7 @@ void WriteHtmlReport(const fs::path& dir, const FolderComparison& c, const Repor
   std::error_code ec;
   fs::create_directories(images, ec);
   if (ec) throw std::runtime_error("WriteHtmlReport(): cannot create " + images.string() + ": " + ec.message());
-  static const std::regex kOurs(R"([0-9]{4,}_(expected|actual|diff)\.png)");
+  static const std::regex kOurs(R"([0-9]{4,}_(expected|actual|diff)(_zoom)?\.png)");
   for (const auto& e : fs::directory_iterator(images, ec)) {
     if (e.is_regular_file() && std::regex_match(e.path().filename().string(), kOurs)) fs::remove(e.path(), ec);
   }
@@ -171,7 +193,14 @@ void WriteHtmlReport(const fs::path& dir, const FolderComparison& c, const Repor
     if (HasExpected(p)) CopyAtomically(c.expected_dir / p.path, dir / img.expected);
     if (HasActual(p)) CopyAtomically(c.actual_dir / p.path, dir / img.actual);
     if (HasDiff(p)) {
-      WritePng(dir / img.diff, DiffImage(ReadPng(c.actual_dir / p.path), ReadPng(c.expected_dir / p.path), c.tolerance));
+      const RgbImage actual = ReadPng(c.actual_dir / p.path), expected = ReadPng(c.expected_dir / p.path);
+      const RgbImage diff = DiffImage(actual, expected, c.tolerance);
+      WritePng(dir / img.diff, diff);
+      if (const std::optional<PixelBox> zoom = Zoom(p)) {
+        WritePng(dir / img.expected_zoom, Crop(expected, *zoom));
+        WritePng(dir / img.actual_zoom, Crop(actual, *zoom));
+        WritePng(dir / img.diff_zoom, Crop(diff, *zoom));
+      }
     }
   }
   io::WriteFileAtomic(dir / "index.html", ReportHtml(c, text), "WriteHtmlReport()");

@@ -4,7 +4,8 @@
 /// systems to read. GL-free.
 ///  - An HTML report: DIR/index.html with one row per failing image (its
 ///    path, why it fails, the figures, and the expected, actual and amplified
-///    difference images), passing images only counted. The images are copied
+///    difference images, each with a close-up of where the failing pixels
+///    are), passing images only counted. The images are copied
 ///    into DIR/images/ and referred to by relative paths, so the folder is
 ///    self-contained: it opens from disk or as a CI artifact, and moving it
 ///    moves everything. Image paths are named by row number, never by the
@@ -33,15 +34,18 @@ struct ReportText {
 };
 
 /// Where failing row `row` (1-based, in path order) keeps its images, relative
-/// to the report folder: images/0001_expected.png, _actual.png, _diff.png.
+/// to the report folder: images/0001_expected.png, _actual.png, _diff.png,
+/// and the close-ups _expected_zoom.png, _actual_zoom.png, _diff_zoom.png.
 struct RowImages {
   std::string expected, actual, diff;
+  std::string expected_zoom, actual_zoom, diff_zoom;
 };
 RowImages ReportRowImages(int row);
 
 /// The page (pure). Row k shows the images of ReportRowImages(k) that exist
 /// for its status: no actual for a missing image, no expected for an extra
-/// one, no difference for images of different sizes.
+/// one, no difference for images of different sizes; close-ups of the region
+/// ImagePair::close_up under each image when it is not empty.
 std::string ReportHtml(const FolderComparison& c, const ReportText& text);
 
 /// Writes dir/index.html and the images of every failing row into

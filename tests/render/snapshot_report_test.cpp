@@ -151,7 +151,8 @@ TEST(SnapshotReport, HtmlReportInChromiumShowsTheThreeImagesOfEachFailingRow) {
   const std::vector<std::string> paths = {"differ.png", "extra.png", "missing.png", kOddName};
   const std::vector<std::string> classes = {"differing", "extra", "missing", "extra"};
   const std::vector<std::vector<std::string>> srcs = {
-      {"images/0001_expected.png", "images/0001_actual.png", "images/0001_diff.png"},
+      {"images/0001_expected.png", "images/0001_expected_zoom.png", "images/0001_actual.png",
+       "images/0001_actual_zoom.png", "images/0001_diff.png", "images/0001_diff_zoom.png"},
       {"images/0002_actual.png"},
       {"images/0003_expected.png"},
       {"images/0004_actual.png"}};
@@ -173,6 +174,14 @@ TEST(SnapshotReport, HtmlReportInChromiumShowsTheThreeImagesOfEachFailingRow) {
   EXPECT_EQ(Slurp(moved / "images/0001_expected.png"), Slurp(c.a / "differ.png"));
   EXPECT_EQ(Slurp(moved / "images/0001_actual.png"), Slurp(c.b / "differ.png"));
   EXPECT_EQ(CountNear(ReadPng(moved / "images/0001_diff.png"), {255, 0, 0}, 0), 7500u);
+  // The close-ups: the first 64 x 64 window inside the 100 x 75 block
+  // (FailureCloseUp: the block with its margin is wider than a quarter).
+  const RgbImage zoom = ReadPng(moved / "images/0001_diff_zoom.png");
+  EXPECT_EQ(zoom.width, 64);
+  EXPECT_EQ(zoom.height, 64);
+  EXPECT_EQ(CountNear(zoom, {255, 0, 0}, 0), 4096u);
+  EXPECT_EQ(CountNear(ReadPng(moved / "images/0001_actual_zoom.png"), kMagenta, 0), 4096u);
+  EXPECT_EQ(CountNear(ReadPng(moved / "images/0001_expected_zoom.png"), kTeal, 0), 4096u);
 
   // What Chromium paints: every failing row's images, never the passing one.
   const fs::path shot = c.root / "shot.png";
