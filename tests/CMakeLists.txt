@@ -15,6 +15,7 @@ add_executable(uavform_sim_tests
   app/cli_test.cpp
   app/run_folder_cli_test.cpp
   app/study_cli_test.cpp
+  app/layering_test.cpp
   io/atomic_write_test.cpp
 )
 target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io GTest::gtest_main nlohmann_json::nlohmann_json
