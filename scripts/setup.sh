@@ -15,6 +15,8 @@ PACKAGES=(
   libplplot-dev plplot-driver-cairo
   # tests only: libxml2 reads the JUnit and HTML reports back; headless Chromium opens the HTML report
   libxml2-dev chromium
+  # tests only: a single-node Slurm cluster (scripts/slurm-cluster.sh)
+  slurmctld slurmd slurm-client munge
 )
 
 missing=()
