@@ -33,6 +33,7 @@ void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
   if (full) {
     c->add_option("--frames", a.frames, "render frames A:B only (half-open, 0-based; either end may be empty)");
     c->add_option("--shard", a.shard, "render every N-th frame starting at K (K/N), for splitting a render across jobs");
+    c->add_flag("--resume", a.resume, "keep the frames already written and readable (a PNG of the frame size); render the others");
   }
   c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg)");
   c->add_flag("--no-stills", a.no_stills, "skip the final stills");
@@ -83,6 +84,7 @@ render::RenderJob MakeJob(const RenderArgs& a) {
     j.shard_count = n;
   }
   j.video = a.video;
+  j.resume = a.resume;
   j.stills = !a.no_stills;
   j.backend = render::ParseBackend(a.backend);
   if (a.mesh) j.mesh_path = *a.mesh;
@@ -104,6 +106,7 @@ int Render(const render::RenderJob& job) {
               rep.frames, rep.wall_s, rep.wall_s > 0 ? rep.frames / rep.wall_s : 0.0, rep.draw_s, rep.readback_s,
               rep.encode_s, job.encoder_threads);
   std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(job.backend));
+  if (job.resume) std::printf("  resume       %d frames were there already and readable\n", rep.kept);
   std::printf("  frames       %s/frames/<view>/frame_NNNNNN.png\n", job.out_dir.string().c_str());
   for (const auto& p : rep.stills) std::printf("  still        %s\n", p.string().c_str());
   for (const auto& p : rep.videos) std::printf("  video        %s\n", p.string().c_str());

@@ -21,6 +21,7 @@ struct RenderArgs {
   double fps = 30;
   std::optional<std::string> frames, shard;
   bool video = false;
+  bool resume = false;
   std::string backend = "osmesa";
   std::optional<std::string> mesh;
   std::string mesh_forward = "+x", mesh_up = "+z";
@@ -39,7 +40,7 @@ struct RenderArgs {
 void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help);
 
 /// The drawing options and --fps, --video, --no-stills, --threads,
-/// --png-level; with full (render) also --frames and --shard.
+/// --png-level; with full (render) also --frames, --shard and --resume.
 void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full);
 
 /// Checks the options and turns them into a job (exit 2 through BadInput for

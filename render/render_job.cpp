@@ -147,6 +147,20 @@ void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
   });
 }
 
+// A frame an earlier run of this render finished (resume): a file that
+// decodes completely as a PNG of this render's size. Frames are renamed into
+// place whole, so a torn or foreign file here means something else wrote it.
+bool FrameIsComplete(const fs::path& png, int width, int height) {
+  std::error_code ec;
+  if (!fs::is_regular_file(png, ec)) return false;
+  try {
+    const RgbImage img = ReadPng(png);
+    return img.width == width && img.height == height;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 }  // namespace
 
 int FrameCount(double t_begin_s, double t_end_s, double fps) {
@@ -202,10 +216,15 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
     FrameRenderer renderer(run, frame_mesh, view, job.options);
     for (int k = a; k < b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
-      RgbImage img;
-      renderer.Render(run.t_begin_s + k / job.fps, img);
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06d.png", k);
+      if (job.resume && FrameIsComplete(frames_dir / name, job.options.width, job.options.height)) {
+        ++report.kept;
+        if (progress) progress(++done, todo);
+        continue;
+      }
+      RgbImage img;
+      renderer.Render(run.t_begin_s + k / job.fps, img);
       pool.Submit(frames_dir / name, std::move(img));
       ++done;
       ++report.frames;

@@ -30,6 +30,10 @@ struct RenderJob {
   int shard_index = 0, shard_count = 1;       ///< --shard K/N: frames with k % N == K
   bool stills = true;
   bool video = false;
+  /// Keep every frame already in OUT/frames/<view>/ that decodes as a PNG of
+  /// the frame size (from an earlier, interrupted run of the same render)
+  /// and render only the others.
+  bool resume = false;
   Backend backend = Backend::kOsmesa;
   std::filesystem::path mesh_path;            ///< empty: the shipped mesh
   MeshAxes mesh_axes;
@@ -39,6 +43,7 @@ struct RenderJob {
 
 struct RenderReport {
   int frames = 0;              ///< frames written (all views)
+  int kept = 0;                ///< frames kept from an earlier run (resume), not rendered again
   double wall_s = 0;
   double draw_s = 0, readback_s = 0, encode_s = 0;  ///< encode: summed over worker threads
   std::string gl_description;

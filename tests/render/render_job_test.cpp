@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 
 #include "render_test_util.hpp"
 
@@ -119,6 +123,57 @@ TEST(RenderJob, ClearErrors) {
     EXPECT_NE(std::string(e.what()).find("ffmpeg"), std::string::npos) << e.what();
   }
   setenv("PATH", old_path.c_str(), 1);
+  fs::remove_all(dir);
+}
+
+std::string FileBytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// --resume, as after a pre-empted task: complete frames are kept (the same
+// file, not rewritten), and a missing frame, a torn one, one of another size
+// and a non-PNG are rendered again, to the bytes of an uninterrupted render.
+TEST(RenderJob, ResumeKeepsCompleteFramesAndRendersTheRest) {
+  const auto dir = test::TempDir("resume");
+  RenderJob j = SmallJob(dir);
+  j.views = {View::kInertial};
+  j.stills = false;
+  ASSERT_EQ(RunRenderJob(j).frames, 11);
+  const fs::path frames = j.out_dir / "frames" / "inertial";
+  auto frame = [&](int k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.png", k);
+    return frames / name;
+  };
+  std::vector<std::string> want;
+  for (int k = 0; k < 11; ++k) want.push_back(FileBytes(frame(k)));
+  fs::remove(frame(2));                                   // never written
+  fs::resize_file(frame(5), fs::file_size(frame(5)) / 2);  // torn
+  std::ofstream(frame(7), std::ios::trunc) << "not a png";
+  {
+    RenderJob other = j;  // a PNG of another size
+    other.options.width = 80;
+    other.options.height = 48;
+    other.out_dir = dir / "other";
+    other.first_frame = 9;
+    other.end_frame = 10;
+    RunRenderJob(other);
+    fs::copy_file(dir / "other" / "frames" / "inertial" / "frame_000009.png", frame(9), fs::copy_options::overwrite_existing);
+  }
+  struct stat before {};
+  ASSERT_EQ(stat(frame(3).c_str(), &before), 0);
+  j.resume = true;
+  const RenderReport r = RunRenderJob(j);
+  EXPECT_EQ(r.frames, 4);  // 2, 5, 7 and 9
+  EXPECT_EQ(r.kept, 7);
+  for (int k = 0; k < 11; ++k) EXPECT_TRUE(FileBytes(frame(k)) == want[k]) << "frame " << k;
+  struct stat after {};
+  ASSERT_EQ(stat(frame(3).c_str(), &after), 0);
+  EXPECT_EQ(after.st_ino, before.st_ino) << "a kept frame is not written again";
+  // Without --resume every frame is drawn again.
+  j.resume = false;
+  EXPECT_EQ(RunRenderJob(j).frames, 11);
   fs::remove_all(dir);
 }
 
