@@ -136,6 +136,10 @@ add_library(uavform_figures STATIC
 target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
 
+# --- slurm/: Slurm batch scripts and their submission with sbatch ---
+add_library(uavform_slurm STATIC slurm/batch_script.cpp)
+target_include_directories(uavform_slurm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # --- app/: the uavform executable ---
 add_executable(uavform
   app/main.cpp
@@ -144,10 +148,12 @@ add_executable(uavform
   app/progress.cpp
   app/render_command.cpp
   app/simulate_command.cpp
+  app/slurm_jobs.cpp
   app/snapshot_command.cpp
   app/study_command.cpp
 )
-target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_figures CLI11::CLI11)
+target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_figures uavform_slurm uavform_io
+                      CLI11::CLI11)
 
 if(UAVFORM_BUILD_TESTS)
   enable_testing()

@@ -6,6 +6,7 @@
 #include "app/figures_command.hpp"
 #include "app/progress.hpp"
 #include "app/render_options.hpp"
+#include "app/slurm_jobs.hpp"
 #include "render/render_job.hpp"
 
 namespace fs = std::filesystem;
@@ -96,6 +97,22 @@ render::RenderJob MakeJob(const RenderArgs& a) {
 
 namespace {
 
+// --slurm: scripts for a job array of --shard renders and a final job.
+void AddRenderSlurmOptions(CLI::App* c, bool& slurm, SlurmArgs& s) {
+  c->add_flag("--slurm", slurm, "write Slurm scripts instead of rendering: a job array over --shard K/N, then one job for "
+                                "the stills and videos (OUT/slurm/; docs/rendering.md)");
+  AddSlurmOptions(c, s);
+}
+
+void CheckRenderSlurmOptions(bool slurm, const SlurmArgs& s, const RenderArgs& a) {
+  if (!slurm) {
+    if (s.tasks || !s.sbatch_args.empty() || s.submit) throw BadInput("--tasks, --sbatch-arg and --submit go with --slurm");
+    return;
+  }
+  if (a.shard) throw BadInput("--slurm makes its own shards (--tasks N): drop --shard");
+  CheckSlurmOptions(s);
+}
+
 int Render(const render::RenderJob& job) {
   render::RenderReport rep;
   {
@@ -120,6 +137,8 @@ Command AddRenderCommand(CLI::App& app) {
     RenderArgs render;
     std::string target;
     std::optional<std::string> out;
+    bool slurm = false;
+    SlurmArgs slurm_args;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("render", "Render a run folder (or a scene, simulated first) into PNG frames, stills "
@@ -127,14 +146,17 @@ Command AddRenderCommand(CLI::App& app) {
   c->add_option("TARGET", a->target, "a run folder holding trajectory.csv, or a scene file")->required();
   c->add_option("--out", a->out, "output folder. Default: the run folder (for a scene: out/<scene name>/)");
   AddRenderOptions(c, a->render, true);
-  return {c, [a] {
+  AddRenderSlurmOptions(c, a->slurm, a->slurm_args);
+  return {c, [a, c] {
             // Every option is checked before a scene is simulated or a file written.
             render::RenderJob job = MakeJob(a->render);
+            CheckRenderSlurmOptions(a->slurm, a->slurm_args, a->render);
             fs::path run_dir;
             const int code = ToRunFolder(a->target, a->out, run_dir);
             if (code != 0 && code != kExitStoppedEarly) return code;
             job.run_dir = run_dir;
             job.out_dir = a->out ? fs::path(*a->out) : run_dir;
+            if (a->slurm) return Combine(code, RenderOnSlurm(*c, job, a->slurm_args));
             return Combine(code, Render(job));
           }};
 }

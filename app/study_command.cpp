@@ -5,6 +5,7 @@
 
 #include "app/cli.hpp"
 #include "app/progress.hpp"
+#include "app/slurm_jobs.hpp"
 #include "study/study_runner.hpp"
 #include "study/variants.hpp"
 #include "io/atomic_write.hpp"
@@ -60,6 +61,9 @@ Command AddStudyCommand(CLI::App& app) {
     std::string scene_dir;
     long scene_index = -1;
     std::optional<std::string> scene_out;
+    std::string slurm_study;
+    std::optional<std::string> slurm_out;
+    SlurmArgs slurm;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand("study", "Run a study: many variants of a scene (grid, random draws, clouds) on every "
@@ -79,9 +83,19 @@ Command AddStudyCommand(CLI::App& app) {
   scene->add_option("DIR", a->scene_dir, "study folder")->required();
   scene->add_option("INDEX", a->scene_index, "variant index")->required()->check(CLI::NonNegativeNumber);
   scene->add_option("--out", a->scene_out, "write it here instead of standard output");
+  CLI::App* slurm = c->add_subcommand("slurm", "Write Slurm scripts for the study (a job array of shards, then the merge); "
+                                                "--submit submits them; see docs/studies.md");
+  slurm->add_option("STUDY", a->slurm_study, "study file (TOML)")->required();
+  slurm->add_option("--out", a->slurm_out, "study folder, on a file system every node sees. Default: out/<study name>/");
+  AddSlurmOptions(slurm, a->slurm);
   c->require_subcommand(0, 1);
 
-  return {c, [a, merge, scene] {
+  return {c, [a, merge, scene, slurm] {
+            if (slurm->parsed()) {
+              const study::StudySpec spec = study::LoadStudyFile(a->slurm_study);  // StudyError before anything is written
+              const fs::path dir = a->slurm_out ? fs::path(*a->slurm_out) : fs::path("out") / spec.name;
+              return StudyOnSlurm(a->slurm_study, spec, dir, a->slurm);
+            }
             if (merge->parsed()) {
               study::MergeOptions m;
               m.keep = a->merge_keep;
@@ -106,7 +120,7 @@ Command AddStudyCommand(CLI::App& app) {
               if (!v.problem.empty()) std::fprintf(stderr, "uavform: variant %ld is not a scene: %s\n", v.index, v.problem.c_str());
               return 0;
             }
-            if (a->study.empty()) throw BadInput("study: give a study file, or one of: merge, scene");
+            if (a->study.empty()) throw BadInput("study: give a study file, or one of: merge, scene, slurm");
             study::StudyRunOptions o;
             if (a->shard) std::tie(o.shard_index, o.shard_count) = ParseShard(*a->shard);
             const study::StudySpec spec = study::LoadStudyFile(a->study);  // StudyError before anything is written

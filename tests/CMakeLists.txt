@@ -16,10 +16,12 @@ add_executable(uavform_sim_tests
   app/run_folder_cli_test.cpp
   app/study_cli_test.cpp
   app/layering_test.cpp
+  app/slurm_cli_test.cpp
   io/atomic_write_test.cpp
+  slurm/batch_script_test.cpp
 )
-target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io GTest::gtest_main nlohmann_json::nlohmann_json
-                      SUNDIALS::nvecserial_shared)
+target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io uavform_slurm GTest::gtest_main
+                      nlohmann_json::nlohmann_json SUNDIALS::nvecserial_shared)
 target_compile_definitions(uavform_sim_tests PRIVATE
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UAVFORM_EXE="$<TARGET_FILE:uavform>")
@@ -35,7 +37,7 @@ target_link_libraries(uavform_study_tests PRIVATE uavform_study uavform_run GTes
 gtest_discover_tests(uavform_study_tests PROPERTIES LABELS "study" DISCOVERY_TIMEOUT 60)
 
 # Command-line tests that render (need an OpenGL context).
-add_executable(uavform_cli_gl_tests app/cli_gl_test.cpp)
+add_executable(uavform_cli_gl_tests app/cli_gl_test.cpp app/slurm_cli_gl_test.cpp)
 target_link_libraries(uavform_cli_gl_tests PRIVATE GTest::gtest_main)
 target_compile_definitions(uavform_cli_gl_tests PRIVATE UAVFORM_EXE="$<TARGET_FILE:uavform>")
 add_dependencies(uavform_cli_gl_tests uavform)
@@ -61,3 +63,24 @@ foreach(t compare snapshot)
 endforeach()
 gtest_discover_tests(uavform_compare_cli_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(uavform_snapshot_cli_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
+
+# Tests on a real single-node Slurm cluster (label slurm): the fixture
+# slurm_cluster starts it with scripts/slurm-cluster.sh in a folder of this
+# build tree's own (so two build trees can test at once) and stops it after
+# the tests, pass or fail. Where the machine cannot run it (not root, no
+# packages) the script exits 77: the start is skipped, and so are the tests,
+# saying why.
+string(MD5 _uavform_build_hash "${PROJECT_BINARY_DIR}")
+string(SUBSTRING "${_uavform_build_hash}" 0 10 _uavform_build_hash)
+set(UAVFORM_SLURM_TEST_DIR "/tmp/uavform-slurm-${_uavform_build_hash}")
+add_executable(uavform_slurm_tests slurm/slurm_cluster_test.cpp)
+target_link_libraries(uavform_slurm_tests PRIVATE GTest::gtest_main)
+target_compile_definitions(uavform_slurm_tests PRIVATE
+  UAVFORM_EXE="$<TARGET_FILE:uavform>" UAVFORM_SLURM_DIR="${UAVFORM_SLURM_TEST_DIR}")
+add_dependencies(uavform_slurm_tests uavform)
+add_test(NAME slurm_cluster_start COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh start ${UAVFORM_SLURM_TEST_DIR})
+set_tests_properties(slurm_cluster_start PROPERTIES FIXTURES_SETUP slurm_cluster SKIP_RETURN_CODE 77 LABELS slurm TIMEOUT 120)
+add_test(NAME slurm_cluster_stop COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slurm-cluster.sh stop ${UAVFORM_SLURM_TEST_DIR})
+set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP slurm_cluster LABELS slurm TIMEOUT 60)
+gtest_discover_tests(uavform_slurm_tests PROPERTIES LABELS slurm FIXTURES_REQUIRED slurm_cluster TIMEOUT 300
+                     DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,214 @@
+#include "slurm/batch_script.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+extern char** environ;
+
+namespace uavform::slurm {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool HasControl(std::string_view s) {
+  for (unsigned char c : s) {
+    if (c < 0x20 || c == 0x7f) return true;
+  }
+  return false;
+}
+
+// A log name on an #SBATCH line: double-quoted with '"' escaped, and '%'
+// doubled in the path (sbatch reads %j, %A, %a, ... as replacement
+// symbols), then the pattern, which sbatch fills in.
+std::string SbatchLogName(std::string_view path, std::string_view pattern) {
+  std::string q = "\"";
+  for (char c : path) {
+    if (c == '"') q += '\\';
+    if (c == '%') q += '%';
+    q += c;
+  }
+  return q + std::string(pattern) + "\"";
+}
+
+std::string JobName(std::string_view name) {
+  std::string n;
+  for (char c : name) {
+    const bool plain = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
+                       c == '-';
+    n += plain ? c : '_';
+  }
+  return n.empty() ? "uavform" : n;
+}
+
+// A file descriptor with one owner.
+class Fd {
+ public:
+  explicit Fd(int fd = -1) : fd_(fd) {}
+  ~Fd() { Close(); }
+  Fd(const Fd&) = delete;
+  Fd& operator=(const Fd&) = delete;
+  int get() const { return fd_; }
+  void Close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+ private:
+  int fd_;
+};
+
+// Runs args[0] (a path) with args, no shell: stdin from /dev/null, stdout
+// and stderr into one pipe. Returns the exit status (-1 if killed) and the
+// output.
+std::pair<int, std::string> RunProgram(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot start " + args[0] + ": pipe: " + std::strerror(errno));
+  Fd read_end(fds[0]), write_end(fds[1]);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  struct Guard {
+    posix_spawn_file_actions_t* a;
+    ~Guard() { posix_spawn_file_actions_destroy(a); }
+  } guard{&actions};
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_adddup2(&actions, write_end.get(), 1);  // dup2 clears O_CLOEXEC on 1 and 2
+  posix_spawn_file_actions_adddup2(&actions, write_end.get(), 2);
+  pid_t pid = 0;
+  if (const int err = posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ); err != 0) {
+    throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(err));
+  }
+  write_end.Close();  // the child holds the only write end now: EOF when it exits
+  std::string output;
+  char buf[4096];
+  for (;;) {
+    const ssize_t n = ::read(read_end.get(), buf, sizeof buf);
+    if (n > 0) {
+      output.append(buf, static_cast<size_t>(n));
+    } else if (n == 0 || errno != EINTR) {
+      break;
+    }
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+// Lines joined with "; " into one.
+std::string OneLine(const std::string& text) {
+  std::string out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (line.empty()) continue;
+    out += (out.empty() ? "" : "; ") + line;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string ShellQuote(std::string_view s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'') {
+      q += "'\\''";
+    } else {
+      q += c;
+    }
+  }
+  return q + "'";
+}
+
+void CheckSbatchArg(const std::string& arg) {
+  if (HasControl(arg)) {
+    throw std::invalid_argument("--sbatch-arg: \"" + OneLine(arg) +
+                                "\" holds a newline or another control character; give one sbatch option per --sbatch-arg");
+  }
+  if (arg.empty() || arg[0] != '-') {
+    throw std::invalid_argument("--sbatch-arg: expected an sbatch option such as --time=02:00:00 or --partition=long, got \"" +
+                                arg + "\"");
+  }
+}
+
+std::string BatchScriptText(const BatchScript& s) {
+  const std::string log_dir = s.log_dir.string();
+  if (HasControl(log_dir) || log_dir.find('\\') != std::string::npos) {
+    throw std::invalid_argument(log_dir + ": a folder with a backslash or a control character in its name cannot hold Slurm's "
+                                "logs (sbatch reads them in #SBATCH lines); use another --out");
+  }
+  for (const std::string& a : s.sbatch_args) CheckSbatchArg(a);
+  const std::string ids = s.array_tasks > 0 ? "%A_%a" : "%j";
+  std::string t = "#!/bin/bash\n";
+  t += "#SBATCH --job-name=" + JobName(s.job_name) + "\n";
+  if (s.array_tasks > 0) t += "#SBATCH --array=0-" + std::to_string(s.array_tasks - 1) + "\n";
+  // sbatch writes these names after replacing %A, %a, %j; a requeued task appends.
+  const std::string stem = (s.log_dir / s.log_stem).string();
+  t += "#SBATCH --output=" + SbatchLogName(stem, "-" + ids + ".out") + "\n";
+  t += "#SBATCH --error=" + SbatchLogName(stem, "-" + ids + ".err") + "\n";
+  t += "#SBATCH --open-mode=append\n";
+  for (const std::string& a : s.sbatch_args) t += "#SBATCH " + a + "\n";
+  t += "#\n";
+  for (const std::string& c : s.comment) t += (c.empty() ? "#" : "# " + c) + "\n";
+  t += "set -euo pipefail\n";
+  t += "exec " + s.command + "\n";
+  return t;
+}
+
+fs::path FindSbatch() {
+  const char* path = std::getenv("PATH");
+  const std::string p = path ? path : "/usr/bin:/bin";
+  size_t start = 0;
+  while (start <= p.size()) {
+    const size_t end = p.find(':', start);
+    const std::string dir = p.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (!dir.empty()) {
+      const fs::path cand = fs::path(dir) / "sbatch";
+      if (access(cand.c_str(), X_OK) == 0) return cand;
+    }
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return {};
+}
+
+std::string Submit(const fs::path& sbatch, const fs::path& script, const std::vector<std::string>& args) {
+  std::vector<std::string> argv = {sbatch.string(), "--parsable"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  argv.push_back(script.string());
+  const auto [status, output] = RunProgram(argv);
+  // --parsable prints "JOBID" or "JOBID;CLUSTER" on a line of its own (warnings may come before it).
+  std::string id;
+  std::istringstream in(output);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::string first = line.substr(0, line.find(';'));
+    if (!first.empty() && first.find_first_not_of("0123456789") == std::string::npos) id = first;
+  }
+  if (status != 0 || id.empty()) {
+    throw std::runtime_error("sbatch " + script.string() + " failed: " +
+                             (output.empty() ? "exit status " + std::to_string(status) : OneLine(output)));
+  }
+  return id;
+}
+
+fs::path SelfExe() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the uavform binary: /proc/self/exe: " + ec.message());
+  return p;
+}
+
+}  // namespace uavform::slurm
