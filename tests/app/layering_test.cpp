@@ -3,6 +3,7 @@
 //
 //   io/  <-  run/  <-  sim/  <-  study/
 //            run/  <-  render/, figures/
+//   slurm/ (batch scripts, sbatch) stands alone.
 //   app/ may include everything.
 
 #include <gtest/gtest.h>
@@ -26,6 +27,7 @@ TEST(Layering, ModulesIncludeOnlyTheModulesBelowThem) {
       {"study", {"io", "run", "sim", "study"}},
       {"render", {"io", "run", "render"}},
       {"figures", {"io", "run", "figures"}},
+      {"slurm", {"slurm"}},
   };
   const std::regex include(R"re(^\s*#\s*include\s*"([a-z_]+)/)re");
   int files = 0;
