@@ -116,6 +116,7 @@ void AddSlurmOptions(CLI::App* c, SlurmArgs& a) {
   c->add_option("--sbatch-arg", a.sbatch_args,
                 "an extra '#SBATCH ARG' line in both scripts, e.g. --sbatch-arg=--time=02:00:00 (repeatable)")
       ->expected(1)
+      ->allow_extra_args(false)  // one value per --sbatch-arg: a STUDY after it stays the STUDY
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   c->add_flag("--submit", a.submit, "submit both scripts with sbatch (the second with --dependency=afterok) and print the job ids");
 }

@@ -148,6 +148,21 @@ TEST(CliSlurm, BadSlurmOptionsExitTwoWithOneLineAndWriteNothing) {
   fs::remove_all(dir);
 }
 
+// --sbatch-arg takes one value each time: `--sbatch-arg=--time=1 STUDY`
+// took STUDY as a second value and failed with "STUDY is required".
+TEST(CliSlurm, SbatchArgBeforeTheStudyFileTakesOneValueRegression) {
+  const fs::path dir = FreshDir("slurm_argorder");
+  const std::string study = WriteStudy(dir).string();
+  const CliResult r =
+      Exec("study slurm --sbatch-arg=--time=1 --sbatch-arg --mem=1G " + study + " --out " + (dir / "o").string() + " --tasks 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = SbatchLines(dir / "o" / "slurm" / "array.sbatch");
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_EQ(lines[lines.size() - 2], "--time=1");
+  EXPECT_EQ(lines.back(), "--mem=1G");
+  fs::remove_all(dir);
+}
+
 TEST(CliSlurm, SubmitWithoutSbatchIsOneLineExitOneAndWritesNothing) {
   const fs::path dir = FreshDir("slurm_nosbatch");
   const std::string study = WriteStudy(dir).string();
