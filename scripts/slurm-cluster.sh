@@ -46,12 +46,15 @@ cannot() {
   exit 77
 }
 
+# The number in a pid file (nothing when the daemon has just removed it).
+read_pid() { tr -dc '0-9' 2>/dev/null < "$1" || true; }
+
 # The pid in FILE if that process is alive, runs BINARY and is not a zombie
 # (PID 1 may reap late); else nothing.
 live_pid() {
   local file=$1 binary=$2 pid state
   [ -r "$file" ] || return 1
-  pid=$(tr -dc '0-9' < "$file")
+  pid=$(read_pid "$file")
   [ -n "$pid" ] || return 1
   [ "$(readlink "/proc/$pid/exe" 2>/dev/null)" = "$binary" ] || return 1
   state=$(sed 's/^.*) //' "/proc/$pid/stat" 2>/dev/null | cut -c1)
@@ -66,11 +69,30 @@ daemons() {
   echo "slurmd $dir/run/slurmd.pid $(readlink -f /usr/sbin/slurmd)"
 }
 
+# Jobs still queued or running (a test that failed half-way) are cancelled
+# first, so that no job step outlives the daemons; bounded, 10 s.
+cancel_jobs() {
+  live_pid "$dir/run/slurmctld.pid" "$(readlink -f /usr/sbin/slurmctld)" || return 0
+  [ -r "$conf" ] || return 0
+  local jobs i
+  jobs=$(timeout 5 squeue -h -o %F 2>/dev/null | sort -u | tr '\n' ' ')
+  [ -n "${jobs// /}" ] || return 0
+  echo "slurm-cluster: cancelling jobs $jobs" >&2
+  # shellcheck disable=SC2086
+  timeout 5 scancel $jobs 2>/dev/null || true
+  for ((i = 0; i < 100; i++)); do
+    [ -z "$(timeout 5 squeue -h -t PD,R,CG -o %i 2>/dev/null)" ] && return 0
+    sleep 0.1
+  done
+  echo "slurm-cluster: jobs still there after 10 s: $(timeout 5 squeue -h -o '%i %T' | tr '\n' ' ')" >&2
+}
+
 stop_cluster() {
   local name file binary pids=() pid
+  cancel_jobs
   while read -r name file binary; do
     if live_pid "$file" "$binary"; then
-      pid=$(tr -dc '0-9' < "$file")
+      pid=$(read_pid "$file")
       pids+=("$pid")
       kill -TERM "$pid" 2>/dev/null || true
     fi
@@ -86,7 +108,7 @@ stop_cluster() {
   done
   while read -r name file binary; do
     if live_pid "$file" "$binary"; then
-      pid=$(tr -dc '0-9' < "$file")
+      pid=$(read_pid "$file")
       echo "slurm-cluster: $name (pid $pid) ignored SIGTERM for 10 s: SIGKILL" >&2
       kill -KILL "$pid" 2>/dev/null || true
     fi
@@ -231,7 +253,7 @@ status_cluster() {
   local name file binary up=1
   while read -r name file binary; do
     if live_pid "$file" "$binary"; then
-      say "$name running (pid $(tr -dc '0-9' < "$file"))"
+      say "$name running (pid $(read_pid "$file"))"
     else
       say "$name not running"
       up=0
