@@ -1,7 +1,9 @@
 // `uavform compare`: two images, or two folders of images paired by relative
 // path, within a tolerance.
 
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <thread>
 
 #include "app/cli.hpp"
@@ -29,6 +31,32 @@ void AddToleranceOptions(CLI::App* c, render::CompareTolerance& tol) {
 }
 
 int DefaultJobs() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+void CheckReportFolder(const std::optional<std::string>& report, const std::vector<std::string>& compared) {
+  if (!report) return;
+  std::error_code ec;
+  const fs::path r = fs::weakly_canonical(fs::absolute(*report, ec), ec);
+  for (const std::string& c : compared) {
+    const fs::path d = fs::weakly_canonical(fs::absolute(c, ec), ec);
+    const auto [end, _] = std::mismatch(d.begin(), d.end(), r.begin(), r.end());
+    if (end == d.end()) {
+      throw BadInput("--report " + *report + ": inside the compared folder " + c +
+                     " (the report's images would be compared next time); give a folder elsewhere");
+    }
+  }
+  if (!fs::exists(r, ec)) return;
+  if (!fs::is_directory(r, ec)) throw BadInput("--report " + *report + ": exists and is not a folder");
+  bool empty = true;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(r, ec)) empty = false;
+  if (empty) return;
+  // An earlier report is replaced; anything else is the user's.
+  std::ifstream index(r / "index.html");
+  std::string head(512, '\0');
+  index.read(head.data(), static_cast<std::streamsize>(head.size()));
+  if (head.find(render::kReportGenerator) == std::string::npos) {
+    throw BadInput("--report " + *report + ": the folder holds other files than a uavform report; give a new or empty folder");
+  }
+}
 
 void WriteComparisonOutputs(const render::FolderComparison& cmp, const render::ReportText& text,
                             const std::optional<std::string>& report, const std::optional<std::string>& junit,
@@ -104,6 +132,7 @@ Command AddCompareCommand(CLI::App& app) {
               return CompareFiles(a->a, a->b, a->tol, a->diff);
             }
             if (a->diff) throw BadInput("--diff needs two files; for two folders use --report DIR");
+            CheckReportFolder(a->report, {a->a, a->b});
             render::FolderComparison cmp;
             try {
               cmp = render::CompareFolders(a->a, a->b, a->tol, a->jobs);

@@ -2,6 +2,7 @@
 
 #include "app/figures_command.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -18,7 +19,8 @@ figures::FiguresJob MakeFiguresJob(const std::string& formats, const std::option
   std::string f;
   while (std::getline(ss, f, ',')) {
     try {
-      job.formats.push_back(figures::ParseFormat(f));
+      const figures::Format fmt = figures::ParseFormat(f);
+      if (std::find(job.formats.begin(), job.formats.end(), fmt) == job.formats.end()) job.formats.push_back(fmt);
     } catch (const std::invalid_argument& e) {
       throw BadInput(std::string("--format: ") + e.what());
     }

@@ -29,8 +29,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code == 0 ? 0 : app::kExitBadInput;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // One line, like every other bad input.
+    std::fprintf(stderr, "uavform: error: %s (see uavform --help)\n", e.what());
+    return app::kExitBadInput;
   }
 
   try {

@@ -37,7 +37,11 @@ void PrintSummary(const Scenario& s, const SimulationResult& r, const fs::path& 
   } else {
     std::printf("  converged    never (max w stayed above %g m^2)\n", s.converged_w_m2);
   }
-  if (r.w_final_m2) std::printf("  w(%.0f s)     %s m^2\n", r.t_stop_s, Vec(*r.w_final_m2, 4).c_str());
+  if (r.w_final_m2) {
+    char label[32];
+    std::snprintf(label, sizeof label, "w(%g s)", r.t_stop_s);
+    std::printf("  %-12s %s m^2\n", label, Vec(*r.w_final_m2, 4).c_str());
+  }
   std::printf("  separation   min %.2f m at t = %.2f s\n", r.min_separation_m, r.min_separation_t_s);
   std::printf("  Algorithm 1  %d calls, %.1f iterations mean, %d max, %d unconverged\n", r.sng_calls,
               r.pi_iterations_mean, r.pi_iterations_max, r.pi_unconverged_calls);

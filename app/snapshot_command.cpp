@@ -1,3 +1,5 @@
+#include <charconv>
+#include <sstream>
 // `uavform snapshot`: stills of a run at chosen simulated times, compared
 // with a baseline folder (or, with --update, written into it).
 
@@ -30,7 +32,7 @@ constexpr double kTimeSlack_s = 1e-9;  // a time this far outside the run still 
 struct SnapshotArgs {
   RenderArgs render;
   std::string target, baseline;
-  std::vector<double> at;
+  std::optional<std::string> at;  ///< --at as given: comma-separated seconds
   std::optional<double> every;
   bool update = false;
   std::optional<std::string> report, junit, out;
@@ -71,6 +73,26 @@ Baseline CheckBaseline(const std::string& dir, bool update) {
   return b;
 }
 
+// --at: comma-separated seconds, every entry a whole, finite number.
+std::vector<double> ParseTimes(const std::string& at) {
+  std::vector<double> out;
+  size_t k = 0;
+  for (size_t from = 0;; ++k) {
+    const size_t comma = at.find(',', from);
+    const std::string item = at.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    double t = 0;
+    const char* end = item.data() + item.size();
+    const auto r = std::from_chars(item.data(), end, t);
+    if (item.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(t)) {
+      throw BadInput("--at: \"" + item + "\" (entry " + std::to_string(k + 1) + " of \"" + at +
+                     "\") is not a time in seconds; give finite numbers separated by commas, e.g. --at 0,10,30.5");
+    }
+    out.push_back(t);
+    if (comma == std::string::npos) return out;
+    from = comma + 1;
+  }
+}
+
 // The times of the stills: --at, --every, or the run's start, middle and end.
 std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) {
   const double t0 = run.t_begin_s, t1 = run.t_end_s;
@@ -78,10 +100,12 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
     return "the run spans " + render::FormatSnapshotTime(t0) + " to " + render::FormatSnapshotTime(t1) + " s";
   };
   std::vector<double> times;
-  if (!a.at.empty()) {
-    for (double t : a.at) {
-      if (!std::isfinite(t) || t < t0 - kTimeSlack_s || t > t1 + kTimeSlack_s) {
-        throw BadInput("--at " + render::FormatSnapshotTime(t) + ": outside the run (" + span() + ")");
+  if (a.at) {
+    for (double t : ParseTimes(*a.at)) {
+      if (t < t0 - kTimeSlack_s || t > t1 + kTimeSlack_s) {
+        char shown[32];
+        std::snprintf(shown, sizeof shown, "%g", t);
+        throw BadInput(std::string("--at ") + shown + ": outside the run (" + span() + ")");
       }
       times.push_back(t);
     }
@@ -100,7 +124,7 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
   for (double t : times) {
     const double named = std::stod(render::FormatSnapshotTime(t));
     for (double o : out) {
-      if (o == named && !a.at.empty()) {
+      if (o == named && a.at) {
         throw BadInput("--at: two times give the same image name t_" + render::FormatSnapshotTime(t) +
                        ".png (times are rounded to the microsecond)");
       }
@@ -216,6 +240,13 @@ int Update(const SnapshotArgs& a, const Baseline& old, const render::SnapshotMan
     }
     for (const std::string& n : render::ManifestNotes(old.manifest, now)) std::printf("  note         %s\n", n.c_str());
   }
+  // The report shows the baseline before the update: write it before the
+  // baseline's images are replaced or removed.
+  if (a.report && old.exists) {
+    const render::ReportText text{"uavform snapshot --update " + now.scene, "the baseline before the update", "this run",
+                                  render::ManifestNotes(old.manifest, now)};
+    WriteComparisonOutputs(cmp, text, a.report, std::nullopt, a.baseline);
+  }
   int added = 0, changed = 0, within = 0, unchanged = 0, removed = 0;
   std::vector<std::string> lines;
   for (const std::string& p : images) {
@@ -261,12 +292,7 @@ int Update(const SnapshotArgs& a, const Baseline& old, const render::SnapshotMan
                 a.baseline.c_str(), added, changed, within, unchanged, removed);
   }
   for (const std::string& l : lines) std::printf("%s\n", l.c_str());
-  if (a.report && old.exists) {
-    const render::ReportText text{"uavform snapshot --update " + now.scene, "the baseline before the update", "this run",
-                                  render::ManifestNotes(old.manifest, now)};
-    WriteComparisonOutputs(cmp, text, a.report, std::nullopt, a.baseline);
-    std::printf("  report       %s\n", (fs::path(*a.report) / "index.html").string().c_str());
-  }
+  if (a.report && old.exists) std::printf("  report       %s\n", (fs::path(*a.report) / "index.html").string().c_str());
   return 0;
 }
 
@@ -294,8 +320,10 @@ int Snapshot(const SnapshotArgs& a) {
   // Every option and the baseline are checked before a scene is simulated.
   render::RenderJob job = MakeJob(a.render);
   if (a.every && !(std::isfinite(*a.every) && *a.every > 0)) throw BadInput("--every: needs a time step > 0 s");
+  if (a.at) ParseTimes(*a.at);  // the syntax, before anything is simulated
   if (a.update && a.junit) throw BadInput("--junit: not with --update, which writes the baseline instead of testing it");
   const Baseline base = CheckBaseline(a.baseline, a.update);
+  CheckReportFolder(a.report, {a.baseline});
   fs::path run_dir;
   const int code = ToRunFolder(a.target, a.out, run_dir);
   if (code != 0 && code != kExitStoppedEarly) return code;
@@ -340,8 +368,7 @@ Command AddSnapshotCommand(CLI::App& app) {
       "exit 0 if all match, 1 if any differs or is missing, 2 for bad input or a missing baseline");
   c->add_option("TARGET", a->target, "a run folder holding trajectory.csv, or a scene file")->required();
   c->add_option("--baseline", a->baseline, "the baseline folder: <view>/t_<time>.png and snapshot.json")->required();
-  CLI::Option* at = c->add_option("--at", a->at, "simulated times in seconds, comma-separated (default: the run's start, middle and end)")
-                        ->delimiter(',');
+  CLI::Option* at = c->add_option("--at", a->at, "simulated times in seconds, comma-separated (default: the run's start, middle and end)");
   CLI::Option* every = c->add_option("--every", a->every, "a still every S simulated seconds from the run's start");
   at->excludes(every);
   c->add_flag("--update", a->update, "write (or replace) the baseline instead of comparing, and say what changed");

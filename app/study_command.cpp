@@ -1,5 +1,7 @@
 // `uavform study`: sweeps and Monte Carlo over a scene (docs/studies.md).
 
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <thread>
 
@@ -14,6 +16,9 @@ namespace fs = std::filesystem;
 
 namespace uavform::app {
 namespace {
+
+// "1 variant", "2 variants".
+std::string Count(long n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
 
 std::pair<int, int> ParseShard(const std::string& s) {
   const size_t slash = s.find('/');
@@ -59,7 +64,7 @@ Command AddStudyCommand(CLI::App& app) {
     std::string merge_dir;
     std::optional<long> merge_keep;
     std::string scene_dir;
-    long scene_index = -1;
+    std::string scene_index_text;
     std::optional<std::string> scene_out;
     std::string slurm_study;
     std::optional<std::string> slurm_out;
@@ -81,7 +86,7 @@ Command AddStudyCommand(CLI::App& app) {
   merge->add_option("--keep", a->merge_keep, "as for study (default: what the shards were run with)")->check(CLI::Range(0L, 10000L));
   CLI::App* scene = c->add_subcommand("scene", "Write the exact scene file of one variant (simulate reproduces its row)");
   scene->add_option("DIR", a->scene_dir, "study folder")->required();
-  scene->add_option("INDEX", a->scene_index, "variant index")->required()->check(CLI::NonNegativeNumber);
+  scene->add_option("INDEX", a->scene_index_text, "variant index, 0 to the study's count - 1")->required();
   scene->add_option("--out", a->scene_out, "write it here instead of standard output");
   CLI::App* slurm = c->add_subcommand("slurm", "Write Slurm scripts for the study (a job array of shards, then the merge); "
                                                 "--submit submits them; see docs/studies.md");
@@ -106,12 +111,15 @@ Command AddStudyCommand(CLI::App& app) {
             }
             if (scene->parsed()) {
               const study::StudySpec spec = study::LoadStudyFolder(a->scene_dir);
-              if (a->scene_index >= spec.variant_count()) {
-                throw BadInput("INDEX: the study has variants 0.." + std::to_string(spec.variant_count() - 1) + ", not " +
-                               std::to_string(a->scene_index));
+              const std::string& t = a->scene_index_text;
+              long index = -1;
+              const auto parsed = std::from_chars(t.data(), t.data() + t.size(), index);
+              if (t.empty() || parsed.ec != std::errc() || parsed.ptr != t.data() + t.size() || index < 0 ||
+                  index >= spec.variant_count()) {
+                throw BadInput("INDEX: the study has variants 0 to " + std::to_string(spec.variant_count() - 1) + ", not \"" + t + "\"");
               }
               const study::VariantMaker maker(spec);
-              const study::Variant v = maker.Make(a->scene_index);
+              const study::Variant v = maker.Make(index);
               if (a->scene_out) {
                 io::WriteFileAtomic(*a->scene_out, v.scene_toml, "study scene");
               } else {
@@ -129,10 +137,14 @@ Command AddStudyCommand(CLI::App& app) {
             o.resume = a->resume;
             o.keep = a->keep;
             o.command_line = CommandLine();
-            const int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency());
-            std::printf("uavform study %s: %ld variants (%ld grid points x %ld samples), shard %d/%d, %d threads\n",
-                        spec.name.c_str(), spec.variant_count(), spec.grid_points(), spec.samples, o.shard_index, o.shard_count,
-                        jobs);
+            const long in_shard = (spec.variant_count() - o.shard_index + o.shard_count - 1) / o.shard_count;
+            const long jobs = std::min<long>(o.jobs > 0 ? o.jobs : static_cast<long>(std::thread::hardware_concurrency()),
+                                             std::max(1L, in_shard));
+            std::printf("uavform study %s: %s (%s x %s), shard %d/%d, %s\n", spec.name.c_str(),
+                        Count(spec.variant_count(), "variant", "variants").c_str(),
+                        Count(spec.grid_points(), "grid point", "grid points").c_str(),
+                        Count(spec.samples, "sample", "samples").c_str(), o.shard_index, o.shard_count,
+                        Count(jobs, "thread", "threads").c_str());
             study::StudyRunReport rep;
             {
               ProgressBar bar("study " + spec.name, 1.0);

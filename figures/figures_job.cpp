@@ -18,13 +18,6 @@ FiguresReport RunFiguresJob(const FiguresJob& job) {
   const run::RunData run = run::LoadRunFolder(job.run_dir);
   std::optional<run::RunData> other;
   if (job.compare_dir) other = run::LoadRunFolder(*job.compare_dir);
-  // Both reports need summary.json; say so before anything is drawn.
-  if (run.summary_json.empty()) {
-    throw std::runtime_error(job.run_dir.string() + ": no summary.json; the report needs it");
-  }
-  if (other && other->summary_json.empty()) {
-    throw std::runtime_error(job.compare_dir->string() + ": no summary.json; the comparison report needs it");
-  }
   std::vector<Figure> figs = BuildFigures(run);
   if (other) figs = OverlayFigures(figs, BuildFigures(*other));
   const fs::path fig_dir = job.out_dir / "figures";

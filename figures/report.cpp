@@ -97,17 +97,44 @@ std::string ReproduceCommand(const json& s) {
 }
 
 // summary.json of a run, parsed; `needs` says what for when it is missing.
-json ParseSummary(const run::RunData& run, const char* needs) {
-  if (run.summary_json.empty()) throw std::runtime_error(std::string("the run folder has no summary.json; ") + needs);
+// summary.json of a run, parsed (the reader has checked its types), or an
+// empty object: every key is optional, and what a run folder does not
+// record is shown as "not recorded".
+json ParseSummary(const run::RunData& run) {
+  if (run.summary_json.empty()) return json::object();
   return json::parse(run.summary_json);
+}
+
+constexpr const char* kNotRecorded = "not recorded";
+
+// The value at a path of keys, or nullptr when any is missing.
+const json* At(const json& s, std::initializer_list<const char*> path) {
+  const json* j = &s;
+  for (const char* k : path) {
+    if (!j->is_object() || !j->contains(k)) return nullptr;
+    j = &(*j)[k];
+  }
+  return j;
+}
+
+std::optional<double> Number(const json& s, std::initializer_list<const char*> path) {
+  const json* j = At(s, path);
+  if (!j || !j->is_number()) return std::nullopt;
+  return j->get<double>();
+}
+
+std::string Text(const json& s, const char* key, const std::string& fallback = kNotRecorded) {
+  const json* j = At(s, {key});
+  return j && j->is_string() ? j->get<std::string>() : fallback;
 }
 
 // The paper's settings against this run's, where they differ.
 std::vector<std::array<std::string, 3>> Deviations(const json& s) {
   std::vector<std::array<std::string, 3>> out;
-  if (!s.contains("settings")) return out;
-  const json& g = s["settings"];
-  auto vec = [&](const char* k) { return SettingText(g[k]); };
+  const json* settings = At(s, {"settings"});
+  if (!settings) return out;
+  const json& g = *settings;
+  auto vec = [&](const char* k) { return g.contains(k) ? SettingText(g[k]) : std::string(kNotRecorded); };
   auto check = [&](const char* key, const std::string& paper, const std::string& ours) {
     if (paper != ours) out.push_back({key, paper, ours});
   };
@@ -115,11 +142,11 @@ std::vector<std::array<std::string, 3>> Deviations(const json& s) {
   check("R (leader, followers)", "[1, 1, 1], [1, 1, 1]", vec("r_leader") + ", " + vec("r_follower"));
   check("C", "[0.2, 0.2, 0.2]", vec("c"));
   check("D", "[0.4, 0.4, 0.4]", vec("d"));
-  check("weight scale on Q", "1", Fmt("%g", g["weight_scale"].get<double>()));
-  check("varsigma_1", "1e-05", Fmt("%g", g["tolerance"].get<double>()));
+  check("weight scale on Q", "1", vec("weight_scale"));
+  check("varsigma_1", "1e-05", vec("tolerance"));
+  const std::string limiter = Text(g, "limiter");
   check("command limiter", "none",
-        g["limiter"].get<std::string>() == "none" ? "none"
-                                                  : g["limiter"].get<std::string>() + ", " + Fmt("%g", g["dv_max_mps"].get<double>()) + " m/s");
+        limiter == "none" || limiter == kNotRecorded ? limiter : limiter + ", " + vec("dv_max_mps") + " m/s");
   check("K_p", "[100, 1, 10]", vec("kp"));
   check("K_d", "[30, 0.3, 3]", vec("kd"));
   check("actuator lag (s)", "none", vec("actuator_tau_s"));
@@ -129,36 +156,44 @@ std::vector<std::array<std::string, 3>> Deviations(const json& s) {
 
 std::vector<ReportRow> RowsAgainstPaper(const json& s, const run::RunData& run) {
   std::vector<ReportRow> rows;
-  rows.push_back({"leader", "s4", s.value("leader", "?"), s.value("leader", "") == "s4" ? "same" : "differs"});
-  std::string mapping;
-  for (auto it = s["assignment"].begin(); it != s["assignment"].end(); ++it) {
-    if (it.value().get<int>() == 0) continue;
-    mapping += (mapping.empty() ? "" : ", ") + it.key() + "→" + std::to_string(it.value().get<int>());
-  }
+  const std::string leader = Text(s, "leader");
+  rows.push_back({"leader", "s4", leader, leader == kNotRecorded ? "–" : (leader == "s4" ? "same" : "differs")});
   const std::string paper_map = "s1→2, s2→1, s3→6, s5→4, s6→5, s7→3";
-  rows.push_back({"assignment", paper_map, mapping, mapping == paper_map ? "same" : "differs"});
-  const double cost = s["assignment_cost_m"].get<double>(), opt = s["optimal_assignment_cost_m"].get<double>();
-  rows.push_back({"assignment cost (m)", "not printed (147.36 for its mapping)", Fmt("%.2f", cost) + " (optimum " + Fmt("%.2f", opt) + ")",
-                  Fmt("%+.2f", cost - 147.36)});
-  double w0[3];
-  for (int a = 0; a < 3; ++a) w0[a] = s["w0_m2"][a].get<double>();
-  double d0[3] = {w0[0] - kPaperW0[0], w0[1] - kPaperW0[1], w0[2] - kPaperW0[2]};
-  rows.push_back({"w(0) (m²)", Vec3(kPaperW0), Vec3(w0), Vec3(d0, "%+.2f")});
+  if (const json* a = At(s, {"assignment"}); a && a->is_object()) {
+    std::string mapping;
+    for (auto it = a->begin(); it != a->end(); ++it) {
+      if (it.value().get<int>() == 0) continue;
+      mapping += (mapping.empty() ? "" : ", ") + it.key() + "→" + std::to_string(it.value().get<int>());
+    }
+    rows.push_back({"assignment", paper_map, mapping, mapping == paper_map ? "same" : "differs"});
+  } else {
+    rows.push_back({"assignment", paper_map, kNotRecorded, "–"});
+  }
+  const auto cost = Number(s, {"assignment_cost_m"}), opt = Number(s, {"optimal_assignment_cost_m"});
+  rows.push_back({"assignment cost (m)", "not printed (147.36 for its mapping)",
+                  cost ? Fmt("%.2f", *cost) + (opt ? " (optimum " + Fmt("%.2f", *opt) + ")" : "") : kNotRecorded,
+                  cost ? Fmt("%+.2f", *cost - 147.36) : "–"});
+  if (const json* w = At(s, {"w0_m2"})) {
+    double w0[3];
+    for (int a = 0; a < 3; ++a) w0[a] = (*w)[a].get<double>();
+    double d0[3] = {w0[0] - kPaperW0[0], w0[1] - kPaperW0[1], w0[2] - kPaperW0[2]};
+    rows.push_back({"w(0) (m²)", Vec3(kPaperW0), Vec3(w0), Vec3(d0, "%+.2f")});
+  } else {
+    rows.push_back({"w(0) (m²)", Vec3(kPaperW0), kNotRecorded, "–"});
+  }
   // The paper's time is to max w <= 1 m^2; compare with it only at that
   // threshold, whatever varsigma_2 the scene used.
-  const double threshold = s.value("converged_w_m2", 1.0);
-  auto time_text = [](const json& v) { return v.is_null() ? std::string("never") : Fmt("%.2f", v.get<double>()); };
-  const json t1 = s.contains("t_converged_1m2_s") ? s["t_converged_1m2_s"]
-                                                   : (threshold == 1.0 ? s.value("t_converged_s", json()) : json("not recorded"));
-  if (t1.is_string()) {
-    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), "not recorded by this run", "–"});
-  } else {
-    rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), time_text(t1),
-                    t1.is_null() ? "–" : Fmt("%+.2f", t1.get<double>() - kPaperTConverged)});
-  }
+  const double threshold = Number(s, {"converged_w_m2"}).value_or(1.0);
+  auto time_text = [](const json* v) {
+    return !v ? std::string(kNotRecorded) : v->is_null() ? std::string("never") : Fmt("%.2f", v->get<double>());
+  };
+  const json* t1 = At(s, {"t_converged_1m2_s"});
+  if (!t1 && threshold == 1.0) t1 = At(s, {"t_converged_s"});
+  rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), time_text(t1),
+                  t1 && !t1->is_null() ? Fmt("%+.2f", t1->get<double>() - kPaperTConverged) : "–"});
   if (threshold != 1.0) {
     rows.push_back({"time to max w ≤ " + Fmt("%g", threshold) + " m² (s), this scene's ς2", "not printed",
-                    time_text(s.value("t_converged_s", json())), "–"});
+                    time_text(At(s, {"t_converged_s"})), "–"});
   }
   if (!run.w_t_s.empty() && run.w_t_s.back() >= 40.0) {
     const Eigen::Vector3d w40 = run::WAt(run, 40.0);
@@ -166,14 +201,15 @@ std::vector<ReportRow> RowsAgainstPaper(const json& s, const run::RunData& run) 
     double d[3] = {w[0] - kPaperW40[0], w[1] - kPaperW40[1], w[2] - kPaperW40[2]};
     rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), Vec3(w, "%.3f"), Vec3(d, "%+.3f")});
   } else {
-    rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), "run shorter than 40 s", "–"});
+    rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), run.w_t_s.empty() ? "no w.csv" : "run shorter than 40 s", "–"});
   }
+  const auto sep = Number(s, {"min_separation_m"}), sep_t = Number(s, {"min_separation_t_s"});
   rows.push_back({"minimum separation (m)", "not printed (\"no close contact\")",
-                  Fmt("%.2f", s["min_separation_m"].get<double>()) + " at t = " + Fmt("%.2f", s["min_separation_t_s"].get<double>()) + " s",
-                  "–"});
-  const double ta = s["trim"]["alpha_deg"].get<double>(), tt = s["trim"]["thrust_N"].get<double>();
+                  sep ? Fmt("%.2f", *sep) + (sep_t ? " at t = " + Fmt("%.2f", *sep_t) + " s" : "") : kNotRecorded, "–"});
+  const auto ta = Number(s, {"trim", "alpha_deg"}), tt = Number(s, {"trim", "thrust_N"});
   rows.push_back({"trim α (deg), T (N)", Fmt("%.3f", kPaperTrimAlphaDeg) + ", " + Fmt("%.1f", kPaperTrimThrustN),
-                  Fmt("%.3f", ta) + ", " + Fmt("%.2f", tt), Fmt("%+.3f", ta - kPaperTrimAlphaDeg) + ", " + Fmt("%+.1f", tt - kPaperTrimThrustN)});
+                  ta && tt ? Fmt("%.3f", *ta) + ", " + Fmt("%.2f", *tt) : kNotRecorded,
+                  ta && tt ? Fmt("%+.3f", *ta - kPaperTrimAlphaDeg) + ", " + Fmt("%+.1f", *tt - kPaperTrimThrustN) : "–"});
   return rows;
 }
 
@@ -193,12 +229,12 @@ std::vector<SettingDifference> SettingsDiff(const json& sa, const json& sb) {
 }  // namespace
 
 std::vector<ReportRow> CompareWithPaper(const run::RunData& run) {
-  return RowsAgainstPaper(ParseSummary(run, "the report needs it"), run);
+  return RowsAgainstPaper(ParseSummary(run), run);
 }
 
 void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
                  const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
-  const json s = ParseSummary(run, "the report needs it");
+  const json s = ParseSummary(run);
   const std::vector<ReportRow> rows = RowsAgainstPaper(s, run);
   const auto dev = Deviations(s);
   const std::string scene = s.value("scene", run.scene);
@@ -206,9 +242,11 @@ void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector
 
   std::ostringstream md;
   md << "# uavform run report: " << scene << "\n\n" << s.value("description", "") << "\n\n";
-  md << "Status: **" << s.value("status", "?") << "**";
-  if (!s.value("status_message", "").empty()) md << " (" << s["status_message"].get<std::string>() << ")";
-  md << "; simulated to " << Fmt("%.2f", s.value("t_stop_s", 0.0)) << " s in " << Fmt("%.2f", s.value("wall_time_s", 0.0)) << " s.\n\n";
+  md << "Status: **" << Text(s, "status") << "**";
+  if (!Text(s, "status_message", "").empty()) md << " (" << Text(s, "status_message") << ")";
+  if (const auto t = Number(s, {"t_stop_s"})) md << "; simulated to " << Fmt("%.2f", *t) << " s";
+  if (const auto w = Number(s, {"wall_time_s"})) md << " in " << Fmt("%.2f", *w) << " s";
+  md << ".\n\n";
   md << "## Settings that differ from the paper\n\n";
   if (dev.empty()) {
     md << "None of the compared settings differ.\n\n";
@@ -238,7 +276,7 @@ void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector
   std::ostringstream h;
   h << HtmlHead("uavform: " + scene);
   h << "<h1>uavform run report: " << Html(scene) << "</h1>\n<p>" << Html(s.value("description", "")) << "</p>\n";
-  h << "<p>Status: <b>" << Html(s.value("status", "?")) << "</b> " << Html(s.value("status_message", "")) << "</p>\n";
+  h << "<p>Status: <b>" << Html(Text(s, "status")) << "</b> " << Html(Text(s, "status_message", "")) << "</p>\n";
   h << "<h2>Settings that differ from the paper</h2>\n";
   if (dev.empty()) {
     h << "<p>None of the compared settings differ.</p>\n";
@@ -272,18 +310,18 @@ void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector
 }
 
 std::vector<SettingDifference> DifferingSettings(const run::RunData& a, const run::RunData& b) {
-  return SettingsDiff(ParseSummary(a, "comparing settings needs it"), ParseSummary(b, "comparing settings needs it"));
+  return SettingsDiff(ParseSummary(a), ParseSummary(b));
 }
 
 void WriteComparisonReport(const run::RunData& a, const fs::path& a_dir, const run::RunData& b,
                            const fs::path& b_dir, const fs::path& dir, const std::vector<std::string>& figure_files) {
-  const json sa = ParseSummary(a, "the comparison report needs it"), sb = ParseSummary(b, "the comparison report needs it");
+  const json sa = ParseSummary(a), sb = ParseSummary(b);
   const std::vector<ReportRow> ra = RowsAgainstPaper(sa, a), rb = RowsAgainstPaper(sb, b);
   const std::vector<SettingDifference> diff = SettingsDiff(sa, sb);
   const std::string name_a = sa.value("scene", a.scene), name_b = sb.value("scene", b.scene);
   auto status = [](const json& s) {
-    std::string st = s.value("status", "?");
-    if (!s.value("status_message", "").empty()) st += " (" + s["status_message"].get<std::string>() + ")";
+    std::string st = Text(s, "status");
+    if (!Text(s, "status_message", "").empty()) st += " (" + Text(s, "status_message") + ")";
     return st;
   };
 

@@ -108,6 +108,11 @@ std::string ManifestJson(const SnapshotManifest& m) {
   return j.dump(2) + "\n";
 }
 
+bool IsSnapshotImageName(const std::string& p) {
+  static const std::regex kName(R"((inertial|relative)/t_-?[0-9]+(\.[0-9]+)?\.png)");
+  return std::regex_match(p, kName);
+}
+
 SnapshotManifest ParseManifest(const std::string& text, const std::string& where) {
   try {
     const json j = json::parse(text);
@@ -128,6 +133,13 @@ SnapshotManifest ParseManifest(const std::string& text, const std::string& where
     m.scene = j.at("input").at("scene").get<std::string>();
     m.trajectory_fnv1a64 = j.at("input").at("trajectory_fnv1a64").get<std::string>();
     m.images = j.at("images").get<std::vector<std::string>>();
+    // The list names files to replace or remove: only snapshot image names
+    // inside the folder ("<view>/t_<time>.png"), never a path elsewhere.
+    for (const std::string& img : m.images) {
+      if (!IsSnapshotImageName(img)) {
+        throw ManifestError(where + ": images: \"" + img + "\" is not a snapshot image name (<view>/t_<time>.png)");
+      }
+    }
     return m;
   } catch (const json::exception& e) {
     throw ManifestError(where + ": not a uavform snapshot.json: " + e.what());

@@ -50,6 +50,10 @@ struct SnapshotManifest {
   std::vector<std::string> images; ///< relative paths, "inertial/t_30.png"
 };
 
+/// True for the names snapshot images have: "<view>/t_<time>.png" with
+/// view inertial or relative and time digits with an optional fraction.
+bool IsSnapshotImageName(const std::string& path);
+
 /// The document, pretty-printed, ending in a newline.
 std::string ManifestJson(const SnapshotManifest& m);
 /// Parses a document ManifestJson wrote. where names the file in errors:

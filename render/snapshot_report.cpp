@@ -111,7 +111,7 @@ std::optional<PixelBox> Zoom(const ImagePair& p) {
 
 std::string ReportHtml(const FolderComparison& c, const ReportText& text) {
   std::ostringstream h;
-  h << "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+  h << "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n" << kReportGenerator << "\n"
     << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
     << "<title>" << EscapeMarkup(text.title) << ": " << Headline(c) << "</title>\n"
     << "<style>\n"

@@ -55,6 +55,10 @@ std::string ReportHtml(const FolderComparison& c, const ReportText& text);
 /// std::runtime_error naming the file that cannot be written or read.
 void WriteHtmlReport(const std::filesystem::path& dir, const FolderComparison& c, const ReportText& text);
 
+/// The generator line at the top of every report's index.html (how a later
+/// run knows a folder holds an earlier report it may replace).
+inline constexpr const char* kReportGenerator = "<meta name=\"generator\" content=\"uavform image report\">";
+
 /// The JUnit XML document (pure). suite names the <testsuite> and is every
 /// case's classname (GitLab shows the classname as the suite); each case is
 /// named by its image path. report_dir: the HTML report's folder as the user

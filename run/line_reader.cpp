@@ -4,6 +4,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "run/run_error.hpp"
+
 namespace uavform::run {
 
 namespace {
@@ -13,10 +15,10 @@ constexpr size_t kBlockBytes = 1 << 20;
 LineReader::LineReader(const std::filesystem::path& path) : path_(path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) {
-    throw std::runtime_error(path.string() + ": cannot read: it is a folder, not a file");
+    throw RunFolderError(path.string() + ": cannot read: it is a folder, not a file");
   }
   file_ = std::fopen(path.c_str(), "rb");
-  if (!file_) throw std::runtime_error(path.string() + ": cannot read: " + std::strerror(errno));
+  if (!file_) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
   buf_.resize(kBlockBytes);
 }
 
@@ -34,7 +36,7 @@ bool LineReader::Fill() {
   if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);  // a line longer than the buffer
   const size_t n = std::fread(buf_.data() + end_, 1, buf_.size() - end_, file_);
   if (n == 0) {
-    if (std::ferror(file_)) throw std::runtime_error(path_.string() + ": cannot read: " + std::strerror(errno));
+    if (std::ferror(file_)) throw RunFolderError(path_.string() + ": cannot read: " + std::strerror(errno));
     eof_ = true;
     return false;
   }

@@ -12,7 +12,7 @@ namespace uavform::run {
 
 class LineReader {
  public:
-  /// Throws std::runtime_error "FILE: cannot read: <reason>".
+  /// Throws RunFolderError "FILE: cannot read: <reason>".
   explicit LineReader(const std::filesystem::path& path);
   ~LineReader();
   LineReader(const LineReader&) = delete;

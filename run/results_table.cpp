@@ -102,7 +102,8 @@ void AppendResultRow(std::string& out, const VariantRow& r) {
   }
   out += ',';
   AppendText(out, r.status);
-  out += r.converged ? ",1," : ",0,";
+  // An invalid variant has no outcomes, not even "did not converge".
+  out += r.status == "invalid" ? ",," : (r.converged ? ",1," : ",0,");
   AppendOptional(out, r.t_converged_s);
   for (const auto* v : {&r.w_final_max_m2, &r.min_separation_m, &r.min_separation_t_s, &r.input_saturation_fraction,
                         &r.assignment_cost_m, &r.optimal_assignment_cost_m}) {
@@ -166,7 +167,10 @@ ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
       Fail(csv, ln, "status", "\"" + r.status + "\" is not completed, envelope_exit, integrator_failure or invalid");
     }
     const std::string conv = f[c++];
-    if (conv != "0" && conv != "1") Fail(csv, ln, "converged", "expected 0 or 1, got \"" + conv + "\"");
+    if (r.status == "invalid" ? !conv.empty() : (conv != "0" && conv != "1")) {
+      Fail(csv, ln, "converged", r.status == "invalid" ? "must be empty for an invalid variant, got \"" + conv + "\""
+                                                         : "expected 0 or 1, got \"" + conv + "\"");
+    }
     r.converged = conv == "1";
     r.t_converged_s = number("t_converged_s");
     r.w_final_max_m2 = number("w_final_max_m2");

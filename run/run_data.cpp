@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -50,6 +51,7 @@ struct Header {
 Header ReadHeader(LineReader& in, const fs::path& f) {
   std::string_view line;
   if (!in.Next(line)) Fail(f, 1, "header", "the file is empty");
+  if (line.substr(0, 3) == "\xEF\xBB\xBF") line.remove_prefix(3);  // a UTF-8 byte-order mark (spreadsheets write one)
   Header h;
   size_t start = 0;
   for (;;) {
@@ -128,6 +130,14 @@ size_t Fields(std::string_view line, std::vector<std::string_view>& out, size_t 
                                 (unterminated ? " (truncated file?)" : ""));
   }
   return n;
+}
+
+// A text field written with CSV quotes by another program ("s1").
+std::string_view Unquoted(std::string_view s) {
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"' && s.substr(1, s.size() - 2).find('"') == std::string_view::npos) {
+    return s.substr(1, s.size() - 2);
+  }
+  return s;
 }
 
 bool ValidId(std::string_view id) {
@@ -223,7 +233,24 @@ const KeyRule kSummaryRules[] = {
     {"airframe.cg_fraction", Kind::kNumber, 0, 1},
     {"scene_source", Kind::kString},
     {"settings", Kind::kObject},
-    {"t_end_s", Kind::kNumber, -kMaxAbsTime_s, kMaxAbsTime_s},
+    {"settings.q_leader", Kind::kVec3},
+    {"settings.r_leader", Kind::kVec3},
+    {"settings.q_follower", Kind::kVec3},
+    {"settings.r_follower", Kind::kVec3},
+    {"settings.c", Kind::kVec3},
+    {"settings.d", Kind::kVec3},
+    {"settings.weight_scale", Kind::kNumber},
+    {"settings.chi0", Kind::kVec3},
+    {"settings.tolerance", Kind::kNumber},
+    {"settings.max_iterations", Kind::kInteger, 0, 1e15},
+    {"settings.limiter", Kind::kString},
+    {"settings.dv_max_mps", Kind::kNumber},
+    {"settings.kp", Kind::kVec3},
+    {"settings.kd", Kind::kVec3},
+    {"settings.actuator_tau_s", Kind::kVec3},
+    {"settings.altitude_m", Kind::kNumber},
+    {"settings.cruise_velocity_mps", Kind::kVec3},
+    {"t_end_s", Kind::kNumber, 0, kMaxAbsTime_s},
     {"control_rate_hz", Kind::kNumber, 0, 1e9},
     {"output_rate_hz", Kind::kNumber, 0, 1e9},
     {"wall_time_s", Kind::kNumber, 0, 1e12},
@@ -338,8 +365,10 @@ void CheckSummary(const nlohmann::json& j, const std::string& text, const fs::pa
 Eigen::Vector3d Vec3(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 
 void ReadSummary(const fs::path& path, RunData& run) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw RunFolderError(path.string() + ": cannot read: it is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
+  if (!in) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
   std::stringstream text;
   text << in.rdbuf();
   std::string s = text.str();
@@ -354,6 +383,36 @@ void ReadSummary(const fs::path& path, RunData& run) {
     Fail(path, line, "summary", colon == std::string::npos ? why : "JSON " + why.substr(colon));
   }
   CheckSummary(j, s, path);
+  // What summary.json says of the formation must be what trajectory.csv shows.
+  if (j.contains("status")) {
+    const std::string st = j["status"];
+    if (st != "completed" && st != "envelope_exit" && st != "integrator_failure") {
+      Fail(path, LineOfKey(s, "status"), "status", "\"" + st + "\" is not completed, envelope_exit or integrator_failure");
+    }
+  }
+  if (j.contains("leader")) {
+    const std::string& csv_leader = run.uavs[run.leader_index()].id;
+    if (j["leader"] != csv_leader) {
+      Fail(path, LineOfKey(s, "leader"), "leader",
+           "\"" + j["leader"].get<std::string>() + "\", but the leader in trajectory.csv is " + csv_leader);
+    }
+  }
+  for (const char* key : {"assignment", "optimal_assignment"}) {
+    if (!j.contains(key)) continue;
+    for (auto it = j[key].begin(); it != j[key].end(); ++it) {
+      const bool known = std::any_of(run.uavs.begin(), run.uavs.end(), [&](const UavTrack& t) { return t.id == it.key(); });
+      if (!known) Fail(path, LineOfKey(s, key), key, "UAV " + it.key() + " is not in trajectory.csv");
+    }
+  }
+  if (j.contains("assignment")) {
+    for (const UavTrack& t : run.uavs) {
+      if (j["assignment"].contains(t.id) && j["assignment"][t.id].get<long long>() != t.slot) {
+        Fail(path, LineOfKey(s, "assignment"), "assignment",
+             "UAV " + t.id + " has slot " + std::to_string(j["assignment"][t.id].get<long long>()) + ", but slot " +
+                 std::to_string(t.slot) + " in trajectory.csv");
+      }
+    }
+  }
   run.scene = j.value("scene", run.scene);
   if (j.contains("slots_m")) {
     for (const auto& d : j["slots_m"]) run.slots_m.push_back(Vec3(d));
@@ -457,9 +516,9 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
     const Row row(csv, lineno, f.data());
     TrackSample s;
     s.t_s = row.Number(kTrajT, "t_s", -kMaxAbsTime_s, kMaxAbsTime_s);
-    const std::string_view id = row.Text(kTrajUav);
+    const std::string_view id = Unquoted(row.Text(kTrajUav));
     if (!ValidId(id)) Fail(csv, lineno, "uav", Shown(id) + " is not a UAV id (1 to 64 printable characters)");
-    const std::string_view role = row.Text(kTrajRole);
+    const std::string_view role = Unquoted(row.Text(kTrajRole));
     if (role != "leader" && role != "follower") Fail(csv, lineno, "role", "expected leader or follower, got " + Shown(role));
     const bool leader = role == "leader";
     const int slot = static_cast<int>(row.Integer(kTrajSlot, "slot", 0, 1000000));

@@ -19,14 +19,9 @@
 #include <string>
 #include <vector>
 
-namespace uavform::run {
+#include "run/run_error.hpp"
 
-/// A mistake in a run folder (bad input: the CLI exits 2). what() is one
-/// line, "FILE:LINE: COLUMN: reason" (LINE 0 when the file as a whole is at fault).
-class RunFolderError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace uavform::run {
 
 /// One UAV at one instant (SI, inertial frame, z up).
 struct TrackSample {

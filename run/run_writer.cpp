@@ -50,6 +50,7 @@ RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs,
     if (u.id.empty() || u.id.size() > 64) throw std::invalid_argument(who_ + ": UAV id \"" + u.id + "\" is not 1 to 64 characters");
   }
   std::error_code ec;
+  created_dir_ = !fs::exists(dir_, ec);
   fs::create_directories(dir_, ec);
   if (ec) throw std::runtime_error(who_ + ": cannot create output folder " + dir_.string() + ": " + ec.message());
   traj_ = std::make_unique<io::StreamingFile>(dir_ / kTrajectoryFile, who_);
@@ -100,6 +101,12 @@ RunFolderWriter::~RunFolderWriter() {
   }
   worker_->cv.notify_all();
   if (worker_->thread.joinable()) worker_->thread.join();
+  if (!committed_) {
+    traj_.reset();  // removes the temporaries
+    w_.reset();
+    std::error_code ec;
+    if (created_dir_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
+  }
 }
 
 void RunFolderWriter::Append(double t_s, std::span<const TrackSample> per_uav, const WSample& ws) {
@@ -199,6 +206,7 @@ void RunFolderWriter::Commit(const std::string& summary_json) {
   std::error_code ec;
   fs::remove(dir_ / kSummaryFile, ec);
   if (ec) throw std::runtime_error(who_ + ": cannot remove the old " + (dir_ / kSummaryFile).string() + ": " + ec.message());
+  committed_ = true;
   traj_->Commit();
   w_->Commit();
   summary.Commit();

@@ -67,6 +67,8 @@ class RunFolderWriter {
   std::unique_ptr<Batch> current_;
   std::unique_ptr<Worker> worker_;
   long rows_ = 0;
+  bool created_dir_ = false;  ///< the folder did not exist: an abandoned writer removes it if empty
+  bool committed_ = false;
 };
 
 /// Writes a whole run held in memory (tests, converters from other tools):

@@ -331,6 +331,8 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   const std::string hash = StudyHash(spec);
   const VariantMaker maker(spec);
   std::error_code ec;
+  // Until this merge is complete the folder is not a merged study.
+  fs::remove(dir / "study.json", ec);
   // Every shard file of this study, whatever the sharding that made it.
   std::map<long, run::VariantRow> rows;
   std::map<long, std::string> timings;
@@ -359,9 +361,27 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
     if (!fs::exists(csv, ec)) continue;
     const run::ResultsTable t = run::ReadResults(csv, true);
     if (t.varied_columns != maker.columns()) throw StudyError(csv.string() + ": its columns are not this study's");
-    for (const auto& r : t.rows) {
-      if (r.index >= spec.variant_count()) throw StudyError(csv.string() + ": variant " + std::to_string(r.index) + " is not in the study");
-      rows.emplace(r.index, r);
+    for (size_t k = 0; k < t.rows.size(); ++k) {
+      const run::VariantRow& r = t.rows[k];
+      const std::string at = csv.string() + ":" + std::to_string(k + 2) + ": index: ";
+      if (r.index >= spec.variant_count()) {
+        throw StudyError(at + "variant " + std::to_string(r.index) + " is not in the study (it has " +
+                         std::to_string(spec.variant_count()) + ")");
+      }
+      // The row must be of this study: its varied values are the variant's.
+      const Variant v = maker.Make(r.index);
+      if (v.varied.size() != r.varied.size() ||
+          !std::equal(v.varied.begin(), v.varied.end(), r.varied.begin(),
+                      [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; })) {
+        throw StudyError(at + "variant " + std::to_string(r.index) + "'s varied values are not this study's (a shard of another study?)");
+      }
+      const auto [it, fresh] = rows.emplace(r.index, r);
+      if (!fresh) {
+        std::string a, b;
+        run::AppendResultRow(a, it->second);
+        run::AppendResultRow(b, r);
+        if (a != b) throw StudyError(at + "variant " + std::to_string(r.index) + " has two different results in the shards");
+      }
     }
     const fs::path tcsv = meta.parent_path() / (meta.stem().string() + ".timings.csv");
     if (fs::exists(tcsv, ec)) {
@@ -432,7 +452,6 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
                      {"statuses", a.statuses}};
   j["kept"] = rep.kept;
   // results.csv last but one, study.json last: its presence marks a merged study.
-  fs::remove(dir / "study.json", ec);
   run::WriteResults(dir / "results.csv", rep.table);
   io::WriteFileAtomic(dir / "study.json", j.dump(2) + "\n", "MergeStudy()");
   return rep;

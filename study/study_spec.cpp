@@ -371,7 +371,9 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
   long double count = s.samples;
   for (const GridAxis& g : s.grid) count *= static_cast<long double>(g.values.size());
   if (count > kMaxVariants) {
-    r.Fail(1, "samples", "the study has " + Num(static_cast<double>(count)) + " variants; at most " + std::to_string(kMaxVariants));
+    const toml::node* n = root.get("samples");
+    r.Fail(n ? LineOf(*n) : 1, "samples",
+           "the study has " + Num(static_cast<double>(count)) + " variants (samples x grid points); at most " + std::to_string(kMaxVariants));
   }
   if (s.random.empty() && !s.cloud && s.samples > 1) {
     const toml::node* n = root.get("samples");

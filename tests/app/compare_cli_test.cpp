@@ -156,5 +156,27 @@ TEST(CompareCli, FoldersWithoutImagesAreBadInput) {
   fs::remove_all(root);
 }
 
+// --report overwrote any folder's index.html (and removed files named like
+// its images), and a report inside A was compared as images next time.
+TEST(CompareCli, ReportIntoAnotherFolderIsRefusedRegression) {
+  const Folders f = Make("cmp_report_guard");
+  const fs::path site = f.root / "mysite";
+  fs::create_directories(site);
+  std::ofstream(site / "index.html") << "<h1>my site</h1>";
+  CliResult r = Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + site.string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: --report " + site.string() +
+                       ": the folder holds other files than a uavform report; give a new or empty folder\n");
+  EXPECT_EQ(Slurp(site / "index.html"), "<h1>my site</h1>");
+  r = Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + (f.a / "rep").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: --report " + (f.a / "rep").string() + ": inside the compared folder " + f.a.string() +
+                       " (the report's images would be compared next time); give a folder elsewhere\n");
+  // A report folder is replaced by the next report.
+  const fs::path rep = f.root / "rep";
+  EXPECT_EQ(Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + rep.string()).status, 1);
+  EXPECT_EQ(Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + rep.string()).status, 1);
+}
+
 }  // namespace
 }  // namespace uavform::test

@@ -197,5 +197,48 @@ TEST_F(SnapshotCli, BadTimesAndOptionsAreBadInput) {
   EXPECT_TRUE(Contains(r.out, "  snapshot     8 images at t = 0, 20, 40, 60 s, 320x180")) << r.out;
 }
 
+// A snapshot.json left in the output folder listed "../../precious.txt": the
+// next snapshot removed it, and any other file the list named.
+TEST_F(SnapshotCli, AListedImageOutsideTheFolderIsNeverRemovedRegression) {
+  const fs::path base = root_ / "base";
+  ASSERT_EQ(Snap(base, "--update --at 0").status, 0);
+  ASSERT_EQ(Snap(base, "--at 0").status, 0);
+  std::ofstream(root_ / "precious.txt") << "precious";
+  const fs::path manifest = root_ / "out" / "snapshot" / "snapshot.json";
+  std::string text = Slurp(manifest);
+  const size_t at = text.find("\"images\": [");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 11, "\"../../precious.txt\", \"" + (root_ / "precious.txt").string() + "\", ");
+  std::ofstream(manifest) << text;
+  EXPECT_EQ(Snap(base, "--at 0").status, 0);
+  EXPECT_TRUE(fs::exists(root_ / "precious.txt"));
+}
+
+// --update --report wrote the report after removing the baseline's images
+// it shows: "cannot copy ...: No such file or directory", exit 1.
+TEST_F(SnapshotCli, UpdateWithAReportAfterImagesAreRemovedRegression) {
+  const fs::path base = root_ / "base";
+  ASSERT_EQ(Snap(base, "--update --view inertial").status, 0);
+  const CliResult r = Snap(base, "--update --view inertial --at 0 --report " + (root_ / "rep").string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(Contains(r.out, "  removed      inertial/t_30.png")) << r.out;
+  EXPECT_TRUE(fs::exists(root_ / "rep" / "index.html"));
+  EXPECT_FALSE(fs::exists(base / "inertial" / "t_30.png"));
+}
+
+// --at nan, inf or 1e300 said "--at -9223372036854.775808: outside the run";
+// "" was taken as 0 and "1,,2" dropped the empty entry.
+TEST_F(SnapshotCli, BadAtValuesAreNamedAsGivenRegression) {
+  const fs::path base = root_ / "base";
+  ASSERT_EQ(Snap(base, "--update --at 0").status, 0);
+  for (const std::string at : {"nan", "inf", "", "1,,2", "0,1,", "3s"}) {
+    const CliResult r = Snap(base, "--at '" + at + "'");
+    EXPECT_EQ(r.status, 2) << at;
+    EXPECT_TRUE(Contains(r.err, "is not a time in seconds; give finite numbers separated by commas, e.g. --at 0,10,30.5")) << r.err;
+  }
+  const CliResult big = Snap(base, "--at 1e300");
+  EXPECT_EQ(big.err, "uavform: error: --at 1e+300: outside the run (the run spans 0 to 60 s)\n");
+}
+
 }  // namespace
 }  // namespace uavform::test

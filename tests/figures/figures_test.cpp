@@ -358,8 +358,11 @@ TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
   EXPECT_EQ(d[2].key, "limiter");
   EXPECT_EQ(d[2].a, "tanh");
   EXPECT_EQ(d[1].a, "[1, 2, 3]");
+  // A run without summary.json has no settings: every key of the other differs.
   run::RunData empty;
-  EXPECT_THROW(DifferingSettings(a, empty), std::runtime_error);
+  const auto e = DifferingSettings(a, empty);
+  ASSERT_EQ(e.size(), 3u);
+  EXPECT_EQ(e[0].b, "(not set)");
 }
 
 TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {

@@ -140,5 +140,31 @@ TEST(Report, StillsAndVideosAreFoundInTheRunFolderRegression) {
   fs::remove_all(root);
 }
 
+// figures on a run folder whose summary.json lacks keys said
+// "[json.exception.type_error.302] type must be number, but is number" (exit
+// 1), and refused a folder without summary.json although it is optional.
+TEST(Report, ARunFolderWithoutSummaryKeysGetsAReportRegression) {
+  const fs::path dir = Fresh("nokeys");
+  SimulateToFolder(dir, Paper(1.0));
+  FiguresJob job;
+  job.run_dir = job.out_dir = dir;
+  job.formats = {Format::kSvg};
+  for (const char* summary : std::vector<const char*>{"{}", nullptr}) {
+    if (summary) {
+      std::ofstream(dir / "summary.json") << summary;
+    } else {
+      fs::remove(dir / "summary.json");
+    }
+    EXPECT_NO_THROW(RunFiguresJob(job)) << (summary ? summary : "no summary.json");
+    const auto by = Rows(dir);
+    EXPECT_EQ(by.at("leader").run, "not recorded");
+    EXPECT_EQ(by.at("w(0) (m²)").run, "not recorded");
+    EXPECT_EQ(by.at("trim α (deg), T (N)").run, "not recorded");
+    EXPECT_NE(Slurp(dir / "report.md").find("| assignment cost (m) | not printed (147.36 for its mapping) | not recorded | – |"),
+              std::string::npos);
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace uavform::figures

@@ -107,5 +107,14 @@ TEST(SnapshotManifest, FileHashIsFnv1a64) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(SnapshotManifest, OnlySnapshotImageNamesAreListedRegression) {
+  EXPECT_TRUE(IsSnapshotImageName("inertial/t_0.png"));
+  EXPECT_TRUE(IsSnapshotImageName("relative/t_30.500000.png"));
+  EXPECT_FALSE(IsSnapshotImageName("../../precious.txt"));
+  EXPECT_FALSE(IsSnapshotImageName("/etc/passwd"));
+  EXPECT_FALSE(IsSnapshotImageName("inertial/../t_0.png"));
+  EXPECT_FALSE(IsSnapshotImageName("inertial/t_0.png/x"));
+}
+
 }  // namespace
 }  // namespace uavform::render

@@ -177,5 +177,41 @@ TEST(RunData, AFolderGivenAsAFileIsNamedAsSuch) {
   std::filesystem::remove_all(dir);
 }
 
+// A review found summary.json values accepted that contradict the run.
+TEST(RunData, SummaryMustAgreeWithTheTrajectoryRegression) {
+  const auto dir = test::FreshDir("agree");
+  Write(dir / "trajectory.csv", kHeader + TwoUavRows());
+  const std::string js = (dir / "summary.json").string();
+  struct Case {
+    std::string text, error;
+  } cases[] = {
+      {"{\"status\": \"weird\"}", js + ":1: status: \"weird\" is not completed, envelope_exit or integrator_failure"},
+      {"{\"leader\": \"b\"}", js + ":1: leader: \"b\", but the leader in trajectory.csv is a"},
+      {"{\"assignment\": {\"zz\": 1}}", js + ":1: assignment: UAV zz is not in trajectory.csv"},
+      {"{\"assignment\": {\"a\": 0, \"b\": 2}}", js + ":1: assignment: UAV b has slot 2, but slot 1 in trajectory.csv"},
+      {"{\"t_end_s\": -5}", js + ":1: t_end_s: -5 is outside [0, 1e+09]"},
+      {"{\"settings\": {\"weight_scale\": \"str\"}}", js + ":1: settings.weight_scale: expected a number, got a string"},
+  };
+  for (const Case& c : cases) {
+    Write(dir / "summary.json", c.text);
+    EXPECT_EQ(ErrorOf(dir), c.error) << c.text;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Files from spreadsheets and other programs: a UTF-8 byte-order mark, and
+// CSV quotes around text fields, were refused with confusing messages.
+TEST(RunData, ByteOrderMarkAndQuotedTextAreReadRegression) {
+  const auto dir = test::FreshDir("bom");
+  Write(dir / "trajectory.csv", "\xEF\xBB\xBF" + kHeader +
+                                    "0,\"a\",\"leader\",0,0,0,500,30,0,0,70,0.09,0\n0,\"b\",follower,1,-10,10,500,30,0,0.1,70,0.09,0.2\n");
+  const RunData r = LoadRunFolder(dir);
+  ASSERT_EQ(r.uavs.size(), 2u);
+  EXPECT_EQ(r.uavs[0].id, "a");
+  EXPECT_TRUE(r.uavs[0].leader);
+  EXPECT_EQ(r.uavs[1].id, "b");
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace uavform::run

@@ -287,9 +287,59 @@ TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
       ++invalid;
       EXPECT_EQ(r.message.rfind("game.", 0), 0u) << r.message;
       EXPECT_FALSE(r.t_converged_s || r.min_separation_m);
+      EXPECT_FALSE(r.converged);
     }
   }
   EXPECT_GT(invalid, 0);
+  // An invalid variant's outcomes are empty, "converged" too.
+  const std::string csv = Slurp(d / "k" / "results.csv");
+  EXPECT_NE(csv.find(",invalid,,,"), std::string::npos) << csv;
+  EXPECT_EQ(csv.find(",invalid,0,"), std::string::npos) << csv;
+  fs::remove_all(d);
+}
+
+// A review merged shards that disagreed (a row edited in one of two shard
+// files covering the same variant) and rows copied from another study's
+// shard, both with exit 0.
+TEST(Study, MergeRefusesConflictingOrForeignRowsRegression) {
+  const fs::path d = Fresh("foreign");
+  const StudySpec s = Study(d, kStudy);
+  StudyRunOptions o;
+  o.out_dir = d / "m";
+  RunStudy(s, o);  // 0-of-1 covers everything
+  for (int k = 0; k < 3; ++k) {
+    o.shard_index = k;
+    o.shard_count = 3;
+    RunStudy(s, o);
+  }
+  EXPECT_NO_THROW(MergeStudy(d / "m"));  // duplicates that agree are fine
+  const fs::path shard = d / "m" / "shards" / "1-of-3.csv";
+  const std::string good = Slurp(shard);
+  std::string edited = good;
+  const size_t at = edited.find(",completed,");
+  ASSERT_NE(at, std::string::npos);
+  edited.replace(at, 11, ",envelope_exit,");
+  std::ofstream(shard) << edited;
+  try {
+    MergeStudy(d / "m");
+    ADD_FAILURE() << "merged two different results of one variant";
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("has two different results in the shards"), std::string::npos) << e.what();
+  }
+  // Rows of another study (seed 8) under this study's shard description.
+  const StudySpec other = Study(d, std::string(kStudy).replace(kStudy.find("seed = 7"), 8, "seed = 8"));
+  StudyRunOptions oo;
+  oo.out_dir = d / "other";
+  oo.shard_index = 1;
+  oo.shard_count = 3;
+  RunStudy(other, oo);
+  fs::copy_file(d / "other" / "shards" / "1-of-3.csv", shard, fs::copy_options::overwrite_existing);
+  try {
+    MergeStudy(d / "m");
+    ADD_FAILURE() << "merged another study's rows";
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("varied values are not this study's"), std::string::npos) << e.what();
+  }
   fs::remove_all(d);
 }
 
