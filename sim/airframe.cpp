@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "sim/units.hpp"
 
@@ -51,45 +52,128 @@ UavStateRate Dynamics(const UavState& s, const UavInput& u, const Airframe& a, c
   return r;
 }
 
-Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
-  if (!(V_mps > 0.0)) {
+namespace {
+
+void RequireFinite(const char* name, double v) {
+  if (!std::isfinite(v)) {
     std::ostringstream msg;
-    msg << "SolveTrim(): cruise speed must be positive, got " << V_mps << " m/s";
+    msg << "SolveTrim(): " << name << " must be finite, got " << v;
     throw std::invalid_argument(msg.str());
   }
-  const double m = a.mass_kg, g = env.gravity_mps2;
+}
+void RequirePositive(const char* name, double v) {
+  if (!(std::isfinite(v) && v > 0.0)) {
+    std::ostringstream msg;
+    msg << "SolveTrim(): " << name << " must be finite and positive, got " << v;
+    throw std::invalid_argument(msg.str());
+  }
+}
+void RequireNonNegative(const char* name, double v) {
+  if (!(std::isfinite(v) && v >= 0.0)) {
+    std::ostringstream msg;
+    msg << "SolveTrim(): " << name << " must be finite and not negative, got " << v;
+    throw std::invalid_argument(msg.str());
+  }
+}
+
+std::string Short(double v, int digits) {
+  std::ostringstream s;
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
+  RequirePositive("V_mps", V_mps);
+  RequirePositive("mass_kg", a.mass_kg);
+  RequirePositive("wing_area_m2", a.wing_area_m2);
+  RequireFinite("cl0", a.cl0);
+  RequirePositive("cl_alpha_per_rad", a.cl_alpha_per_rad);
+  RequireNonNegative("cd0", a.cd0);
+  RequireNonNegative("k_induced", a.k_induced);
+  RequirePositive("density_kgpm3", env.density_kgpm3);
+  RequirePositive("gravity_mps2", env.gravity_mps2);
+  const double m = a.mass_kg, weight_N = m * env.gravity_mps2;
   const double qS = 0.5 * env.density_kgpm3 * V_mps * V_mps * a.wing_area_m2;
-  // Initial guess: lift carries the weight, thrust equals drag.
-  double alpha = (m * g / qS - a.cl0) / a.cl_alpha_per_rad;
-  double thrust = Aerodynamics(V_mps, alpha, a, env).drag_N;
+  if (!std::isfinite(qS) || !std::isfinite(weight_N)) {
+    std::ostringstream msg;
+    msg << "SolveTrim(): the dynamic pressure or the weight at V = " << V_mps << " m/s overflows";
+    throw std::invalid_argument(msg.str());
+  }
+  // h(alpha) = L + D tan(alpha) - m g (the thrust T = D / cos(alpha) makes dV/dt = 0)
+  // and its derivative; L' = qS C_Lalpha, D' = qS 2 kappa C_L C_Lalpha.
+  struct Eval {
+    double h, dh, lift, drag;
+  };
+  auto eval = [&](double alpha) {
+    const double cl = a.cl0 + a.cl_alpha_per_rad * alpha;
+    const double lift = qS * cl, drag = qS * (a.cd0 + a.k_induced * cl * cl);
+    const double t = std::tan(alpha), c = std::cos(alpha);
+    const double dh = qS * a.cl_alpha_per_rad * (1.0 + 2.0 * a.k_induced * cl * t) + drag / (c * c);
+    return Eval{lift + drag * t - weight_N, dh, lift, drag};
+  };
+  constexpr int kGrid = 240;  // 0.25 deg steps over [-30, 30] deg
+  const double step = 2.0 * kTrimAlphaMax_rad / kGrid;
+  std::vector<double> grid_alpha(kGrid + 1), grid_h(kGrid + 1);
+  for (int i = 0; i <= kGrid; ++i) {
+    grid_alpha[i] = i == kGrid ? kTrimAlphaMax_rad : -kTrimAlphaMax_rad + i * step;
+    const Eval e = eval(grid_alpha[i]);
+    if (!std::isfinite(e.lift) || !std::isfinite(e.drag) || !std::isfinite(e.h)) {
+      std::ostringstream msg;
+      msg << "SolveTrim(): the aerodynamic forces at V = " << V_mps << " m/s overflow (lift or drag is not finite at alpha = "
+          << Short(RadToDeg(grid_alpha[i]), 6) << " deg)";
+      throw std::invalid_argument(msg.str());
+    }
+    grid_h[i] = e.h;
+  }
+  // The bracket [lo, hi] with a sign change whose root lies nearest alpha = 0.
+  int best = -1;
+  for (int i = 0; i < kGrid; ++i) {
+    const bool change = (grid_h[i] <= 0.0 && grid_h[i + 1] >= 0.0) || (grid_h[i] >= 0.0 && grid_h[i + 1] <= 0.0);
+    if (!change) continue;
+    const double mid = 0.5 * (grid_alpha[i] + grid_alpha[i + 1]);
+    if (best < 0 || std::abs(mid) < std::abs(0.5 * (grid_alpha[best] + grid_alpha[best + 1]))) best = i;
+  }
+  const std::string range = "no level trim at V = " + Short(V_mps, 6) + " m/s with alpha in [" +
+                            Short(-RadToDeg(kTrimAlphaMax_rad), 6) + ", " + Short(RadToDeg(kTrimAlphaMax_rad), 6) +
+                            "] deg: lift and the thrust's vertical part carry ";
+  if (best < 0) {
+    // h has one sign over the whole range: say by how much it misses.
+    const bool too_little = grid_h[0] < 0.0;
+    int k = 0;
+    for (int i = 1; i <= kGrid; ++i) {
+      if (too_little ? grid_h[i] > grid_h[k] : grid_h[i] < grid_h[k]) k = i;
+    }
+    const double ratio = (grid_h[k] + weight_N) / weight_N;
+    throw TrimError(range + (too_little ? "at most " : "at least ") + Short(ratio, 4) + " times the weight (" +
+                    Short(weight_N, 5) + " N), at alpha = " + Short(RadToDeg(grid_alpha[k]), 4) + " deg");
+  }
+  // Newton on h, kept inside the bracket by bisection.
+  double lo = grid_alpha[best], hi = grid_alpha[best + 1];
+  const bool rising = grid_h[best] <= 0.0;  // h(lo) <= 0 <= h(hi), or the reverse
+  double alpha = grid_h[best] == 0.0 ? lo : grid_h[best + 1] == 0.0 ? hi : 0.5 * (lo + hi);
   Trim t;
   t.V_mps = V_mps;
-  constexpr int kMaxIterations = 50;
-  constexpr double kResidualTol = 1e-12;  // m/s^2
+  constexpr int kMaxIterations = 100;
+  const double h_tol = 1e-15 * weight_N;
   for (int it = 1; it <= kMaxIterations; ++it) {
-    const AeroForces f = Aerodynamics(V_mps, alpha, a, env);
-    const double cl = a.cl0 + a.cl_alpha_per_rad * alpha;
-    const double r1 = (thrust * std::cos(alpha) - f.drag_N) / m;
-    const double r2 = (thrust * std::sin(alpha) + f.lift_N - m * g) / m;
-    // Analytic Jacobian of (r1, r2) with respect to (alpha, T).
-    const double dD_dalpha = qS * 2.0 * a.k_induced * cl * a.cl_alpha_per_rad;
-    const double j11 = (-thrust * std::sin(alpha) - dD_dalpha) / m, j12 = std::cos(alpha) / m;
-    const double j21 = (thrust * std::cos(alpha) + qS * a.cl_alpha_per_rad) / m, j22 = std::sin(alpha) / m;
-    const double det = j11 * j22 - j12 * j21;
-    alpha -= (j22 * r1 - j12 * r2) / det;
-    thrust -= (-j21 * r1 + j11 * r2) / det;
     t.iterations = it;
-    const AeroForces fn = Aerodynamics(V_mps, alpha, a, env);
-    const double n1 = (thrust * std::cos(alpha) - fn.drag_N) / m;
-    const double n2 = (thrust * std::sin(alpha) + fn.lift_N - m * g) / m;
-    t.residual = std::max(std::abs(n1), std::abs(n2));
-    if (t.residual < kResidualTol) break;
+    const Eval e = eval(alpha);
+    if (std::abs(e.h) <= h_tol || hi - lo <= 1e-16) break;
+    if ((e.h < 0.0) == rising) lo = alpha; else hi = alpha;
+    const double newton = alpha - e.h / e.dh;
+    alpha = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
   }
-  if (!(t.residual < 1e-9) || !(std::abs(alpha) < DegToRad(30.0)) || !(thrust > 0.0)) {
-    std::ostringstream msg;
-    msg << "SolveTrim(): no level trim at V = " << V_mps << " m/s (alpha = " << RadToDeg(alpha)
-        << " deg, T = " << thrust << " N, residual " << t.residual << " m/s^2); check mass, wing area and density";
-    throw std::runtime_error(msg.str());
+  const Eval e = eval(alpha);
+  const double thrust = e.drag / std::cos(alpha);
+  const double r1 = (thrust * std::cos(alpha) - e.drag) / m;
+  const double r2 = (thrust * std::sin(alpha) + e.lift - weight_N) / m;
+  t.residual = std::max(std::abs(r1), std::abs(r2));
+  if (!(t.residual < 1e-9)) {
+    throw TrimError("no level trim at V = " + Short(V_mps, 6) + " m/s: the residual stayed at " + Short(t.residual, 3) +
+                    " m/s^2 near alpha = " + Short(RadToDeg(alpha), 4) + " deg");
   }
   t.alpha_rad = alpha;
   t.thrust_N = thrust;

@@ -21,6 +21,9 @@
 /// model, so (5) uses that grouping too. Both readings agree at sigma = 0,
 /// where the trim is computed. Positive sigma turns toward +y (psi grows).
 
+#include <stdexcept>
+#include <string>
+
 namespace uavform {
 
 /// Airframe and aerodynamic parameters. Defaults are the paper's Tables 1 and 3
@@ -89,9 +92,32 @@ struct Trim {
   int iterations = 0;
 };
 
-/// Solves dV/dt = 0 and dgamma/dt = 0 at gamma = sigma = 0 for (alpha, T) by
-/// Newton's method with an analytic Jacobian. Throws std::runtime_error if
-/// no trim exists below alpha = 30 deg.
+/// The angle-of-attack range in which the trim is sought, |alpha| <= 30 deg:
+/// the linear lift (9) of a fixed wing means nothing far beyond it (stall),
+/// and a wider search finds spurious roots (alpha + 2 pi, or -163 deg with
+/// negative thrust).
+inline constexpr double kTrimAlphaMax_rad = 0.5235987755982988;  // 30 deg
+
+/// No level trim exists in the model's alpha range. what() is
+/// "SolveTrim(): " + reason(); reason() says which way it fails and by how much.
+class TrimError : public std::runtime_error {
+ public:
+  explicit TrimError(const std::string& reason) : std::runtime_error("SolveTrim(): " + reason), reason_(reason) {}
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string reason_;
+};
+
+/// Solves dV/dt = 0 and dgamma/dt = 0 at gamma = sigma = 0 for (alpha, T)
+/// with |alpha| <= kTrimAlphaMax_rad. (4) gives T = D / cos(alpha), which
+/// leaves one equation from (5), h(alpha) = L + D tan(alpha) - m g = 0. Its
+/// roots are bracketed on a 0.25 deg grid; the one nearest alpha = 0 is
+/// refined by Newton's method with the analytic derivative, kept inside its
+/// bracket by bisection. T >= 0 follows (D >= 0, cos(alpha) > 0).
+/// Throws std::invalid_argument for non-finite or non-physical input (naming
+/// the parameter) or overflowing forces, and TrimError if h has no root in
+/// the range (the wing carries too little or too much at every alpha).
 Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env);
 
 }  // namespace uavform

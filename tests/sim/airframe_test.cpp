@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 
 #include "sim/units.hpp"
 
@@ -77,6 +79,112 @@ TEST(Airframe, TrimFailsClearlyWhenTheWingCannotCarryTheWeight) {
     FAIL() << "expected no trim";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("SolveTrim(): no level trim"), std::string::npos) << e.what();
+  }
+}
+
+// Issue 12 item 8: with mass_kg = 5000 Newton wandered to alpha = 360.9 deg
+// (alpha + 2 pi) and reported that as the would-be trim. The search stays in
+// the model's alpha range and says why there is no trim there.
+TEST(Airframe, TrimWanderedToAlphaPlus2PiRegression) {
+  Airframe a;
+  a.mass_kg = 5000.0;
+  const Environment env{1.1673, kStandardGravity_mps2};
+  // Independently: the most the wing can do in range is at alpha = 30 deg, where
+  // lift plus the vertical part of T = D / cos(alpha) carry (L + D tan 30)/(m g).
+  const double qS = 0.5 * 1.1673 * 30.45 * 30.45 * 2.508;
+  const double cl = 0.1211 + 5.397 * DegToRad(30.0);
+  const double lift = qS * cl, drag = qS * (0.0102 + 0.1073 * cl * cl);
+  const double share = (lift + drag * std::tan(DegToRad(30.0))) / (5000.0 * kStandardGravity_mps2);
+  EXPECT_NEAR(share, 0.09663, 5e-6);  // by hand: L = 3999.7 N, D = 1278.6 N, 4737.9 N of 49033 N
+  try {
+    SolveTrim(30.45, a, env);
+    FAIL() << "expected no trim";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "SolveTrim(): no level trim at V = 30.45 m/s with alpha in [-30, 30] deg: lift and the thrust's "
+              "vertical part carry at most 0.09663 times the weight (49033 N), at alpha = 30 deg");
+  }
+}
+
+// Issue 9: cl0 = 16 gave a "trim" at alpha = -163 deg and T = -69.9 N. Too
+// much lift everywhere in range is no trim either.
+TEST(Airframe, TrimWithTooMuchLiftFoundAMinus163DegreeRootRegression) {
+  Airframe a;
+  a.cl0 = 16.0;
+  const Environment env{1.1673, kStandardGravity_mps2};
+  try {
+    const Trim t = SolveTrim(30.45, a, env);
+    FAIL() << "expected no trim, got alpha = " << RadToDeg(t.alpha_rad) << " deg";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("SolveTrim(): no level trim at V = 30.45 m/s with alpha in [-30, 30] deg: "
+                                          "lift and the thrust's vertical part carry at least ", 0), 0u) << e.what();
+  }
+}
+
+// Issue 9 item 2: non-finite or overflowing input is a clear error that names
+// the parameter; no NaN reaches the message.
+TEST(Airframe, TrimOfNonFiniteOrOverflowingInputIsAClearErrorRegression) {
+  const Environment env{1.1673, kStandardGravity_mps2};
+  auto message = [&](double V, const Airframe& a, const Environment& e) -> std::string {
+    try {
+      SolveTrim(V, a, e);
+    } catch (const std::invalid_argument& ex) {
+      return ex.what();
+    }
+    return "(no std::invalid_argument)";
+  };
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(message(inf, Airframe{}, env), "SolveTrim(): V_mps must be finite and positive, got inf");
+  EXPECT_EQ(message(nan, Airframe{}, env), "SolveTrim(): V_mps must be finite and positive, got nan");
+  Airframe a;
+  a.mass_kg = nan;
+  EXPECT_EQ(message(30.45, a, env), "SolveTrim(): mass_kg must be finite and positive, got nan");
+  a = Airframe{};
+  a.cd0 = -1.0;
+  EXPECT_EQ(message(30.45, a, env), "SolveTrim(): cd0 must be finite and not negative, got -1");
+  a = Airframe{};
+  a.cl0 = inf;
+  EXPECT_EQ(message(30.45, a, env), "SolveTrim(): cl0 must be finite, got inf");
+  EXPECT_EQ(message(30.45, Airframe{}, Environment{inf, 9.8}), "SolveTrim(): density_kgpm3 must be finite and positive, got inf");
+  // Finite but overflowing: C_D0 = 1e308 makes the drag infinite.
+  a = Airframe{};
+  a.cd0 = 1e308;
+  EXPECT_EQ(message(30.45, a, env),
+            "SolveTrim(): the aerodynamic forces at V = 30.45 m/s overflow (lift or drag is not finite at alpha = -30 deg)");
+}
+
+TEST(Airframe, TrimErrorCarriesTheBareReason) {
+  Airframe a;
+  a.mass_kg = 5000.0;
+  try {
+    SolveTrim(30.45, a, {1.1673, kStandardGravity_mps2});
+    FAIL() << "expected no trim";
+  } catch (const TrimError& e) {
+    EXPECT_EQ("SolveTrim(): " + e.reason(), std::string(e.what()));
+    EXPECT_EQ(e.reason().rfind("no level trim at V = 30.45 m/s", 0), 0u) << e.reason();
+  }
+}
+
+// The trim sits on the root of h nearest alpha = 0 and stays in range for
+// airframes across the scene ranges; it is an equilibrium of (4)-(5).
+TEST(Airframe, TrimIsAnEquilibriumAcrossTheRanges) {
+  for (double mass : {1.0, 85.68, 300.0}) {
+    for (double V : {15.0, 30.45, 80.0}) {
+      Airframe a;
+      a.mass_kg = mass;
+      const Environment env{IsaDensity_kgpm3(500.0), kStandardGravity_mps2};
+      Trim t;
+      try {
+        t = SolveTrim(V, a, env);
+      } catch (const TrimError&) {
+        continue;  // e.g. 300 kg at 15 m/s: too heavy for the wing
+      }
+      EXPECT_LE(std::abs(t.alpha_rad), kTrimAlphaMax_rad);
+      EXPECT_GE(t.thrust_N, 0.0);
+      const UavStateRate r = Dynamics({0, 0, 500, V, 0, 0}, {t.thrust_N, t.alpha_rad, 0.0}, a, env);
+      EXPECT_LT(std::abs(r.dV_mps2), kTrimResidual) << mass << " kg at " << V << " m/s";
+      EXPECT_LT(std::abs(V * r.dgamma_radps), kTrimResidual) << mass << " kg at " << V << " m/s";
+    }
   }
 }
 
