@@ -1,6 +1,7 @@
 #include "sim/assignment.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <numeric>
 #include <sstream>
@@ -8,6 +9,28 @@
 
 namespace uavform {
 namespace {
+
+std::string Vec(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return s.str();
+}
+
+void CheckVectors(const char* where, const std::vector<Eigen::Vector3d>& positions_m,
+                  const std::vector<Eigen::Vector3d>& slots_m) {
+  for (size_t u = 0; u < positions_m.size(); ++u) {
+    if (!positions_m[u].allFinite()) {
+      throw std::invalid_argument(std::string(where) + ": UAV " + std::to_string(u) + " has a non-finite position " +
+                                  Vec(positions_m[u]));
+    }
+  }
+  for (size_t j = 0; j < slots_m.size(); ++j) {
+    if (!slots_m[j].allFinite()) {
+      throw std::invalid_argument(std::string(where) + ": slot " + std::to_string(j) + " has a non-finite offset " +
+                                  Vec(slots_m[j]));
+    }
+  }
+}
 
 void CheckProblem(const char* where, const std::vector<Eigen::Vector3d>& positions_m,
                   const std::vector<Eigen::Vector3d>& slots_m) {
@@ -20,10 +43,12 @@ void CheckProblem(const char* where, const std::vector<Eigen::Vector3d>& positio
         << " followers; every follower needs a slot";
     throw std::invalid_argument(msg.str());
   }
+  CheckVectors(where, positions_m, slots_m);
 }
 
-// Cost matrix of followers (all UAVs but the leader, in index order) to slots.
-std::vector<double> FollowerSlotCost(const std::vector<Eigen::Vector3d>& positions_m,
+// Cost matrix of followers (all UAVs but the leader, in index order) to
+// slots. Finite input can still overflow in the norm.
+std::vector<double> FollowerSlotCost(const char* where, const std::vector<Eigen::Vector3d>& positions_m,
                                      const std::vector<Eigen::Vector3d>& slots_m, int leader,
                                      std::vector<int>& follower_uav) {
   const int n = static_cast<int>(positions_m.size());
@@ -35,13 +60,57 @@ std::vector<double> FollowerSlotCost(const std::vector<Eigen::Vector3d>& positio
   std::vector<double> cost(follower_uav.size() * m);
   for (size_t i = 0; i < follower_uav.size(); ++i) {
     for (int j = 0; j < m; ++j) {
-      cost[i * m + j] = (positions_m[leader] + slots_m[j] - positions_m[follower_uav[i]]).norm();
+      const double c = (positions_m[leader] + slots_m[j] - positions_m[follower_uav[i]]).norm();
+      if (!std::isfinite(c)) {
+        throw std::invalid_argument(std::string(where) + ": the distance from UAV " + std::to_string(follower_uav[i]) +
+                                    " to slot " + std::to_string(j) + " with leader " + std::to_string(leader) +
+                                    " overflows; positions and slot offsets must stay below 1e154 m");
+      }
+      cost[i * m + j] = c;
     }
   }
   return cost;
 }
 
+// Depth-first enumeration of the injective maps of followers i.. into the
+// unused slots, in lexicographic order of (slot of follower 0, 1, ...). Costs
+// are distances (>= 0), so a partial sum that already reaches the best total
+// cannot lead to a strictly better map and its subtree is skipped; the
+// result, ties included, is that of the full enumeration.
+struct MapSearch {
+  const std::vector<double>& cost;
+  int nf, m;
+  std::vector<int> map, best_map;
+  std::vector<char> used;
+  double best = std::numeric_limits<double>::infinity();
+
+  void Visit(int i, double partial) {
+    if (partial >= best) return;
+    if (i == nf) {
+      if (partial < best) {
+        best = partial;
+        best_map = map;
+      }
+      return;
+    }
+    for (int j = 0; j < m; ++j) {
+      if (used[j]) continue;
+      used[j] = 1;
+      map[i] = j;
+      Visit(i + 1, partial + cost[static_cast<size_t>(i) * m + j]);
+      used[j] = 0;
+    }
+  }
+};
+
 }  // namespace
+
+double ExhaustiveAssignmentCases(int n_uavs, int n_slots) {
+  if (n_uavs < 1 || n_slots < n_uavs - 1) return 0.0;
+  double maps = 1.0;  // M (M-1) ... (M - N + 2): injective maps of N - 1 followers
+  for (int i = 0; i < n_uavs - 1; ++i) maps *= static_cast<double>(n_slots - i);
+  return static_cast<double>(n_uavs) * maps;
+}
 
 double AssignmentCost(const std::vector<Eigen::Vector3d>& positions_m,
                       const std::vector<Eigen::Vector3d>& slots_m, const Assignment& a) {
@@ -49,6 +118,7 @@ double AssignmentCost(const std::vector<Eigen::Vector3d>& positions_m,
   if (a.leader < 0 || a.leader >= n || static_cast<int>(a.slot_of_uav.size()) != n) {
     throw std::invalid_argument("AssignmentCost(): assignment does not match the UAV list");
   }
+  CheckVectors("AssignmentCost()", positions_m, slots_m);
   std::vector<bool> used(slots_m.size(), false);
   double r = 0;
   for (int u = 0; u < n; ++u) {
@@ -64,6 +134,10 @@ double AssignmentCost(const std::vector<Eigen::Vector3d>& positions_m,
     used[s] = true;
     r += (positions_m[a.leader] + slots_m[s] - positions_m[u]).norm();
   }
+  if (!std::isfinite(r)) {
+    throw std::invalid_argument("AssignmentCost(): the total displacement overflows; positions and slot offsets must stay "
+                                "below 1e154 m");
+  }
   return r;
 }
 
@@ -71,36 +145,31 @@ Assignment SolveAssignmentExhaustive(const std::vector<Eigen::Vector3d>& positio
                                      const std::vector<Eigen::Vector3d>& slots_m) {
   CheckProblem("SolveAssignmentExhaustive()", positions_m, slots_m);
   const int n = static_cast<int>(positions_m.size());
-  if (n > kExhaustiveMaxUavs) {
+  const int m = static_cast<int>(slots_m.size());
+  const double cases = ExhaustiveAssignmentCases(n, m);
+  if (cases > kExhaustiveMaxCases) {
     std::ostringstream msg;
-    msg << "SolveAssignmentExhaustive(): " << n << " UAVs exceed the exhaustive limit of " << kExhaustiveMaxUavs
-        << " ((N+1)! choices); use the polynomial solver (scene key assignment.solver = \"polynomial\")";
+    msg.precision(cases < 1e15 ? 16 : 3);
+    msg << "SolveAssignmentExhaustive(): " << n << " UAVs and " << m << " slots make " << cases
+        << " leader and mapping choices (N M!/(M-N+1)!), above the exhaustive limit of "
+        << static_cast<long>(kExhaustiveMaxCases)
+        << "; use the polynomial solver (scene key assignment.solver = \"polynomial\")";
     throw std::invalid_argument(msg.str());
   }
-  const int m = static_cast<int>(slots_m.size());
   Assignment best;
   best.cost_m = std::numeric_limits<double>::infinity();
   std::vector<int> follower_uav;
   for (int k = 0; k < n; ++k) {
-    const std::vector<double> cost = FollowerSlotCost(positions_m, slots_m, k, follower_uav);
+    const std::vector<double> cost = FollowerSlotCost("SolveAssignmentExhaustive()", positions_m, slots_m, k, follower_uav);
     const int nf = static_cast<int>(follower_uav.size());
-    // Enumerate every injective map of followers to slots: permutations of the
-    // slot list, of which the first nf entries are used. With m > nf each
-    // mapping appears (m - nf)! times; skip the repeats by requiring the unused
-    // tail to be sorted.
-    std::vector<int> perm(m);
-    std::iota(perm.begin(), perm.end(), 0);
-    do {
-      if (!std::is_sorted(perm.begin() + nf, perm.end())) continue;
-      double r = 0;
-      for (int i = 0; i < nf; ++i) r += cost[i * m + perm[i]];
-      if (r < best.cost_m) {
-        best.cost_m = r;
-        best.leader = k;
-        best.slot_of_uav.assign(n, -1);
-        for (int i = 0; i < nf; ++i) best.slot_of_uav[follower_uav[i]] = perm[i];
-      }
-    } while (std::next_permutation(perm.begin(), perm.end()));
+    MapSearch search{cost, nf, m, std::vector<int>(nf), {}, std::vector<char>(m, 0), best.cost_m};
+    search.Visit(0, 0.0);
+    if (search.best < best.cost_m) {
+      best.cost_m = search.best;
+      best.leader = k;
+      best.slot_of_uav.assign(n, -1);
+      for (int i = 0; i < nf; ++i) best.slot_of_uav[follower_uav[i]] = search.best_map[i];
+    }
   }
   return best;
 }
@@ -108,6 +177,13 @@ Assignment SolveAssignmentExhaustive(const std::vector<Eigen::Vector3d>& positio
 std::vector<int> SolveLinearAssignment(const std::vector<double>& cost, int rows, int cols) {
   if (rows > cols || static_cast<int>(cost.size()) != rows * cols) {
     throw std::invalid_argument("SolveLinearAssignment(): need rows <= cols and a rows x cols matrix");
+  }
+  for (size_t k = 0; k < cost.size(); ++k) {
+    if (!std::isfinite(cost[k])) {
+      std::ostringstream msg;
+      msg << "SolveLinearAssignment(): cost[" << k / cols << "][" << k % cols << "] is not finite (" << cost[k] << ")";
+      throw std::invalid_argument(msg.str());
+    }
   }
   // Hungarian method with row/column potentials (Kuhn-Munkres, shortest
   // augmenting paths), 1-based internally; p[j] is the row matched to column j.
@@ -168,7 +244,7 @@ Assignment SolveAssignmentForLeader(const std::vector<Eigen::Vector3d>& position
   const int m = static_cast<int>(slots_m.size());
   if (leader < 0 || leader >= n) throw std::invalid_argument("SolveAssignmentForLeader(): leader index out of range");
   std::vector<int> follower_uav;
-  const std::vector<double> cost = FollowerSlotCost(positions_m, slots_m, leader, follower_uav);
+  const std::vector<double> cost = FollowerSlotCost("SolveAssignmentForLeader()", positions_m, slots_m, leader, follower_uav);
   const std::vector<int> col = SolveLinearAssignment(cost, n - 1, m);
   Assignment a;
   a.leader = leader;
@@ -190,7 +266,7 @@ Assignment SolveAssignmentPolynomial(const std::vector<Eigen::Vector3d>& positio
   std::vector<std::pair<double, int>> order;
   std::vector<int> follower_uav;
   for (int k = 0; k < n; ++k) {
-    const std::vector<double> cost = FollowerSlotCost(positions_m, slots_m, k, follower_uav);
+    const std::vector<double> cost = FollowerSlotCost("SolveAssignmentPolynomial()", positions_m, slots_m, k, follower_uav);
     double lb = 0;
     for (int i = 0; i + 1 < n; ++i) {
       lb += *std::min_element(cost.begin() + i * m, cost.begin() + (i + 1) * m);

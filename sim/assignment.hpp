@@ -6,21 +6,31 @@
 ///   R = sum_i || X_{s_k}(t0) + d_i - X_{n_i}(t0) ||_2 .
 ///
 /// Two exact solvers:
-///  - SolveAssignmentExhaustive(): the paper's enumeration of all (N+1)!
-///    leader/permutation choices. Refuses above kExhaustiveMaxUavs UAVs.
+///  - SolveAssignmentExhaustive(): the paper's enumeration of every leader
+///    and every injective map of the N - 1 followers into the M slots,
+///    N M!/(M - N + 1)! choices ((N+1)! with N followers and as many slots).
+///    It counts them first and refuses above kExhaustiveMaxCases.
 ///  - SolveAssignmentPolynomial(): for each leader candidate a rectangular
 ///    linear assignment (Hungarian method with potentials, O(N^2 M)) of the
 ///    followers to the slots; leaders are visited in order of a lower bound
-///    and pruned once the bound reaches the best cost. O(N^4) worst case.
+///    and pruned once the bound reaches the best cost. O(N^3 M) worst case.
 /// Slots may outnumber followers (some stay empty); fewer slots is an error.
+/// Every solver throws std::invalid_argument for a non-finite position or
+/// slot offset, or one whose distances overflow (above about 1e154 m).
 
 #include <Eigen/Core>
 #include <vector>
 
 namespace uavform {
 
-/// Largest group SolveAssignmentExhaustive() accepts: 10! = 3.6e6 choices.
-inline constexpr int kExhaustiveMaxUavs = 10;
+/// Most leader/mapping choices SolveAssignmentExhaustive() enumerates:
+/// 10! = 3 628 800 (10 UAVs and 9 slots; about 0.1 s).
+inline constexpr double kExhaustiveMaxCases = 3628800.0;
+
+/// The exhaustive search's count of choices, N M!/(M - N + 1)! for N UAVs and
+/// M >= N - 1 slots (0 if M < N - 1). A double: exact up to 2^53, and the
+/// order of magnitude beyond (64 UAVs and 64 slots: 1.3e89).
+double ExhaustiveAssignmentCases(int n_uavs, int n_slots);
 
 struct Assignment {
   int leader = -1;                 ///< index into the UAV list
@@ -32,7 +42,9 @@ struct Assignment {
 double AssignmentCost(const std::vector<Eigen::Vector3d>& positions_m,
                       const std::vector<Eigen::Vector3d>& slots_m, const Assignment& a);
 
-/// Exhaustive search. Throws std::invalid_argument above kExhaustiveMaxUavs.
+/// Exhaustive search. Throws std::invalid_argument above kExhaustiveMaxCases
+/// choices, naming the count and the polynomial solver. Ties go to the first
+/// leader and the lexicographically first mapping.
 Assignment SolveAssignmentExhaustive(const std::vector<Eigen::Vector3d>& positions_m,
                                      const std::vector<Eigen::Vector3d>& slots_m);
 
@@ -45,7 +57,8 @@ Assignment SolveAssignmentForLeader(const std::vector<Eigen::Vector3d>& position
                                     const std::vector<Eigen::Vector3d>& slots_m, int leader);
 
 /// Minimum-cost assignment of rows to distinct columns of a rows x cols cost
-/// matrix (row-major), rows <= cols. Returns the column of each row.
+/// matrix (row-major), rows <= cols. Returns the column of each row. Throws
+/// std::invalid_argument for a non-finite cost.
 std::vector<int> SolveLinearAssignment(const std::vector<double>& cost, int rows, int cols);
 
 }  // namespace uavform

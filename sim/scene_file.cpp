@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -328,9 +329,13 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     else if (solver == "exhaustive") s.solver = AssignmentSolver::kExhaustive;
     else if (solver == "polynomial") s.solver = AssignmentSolver::kPolynomial;
     else t.FailAt("solver", "must be \"auto\", \"exhaustive\" or \"polynomial\", got \"" + solver + "\"");
-    if (s.solver == AssignmentSolver::kExhaustive && static_cast<int>(s.uavs.size()) > kExhaustiveMaxUavs) {
-      t.FailAt("solver", "the exhaustive search is limited to " + std::to_string(kExhaustiveMaxUavs) + " UAVs; this scene has " +
-                             std::to_string(s.uavs.size()) + ": use \"polynomial\" (exact, O(N^4))");
+    const double cases = ExhaustiveAssignmentCases(static_cast<int>(s.uavs.size()), static_cast<int>(s.slots_m.size()));
+    if (s.solver == AssignmentSolver::kExhaustive && cases > kExhaustiveMaxCases) {
+      char count[32];
+      std::snprintf(count, sizeof count, cases < 1e15 ? "%.0f" : "%.3g", cases);
+      t.FailAt("solver", std::string("the exhaustive search would enumerate ") + count + " leader and mapping choices (" +
+                             std::to_string(s.uavs.size()) + " UAVs, " + std::to_string(s.slots_m.size()) +
+                             " slots: N M!/(M-N+1)!), above its limit of 3628800: use \"polynomial\" (exact, O(N^3 M))");
     }
     auto has_uav = [&](const std::string& id) {
       for (const auto& u : s.uavs) if (u.id == id) return true;

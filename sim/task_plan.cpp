@@ -5,9 +5,11 @@
 namespace uavform {
 namespace {
 
-// The exhaustive search is the paper's method and is used up to this size by
-// the "auto" solver; above it the polynomial solver is exact and far faster.
-constexpr int kAutoExhaustiveMaxUavs = 8;
+// The exhaustive search is the paper's method and is used by the "auto"
+// solver up to this many leader/mapping choices (8! = 40 320: 8 UAVs and 7
+// slots, under a millisecond); above it the polynomial solver is exact and
+// far faster.
+constexpr double kAutoExhaustiveMaxCases = 40320.0;
 
 int IndexOf(const Scenario& s, const std::string& id) {
   for (size_t i = 0; i < s.uavs.size(); ++i) {
@@ -22,8 +24,9 @@ TaskPlan PlanTasks(const Scenario& s) {
   std::vector<Eigen::Vector3d> positions;
   for (const UavSpec& u : s.uavs) positions.push_back(u.position_m);
   TaskPlan plan;
+  const double cases = ExhaustiveAssignmentCases(static_cast<int>(positions.size()), static_cast<int>(s.slots_m.size()));
   const bool exhaustive = s.solver == AssignmentSolver::kExhaustive ||
-                          (s.solver == AssignmentSolver::kAuto && static_cast<int>(positions.size()) <= kAutoExhaustiveMaxUavs);
+                          (s.solver == AssignmentSolver::kAuto && cases <= kAutoExhaustiveMaxCases);
   plan.solver = exhaustive ? "exhaustive" : "polynomial";
   plan.optimal = exhaustive ? SolveAssignmentExhaustive(positions, s.slots_m)
                             : SolveAssignmentPolynomial(positions, s.slots_m);

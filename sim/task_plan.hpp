@@ -3,6 +3,9 @@
 /// Chooses the leader and the follower-to-slot mapping for a Scenario:
 /// solves problem (15) with the scene's solver and, where the scene pins a
 /// mapping, uses the pinned one while still reporting the optimum beside it.
+/// The "auto" solver enumerates (exhaustive) up to 40 320 leader/mapping
+/// choices (8 UAVs and 7 slots; ExhaustiveAssignmentCases()) and solves
+/// polynomially above.
 
 #include <string>
 

@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
+#include <limits>
 #include <numeric>
 #include <random>
 
+#include "sim/task_plan.hpp"
 #include "test_util.hpp"
 
 namespace uavform {
@@ -79,14 +82,105 @@ TEST(Assignment, LinearAssignmentMatchesBruteForce) {
 
 TEST(Assignment, ExhaustiveRefusesLargeGroupsAndNamesTheOtherSolver) {
   std::mt19937 rng(1);
-  const auto pos = RandomPoints(rng, kExhaustiveMaxUavs + 1, 50.0);
-  const auto slots = RandomPoints(rng, kExhaustiveMaxUavs, 30.0);
+  // 11 UAVs, 10 slots: 11 * 10! = 39 916 800 cases.
+  const auto pos = RandomPoints(rng, 11, 50.0);
+  const auto slots = RandomPoints(rng, 10, 30.0);
   try {
     SolveAssignmentExhaustive(pos, slots);
     FAIL();
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("polynomial"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()),
+              "SolveAssignmentExhaustive(): 11 UAVs and 10 slots make 39916800 leader and mapping choices "
+              "(N M!/(M-N+1)!), above the exhaustive limit of 3628800; use the polynomial solver "
+              "(scene key assignment.solver = \"polynomial\")");
   }
+}
+
+// The count of leader/mapping choices, from its definition: N leaders times
+// the injective maps of N - 1 followers into M slots, M!/(M - N + 1)!.
+TEST(Assignment, ExhaustiveCasesAreLeadersTimesInjectiveMaps) {
+  EXPECT_EQ(ExhaustiveAssignmentCases(7, 6), 7.0 * 720.0);           // the paper: 7!
+  EXPECT_EQ(ExhaustiveAssignmentCases(2, 13), 2.0 * 13.0);           // one follower, 13 slots
+  EXPECT_EQ(ExhaustiveAssignmentCases(3, 5), 3.0 * 5.0 * 4.0);
+  EXPECT_EQ(ExhaustiveAssignmentCases(10, 9), 3628800.0);            // 10!
+  EXPECT_GT(ExhaustiveAssignmentCases(64, 64), 1e88);                // 64!, finite in a double
+}
+
+// "auto" decides on the count of choices, not on the UAV count: 3 UAVs and
+// 200 slots (3 * 200 * 199 = 119 400 choices) go polynomial, 8 UAVs and 7
+// slots (8! = 40 320) are still enumerated, 8 UAVs and 8 slots (322 560) not.
+TEST(Assignment, AutoSolverGoesPolynomialWhenTheCountIsLarge) {
+  std::mt19937 rng(8);
+  auto plan = [&](int n, int m) {
+    Scenario s;
+    s.slots_m = RandomPoints(rng, m, 30.0);
+    for (const auto& p : RandomPoints(rng, n, 40.0)) s.uavs.push_back({"u" + std::to_string(s.uavs.size()), p, {}, {}, {}});
+    return PlanTasks(s).solver;
+  };
+  EXPECT_EQ(plan(3, 200), "polynomial");
+  EXPECT_EQ(plan(8, 7), "exhaustive");
+  EXPECT_EQ(plan(8, 8), "polynomial");
+  EXPECT_EQ(plan(2, 1000), "exhaustive");  // 2000 choices
+}
+
+// Issue 12 item 1: the exhaustive search permuted all M slots, so two UAVs
+// with 12 slots took 4.9 s (M! / (M - N + 1)! = 12 useful cases out of 12!
+// permutations). It now enumerates the injective maps of the followers only.
+TEST(Assignment, ExhaustiveGrowsWithTheSlotCountFactorialRegression) {
+  std::mt19937 rng(12);
+  const auto pos = RandomPoints(rng, 2, 40.0);
+  const auto slots = RandomPoints(rng, 12, 30.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Assignment e = SolveAssignmentExhaustive(pos, slots);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_LT(wall_s, 0.5) << "24 cases took " << wall_s << " s";
+  EXPECT_NEAR(e.cost_m, SolveAssignmentPolynomial(pos, slots).cost_m, kCostTol);
+  // With many more slots than followers both solvers still agree.
+  for (int rep = 0; rep < 20; ++rep) {
+    const int n = 2 + rep % 4;
+    const auto p = RandomPoints(rng, n, 40.0);
+    const auto d = RandomPoints(rng, n + 4 + rep % 5, 30.0);
+    ASSERT_NEAR(SolveAssignmentExhaustive(p, d).cost_m, SolveAssignmentPolynomial(p, d).cost_m, kCostTol) << rep;
+  }
+}
+
+// Issue 9: a slot offset of [30, 1e308, 0] made every cost infinite, no
+// mapping was ever kept, and the simulator read slot_of_uav of leader -1
+// (SIGSEGV). Non-finite and overflowing input is a clear error in every solver.
+TEST(Assignment, OverflowingSlotOffsetCrashedRegression) {
+  auto pos = test::PaperPositions();
+  auto slots = test::PaperSlots();
+  slots[0] = {30.0, 1e308, 0.0};
+  auto message = [&](auto&& solve) -> std::string {
+    try {
+      solve();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "(no std::invalid_argument)";
+  };
+  const std::string overflow = ": the distance from UAV 1 to slot 0 with leader 0 overflows; positions and slot "
+                               "offsets must stay below 1e154 m";
+  EXPECT_EQ(message([&] { SolveAssignmentExhaustive(pos, slots); }), "SolveAssignmentExhaustive()" + overflow);
+  EXPECT_EQ(message([&] { SolveAssignmentPolynomial(pos, slots); }), "SolveAssignmentPolynomial()" + overflow);
+  EXPECT_EQ(message([&] { SolveAssignmentForLeader(pos, slots, 0); }), "SolveAssignmentForLeader()" + overflow);
+  slots = test::PaperSlots();
+  pos[2].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(message([&] { SolveAssignmentExhaustive(pos, slots); }),
+            "SolveAssignmentExhaustive(): UAV 2 has a non-finite position [29.06, nan, 484.28]");
+  pos = test::PaperPositions();
+  slots[5].x() = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(message([&] { SolveAssignmentPolynomial(pos, slots); }),
+            "SolveAssignmentPolynomial(): slot 5 has a non-finite offset [-inf, -20, 0]");
+  EXPECT_EQ(message([&] {
+              Assignment a;
+              a.leader = 3;
+              a.slot_of_uav = {1, 0, 5, -1, 3, 4, 2};
+              AssignmentCost(pos, slots, a);
+            }),
+            "AssignmentCost(): slot 5 has a non-finite offset [-inf, -20, 0]");
+  EXPECT_EQ(message([&] { SolveLinearAssignment({1.0, std::numeric_limits<double>::infinity()}, 1, 2); }),
+            "SolveLinearAssignment(): cost[0][1] is not finite (inf)");
 }
 
 TEST(Assignment, PolynomialHandles200Uavs) {
