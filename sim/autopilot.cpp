@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "sim/units.hpp"
 
@@ -37,6 +40,50 @@ FlightPathTarget DesiredFlightPath(const Eigen::Vector3d& cruise_velocity_mps, c
   return t;
 }
 
+namespace {
+
+std::string Vec(double a, double b, double c) {
+  std::ostringstream s;
+  s << "[" << a << ", " << b << ", " << c << "]";
+  return s.str();
+}
+
+[[noreturn]] void Refuse(const std::string& what) { throw std::invalid_argument("AutopilotCommand(): " + what); }
+
+// Only called when the command came out non-finite or outside the limits,
+// which the clipping below rules out unless the trim or the limits are bad.
+[[noreturn]] void RefuseParameters(const UavInput& trim, const InputLimits& l) {
+  if (!(std::isfinite(trim.thrust_N) && std::isfinite(trim.alpha_rad) && std::isfinite(trim.sigma_rad))) {
+    Refuse("the trim input must be finite, got " + Vec(trim.thrust_N, trim.alpha_rad, trim.sigma_rad));
+  }
+  auto ordered = [](double lo, double hi) { return std::isfinite(lo) && std::isfinite(hi) && lo <= hi; };
+  if (!ordered(l.thrust_min_N, l.thrust_max_N)) {
+    std::ostringstream v;
+    v << "[" << l.thrust_min_N << ", " << l.thrust_max_N << "] N";
+    Refuse("thrust limits must be finite and ordered, got " + v.str());
+  }
+  if (!ordered(l.alpha_min_rad, l.alpha_max_rad)) {
+    std::ostringstream v;
+    v << "[" << l.alpha_min_rad << ", " << l.alpha_max_rad << "] rad";
+    Refuse("alpha limits must be finite and ordered, got " + v.str());
+  }
+  if (!(std::isfinite(l.sigma_max_rad) && l.sigma_max_rad >= 0.0)) {
+    std::ostringstream v;
+    v << l.sigma_max_rad;
+    Refuse("the bank limit must be finite and not negative, got " + v.str() + " rad");
+  }
+  Refuse("the command left the input limits");  // not reached: one of the above holds
+}
+
+// The PD value u clipped to [lo, hi]; a NaN u (a non-finite state, rate or
+// target, or opposite infinite terms) holds the trim value, clipped too.
+double Clip(double u, double trim, double lo, double hi) {
+  const double v = std::isnan(u) ? trim : u;
+  return std::min(std::max(v, lo), hi);
+}
+
+}  // namespace
+
 AutopilotOutput AutopilotCommand(const UavState& s, const UavStateRate& rate, const FlightPathTarget& target,
                                  double cruise_speed_mps, const UavInput& trim, const AutopilotGains& gains,
                                  const InputLimits& limits) {
@@ -46,10 +93,18 @@ AutopilotOutput AutopilotCommand(const UavState& s, const UavStateRate& rate, co
   const Eigen::Vector3d u = Eigen::Vector3d(trim.thrust_N, trim.alpha_rad, trim.sigma_rad) -
                             gains.kp.cwiseProduct(e) - gains.kd.cwiseProduct(e_dot);
   AutopilotOutput out;
-  out.command.thrust_N = std::clamp(u[0], limits.thrust_min_N, limits.thrust_max_N);
-  out.command.alpha_rad = std::clamp(u[1], limits.alpha_min_rad, limits.alpha_max_rad);
-  out.command.sigma_rad = std::clamp(u[2], -limits.sigma_max_rad, limits.sigma_max_rad);
+  out.command.thrust_N = Clip(u[0], trim.thrust_N, limits.thrust_min_N, limits.thrust_max_N);
+  out.command.alpha_rad = Clip(u[1], trim.alpha_rad, limits.alpha_min_rad, limits.alpha_max_rad);
+  out.command.sigma_rad = Clip(u[2], trim.sigma_rad, -limits.sigma_max_rad, limits.sigma_max_rad);
+  // NaN != anything: a held channel counts as saturated.
   out.saturated = out.command.thrust_N != u[0] || out.command.alpha_rad != u[1] || out.command.sigma_rad != u[2];
+  // The parameters are checked on the result, which costs a few comparisons
+  // of values already at hand (this runs in every right-hand side call).
+  const UavInput& c = out.command;
+  if (!(c.thrust_N >= limits.thrust_min_N && c.thrust_N <= limits.thrust_max_N && c.alpha_rad >= limits.alpha_min_rad &&
+        c.alpha_rad <= limits.alpha_max_rad && c.sigma_rad >= -limits.sigma_max_rad && c.sigma_rad <= limits.sigma_max_rad)) {
+    RefuseParameters(trim, limits);
+  }
   return out;
 }
 

@@ -77,6 +77,12 @@ struct AutopilotOutput {
 };
 
 /// (55)-(56). rate is the state derivative at the present actuator output.
+/// The command is always finite and within the limits: a channel whose PD
+/// value is not a number (a non-finite state, rate, target, gain or cruise
+/// speed, or opposite infinite terms) holds the trim value, clipped, and
+/// counts as saturated; an infinite one is clipped. Throws
+/// std::invalid_argument, naming the value, when the trim is not finite or
+/// the limits are not finite and ordered (then no such command exists).
 AutopilotOutput AutopilotCommand(const UavState& s, const UavStateRate& rate, const FlightPathTarget& target,
                                  double cruise_speed_mps, const UavInput& trim, const AutopilotGains& gains,
                                  const InputLimits& limits);

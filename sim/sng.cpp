@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace uavform {
 namespace {
@@ -91,6 +94,51 @@ double FollowerUtility(const AxisGame& ag, double dv0, double dvj) {
   return ag.follower_state_cost + ag.rf * v * v;
 }
 
+std::string Vec(const Eigen::Vector3d& v) {
+  std::ostringstream s;
+  s << "[" << v.x() << ", " << v.y() << ", " << v.z() << "]";
+  return s.str();
+}
+
+[[noreturn]] void Refuse(const std::string& what) { throw std::invalid_argument("SolveSng(): " + what); }
+
+// The caller's data, checked before Algorithm 1 starts: it must never see a
+// non-finite number (a NaN w would pass for an axis at rest).
+void CheckSngInput(const FormationError& f, const GameWeights& g, const SngSettings& s) {
+  if (!f.w_m2.allFinite()) Refuse("w_m2 must be finite, got " + Vec(f.w_m2));
+  if (!f.b_leader_m.allFinite()) Refuse("b_leader_m must be finite, got " + Vec(f.b_leader_m));
+  for (size_t j = 0; j < f.b_follower_m.size(); ++j) {
+    if (!f.b_follower_m[j].allFinite()) {
+      Refuse("b_follower_m[" + std::to_string(j) + "] must be finite, got " + Vec(f.b_follower_m[j]));
+    }
+  }
+  const std::pair<const char*, const Eigen::Vector3d*> positive[] = {
+      {"q_leader", &g.q_leader}, {"r_leader", &g.r_leader}, {"q_follower", &g.q_follower}, {"r_follower", &g.r_follower}};
+  for (const auto& [name, v] : positive) {
+    if (!(v->allFinite() && v->minCoeff() > 0.0)) Refuse(std::string(name) + " must be finite and positive, got " + Vec(*v));
+  }
+  const std::pair<const char*, const Eigen::Vector3d*> non_negative[] = {{"c", &g.c}, {"d", &g.d}};
+  for (const auto& [name, v] : non_negative) {
+    if (!(v->allFinite() && v->minCoeff() >= 0.0)) {
+      Refuse(std::string(name) + " must be finite and not negative, got " + Vec(*v));
+    }
+  }
+  const int n = static_cast<int>(f.b_follower_m.size());
+  const Eigen::Vector3d k = LeaderGainK(g, n);
+  if (!(k.minCoeff() > 0.0)) {
+    Refuse("K = 1 - N c d must be positive on every axis (policy (29)), got " + Vec(k) + " with N = " + std::to_string(n));
+  }
+  if (!(s.chi0.allFinite() && s.chi0.cwiseAbs().minCoeff() > 0.0)) {
+    Refuse("chi0 must be finite with no zero component, got " + Vec(s.chi0));
+  }
+  if (!(std::isfinite(s.tolerance) && s.tolerance > 0.0)) {
+    std::ostringstream v;
+    v << s.tolerance;
+    Refuse("tolerance must be finite and positive, got " + v.str());
+  }
+  if (s.max_iterations < 1) Refuse("max_iterations must be at least 1, got " + std::to_string(s.max_iterations));
+}
+
 }  // namespace
 
 const char* ToString(AxisStatus s) {
@@ -142,6 +190,7 @@ Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const
 }
 
 SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s) {
+  CheckSngInput(f, g, s);
   const int n = static_cast<int>(f.b_follower_m.size());
   SngResult res;
   res.policy.dv_follower_mps.assign(n, Eigen::Vector3d::Zero());
@@ -160,11 +209,16 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
     std::fill(chif.begin(), chif.end(), s.chi0[a]);
     double dv0 = AxisPolicies(ag, chi0, chif.data(), dvf.data());
     AxisRates rate = AxisRate(ag, dv0, dvf.data());
-    AxisStatus status = AxisStatus::kIterated;
+    // Finite input can still overflow here (w^2, B dV): such an axis has no
+    // usable policy, as when the iteration diverges.
+    AxisStatus status = std::isfinite(dv0) && std::isfinite(rate.f) && std::isfinite(rate.scale) &&
+                                std::isfinite(ag.leader_state_cost) && std::isfinite(ag.follower_state_cost)
+                            ? AxisStatus::kIterated
+                            : AxisStatus::kDiverged;
     bool axis_converged = false;
     double delta = 0;
     int it = 0;
-    while (it < s.max_iterations) {
+    while (status != AxisStatus::kDiverged && it < s.max_iterations) {
       if (!(std::abs(rate.f) > kDegenerateRate * rate.scale) || rate.f == 0.0) {
         status = AxisStatus::kDegenerate;
         axis_converged = true;

@@ -28,7 +28,12 @@
 ///  - |f_a| <= kDegenerateRate * (sum of |b dV| terms) or f_a = 0: the HJB
 ///    equation no longer determines chi; iteration on that axis stops and the
 ///    last finite policy is kept (flagged kDegenerate, counted converged).
-///  - a non-finite intermediate: dV = 0 on that axis, flagged kDiverged.
+///  - a non-finite intermediate (finite input whose products overflow, such
+///    as w^2 or B dV above 1e308, or an iteration that diverges): dV = 0 on
+///    that axis, flagged kDiverged, the call counted unconverged.
+/// Non-finite input (w, B), non-positive q or r, negative c or d, K <= 0,
+/// a zero or non-finite chi^0, a non-positive tolerance or a cap below 1 are
+/// caller errors: SolveSng() throws std::invalid_argument naming the value.
 
 #include <Eigen/Core>
 #include <array>

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <stdexcept>
 #include <random>
 
 #include "test_util.hpp"
@@ -200,6 +202,82 @@ TEST(Sng, NeverReturnsNonFiniteValues) {
     for (const auto& v : r.policy.dv_follower_mps) ASSERT_TRUE(v.allFinite()) << rep;
     ASSERT_TRUE(r.chi_leader.allFinite());
     ASSERT_TRUE(std::isfinite(r.final_delta_chi));
+  }
+}
+
+std::string SngError(const FormationError& f, const GameWeights& g, const SngSettings& s) {
+  try {
+    SolveSng(f, g, s);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "(no std::invalid_argument)";
+}
+
+// Issue 9 item 2: Algorithm 1 took NaN for "at rest" (w > 0 is false for
+// NaN) and reported such a call as converged with zero commands. Non-finite
+// input and bad settings are a clear error.
+TEST(Sng, NonFiniteInputWasTakenForAnAxisAtRestRegression) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const FormationError good = ComputeFormationError(Eigen::Vector3d::Zero(), {Eigen::Vector3d(-4, -4, -4)},
+                                                    {Eigen::Vector3d::Zero()});
+  FormationError f = good;
+  f.w_m2.x() = nan;
+  EXPECT_EQ(SngError(f, GameWeights{}, SngSettings{}), "SolveSng(): w_m2 must be finite, got [nan, 8, 8]");
+  f = good;
+  f.b_leader_m.z() = inf;
+  EXPECT_EQ(SngError(f, GameWeights{}, SngSettings{}), "SolveSng(): b_leader_m must be finite, got [4, 4, inf]");
+  f = good;
+  f.b_follower_m[0].y() = -inf;
+  EXPECT_EQ(SngError(f, GameWeights{}, SngSettings{}), "SolveSng(): b_follower_m[0] must be finite, got [-4, -inf, -4]");
+  GameWeights g;
+  g.r_follower.y() = 0.0;
+  EXPECT_EQ(SngError(good, g, SngSettings{}), "SolveSng(): r_follower must be finite and positive, got [1, 0, 1]");
+  g = GameWeights{};
+  g.d.x() = nan;
+  EXPECT_EQ(SngError(good, g, SngSettings{}), "SolveSng(): d must be finite and not negative, got [nan, 0.4, 0.4]");
+  g = GameWeights{};
+  g.c.x() = 3.0;  // K = 1 - 1 * 3 * 0.4 = -0.2
+  EXPECT_EQ(SngError(good, g, SngSettings{}),
+            "SolveSng(): K = 1 - N c d must be positive on every axis (policy (29)), got [-0.2, 0.92, 0.92] with N = 1");
+  SngSettings s;
+  s.tolerance = nan;
+  EXPECT_EQ(SngError(good, GameWeights{}, s), "SolveSng(): tolerance must be finite and positive, got nan");
+  s = SngSettings{};
+  s.chi0.z() = 0.0;
+  EXPECT_EQ(SngError(good, GameWeights{}, s), "SolveSng(): chi0 must be finite with no zero component, got [1, 1, 0]");
+  s = SngSettings{};
+  s.max_iterations = 0;
+  EXPECT_EQ(SngError(good, GameWeights{}, s), "SolveSng(): max_iterations must be at least 1, got 0");
+}
+
+// Issue 9 item 2: finite input whose products overflow. With B = 1e200 the
+// first policy's sum B dV was infinite, the axis was called degenerate and
+// "converged", and dw/dt and the HJB residual came back infinite or NaN.
+// Such an axis is diverged now: zero command, and every number finite.
+TEST(Sng, OverflowingInputReturnedInfiniteRatesRegression) {
+  for (double scale : {1e100, 1e160, 1e200, 1e300}) {
+    FormationError f;
+    f.w_m2 = Eigen::Vector3d::Constant(scale);
+    f.b_leader_m = Eigen::Vector3d::Constant(scale);
+    f.b_follower_m = {Eigen::Vector3d::Constant(-scale), Eigen::Vector3d::Constant(-0.5 * scale)};
+    const SngResult r = SolveSng(f, GameWeights{}, SngSettings{});
+    ASSERT_TRUE(r.policy.dv_leader_mps.allFinite()) << scale;
+    for (const auto& v : r.policy.dv_follower_mps) ASSERT_TRUE(v.allFinite()) << scale;
+    ASSERT_TRUE(r.chi_leader.allFinite()) << scale;
+    for (const auto& v : r.chi_follower) ASSERT_TRUE(v.allFinite()) << scale;
+    ASSERT_TRUE(r.dw_dt_m2ps.allFinite()) << scale << ": " << r.dw_dt_m2ps.transpose();
+    ASSERT_TRUE(r.hjb_residual_max.allFinite()) << scale << ": " << r.hjb_residual_max.transpose();
+    ASSERT_TRUE(std::isfinite(r.final_delta_chi)) << scale;
+    for (int a = 0; a < 3; ++a) {
+      // Either a real solution (finite and decreasing w) or a diverged axis with no command.
+      if (r.axis_status[a] == AxisStatus::kDiverged) {
+        EXPECT_EQ(r.policy.dv_leader_mps[a], 0.0);
+        EXPECT_FALSE(r.converged);
+      } else {
+        EXPECT_LT(r.dw_dt_m2ps[a], 0.0) << scale << " axis " << a << " " << ToString(r.axis_status[a]);
+      }
+    }
   }
 }
 
