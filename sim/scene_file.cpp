@@ -1,9 +1,12 @@
 #include "sim/scene_file.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <initializer_list>
 #include <fstream>
 #include <map>
 #include <set>
@@ -17,10 +20,94 @@
 namespace uavform {
 namespace {
 
-std::string Describe(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
+// ---------------------------------------------------------------------------
+// The range of every number a scene can hold (docs/scene-format.md lists them
+// beside the keys). They are what a fixed-wing point-mass model can mean:
+// small UAVs to airliners, subsonic (the model is incompressible), formations
+// within 1000 km of the origin, and run lengths whose output fits on a disk.
+
+// A closed range [lo, hi], or (lo, hi] with lo_open.
+struct Range {
+  double lo, hi;
+  bool lo_open = false;
+};
+
+constexpr Range kTEnd_s{1e-3, 1e5};
+constexpr Range kRate_hz{0.1, 1e4};
+constexpr Range kRtol{1e-12, 1e-2};
+constexpr Range kVMin_mps{0.0, 300.0};
+constexpr Range kGammaMax_deg{1.0, 89.0};
+constexpr Range kMass_kg{1e-3, 1e6};
+constexpr Range kWingArea_m2{1e-4, 1e4};
+constexpr Range kLength_m{0.01, 100.0};
+constexpr Range kCgFraction{0.0, 1.0};
+constexpr Range kCl0{-1.0, 2.0};
+constexpr Range kClAlpha_per_rad{0.1, 10.0};
+constexpr Range kCd0{0.0, 1.0};
+constexpr Range kInduced{0.0, 1.0};
+constexpr Range kCruiseSpeed_mps{1.0, 300.0};
+constexpr Range kAltitude_m{-500.0, 1e4};
+constexpr Range kGravity_mps2{0.1, 30.0};
+constexpr Range kPosition_m{-1e6, 1e6};  // positions, slot offsets, the relative frame's origin
+constexpr Range kWeight{1e-6, 1e6};      // q, r, weight_scale
+constexpr Range kCoupling{0.0, 10.0};    // c, d
+constexpr Range kChi0Magnitude{1e-6, 1e6};
+constexpr Range kTolerance{1e-12, 1e3};
+constexpr long kMaxIterationsMax = 1000000;
+constexpr Range kConvergedW_m2{1e-12, 1e12};
+constexpr Range kDvMax_mps{1e-3, 300.0};
+constexpr Range kGain{0.0, 1e6};
+constexpr Range kTau_s{1e-3, 10.0};
+constexpr Range kThrust_N{0.0, 1e7};
+constexpr Range kAlphaLimit_deg{-30.0, 30.0};  // the linear lift model's range (airframe.hpp)
+constexpr Range kBankMax_deg{0.1, 89.0};
+constexpr Range kSpeed_mps{0.0, 300.0, true};
+constexpr Range kGamma_deg{-80.0, 80.0};
+constexpr Range kHeading_deg{-360.0, 360.0};
+constexpr int kMaxUavs = 500;  // the polynomial assignment of 500 UAVs to 499 slots took 5.0 s (1000: 82 s)
+constexpr int kMaxSlots = 1000;
+// t_end_s * control_rate_hz: Algorithm 1 calls, each restarting CVODE.
+constexpr double kMaxControlSamples = 1e7;
+// t_end_s * output_rate_hz * UAVs: trajectory.csv rows, about 324 bytes each
+// for the paper's scenario, so 2e7 rows are about 6.5 GB on disk.
+constexpr double kMaxTrajectoryRows = 2e7;
+
+// Shortest text that reads back as v, with a plain exponent (1e6, 1e-5).
+std::string Num(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, r.ptr);
+  const size_t e = s.find('e');
+  if (e == std::string::npos) return s;
+  std::string exp = s.substr(e + 1);
+  const bool negative = exp[0] == '-';
+  if (exp[0] == '+' || exp[0] == '-') exp.erase(0, 1);
+  exp.erase(0, std::min(exp.find_first_not_of('0'), exp.size() - 1));
+  return s.substr(0, e + 1) + (negative ? "-" : "") + exp;
+}
+
+// A derived value (not one the user wrote), to `digits` significant digits.
+std::string Derived(double v, int digits = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return Num(std::strtod(buf, nullptr));
+}
+
+std::string Vec(const Eigen::Vector3d& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
+
+std::string Text(const Range& r) { return std::string(r.lo_open ? "(" : "[") + Num(r.lo) + ", " + Num(r.hi) + "]"; }
+bool Contains(const Range& r, double v) { return (r.lo_open ? v > r.lo : v >= r.lo) && v <= r.hi; }
+
+// A count of leader/mapping choices: exact below 1e15, else three digits.
+std::string Count(double n) {
+  if (n < 1e15) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.0f", n);
+    return buf;
+  }
+  return Derived(n, 3);
 }
 
 const char* TypeName(const toml::node& n) {
@@ -52,45 +139,52 @@ class TableReader {
   [[noreturn]] void Fail(const std::string& key, int line, const std::string& reason) const {
     throw SceneError(file_, line, Qualified(key), reason);
   }
-  [[noreturn]] void FailAt(const std::string& key, const std::string& reason) const {
-    const toml::node* n = Node(key);
-    Fail(key, n ? LineOf(*n) : line_, reason);
-  }
+  // At the key's own line, or the table's when the key is not written.
+  [[noreturn]] void FailAt(const std::string& key, const std::string& reason) const { Fail(key, LineAt(key), reason); }
 
   std::string Qualified(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
   int line() const { return line_; }
+  int LineAt(const std::string& key) const {
+    const toml::node* n = Node(key);
+    return n ? LineOf(*n) : line_;
+  }
 
   const toml::node* Node(const std::string& key) const { return table_ ? table_->get(key) : nullptr; }
+  bool Has(const std::string& key) const { return Node(key) != nullptr; }
 
   const toml::node* Use(const std::string& key) {
     used_.insert(key);
     return Node(key);
   }
 
-  double Number(const std::string& key, double fallback) {
+  // A number in range r; the default when the key is not written.
+  double Number(const std::string& key, double fallback, const Range& r) {
     const toml::node* n = Use(key);
     if (!n) return fallback;
-    return AsNumber(*n, key);
+    return AsNumber(*n, key, &r);
   }
 
-  double Required(const std::string& key) {
-    const toml::node* n = Use(key);
-    if (!n) Fail(key, line_, "missing required key");
-    return AsNumber(*n, key);
-  }
-
-  double AsNumber(const toml::node& n, const std::string& key) const {
+  double AsNumber(const toml::node& n, const std::string& key, const Range* r = nullptr) const {
     if (!n.is_number()) Fail(key, LineOf(n), std::string("expected a number, got ") + TypeName(n));
     const double v = *n.value<double>();
-    if (!std::isfinite(v)) Fail(key, LineOf(n), "must be finite, got " + Describe(v));
+    if (!std::isfinite(v)) Fail(key, LineOf(n), "must be finite, got " + Num(v));
+    if (r && !Contains(*r, v)) Fail(key, LineOf(n), "must be in " + Text(*r) + ", got " + Num(v));
     return v;
   }
 
-  int Integer(const std::string& key, int fallback) {
+  // Integers are read as 64 bits and range-checked before they are narrowed.
+  int Integer(const std::string& key, int fallback, long lo, long hi) {
     const toml::node* n = Use(key);
     if (!n) return fallback;
-    if (!n->is_integer()) Fail(key, LineOf(*n), std::string("expected an integer, got ") + TypeName(*n));
-    return static_cast<int>(*n->value<int64_t>());
+    const int64_t v = AsInteger(*n, key);
+    if (v < lo || v > hi) {
+      Fail(key, LineOf(*n), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + std::to_string(v));
+    }
+    return static_cast<int>(v);
+  }
+  int64_t AsInteger(const toml::node& n, const std::string& key) const {
+    if (!n.is_integer()) Fail(key, LineOf(n), std::string("expected an integer, got ") + TypeName(n));
+    return *n.value<int64_t>();
   }
 
   std::string String(const std::string& key, const std::string& fallback) {
@@ -100,48 +194,21 @@ class TableReader {
     return *n->value<std::string>();
   }
 
-  Eigen::Vector3d Vec3(const std::string& key, const Eigen::Vector3d& fallback) {
+  // Three numbers, each in range r (when given); errors name the component.
+  Eigen::Vector3d Vec3(const std::string& key, const Eigen::Vector3d& fallback, const Range* r = nullptr) {
     const toml::node* n = Use(key);
     if (!n) return fallback;
-    return AsVec3(*n, key);
+    return AsVec3(*n, key, r);
   }
 
-  Eigen::Vector3d AsVec3(const toml::node& n, const std::string& key) const {
+  Eigen::Vector3d AsVec3(const toml::node& n, const std::string& key, const Range* r = nullptr) const {
     const toml::array* a = n.as_array();
     if (!a || a->size() != 3) {
       Fail(key, LineOf(n), std::string("expected an array of 3 numbers, got ") +
                                (a ? "an array of " + std::to_string(a->size()) : std::string(TypeName(n))));
     }
     Eigen::Vector3d v;
-    for (int i = 0; i < 3; ++i) v[i] = AsNumber(*a->get(i), key + "[" + std::to_string(i) + "]");
-    return v;
-  }
-
-  // Range checks report the key's own line.
-  double Positive(const std::string& key, double v) const {
-    if (!(v > 0)) FailAt(key, "must be positive, got " + Describe(v));
-    return v;
-  }
-  double NonNegative(const std::string& key, double v) const {
-    if (!(v >= 0)) FailAt(key, "must not be negative, got " + Describe(v));
-    return v;
-  }
-  double InRange(const std::string& key, double v, double lo, double hi) const {
-    if (!(v >= lo && v <= hi)) {
-      FailAt(key, "must be in [" + Describe(lo) + ", " + Describe(hi) + "], got " + Describe(v));
-    }
-    return v;
-  }
-  Eigen::Vector3d PositiveVec(const std::string& key, const Eigen::Vector3d& v) const {
-    for (int i = 0; i < 3; ++i) {
-      if (!(v[i] > 0)) FailAt(key, "every component must be positive, got " + Describe(v[i]));
-    }
-    return v;
-  }
-  Eigen::Vector3d NonNegativeVec(const std::string& key, const Eigen::Vector3d& v) const {
-    for (int i = 0; i < 3; ++i) {
-      if (!(v[i] >= 0)) FailAt(key, "no component may be negative, got " + Describe(v[i]));
-    }
+    for (int i = 0; i < 3; ++i) v[i] = AsNumber(*a->get(i), key + "[" + std::to_string(i) + "]", r);
     return v;
   }
 
@@ -170,70 +237,128 @@ class TableReader {
   std::set<std::string> used_;
 };
 
+// Several keys share the blame for a derived quantity: the error is reported
+// at the first of them that the file writes (or at the first key, at its
+// table's line, if the file writes none of them).
+struct Suspect {
+  const TableReader* table;
+  const char* key;
+};
+[[noreturn]] void FailAtFirstWritten(std::initializer_list<Suspect> suspects, const std::string& reason) {
+  for (const Suspect& s : suspects) {
+    if (s.table->Has(s.key)) s.table->FailAt(s.key, reason);
+  }
+  suspects.begin()->table->FailAt(suspects.begin()->key, reason);
+}
+
+// A name is one plain path component: it names the output folder out/<name>/.
+bool IsPlainName(const std::string& name) {
+  if (name.empty() || name == "." || name == ".." || name.size() > 255 || name[0] == '-') return false;
+  for (unsigned char c : name) {
+    if (c == '/' || c == '\\' || c < 0x20 || c == 0x7f) return false;
+  }
+  return true;
+}
+
+std::string Quoted(const std::string& s) {
+  std::string out = "\"";
+  for (unsigned char c : s) {
+    if (c < 0x20 || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
+}
+
+constexpr const char* kNameRule =
+    "must be a plain folder name for out/<name>/ (not \".\" or \"..\", no \"/\" or \"\\\", no control characters, no "
+    "leading \"-\", at most 255 bytes), got ";
+
 Scenario ReadScene(const toml::table& root, const std::string& file, const std::string& default_name) {
   Scenario s;
   TableReader top(file, &root, "", 1);
   s.name = top.String("name", default_name);
-  if (s.name.empty() || s.name.find_first_of("/\\") != std::string::npos) {
-    top.FailAt("name", "must be a non-empty name without path separators (it names the output folder)");
+  if (!IsPlainName(s.name)) {
+    top.FailAt("name", kNameRule + Quoted(s.name) + (top.Has("name") ? "" : " (taken from the file name: set name)"));
   }
   s.description = top.String("description", "");
 
-  {
-    TableReader t = top.Sub("simulation");
-    s.t_end_s = t.InRange("t_end_s", t.Number("t_end_s", s.t_end_s), 1e-3, 1e5);
-    s.control_rate_hz = t.InRange("control_rate_hz", t.Number("control_rate_hz", s.control_rate_hz), 0.1, 1e4);
-    s.output_rate_hz = t.InRange("output_rate_hz", t.Number("output_rate_hz", s.output_rate_hz), 0.1, 1e4);
-    s.rtol = t.InRange("rtol", t.Number("rtol", s.rtol), 1e-12, 1e-2);
-    s.v_min_mps = t.NonNegative("v_min_mps", t.Number("v_min_mps", s.v_min_mps));
-    s.gamma_max_rad = DegToRad(t.InRange("gamma_max_deg", t.Number("gamma_max_deg", RadToDeg(s.gamma_max_rad)), 1.0, 89.0));
-    t.Finish();
+  TableReader sim = top.Sub("simulation");
+  s.t_end_s = sim.Number("t_end_s", s.t_end_s, kTEnd_s);
+  s.control_rate_hz = sim.Number("control_rate_hz", s.control_rate_hz, kRate_hz);
+  s.output_rate_hz = sim.Number("output_rate_hz", s.output_rate_hz, kRate_hz);
+  s.rtol = sim.Number("rtol", s.rtol, kRtol);
+  s.v_min_mps = sim.Number("v_min_mps", s.v_min_mps, kVMin_mps);
+  s.gamma_max_rad = DegToRad(sim.Number("gamma_max_deg", RadToDeg(s.gamma_max_rad), kGammaMax_deg));
+  sim.Finish();
+  const double control_samples = s.t_end_s * s.control_rate_hz;
+  if (control_samples > kMaxControlSamples) {
+    FailAtFirstWritten({{&sim, "control_rate_hz"}, {&sim, "t_end_s"}},
+                       "t_end_s * control_rate_hz = " + Num(s.t_end_s) + " * " + Num(s.control_rate_hz) + " = " +
+                           Derived(control_samples, 3) + " control samples, above the limit of " + Num(kMaxControlSamples) +
+                           ": lower t_end_s or control_rate_hz");
   }
+
+  TableReader air = top.Sub("airframe");
   {
-    TableReader t = top.Sub("airframe");
     Airframe& a = s.airframe;
-    a.mass_kg = t.Positive("mass_kg", t.Number("mass_kg", a.mass_kg));
-    a.wing_area_m2 = t.Positive("wing_area_m2", t.Number("wing_area_m2", a.wing_area_m2));
-    a.length_m = t.Positive("length_m", t.Number("length_m", a.length_m));
-    a.semi_span_m = t.Positive("semi_span_m", t.Number("semi_span_m", a.semi_span_m));
-    a.cg_fraction = t.InRange("cg_fraction", t.Number("cg_fraction", a.cg_fraction), 0.0, 1.0);
-    a.cl0 = t.Number("cl0", a.cl0);
-    a.cl_alpha_per_rad = t.Positive("cl_alpha_per_rad", t.Number("cl_alpha_per_rad", a.cl_alpha_per_rad));
-    a.cd0 = t.NonNegative("cd0", t.Number("cd0", a.cd0));
-    a.k_induced = t.NonNegative("k_induced", t.Number("k_induced", a.k_induced));
-    t.Finish();
+    a.mass_kg = air.Number("mass_kg", a.mass_kg, kMass_kg);
+    a.wing_area_m2 = air.Number("wing_area_m2", a.wing_area_m2, kWingArea_m2);
+    a.length_m = air.Number("length_m", a.length_m, kLength_m);
+    a.semi_span_m = air.Number("semi_span_m", a.semi_span_m, kLength_m);
+    a.cg_fraction = air.Number("cg_fraction", a.cg_fraction, kCgFraction);
+    a.cl0 = air.Number("cl0", a.cl0, kCl0);
+    a.cl_alpha_per_rad = air.Number("cl_alpha_per_rad", a.cl_alpha_per_rad, kClAlpha_per_rad);
+    a.cd0 = air.Number("cd0", a.cd0, kCd0);
+    a.k_induced = air.Number("k_induced", a.k_induced, kInduced);
+    air.Finish();
   }
-  {
-    TableReader t = top.Sub("flight");
-    s.cruise_velocity_mps = t.Vec3("cruise_velocity_mps", s.cruise_velocity_mps);
-    if (s.cruise_velocity_mps.z() != 0.0) t.FailAt("cruise_velocity_mps", "the baseline motion must be level (z = 0)");
-    if (!(s.cruise_velocity_mps.norm() > 0)) t.FailAt("cruise_velocity_mps", "the cruise speed must be positive");
-    s.altitude_m = t.InRange("altitude_m", t.Number("altitude_m", s.altitude_m), -500.0, 10000.0);
-    s.gravity_mps2 = t.Positive("gravity_mps2", t.Number("gravity_mps2", s.gravity_mps2));
-    s.relative_origin_m = t.Vec3("relative_origin_m", s.relative_origin_m);
-    t.Finish();
+
+  TableReader flight = top.Sub("flight");
+  s.cruise_velocity_mps = flight.Vec3("cruise_velocity_mps", s.cruise_velocity_mps);
+  if (s.cruise_velocity_mps.z() != 0.0) {
+    flight.FailAt("cruise_velocity_mps", "the baseline motion must be level (z = 0), got " + Vec(s.cruise_velocity_mps));
   }
+  const double cruise_speed = s.cruise_velocity_mps.norm();
+  if (!Contains(kCruiseSpeed_mps, cruise_speed)) {
+    flight.FailAt("cruise_velocity_mps", "the cruise speed must be in " + Text(kCruiseSpeed_mps) + " m/s, got " +
+                                             Derived(cruise_speed, 6) + " from " + Vec(s.cruise_velocity_mps));
+  }
+  s.altitude_m = flight.Number("altitude_m", s.altitude_m, kAltitude_m);
+  s.gravity_mps2 = flight.Number("gravity_mps2", s.gravity_mps2, kGravity_mps2);
+  s.relative_origin_m = flight.Vec3("relative_origin_m", s.relative_origin_m, &kPosition_m);
+  flight.Finish();
+  if (!(s.v_min_mps < cruise_speed)) {
+    sim.FailAt("v_min_mps", "must be below the cruise speed |flight.cruise_velocity_mps| = " + Derived(cruise_speed, 6) +
+                                " m/s (the run would stop at t = 0), got " + Num(s.v_min_mps));
+  }
+
+  TableReader game = top.Sub("game");
   {
-    TableReader t = top.Sub("game");
     GameWeights& g = s.weights;
-    g.q_leader = t.PositiveVec("q_leader", t.Vec3("q_leader", g.q_leader));
-    g.r_leader = t.PositiveVec("r_leader", t.Vec3("r_leader", g.r_leader));
-    g.q_follower = t.PositiveVec("q_follower", t.Vec3("q_follower", g.q_follower));
-    g.r_follower = t.PositiveVec("r_follower", t.Vec3("r_follower", g.r_follower));
-    g.c = t.NonNegativeVec("c", t.Vec3("c", g.c));
-    g.d = t.NonNegativeVec("d", t.Vec3("d", g.d));
-    s.weight_scale = t.Positive("weight_scale", t.Number("weight_scale", s.weight_scale));
-    s.sng.chi0 = t.Vec3("chi0", s.sng.chi0);
+    g.q_leader = game.Vec3("q_leader", g.q_leader, &kWeight);
+    g.r_leader = game.Vec3("r_leader", g.r_leader, &kWeight);
+    g.q_follower = game.Vec3("q_follower", g.q_follower, &kWeight);
+    g.r_follower = game.Vec3("r_follower", g.r_follower, &kWeight);
+    g.c = game.Vec3("c", g.c, &kCoupling);
+    g.d = game.Vec3("d", g.d, &kCoupling);
+    s.weight_scale = game.Number("weight_scale", s.weight_scale, kWeight);
+    s.sng.chi0 = game.Vec3("chi0", s.sng.chi0);
     for (int i = 0; i < 3; ++i) {
-      if (s.sng.chi0[i] == 0.0) t.FailAt("chi0", "no component may be zero (its sign selects the stabilising root)");
+      if (!Contains(kChi0Magnitude, std::abs(s.sng.chi0[i]))) {
+        game.Fail("chi0[" + std::to_string(i) + "]", game.LineAt("chi0"),
+                  "must be in [" + Num(-kChi0Magnitude.hi) + ", " + Num(-kChi0Magnitude.lo) + "] or " + Text(kChi0Magnitude) +
+                      " (no zero: its sign selects the stabilising root), got " + Num(s.sng.chi0[i]));
+      }
     }
-    s.sng.tolerance = t.Positive("tolerance", t.Number("tolerance", s.sng.tolerance));
-    s.sng.max_iterations = t.Integer("max_iterations", s.sng.max_iterations);
-    if (s.sng.max_iterations < 1 || s.sng.max_iterations > 1000000) {
-      t.FailAt("max_iterations", "must be in [1, 1000000], got " + std::to_string(s.sng.max_iterations));
-    }
-    s.converged_w_m2 = t.Positive("converged_w_m2", t.Number("converged_w_m2", s.converged_w_m2));
-    t.Finish();
+    s.sng.tolerance = game.Number("tolerance", s.sng.tolerance, kTolerance);
+    s.sng.max_iterations = game.Integer("max_iterations", s.sng.max_iterations, 1, kMaxIterationsMax);
+    s.converged_w_m2 = game.Number("converged_w_m2", s.converged_w_m2, kConvergedW_m2);
+    game.Finish();
   }
   {
     TableReader t = top.Sub("limiter");
@@ -242,38 +367,76 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     else if (kind == "clamp") s.limiter.kind = LimiterKind::kClamp;
     else if (kind == "tanh") s.limiter.kind = LimiterKind::kTanh;
     else t.FailAt("kind", "must be \"none\", \"clamp\" or \"tanh\", got \"" + kind + "\"");
-    s.limiter.dv_max_mps = t.Positive("dv_max_mps", t.Number("dv_max_mps", s.limiter.dv_max_mps));
+    s.limiter.dv_max_mps = t.Number("dv_max_mps", s.limiter.dv_max_mps, kDvMax_mps);
     t.Finish();
   }
+  TableReader ap = top.Sub("autopilot");
   {
-    TableReader t = top.Sub("autopilot");
-    s.gains.kp = t.NonNegativeVec("kp", t.Vec3("kp", s.gains.kp));
-    s.gains.kd = t.NonNegativeVec("kd", t.Vec3("kd", s.gains.kd));
-    const Eigen::Vector3d tau = t.PositiveVec(
-        "actuator_tau_s", t.Vec3("actuator_tau_s", Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s)));
+    s.gains.kp = ap.Vec3("kp", s.gains.kp, &kGain);
+    s.gains.kd = ap.Vec3("kd", s.gains.kd, &kGain);
+    const Eigen::Vector3d tau =
+        ap.Vec3("actuator_tau_s", Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s), &kTau_s);
     s.lag = {tau[0], tau[1], tau[2]};
     InputLimits& l = s.limits;
-    l.thrust_min_N = t.NonNegative("thrust_min_N", t.Number("thrust_min_N", l.thrust_min_N));
-    l.thrust_max_N = t.Number("thrust_max_N", l.thrust_max_N);
-    if (!(l.thrust_max_N > l.thrust_min_N)) t.FailAt("thrust_max_N", "must exceed thrust_min_N");
-    l.alpha_min_rad = DegToRad(t.InRange("alpha_min_deg", t.Number("alpha_min_deg", RadToDeg(l.alpha_min_rad)), -90, 90));
-    l.alpha_max_rad = DegToRad(t.InRange("alpha_max_deg", t.Number("alpha_max_deg", RadToDeg(l.alpha_max_rad)), -90, 90));
-    if (!(l.alpha_max_rad > l.alpha_min_rad)) t.FailAt("alpha_max_deg", "must exceed alpha_min_deg");
-    l.sigma_max_rad = DegToRad(t.InRange("bank_max_deg", t.Number("bank_max_deg", RadToDeg(l.sigma_max_rad)), 0.1, 89));
-    t.Finish();
+    l.thrust_min_N = ap.Number("thrust_min_N", l.thrust_min_N, kThrust_N);
+    l.thrust_max_N = ap.Number("thrust_max_N", l.thrust_max_N, kThrust_N);
+    if (!(l.thrust_max_N > l.thrust_min_N)) {
+      ap.FailAt("thrust_max_N", "must exceed thrust_min_N = " + Num(l.thrust_min_N) + ", got " + Num(l.thrust_max_N));
+    }
+    const double alpha_min_deg = ap.Number("alpha_min_deg", RadToDeg(l.alpha_min_rad), kAlphaLimit_deg);
+    const double alpha_max_deg = ap.Number("alpha_max_deg", RadToDeg(l.alpha_max_rad), kAlphaLimit_deg);
+    if (!(alpha_max_deg > alpha_min_deg)) {
+      ap.FailAt("alpha_max_deg", "must exceed alpha_min_deg = " + Num(alpha_min_deg) + ", got " + Num(alpha_max_deg));
+    }
+    l.alpha_min_rad = DegToRad(alpha_min_deg);
+    l.alpha_max_rad = DegToRad(alpha_max_deg);
+    l.sigma_max_rad = DegToRad(ap.Number("bank_max_deg", RadToDeg(l.sigma_max_rad), kBankMax_deg));
+    ap.Finish();
+  }
+
+  // The trim: a scene that cannot fly level at its cruise speed, or only
+  // outside its input limits, cannot start.
+  {
+    const Airframe& a = s.airframe;
+    const double rho = IsaDensity_kgpm3(s.altitude_m);
+    Trim trim;
+    try {
+      trim = SolveTrim(cruise_speed, a, {rho, s.gravity_mps2});
+    } catch (const TrimError& e) {
+      FailAtFirstWritten(
+          {{&air, "mass_kg"}, {&air, "wing_area_m2"}, {&flight, "cruise_velocity_mps"}, {&flight, "altitude_m"},
+           {&flight, "gravity_mps2"}, {&air, "cl0"}, {&air, "cl_alpha_per_rad"}, {&air, "cd0"}, {&air, "k_induced"}},
+          e.reason() + " (airframe.mass_kg = " + Num(a.mass_kg) + ", airframe.wing_area_m2 = " + Num(a.wing_area_m2) +
+              ", airframe.cl0 = " + Num(a.cl0) + ", airframe.cl_alpha_per_rad = " + Num(a.cl_alpha_per_rad) +
+              ", airframe.cd0 = " + Num(a.cd0) + ", airframe.k_induced = " + Num(a.k_induced) +
+              ", flight.cruise_velocity_mps = " + Vec(s.cruise_velocity_mps) + ", flight.altitude_m = " + Num(s.altitude_m) +
+              " (" + Derived(rho, 5) + " kg/m^3), flight.gravity_mps2 = " + Num(s.gravity_mps2) + ")");
+    }
+    const InputLimits& l = s.limits;
+    const std::string needs = "the trim at V = " + Derived(cruise_speed, 6) + " m/s needs ";
+    const std::string fix = "; widen the limit, or change the airframe or the cruise speed";
+    const std::string alpha = needs + "alpha = " + Derived(RadToDeg(trim.alpha_rad)) + " deg, ";
+    const std::string thrust = needs + "a thrust of " + Derived(trim.thrust_N) + " N, ";
+    if (trim.alpha_rad > l.alpha_max_rad) ap.FailAt("alpha_max_deg", alpha + "above alpha_max_deg = " + Derived(RadToDeg(l.alpha_max_rad), 6) + fix);
+    if (trim.alpha_rad < l.alpha_min_rad) ap.FailAt("alpha_min_deg", alpha + "below alpha_min_deg = " + Derived(RadToDeg(l.alpha_min_rad), 6) + fix);
+    if (trim.thrust_N > l.thrust_max_N) ap.FailAt("thrust_max_N", thrust + "above thrust_max_N = " + Num(l.thrust_max_N) + fix);
+    if (trim.thrust_N < l.thrust_min_N) ap.FailAt("thrust_min_N", thrust + "below thrust_min_N = " + Num(l.thrust_min_N) + fix);
   }
 
   // [formation] before [assignment], which refers to slot numbers.
+  TableReader formation = top.Sub("formation");
   {
-    TableReader t = top.Sub("formation");
-    const toml::node* n = t.Use("slots_m");
-    if (!n) t.Fail("slots_m", t.line(), "missing required key");
+    const toml::node* n = formation.Use("slots_m");
+    if (!n) formation.Fail("slots_m", formation.line(), "missing required key");
     const toml::array* a = n->as_array();
-    if (!a) t.Fail("slots_m", LineOf(*n), std::string("expected an array of [x, y, z] offsets, got ") + TypeName(*n));
-    for (size_t i = 0; i < a->size(); ++i) {
-      s.slots_m.push_back(t.AsVec3(*a->get(i), "slots_m[" + std::to_string(i) + "]"));
+    if (!a) formation.Fail("slots_m", LineOf(*n), std::string("expected an array of [x, y, z] offsets, got ") + TypeName(*n));
+    if (static_cast<int>(a->size()) > kMaxSlots) {
+      formation.Fail("slots_m", LineOf(*n), "at most " + std::to_string(kMaxSlots) + " slots, got " + std::to_string(a->size()));
     }
-    t.Finish();
+    for (size_t i = 0; i < a->size(); ++i) {
+      s.slots_m.push_back(formation.AsVec3(*a->get(i), "slots_m[" + std::to_string(i) + "]", &kPosition_m));
+    }
+    formation.Finish();
   }
 
   // [[uav]]
@@ -282,6 +445,9 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     if (!n) top.Fail("uav", 1, "missing required array of tables [[uav]]");
     const toml::array* a = n->as_array();
     if (!a || !a->is_array_of_tables()) top.Fail("uav", LineOf(*n), "expected an array of tables [[uav]]");
+    if (static_cast<int>(a->size()) > kMaxUavs) {
+      top.Fail("uav", LineOf(*n), "at most " + std::to_string(kMaxUavs) + " UAVs, got " + std::to_string(a->size()));
+    }
     std::map<std::string, int> first_line;
     for (size_t i = 0; i < a->size(); ++i) {
       const toml::table* ut = a->get(i)->as_table();
@@ -300,25 +466,48 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
       first_line[u.id] = LineOf(*idn);
       const toml::node* pn = t.Use("position_m");
       if (!pn) t.Fail("position_m", t.line(), "missing required key");
-      u.position_m = t.AsVec3(*pn, "position_m");
-      if (t.Node("speed_mps")) u.speed_mps = t.Positive("speed_mps", t.Number("speed_mps", 0));
-      if (t.Node("gamma_deg")) u.gamma_rad = DegToRad(t.InRange("gamma_deg", t.Number("gamma_deg", 0), -80, 80));
-      if (t.Node("heading_deg")) u.psi_rad = DegToRad(t.Number("heading_deg", 0));
+      u.position_m = t.AsVec3(*pn, "position_m", &kPosition_m);
+      if (t.Has("speed_mps")) {
+        u.speed_mps = t.Number("speed_mps", 0, kSpeed_mps);
+        if (*u.speed_mps < s.v_min_mps) {
+          t.FailAt("speed_mps", "must be at least simulation.v_min_mps = " + Num(s.v_min_mps) +
+                                    " (the run would stop at t = 0), got " + Num(*u.speed_mps));
+        }
+      }
+      if (t.Has("gamma_deg")) {
+        const double gamma_deg = t.Number("gamma_deg", 0, kGamma_deg);
+        if (std::abs(DegToRad(gamma_deg)) > s.gamma_max_rad) {
+          t.FailAt("gamma_deg", "must be within simulation.gamma_max_deg = " + Derived(RadToDeg(s.gamma_max_rad), 6) +
+                                    " (the run would stop at t = 0), got " + Num(gamma_deg));
+        }
+        u.gamma_rad = DegToRad(gamma_deg);
+      }
+      if (t.Has("heading_deg")) u.psi_rad = DegToRad(t.Number("heading_deg", 0, kHeading_deg));
       t.Finish();
       s.uavs.push_back(u);
     }
     if (s.uavs.size() < 2) top.Fail("uav", LineOf(*n), "a formation needs at least two UAVs, got " + std::to_string(s.uavs.size()));
     const int followers = static_cast<int>(s.uavs.size()) - 1;
     if (static_cast<int>(s.slots_m.size()) < followers) {
-      TableReader f = top.Sub("formation");
-      f.FailAt("slots_m", "has " + std::to_string(s.slots_m.size()) + " slots for " + std::to_string(followers) +
-                              " followers; every follower needs a slot");
+      formation.FailAt("slots_m", "has " + std::to_string(s.slots_m.size()) + " slots for " + std::to_string(followers) +
+                                      " followers; every follower needs a slot");
     }
     const Eigen::Vector3d k = LeaderGainK(s.weights, followers);
-    if (!(k.minCoeff() > 0)) {
-      TableReader g = top.Sub("game");
-      g.FailAt("c", "K = 1 - N C D must be positive on every axis (policy (29)); with N = " + std::to_string(followers) +
-                        " followers it is " + Describe(k.minCoeff()) + ": lower c or d");
+    for (int axis = 0; axis < 3; ++axis) {
+      if (k[axis] > 0) continue;
+      FailAtFirstWritten({{&game, "c"}, {&game, "d"}},
+                         "K = 1 - N c d must be positive on every axis (policy (29)); on axis " +
+                             std::string(1, "xyz"[axis]) + " N = " + std::to_string(followers) + " followers, c = " +
+                             Num(s.weights.c[axis]) + " and d = " + Num(s.weights.d[axis]) + " give K = " +
+                             Derived(k[axis]) + ": lower game.c or game.d, or fly fewer UAVs");
+    }
+    const double rows = s.t_end_s * s.output_rate_hz * static_cast<double>(s.uavs.size());
+    if (rows > kMaxTrajectoryRows) {
+      FailAtFirstWritten({{&sim, "output_rate_hz"}, {&sim, "t_end_s"}},
+                         "t_end_s * output_rate_hz * UAVs = " + Num(s.t_end_s) + " * " + Num(s.output_rate_hz) + " * " +
+                             std::to_string(s.uavs.size()) + " = " + Derived(rows, 3) +
+                             " trajectory rows, above the limit of " + Num(kMaxTrajectoryRows) +
+                             " (about 6.5 GB of trajectory.csv): lower t_end_s, output_rate_hz or the number of UAVs");
     }
   }
 
@@ -331,11 +520,10 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     else t.FailAt("solver", "must be \"auto\", \"exhaustive\" or \"polynomial\", got \"" + solver + "\"");
     const double cases = ExhaustiveAssignmentCases(static_cast<int>(s.uavs.size()), static_cast<int>(s.slots_m.size()));
     if (s.solver == AssignmentSolver::kExhaustive && cases > kExhaustiveMaxCases) {
-      char count[32];
-      std::snprintf(count, sizeof count, cases < 1e15 ? "%.0f" : "%.3g", cases);
-      t.FailAt("solver", std::string("the exhaustive search would enumerate ") + count + " leader and mapping choices (" +
+      t.FailAt("solver", "the exhaustive search would enumerate " + Count(cases) + " leader and mapping choices (" +
                              std::to_string(s.uavs.size()) + " UAVs, " + std::to_string(s.slots_m.size()) +
-                             " slots: N M!/(M-N+1)!), above its limit of 3628800: use \"polynomial\" (exact, O(N^3 M))");
+                             " slots: N M!/(M-N+1)!), above its limit of " + Count(kExhaustiveMaxCases) +
+                             ": use \"polynomial\" (exact, O(N^3 M))");
     }
     auto has_uav = [&](const std::string& id) {
       for (const auto& u : s.uavs) if (u.id == id) return true;
@@ -348,18 +536,19 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     TableReader slots = t.Sub("slots");
     if (slots.table()) {
       if (!s.pinned_leader) t.FailAt("slots", "pinning slots requires assignment.leader");
-      std::map<int, std::string> taken;
+      std::map<int64_t, std::string> taken;
       for (auto&& [k, node] : *slots.table()) {
         const std::string id(k.str());
         if (!has_uav(id)) slots.Fail(id, LineOf(node), "no UAV has this id");
         if (id == *s.pinned_leader) slots.Fail(id, LineOf(node), "the leader holds slot 0 and cannot be pinned to a slot");
-        const int slot = slots.Integer(id, 0);
-        if (slot < 1 || slot > static_cast<int>(s.slots_m.size())) {
+        slots.Use(id);
+        const int64_t slot = slots.AsInteger(node, id);
+        if (slot < 1 || slot > static_cast<int64_t>(s.slots_m.size())) {
           slots.Fail(id, LineOf(node), "slot must be in 1.." + std::to_string(s.slots_m.size()) + ", got " + std::to_string(slot));
         }
         if (taken.count(slot)) slots.Fail(id, LineOf(node), "slot " + std::to_string(slot) + " is already given to " + taken[slot]);
         taken[slot] = id;
-        s.pinned_slots[id] = slot - 1;
+        s.pinned_slots[id] = static_cast<int>(slot) - 1;
       }
       for (const auto& u : s.uavs) {
         if (u.id != *s.pinned_leader && !s.pinned_slots.count(u.id)) {

@@ -36,7 +36,7 @@ struct Probe {
 Probe ProbeKey(const toml::table& base, const std::string& key);
 
 /// Why a scene text is not a valid scene: the key the parser named and its
-/// reason ("must be positive, got -1").
+/// reason ("must be in [0.001, 300], got -1").
 struct SceneProblemInfo {
   std::string key, reason;
   std::string Text() const { return key.empty() ? reason : key + ": " + reason; }

@@ -138,7 +138,7 @@ void ResolveBase(StudySpec& s, const fs::path& dir, int line, const Reader& r) {
 }
 
 // Checks one value of a key against the key's own range: the scene
-// parser's reason when it refuses the value itself ("must be positive"), or
+// parser's reason when it refuses the value itself ("must be in [0.001, 300], got -1"), or
 // nothing. A value that is in range but makes a derived quantity fail (no
 // trim, K = 1 - N c d <= 0) is not the study's mistake: such variants are
 // recorded as invalid.

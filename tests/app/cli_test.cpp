@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "cli_util.hpp"
 
@@ -32,7 +34,7 @@ TEST(Cli, BadSceneExitsWithStatus2OneLineAndWritesNothing) {
   const fs::path out = dir / "out";
   const CliResult r = Exec("simulate " + scene.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "uavform: error: " + scene.string() + ":2: airframe.mass_kg: must be positive, got -1\n");
+  EXPECT_EQ(r.err, "uavform: error: " + scene.string() + ":2: airframe.mass_kg: must be in [0.001, 1e6], got -1\n");
   EXPECT_FALSE(fs::exists(out));
   fs::remove_all(dir);
 }
@@ -101,6 +103,102 @@ TEST(Cli, RenderAndFiguresRefuseAFolderWithoutATrajectory) {
     EXPECT_EQ(r.status, 2) << cmd;
     EXPECT_EQ(r.err, "uavform: error: " + dir.string() + " is a folder without trajectory.csv\n") << cmd;
   }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+
+namespace {
+
+using uavform::test::FreshDir;
+using uavform::test::Replace;
+using uavform::test::SceneB;
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The issue 9 reproductions, through the binary: exit 2, one line naming the
+// file, the line and the key, and no output folder (before: SIGSEGV, or exit 1
+// with NaN in the message).
+TEST(Cli, Issue9ReproductionsAreSceneErrorsRegression) {
+  const fs::path dir = FreshDir("issue9");
+  struct Case {
+    const char* scene;
+    const char* from;
+    const char* to;
+    std::string expected;  // after "FILE:"
+  };
+  const Case cases[] = {
+      {"paper_hexagon.toml", "[ 30.0,   0.0, 0.0]", "[30.0, 1e308, 0.0]", "86: formation.slots_m[0][1]: must be in [-1e6, 1e6], got 1e308"},
+      {"echelon_climb.toml", "position_m = [8.60, 16.93, 514.76]", "position_m = [8.60, -1e308, 514.76]",
+       "35: uav[0].position_m[1]: must be in [-1e6, 1e6], got -1e308"},
+      {"paper_hexagon.toml", "cd0 = 0.0102", "cd0 = 1e308", "36: airframe.cd0: must be in [0, 1], got 1e308"},
+      {"paper_literal.toml", "cl0 = 0.1211", "cl0 = 16", "27: airframe.cl0: must be in [-1, 2], got 16"},
+  };
+  int k = 0;
+  for (const Case& c : cases) {
+    const fs::path scene = dir / ("case" + std::to_string(k++) + ".toml");
+    const std::string text = ReadText(std::string(UAVFORM_SOURCE_DIR) + "/scenes/" + c.scene);
+    ASSERT_NE(text.find(c.from), std::string::npos) << c.from;
+    std::ofstream(scene) << Replace(text, c.from, c.to);
+    const fs::path out = dir / "out";
+    const CliResult r = Exec("simulate " + scene.string() + " --out " + out.string());
+    EXPECT_EQ(r.status, 2) << c.to;
+    EXPECT_EQ(r.err, "uavform: error: " + scene.string() + ":" + c.expected + "\n");
+    EXPECT_FALSE(fs::exists(out)) << c.to;
+  }
+  fs::remove_all(dir);
+}
+
+// Issue 12 item 7: name = ".." wrote trajectory.csv, w.csv and summary.json
+// into the working folder (out/.. is the working folder).
+TEST(Cli, NameDotDotWritesOutsideOutRegression) {
+  const fs::path dir = FreshDir("dotdot");
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "name = \"rot_0\"", "name = \"..\"");
+  const CliResult r = Exec("simulate b.toml", dir);
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: b.toml:1: name: must be a plain folder name for out/<name>/ (not \".\" or \"..\", "
+                   "no \"/\" or \"\\\", no control characters, no leading \"-\", at most 255 bytes), got \"..\"\n");
+  EXPECT_FALSE(fs::exists(dir / "trajectory.csv"));
+  EXPECT_FALSE(fs::exists(dir / "out"));
+  fs::remove_all(dir);
+}
+
+// Issue 12 item 8: an unflyable scene exited 1 with "alpha = 360.922 deg".
+TEST(Cli, UnflyableSceneExitedOneWithASpuriousRootRegression) {
+  const fs::path dir = FreshDir("unflyable");
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "[flight]\n", "[airframe]\nmass_kg = 5000.0\n[flight]\n");
+  const CliResult r = Exec("simulate " + (dir / "b.toml").string() + " --out " + (dir / "o").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err.rfind("uavform: error: " + (dir / "b.toml").string() +
+                            ":5: airframe.mass_kg: no level trim at V = 30.45 m/s with alpha in [-30, 30] deg: ", 0),
+            0u) << r.err;
+  EXPECT_EQ(r.err.find("360"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  fs::remove_all(dir);
+}
+
+// Issue 12 item 1: two UAVs and 13 slots took 72.9 s to assign exhaustively
+// (13! permutations for 26 cases).
+TEST(Cli, ExhaustiveAssignmentGrowsWithTheSlotsFactorialRegression) {
+  const fs::path dir = FreshDir("slots13");
+  std::string slots = "slots_m = [";
+  for (int i = 0; i < 13; ++i) slots += (i ? ", [" : "[") + std::to_string(-10 - 5 * i) + ".0, 10.0, 0.0]";
+  slots += "]\n";
+  std::string scene = "name = \"slots13\"\n[simulation]\nt_end_s = 0.1\n[assignment]\nsolver = \"exhaustive\"\n"
+                      "[formation]\n" + slots +
+                      "[[uav]]\nid = \"a\"\nposition_m = [0.0, 0.0, 500.0]\n[[uav]]\nid = \"b\"\nposition_m = [-10.0, 5.0, 500.0]\n";
+  std::ofstream(dir / "s.toml") << scene;
+  const auto t0 = std::chrono::steady_clock::now();
+  const CliResult r = Exec("simulate " + (dir / "s.toml").string() + " --out " + (dir / "o").string());
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("(exhaustive solver)"), std::string::npos) << r.out;
+  EXPECT_LT(wall_s, 10.0);
   fs::remove_all(dir);
 }
 

@@ -26,14 +26,16 @@ inline std::string Exe() {
   return e && *e ? e : UAVFORM_EXE;
 }
 
-/// Runs `uavform ARGS` through /bin/sh (ARGS is shell text: quote as needed).
-inline CliResult Exec(const std::string& args) {
+/// Runs `uavform ARGS` through /bin/sh (ARGS is shell text: quote as needed),
+/// in the folder cwd if one is given.
+inline CliResult Exec(const std::string& args, const std::filesystem::path& cwd = {}) {
   // CTest runs tests in parallel processes: give each call its own files.
   static int calls = 0;
   const std::string tag = std::to_string(getpid()) + "_" + std::to_string(calls++);
   const std::filesystem::path dir = std::filesystem::temp_directory_path();
   const std::filesystem::path out = dir / ("uavform_cli_out_" + tag + ".txt"), err = dir / ("uavform_cli_err_" + tag + ".txt");
-  const std::string cmd = Exe() + " " + args + " > " + out.string() + " 2> " + err.string();
+  const std::string cd = cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ";
+  const std::string cmd = cd + Exe() + " " + args + " > " + out.string() + " 2> " + err.string();
   const int raw = std::system(cmd.c_str());
   auto slurp = [](const std::filesystem::path& p) {
     std::ifstream f(p);

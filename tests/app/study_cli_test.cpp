@@ -71,7 +71,7 @@ TEST(CliStudy, ABadStudyExitsTwoWithFileLineKeyAndWritesNothing) {
   const CliResult r = Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "uavform: error: " + (dir / "s.toml").string() +
-                       ":4: grid.limiter.dv_max_mps: value 0 makes the base scene invalid: limiter.dv_max_mps: must be positive, got 0\n");
+                       ":4: grid.limiter.dv_max_mps: value 0 makes the base scene invalid: limiter.dv_max_mps: must be in [0.001, 300], got 0\n");
   EXPECT_FALSE(fs::exists(dir / "o"));
   const CliResult shard = Exec("study " + (dir / "s.toml").string() + " --shard 2/2");
   EXPECT_EQ(shard.status, 2);

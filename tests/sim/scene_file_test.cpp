@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "test_util.hpp"
 
@@ -36,9 +38,9 @@ std::string Replace(std::string text, const std::string& from, const std::string
   return text.replace(at, from.size(), to);
 }
 
-std::string ErrorOf(const std::string& text) {
+std::string ErrorOf(const std::string& text, const std::string& source = "t.toml") {
   try {
-    ParseScene(text, "t.toml");
+    ParseScene(text, source);
   } catch (const SceneError& e) {
     return e.what();
   }
@@ -79,7 +81,7 @@ TEST(SceneFile, NotANumber) {
 }
 
 TEST(SceneFile, NegativeMass) {
-  EXPECT_EQ(ErrorOf(Replace(kBase, "mass_kg = 85.68", "mass_kg = -3")), "t.toml:3: airframe.mass_kg: must be positive, got -3");
+  EXPECT_EQ(ErrorOf(Replace(kBase, "mass_kg = 85.68", "mass_kg = -3")), "t.toml:3: airframe.mass_kg: must be in [0.001, 1e6], got -3");
 }
 
 TEST(SceneFile, FewerSlotsThanFollowers) {
@@ -127,6 +129,268 @@ TEST(SceneFile, BuiltinSceneIsThePaperScene) {
   EXPECT_EQ(builtin.name, file.name);
   EXPECT_EQ(builtin.uavs.size(), file.uavs.size());
   EXPECT_EQ(builtin.pinned_slots, file.pinned_slots);
+}
+
+// A shipped scene's text with one piece replaced, and the line of that piece
+// (counted here, independently of the parser).
+struct Edited {
+  std::string text;
+  int line;
+};
+Edited EditShipped(const std::string& scene, const std::string& from, const std::string& to) {
+  std::ifstream in(test::SourcePath("scenes/" + scene));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string text = ss.str();
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  const int line = 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+  return {text.replace(at, from.size(), to), line};
+}
+
+std::string ErrorOfShipped(const std::string& scene, const std::string& from, const std::string& to, int* line) {
+  const Edited e = EditShipped(scene, from, to);
+  *line = e.line;
+  return ErrorOf(e.text, scene);
+}
+
+// Issue 9: one slot offset of 1e308 crashed the simulator (SIGSEGV).
+TEST(SceneFile, SlotOffsetOf1e308CrashedTheSimulatorRegression) {
+  int line = 0;
+  const std::string e = ErrorOfShipped("paper_hexagon.toml", "[ 30.0,   0.0, 0.0]", "[30.0, 1e308, 0.0]", &line);
+  EXPECT_EQ(line, 86);
+  EXPECT_EQ(e, "paper_hexagon.toml:86: formation.slots_m[0][1]: must be in [-1e6, 1e6], got 1e308");
+}
+
+// Issue 9: a UAV at y = -1e308 crashed the simulator too.
+TEST(SceneFile, PositionOf1e308CrashedTheSimulatorRegression) {
+  int line = 0;
+  const std::string e =
+      ErrorOfShipped("echelon_climb.toml", "position_m = [8.60, 16.93, 514.76]", "position_m = [8.60, -1e308, 514.76]", &line);
+  EXPECT_EQ(line, 35);
+  EXPECT_EQ(e, "echelon_climb.toml:35: uav[0].position_m[1]: must be in [-1e6, 1e6], got -1e308");
+}
+
+// Issue 9: cd0 = 1e308 was a run-time failure with NaN in its message.
+TEST(SceneFile, DragCoefficientOf1e308GaveANaNTrimRegression) {
+  int line = 0;
+  const std::string e = ErrorOfShipped("paper_hexagon.toml", "cd0 = 0.0102", "cd0 = 1e308", &line);
+  EXPECT_EQ(line, 36);
+  EXPECT_EQ(e, "paper_hexagon.toml:36: airframe.cd0: must be in [0, 1], got 1e308");
+}
+
+// Issue 9: cl0 = 16 was a run-time failure after a "trim" at alpha = -163 deg.
+TEST(SceneFile, LiftCoefficientOf16GaveAMinus163DegreeTrimRegression) {
+  int line = 0;
+  const std::string e = ErrorOfShipped("paper_literal.toml", "cl0 = 0.1211", "cl0 = 16", &line);
+  EXPECT_EQ(line, 27);
+  EXPECT_EQ(e, "paper_literal.toml:27: airframe.cl0: must be in [-1, 2], got 16");
+}
+
+// Issue 12 item 6: integers were cut to 32 bits before the range check, so
+// 2^32 + 1 iterations ran as 1 and slot 2^32 + 2 pinned slot 2.
+TEST(SceneFile, IntegersAreTruncatedTo32BitsRegression) {
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[game]\nmax_iterations = 4294967297\n"),
+            "t.toml:16: game.max_iterations: must be in [1, 1000000], got 4294967297");
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[game]\nmax_iterations = -9223372036854775808\n"),
+            "t.toml:16: game.max_iterations: must be in [1, 1000000], got -9223372036854775808");
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[assignment]\nleader = \"a\"\n[assignment.slots]\nb = 4294967298\nc = 1\n"),
+            "t.toml:18: assignment.slots.b: slot must be in 1..2, got 4294967298");
+}
+
+// Issue 12 item 7: name = ".." wrote the run folder's files into the working
+// folder (out/..). The name is one plain path component.
+TEST(SceneFile, NameDotDotWritesOutsideOutRegression) {
+  const std::string rule =
+      "must be a plain folder name for out/<name>/ (not \".\" or \"..\", no \"/\" or \"\\\", no control characters, "
+      "no leading \"-\", at most 255 bytes), got ";
+  auto named = [](const std::string& toml_value) { return Replace(kBase, "name = \"tiny\"", "name = " + toml_value); };
+  EXPECT_EQ(ErrorOf(named("\"..\"")), "t.toml:1: name: " + rule + "\"..\"");
+  EXPECT_EQ(ErrorOf(named("\".\"")), "t.toml:1: name: " + rule + "\".\"");
+  EXPECT_EQ(ErrorOf(named("\"\"")), "t.toml:1: name: " + rule + "\"\"");
+  EXPECT_EQ(ErrorOf(named("\"a/b\"")), "t.toml:1: name: " + rule + "\"a/b\"");
+  EXPECT_EQ(ErrorOf(named("'a\\b'")), "t.toml:1: name: " + rule + "\"a\\b\"");
+  EXPECT_EQ(ErrorOf(named("\"-rf\"")), "t.toml:1: name: " + rule + "\"-rf\"");
+  EXPECT_EQ(ErrorOf(named("\"tab\\there\"")), "t.toml:1: name: " + rule + "\"tab\\x09here\"");
+  EXPECT_EQ(ErrorOf(named("\"" + std::string(256, 'n') + "\"")), "t.toml:1: name: " + rule + "\"" + std::string(256, 'n') + "\"");
+  EXPECT_NO_THROW(ParseScene(named("\"" + std::string(255, 'n') + "\""), "t.toml"));
+  EXPECT_NO_THROW(ParseScene(named("\"..x\""), "t.toml"));  // dots inside a name are fine
+  // Without a name key the file's stem is the name, and it obeys the same rule.
+  const std::string unnamed = Replace(kBase, "name = \"tiny\"\n", "");
+  EXPECT_EQ(ErrorOf(unnamed, "-x.toml"), "-x.toml:1: name: " + rule + "\"-x\" (taken from the file name: set name)");
+  EXPECT_EQ(ParseScene(unnamed, "dir/my_scene.toml").name, "my_scene");
+}
+
+// Issue 12 item 8: a scene that cannot fly level (mass_kg = 5000) was a
+// run-time failure (exit 1) with "alpha = 360.922 deg" and no file, line or key.
+// The share of the weight the wing can carry at 30 deg, by hand with the ISA
+// density at 500 m (1.16727 kg/m^3): 0.09662.
+TEST(SceneFile, UnflyableSceneIsARunTimeFailureRegression) {
+  EXPECT_EQ(ErrorOf(Replace(kBase, "mass_kg = 85.68", "mass_kg = 5000")),
+            "t.toml:3: airframe.mass_kg: no level trim at V = 30.45 m/s with alpha in [-30, 30] deg: lift and the "
+            "thrust's vertical part carry at most 0.09662 times the weight (49033 N), at alpha = 30 deg (airframe.mass_kg = "
+            "5000, airframe.wing_area_m2 = 2.508, airframe.cl0 = 0.1211, airframe.cl_alpha_per_rad = 5.397, airframe.cd0 = "
+            "0.0102, airframe.k_induced = 0.1073, flight.cruise_velocity_mps = [30.45, 0, 0], flight.altitude_m = 500 "
+            "(1.1673 kg/m^3), flight.gravity_mps2 = 9.80665)");
+}
+
+// Issue 12 item 4: v_min_mps at or above the cruise speed stops every run at
+// t = 0; it is a scene error now.
+TEST(SceneFile, VMinAtOrAboveTheCruiseSpeedRegression) {
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[simulation]\nv_min_mps = 31.0\n"),
+            "t.toml:16: simulation.v_min_mps: must be below the cruise speed |flight.cruise_velocity_mps| = 30.45 m/s "
+            "(the run would stop at t = 0), got 31");
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[simulation]\nv_min_mps = 30.45\n"),
+            "t.toml:16: simulation.v_min_mps: must be below the cruise speed |flight.cruise_velocity_mps| = 30.45 m/s "
+            "(the run would stop at t = 0), got 30.45");
+  EXPECT_NO_THROW(ParseScene(std::string(kBase) + "[simulation]\nv_min_mps = 30.4\n", "t.toml"));
+}
+
+// Every range of docs/scene-format.md, each as its exact message: the file,
+// the line of the offending key, the key (with the component for arrays)
+// and the range.
+TEST(SceneFile, EveryRangeIsCheckedWordForWord) {
+  struct Case {
+    std::string section, key_value, expected;
+  };
+  // A key in its own [section] appended to kBase lands on line 16.
+  const Case appended[] = {
+      {"simulation", "t_end_s = 0", "simulation.t_end_s: must be in [0.001, 1e5], got 0"},
+      {"simulation", "t_end_s = 1e6", "simulation.t_end_s: must be in [0.001, 1e5], got 1e6"},
+      {"simulation", "control_rate_hz = 0.01", "simulation.control_rate_hz: must be in [0.1, 10000], got 0.01"},
+      {"simulation", "output_rate_hz = 2e4", "simulation.output_rate_hz: must be in [0.1, 10000], got 20000"},
+      {"simulation", "rtol = 0.1", "simulation.rtol: must be in [1e-12, 0.01], got 0.1"},
+      {"simulation", "v_min_mps = -1", "simulation.v_min_mps: must be in [0, 300], got -1"},
+      {"simulation", "gamma_max_deg = 90", "simulation.gamma_max_deg: must be in [1, 89], got 90"},
+      {"flight", "altitude_m = 20000", "flight.altitude_m: must be in [-500, 10000], got 20000"},
+      {"flight", "gravity_mps2 = 0", "flight.gravity_mps2: must be in [0.1, 30], got 0"},
+      {"flight", "relative_origin_m = [0, 2e6, 0]", "flight.relative_origin_m[1]: must be in [-1e6, 1e6], got 2e6"},
+      {"flight", "cruise_velocity_mps = [30, 0, 1]", "flight.cruise_velocity_mps: the baseline motion must be level (z = 0), got [30, 0, 1]"},
+      {"flight", "cruise_velocity_mps = [0.5, 0.5, 0]", "flight.cruise_velocity_mps: the cruise speed must be in [1, 300] m/s, got 0.707107 from [0.5, 0.5, 0]"},
+      {"flight", "cruise_velocity_mps = [300, 300, 0]", "flight.cruise_velocity_mps: the cruise speed must be in [1, 300] m/s, got 424.264 from [300, 300, 0]"},
+      {"game", "q_leader = [1, 1e7, 1]", "game.q_leader[1]: must be in [1e-6, 1e6], got 1e7"},
+      {"game", "r_leader = [0, 1, 1]", "game.r_leader[0]: must be in [1e-6, 1e6], got 0"},
+      {"game", "q_follower = [1, 1, -1]", "game.q_follower[2]: must be in [1e-6, 1e6], got -1"},
+      {"game", "r_follower = [1, 1e-7, 1]", "game.r_follower[1]: must be in [1e-6, 1e6], got 1e-7"},
+      {"game", "c = [0.2, -0.1, 0.2]", "game.c[1]: must be in [0, 10], got -0.1"},
+      {"game", "d = [11, 0.4, 0.4]", "game.d[0]: must be in [0, 10], got 11"},
+      {"game", "weight_scale = 0", "game.weight_scale: must be in [1e-6, 1e6], got 0"},
+      {"game", "chi0 = [1, 0, 1]", "game.chi0[1]: must be in [-1e6, -1e-6] or [1e-6, 1e6] (no zero: its sign selects the stabilising root), got 0"},
+      {"game", "chi0 = [1, 1, -2e6]", "game.chi0[2]: must be in [-1e6, -1e-6] or [1e-6, 1e6] (no zero: its sign selects the stabilising root), got -2e6"},
+      {"game", "tolerance = 0", "game.tolerance: must be in [1e-12, 1000], got 0"},
+      {"game", "max_iterations = 0", "game.max_iterations: must be in [1, 1000000], got 0"},
+      {"game", "max_iterations = 1.5", "game.max_iterations: expected an integer, got a floating-point number"},
+      {"game", "converged_w_m2 = 1e13", "game.converged_w_m2: must be in [1e-12, 1e12], got 1e13"},
+      {"limiter", "dv_max_mps = 0", "limiter.dv_max_mps: must be in [0.001, 300], got 0"},
+      {"limiter", "kind = \"soft\"", "limiter.kind: must be \"none\", \"clamp\" or \"tanh\", got \"soft\""},
+      {"autopilot", "kp = [3000, -1, 10]", "autopilot.kp[1]: must be in [0, 1e6], got -1"},
+      {"autopilot", "kd = [300, 0.3, 1e7]", "autopilot.kd[2]: must be in [0, 1e6], got 1e7"},
+      {"autopilot", "actuator_tau_s = [0.05, 0, 0.05]", "autopilot.actuator_tau_s[1]: must be in [0.001, 10], got 0"},
+      {"autopilot", "thrust_min_N = -1", "autopilot.thrust_min_N: must be in [0, 1e7], got -1"},
+      {"autopilot", "thrust_max_N = 2e7", "autopilot.thrust_max_N: must be in [0, 1e7], got 2e7"},
+      {"autopilot", "thrust_max_N = 0", "autopilot.thrust_max_N: must exceed thrust_min_N = 0, got 0"},
+      {"autopilot", "alpha_min_deg = -45", "autopilot.alpha_min_deg: must be in [-30, 30], got -45"},
+      {"autopilot", "alpha_max_deg = 31", "autopilot.alpha_max_deg: must be in [-30, 30], got 31"},
+      {"autopilot", "alpha_max_deg = -10", "autopilot.alpha_max_deg: must exceed alpha_min_deg = -10, got -10"},
+      {"autopilot", "bank_max_deg = 0", "autopilot.bank_max_deg: must be in [0.1, 89], got 0"},
+      // The trim (alpha 5.237 deg, T 69.11 N at 30.45 m/s) outside the input limits.
+      {"autopilot", "alpha_max_deg = 5", "autopilot.alpha_max_deg: the trim at V = 30.45 m/s needs alpha = 5.237 deg, above "
+                                         "alpha_max_deg = 5; widen the limit, or change the airframe or the cruise speed"},
+      {"autopilot", "alpha_min_deg = 6", "autopilot.alpha_min_deg: the trim at V = 30.45 m/s needs alpha = 5.237 deg, below "
+                                         "alpha_min_deg = 6; widen the limit, or change the airframe or the cruise speed"},
+      {"autopilot", "thrust_max_N = 50", "autopilot.thrust_max_N: the trim at V = 30.45 m/s needs a thrust of 69.11 N, above "
+                                         "thrust_max_N = 50; widen the limit, or change the airframe or the cruise speed"},
+      {"autopilot", "thrust_min_N = 100", "autopilot.thrust_min_N: the trim at V = 30.45 m/s needs a thrust of 69.11 N, below "
+                                          "thrust_min_N = 100; widen the limit, or change the airframe or the cruise speed"},
+      {"game", "c = [0.2, 0.2, 2]", "game.c: K = 1 - N c d must be positive on every axis (policy (29)); on axis z N = 2 "
+                                    "followers, c = 2 and d = 0.4 give K = -0.6: lower game.c or game.d, or fly fewer UAVs"},
+      {"assignment", "solver = \"greedy\"", "assignment.solver: must be \"auto\", \"exhaustive\" or \"polynomial\", got \"greedy\""},
+  };
+  for (const Case& c : appended) {
+    EXPECT_EQ(ErrorOf(std::string(kBase) + "[" + c.section + "]\n" + c.key_value + "\n"), "t.toml:16: " + c.expected)
+        << c.key_value;
+  }
+  // [airframe] keys in place of mass_kg on line 3.
+  const std::pair<std::string, std::string> airframe[] = {
+      {"mass_kg = 0.0005", "airframe.mass_kg: must be in [0.001, 1e6], got 5e-4"},
+      {"mass_kg = 2e6", "airframe.mass_kg: must be in [0.001, 1e6], got 2e6"},
+      {"wing_area_m2 = 0", "airframe.wing_area_m2: must be in [1e-4, 10000], got 0"},
+      {"length_m = 200", "airframe.length_m: must be in [0.01, 100], got 200"},
+      {"semi_span_m = 0.001", "airframe.semi_span_m: must be in [0.01, 100], got 0.001"},
+      {"cg_fraction = 1.5", "airframe.cg_fraction: must be in [0, 1], got 1.5"},
+      {"cl0 = -2", "airframe.cl0: must be in [-1, 2], got -2"},
+      {"cl_alpha_per_rad = 0", "airframe.cl_alpha_per_rad: must be in [0.1, 10], got 0"},
+      {"cd0 = -0.01", "airframe.cd0: must be in [0, 1], got -0.01"},
+      {"k_induced = 2", "airframe.k_induced: must be in [0, 1], got 2"},
+  };
+  for (const auto& [key_value, expected] : airframe) {
+    EXPECT_EQ(ErrorOf(Replace(kBase, "mass_kg = 85.68", key_value)), "t.toml:3: " + expected) << key_value;
+  }
+  // Per-UAV keys appended to the last [[uav]] land on line 15.
+  const std::pair<std::string, std::string> uav[] = {
+      {"speed_mps = 0", "uav[2].speed_mps: must be in (0, 300], got 0"},
+      {"speed_mps = 301", "uav[2].speed_mps: must be in (0, 300], got 301"},
+      {"speed_mps = 9", "uav[2].speed_mps: must be at least simulation.v_min_mps = 10 (the run would stop at t = 0), got 9"},
+      {"gamma_deg = 85", "uav[2].gamma_deg: must be in [-80, 80], got 85"},
+      {"heading_deg = 400", "uav[2].heading_deg: must be in [-360, 360], got 400"},
+  };
+  for (const auto& [key_value, expected] : uav) {
+    EXPECT_EQ(ErrorOf(std::string(kBase) + key_value + "\n"), "t.toml:15: " + expected) << key_value;
+  }
+  EXPECT_EQ(ErrorOf(Replace(kBase, "[airframe]\n", "[simulation]\ngamma_max_deg = 30\n[airframe]\n") + "gamma_deg = -40\n"),
+            "t.toml:17: uav[2].gamma_deg: must be within simulation.gamma_max_deg = 30 (the run would stop at t = 0), got -40");
+  EXPECT_EQ(ErrorOf(Replace(kBase, "[[10, 0, 0], [0, 10, 0]]", "[[10, 0, 0], [0, 10, -1.5e6]]")),
+            "t.toml:5: formation.slots_m[1][2]: must be in [-1e6, 1e6], got -1500000");
+  EXPECT_EQ(ErrorOf(Replace(kBase, "[0, 0, 500]", "[1000001, 0, 500]")),
+            "t.toml:8: uav[0].position_m[0]: must be in [-1e6, 1e6], got 1000001");
+}
+
+// The bounds on the run's size: control samples and trajectory rows.
+TEST(SceneFile, RunSizeIsBoundedWordForWord) {
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[simulation]\nt_end_s = 1e5\ncontrol_rate_hz = 200\n"),
+            "t.toml:17: simulation.control_rate_hz: t_end_s * control_rate_hz = 1e5 * 200 = 2e7 control samples, above the "
+            "limit of 1e7: lower t_end_s or control_rate_hz");
+  EXPECT_NO_THROW(ParseScene(std::string(kBase) + "[simulation]\nt_end_s = 1e5\n", "t.toml"));  // 5e6 samples, 1.5e7 rows
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[simulation]\nt_end_s = 1e5\noutput_rate_hz = 100\ncontrol_rate_hz = 10\n"),
+            "t.toml:17: simulation.output_rate_hz: t_end_s * output_rate_hz * UAVs = 1e5 * 100 * 3 = 3e7 trajectory rows, "
+            "above the limit of 2e7 (about 6.5 GB of trajectory.csv): lower t_end_s, output_rate_hz or the number of UAVs");
+  const std::string base4 = Replace(kBase, "[[10, 0, 0], [0, 10, 0]]", "[[10, 0, 0], [0, 10, 0], [0, -10, 0], [-10, 0, 0]]");
+  // Exactly at the bound is allowed: 1e5 s * 50 Hz * 4 UAVs = 2e7 rows.
+  EXPECT_NO_THROW(ParseScene(base4 + "[simulation]\nt_end_s = 1e5\ncontrol_rate_hz = 10\n"
+                                                  "[[uav]]\nid = \"d\"\nposition_m = [9, 9, 500]\n", "t.toml"));
+  EXPECT_EQ(ErrorOf(base4 + "[simulation]\nt_end_s = 1e5\ncontrol_rate_hz = 10\n"
+                                         "[[uav]]\nid = \"d\"\nposition_m = [9, 9, 500]\n[[uav]]\nid = \"e\"\nposition_m = [-9, 9, 500]\n"),
+            "t.toml:16: simulation.t_end_s: t_end_s * output_rate_hz * UAVs = 1e5 * 50 * 5 = 2.5e7 trajectory rows, above the "
+            "limit of 2e7 (about 6.5 GB of trajectory.csv): lower t_end_s, output_rate_hz or the number of UAVs");
+}
+
+// UAV and slot counts, and the exhaustive search's count of choices.
+TEST(SceneFile, CountsAreBoundedWordForWord) {
+  std::string many = Replace(kBase, "[[10, 0, 0], [0, 10, 0]]", "[[10, 0, 0], [0, 10, 0], [0, -10, 0], [-10, 0, 0], [-10, 10, 0], "
+                                                                "[-10, -10, 0], [10, 10, 0], [10, -10, 0], [20, 0, 0], [0, 20, 0]]");
+  for (int i = 0; i < 8; ++i) {
+    many += "[[uav]]\nid = \"x" + std::to_string(i) + "\"\nposition_m = [" + std::to_string(20 * i) + ", 40, 500]\n";
+  }
+  // 11 UAVs and 10 slots: 11 * 10! = 39 916 800 choices.
+  EXPECT_EQ(ErrorOf(many + "[assignment]\nsolver = \"exhaustive\"\n"),
+            "t.toml:40: assignment.solver: the exhaustive search would enumerate 39916800 leader and mapping choices (11 UAVs, "
+            "10 slots: N M!/(M-N+1)!), above its limit of 3628800: use \"polynomial\" (exact, O(N^3 M))");
+  EXPECT_NO_THROW(ParseScene(many + "[assignment]\nsolver = \"polynomial\"\n", "t.toml"));
+  // Two UAVs and 13 slots: 26 choices, fine for the exhaustive search.
+  std::string slots13 = "[formation]\nslots_m = [";
+  for (int i = 0; i < 13; ++i) slots13 += std::string(i ? ", " : "") + "[" + std::to_string(-5 * i) + ", 10, 0]";
+  slots13 += "]\n[[uav]]\nid = \"a\"\nposition_m = [0, 0, 500]\n[[uav]]\nid = \"b\"\nposition_m = [5, 5, 500]\n";
+  EXPECT_NO_THROW(ParseScene(slots13 + "[assignment]\nsolver = \"exhaustive\"\n", "t.toml"));
+
+  std::string slots1001 = "[formation]\nslots_m = [";
+  for (int i = 0; i < 1001; ++i) slots1001 += std::string(i ? ", " : "") + "[" + std::to_string(i) + ", 0, 0]";
+  slots1001 += "]\n[[uav]]\nid = \"a\"\nposition_m = [0, 0, 500]\n[[uav]]\nid = \"b\"\nposition_m = [5, 5, 500]\n";
+  EXPECT_EQ(ErrorOf(slots1001), "t.toml:2: formation.slots_m: at most 1000 slots, got 1001");
+  std::string uavs501 = "[formation]\nslots_m = [[1, 0, 0]]\n";
+  for (int i = 0; i < 501; ++i) uavs501 += "[[uav]]\nid = \"u" + std::to_string(i) + "\"\nposition_m = [" + std::to_string(i) + ", 0, 500]\n";
+  EXPECT_EQ(ErrorOf(uavs501), "t.toml:3: uav: at most 500 UAVs, got 501");
+  EXPECT_EQ(ErrorOf("[formation]\nslots_m = [[1, 0, 0]]\n[[uav]]\nid = \"a\"\nposition_m = [0, 0, 500]\n"),
+            "t.toml:3: uav: a formation needs at least two UAVs, got 1");
 }
 
 }  // namespace
