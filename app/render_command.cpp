@@ -1,17 +1,74 @@
 // `uavform render` and `uavform run`: frames, stills and videos of a run.
 
+#include <cerrno>
+#include <charconv>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <string_view>
 
 #include "app/cli.hpp"
 #include "app/figures_command.hpp"
 #include "app/progress.hpp"
 #include "app/render_options.hpp"
 #include "app/slurm_jobs.hpp"
+#include "render/mesh.hpp"
 #include "render/render_job.hpp"
 
 namespace fs = std::filesystem;
 
 namespace uavform::app {
+namespace {
+
+// A number CLI11 would let through its range checks although it is NaN (which
+// compares false with every bound) or infinite: finite, in [lo, hi].
+CLI::Validator FiniteIn(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        double v = 0;
+        const bool parsed = CLI::detail::lexical_cast(text, v);
+        if (parsed && std::isfinite(v) && v >= lo && v <= hi) return {};
+        char range[64];
+        if (hi == std::numeric_limits<double>::max()) {
+          std::snprintf(range, sizeof range, ">= %g", lo);
+        } else {
+          std::snprintf(range, sizeof range, "in [%g, %g]", lo, hi);
+        }
+        return std::string("must be a finite number ") + range + ", got " + text;
+      },
+      "FINITE");
+}
+const CLI::Validator kFiniteNonNegative = FiniteIn(0.0, std::numeric_limits<double>::max());
+
+// A whole number 0..INT_MAX written as decimal digits only (no sign, no
+// space), or nothing when empty_ok and the text is empty.
+std::optional<std::optional<int>> WholeNumber(std::string_view text, bool empty_ok) {
+  if (text.empty()) return empty_ok ? std::optional<std::optional<int>>(std::optional<int>()) : std::nullopt;
+  if (text.find_first_not_of("0123456789") != std::string_view::npos) return std::nullopt;
+  int v = 0;
+  const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || end != text.data() + text.size()) return std::nullopt;  // too large for an int
+  return std::optional<int>(v);
+}
+
+// Two whole numbers separated by sep, each parsed strictly; nullopt if the
+// text is anything else.
+std::optional<std::pair<std::optional<int>, std::optional<int>>> ParsePair(const std::string& s, char sep, bool empty_ok) {
+  const size_t p = s.find(sep);
+  if (p == std::string::npos) return std::nullopt;
+  const auto a = WholeNumber(std::string_view(s).substr(0, p), empty_ok);
+  const auto b = WholeNumber(std::string_view(s).substr(p + 1), empty_ok);
+  if (!a || !b) return std::nullopt;
+  return std::make_pair(*a, *b);
+}
+
+bool IsAxis(const std::string& s) {
+  return s.size() == 2 && (s[0] == '+' || s[0] == '-') && (s[1] == 'x' || s[1] == 'y' || s[1] == 'z');
+}
+
+}  // namespace
 
 void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help) {
   c->add_option("--view", a.view, "inertial, relative or both")->check(CLI::IsMember({"inertial", "relative", "both"}))->capture_default_str();
@@ -19,46 +76,44 @@ void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help) {
   c->add_option("--backend", a.backend, "OpenGL backend: osmesa (default) or egl")->check(CLI::IsMember({"osmesa", "egl"}))->capture_default_str();
   c->add_option("--mesh", a.mesh, "aircraft mesh, any format assimp reads (default: assets/cessna172_0p35.glb)");
   c->add_option("--mesh-forward", a.mesh_forward, "the mesh file's nose axis: +x -x +y -y +z -z")->capture_default_str();
-  c->add_option("--mesh-up", a.mesh_up, "the mesh file's up axis")->capture_default_str();
+  c->add_option("--mesh-up", a.mesh_up, "the mesh file's up axis, at right angles to --mesh-forward")->capture_default_str();
   c->add_option("--camera", a.camera, "auto, chase, top or side")->check(CLI::IsMember({"auto", "chase", "top", "side"}))->capture_default_str();
   c->add_option("--msaa", a.msaa, "multisample count (clamped to GL_MAX_SAMPLES, 4 on llvmpipe)")->check(CLI::Range(1, 16))->capture_default_str();
-  c->add_option("--trail", a.trail_s, "trail length in seconds; 0 = the whole flight so far")->check(CLI::NonNegativeNumber)->capture_default_str();
+  c->add_option("--trail", a.trail_s, "trail length in seconds; 0 = the whole flight so far")->check(kFiniteNonNegative)->capture_default_str();
   c->add_option("--background", a.background, "background colour #rrggbb")->capture_default_str();
-  c->add_option("--mesh-scale", a.mesh_scale, "aircraft visibility scale; 0 = automatic (shown on the image)")->check(CLI::NonNegativeNumber)->capture_default_str();
-  c->add_option("--stretch", a.stretch, "inertial view y/z stretch; 0 = automatic, 1 = true aspect")->check(CLI::NonNegativeNumber)->capture_default_str();
+  c->add_option("--mesh-scale", a.mesh_scale, "aircraft visibility scale; 0 = automatic (shown on the image)")->check(kFiniteNonNegative)->capture_default_str();
+  c->add_option("--stretch", a.stretch, "inertial view y/z stretch; 0 = automatic, 1 = true aspect")->check(kFiniteNonNegative)->capture_default_str();
 }
 
 void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
-  AddDrawOptions(c, a, "frame size WxH in pixels (stills are 1.5x)");
-  c->add_option("--fps", a.fps, "frames per simulated second")->check(CLI::Range(0.1, 240.0))->capture_default_str();
+  AddDrawOptions(c, a, "frame size WxH in pixels, 16..8192 each, even with --video (stills are 1.5x)");
+  c->add_option("--fps", a.fps, "frames per simulated second, 0.1..240")->check(FiniteIn(0.1, 240.0))->capture_default_str();
   if (full) {
-    c->add_option("--frames", a.frames, "render frames A:B only (half-open, 0-based; either end may be empty)");
-    c->add_option("--shard", a.shard, "render every N-th frame starting at K (K/N), for splitting a render across jobs");
+    c->add_option("--frames", a.frames, "render frames A:B only (half-open, 0-based, A < B; either end may be empty)");
+    c->add_option("--shard", a.shard, "render every N-th frame starting at K (K/N, 0 <= K < N), for splitting a render across jobs");
     c->add_flag("--resume", a.resume, "keep the frames already written and readable (a PNG of the frame size); render the others");
   }
-  c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg)");
+  c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg); needs every frame and an even --size");
   c->add_flag("--no-stills", a.no_stills, "skip the final stills");
   c->add_option("--threads", a.threads, "PNG encoder threads")->check(CLI::Range(1, 64))->capture_default_str();
   c->add_option("--png-level", a.zlib_level, "zlib level of frames, 0-9")->check(CLI::Range(0, 9))->capture_default_str();
 }
 
-std::pair<int, int> ParsePair(const std::string& s, char sep, const char* what) {
-  const size_t p = s.find(sep);
-  if (p == std::string::npos) throw BadInput(std::string(what) + ": expected two numbers separated by '" + sep + "', got \"" + s + "\"");
-  try {
-    const std::string a = s.substr(0, p), b = s.substr(p + 1);
-    return {a.empty() ? -1 : std::stoi(a), b.empty() ? -1 : std::stoi(b)};
-  } catch (const std::exception&) {
-    throw BadInput(std::string(what) + ": expected integers, got \"" + s + "\"");
-  }
-}
-
+// Checks the render options and turns them into a job; the caller sets the
+// run and output folders once the run exists. Every check that does not need
+// the run is here, so that a bad option is found before a scene is simulated.
 render::RenderJob MakeJob(const RenderArgs& a) {
   render::RenderJob j;
   if (a.view == "inertial") j.views = {render::View::kInertial};
   if (a.view == "relative") j.views = {render::View::kRelative};
-  const auto [w, h] = ParsePair(a.size, 'x', "--size");
-  if (w < 16 || h < 16 || w > 8192 || h > 8192) throw BadInput("--size: width and height must be in 16..8192");
+  const auto size = ParsePair(a.size, 'x', false);
+  if (!size || *size->first < 16 || *size->second < 16 || *size->first > 8192 || *size->second > 8192) {
+    throw BadInput("--size: expected WxH, whole numbers from 16 to 8192, got \"" + a.size + "\"");
+  }
+  const int w = *size->first, h = *size->second;
+  if (a.video && (w % 2 != 0 || h % 2 != 0)) {
+    throw BadInput("--size: --video (H.264, 4:2:0) needs an even width and height, got " + a.size);
+  }
   j.options.width = w;
   j.options.height = h;
   j.options.msaa_samples = a.msaa;
@@ -74,22 +129,46 @@ render::RenderJob MakeJob(const RenderArgs& a) {
   j.options.background = {((rgb >> 16) & 255) / 255.0f, ((rgb >> 8) & 255) / 255.0f, (rgb & 255) / 255.0f};
   j.fps = a.fps;
   if (a.frames) {
-    const auto [f0, f1] = ParsePair(*a.frames, ':', "--frames");
-    if (f0 >= 0) j.first_frame = f0;
-    if (f1 >= 0) j.end_frame = f1;
+    const auto f = ParsePair(*a.frames, ':', true);
+    const int first = f ? f->first.value_or(0) : 0;
+    if (!f || (f->second && *f->second <= first)) {
+      throw BadInput("--frames: expected A:B, whole numbers 0 <= A < B (either may be empty), got \"" + *a.frames + "\"");
+    }
+    j.first_frame = f->first;
+    j.end_frame = f->second;
   }
   if (a.shard) {
-    const auto [k, n] = ParsePair(*a.shard, '/', "--shard");
-    if (n < 1 || k < 0 || k >= n) throw BadInput("--shard K/N: need 0 <= K < N");
-    j.shard_index = k;
-    j.shard_count = n;
+    const auto k = ParsePair(*a.shard, '/', false);
+    if (!k || *k->first >= *k->second) {
+      throw BadInput("--shard: expected K/N, whole numbers 0 <= K < N, got \"" + *a.shard + "\"");
+    }
+    j.shard_index = *k->first;
+    j.shard_count = *k->second;
   }
   j.video = a.video;
   j.resume = a.resume;
+  const bool every_frame = j.first_frame.value_or(0) == 0 && !j.end_frame && j.shard_count == 1;
+  if (j.video && !every_frame) throw BadInput("--video needs every frame: drop --frames A:B (or make it 0:) and --shard");
   j.stills = !a.no_stills;
   j.backend = render::ParseBackend(a.backend);
-  if (a.mesh) j.mesh_path = *a.mesh;
+  for (const auto& [option, axis] : {std::pair{"--mesh-forward", &a.mesh_forward}, std::pair{"--mesh-up", &a.mesh_up}}) {
+    if (!IsAxis(*axis)) throw BadInput(std::string(option) + ": expected one of +x, -x, +y, -y, +z, -z, got \"" + *axis + "\"");
+  }
+  if (a.mesh_forward[1] == a.mesh_up[1]) {
+    throw BadInput("--mesh-up: must be at right angles to --mesh-forward, got " + a.mesh_forward + " and " + a.mesh_up);
+  }
   j.mesh_axes = {a.mesh_forward, a.mesh_up};
+  if (a.mesh) {
+    // The mesh is read now, not after the simulation: a missing file is a bad
+    // command line (exit 2), one assimp cannot read a run-time failure (exit 1).
+    std::error_code ec;
+    if (fs::is_directory(*a.mesh, ec)) throw BadInput("--mesh: cannot open " + *a.mesh + ": it is a folder");
+    std::ifstream probe(*a.mesh, std::ios::binary);
+    if (!probe) throw BadInput("--mesh: cannot open " + *a.mesh + ": " + std::strerror(errno));
+    render::MeshData mesh = render::LoadMesh(*a.mesh);
+    render::NormalizeMesh(mesh, j.mesh_axes, 1.0, 0.5);  // the run's length and CG come later; this checks the extent
+    j.mesh_path = *a.mesh;
+  }
   j.encoder_threads = a.threads;
   j.png.zlib_level = a.zlib_level;
   return j;

@@ -9,7 +9,6 @@
 
 #include <optional>
 #include <string>
-#include <utility>
 
 #include "render/render_job.hpp"
 
@@ -44,11 +43,12 @@ void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help);
 void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full);
 
 /// Checks the options and turns them into a job (exit 2 through BadInput for
-/// a bad value); the caller sets the run and output folders.
+/// a bad value, naming the option); the caller sets the run and output
+/// folders. Everything that does not need the run is checked here, before a
+/// scene is simulated: --size, --frames and --shard as whole strings of
+/// digits, --video with every frame and an even size, the mesh axes, and the
+/// --mesh file, which is read (a file assimp cannot read is LoadMesh's
+/// run-time error).
 render::RenderJob MakeJob(const RenderArgs& a);
-
-/// "AxB" or "A:B" into two integers (-1 for an empty side). Throws BadInput
-/// naming `what`.
-std::pair<int, int> ParsePair(const std::string& s, char sep, const char* what);
 
 }  // namespace uavform::app

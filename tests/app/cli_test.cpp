@@ -202,4 +202,102 @@ TEST(Cli, ExhaustiveAssignmentGrowsWithTheSlotsFactorialRegression) {
   fs::remove_all(dir);
 }
 
+// Issue 12 item 10: these options were checked only after the scene was
+// simulated, leaving o/{trajectory.csv,w.csv,summary.json} behind.
+TEST(Cli, OptionsCheckedOnlyAfterTheSceneIsSimulatedRegression) {
+  const fs::path dir = FreshDir("late_options");
+  std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
+  const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--size 64x64 --frames 5:3", "--frames: expected A:B, whole numbers 0 <= A < B (either may be empty), got \"5:3\""},
+      {"--size 64x64 --frames 0:3 --video", "--video needs every frame: drop --frames A:B (or make it 0:) and --shard"},
+      {"--size 64x64 --shard 1/2 --video", "--video needs every frame: drop --frames A:B (or make it 0:) and --shard"},
+      {"--size 64x64 --mesh-forward +q", "--mesh-forward: expected one of +x, -x, +y, -y, +z, -z, got \"+q\""},
+      {"--size 64x64 --mesh-up z", "--mesh-up: expected one of +x, -x, +y, -y, +z, -z, got \"z\""},
+      {"--size 64x64 --mesh-forward +x --mesh-up +x", "--mesh-up: must be at right angles to --mesh-forward, got +x and +x"},
+      {"--size 64x64 --mesh-forward -y --mesh-up +y", "--mesh-up: must be at right angles to --mesh-forward, got -y and +y"},
+      {"--size 64x64 --mesh /nonexistent.glb", "--mesh: cannot open /nonexistent.glb: No such file or directory"},
+      {"--size 64x64 --mesh " + dir.string(), "--mesh: cannot open " + dir.string() + ": it is a folder"},
+      {"--size 321x181 --video", "--size: --video (H.264, 4:2:0) needs an even width and height, got 321x181"},
+  };
+  for (const auto& [option, message] : cases) {
+    const CliResult r = Exec(base + option);
+    EXPECT_EQ(r.status, 2) << option;
+    EXPECT_EQ(r.err, "uavform: error: " + message + "\n") << option;
+    EXPECT_FALSE(fs::exists(dir / "o")) << option;
+    fs::remove_all(dir / "o");
+  }
+  // A file assimp cannot read is a run-time failure (README: bad mesh, exit 1),
+  // found before the simulation too.
+  const CliResult not_a_mesh = Exec(base + "--size 64x64 --mesh " + (dir / "short.toml").string());
+  EXPECT_EQ(not_a_mesh.status, 1);
+  EXPECT_EQ(not_a_mesh.err.rfind("uavform: error: LoadMesh(): failed to open " + (dir / "short.toml").string() + ": ", 0), 0u)
+      << not_a_mesh.err;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  // `run` always encodes videos: an odd size is refused before it simulates.
+  const CliResult run = Exec("run " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --size 321x180");
+  EXPECT_EQ(run.status, 2);
+  EXPECT_EQ(run.err, "uavform: error: --size: --video (H.264, 4:2:0) needs an even width and height, got 321x180\n");
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  fs::remove_all(dir);
+}
+
+// Issue 12 item 11: negative numbers and trailing garbage were accepted
+// (--frames -5:2 rendered 0-1, 3:-1 to the end, :0 nothing with exit 0).
+TEST(Cli, NegativeNumbersAndTrailingGarbageAcceptedRegression) {
+  const fs::path dir = FreshDir("strict");
+  std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
+  const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
+  const std::string frames = "--frames: expected A:B, whole numbers 0 <= A < B (either may be empty), got ";
+  const std::string size = "--size: expected WxH, whole numbers from 16 to 8192, got ";
+  const std::string shard = "--shard: expected K/N, whole numbers 0 <= K < N, got ";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--frames -5:2", frames + "\"-5:2\""},      {"--frames 3:-1", frames + "\"3:-1\""},
+      {"--frames :0", frames + "\":0\""},          {"--frames 1:1", frames + "\"1:1\""},
+      {"--frames 3", frames + "\"3\""},            {"--frames +1:4", frames + "\"+1:4\""},
+      {"--frames ' 1:4'", frames + "\" 1:4\""},    {"--frames 1:4x", frames + "\"1:4x\""},
+      {"--frames 99999999999:", frames + "\"99999999999:\""},
+      {"--size 64x64abc", size + "\"64x64abc\""},  {"--size -64x64", size + "\"-64x64\""},
+      {"--size 64x", size + "\"64x\""},            {"--size 8x8", size + "\"8x8\""},
+      {"--size 64X64", size + "\"64X64\""},        {"--size 9000x64", size + "\"9000x64\""},
+      {"--shard 0/1x", shard + "\"0/1x\""},        {"--shard -1/2", shard + "\"-1/2\""},
+      {"--shard 2/2", shard + "\"2/2\""},          {"--shard 0/0", shard + "\"0/0\""},
+      {"--shard /2", shard + "\"/2\""},
+  };
+  for (const auto& [option, message] : cases) {
+    const CliResult r = Exec(base + option);
+    EXPECT_EQ(r.status, 2) << option;
+    EXPECT_EQ(r.err, "uavform: error: " + message + "\n") << option;
+    EXPECT_FALSE(fs::exists(dir / "o")) << option;
+    fs::remove_all(dir / "o");
+  }
+  fs::remove_all(dir);
+}
+
+// Numbers CLI11 passed through its range checks: NaN compares false with
+// every bound, and infinity passed "non-negative". --fps nan failed only after
+// the simulation; --trail nan and --stretch nan rendered.
+TEST(Cli, NonFiniteNumbersPassedTheRangeChecksRegression) {
+  const fs::path dir = FreshDir("nonfinite");
+  std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
+  const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
+  const std::pair<std::string, std::string> cases[] = {
+      {"--fps nan", "--fps: must be a finite number in [0.1, 240], got nan"},
+      {"--fps 1e9", "--fps: must be a finite number in [0.1, 240], got 1e9"},
+      {"--trail nan", "--trail: must be a finite number >= 0, got nan"},
+      {"--trail inf", "--trail: must be a finite number >= 0, got inf"},
+      {"--mesh-scale inf", "--mesh-scale: must be a finite number >= 0, got inf"},
+      {"--stretch nan", "--stretch: must be a finite number >= 0, got nan"},
+      {"--stretch -1", "--stretch: must be a finite number >= 0, got -1"},
+  };
+  for (const auto& [option, message] : cases) {
+    const CliResult r = Exec(base + option);
+    EXPECT_EQ(r.status, 2) << option;
+    EXPECT_EQ(r.err, message + "\nRun with --help for more information.\n") << option;
+    EXPECT_FALSE(fs::exists(dir / "o")) << option;
+    fs::remove_all(dir / "o");
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
