@@ -158,7 +158,14 @@ std::optional<std::string> ValueProblem(const toml::table& base, const VariedKey
   const std::string sub = k.per_uav ? k.key.substr(4) : k.key;
   const bool this_key = k.per_uav ? (p->key.rfind("uav[", 0) == 0 && p->key.find("]." + sub) != std::string::npos)
                                   : (p->key == k.key || p->key.rfind(k.key + "[", 0) == 0);
-  const bool range = p->reason.rfind("must ", 0) == 0 || p->reason.rfind("every component must", 0) == 0;
+  // The value's own range ("must be in [lo, hi]"), not a relation to other
+  // keys ("must be below the cruise speed", "K = 1 - N c d ..."), which only
+  // some variants may break.
+  bool range = false;
+  for (const char* own : {"must be in [", "must be in (", "must be finite", "must be positive", "must not be negative",
+                          "every component must"}) {
+    range = range || p->reason.rfind(own, 0) == 0;
+  }
   if (this_key && range) return p->Text();
   return std::nullopt;
 }

@@ -293,7 +293,7 @@ TEST(Cli, NonFiniteNumbersPassedTheRangeChecksRegression) {
   for (const auto& [option, message] : cases) {
     const CliResult r = Exec(base + option);
     EXPECT_EQ(r.status, 2) << option;
-    EXPECT_EQ(r.err, message + "\nRun with --help for more information.\n") << option;
+    EXPECT_EQ(r.err, "uavform: error: " + message + " (see uavform --help)\n") << option;
     EXPECT_FALSE(fs::exists(dir / "o")) << option;
     fs::remove_all(dir / "o");
   }

@@ -112,7 +112,7 @@ TEST(CliSlurm, ABadStudyExitsTwoLikeStudyAndWritesNothing) {
   EXPECT_EQ(slurm.err, plain.err);
   EXPECT_EQ(slurm.err, "uavform: error: " + s +
                            ":4: grid.limiter.dv_max_mps: value 0 makes the base scene invalid: limiter.dv_max_mps: must be "
-                           "positive, got 0\n");
+                           "in [0.001, 300], got 0\n");
   EXPECT_FALSE(fs::exists(dir / "o"));
   fs::remove_all(dir);
 }
@@ -215,7 +215,7 @@ TEST(CliSlurm, RenderSlurmOptionsAreCheckedBeforeAnythingIsSimulated) {
   EXPECT_FALSE(fs::exists(dir / "o" / "slurm"));
   const CliResult video = Exec("render " + scene + out + " --fps 5 --slurm --frames 2:5 --video");
   EXPECT_EQ(video.status, 2);
-  EXPECT_EQ(video.err, "uavform: error: --video needs every frame: drop --frames, or encode the frames with ffmpeg\n");
+  EXPECT_EQ(video.err, "uavform: error: --video needs every frame: drop --frames A:B (or make it 0:) and --shard\n");
   EXPECT_FALSE(fs::exists(dir / "o" / "slurm"));
   fs::remove_all(dir);
 }

@@ -167,7 +167,7 @@ TEST(SlurmCluster, StudyOfSixtyFourVariantsInFourTasksMatchesLocalRunsByteForByt
   for (int k = 0; k < 4; ++k) {
     EXPECT_TRUE(fs::exists(out / "shards" / (std::to_string(k) + "-of-4.csv"))) << k;
     const fs::path log = out / "slurm" / ("array-" + array + "_" + std::to_string(k) + ".out");
-    EXPECT_NE(Slurp(log).find("shard " + std::to_string(k) + "/4, 1 threads"), std::string::npos) << log << "\n"
+    EXPECT_NE(Slurp(log).find("shard " + std::to_string(k) + "/4, 1 thread"), std::string::npos) << log << "\n"
                                                                                                    << Logs(out / "slurm");
   }
   EXPECT_NE(Slurp(out / "slurm" / ("merge-" + merge + ".out")).find("variants     64 (64 ran"), std::string::npos)
