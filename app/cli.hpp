@@ -7,7 +7,8 @@
 /// Exit codes: 0 success; 1 run-time failure (cannot write output, bad mesh,
 /// missing ffmpeg); 2 bad input (command line, scene file, run folder);
 /// 3 the simulation stopped early (a UAV left the flight envelope or CVODE
-/// failed; its files are still written).
+/// failed; its files are still written); 128 + the signal (130, 143) when
+/// SIGINT or SIGTERM stopped the command (io/interrupt.hpp).
 
 #include <CLI/CLI.hpp>
 

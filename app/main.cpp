@@ -1,6 +1,9 @@
 // uavform command-line interface. Only wiring: each subcommand lives in its
 // own file (app/*_command.cpp); this file registers them, runs the one given
 // and turns errors into one line on stderr and an exit code (app/cli.hpp).
+// SIGINT and SIGTERM stop the command at its next check (io/interrupt.hpp):
+// temporary files are removed, finished files stay, and uavform prints
+// "uavform: interrupted" and exits with 128 + the signal.
 
 #include <CLI/CLI.hpp>
 
@@ -8,12 +11,22 @@
 #include <vector>
 
 #include "app/cli.hpp"
+#include "io/interrupt.hpp"
 #include "run/run_data.hpp"
 #include "study/study_spec.hpp"
 #include "sim/scene_file.hpp"
 #include "uavform_version.hpp"
 
 using namespace uavform;
+
+namespace {
+
+int ExitInterrupted(int signal) {
+  std::fprintf(stderr, "uavform: interrupted\n");
+  return 128 + signal;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"uavform: leader-follower formation reconfiguration of fixed-wing UAVs under the multiplayer "
@@ -36,9 +49,16 @@ int main(int argc, char** argv) {
   }
 
   try {
+    io::InstallInterruptHandlers();
     for (const app::Command& c : commands) {
-      if (c.parser->parsed()) return c.run();
+      if (!c.parser->parsed()) continue;
+      const int code = c.run();
+      // A signal that came after the last check still stops a script.
+      if (const int sig = io::InterruptSignal()) return ExitInterrupted(sig);
+      return code;
     }
+  } catch (const io::Interrupted& e) {
+    return ExitInterrupted(e.signal());
   } catch (const SceneError& e) {
     std::fprintf(stderr, "uavform: error: %s\n", e.what());
     return app::kExitBadInput;
@@ -55,6 +75,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "uavform: error: %s\n", e.what());
     return app::kExitBadInput;
   } catch (const std::exception& e) {
+    // A failure caused by the signal (ffmpeg stopped by the terminal's
+    // SIGINT, say) is the interruption, not an error of its own.
+    if (const int sig = io::InterruptSignal()) return ExitInterrupted(sig);
     std::fprintf(stderr, "uavform: error: %s\n", e.what());
     return app::kExitRunFailure;
   }

@@ -4,6 +4,7 @@
 
 #include "app/cli.hpp"
 #include "app/progress.hpp"
+#include "io/interrupt.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/run_output.hpp"
 #include "sim/scene_file.hpp"
@@ -76,7 +77,15 @@ int Simulate(const std::optional<std::string>& scene, const std::optional<std::s
   SimulationResult r;
   {
     ProgressBar bar("simulate " + s.name, s.t_end_s);
-    r = SimulateToFolder(dir, s, [&](double t) { bar.Update(t); }, CommandLine());
+    // An interruption unwinds out of the closed loop; the run folder writer
+    // then removes its temporary files and leaves the folder as it was.
+    r = SimulateToFolder(
+        dir, s,
+        [&](double t) {
+          bar.Update(t);
+          io::ThrowIfInterrupted();
+        },
+        CommandLine());
   }
   PrintSummary(s, r, dir);
   if (r.status != RunStatus::kCompleted) {

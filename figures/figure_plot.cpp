@@ -1,14 +1,19 @@
 #include "figures/figure_plot.hpp"
 
 #include "io/atomic_write.hpp"
+#include "io/interrupt.hpp"
 
+#include <fcntl.h>
 #include <plplot/plstream.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 namespace uavform::figures {
@@ -22,6 +27,75 @@ constexpr double kPlotLeft = 0.11;  // left edge of the plots, fraction of the p
 
 // PLplot reports fatal errors through plexit(); make them exceptions.
 int ThrowOnPlplotExit(PLCHAR_VECTOR message) { throw std::runtime_error(std::string("PLplot: ") + message); }
+
+// The stdio stream PLplot's cairo drivers write the figure to (plsfile).
+// They ignore write and close errors, which would commit a truncated
+// figure on a full disk; this stream, over our own descriptor, records
+// the first error so that it fails the figure instead.
+class PlotOutput {
+ public:
+  PlotOutput(const fs::path& tmp, std::string who, fs::path shown) : who_(std::move(who)), shown_(std::move(shown)) {
+    cookie_ = std::make_unique<Cookie>();
+    cookie_->fd = ::open(tmp.c_str(), O_WRONLY | O_TRUNC | O_CLOEXEC);
+    if (cookie_->fd < 0) Fail(errno);
+    const cookie_io_functions_t io{nullptr, &Write, nullptr, &Close};
+    file_ = ::fopencookie(cookie_.get(), "w", io);
+    if (!file_) {
+      const int err = errno;
+      ::close(cookie_->fd);
+      Fail(err);
+    }
+  }
+  ~PlotOutput() {
+    if (file_ && !cookie_->closed) std::fclose(file_);
+  }
+  PlotOutput(const PlotOutput&) = delete;
+  PlotOutput& operator=(const PlotOutput&) = delete;
+
+  FILE* file() const { return file_; }
+
+  /// After PLplot has finished: closes the stream if PLplot did not, and
+  /// throws with the first write or close error.
+  void Finish() {
+    if (!cookie_->closed) std::fclose(file_);
+    if (cookie_->error) Fail(cookie_->error);
+  }
+
+ private:
+  struct Cookie {
+    int fd = -1;
+    int error = 0;
+    bool closed = false;
+  };
+  static ssize_t Write(void* c, const char* buf, size_t size) {
+    auto* k = static_cast<Cookie*>(c);
+    size_t off = 0;
+    while (off < size) {
+      const ssize_t n = ::write(k->fd, buf + off, size - off);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        if (!k->error) k->error = n < 0 ? errno : EIO;
+        return 0;  // fopencookie: 0 is an error
+      }
+      off += static_cast<size_t>(n);
+    }
+    return static_cast<ssize_t>(size);
+  }
+  static int Close(void* c) {
+    auto* k = static_cast<Cookie*>(c);
+    k->closed = true;
+    if (::close(k->fd) != 0 && !k->error) k->error = errno;
+    return k->error ? -1 : 0;
+  }
+  [[noreturn]] void Fail(int err) const {
+    throw std::runtime_error(who_ + ": cannot write " + shown_.string() + ": " + std::strerror(err));
+  }
+
+  std::string who_;
+  fs::path shown_;
+  std::unique_ptr<Cookie> cookie_;
+  FILE* file_ = nullptr;
+};
 
 int Style(LineStyle s) { return s == LineStyle::kSolid ? 1 : (s == LineStyle::kDashed ? 3 : 2); }
 
@@ -252,6 +326,24 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
   }
 }
 
+// Draws f in format fmt with PLplot onto file.
+void DrawWithPlplot(const Figure& f, Format fmt, const PlotOptions& opt, FILE* file) {
+  plstream pls;
+  pls.sdev(fmt == Format::kPng ? "pngcairo" : (fmt == Format::kSvg ? "svgcairo" : "pdfcairo"));
+  pls.sfile(file);
+  const bool vector = fmt != Format::kPng;
+  pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, vector ? opt.vector_height : opt.png_height, 0, 0);
+  pls.scmap0n(256);
+  pls.scolbg(255, 255, 255);
+  pls.scol0(kAxisColor, 30, 30, 36);
+  pls.init();
+  pls.adv(0);
+  // The layout was tuned at 1500 x 1000 pixels and 540 x 360 points.
+  const double page_scale = vector ? std::min(opt.vector_width / 540.0, opt.vector_height / 360.0)
+                                   : std::min(opt.png_width / 1500.0, opt.png_height / 1000.0);
+  Draw(pls, f, vector, (vector ? 0.85 : 1.05) * page_scale);
+}  // ~plstream ends the page, writes the file and closes it
+
 }  // namespace
 
 std::vector<std::string> LegendLines(const Figure& f) {
@@ -282,27 +374,16 @@ std::vector<fs::path> PlotFigure(const Figure& f, const fs::path& dir, const std
   plsexit(ThrowOnPlplotExit);
   std::vector<fs::path> written;
   for (Format fmt : formats) {
+    io::ThrowIfInterrupted();
     const fs::path path = dir / (f.name + "." + Extension(fmt));
-    io::WriteAtomically(path, "PlotFigure(" + f.name + ")", [&](const fs::path& tmp) {
-      {
-        plstream pls;
-        pls.sdev(fmt == Format::kPng ? "pngcairo" : (fmt == Format::kSvg ? "svgcairo" : "pdfcairo"));
-        pls.sfnam(tmp.c_str());
-        const bool vector = fmt != Format::kPng;
-        pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, vector ? opt.vector_height : opt.png_height, 0, 0);
-        pls.scmap0n(256);
-        pls.scolbg(255, 255, 255);
-        pls.scol0(kAxisColor, 30, 30, 36);
-        pls.init();
-        pls.adv(0);
-        // The layout was tuned at 1500 x 1000 pixels and 540 x 360 points.
-        const double page_scale = vector ? std::min(opt.vector_width / 540.0, opt.vector_height / 360.0)
-                                         : std::min(opt.png_width / 1500.0, opt.png_height / 1000.0);
-        Draw(pls, f, vector, (vector ? 0.85 : 1.05) * page_scale);
-      }  // ~plstream ends the page and closes the file
+    const std::string who = "PlotFigure(" + f.name + ")";
+    io::WriteAtomically(path, who, [&](const fs::path& tmp) {
+      PlotOutput out(tmp, who, path);
+      DrawWithPlplot(f, fmt, opt, out.file());
+      out.Finish();
       std::error_code ec;
       if (!fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0) {
-        throw std::runtime_error("PlotFigure(): PLplot wrote nothing to " + tmp.string());
+        throw std::runtime_error(who + ": PLplot wrote nothing to " + path.string());
       }
     });
     written.push_back(path);

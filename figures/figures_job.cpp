@@ -7,6 +7,7 @@
 
 #include "figures/figure_data.hpp"
 #include "figures/report.hpp"
+#include "io/interrupt.hpp"
 #include "run/run_data.hpp"
 
 namespace uavform::figures {
@@ -30,11 +31,13 @@ FiguresReport RunFiguresJob(const FiguresJob& job) {
   const std::string shown = drawn(Format::kPng) ? ".png" : (drawn(Format::kSvg) ? ".svg" : "");
   std::vector<std::string> rel;
   for (const Figure& f : figs) {
+    io::ThrowIfInterrupted();
     for (const auto& p : PlotFigure(f, fig_dir, job.formats, job.plot)) {
       rep.files.push_back(p);
       if (p.extension() == shown) rel.push_back("figures/" + p.filename().string());
     }
   }
+  io::ThrowIfInterrupted();
   if (other) {
     WriteComparisonReport(run, job.run_dir, *other, *job.compare_dir, job.out_dir, rel);
     rep.files.push_back(job.out_dir / "compare.md");

@@ -27,6 +27,21 @@ struct FileCloser {
 }
 void PngWarning(png_structp, png_const_charp) {}
 
+// Where WritePng's bytes go: libpng's own writer says only "Write Error"
+// when fwrite fails, so this one keeps the system's reason (a full disk).
+struct PngSink {
+  FILE* file;
+  const std::string* where;
+  const std::filesystem::path* path;
+};
+void PngWrite(png_structp png, png_bytep data, png_size_t n) {
+  const auto* sink = static_cast<const PngSink*>(png_get_io_ptr(png));
+  if (std::fwrite(data, 1, n, sink->file) != n) {
+    throw std::runtime_error(*sink->where + ": cannot write " + sink->path->string() + ": " + std::strerror(errno));
+  }
+}
+void PngFlush(png_structp) {}
+
 }  // namespace
 
 void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngOptions& opt) {
@@ -42,7 +57,8 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
       ~Guard() { png_destroy_write_struct(p, i); }
     } guard{&png, &info};
     if (!png || !info) throw std::runtime_error(where + ": out of memory");
-    png_init_io(png, f.get());
+    PngSink sink{f.get(), &where, &path};
+    png_set_write_fn(png, &sink, PngWrite, PngFlush);
     png_set_compression_level(png, opt.zlib_level);
     png_set_filter(png, 0, opt.filter_up ? PNG_FILTER_UP : PNG_ALL_FILTERS);
     png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
@@ -53,7 +69,7 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
     }
     png_write_end(png, nullptr);
     if (std::fflush(f.get()) != 0 || std::ferror(f.get())) {
-      throw std::runtime_error(where + ": write failed: " + std::strerror(errno));
+      throw std::runtime_error(where + ": cannot write " + path.string() + ": " + std::strerror(errno));
     }
   });
 }

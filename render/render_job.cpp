@@ -1,7 +1,12 @@
 #include "render/render_job.hpp"
 
 #include "io/atomic_write.hpp"
+#include "io/interrupt.hpp"
 
+#include <fcntl.h>
+#include <poll.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -10,10 +15,12 @@
 #include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <deque>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "render/png_io.hpp"
 #include "run/run_data.hpp"
@@ -30,7 +37,16 @@ class PngWriterPool {
   PngWriterPool(int threads, PngOptions opt) : opt_(opt) {
     for (int i = 0; i < std::max(1, threads); ++i) workers_.emplace_back([this] { Work(); });
   }
-  ~PngWriterPool() { Close(); }
+  // Reached without Close() only while an exception unwinds (a failed
+  // frame, an interruption): the images not yet started are dropped; those
+  // being encoded are finished, so every frame file is whole.
+  ~PngWriterPool() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      queue_.clear();
+    }
+    Close();
+  }
 
   void Submit(fs::path path, RgbImage img) {
     std::unique_lock<std::mutex> lock(mu_);
@@ -123,26 +139,118 @@ std::string FormatFps(double fps) {
   return b;
 }
 
+extern "C" char** environ;
+
+// A child's exit status and what it printed on stdout and stderr.
+struct ChildResult {
+  int status = 0;  // as waitpid() gives it
+  std::string output;
+};
+
+// Runs argv (no shell) with stdin from /dev/null and stdout and stderr into
+// a pipe. Checks for an interruption every 100 ms; on one, the child is sent
+// SIGTERM (SIGKILL after 2 s), reaped, and io::Interrupted thrown.
+ChildResult RunChild(const std::vector<std::string>& args, const std::string& who) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(who + ": cannot create a pipe: " + std::strerror(errno));
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  const int rc = ::posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    throw std::runtime_error(who + ": cannot start " + args[0] + ": " + std::strerror(rc));
+  }
+  ChildResult r;
+  int fd = fds[0];
+  auto reap = [&](bool block) {
+    int st = 0;
+    const pid_t w = ::waitpid(pid, &st, block ? 0 : WNOHANG);
+    if (w == pid) r.status = st;
+    return w == pid;
+  };
+  for (;;) {
+    if (const int sig = io::InterruptSignal()) {
+      ::kill(pid, SIGTERM);
+      bool gone = false;
+      for (int i = 0; i < 40 && !(gone = reap(false)); ++i) ::poll(nullptr, 0, 50);
+      if (!gone) {
+        ::kill(pid, SIGKILL);
+        reap(true);
+      }
+      if (fd >= 0) ::close(fd);
+      throw io::Interrupted(sig);
+    }
+    if (fd < 0) {
+      if (reap(false)) break;
+      ::poll(nullptr, 0, 50);
+      continue;
+    }
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, 100) <= 0) continue;  // timeout, or EINTR from the signal
+    char buf[4096];
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n > 0) {
+      // Keep the end: that is where a failing program says why.
+      r.output.append(buf, static_cast<size_t>(n));
+      if (r.output.size() > 65536) r.output.erase(0, r.output.size() - 65536);
+    } else if (n == 0 || errno != EINTR) {
+      ::close(fd);
+      fd = -1;
+    }
+  }
+  return r;
+}
+
+// A program's output as one line: its lines joined by "; ", the last 600
+// characters at most.
+std::string OneLine(const std::string& text) {
+  std::string o;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(start, end - start);
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
+    if (!line.empty()) o += (o.empty() ? "" : "; ") + line;
+    start = end + 1;
+  }
+  if (o.size() > 600) o = "..." + o.substr(o.size() - 600);
+  return o;
+}
+
+std::string DescribeStatus(int status) {
+  if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
+  return "status " + std::to_string(status);
+}
+
 void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
   const std::string ffmpeg = FfmpegPath();
   if (ffmpeg.empty()) {
     throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg; scripts/setup.sh installs it)");
   }
-  const std::string rate = FormatFps(fps);
-  io::WriteAtomically(mp4, "EncodeVideo(" + mp4.string() + ")", [&](const fs::path& tmp) {
-    const std::string cmd = "'" + ffmpeg + "' -nostdin -y -loglevel error -framerate " + rate + " -i '" +
-                            (frames_dir / "frame_%06d.png").string() +
-                            "' -c:v libx264 -preset medium -crf 18 -pix_fmt yuv420p -movflags +faststart '" +
-                            tmp.string() + "' 2>&1";
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe) throw std::runtime_error("cannot start ffmpeg for " + mp4.string());
-    std::string output;
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, pipe)) output += buf;
-    const int status = pclose(pipe);
-    if (status != 0) {
+  const std::string who = "EncodeVideo(" + mp4.string() + ")";
+  io::WriteAtomically(mp4, who, [&](const fs::path& tmp) {
+    const ChildResult r = RunChild({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", FormatFps(fps), "-i",
+                                    (frames_dir / "frame_%06d.png").string(), "-c:v", "libx264", "-preset", "medium",
+                                    "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", tmp.string()},
+                                   who);
+    // ffmpeg 5.1 exits 0 when it cannot write the end of the file ("Error
+    // writing trailer of X: No space left on device"), leaving a truncated
+    // video: at -loglevel error, anything it says is a failure.
+    if (r.status != 0 || !OneLine(r.output).empty()) {
+      const std::string said = OneLine(r.output);
       throw std::runtime_error("ffmpeg failed to encode " + mp4.string() + ": " +
-                               (output.empty() ? "exit status " + std::to_string(status) : output));
+                               (said.empty() ? DescribeStatus(r.status) : said));
     }
   });
 }
@@ -216,6 +324,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
     FrameRenderer renderer(run, frame_mesh, view, job.options);
     for (int k = a; k < b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
+      io::ThrowIfInterrupted();
       char name[32];
       std::snprintf(name, sizeof name, "frame_%06d.png", k);
       if (job.resume && FrameIsComplete(frames_dir / name, job.options.width, job.options.height)) {
@@ -233,6 +342,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
     report.draw_s += renderer.timings().draw_s;
     report.readback_s += renderer.timings().readback_s;
     if (job.stills) {
+      io::ThrowIfInterrupted();
       RenderOptions still = job.options;
       still.width = job.options.width * 3 / 2;
       still.height = job.options.height * 3 / 2;
@@ -252,6 +362,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   report.encode_s = pool.encode_s();
   if (job.video) {
     for (View view : job.views) {
+      io::ThrowIfInterrupted();
       const fs::path mp4 = job.out_dir / (std::string(ToString(view)) + ".mp4");
       EncodeVideo(job.out_dir / "frames" / ToString(view), job.fps, mp4);
       report.videos.push_back(mp4);

@@ -50,7 +50,10 @@ RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs,
     if (u.id.empty() || u.id.size() > 64) throw std::invalid_argument(who_ + ": UAV id \"" + u.id + "\" is not 1 to 64 characters");
   }
   std::error_code ec;
-  created_dir_ = !fs::exists(dir_, ec);
+  for (fs::path d = dir_; !d.empty() && !fs::exists(d, ec); d = d.parent_path()) {
+    created_dirs_.push_back(d);
+    if (d == d.parent_path()) break;
+  }
   fs::create_directories(dir_, ec);
   if (ec) throw std::runtime_error(who_ + ": cannot create output folder " + dir_.string() + ": " + ec.message());
   traj_ = std::make_unique<io::StreamingFile>(dir_ / kTrajectoryFile, who_);
@@ -93,7 +96,8 @@ RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs,
 
 RunFolderWriter::~RunFolderWriter() {
   // Abandoned (an exception, an interruption): drop what is queued, stop the
-  // thread; the files' destructors remove the temporaries.
+  // thread; then remove the temporary files, and the folders this writer
+  // created if nothing else was put there meanwhile.
   {
     std::lock_guard<std::mutex> lock(worker_->mu);
     worker_->queue.clear();
@@ -101,11 +105,12 @@ RunFolderWriter::~RunFolderWriter() {
   }
   worker_->cv.notify_all();
   if (worker_->thread.joinable()) worker_->thread.join();
-  if (!committed_) {
-    traj_.reset();  // removes the temporaries
-    w_.reset();
-    std::error_code ec;
-    if (created_dir_ && fs::is_empty(dir_, ec)) fs::remove(dir_, ec);
+  traj_.reset();
+  w_.reset();
+  if (committed_) return;
+  for (const fs::path& d : created_dirs_) {
+    std::error_code ignored;
+    if (!fs::remove(d, ignored)) break;  // not empty (or gone): keep it and its parents
   }
 }
 
@@ -206,7 +211,7 @@ void RunFolderWriter::Commit(const std::string& summary_json) {
   std::error_code ec;
   fs::remove(dir_ / kSummaryFile, ec);
   if (ec) throw std::runtime_error(who_ + ": cannot remove the old " + (dir_ / kSummaryFile).string() + ": " + ec.message());
-  committed_ = true;
+  committed_ = true;  // from here a failure leaves the folder, without summary.json
   traj_->Commit();
   w_->Commit();
   summary.Commit();

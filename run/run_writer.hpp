@@ -14,7 +14,7 @@
 /// a complete folder), the CSVs are renamed into place and the new
 /// summary.json is written last. A writer destroyed without Commit() (an
 /// exception, an interruption) removes its temporary files and leaves the
-/// folder as it was.
+/// folder as it was (a folder it created, still empty, is removed again).
 
 #include <filesystem>
 #include <memory>
@@ -66,8 +66,8 @@ class RunFolderWriter {
   std::unique_ptr<io::StreamingFile> traj_, w_;
   std::unique_ptr<Batch> current_;
   std::unique_ptr<Worker> worker_;
+  std::vector<std::filesystem::path> created_dirs_;  ///< folders it created, deepest first: an abandoned writer removes those still empty
   long rows_ = 0;
-  bool created_dir_ = false;  ///< the folder did not exist: an abandoned writer removes it if empty
   bool committed_ = false;
 };
 

@@ -28,6 +28,14 @@ target_compile_definitions(uavform_sim_tests PRIVATE
 add_dependencies(uavform_sim_tests uavform)
 gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT 60)
 
+# The real binary interrupted by signals and writing to full disks (mounts a
+# small tmpfs as root; skipped with the reason elsewhere). Renders, so "gl".
+add_executable(uavform_robustness_tests app/interrupt_test.cpp app/disk_full_test.cpp)
+target_link_libraries(uavform_robustness_tests PRIVATE uavform_render uavform_io GTest::gtest_main)
+target_compile_definitions(uavform_robustness_tests PRIVATE UAVFORM_EXE="$<TARGET_FILE:uavform>")
+add_dependencies(uavform_robustness_tests uavform)
+gtest_discover_tests(uavform_robustness_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
+
 add_executable(uavform_run_tests run/run_data_test.cpp run/run_writer_test.cpp)
 target_link_libraries(uavform_run_tests PRIVATE uavform_run GTest::gtest_main)
 gtest_discover_tests(uavform_run_tests PROPERTIES LABELS "run" DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,181 @@
+// Every writer on a full disk: a small tmpfs (mounted by the test, which
+// needs root; skipped with the reason elsewhere) sized so that the writer
+// under test is the one that runs out of space. Each must exit 1 with one
+// line naming the file and "No space left on device", leave no partial or
+// temporary file, and leave an earlier run folder complete and unchanged.
+//
+// Sizes come from the same command run first into an ordinary folder (the
+// outputs are deterministic), counted in the 4 KiB pages tmpfs allocates.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <regex>
+
+#include "process_util.hpp"
+#include "render/png_io.hpp"
+
+namespace uavform::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr uintmax_t kPage = 4096;
+
+uintmax_t Pages(const fs::path& file) { return (fs::file_size(file) + kPage - 1) / kPage * kPage; }
+
+fs::path WriteScene(const fs::path& dir, const std::string& name, double t_end_s) {
+  const fs::path p = dir / (name + ".toml");
+  char t[64];
+  std::snprintf(t, sizeof t, "t_end_s = %.1f\n", t_end_s);
+  std::ofstream(p) << Replace(SceneB(), "t_end_s = 20.0\n", t);
+  return p;
+}
+
+// One line on stderr, exit 1, naming `file` (a regular expression) and the
+// system's reason.
+void ExpectOutOfSpace(const CliResult& r, const std::string& file) {
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_TRUE(std::regex_match(r.err, std::regex("uavform: error: .*" + file + ".*: No space left on device\n")))
+      << "expected one line naming " << file << ", got: " << r.err;
+}
+
+void ExpectEveryPngDecodes(const fs::path& dir) {
+  for (const fs::path& p : FilesUnder(dir, ".png")) {
+    try {
+      render::ReadPng(p);
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << p << " does not decode: " << e.what();
+    }
+  }
+}
+
+#define MOUNT_OR_SKIP(fs_var, name, bytes)            \
+  SmallTmpfs fs_var(name, bytes);                     \
+  if (!fs_var.mounted()) GTEST_SKIP() << fs_var.why()
+
+class DiskFull : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = FreshDir(std::string("full_") + ::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  void TearDown() override { fs::remove_all(dir_); }
+  // A finished run folder of scene B (t_end_s) in an ordinary folder.
+  fs::path Run(const std::string& name, double t_end_s) {
+    const fs::path run = dir_ / name;
+    const CliResult r = Exec("simulate " + WriteScene(dir_, name, t_end_s).string() + " --out " + run.string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    return run;
+  }
+  fs::path dir_;
+};
+
+TEST_F(DiskFull, TrajectoryCsvFailsWholeAndLeavesNoFolder) {
+  MOUNT_OR_SKIP(t, "csv", 64 * kPage);  // 256 KiB; the 20 s trajectory is about 0.8 MB
+  const fs::path out = t.dir() / "run";
+  const CliResult r = Exec("simulate " + WriteScene(dir_, "b", 20.0).string() + " --out " + out.string());
+  ExpectOutOfSpace(r, "run/trajectory\\.csv");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(DiskFull, SummaryJsonFailsAfterTheCsvsAndLeavesNothing) {
+  const fs::path ref = Run("ref", 20.0);
+  MOUNT_OR_SKIP(t, "json", Pages(ref / "trajectory.csv") + Pages(ref / "w.csv"));
+  const fs::path out = t.dir() / "run";
+  const CliResult r = Exec("simulate " + WriteScene(dir_, "ref", 20.0).string() + " --out " + out.string());
+  ExpectOutOfSpace(r, "run/summary\\.json");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST_F(DiskFull, AnEarlierRunFolderStaysCompleteUntilTheNewOneIs) {
+  const fs::path small = Run("small", 2.0), big = Run("big", 20.0);
+  const uintmax_t old_bytes = PagesBytesUnder(small);
+  // Room for the old run and the new CSVs, not for the new summary.json;
+  // then room for the old run and half the new trajectory.
+  for (const auto& [room, failing] :
+       {std::pair{old_bytes + Pages(big / "trajectory.csv") + Pages(big / "w.csv"), std::string("summary\\.json")},
+        std::pair{old_bytes + Pages(big / "trajectory.csv") / 2, std::string("trajectory\\.csv")}}) {
+    MOUNT_OR_SKIP(t, "over_" + std::to_string(room), room);
+    const fs::path out = t.dir() / "run";
+    ASSERT_EQ(Exec("simulate " + WriteScene(dir_, "small", 2.0).string() + " --out " + out.string()).status, 0);
+    std::map<std::string, std::string> before;
+    for (const char* f : {"trajectory.csv", "w.csv", "summary.json"}) before[f] = Slurp(out / f);
+    const CliResult r = Exec("simulate " + WriteScene(dir_, "big", 20.0).string() + " --out " + out.string());
+    ExpectOutOfSpace(r, "run/" + failing);
+    EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+    for (const auto& [f, text] : before) EXPECT_TRUE(Slurp(out / f) == text) << f << " changed (" << failing << " failed)";
+  }
+}
+
+TEST_F(DiskFull, FramesFailWithTheSystemsReasonAndStayWhole) {
+  const fs::path run = Run("run", 2.0);
+  MOUNT_OR_SKIP(t, "frames", 48 * kPage);
+  const fs::path out = t.dir() / "r";
+  const CliResult r = Exec("render " + run.string() + " --out " + out.string() + " --size 640x360 --view inertial --no-stills");
+  ExpectOutOfSpace(r, "frames/inertial/frame_[0-9]{6}\\.png");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  ExpectEveryPngDecodes(out);
+}
+
+TEST_F(DiskFull, StillFailsAfterTheFrames) {
+  const fs::path run = Run("run", 2.0), ref = dir_ / "ref";
+  const std::string opts = " --size 320x180 --view inertial --no-stills";
+  ASSERT_EQ(Exec("render " + run.string() + " --out " + ref.string() + opts).status, 0);
+  MOUNT_OR_SKIP(t, "still", PagesBytesUnder(ref));
+  const fs::path out = t.dir() / "r";
+  const CliResult r = Exec("render " + run.string() + " --out " + out.string() + " --size 320x180 --view inertial");
+  ExpectOutOfSpace(r, "r/inertial\\.png");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  EXPECT_FALSE(fs::exists(out / "inertial.png"));
+  EXPECT_EQ(FilesUnder(out / "frames", ".png").size(), 61u);
+  ExpectEveryPngDecodes(out);
+}
+
+TEST_F(DiskFull, VideoFailsOnOneLineAndLeavesNoPartialVideo) {
+  const fs::path run = Run("run", 2.0), ref = dir_ / "ref";
+  const std::string opts = " --size 320x180 --view inertial --no-stills";
+  ASSERT_EQ(Exec("render " + run.string() + " --out " + ref.string() + opts + " --video").status, 0);
+  // Room for the frames and half the video.
+  MOUNT_OR_SKIP(t, "video", PagesBytesUnder(ref / "frames") + Pages(ref / "inertial.mp4") / kPage / 2 * kPage);
+  const fs::path out = t.dir() / "r";
+  const CliResult r = Exec("render " + run.string() + " --out " + out.string() + opts + " --video");
+  ExpectOutOfSpace(r, "r/inertial\\.mp4");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  EXPECT_FALSE(fs::exists(out / "inertial.mp4"));
+}
+
+TEST_F(DiskFull, FiguresFailWithoutCommittingATruncatedFigure) {
+  const fs::path run = Run("run", 20.0), ref = dir_ / "ref";
+  ASSERT_EQ(Exec("figures " + run.string() + " --out " + ref.string()).status, 0);
+  MOUNT_OR_SKIP(t, "figures", PagesBytesUnder(ref / "figures") / 2);
+  const fs::path out = t.dir() / "f";
+  const CliResult r = Exec("figures " + run.string() + " --out " + out.string());
+  ExpectOutOfSpace(r, "f/figures/[a-z0-9_]+\\.(png|svg)");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  // What is there is whole: byte for byte the figure drawn with room to spare.
+  int kept = 0;
+  for (const auto& e : fs::directory_iterator(out / "figures")) {
+    const std::string got = Slurp(e.path()), whole = Slurp(ref / "figures" / e.path().filename());
+    EXPECT_TRUE(got == whole) << e.path() << " is not whole: " << got.size() << " of " << whole.size() << " bytes";
+    ++kept;
+  }
+  EXPECT_GT(kept, 0);
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+}
+
+TEST_F(DiskFull, ReportFailsAfterTheFigures) {
+  const fs::path run = Run("run", 20.0), ref = dir_ / "ref";
+  ASSERT_EQ(Exec("figures " + run.string() + " --out " + ref.string()).status, 0);
+  MOUNT_OR_SKIP(t, "report", PagesBytesUnder(ref / "figures"));
+  const fs::path out = t.dir() / "f";
+  const CliResult r = Exec("figures " + run.string() + " --out " + out.string());
+  ExpectOutOfSpace(r, "f/report\\.md");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+}
+
+}  // namespace
+}  // namespace uavform::test

@@ -1,0 +1,199 @@
+// SIGINT and SIGTERM sent to the real uavform binary half-way through its
+// work: the files finished before the signal are whole (every PNG decodes,
+// an earlier run folder is unchanged byte for byte), no temporary file is
+// left, a running ffmpeg is stopped, and uavform says "uavform: interrupted"
+// on one line and exits with 128 + the signal.
+
+#include <gtest/gtest.h>
+
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+
+#include "process_util.hpp"
+#include "render/png_io.hpp"
+
+namespace uavform::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kInterrupted = "uavform: interrupted\n";
+
+// Scene B flown for t_end_s.
+fs::path WriteScene(const fs::path& dir, double t_end_s) {
+  const fs::path p = dir / "scene.toml";
+  char t[64];
+  std::snprintf(t, sizeof t, "t_end_s = %.1f\n", t_end_s);
+  std::ofstream(p) << Replace(SceneB(), "t_end_s = 20.0\n", t);
+  return p;
+}
+
+// A finished run folder of scene B (t_end_s), for the render and figures tests.
+fs::path MakeRunFolder(const fs::path& dir, double t_end_s) {
+  const fs::path run = dir / "run";
+  const CliResult r = Exec("simulate " + WriteScene(dir, t_end_s).string() + " --out " + run.string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  return run;
+}
+
+bool HasTemporary(const fs::path& dir, const std::string& prefix) {
+  for (const fs::path& p : TemporaryFilesUnder(dir)) {
+    if (p.filename().string().rfind(prefix, 0) == 0) return true;
+  }
+  return false;
+}
+
+int ExpectedCode(int sig) { return 128 + sig; }
+
+void ExpectEveryPngDecodes(const fs::path& dir, size_t at_least) {
+  const std::vector<fs::path> pngs = FilesUnder(dir, ".png");
+  EXPECT_GE(pngs.size(), at_least);
+  for (const fs::path& p : pngs) {
+    try {
+      const render::RgbImage img = render::ReadPng(p);
+      EXPECT_GT(img.width, 0) << p;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << p << " does not decode: " << e.what();
+    }
+  }
+}
+
+class Interrupt : public ::testing::TestWithParam<int> {};
+
+TEST_P(Interrupt, SimulateRemovesItsTemporariesAndLeavesNoFolder) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_sim_" + std::to_string(sig));
+  const fs::path scene = WriteScene(dir, 5000.0), out = dir / "out";
+  Child c({"simulate", scene.string(), "--out", out.string()});
+  ASSERT_TRUE(c.started());
+  // Mid-way: the streamed trajectory has passed 1 MB.
+  ASSERT_TRUE(WaitFor([&] {
+    for (const fs::path& p : TemporaryFilesUnder(out)) {
+      std::error_code ec;
+      if (p.filename().string().rfind(".trajectory.", 0) == 0 && fs::file_size(p, ec) > (1u << 20)) return true;
+    }
+    return !c.Running();
+  }));
+  ASSERT_TRUE(c.Running()) << "finished before it could be interrupted: " << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  EXPECT_FALSE(fs::exists(out)) << "the folder the run created is left behind";
+  fs::remove_all(dir);
+}
+
+TEST_P(Interrupt, SimulateOverAnEarlierRunLeavesItUnchanged) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_sim_over_" + std::to_string(sig));
+  const fs::path out = dir / "out";
+  ASSERT_EQ(Exec("simulate " + WriteScene(dir, 2.0).string() + " --out " + out.string()).status, 0);
+  const std::string traj = Slurp(out / "trajectory.csv"), w = Slurp(out / "w.csv"), summary = Slurp(out / "summary.json");
+  Child c({"simulate", WriteScene(dir, 5000.0).string(), "--out", out.string()});
+  ASSERT_TRUE(WaitFor([&] { return HasTemporary(out, ".w.") || !c.Running(); }));
+  ASSERT_TRUE(c.Running()) << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  EXPECT_TRUE(Slurp(out / "trajectory.csv") == traj);
+  EXPECT_TRUE(Slurp(out / "w.csv") == w);
+  EXPECT_TRUE(Slurp(out / "summary.json") == summary);
+  fs::remove_all(dir);
+}
+
+TEST_P(Interrupt, RenderKeepsWholeFramesAndNoTemporaries) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_render_" + std::to_string(sig));
+  const fs::path run = MakeRunFolder(dir, 20.0), out = dir / "render";
+  // 4 801 frames per view: far more than are drawn before the signal.
+  Child c({"render", run.string(), "--out", out.string(), "--size", "160x90", "--fps", "240"});
+  ASSERT_TRUE(WaitFor([&] { return FilesUnder(out, ".png").size() >= 20 || !c.Running(); }));
+  ASSERT_TRUE(c.Running()) << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  ExpectEveryPngDecodes(out, 20);
+  EXPECT_FALSE(fs::exists(out / "inertial.png")) << "a still of a render that was stopped";
+  fs::remove_all(dir);
+}
+
+// A stand-in for ffmpeg that records its pid and waits, so that the signal
+// reliably arrives while the encoder runs.
+fs::path FakeFfmpeg(const fs::path& dir) {
+  const fs::path bin = dir / "bin";
+  fs::create_directories(bin);
+  const fs::path f = bin / "ffmpeg";
+  std::ofstream(f) << "#!/bin/sh\necho $$ > \"" << (dir / "ffmpeg.pid").string() << ".tmp\"\nmv \""
+                   << (dir / "ffmpeg.pid").string() << ".tmp\" \"" << (dir / "ffmpeg.pid").string()
+                   << "\"\nexec sleep 60\n";
+  fs::permissions(f, fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
+  return bin;
+}
+
+TEST_P(Interrupt, VideoStopsFfmpegAndRemovesTheUnfinishedVideo) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_video_" + std::to_string(sig));
+  const fs::path run = MakeRunFolder(dir, 1.0), out = dir / "render";
+  const fs::path bin = FakeFfmpeg(dir);
+  const char* path = std::getenv("PATH");
+  Child c({"render", run.string(), "--out", out.string(), "--size", "160x90", "--view", "inertial", "--no-stills",
+           "--video"},
+          {"PATH=" + bin.string() + ":" + (path ? path : "/usr/bin:/bin")});
+  ASSERT_TRUE(WaitFor([&] { return fs::exists(dir / "ffmpeg.pid") || !c.Running(); }));
+  ASSERT_TRUE(c.Running()) << c.Stderr();
+  const pid_t ffmpeg = std::stoi(Slurp(dir / "ffmpeg.pid"));
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  // ffmpeg is gone (a process left running would still accept signal 0).
+  const bool alive = ::kill(ffmpeg, 0) == 0;
+  if (alive) ::kill(ffmpeg, SIGKILL);
+  EXPECT_FALSE(alive) << "ffmpeg (pid " << ffmpeg << ") still runs";
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  EXPECT_FALSE(fs::exists(out / "inertial.mp4"));
+  ExpectEveryPngDecodes(out / "frames", 31);
+  fs::remove_all(dir);
+}
+
+TEST_P(Interrupt, FiguresKeepWholeFilesAndWriteNoReport) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_figures_" + std::to_string(sig));
+  const fs::path run = MakeRunFolder(dir, 600.0), out = dir / "figs";
+  Child c({"figures", run.string(), "--out", out.string(), "--format", "png"});
+  ASSERT_TRUE(WaitFor([&] { return !FilesUnder(out, ".png").empty() || !c.Running(); }));
+  ASSERT_TRUE(c.Running()) << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  ExpectEveryPngDecodes(out, 1);
+  EXPECT_FALSE(fs::exists(out / "report.md"));
+  fs::remove_all(dir);
+}
+
+TEST_P(Interrupt, RunKeepsTheFinishedRunFolderAndWholeFrames) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_run_" + std::to_string(sig));
+  const fs::path out = dir / "out";
+  Child c({"run", WriteScene(dir, 20.0).string(), "--out", out.string(), "--size", "160x90", "--fps", "240"});
+  ASSERT_TRUE(WaitFor([&] { return FilesUnder(out / "frames", ".png").size() >= 10 || !c.Running(); }));
+  ASSERT_TRUE(c.Running()) << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  // The simulation had finished: its folder is complete.
+  for (const char* f : {"trajectory.csv", "w.csv", "summary.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  ExpectEveryPngDecodes(out / "frames", 10);
+  EXPECT_FALSE(fs::exists(out / "inertial.mp4"));
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Signals, Interrupt, ::testing::Values(SIGINT, SIGTERM),
+                         [](const ::testing::TestParamInfo<int>& i) { return i.param == SIGINT ? "SIGINT" : "SIGTERM"; });
+
+}  // namespace
+}  // namespace uavform::test
