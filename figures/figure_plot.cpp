@@ -5,6 +5,7 @@
 
 #include <fcntl.h>
 #include <plplot/plstream.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -25,8 +26,91 @@ constexpr int kAxisColor = 1;    // cmap0 index for axes and text
 constexpr int kFirstSeries = 16;  // cmap0 indices from here on are set per figure
 constexpr double kPlotLeft = 0.11;  // left edge of the plots, fraction of the page
 
-// PLplot reports fatal errors through plexit(); make them exceptions.
-int ThrowOnPlplotExit(PLCHAR_VECTOR message) { throw std::runtime_error(std::string("PLplot: ") + message); }
+// PLplot's own messages never reach the user: it reports a failed
+// operation through plabort() and a fatal error through plexit(), and both
+// print to stderr unless handlers are installed. plabort() calls the abort
+// handler, then stores its text in the stream's error buffer (plsError)
+// instead of printing it; the figure is then abandoned with that message.
+// plexit() prints and exits unless its handler does not return, so the
+// handler throws (PLplot's C frames have unwind tables on Debian's amd64
+// builds); it is reached only for fatal conditions (out of memory, a
+// missing driver), the output file being ours (plsfile).
+thread_local std::string t_plplot_abort;  // the first plabort() message of the figure being drawn
+
+void RecordPlplotAbort(PLCHAR_VECTOR message) {
+  if (t_plplot_abort.empty()) t_plplot_abort = message && *message ? message : "unknown error";
+}
+int ThrowOnPlplotExit(PLCHAR_VECTOR message) {
+  throw std::runtime_error(std::string("PLplot: ") + (message && *message ? message : "fatal error"));
+}
+
+// A PLplot message as one line.
+std::string OneLine(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r') c = ' ';
+  }
+  while (!s.empty() && s.back() == ' ') s.pop_back();
+  while (!s.empty() && s.front() == ' ') s.erase(0, 1);
+  return s;
+}
+
+// PLplot prints its warnings (plwarn(): "plwind: Invalid window limits")
+// straight to stderr, with no handler to install. While it draws, file
+// descriptor 2 goes to an anonymous file instead; what PLplot said there
+// fails the figure (a warning means PLplot changed what it was asked to
+// draw). The figures are drawn on one thread, and nothing else of uavform
+// writes to stderr meanwhile.
+class StderrCapture {
+ public:
+  StderrCapture() {
+    std::fflush(stderr);
+    file_ = ::memfd_create("uavform-plplot-stderr", MFD_CLOEXEC);
+    saved_ = file_ >= 0 ? ::fcntl(STDERR_FILENO, F_DUPFD_CLOEXEC, 3) : -1;
+    if (saved_ < 0 || ::dup2(file_, STDERR_FILENO) < 0) {
+      throw std::runtime_error(std::string("PlotFigure(): cannot capture PLplot's messages: ") + std::strerror(errno));
+    }
+  }
+  ~StderrCapture() { Restore(); }
+  StderrCapture(const StderrCapture&) = delete;
+  StderrCapture& operator=(const StderrCapture&) = delete;
+
+  /// Puts stderr back; returns what was written meanwhile.
+  std::string Restore() {
+    std::string text;
+    if (saved_ < 0) return text;
+    std::fflush(stderr);
+    ::dup2(saved_, STDERR_FILENO);
+    ::close(saved_);
+    saved_ = -1;
+    char buf[4096];
+    ssize_t n;
+    off_t at = 0;
+    while (text.size() < 65536 && (n = ::pread(file_, buf, sizeof buf, at)) > 0) {
+      text.append(buf, static_cast<size_t>(n));
+      at += n;
+    }
+    ::close(file_);
+    file_ = -1;
+    return text;
+  }
+
+ private:
+  int file_ = -1, saved_ = -1;
+};
+
+// What PLplot printed, without its banners, as one line.
+std::string PlplotSaid(const std::string& text) {
+  std::string o;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    std::string line = OneLine(text.substr(start, end - start));
+    if (!line.empty() && line.rfind("***", 0) != 0) o += (o.empty() ? "" : "; ") + line;
+    start = end + 1;
+  }
+  return o.size() > 600 ? o.substr(0, 600) + "..." : o;
+}
 
 // The stdio stream PLplot's cairo drivers write the figure to (plsfile).
 // They ignore write and close errors, which would commit a truncated
@@ -326,23 +410,36 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
   }
 }
 
-// Draws f in format fmt with PLplot onto file.
-void DrawWithPlplot(const Figure& f, Format fmt, const PlotOptions& opt, FILE* file) {
-  plstream pls;
-  pls.sdev(fmt == Format::kPng ? "pngcairo" : (fmt == Format::kSvg ? "svgcairo" : "pdfcairo"));
-  pls.sfile(file);
-  const bool vector = fmt != Format::kPng;
-  pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, vector ? opt.vector_height : opt.png_height, 0, 0);
-  pls.scmap0n(256);
-  pls.scolbg(255, 255, 255);
-  pls.scol0(kAxisColor, 30, 30, 36);
-  pls.init();
-  pls.adv(0);
-  // The layout was tuned at 1500 x 1000 pixels and 540 x 360 points.
-  const double page_scale = vector ? std::min(opt.vector_width / 540.0, opt.vector_height / 360.0)
-                                   : std::min(opt.png_width / 1500.0, opt.png_height / 1000.0);
-  Draw(pls, f, vector, (vector ? 0.85 : 1.05) * page_scale);
-}  // ~plstream ends the page, writes the file and closes it
+// Draws f in format fmt with PLplot onto file; returns what PLplot
+// complained of (its first abort message, else its warnings), or "".
+std::string DrawWithPlplot(const Figure& f, Format fmt, const PlotOptions& opt, FILE* file) {
+  t_plplot_abort.clear();
+  PLINT error = 0;
+  char message[2048] = "";
+  StderrCapture capture;
+  {
+    plstream pls;
+    pls.sError(&error, message);
+    pls.sdev(fmt == Format::kPng ? "pngcairo" : (fmt == Format::kSvg ? "svgcairo" : "pdfcairo"));
+    pls.sfile(file);
+    const bool vector = fmt != Format::kPng;
+    pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, vector ? opt.vector_height : opt.png_height, 0, 0);
+    pls.scmap0n(256);
+    pls.scolbg(255, 255, 255);
+    pls.scol0(kAxisColor, 30, 30, 36);
+    pls.init();
+    pls.adv(0);
+    // The layout was tuned at 1500 x 1000 pixels and 540 x 360 points.
+    const double page_scale = vector ? std::min(opt.vector_width / 540.0, opt.vector_height / 360.0)
+                                     : std::min(opt.png_width / 1500.0, opt.png_height / 1000.0);
+    Draw(pls, f, vector, (vector ? 0.85 : 1.05) * page_scale);
+  }  // ~plstream ends the page, writes the file and closes it
+  const std::string printed = PlplotSaid(capture.Restore());
+  if (!t_plplot_abort.empty()) return OneLine(t_plplot_abort);
+  if (!printed.empty()) return printed;
+  if (error) return OneLine(message).empty() ? "unknown error" : OneLine(message);
+  return {};
+}
 
 }  // namespace
 
@@ -372,6 +469,7 @@ const char* Extension(Format f) { return f == Format::kPng ? "png" : (f == Forma
 std::vector<fs::path> PlotFigure(const Figure& f, const fs::path& dir, const std::vector<Format>& formats,
                                  const PlotOptions& opt) {
   plsexit(ThrowOnPlplotExit);
+  plsabort(RecordPlplotAbort);
   std::vector<fs::path> written;
   for (Format fmt : formats) {
     io::ThrowIfInterrupted();
@@ -379,8 +477,9 @@ std::vector<fs::path> PlotFigure(const Figure& f, const fs::path& dir, const std
     const std::string who = "PlotFigure(" + f.name + ")";
     io::WriteAtomically(path, who, [&](const fs::path& tmp) {
       PlotOutput out(tmp, who, path);
-      DrawWithPlplot(f, fmt, opt, out.file());
-      out.Finish();
+      const std::string complaint = DrawWithPlplot(f, fmt, opt, out.file());
+      out.Finish();  // a full disk first: it is the cause of anything else
+      if (!complaint.empty()) throw std::runtime_error(who + ": PLplot could not draw " + path.string() + ": " + complaint);
       std::error_code ec;
       if (!fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0) {
         throw std::runtime_error(who + ": PLplot wrote nothing to " + path.string());

@@ -386,3 +386,47 @@ TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {
 
 }  // namespace
 }  // namespace uavform::figures
+
+namespace uavform::figures {
+namespace {
+
+// Data no run folder can hold any more (its reader bounds every value), at
+// the edges of what a double holds: PLplot refuses to draw it.
+Figure FigurePlplotRefuses() {
+  Figure f;
+  f.name = "refused";
+  f.title = "refused";
+  f.x_label = "t (s)";
+  Panel p;
+  p.y_label = "y";
+  p.equal_aspect = true;
+  Series s;
+  s.label = "s";
+  s.x = {0, 1, 2};
+  s.y = {0, 1e308, 2};
+  p.series.push_back(s);
+  f.panels.push_back(p);
+  return f;
+}
+
+TEST(Figures, PlplotFailureIsOneLineAndPlplotPrintsNothing) {
+  const fs::path dir = fs::temp_directory_path() / ("uavform_fig_plplot_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ::testing::internal::CaptureStderr();
+  std::string message;
+  try {
+    PlotFigure(FigurePlplotRefuses(), dir, {Format::kPng, Format::kSvg});
+  } catch (const std::runtime_error& e) {
+    message = e.what();
+  }
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(printed, "") << "PLplot's own messages reached stderr";
+  EXPECT_EQ(message, "PlotFigure(refused): PLplot could not draw " + (dir / "refused.png").string() + ": plsvpa: Invalid limits");
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  EXPECT_TRUE(fs::is_empty(dir)) << "a figure PLplot refused was written";
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::figures
