@@ -249,7 +249,7 @@ const KeyRule kSummaryRules[] = {
     {"settings.kd", Kind::kVec3},
     {"settings.actuator_tau_s", Kind::kVec3},
     {"settings.altitude_m", Kind::kNumber},
-    {"settings.cruise_velocity_mps", Kind::kVec3},
+    {"settings.cruise_velocity_mps", Kind::kVec3, -kMaxSpeed_mps, kMaxSpeed_mps},
     {"t_end_s", Kind::kNumber, 0, kMaxAbsTime_s},
     {"control_rate_hz", Kind::kNumber, 0, 1e9},
     {"output_rate_hz", Kind::kNumber, 0, 1e9},

@@ -204,6 +204,56 @@ TEST_F(PaperFigures, ReportNumbersMatchSummaryAndARecomputation) {
   EXPECT_EQ(by.at("assignment").run, by.at("assignment").paper);  // pinned
 }
 
+// Found by fuzzing (tests/fuzz/regressions/run_folder/): every summary.json
+// key is optional for the reader, but the report read some with json's
+// unchecked operator[] (undefined behaviour for an absent key; in the
+// release build "type must be number, but is null", exit 1, no key named).
+TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSoRegression) {
+  const std::map<std::string, std::string> row_of_key = {
+      {"leader", "leader"},
+      {"assignment", "assignment"},
+      {"assignment_cost_m", "assignment cost (m)"},
+      {"optimal_assignment_cost_m", "assignment cost (m)"},
+      {"w0_m2", "w(0) (m²)"},
+      {"min_separation_m", "minimum separation (m)"},
+      {"min_separation_t_s", "minimum separation (m)"},
+      {"trim", "trim α (deg), T (N)"},
+  };
+  const fs::path out = *dir_ / "report_without_keys";
+  for (const auto& [key, row] : row_of_key) {
+    run::RunData r = *run_;
+    nlohmann::json j = nlohmann::json::parse(r.summary_json);
+    ASSERT_TRUE(j.contains(key)) << key;
+    j.erase(key);
+    r.summary_json = j.dump(2);
+    std::vector<ReportRow> rows;
+    ASSERT_NO_THROW(rows = CompareWithPaper(r)) << key;
+    bool found = false;
+    for (const ReportRow& x : rows) {
+      if (x.quantity != row) continue;
+      found = true;
+      EXPECT_NE(x.run.find("not in summary.json"), std::string::npos) << key << ": " << x.run;
+    }
+    EXPECT_TRUE(found) << row;
+    fs::remove_all(out);
+    fs::create_directories(out);
+    EXPECT_NO_THROW(WriteReport(r, out, {}, {})) << key;
+  }
+  // The settings the report compares with the paper's, absent one at a time.
+  for (const char* key : {"q_leader", "weight_scale", "tolerance", "limiter", "dv_max_mps", "kp", "actuator_tau_s"}) {
+    run::RunData r = *run_;
+    nlohmann::json j = nlohmann::json::parse(r.summary_json);
+    ASSERT_TRUE(j["settings"].contains(key)) << key;
+    j["settings"].erase(key);
+    r.summary_json = j.dump(2);
+    fs::remove_all(out);
+    fs::create_directories(out);
+    EXPECT_NO_THROW(WriteReport(r, out, {}, {})) << "settings." << key;
+    EXPECT_NO_THROW(DifferingSettings(r, *run_)) << "settings." << key;
+  }
+  fs::remove_all(out);
+}
+
 TEST_F(PaperFigures, FilesAreValidNonBlankImagesOfTheRequestedSize) {
   FiguresJob job;
   job.run_dir = *dir_;

@@ -137,6 +137,8 @@ TEST(RunData, BadSummariesNameTheKeyAndLine) {
       {"{\"t_converged_s\": \"soon\"}", js + ":1: t_converged_s: expected a number or null, got a string"},
       {"{\"assignment\": {\"a\": 0, \"b\": \"one\"}}", js + ":1: assignment: UAV b: expected a slot number >= 0, got \"one\""},
       {"{\"pi_iterations\": {\"max\": 2.5}}", js + ":1: pi_iterations.max: expected an integer, got a number"},
+      {"{\"settings\": {\n  \"weight_scale\": \"0.1\"}}", js + ":2: settings.weight_scale: expected a number, got a string"},
+      {"{\"settings\": {\"limiter\": 3}}", js + ":1: settings.limiter: expected a string, got a number"},
       {"[1, 2]", js + ":1: summary: expected a JSON object, got an array"},
       {"{\n\"scene\": \"x\",\n\"leader\" \"a\"}",
        js + ":3: summary: JSON syntax error while parsing object separator - unexpected string literal; expected ':'"},
