@@ -1,5 +1,6 @@
 #include "run/line_reader.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -19,7 +20,11 @@ LineReader::LineReader(const std::filesystem::path& path) : path_(path) {
   }
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
-  buf_.resize(kBlockBytes);
+  // One block of the file's size for a small file (the fixed block was
+  // zeroed for each of a folder's files, 40 % of reading a small folder),
+  // 1 MiB for a large one.
+  const auto size = std::filesystem::file_size(path, ec);
+  buf_.resize(ec ? kBlockBytes : std::clamp<size_t>(static_cast<size_t>(size) + 1, 4096, kBlockBytes));
 }
 
 LineReader::~LineReader() {
