@@ -17,6 +17,8 @@ PACKAGES=(
   libxml2-dev chromium
   # tests only: a single-node Slurm cluster (scripts/slurm-cluster.sh)
   slurmctld slurmd slurm-client munge
+  # fuzzing only (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes, llvm-symbolizer
+  clang libclang-rt-14-dev llvm-14
 )
 
 missing=()

@@ -52,6 +52,7 @@ add_dependencies(uavform_cli_gl_tests uavform)
 gtest_discover_tests(uavform_cli_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(render)
+add_subdirectory(fuzz)
 
 add_executable(uavform_figures_tests figures/figures_test.cpp figures/report_test.cpp)
 target_link_libraries(uavform_figures_tests PRIVATE uavform_figures uavform_sim uavform_render GTest::gtest_main nlohmann_json::nlohmann_json)
