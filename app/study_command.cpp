@@ -8,6 +8,7 @@
 #include "app/cli.hpp"
 #include "app/progress.hpp"
 #include "app/slurm_jobs.hpp"
+#include "io/interrupt.hpp"
 #include "study/study_runner.hpp"
 #include "study/variants.hpp"
 #include "io/atomic_write.hpp"
@@ -137,6 +138,11 @@ Command AddStudyCommand(CLI::App& app) {
             o.resume = a->resume;
             o.keep = a->keep;
             o.command_line = CommandLine();
+            // SIGINT and SIGTERM stop the study at the next control sample of
+            // every running variant; the rows already appended stay whole,
+            // and --resume goes on from them.
+            o.should_stop = [] { return io::InterruptSignal() != 0; };
+            o.stop_error = [] { return std::make_exception_ptr(io::Interrupted(io::InterruptSignal())); };
             const long in_shard = (spec.variant_count() - o.shard_index + o.shard_count - 1) / o.shard_count;
             const long jobs = std::min<long>(o.jobs > 0 ? o.jobs : static_cast<long>(std::thread::hardware_concurrency()),
                                              std::max(1L, in_shard));

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "io/atomic_write.hpp"
+#include "io/interrupt.hpp"
 #include "run/line_reader.hpp"
 #include "run/number_text.hpp"
 #include "run/run_data.hpp"
@@ -424,7 +425,10 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
     const Variant v = maker.Make(i);
     const fs::path run_dir = dir / "runs" / std::to_string(i);
     const Scenario s = ParseScene(v.scene_toml, (run_dir / "scene.toml").string());
-    SimulateToFolder(run_dir, s, {}, {"uavform", "simulate", (run_dir / "scene.toml").string(), "--out", run_dir.string()});
+    // An interruption (io/interrupt.hpp) stops the run at its next control
+    // sample; its writer removes what it had written.
+    SimulateToFolder(run_dir, s, [](double) { io::ThrowIfInterrupted(); },
+                     {"uavform", "simulate", (run_dir / "scene.toml").string(), "--out", run_dir.string()});
     io::WriteFileAtomic(run_dir / "scene.toml", v.scene_toml, "MergeStudy()");
   }
 

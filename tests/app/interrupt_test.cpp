@@ -7,8 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "process_util.hpp"
 #include "render/png_io.hpp"
@@ -189,6 +191,57 @@ TEST_P(Interrupt, RunKeepsTheFinishedRunFolderAndWholeFrames) {
   for (const char* f : {"trajectory.csv", "w.csv", "summary.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
   ExpectEveryPngDecodes(out / "frames", 10);
   EXPECT_FALSE(fs::exists(out / "inertial.mp4"));
+  fs::remove_all(dir);
+}
+
+// The lines of a CSV file, checking that each is whole: it ends with a
+// newline and has as many fields as the header.
+std::vector<std::string> WholeLines(const fs::path& csv) {
+  const std::string text = Slurp(csv);
+  EXPECT_TRUE(text.empty() || text.back() == '\n') << csv << " ends in a torn line";
+  std::vector<std::string> lines;
+  size_t start = 0;
+  while (start < text.size()) {
+    const size_t end = text.find('\n', start);
+    lines.push_back(text.substr(start, (end == std::string::npos ? text.size() : end) - start));
+    start = end == std::string::npos ? text.size() : end + 1;
+  }
+  for (const std::string& l : lines) {
+    EXPECT_EQ(std::count(l.begin(), l.end(), ','), std::count(lines[0].begin(), lines[0].end(), ',')) << l;
+  }
+  return lines;
+}
+
+TEST_P(Interrupt, StudyKeepsWholeRowsAndResumesFromThem) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_study_" + std::to_string(sig));
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 5.0");
+  std::ofstream(dir / "s.toml") << "name = \"int\"\nbase = \"b.toml\"\nsamples = 400\nseed = 5\n[random]\n"
+                                   "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";
+  const fs::path out = dir / "o", shard = out / "shards" / "0-of-1.csv";
+  Child c({"study", (dir / "s.toml").string(), "--out", out.string(), "--jobs", "2"});
+  ASSERT_TRUE(WaitFor([&] {
+    const std::string text = Slurp(shard);
+    return std::count(text.begin(), text.end(), '\n') > 5 || !c.Running();
+  }));
+  ASSERT_TRUE(c.Running()) << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  const size_t rows = WholeLines(shard).size() - 1;
+  EXPECT_GE(rows, 5u);
+  EXPECT_LT(rows, 400u) << "the study was not stopped";
+  EXPECT_FALSE(fs::exists(out / "results.csv"));
+  // --resume runs only what is missing and merges all 400.
+  const CliResult r = Exec("study " + (dir / "s.toml").string() + " --out " + out.string() + " --jobs 2 --resume");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find(std::to_string(rows) + " already done"), std::string::npos) << r.out;
+  std::set<std::string> indices;
+  const std::vector<std::string> lines = WholeLines(out / "results.csv");
+  for (size_t i = 1; i < lines.size(); ++i) indices.insert(lines[i].substr(0, lines[i].find(',')));
+  EXPECT_EQ(lines.size(), 401u);
+  EXPECT_EQ(indices.size(), 400u);
   fs::remove_all(dir);
 }
 
