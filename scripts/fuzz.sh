@@ -15,11 +15,11 @@ cd "$(dirname "$0")/.."
 
 seconds=${1:-60}
 shift || true
-# The harnesses and their seeds. A new harness (the study file's parser)
-# is added here and in tests/fuzz/CMakeLists.txt.
-HARNESSES=(scene run_folder png)
-declare -A SEEDS=([scene]="scenes" [run_folder]="tests/fuzz/seeds/run_folder" [png]="tests/fuzz/seeds/png")
-declare -A DICTS=([scene]="tests/fuzz/scene.dict" [run_folder]="tests/fuzz/run_folder.dict" [png]="")
+# The harnesses and their seeds. A new harness is added here and in
+# tests/fuzz/CMakeLists.txt.
+HARNESSES=(scene study run_folder png)
+declare -A SEEDS=([scene]="scenes" [study]="studies tests/fuzz/seeds/study" [run_folder]="tests/fuzz/seeds/run_folder" [png]="tests/fuzz/seeds/png")
+declare -A DICTS=([scene]="tests/fuzz/scene.dict" [study]="tests/fuzz/study.dict" [run_folder]="tests/fuzz/run_folder.dict" [png]="")
 [ $# -gt 0 ] && HARNESSES=("$@")
 
 bash scripts/setup.sh
@@ -48,7 +48,7 @@ for h in "${HARNESSES[@]}"; do
   # then the fuzzing; new inputs go to the first folder, the corpus.
   "$bin" -runs=0 -artifact_prefix="$artifacts/" "$regressions" > "$log" 2>&1 &&
     "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-      -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" "${SEEDS[$h]}" "$regressions" >> "$log" 2>&1
+      -artifact_prefix="$artifacts/" "${dict[@]}" "$corpus" ${SEEDS[$h]} "$regressions" >> "$log" 2>&1
   rc=$?
   set -e
   done_line=$(grep -E '^#[0-9]+[[:space:]]+DONE' "$log" | tail -1 || true)

@@ -232,7 +232,13 @@ TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSoRegression) {
     for (const ReportRow& x : rows) {
       if (x.quantity != row) continue;
       found = true;
-      EXPECT_NE(x.run.find("not in summary.json"), std::string::npos) << key << ": " << x.run;
+      if (key == "optimal_assignment_cost_m") {
+        EXPECT_EQ(x.run.find("optimum"), std::string::npos) << key << ": " << x.run;  // the cost alone
+      } else if (key == "min_separation_t_s") {
+        EXPECT_EQ(x.run.find(" at "), std::string::npos) << key << ": " << x.run;  // the distance alone
+      } else {
+        EXPECT_NE(x.run.find("not recorded"), std::string::npos) << key << ": " << x.run;
+      }
     }
     EXPECT_TRUE(found) << row;
     fs::remove_all(out);

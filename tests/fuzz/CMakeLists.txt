@@ -31,6 +31,5 @@ uavform_fuzz_harness(run_folder SOURCES fuzz_run_folder.cpp LIBS uavform_run uav
                      REPLAY ${CMAKE_CURRENT_SOURCE_DIR}/seeds/run_folder)
 uavform_fuzz_harness(png SOURCES fuzz_png.cpp LIBS uavform_render
                      REPLAY ${CMAKE_CURRENT_SOURCE_DIR}/seeds/png ${PROJECT_SOURCE_DIR}/tests/render/golden)
-# The study file's parser gets its harness here once it exists:
-#   uavform_fuzz_harness(study SOURCES fuzz_study.cpp LIBS <its library> REPLAY <its examples>)
-# and scripts/fuzz.sh picks it up from this list (HARNESSES there).
+uavform_fuzz_harness(study SOURCES fuzz_study.cpp LIBS uavform_study
+                     REPLAY ${PROJECT_SOURCE_DIR}/studies ${CMAKE_CURRENT_SOURCE_DIR}/seeds/study)
