@@ -15,6 +15,7 @@
 #include <toml++/toml.h>
 
 #include "sim/assignment.hpp"
+#include "sim/toml_node.hpp"
 #include "sim/units.hpp"
 
 namespace uavform {
@@ -109,23 +110,6 @@ std::string Count(double n) {
   }
   return Derived(n, 3);
 }
-
-const char* TypeName(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a floating-point number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
-  }
-}
-
-int LineOf(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
 
 // Reads the keys of one table, remembering which were used, so that the
 // unknown ones can be reported.

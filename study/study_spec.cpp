@@ -12,6 +12,7 @@
 
 #include "sim/builtin_scenes.hpp"
 #include "sim/scene_file.hpp"
+#include "sim/toml_node.hpp"
 #include "study/scene_edit.hpp"
 #include "study/variants.hpp"
 
@@ -46,19 +47,6 @@ std::string Num(double v) {
   return s.str();
 }
 
-int LineOf(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
-
-const char* TypeName(const toml::node& n) {
-  switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a floating-point number";
-    case toml::node_type::boolean: return "a boolean";
-    default: return "a date or time";
-  }
-}
 
 class Reader {
  public:

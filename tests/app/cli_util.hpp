@@ -49,6 +49,30 @@ inline CliResult Exec(const std::string& args, const std::filesystem::path& cwd 
   return r;
 }
 
+/// The bytes of a file ("" if it cannot be read).
+inline std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+/// s quoted for /bin/sh: inside single quotes, each ' as '\''.
+inline std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+/// Runs a batch script as Slurm runs it: with bash, from / (so relative
+/// paths would fail), with the environment assignments env (shell text),
+/// appending its output to log; returns bash's exit status.
+inline int RunScript(const std::filesystem::path& script, const std::string& env, const std::filesystem::path& log) {
+  const std::string cmd = "cd / && env " + env + " bash " + Quote(script.string()) + " >> " + Quote(log.string()) + " 2>&1";
+  const int raw = std::system(cmd.c_str());
+  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+}
+
 /// A fresh folder under the temporary directory, unique to this process.
 inline std::filesystem::path FreshDir(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("uavform_cli_" + name + "_" + std::to_string(getpid()));

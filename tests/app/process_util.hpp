@@ -28,13 +28,6 @@ extern char** environ;
 
 namespace uavform::test {
 
-inline std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 /// `uavform ARGS...` running in the background, stdout and stderr to files.
 class Child {
  public:

@@ -18,27 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-// Runs a batch script as Slurm runs it, from / (so relative paths would
-// fail); returns bash's exit status.
-int RunScript(const fs::path& script, const std::string& env, const fs::path& log) {
-  const std::string cmd = "cd / && env " + env + " bash " + Quote(script.string()) + " >> " + Quote(log.string()) + " 2>&1";
-  const int raw = std::system(cmd.c_str());
-  return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
 std::vector<std::string> SbatchLines(const fs::path& script) {
   std::vector<std::string> lines;
   std::istringstream in(Slurp(script));

@@ -26,19 +26,6 @@ namespace fs = std::filesystem;
 const fs::path kClusterDir = UAVFORM_SLURM_DIR;
 constexpr double kJobTimeout_s = 180;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-std::string Quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 // A shell command's standard output (stderr joined).
 std::string Shell(const std::string& cmd) {
   std::string out;
