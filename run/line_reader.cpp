@@ -18,6 +18,11 @@ LineReader::LineReader(const std::filesystem::path& path) : path_(path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw RunFolderError(path.string() + ": cannot read: it is a folder, not a file");
   }
+  // A FIFO or a device would block or never end: only regular files (or
+  // links to them) are read.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
+    throw RunFolderError(path.string() + ": cannot read: it is not a regular file");
+  }
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
   // One block of the file's size for a small file (the fixed block was

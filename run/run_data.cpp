@@ -13,6 +13,7 @@
 
 #include "run/line_reader.hpp"
 #include "run/number_text.hpp"
+#include "run/run_writer.hpp"
 #include "run/schema.hpp"
 
 namespace uavform::run {
@@ -26,7 +27,8 @@ namespace fs = std::filesystem;
 
 std::string Shown(std::string_view s) {
   std::string o = "\"";
-  for (char c : s.substr(0, 40)) o += (static_cast<unsigned char>(c) < 0x20) ? '?' : c;
+  // Bytes that are not UTF-8 are shown as \xHH, so the message is text.
+  for (char c : ValidUtf8(s.substr(0, 40))) o += (static_cast<unsigned char>(c) < 0x20) ? '?' : c;
   if (s.size() > 40) o += "...";
   return o + "\"";
 }
@@ -138,14 +140,6 @@ std::string_view Unquoted(std::string_view s) {
     return s.substr(1, s.size() - 2);
   }
   return s;
-}
-
-bool ValidId(std::string_view id) {
-  if (id.empty() || id.size() > 64) return false;
-  for (char c : id) {
-    if (static_cast<unsigned char>(c) < 0x20 || c == '"' || c == 0x7f) return false;
-  }
-  return true;
 }
 
 double Lerp(double a, double b, double u) { return a + (b - a) * u; }
@@ -367,6 +361,7 @@ Eigen::Vector3d Vec3(const nlohmann::json& v) { return {v[0].get<double>(), v[1]
 void ReadSummary(const fs::path& path, RunData& run) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw RunFolderError(path.string() + ": cannot read: it is a folder, not a file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw RunFolderError(path.string() + ": cannot read: it is not a regular file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
   std::stringstream text;
@@ -381,6 +376,14 @@ void ReadSummary(const fs::path& path, RunData& run) {
     std::string why = e.what();
     const size_t colon = why.find("syntax error");
     Fail(path, line, "summary", colon == std::string::npos ? why : "JSON " + why.substr(colon));
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number beyond a double's range ("number overflow parsing '1e999'"):
+    // name it and its line.
+    std::string why = e.what(), number;
+    if (const size_t q = why.find('\''); q != std::string::npos) number = why.substr(q + 1, why.find('\'', q + 1) - q - 1);
+    const size_t at = number.empty() ? std::string::npos : s.find(number);
+    const size_t line = at == std::string::npos ? 1 : static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(at), '\n')) + 1;
+    Fail(path, line, "summary", "the number " + number + " is outside the range of a double");
   }
   CheckSummary(j, s, path);
   // What summary.json says of the formation must be what trajectory.csv shows.
@@ -517,7 +520,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
     TrackSample s;
     s.t_s = row.Number(kTrajT, "t_s", -kMaxAbsTime_s, kMaxAbsTime_s);
     const std::string_view id = Unquoted(row.Text(kTrajUav));
-    if (!ValidId(id)) Fail(csv, lineno, "uav", Shown(id) + " is not a UAV id (1 to 64 printable characters)");
+    if (!IsUavId(id)) Fail(csv, lineno, "uav", Shown(id) + " is not a UAV id (" + kUavIdRule + ")");
     const std::string_view role = Unquoted(row.Text(kTrajRole));
     if (role != "leader" && role != "follower") Fail(csv, lineno, "role", "expected leader or follower, got " + Shown(role));
     const bool leader = role == "leader";

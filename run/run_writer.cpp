@@ -47,7 +47,7 @@ struct RunFolderWriter::Worker {
 RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs, std::string who)
     : dir_(dir), uavs_(std::move(uavs)), who_(std::move(who)), current_(new Batch), worker_(new Worker) {
   for (const UavRole& u : uavs_) {
-    if (u.id.empty() || u.id.size() > 64) throw std::invalid_argument(who_ + ": UAV id \"" + u.id + "\" is not 1 to 64 characters");
+    if (!IsUavId(u.id)) throw std::invalid_argument(who_ + ": UAV id \"" + ValidUtf8(u.id) + "\" is not " + kUavIdRule);
   }
   std::error_code ec;
   for (fs::path d = dir_; !d.empty() && !fs::exists(d, ec); d = d.parent_path()) {
@@ -238,6 +238,14 @@ void WriteRunFolder(const fs::path& dir, const RunData& run, const std::string& 
     w.Append(ws.t_s, row, ws);
   }
   w.Commit(summary_json);
+}
+
+bool IsUavId(std::string_view id) {
+  if (id.empty() || id.size() > 64 || ValidUtf8(id) != id) return false;
+  for (char c : id) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f || c == '"' || c == ',') return false;
+  }
+  return true;
 }
 
 std::string ValidUtf8(std::string_view s) {

@@ -63,7 +63,13 @@ inline constexpr double kMaxSpeed_mps = 1e5;
 inline constexpr double kMaxAbsHeading_rad = 1e6;   ///< unwrapped headings grow in turns
 inline constexpr double kMaxAbsAngle_rad = 7.0;     ///< gamma, alpha, sigma: within one turn
 inline constexpr double kMaxAbsThrust_N = 1e8;
-inline constexpr double kMaxAbsCommand_mps = 1e12;  ///< Algorithm 1's raw output can be huge
+inline constexpr double kMaxAbsCommand_mps = 1e300;  ///< Algorithm 1's raw output: any finite number (far-apart UAVs ask for 1e20 m/s)
 inline constexpr double kMaxW_m2 = 1e30;
+
+/// A UAV id as run folders hold it: 1 to 64 bytes of valid UTF-8 without
+/// control characters, commas or double quotes (a CSV field and a JSON key
+/// as they are, a legend label PLplot can draw). Scenes are held to it too.
+bool IsUavId(std::string_view id);
+inline constexpr const char* kUavIdRule = "1 to 64 bytes of UTF-8 without control characters, commas or quotes";
 
 }  // namespace uavform::run

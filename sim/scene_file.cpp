@@ -14,6 +14,7 @@
 
 #include <toml++/toml.h>
 
+#include "run/schema.hpp"
 #include "sim/assignment.hpp"
 #include "sim/toml_node.hpp"
 #include "sim/units.hpp"
@@ -443,7 +444,7 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
         t.Fail("id", LineOf(*idn), std::string("expected a non-empty string, got ") + TypeName(*idn));
       }
       u.id = *idn->value<std::string>();
-      if (u.id.find_first_of(",\"\n") != std::string::npos) t.Fail("id", LineOf(*idn), "must not contain commas, quotes or newlines");
+      if (!run::IsUavId(u.id)) t.Fail("id", LineOf(*idn), std::string("must be ") + run::kUavIdRule);
       if (auto it = first_line.find(u.id); it != first_line.end()) {
         t.Fail("id", LineOf(*idn), "duplicate id \"" + u.id + "\" (first used on line " + std::to_string(it->second) + ")");
       }

@@ -191,7 +191,9 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
   std::set<long> done;
   if (o.resume) {
     for (const fs::path& p : {o.out_dir / "results.csv", shard_csv}) {
-      if (!fs::exists(p, ec)) continue;
+      // An empty shard is one whose header was never written (the disk was
+      // full when it was created): it holds no rows.
+      if (!fs::exists(p, ec) || (fs::is_regular_file(p, ec) && fs::file_size(p, ec) == 0)) continue;
       const run::ResultsTable t = run::ReadResults(p, true);
       if (t.varied_columns != maker.columns()) {
         throw StudyError(p.string() + ": its columns are not this study's; it cannot be resumed (remove it, or use another --out)");

@@ -40,6 +40,10 @@ long StudySpec::grid_points() const {
 namespace {
 
 constexpr long kMaxVariants = 100'000'000;
+// The largest sd or half-width of a draw: far beyond every scene range (a
+// variant beyond one is recorded as invalid), small enough that a draw
+// never overflows to infinity.
+constexpr double kMaxSpread = 1e12;
 
 std::string Num(double v) {
   std::ostringstream s;
@@ -240,6 +244,7 @@ void ReadRandom(const toml::table& t, StudySpec& s, const toml::table& base, con
       rk.dist = Distribution::kNormal;
       need(2, "[mean, sd]");
       if (!(rk.params[1] > 0)) r.Fail(LineOf(dv), dwhere, "needs sd > 0, got " + Num(rk.params[1]));
+      if (rk.params[1] > kMaxSpread) r.Fail(LineOf(dv), dwhere, "needs sd <= " + Num(kMaxSpread) + ", got " + Num(rk.params[1]));
       check_value(rk.params[0], "mean");
     } else if (dist == "jitter_normal_m" || dist == "jitter_uniform_m") {
       rk.dist = dist == "jitter_normal_m" ? Distribution::kJitterNormal : Distribution::kJitterUniform;
@@ -250,6 +255,7 @@ void ReadRandom(const toml::table& t, StudySpec& s, const toml::table& base, con
       if (rk.params.size() != 1 && rk.params.size() != 3) r.Fail(LineOf(dv), dwhere, "expected a number or [x, y, z]");
       for (double p : rk.params) {
         if (!(p >= 0)) r.Fail(LineOf(dv), dwhere, "must not be negative, got " + Num(p));
+        if (p > kMaxSpread) r.Fail(LineOf(dv), dwhere, "must be at most " + Num(kMaxSpread) + ", got " + Num(p));
       }
       // The base value the jitter is added to.
       const std::string sub = rk.key.per_uav ? rk.key.key.substr(4) : rk.key.key;

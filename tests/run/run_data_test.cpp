@@ -3,6 +3,7 @@
 #include "run/run_data.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 
@@ -83,7 +84,7 @@ TEST(RunData, BadTrajectoriesNameTheFileLineAndColumn) {
       {kHeader + "0,a,follower,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: slot: a follower's slot is 1 or more, got 0"},
       {kHeader + "0,a,follower,1,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: role: no UAV is the leader (exactly one row per time must have role leader)"},
       {kHeader + ",a,leader,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: t_s: \"\" is not a number"},
-      {kHeader + "0,,leader,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: uav: \"\" is not a UAV id (1 to 64 printable characters)"},
+      {kHeader + "0,,leader,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: uav: \"\" is not a UAV id (1 to 64 bytes of UTF-8 without control characters, commas or quotes)"},
   };
   for (const Case& c : cases) {
     Write(dir / "trajectory.csv", c.text);
@@ -142,6 +143,8 @@ TEST(RunData, BadSummariesNameTheKeyAndLine) {
       {"[1, 2]", js + ":1: summary: expected a JSON object, got an array"},
       {"{\n\"scene\": \"x\",\n\"leader\" \"a\"}",
        js + ":3: summary: JSON syntax error while parsing object separator - unexpected string literal; expected ':'"},
+      // Found by fuzzing: nlohmann_json's out_of_range escaped as exit 1.
+      {"{\n\"scene\": \"x\",\n\"t_end_s\": 5001e308}", js + ":3: summary: the number 5001e308 is outside the range of a double"},
   };
   for (const Case& c : cases) {
     Write(dir / "summary.json", c.text);
@@ -176,6 +179,41 @@ TEST(RunData, AFolderGivenAsAFileIsNamedAsSuch) {
   const auto dir = test::FreshDir("folderfile");
   std::filesystem::create_directories(dir / "trajectory.csv");
   EXPECT_EQ(ErrorOf(dir), (dir / "trajectory.csv").string() + ": cannot read: it is a folder, not a file");
+  std::filesystem::remove_all(dir);
+}
+
+// A user's review: `figures` on a FIFO in place of w.csv blocked in open()
+// and ignored the first SIGTERM.
+TEST(RunData, AFifoIsRefusedInsteadOfBlockingRegression) {
+  const auto dir = test::FreshDir("fifo");
+  Write(dir / "trajectory.csv", kHeader + TwoUavRows());
+  ASSERT_EQ(mkfifo((dir / "w.csv").c_str(), 0600), 0);
+  EXPECT_EQ(ErrorOf(dir), (dir / "w.csv").string() + ": cannot read: it is not a regular file");
+  std::filesystem::remove(dir / "w.csv");
+  ASSERT_EQ(mkfifo((dir / "summary.json").c_str(), 0600), 0);
+  EXPECT_EQ(ErrorOf(dir), (dir / "summary.json").string() + ": cannot read: it is not a regular file");
+  std::filesystem::remove_all(dir);
+}
+
+// A user's review: a non-UTF-8 id passed the reader and failed PLplot half
+// way through `figures`; far-apart UAVs made raw commands beyond 1e12 m/s,
+// written by `simulate` and refused by this reader.
+TEST(RunData, IdsMustBeUtf8AndRawCommandsAnyFiniteNumberRegression) {
+  const auto dir = test::FreshDir("idutf8");
+  std::string rows = TwoUavRows();
+  for (size_t at; (at = rows.find(",b,")) != std::string::npos;) rows.replace(at, 3, ",\xff\xfe,");
+  Write(dir / "trajectory.csv", kHeader + rows);
+  EXPECT_EQ(ErrorOf(dir), (dir / "trajectory.csv").string() +
+                              ":3: uav: \"\\xff\\xfe\" is not a UAV id (1 to 64 bytes of UTF-8 without control characters, commas or quotes)");
+  const std::string header = "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
+                             "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps\n";
+  std::string big;
+  for (const std::string& line : {std::string("0,a,leader,0,0,0,500,30,0,0,70,0.09,0"), std::string("0,b,follower,1,-10,10,500,30,0,0.1,70,0.09,0.2"),
+                                  std::string("1,a,leader,0,30,0,500,30,0,0,70,0.09,0"), std::string("1,b,follower,1,20,13,500,30,0,0.1,70,0.09,0.2")}) {
+    big += line + ",-3.2e20,0,0,-3,0,0\n";
+  }
+  Write(dir / "trajectory.csv", header + big);
+  EXPECT_EQ(ErrorOf(dir), "(no error)");
   std::filesystem::remove_all(dir);
 }
 

@@ -94,6 +94,18 @@ TEST(SceneFile, DuplicateIds) {
             "t.toml:13: uav[2].id: duplicate id \"a\" (first used on line 7)");
 }
 
+// A user's review: an id with a control character, a non-UTF-8 byte or
+// more than 64 bytes was accepted here and refused by the run-folder reader
+// (or by the writer, after the simulation).
+TEST(SceneFile, UavIdsTheRunFolderCannotHoldRegression) {
+  const std::string rule = "must be 1 to 64 bytes of UTF-8 without control characters, commas or quotes";
+  EXPECT_EQ(ErrorOf(Replace(kBase, "id = \"c\"", "id = \"b\\tc\"")), "t.toml:13: uav[2].id: " + rule);
+  EXPECT_EQ(ErrorOf(Replace(kBase, "id = \"c\"", "id = \"" + std::string(65, 'x') + "\"")), "t.toml:13: uav[2].id: " + rule);
+  EXPECT_EQ(ErrorOf(Replace(kBase, "id = \"c\"", "id = \"" + std::string(63, 'x') + "\\u00fc\"")), "t.toml:13: uav[2].id: " + rule);  // 65 bytes
+  EXPECT_EQ(ErrorOf(Replace(kBase, "id = \"c\"", "id = \"a,b\"")), "t.toml:13: uav[2].id: " + rule);
+  EXPECT_EQ(ErrorOf(Replace(kBase, "id = \"c\"", "id = \"" + std::string(62, 'x') + "\\u00fc\"")), "(no error)");  // 64 bytes
+}
+
 TEST(SceneFile, UnreadableFile) {
   const fs::path missing = fs::temp_directory_path() / "uavform_no_such_scene.toml";
   fs::remove(missing);

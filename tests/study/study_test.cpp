@@ -208,6 +208,26 @@ TEST(Study, AStoppedRunResumesToTheSameResults) {
   fs::remove_all(d);
 }
 
+// A user's review: a full disk when the shard was created left it empty (no
+// header), and every --resume after (as Slurm tasks run) refused it.
+TEST(Study, AnEmptyShardFromAFullDiskResumesRegression) {
+  const fs::path d = Fresh("emptyshard");
+  const StudySpec s = Study(d, kStudy);
+  StudyRunOptions o;
+  o.out_dir = d / "ref";
+  o.jobs = 2;
+  RunStudy(s, o);
+  fs::create_directories(d / "empty" / "shards");
+  std::ofstream(d / "empty" / "shards" / "0-of-1.csv");
+  StudyRunOptions resume = o;
+  resume.out_dir = d / "empty";
+  resume.resume = true;
+  const StudyRunReport rep = RunStudy(s, resume);
+  EXPECT_EQ(rep.skipped, 0);
+  EXPECT_EQ(Slurp(d / "empty" / "results.csv"), Slurp(d / "ref" / "results.csv"));
+  fs::remove_all(d);
+}
+
 TEST(Study, MergeNamesTheMissingVariantsAndRefusesAnotherStudy) {
   const fs::path d = Fresh("merge");
   const StudySpec s = Study(d, kStudy);
@@ -364,6 +384,11 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
       {head + "[random]\n\"game.weight_scale\" = { normal = [1.0] }\n", "4: random.game.weight_scale.normal: expected [mean, sd]"},
       {head + "[random]\n\"game.weight_scale\" = { jitter_normal_m = [1.0, 1.0, 1.0] }\n",
        "4: random.game.weight_scale.jitter_normal_m: a scalar key takes one sd"},
+      // A user's review: sd 1e308 drew -inf, written into the shard and refused by merge.
+      {head + "[random]\n\"uav.position_m\" = { jitter_normal_m = 1e308 }\n",
+       "4: random.uav.position_m.jitter_normal_m: must be at most 1e+12, got 1e+308"},
+      {head + "[random]\n\"game.weight_scale\" = { normal = [1.0, 1e300] }\n",
+       "4: random.game.weight_scale.normal: needs sd <= 1e+12, got 1e+300"},
       {head + "[random]\n\"game.max_iterations\" = { jitter_normal_m = 3.0 }\n",
        "4: random.game.max_iterations.jitter_normal_m: an integer key cannot be jittered; use uniform or normal"},
       {head + "[random]\n\"game.weight_scale\" = { poisson = [1.0] }\n",
