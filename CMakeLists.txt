@@ -78,8 +78,13 @@ target_link_libraries(uavform_sim
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 
 # --- study/: sweeps and Monte Carlo over scenes, on a thread pool, in shards ---
+# The aggregates (Wilson interval, quantiles) are statistics of a results
+# table alone: their own library, so that figures/ uses the same formulas
+# without linking the simulator.
+add_library(uavform_study_aggregates STATIC study/aggregates.cpp)
+target_include_directories(uavform_study_aggregates PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_study_aggregates PUBLIC uavform_run)
 add_library(uavform_study STATIC
-  study/aggregates.cpp
   study/scene_edit.cpp
   study/study_runner.cpp
   study/study_spec.cpp
@@ -87,7 +92,7 @@ add_library(uavform_study STATIC
 )
 target_include_directories(uavform_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_study
-  PUBLIC uavform_sim uavform_run
+  PUBLIC uavform_sim uavform_run uavform_study_aggregates
   PRIVATE uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 
 # --- render/: headless OpenGL renderer (reads run folders; no physics) ---
@@ -133,9 +138,12 @@ add_library(uavform_figures STATIC
   figures/figure_plot.cpp
   figures/figures_job.cpp
   figures/report.cpp
+  figures/study_figure_data.cpp
+  figures/study_report.cpp
 )
 target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
+target_link_libraries(uavform_figures PUBLIC uavform_run uavform_study_aggregates PRIVATE uavform_io PkgConfig::PLPLOT
+                      nlohmann_json::nlohmann_json)
 
 # --- slurm/: Slurm batch scripts and their submission with sbatch ---
 add_library(uavform_slurm STATIC slurm/batch_script.cpp)

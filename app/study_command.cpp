@@ -8,6 +8,7 @@
 #include "app/cli.hpp"
 #include "app/progress.hpp"
 #include "app/slurm_jobs.hpp"
+#include "figures/study_report.hpp"
 #include "io/interrupt.hpp"
 #include "study/study_runner.hpp"
 #include "study/variants.hpp"
@@ -51,6 +52,13 @@ void PrintAggregates(const study::StudyAggregates& a, const fs::path& dir) {
                 a.below_wing_span, a.wing_span_m);
   }
   std::printf("  results      %s/{results.csv, study.json, timings.csv}\n", dir.string().c_str());
+}
+
+// After a merge: the study's figures and report.
+void WriteFigures(const fs::path& dir) {
+  const figures::StudyFiguresReport f = figures::WriteStudyFigures(dir);
+  std::printf("  figures      %zu files in %.1f s under %s/figures/\n  report       %s/report.md, report.html\n", f.files.size() - 2,
+              f.wall_s, dir.string().c_str(), dir.string().c_str());
 }
 
 }  // namespace
@@ -108,6 +116,7 @@ Command AddStudyCommand(CLI::App& app) {
               m.command_line = CommandLine();
               const study::MergeReport r = study::MergeStudy(a->merge_dir, m);
               PrintAggregates(r.aggregates, a->merge_dir);
+              WriteFigures(a->merge_dir);
               return 0;
             }
             if (scene->parsed()) {
@@ -173,6 +182,7 @@ Command AddStudyCommand(CLI::App& app) {
                         rep.write_s);
             if (rep.merge) {
               PrintAggregates(rep.merge->aggregates, o.out_dir);
+              WriteFigures(o.out_dir);
             } else {
               std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),
                           o.out_dir.string().c_str());

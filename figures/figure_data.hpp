@@ -32,6 +32,24 @@ struct Series {
   LineStyle style = LineStyle::kSolid;
   bool markers_only = false;  ///< draw symbols, not a line
   std::vector<double> x, y;
+  /// Draw as a staircase: y[k] holds from x[k] to x[k + 1] (an ECDF).
+  bool steps = false;
+  /// Draw as a histogram: x holds the n + 1 bin edges, y the n counts; the
+  /// outline is drawn and the bars are filled lightly.
+  bool histogram = false;
+  /// Error bars (or an interval) at each x, from y_lo[k] to y_hi[k]; empty: none.
+  std::vector<double> y_lo{}, y_hi{};
+  bool markers = false;  ///< also mark each point of a line
+};
+
+/// A heat map over two categorical axes (a grid of a study): cell (i, j) is
+/// x category i, y category j, coloured by its value on a colour bar.
+struct HeatMap {
+  std::vector<std::string> x_ticks, y_ticks;
+  /// Row-major, y outer: values[j * x_ticks.size() + i]; NaN: no value (drawn grey).
+  std::vector<double> values;
+  std::vector<std::string> cell_text;  ///< drawn in each cell (same layout), may be empty
+  std::string value_label;             ///< the colour bar's label
 };
 
 /// A horizontal (y = value) or vertical (x = value) reference line.
@@ -41,6 +59,7 @@ struct RefLine {
   std::string label;
   Eigen::Vector3f color{0.4f, 0.4f, 0.4f};
   LineStyle style = LineStyle::kDashed;
+  bool label_left = false;  ///< a horizontal line's label at the left end instead of the right
 };
 
 struct Panel {
@@ -51,6 +70,11 @@ struct Panel {
   std::vector<Series> series;
   std::vector<RefLine> refs;
   std::optional<std::pair<double, double>> y_range;  ///< fixed range (clips)
+  bool log_x = false;
+  /// The y range exactly, whatever the data (e.g. [0, 1] for a share).
+  std::optional<std::pair<double, double>> y_fixed;
+  /// A heat map instead of series (the axes are its categories).
+  std::optional<HeatMap> heat_map;
 };
 
 struct Figure {

@@ -204,6 +204,29 @@ struct Range {
 };
 
 double Y(const Panel& p, double v) { return p.log_y ? std::log10(std::max(v, 1e-12)) : v; }
+double X(const Panel& p, double v) { return p.log_x ? std::log10(std::max(v, 1e-300)) : v; }
+
+constexpr int kFillColor = 14;   // cmap0 index for a histogram's fill
+constexpr int kEmptyCellColor = 13;  // cmap0 index for heat-map cells without a value
+constexpr int kLightTextColor = 12;  // cmap0 index for text on dark heat-map cells
+
+// The perceptually uniform viridis colour map (matplotlib's), by five of its
+// colours, for heat maps: dark blue (low) to yellow (high).
+constexpr double kViridis[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+
+// Right edge of plots that leave room for a heat map's colour bar and its labels.
+constexpr double kHeatMapRight = 0.80;
+
+// Finite values of a heat map, as [lo, hi] (padded when they are all equal).
+std::pair<double, double> HeatRange(const HeatMap& h) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (double v : h.values) {
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  if (!(hi >= lo)) return {0, 1};
+  if (hi - lo < 1e-9 * std::max(1.0, std::abs(hi))) return {lo - 0.5, hi + 0.5};
+  return {lo, hi};
+}
 
 // Width of a label as PLplot draws it, in widths of a digit: escapes (#d,
 // #u, #g, #(nnnn)) take no room of their own, sub- and superscripts are
@@ -241,6 +264,9 @@ std::string LegendNote(size_t series) { return "... " + std::to_string(series) +
 // and n the width of the longest label (VisibleWidth_chars). The SVGs and
 // PDFs agree to 0.01.
 double PlotRightEdge(const Figure& f) {
+  for (const auto& p : f.panels) {
+    if (p.heat_map) return kHeatMapRight;
+  }
   const std::vector<std::string> lines = LegendLines(f);
   double widest = 0;
   for (const auto& l : lines) widest = std::max(widest, VisibleWidth_chars(l));
@@ -273,6 +299,99 @@ double TickLabelWidth_chars(double lo, double hi, bool log_axis) {
   return widest;
 }
 
+// A histogram: bars filled lightly in the series' colour, then the outline.
+void DrawHistogram(plstream& pls, const Series& s, const std::vector<PLFLT>& edges, const Panel& p, bool vector, int color) {
+  pls.scol0a(kFillColor, static_cast<int>(255 * s.color.x()), static_cast<int>(255 * s.color.y()),
+             static_cast<int>(255 * s.color.z()), 0.3);
+  const double base = p.log_y ? Y(p, 1e-12) : 0.0;
+  std::vector<PLFLT> ox, oy;
+  for (size_t k = 0; k + 1 < edges.size() && k < s.y.size(); ++k) {
+    const double top = Y(p, s.y[k]);
+    if (s.y[k] > 0) {
+      PLFLT bx[4] = {edges[k], edges[k + 1], edges[k + 1], edges[k]}, by[4] = {base, base, top, top};
+      pls.col0(kFillColor);
+      pls.fill(4, bx, by);
+    }
+    if (k == 0) ox.push_back(edges[k]), oy.push_back(base);
+    ox.push_back(edges[k]);
+    oy.push_back(top);
+    ox.push_back(edges[k + 1]);
+    oy.push_back(top);
+  }
+  if (ox.empty()) return;
+  ox.push_back(ox.back());
+  oy.push_back(base);
+  pls.col0(color);
+  pls.lsty(Style(s.style));
+  pls.width(vector ? 1.0 : 2.0);
+  pls.line(static_cast<PLINT>(ox.size()), ox.data(), oy.data());
+  pls.lsty(1);
+}
+
+// A heat map in the current window ([-0.5, nx - 0.5] x [-0.5, ny - 0.5]):
+// cells coloured on viridis, a grey cell for no value, the cell texts, the
+// categories as tick labels and a colour bar on the right.
+void DrawHeatMap(plstream& pls, const HeatMap& h, bool vector, double char_scale) {
+  const size_t nx = h.x_ticks.size(), ny = h.y_ticks.size();
+  PLFLT pos[5], r[5], g[5], b[5];
+  for (int k = 0; k < 5; ++k) {
+    pos[k] = k / 4.0;
+    r[k] = kViridis[k][0] / 255.0, g[k] = kViridis[k][1] / 255.0, b[k] = kViridis[k][2] / 255.0;
+  }
+  pls.scmap1n(256);
+  pls.scmap1l(true, 5, pos, r, g, b, nullptr);
+  pls.scol0a(kEmptyCellColor, 225, 225, 228, 1.0);
+  pls.scol0a(kLightTextColor, 255, 255, 255, 1.0);
+  const auto [lo, hi] = HeatRange(h);
+  for (size_t j = 0; j < ny; ++j) {
+    for (size_t i = 0; i < nx; ++i) {
+      const size_t c = j * nx + i;
+      const double v = c < h.values.size() ? h.values[c] : std::numeric_limits<double>::quiet_NaN();
+      const double frac = std::isfinite(v) ? std::clamp((v - lo) / (hi - lo), 0.0, 1.0) : 0.0;
+      if (std::isfinite(v)) {
+        pls.col1(frac);
+      } else {
+        pls.col0(kEmptyCellColor);
+      }
+      PLFLT cx[4] = {i - 0.5, i + 0.5, i + 0.5, i - 0.5}, cy[4] = {j - 0.5, j - 0.5, j + 0.5, j + 0.5};
+      pls.fill(4, cx, cy);
+      if (c < h.cell_text.size() && !h.cell_text[c].empty()) {
+        // Dark text on the light (yellow, green) end of the map, light on the dark end.
+        pls.col0(std::isfinite(v) && frac < 0.6 ? kLightTextColor : kAxisColor);
+        // One or two lines ("27.3 s\n8/8 conv."), the second smaller.
+        const std::string& text = h.cell_text[c];
+        const size_t nl = text.find('\n');
+        pls.schr(0, 0.85 * char_scale);
+        if (nl == std::string::npos) {
+          pls.ptex(static_cast<double>(i), static_cast<double>(j) - 0.08, 1, 0, 0.5, text.c_str());
+        } else {
+          pls.ptex(static_cast<double>(i), static_cast<double>(j) + 0.02, 1, 0, 0.5, text.substr(0, nl).c_str());
+          pls.schr(0, 0.65 * char_scale);
+          pls.ptex(static_cast<double>(i), static_cast<double>(j) - 0.22, 1, 0, 0.5, text.substr(nl + 1).c_str());
+        }
+        pls.schr(0, char_scale);
+      }
+    }
+  }
+  pls.col0(kAxisColor);
+  pls.width(vector ? 0.6 : 1.0);
+  pls.box("bc", 0.0, 0, "bc", 0.0, 0);
+  for (size_t i = 0; i < nx; ++i) pls.mtex("b", 1.4, (i + 0.5) / nx, 0.5, h.x_ticks[i].c_str());
+  for (size_t j = 0; j < ny; ++j) pls.mtex("lv", 0.7, (j + 0.5) / ny, 1.0, h.y_ticks[j].c_str());
+  // The colour bar.
+  PLFLT bar_w = 0, bar_h = 0;
+  PLINT label_opts[1] = {PL_COLORBAR_LABEL_RIGHT};
+  const char* labels[1] = {h.value_label.c_str()};
+  const char* axis_opts[1] = {"bcvtm"};
+  PLFLT ticks[1] = {0.0};
+  PLINT sub_ticks[1] = {0};
+  PLINT n_values[1] = {2};
+  PLFLT range[2] = {lo, hi};
+  const PLFLT* values[1] = {range};
+  pls.colorbar(&bar_w, &bar_h, PL_COLORBAR_GRADIENT, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE, 0.03, 0.0, 0.04, 0.9, 0, kAxisColor, 1,
+               0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values, values);
+}
+
 // char_scale: PLplot character size factor. PLplot sizes text in millimetres
 // of the device, so it is scaled with the page to keep the layout (margins,
 // legend, labels) the same at any size.
@@ -292,10 +411,18 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
     Range& xr = xranges[i];
     Range& yr = yranges[i];
     for (const auto& s : p.series) {
-      for (double x : s.x) xr.Add(x);
+      for (double x : s.x) {
+        if (!p.log_x || x > 0) xr.Add(X(p, x));
+      }
       for (double y : s.y) {
         if (!p.log_y || y > 0) yr.Add(Y(p, y));
       }
+      for (const auto* band : {&s.y_lo, &s.y_hi}) {
+        for (double y : *band) {
+          if (!p.log_y || y > 0) yr.Add(Y(p, y));
+        }
+      }
+      if (s.histogram) yr.Add(0.0);
     }
     for (const auto& r : p.refs) {
       if (!r.vertical && (!p.log_y || r.value > 0)) yr.Add(Y(p, r.value));
@@ -304,8 +431,22 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
       yr.lo = std::max(yr.lo, Y(p, p.y_range->first));
       yr.hi = std::min(yr.hi, Y(p, p.y_range->second));
     }
-    xr.Pad(p.equal_aspect ? 0.03 : 0.0);
+    if (p.heat_map) {
+      xr = {-0.5, static_cast<double>(p.heat_map->x_ticks.size()) - 0.5};
+      yr = {-0.5, static_cast<double>(p.heat_map->y_ticks.size()) - 0.5};
+      size_t widest = 0;
+      for (const auto& t : p.heat_map->y_ticks) widest = std::max(widest, t.size());
+      y_label_disp = std::max(y_label_disp, 1.8 + 0.77 * static_cast<double>(widest));
+      continue;
+    }
+    // Markers and error bars at the ends would sit on the frame: a little room.
+    bool points = false;
+    for (const auto& s : p.series) points = points || s.markers_only || s.markers || !s.y_lo.empty();
+    xr.Pad(p.equal_aspect ? 0.03 : (points ? 0.04 : 0.0));
     yr.Pad(0.05);
+    if (p.y_fixed) yr = {Y(p, p.y_fixed->first), Y(p, p.y_fixed->second)};
+    // Histogram bars stand on the frame.
+    if (!p.log_y && !p.y_fixed && std::any_of(p.series.begin(), p.series.end(), [](const Series& s) { return s.histogram; })) yr.lo = 0;
     // The y label clears the tick labels: they start 0.6 character heights
     // from the axis and take about 0.77 of one per character (DejaVu Sans
     // digits, measured on the PNGs); the label's own glyphs begin 0.4 before
@@ -333,7 +474,11 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
     pls.col0(kAxisColor);
     pls.width(vector ? 0.6 : 1.0);
     const bool last = i + 1 == np;
-    pls.box(last ? "bcnst" : "bcst", 0.0, 0, p.log_y ? "bcnstvl" : "bcnstv", 0.0, 0);
+    if (p.heat_map) {
+      DrawHeatMap(pls, *p.heat_map, vector, char_scale);
+    } else {
+      pls.box(last ? (p.log_x ? "bcnstl" : "bcnst") : (p.log_x ? "bcstl" : "bcst"), 0.0, 0, p.log_y ? "bcnstvl" : "bcnstv", 0.0, 0);
+    }
     pls.mtex("l", y_label_disp, 0.5, 0.5, p.y_label.c_str());
     if (last) pls.mtex("b", 3.1, 0.5, 0.5, (p.x_label.empty() ? f.x_label : p.x_label).c_str());
     if (i == 0) pls.mtex("t", 1.2, 0.5, 0.5, f.title.c_str());
@@ -345,15 +490,20 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
       pls.lsty(Style(r.style));
       pls.width(vector ? 0.8 : 1.5);
       if (r.vertical) {
-        pls.join(r.value, yr.lo, r.value, yr.hi);
-        if (!r.label.empty()) pls.ptex(r.value + 0.008 * (xr.hi - xr.lo), yr.hi - 0.07 * (yr.hi - yr.lo), 1, 0, 0.0, r.label.c_str());
+        const double x = X(p, r.value);
+        pls.join(x, yr.lo, x, yr.hi);
+        if (!r.label.empty()) pls.ptex(x + 0.008 * (xr.hi - xr.lo), yr.hi - 0.07 * (yr.hi - yr.lo), 1, 0, 0.0, r.label.c_str());
       } else if (!p.log_y || r.value > 0) {
         const double y = Y(p, r.value);
         if (y < yr.lo || y > yr.hi) continue;
         pls.join(xr.lo, y, xr.hi, y);
         // Label above the line in the lower half of the panel, below it in the upper half.
         const double dy = (y > 0.5 * (yr.lo + yr.hi) ? -0.09 : 0.03) * (yr.hi - yr.lo);
-        if (!r.label.empty()) pls.ptex(xr.hi - 0.01 * (xr.hi - xr.lo), y + dy, 1, 0, 1.0, r.label.c_str());
+        if (!r.label.empty() && r.label_left) {
+          pls.ptex(xr.lo + 0.01 * (xr.hi - xr.lo), y + dy, 1, 0, 0.0, r.label.c_str());
+        } else if (!r.label.empty()) {
+          pls.ptex(xr.hi - 0.01 * (xr.hi - xr.lo), y + dy, 1, 0, 1.0, r.label.c_str());
+        }
       }
     }
     pls.lsty(1);
@@ -363,15 +513,47 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
       pls.scol0a(color, static_cast<int>(255 * s.color.x()), static_cast<int>(255 * s.color.y()),
                  static_cast<int>(255 * s.color.z()), 1.0);
       pls.col0(color);
-      std::vector<PLFLT> ys(s.y.size());
+      std::vector<PLFLT> ys(s.y.size()), xs(s.x.size());
       std::transform(s.y.begin(), s.y.end(), ys.begin(), [&](double v) { return Y(p, v); });
-      if (s.markers_only) {
+      std::transform(s.x.begin(), s.x.end(), xs.begin(), [&](double v) { return X(p, v); });
+      if (s.histogram) {
+        DrawHistogram(pls, s, xs, p, vector, color);
+      } else if (s.steps) {
+        std::vector<PLFLT> sx, sy;
+        for (size_t k = 0; k < xs.size(); ++k) {
+          if (k > 0) sx.push_back(xs[k]), sy.push_back(ys[k - 1]);
+          sx.push_back(xs[k]);
+          sy.push_back(ys[k]);
+        }
+        pls.lsty(Style(s.style));
+        pls.width(vector ? 1.0 : 2.0);
+        pls.line(static_cast<PLINT>(sx.size()), sx.data(), sy.data());
+        pls.lsty(1);
+      } else if (!s.y_lo.empty() || s.markers) {
+        if (!s.y_lo.empty()) {
+          std::vector<PLFLT> lo(s.y_lo.size()), hi(s.y_hi.size());
+          std::transform(s.y_lo.begin(), s.y_lo.end(), lo.begin(), [&](double v) { return Y(p, v); });
+          std::transform(s.y_hi.begin(), s.y_hi.end(), hi.begin(), [&](double v) { return Y(p, v); });
+          pls.width(vector ? 0.8 : 1.5);
+          pls.smin(0, 1.6);  // the bars' end caps
+          pls.erry(static_cast<PLINT>(xs.size()), xs.data(), lo.data(), hi.data());
+          pls.smin(0, 1.0);
+        }
+        if (!s.markers_only) {
+          pls.lsty(Style(s.style));
+          pls.width(vector ? 1.0 : 2.0);
+          pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
+          pls.lsty(1);
+        }
         pls.schr(0, char_scale);
-        pls.poin(static_cast<PLINT>(s.x.size()), s.x.data(), ys.data(), 17);
+        pls.poin(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), 17);
+      } else if (s.markers_only) {
+        pls.schr(0, char_scale);
+        pls.poin(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), 17);
       } else {
         pls.lsty(Style(s.style));
         pls.width(vector ? 1.0 : 2.0);
-        pls.line(static_cast<PLINT>(s.x.size()), s.x.data(), ys.data());
+        pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
         pls.lsty(1);
       }
       if (i == 0 && !s.label.empty()) {  // panels share their series

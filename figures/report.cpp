@@ -1,5 +1,6 @@
 #include "figures/report.hpp"
 
+#include "figures/report_text.hpp"
 #include "io/atomic_write.hpp"
 
 #include <nlohmann/json.hpp>
@@ -16,6 +17,10 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
+using detail::Fmt;
+using detail::Html;
+using detail::HtmlHead;
+using detail::ShellCommand;
 
 // The paper's printed values (Section 5 and Table 2).
 constexpr double kPaperW0[3] = {323.02, 357.29, 1162.68};
@@ -23,32 +28,8 @@ constexpr double kPaperW40[3] = {0.682, 0.738, 0.762};
 constexpr double kPaperTConverged = 33.54;
 constexpr double kPaperTrimAlphaDeg = 7.681, kPaperTrimThrustN = 240.4;
 
-std::string Fmt(const char* f, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, f, v);
-  return b;
-}
 std::string Vec3(const double* v, const char* f = "%.2f") {
   return "[" + Fmt(f, v[0]) + ", " + Fmt(f, v[1]) + ", " + Fmt(f, v[2]) + "]";
-}
-
-std::string Html(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
-  }
-  return o;
-}
-
-// The start of a self-contained HTML page (no external resources).
-std::string HtmlHead(const std::string& title) {
-  return "<!doctype html>\n<html lang=en><meta charset=utf-8><title>" + Html(title) + "</title>\n"
-         "<style>body{font-family:DejaVu Sans,Helvetica,Arial,sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:4px 8px;text-align:left}"
-         "th{background:#f3f3f5}img{max-width:100%;border:1px solid #eee;margin:0.5em 0}code,pre{background:#f6f6f8}</style>\n";
 }
 
 // A summary.json value for people: numbers as %g, arrays as [a, b, c],
@@ -62,29 +43,6 @@ std::string SettingText(const json& v) {
     return o + "]";
   }
   return v.dump();
-}
-
-// A command line as shell text: arguments quoted where the shell would
-// split or expand them.
-std::string ShellCommand(const std::vector<std::string>& args) {
-  std::string out;
-  for (size_t i = 0; i < args.size(); ++i) {
-    std::string a = args[i];
-    if (i == 0 && fs::path(a).filename() == "uavform") a = "uavform";
-    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-+=/.,:@%") == std::string::npos;
-    if (!out.empty()) out += ' ';
-    if (plain) {
-      out += a;
-    } else {
-      out += '\'';
-      for (char c : a) {
-        if (c == '\'') out += "'\\''";
-        else out += c;
-      }
-      out += '\'';
-    }
-  }
-  return out;
 }
 
 // The command that reproduces the run: the one recorded in summary.json, or

@@ -1,6 +1,8 @@
 #include "run/results_table.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "io/atomic_write.hpp"
 #include "run/line_reader.hpp"
@@ -205,6 +207,30 @@ void WriteResults(const fs::path& csv, const ResultsTable& t) {
     f.Append(row);
   }
   f.Commit();
+}
+
+std::vector<const VariantRow*> SlowestFirst(const ResultsTable& t) {
+  std::vector<const VariantRow*> ran;
+  for (const auto& r : t.rows) {
+    if (r.status != "invalid") ran.push_back(&r);
+  }
+  auto slowness = [](const VariantRow* r) {
+    const int failed = r->status != "completed" ? 2 : (!r->converged ? 1 : 0);
+    return std::make_tuple(failed, r->t_converged_s.value_or(0.0), -r->index);
+  };
+  std::stable_sort(ran.begin(), ran.end(), [&](auto* a, auto* b) { return slowness(a) > slowness(b); });
+  return ran;
+}
+
+std::vector<const VariantRow*> FastestFirst(const ResultsTable& t) {
+  std::vector<const VariantRow*> fast;
+  for (const auto& r : t.rows) {
+    if (r.status == "completed" && r.converged && r.t_converged_s) fast.push_back(&r);
+  }
+  std::stable_sort(fast.begin(), fast.end(), [](auto* a, auto* b) {
+    return std::make_pair(*a->t_converged_s, a->index) < std::make_pair(*b->t_converged_s, b->index);
+  });
+  return fast;
 }
 
 }  // namespace uavform::run

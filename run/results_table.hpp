@@ -59,4 +59,12 @@ ResultsTable ReadResults(const std::filesystem::path& csv, bool allow_torn_tail 
 /// Writes the table atomically (io/atomic_write.hpp).
 void WriteResults(const std::filesystem::path& csv, const ResultsTable& table);
 
+/// The variants that ran (status other than invalid), slowest first: those
+/// that stopped early (envelope exit, integrator failure), then those that
+/// completed without converging, then the converged by t_converged_s, latest
+/// first; ties by index, lowest first. (`--keep` and the study report.)
+std::vector<const VariantRow*> SlowestFirst(const ResultsTable& table);
+/// The variants that completed and converged, fastest first; ties by index.
+std::vector<const VariantRow*> FastestFirst(const ResultsTable& table);
+
 }  // namespace uavform::run

@@ -298,24 +298,7 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
 }
 
 std::vector<long> SelectKept(const run::ResultsTable& t, long keep) {
-  std::vector<const run::VariantRow*> ran;
-  for (const auto& r : t.rows) {
-    if (r.status != "invalid") ran.push_back(&r);
-  }
-  // Slowest first: failed, then never converged, then the latest convergence.
-  auto slowness = [](const run::VariantRow* r) {
-    const int failed = r->status != "completed" ? 2 : (!r->converged ? 1 : 0);
-    return std::make_tuple(failed, r->t_converged_s.value_or(0.0), -r->index);
-  };
-  std::vector<const run::VariantRow*> slow = ran;
-  std::stable_sort(slow.begin(), slow.end(), [&](auto* a, auto* b) { return slowness(a) > slowness(b); });
-  std::vector<const run::VariantRow*> fast;
-  for (auto* r : ran) {
-    if (r->status == "completed" && r->converged) fast.push_back(r);
-  }
-  std::stable_sort(fast.begin(), fast.end(), [](auto* a, auto* b) {
-    return std::make_pair(*a->t_converged_s, a->index) < std::make_pair(*b->t_converged_s, b->index);
-  });
+  const std::vector<const run::VariantRow*> slow = run::SlowestFirst(t), fast = run::FastestFirst(t);
   std::vector<long> out;
   std::set<long> seen;
   for (long k = 0; k < keep && k < static_cast<long>(slow.size()); ++k) {

@@ -1,0 +1,350 @@
+#include "figures/study_report.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <sstream>
+#include <stdexcept>
+
+#include "figures/report_text.hpp"
+#include "io/atomic_write.hpp"
+#include "study/aggregates.hpp"
+
+namespace uavform::figures {
+
+namespace fs = std::filesystem;
+using detail::Fmt;
+using detail::Html;
+using nlohmann::json;
+
+namespace {
+
+// Most grid points listed in the report's table of grid points.
+constexpr size_t kMaxGridRows = 200;
+// Most varied values shown beside each listed variant.
+constexpr size_t kMaxVariedShown = 4;
+
+// A table written both as Markdown and as HTML.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::string Markdown() const {
+    std::string o = "|";
+    for (const auto& h : header) o += " " + h + " |";
+    o += "\n|";
+    for (size_t i = 0; i < header.size(); ++i) o += "---|";
+    o += "\n";
+    for (const auto& r : rows) {
+      o += "|";
+      for (const auto& c : r) o += " " + c + " |";
+      o += "\n";
+    }
+    return o + "\n";
+  }
+  std::string HtmlText() const {
+    std::string o = "<table><tr>";
+    for (const auto& h : header) o += "<th>" + Html(h) + "</th>";
+    o += "</tr>\n";
+    for (const auto& r : rows) {
+      o += "<tr>";
+      for (const auto& c : r) o += "<td>" + Html(c) + "</td>";
+      o += "</tr>\n";
+    }
+    return o + "</table>\n";
+  }
+};
+
+std::string G(double v) { return Fmt("%g", v); }
+std::string Pct(double share) { return Fmt("%.1f", 100 * share) + " %"; }
+
+std::string ListOf(const json& a, const std::string& unit = "") {
+  std::string o;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (a[i].is_array() && a[i].size() == 1) {
+      o += (i ? ", " : "") + G(a[i][0].get<double>());
+    } else if (a[i].is_array()) {
+      o += (i ? ", " : "") + std::string("[") + ListOf(a[i]) + "]";
+    } else {
+      o += (i ? ", " : "") + G(a[i].get<double>());
+    }
+  }
+  return o + unit;
+}
+
+// What was varied, one row per key, from study.json's resolved study.
+Table VariedTable(const json& st) {
+  Table t{{"key", "varied as"}, {}};
+  for (const json& g : st["grid"]) {
+    t.rows.push_back({g["key"]["key"].get<std::string>(), "grid: " + ListOf(g["values"])});
+  }
+  for (const json& r : st["random"]) {
+    const std::string d = r["distribution"].get<std::string>();
+    std::string how = d + " [" + ListOf(r["params"]) + "]";
+    if (d == "jitter_normal_m") how = "added normal jitter, sd [" + ListOf(r["params"]) + "]";
+    if (d == "jitter_uniform_m") how = "added uniform jitter, half-width [" + ListOf(r["params"]) + "]";
+    if (r["key"].value("per_uav", false)) how += ", each UAV independently";
+    t.rows.push_back({r["key"]["key"].get<std::string>(), "random: " + how});
+  }
+  if (st.contains("cloud") && st["cloud"].is_object()) {
+    const json& c = st["cloud"];
+    const long lo = c["n_uav"][0].get<long>(), hi = c["n_uav"][1].get<long>();
+    t.rows.push_back({"cloud", "generated formations: " + (lo == hi ? std::to_string(lo) : std::to_string(lo) + " to " + std::to_string(hi) + " (uniform)") +
+                                   " UAVs in a [" + ListOf(c["box_m"]) + "] m box, at least " + G(c["min_spacing_m"].get<double>()) +
+                                   " m apart, into a grid of slots " + G(c["slot_spacing_m"].get<double>()) + " m apart; c, d scaled so that N c d <= " +
+                                   G(c["max_cd_product"].get<double>())});
+  }
+  return t;
+}
+
+std::string QuantileText(const json& q, const char* f) {
+  if (q.is_null()) return "none";
+  return "5 %: " + Fmt(f, q["p05"].get<double>()) + ", 25 %: " + Fmt(f, q["p25"].get<double>()) + ", median " +
+         Fmt(f, q["p50"].get<double>()) + ", 75 %: " + Fmt(f, q["p75"].get<double>()) + ", 95 %: " + Fmt(f, q["p95"].get<double>());
+}
+
+// The aggregates of study.json, as people read them.
+Table AggregatesTable(const json& a) {
+  Table t{{"quantity", "value"}, {}};
+  std::string statuses;
+  for (auto it = a["statuses"].begin(); it != a["statuses"].end(); ++it) {
+    statuses += (statuses.empty() ? "" : ", ") + std::to_string(it.value().get<long>()) + " " + it.key();
+  }
+  t.rows.push_back({"variants", std::to_string(a["variants"].get<long>()) + " (" + statuses + ")"});
+  const long ran = a["ran"].get<long>(), conv = a["converged"].get<long>();
+  t.rows.push_back({"converged", std::to_string(conv) + " of the " + std::to_string(ran) + " that ran: " + Pct(a["share_converged"].get<double>()) +
+                                     " (Wilson 95 %: " + Pct(a["share_converged_wilson95"][0].get<double>()) + " to " +
+                                     Pct(a["share_converged_wilson95"][1].get<double>()) + ")"});
+  const json& tq = a["t_converged_s"];
+  t.rows.push_back({"t_converged (s)" + (tq.is_null() ? std::string() : ", over the " + std::to_string(tq["n"].get<long>()) + " converged"),
+                    QuantileText(tq, "%.2f")});
+  const json& sq = a["min_separation_m"];
+  t.rows.push_back({"minimum separation (m)" + (sq.is_null() ? std::string() : ", over the " + std::to_string(sq["n"].get<long>()) + " that ran"),
+                    QuantileText(sq, "%.2f")});
+  t.rows.push_back({"below the wing span (" + Fmt("%.2f", a["wing_span_m"].get<double>()) + " m)",
+                    std::to_string(a["below_wing_span"].get<long>()) + " of " + std::to_string(ran)});
+  return t;
+}
+
+// One row per grid point: its values and what its variants did.
+Table GridTable(const StudyFolderData& s, size_t* shown, size_t* points) {
+  Table t;
+  for (const auto& g : s.grid) t.header.push_back(g.axis_label);
+  for (const char* h : {"ran", "converged", "median t_converged (s)", "median input saturation (%)", "smallest separation (m)", "below wing span"}) {
+    t.header.push_back(h);
+  }
+  struct Point {
+    long ran = 0, conv = 0, below = 0;
+    std::vector<double> tc, sat;
+    std::optional<double> sep;
+  };
+  size_t n = 1;
+  for (const auto& g : s.grid) n *= g.labels.size();
+  *points = n;
+  std::vector<Point> pts(std::min(n, kMaxGridRows));
+  for (const auto& r : s.table.rows) {
+    const size_t g = static_cast<size_t>(r.index / std::max(1L, s.samples));
+    if (g >= pts.size() || r.status == "invalid") continue;
+    Point& p = pts[g];
+    ++p.ran;
+    if (r.converged && r.t_converged_s) ++p.conv, p.tc.push_back(*r.t_converged_s);
+    if (r.input_saturation_fraction) p.sat.push_back(100 * *r.input_saturation_fraction);
+    if (r.min_separation_m) {
+      p.sep = std::min(p.sep.value_or(*r.min_separation_m), *r.min_separation_m);
+      p.below += *r.min_separation_m < s.wing_span_m;
+    }
+  }
+  auto median = [](std::vector<double> v, const char* f) {
+    if (v.empty()) return std::string("-");
+    std::sort(v.begin(), v.end());
+    return Fmt(f, study::Quantile(v, 0.5));
+  };
+  for (size_t g = 0; g < pts.size(); ++g) {
+    std::vector<std::string> row;
+    const std::vector<size_t> idx = GridValueIndices(s, static_cast<long>(g) * s.samples);
+    for (size_t k = 0; k < s.grid.size(); ++k) row.push_back(s.grid[k].labels[idx[k]]);
+    const Point& p = pts[g];
+    row.push_back(std::to_string(p.ran));
+    row.push_back(std::to_string(p.conv));
+    row.push_back(median(p.tc, "%.2f"));
+    row.push_back(median(p.sat, "%.1f"));
+    row.push_back(p.sep ? Fmt("%.2f", *p.sep) : "-");
+    row.push_back(std::to_string(p.below));
+    t.rows.push_back(row);
+  }
+  *shown = pts.size();
+  return t;
+}
+
+Table VariantTable(const StudyFolderData& s, const std::vector<const run::VariantRow*>& rows) {
+  Table t{{"variant", "status", "t_converged (s)", "min separation (m)", "input saturation (%)"}, {}};
+  // The grid values, and the other varied values when there are few.
+  size_t others = 0;
+  for (const auto& c : s.columns) others += !c.grid;
+  const bool show_varied = !s.grid.empty() || (others > 0 && others <= kMaxVariedShown);
+  if (show_varied) t.header.push_back("varied");
+  t.header.push_back("render it with");
+  for (const run::VariantRow* r : rows) {
+    std::vector<std::string> row = {std::to_string(r->index), r->status + (r->message.empty() ? "" : " (" + r->message + ")"),
+                                    r->t_converged_s ? Fmt("%.2f", *r->t_converged_s) : "never",
+                                    r->min_separation_m ? Fmt("%.2f", *r->min_separation_m) : "-",
+                                    r->input_saturation_fraction ? Fmt("%.1f", 100 * *r->input_saturation_fraction) : "-"};
+    if (show_varied) {
+      std::string v;
+      const std::vector<size_t> idx = GridValueIndices(s, r->index);
+      for (size_t k = 0; k < s.grid.size(); ++k) v += (v.empty() ? "" : ", ") + s.grid[k].axis_label + " = " + s.grid[k].labels[idx[k]];
+      for (size_t c = 0; c < s.columns.size() && others <= kMaxVariedShown; ++c) {
+        if (!s.columns[c].grid) v += (v.empty() ? "" : ", ") + s.columns[c].name + " = " + G(r->varied[c]);
+      }
+      row.push_back(v);
+    }
+    row.push_back(RenderCommand(s, r->index));
+    t.rows.push_back(row);
+  }
+  return t;
+}
+
+// Markdown text with `code` spans as HTML.
+std::string InlineHtml(const std::string& md) {
+  std::string o;
+  bool code = false;
+  size_t start = 0;
+  for (size_t i = 0; i <= md.size(); ++i) {
+    if (i == md.size() || md[i] == '`') {
+      o += Html(md.substr(start, i - start));
+      if (i < md.size()) o += code ? "</code>" : "<code>";
+      code = !code;
+      start = i + 1;
+    }
+  }
+  return o;
+}
+
+// Markdown cells cannot hold a '|' unescaped; commands hold "&&".
+std::string MdCode(const std::string& s) { return "`" + s + "`"; }
+
+}  // namespace
+
+std::string RenderCommand(const StudyFolderData& s, long index) {
+  const std::string dir = s.dir.string(), i = std::to_string(index);
+  std::error_code ec;
+  const bool kept = std::find(s.kept.begin(), s.kept.end(), index) != s.kept.end() &&
+                    fs::is_regular_file(s.dir / "runs" / i / "trajectory.csv", ec);
+  if (kept) return detail::ShellCommand({"uavform", "render", (s.dir / "runs" / i).string()});
+  return detail::ShellCommand({"uavform", "study", "scene", dir, i, "--out", "v" + i + ".toml"}) + " && " +
+         detail::ShellCommand({"uavform", "run", "v" + i + ".toml"});
+}
+
+StudyLists ReportLists(const run::ResultsTable& t) {
+  StudyLists l;
+  const auto slow = run::SlowestFirst(t), fast = run::FastestFirst(t);
+  l.worst.assign(slow.begin(), slow.begin() + std::min<size_t>(slow.size(), kReportListed));
+  l.best.assign(fast.begin(), fast.begin() + std::min<size_t>(fast.size(), kReportListed));
+  std::vector<const run::VariantRow*> sep;
+  for (const auto& r : t.rows) {
+    if (r.status != "invalid" && r.min_separation_m) sep.push_back(&r);
+  }
+  std::stable_sort(sep.begin(), sep.end(), [](auto* a, auto* b) {
+    return std::make_pair(*a->min_separation_m, a->index) < std::make_pair(*b->min_separation_m, b->index);
+  });
+  l.closest.assign(sep.begin(), sep.begin() + std::min<size_t>(sep.size(), kReportListed));
+  return l;
+}
+
+void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& figure_files) {
+  const json j = json::parse(s.study_json);
+  const json& st = j["study"];
+  const Table varied = VariedTable(st), aggregates = AggregatesTable(j["aggregates"]);
+  size_t grid_shown = 0, grid_points = 0;
+  const Table grid = s.grid.empty() ? Table{} : GridTable(s, &grid_shown, &grid_points);
+  const StudyLists lists = ReportLists(s.table);
+  struct Section {
+    std::string title, intro;
+    Table table;
+  };
+  std::vector<Section> variant_sections = {
+      {"Slowest or failed variants", "Stopped early first, then never converged, then the latest to converge.", VariantTable(s, lists.worst)},
+      {"Fastest variants", "The earliest to converge.", VariantTable(s, lists.best)},
+      {"Closest approaches", "The smallest distance between any two UAVs.", VariantTable(s, lists.closest)}};
+  const long grid_n = st.value("grid_points", 1L);
+  const std::string base = s.base_source == s.base + " (built-in)" ? "the built-in scene `" + s.base + "`" : "`" + s.base_source + "`";
+  const std::string overview = "Base scene: " + base + "; " + std::to_string(s.variants) + " variants (" +
+                               std::to_string(grid_n) + " grid points × " + std::to_string(s.samples) + " samples), seed " +
+                               std::to_string(s.seed) + ".";
+  std::vector<std::string> reproduce;
+  if (!s.source.empty()) reproduce.push_back(detail::ShellCommand({"uavform", "study", s.source, "--out", s.dir.string()}));
+  reproduce.push_back(detail::ShellCommand({"uavform", "study", "merge", s.dir.string()}) + "    # figures and this report again");
+  const std::string grid_note = grid_shown < grid_points ? "The first " + std::to_string(grid_shown) + " of " +
+                                                               std::to_string(grid_points) + " grid points; every variant is in results.csv.\n\n"
+                                                         : "";
+
+  std::ostringstream md;
+  md << "# uavform study report: " << s.name << "\n\n";
+  if (!s.description.empty()) md << s.description << "\n\n";
+  md << overview << " Results: `results.csv`; aggregates: `study.json`.\n\n";
+  md << "## What was varied\n\n" << varied.Markdown();
+  md << "## Aggregates\n\nFrom study.json. Shares are of the variants that ran (not invalid); quantiles are linear between order "
+        "statistics (type 7).\n\n"
+     << aggregates.Markdown();
+  if (!s.grid.empty()) md << "## Grid points\n\nOver the " << s.samples << " samples of each point.\n\n" << grid_note << grid.Markdown();
+  md << "## Figures\n\n";
+  for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
+  for (const Section& sec : variant_sections) {
+    Table t = sec.table;
+    for (auto& row : t.rows) row.back() = MdCode(row.back());
+    md << "## " << sec.title << "\n\n" << sec.intro << "\n\n" << (t.rows.empty() ? std::string("None.\n\n") : t.Markdown());
+  }
+  md << "## Reproduce\n\n```sh\n";
+  for (const auto& r : reproduce) md << r << "\n";
+  md << "```\n";
+  io::WriteFileAtomic(s.dir / "report.md", md.str(), "WriteStudyReport()");
+
+  std::ostringstream h;
+  h << detail::HtmlHead("uavform study: " + s.name);
+  h << "<h1>uavform study report: " << Html(s.name) << "</h1>\n";
+  if (!s.description.empty()) h << "<p>" << Html(s.description) << "</p>\n";
+  h << "<p>" << InlineHtml(overview) << " Results: <code>results.csv</code>; aggregates: <code>study.json</code>.</p>\n";
+  h << "<h2>What was varied</h2>\n" << varied.HtmlText();
+  h << "<h2>Aggregates</h2>\n<p>From study.json. Shares are of the variants that ran (not invalid); quantiles are linear between "
+       "order statistics (type 7).</p>\n"
+    << aggregates.HtmlText();
+  if (!s.grid.empty()) {
+    h << "<h2>Grid points</h2>\n<p>Over the " << s.samples << " samples of each point. " << Html(grid_note) << "</p>\n" << grid.HtmlText();
+  }
+  h << "<h2>Figures</h2>\n";
+  for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
+  for (const Section& sec : variant_sections) {
+    h << "<h2>" << Html(sec.title) << "</h2>\n<p>" << Html(sec.intro) << "</p>\n" << (sec.table.rows.empty() ? "<p>None.</p>\n" : sec.table.HtmlText());
+  }
+  h << "<h2>Reproduce</h2>\n<pre>";
+  for (const auto& r : reproduce) h << Html(r) << "\n";
+  h << "</pre>\n</html>\n";
+  io::WriteFileAtomic(s.dir / "report.html", h.str(), "WriteStudyReport()");
+}
+
+StudyFiguresReport WriteStudyFigures(const fs::path& dir, const std::vector<Format>& formats, const PlotOptions& plot) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const StudyFolderData s = LoadStudyFolderData(dir);
+  const std::vector<Figure> figs = BuildStudyFigures(s);
+  const fs::path fig_dir = dir / "figures";
+  std::error_code ec;
+  fs::create_directories(fig_dir, ec);
+  if (ec) throw std::runtime_error("cannot create output folder " + fig_dir.string() + ": " + ec.message());
+  auto drawn = [&](Format f) { return std::find(formats.begin(), formats.end(), f) != formats.end(); };
+  const std::string shown = drawn(Format::kPng) ? ".png" : (drawn(Format::kSvg) ? ".svg" : "");
+  StudyFiguresReport rep;
+  std::vector<std::string> rel;
+  for (const Figure& f : figs) {
+    for (const auto& p : PlotFigure(f, fig_dir, formats, plot)) {
+      rep.files.push_back(p);
+      if (p.extension() == shown) rel.push_back("figures/" + p.filename().string());
+    }
+  }
+  WriteStudyReport(s, rel);
+  rep.files.push_back(dir / "report.md");
+  rep.files.push_back(dir / "report.html");
+  rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return rep;
+}
+
+}  // namespace uavform::figures
