@@ -49,7 +49,7 @@ target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
 # the streaming writer and the validating reader, below sim/, render/ and figures/ ---
-add_library(uavform_run STATIC run/line_reader.cpp run/results_table.cpp run/run_data.cpp run/run_writer.cpp)
+add_library(uavform_run STATIC run/line_reader.cpp run/results_table.cpp run/run_data.cpp run/run_writer.cpp run/statistics.cpp)
 target_include_directories(uavform_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_run PUBLIC Eigen3::Eigen PRIVATE uavform_io nlohmann_json::nlohmann_json)
 
@@ -78,13 +78,8 @@ target_link_libraries(uavform_sim
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 
 # --- study/: sweeps and Monte Carlo over scenes, on a thread pool, in shards ---
-# The aggregates (Wilson interval, quantiles) are statistics of a results
-# table alone: their own library, so that figures/ uses the same formulas
-# without linking the simulator.
-add_library(uavform_study_aggregates STATIC study/aggregates.cpp)
-target_include_directories(uavform_study_aggregates PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_study_aggregates PUBLIC uavform_run)
 add_library(uavform_study STATIC
+  study/aggregates.cpp
   study/scene_edit.cpp
   study/study_runner.cpp
   study/study_spec.cpp
@@ -92,7 +87,7 @@ add_library(uavform_study STATIC
 )
 target_include_directories(uavform_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_study
-  PUBLIC uavform_sim uavform_run uavform_study_aggregates
+  PUBLIC uavform_sim uavform_run
   PRIVATE uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 
 # --- render/: headless OpenGL renderer (reads run folders; no physics) ---
@@ -142,7 +137,7 @@ add_library(uavform_figures STATIC
   figures/study_report.cpp
 )
 target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_figures PUBLIC uavform_run uavform_study_aggregates PRIVATE uavform_io PkgConfig::PLPLOT
+target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgConfig::PLPLOT
                       nlohmann_json::nlohmann_json)
 
 # --- slurm/: Slurm batch scripts and their submission with sbatch ---

@@ -13,7 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "study/aggregates.hpp"
+#include "run/statistics.hpp"
 
 namespace uavform::figures {
 
@@ -58,7 +58,7 @@ std::string KeyOfColumn(std::string c) {
 std::optional<double> MedianOf(std::vector<double> v, double p = 0.5) {
   if (v.empty()) return std::nullopt;
   std::sort(v.begin(), v.end());
-  return study::Quantile(v, p);
+  return run::Quantile(v, p);
 }
 
 bool Ran(const run::VariantRow& r) { return r.status != "invalid"; }
@@ -289,7 +289,7 @@ std::vector<KeyBin> BinByColumn(const run::ResultsTable& t, size_t c, bool per_v
     k.hi = xs.back();
     k.x = per_value ? xs.front() : *MedianOf(xs);
     k.share = static_cast<double>(k.converged) / static_cast<double>(k.ran);
-    const study::Interval w = study::WilsonInterval(k.converged, k.ran);
+    const run::Interval w = run::WilsonInterval(k.converged, k.ran);
     k.share_lo = w.lo;
     k.share_hi = w.hi;
     k.t_median_s = MedianOf(tc);

@@ -9,7 +9,7 @@
 
 #include "figures/report_text.hpp"
 #include "io/atomic_write.hpp"
-#include "study/aggregates.hpp"
+#include "run/statistics.hpp"
 
 namespace uavform::figures {
 
@@ -157,7 +157,7 @@ Table GridTable(const StudyFolderData& s, size_t* shown, size_t* points) {
   auto median = [](std::vector<double> v, const char* f) {
     if (v.empty()) return std::string("-");
     std::sort(v.begin(), v.end());
-    return Fmt(f, study::Quantile(v, 0.5));
+    return Fmt(f, run::Quantile(v, 0.5));
   };
   for (size_t g = 0; g < pts.size(); ++g) {
     std::vector<std::string> row;

@@ -20,18 +20,14 @@
 #include <vector>
 
 #include "run/results_table.hpp"
+#include "run/statistics.hpp"
 
 namespace uavform::study {
 
-struct Interval {
-  double lo = 0, hi = 0;
-};
-
-/// Wilson score interval for k successes in n trials (n > 0), z = 1.959964 (95 %).
-Interval WilsonInterval(long k, long n, double z = 1.959963984540054);
-
-/// Type-7 quantile of sorted (ascending, non-empty) x at p in [0, 1].
-double Quantile(const std::vector<double>& sorted, double p);
+// The formulas live in run/statistics.hpp (figures/ uses them too).
+using run::Interval;
+using run::Quantile;
+using run::WilsonInterval;
 
 inline constexpr double kQuantileLevels[5] = {0.05, 0.25, 0.50, 0.75, 0.95};
 

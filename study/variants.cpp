@@ -91,10 +91,9 @@ std::vector<double> UavDefault(const Scenario& s, const std::string& sub) {
   return {0.0};  // gamma_deg
 }
 
-// Replaces the base's UAVs and slots with a generated cloud; returns N and
-// the factor applied to c and d (1 when K needed no help). Throws
-// std::runtime_error when the UAVs do not fit the box.
-std::pair<int, double> MakeCloud(const CloudSpec& c, const Scenario& base_scene, toml::table& t, DrawStream& d) {
+// Replaces the base's UAVs and slots with a generated cloud; returns N.
+// Throws std::runtime_error when the UAVs do not fit the box.
+int MakeCloud(const CloudSpec& c, const Scenario& base_scene, toml::table& t, DrawStream& d) {
   const int n = c.n_uav_min + static_cast<int>(d.NextBits() % static_cast<std::uint64_t>(c.n_uav_max - c.n_uav_min + 1));
   const Eigen::Vector3d centre = base_scene.uavs.front().position_m;
   std::vector<Eigen::Vector3d> p;
@@ -140,17 +139,26 @@ std::pair<int, double> MakeCloud(const CloudSpec& c, const Scenario& base_scene,
     a->erase("slots");
     a->insert_or_assign("solver", n <= 8 ? "exhaustive" : "polynomial");
   }
-  // K = 1 - N c d > 0 on every axis: scale c and d together where needed.
-  double scale = 1.0;
-  const Eigen::Vector3d cd = base_scene.weights.c.cwiseProduct(base_scene.weights.d);
-  const double worst = m * cd.maxCoeff();
-  if (worst > c.max_cd_product) scale = std::sqrt(c.max_cd_product / worst);
-  if (scale < 1.0) {
-    const Eigen::Vector3d cc = scale * base_scene.weights.c, dd = scale * base_scene.weights.d;
-    detail::SetValue(t, "game.c", KeyKind::kVector3, {cc.x(), cc.y(), cc.z()});
-    detail::SetValue(t, "game.d", KeyKind::kVector3, {dd.x(), dd.y(), dd.z()});
-  }
-  return {n, scale};
+  return n;
+}
+
+// K = 1 - N c d > 0 on every axis: scales the scene's c and d (as the grid
+// and the random keys left them) together where N c d would exceed the
+// cloud's max_cd_product; returns the factor (1 when K needed no help).
+double ScaleCouplingForCloud(const CloudSpec& c, const Scenario& base_scene, toml::table& t, int n) {
+  auto get = [&](const char* key, const Eigen::Vector3d& base_value) {
+    const auto v = detail::GetValue(t, key);
+    if (!v) return base_value;
+    return v->size() == 1 ? Eigen::Vector3d::Constant((*v)[0]) : Eigen::Vector3d((*v)[0], (*v)[1], (*v)[2]);
+  };
+  const Eigen::Vector3d cv = get("game.c", base_scene.weights.c), dv = get("game.d", base_scene.weights.d);
+  const double worst = (n - 1) * cv.cwiseProduct(dv).maxCoeff();
+  if (!(worst > c.max_cd_product)) return 1.0;
+  const double scale = std::sqrt(c.max_cd_product / worst);
+  const Eigen::Vector3d cc = scale * cv, dd = scale * dv;
+  detail::SetValue(t, "game.c", KeyKind::kVector3, {cc.x(), cc.y(), cc.z()});
+  detail::SetValue(t, "game.d", KeyKind::kVector3, {dd.x(), dd.y(), dd.z()});
+  return scale;
 }
 
 }  // namespace
@@ -205,7 +213,7 @@ Variant VariantMaker::Make(long index) const {
   if (s.cloud) {
     DrawStream d(s.seed, index, "cloud");
     try {
-      std::tie(cloud_n, cloud_scale) = MakeCloud(*s.cloud, impl_->base_scene, t, d);
+      cloud_n = MakeCloud(*s.cloud, impl_->base_scene, t, d);
     } catch (const std::runtime_error& e) {
       cloud_problem = e.what();
     }
@@ -263,6 +271,8 @@ Variant VariantMaker::Make(long index) const {
       for (double c : x) random_vals.push_back(c);
     }
   }
+  // After the grid and the random keys, which may have set c and d.
+  if (s.cloud && cloud_problem.empty()) cloud_scale = ScaleCouplingForCloud(*s.cloud, impl_->base_scene, t, cloud_n);
   // Each variant is its own scene: its own name (the default output folder).
   t.insert_or_assign("name", s.name + "_" + std::to_string(index));
   t.insert_or_assign("description", "variant " + std::to_string(index) + " of study " + s.name);

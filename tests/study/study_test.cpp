@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "run/results_table.hpp"
+#include "sim/scene_file.hpp"
 #include "study/aggregates.hpp"
 #include "study/variants.hpp"
 
@@ -339,6 +340,31 @@ TEST(Study, MergeRefusesConflictingOrForeignRowsRegression) {
     ADD_FAILURE() << "merged another study's rows";
   } catch (const StudyError& e) {
     EXPECT_NE(std::string(e.what()).find("varied values are not this study's"), std::string::npos) << e.what();
+  }
+  fs::remove_all(d);
+}
+
+// A cloud scaled c and d by the base scene's N c d, before the grid set c
+// and d: a study of c, d and formation size got K = 1 - N c d <= 0 (invalid
+// variants) where the cloud should have scaled the varied c and d.
+TEST(Study, CloudScalesTheBaseCAndDNotTheVariedOnesRegression) {
+  const fs::path d = Fresh("cloud_cd");
+  const StudySpec s = Study(d, "name = \"cd\"\nbase = \"tiny.toml\"\nsamples = 3\n[grid]\n\"game.c\" = [0.01, 0.2]\n"
+                               "\"game.d\" = [0.1, 0.4]\n[cloud]\nn_uav = 20\n");
+  const VariantMaker m(s);
+  ASSERT_EQ(m.columns(), (std::vector<std::string>{"game.c[0]", "game.c[1]", "game.c[2]", "game.d[0]", "game.d[1]", "game.d[2]",
+                                                    "cloud.n_uav", "cloud.cd_scale"}));
+  constexpr double kTol = 1e-12;
+  for (long i = 0; i < s.variant_count(); ++i) {
+    const Variant v = m.Make(i);
+    const double c = v.varied[0], dd = v.varied[3], n_followers = v.varied[6] - 1;
+    // The scale that brings N c d of the grid's c and d down to 0.5, or 1.
+    const double want = std::min(1.0, std::sqrt(0.5 / (n_followers * c * dd)));
+    EXPECT_NEAR(v.varied[7], want, kTol) << "variant " << i;
+    const Scenario sc = ParseScene(v.scene_toml, "v.toml");  // throws for K <= 0
+    EXPECT_NEAR(sc.weights.c.x(), want * c, kTol) << "variant " << i;
+    EXPECT_NEAR(sc.weights.d.x(), want * dd, kTol) << "variant " << i;
+    EXPECT_LE(n_followers * sc.weights.c.x() * sc.weights.d.x(), 0.5 + kTol) << "variant " << i;
   }
   fs::remove_all(d);
 }
