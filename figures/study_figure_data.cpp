@@ -25,6 +25,12 @@ namespace {
 const Eigen::Vector3f kBlue{0.122f, 0.467f, 0.706f}, kOrange{1.0f, 0.498f, 0.055f}, kDark{0.2f, 0.2f, 0.25f},
     kRed{0.75f, 0.2f, 0.2f};
 
+// Tableau 10, for one series per grid point.
+const Eigen::Vector3f kTableau[10] = {{0.122f, 0.467f, 0.706f}, {1.0f, 0.498f, 0.055f}, {0.173f, 0.627f, 0.173f},
+                                      {0.839f, 0.153f, 0.157f}, {0.580f, 0.404f, 0.741f}, {0.549f, 0.337f, 0.294f},
+                                      {0.890f, 0.467f, 0.761f}, {0.498f, 0.498f, 0.498f}, {0.737f, 0.741f, 0.133f},
+                                      {0.090f, 0.745f, 0.812f}};
+
 std::string G(double v) {
   char b[64];
   std::snprintf(b, sizeof b, "%g", v);
@@ -122,9 +128,11 @@ StudyFolderData LoadStudyFolderData(const fs::path& dir) {
           }
         }
       }
+      bool uniform = true;  // every value sets its three components alike
+      for (const auto& v : values) uniform = uniform && v.size() == 3 && v[0] == v[1] && v[1] == v[2];
       if (varying.size() == 1) a.axis_label = a.key + "[" + std::to_string(varying[0]) + "]";
       for (const auto& v : values) {
-        if (v.size() == 1) {
+        if (v.size() == 1 || uniform) {
           a.labels.push_back(G(v[0]));
         } else if (varying.size() == 1) {
           a.labels.push_back(G(v[varying[0]]));
@@ -167,6 +175,16 @@ std::vector<size_t> GridValueIndices(const StudyFolderData& s, long index) {
     g /= n;
   }
   return idx;
+}
+
+std::string GridPointLabel(const StudyFolderData& s, size_t g) {
+  const std::vector<size_t> idx = GridValueIndices(s, static_cast<long>(g) * std::max(1L, s.samples));
+  std::string o;
+  for (size_t k = 0; k < s.grid.size(); ++k) {
+    const std::string& key = s.grid[k].axis_label;  // its last part: "game.c" -> "c"
+    o += (k ? ", " : "") + key.substr(key.rfind('.') == std::string::npos ? 0 : key.rfind('.') + 1) + " = " + s.grid[k].labels[idx[k]];
+  }
+  return o;
 }
 
 Series EcdfSeries(const run::ResultsTable& t) {
@@ -345,7 +363,7 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
   const double share = ran ? 100.0 * converged / ran : 0.0;
 
   if (!tc.empty()) {
-    Figure f{"t_converged_ecdf", s.name + ": time to converge, empirical CDF over the " + of, "t_converged (s)", {}};
+    Figure f{"t_converged_ecdf", "Time to converge: empirical CDF over the " + of, "t_converged (s)", {}};
     Panel p;
     p.y_label = "converged by then (%)";
     p.series.push_back(EcdfSeries(t));
@@ -355,7 +373,7 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
     f.legend = false;
     figs.push_back(f);
 
-    Figure h{"t_converged_hist", s.name + ": time to converge (" + std::to_string(converged) + " of " + of + ")", "t_converged (s)", {}};
+    Figure h{"t_converged_hist", "Time to converge (" + std::to_string(converged) + " of " + std::to_string(ran) + " converged)", "t_converged (s)", {}};
     Panel hp;
     hp.y_label = "variants";
     const Histogram hist = MakeHistogram(tc);
@@ -372,7 +390,7 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
   }
   if (!sep.empty()) {
     Figure f{"min_separation_hist",
-             s.name + ": closest approach per variant (" + std::to_string(below) + " of " + std::to_string(sep.size()) +
+             "Closest approach per variant (" + std::to_string(below) + " of " + std::to_string(sep.size()) +
                  " below the wing span)",
              "minimum separation (m)", {}};
     Panel p;
@@ -392,7 +410,7 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
   }
   if (!tc.empty()) {
     Figure f{"min_separation_vs_t_converged",
-             s.name + ": closest approach against time to converge (the " + std::to_string(converged) + " converged)",
+             "Closest approach against time to converge (" + std::to_string(converged) + " converged)",
              "t_converged (s)", {}};
     Panel p;
     p.y_label = "minimum separation (m)";
@@ -412,49 +430,6 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
     figs.push_back(f);
   }
 
-  // Share converged and median t_converged against each varied column.
-  for (size_t c = 0; c < s.columns.size(); ++c) {
-    const StudyColumn& col = s.columns[c];
-    const bool per_value = PerValue(t, c, col.grid);
-    const std::vector<KeyBin> bins = BinByColumn(t, c, per_value);
-    if (bins.size() < 2) continue;
-    const std::string how = per_value ? "per value" : std::to_string(bins.size()) + " equal-count bins";
-    Figure f{"by_" + ColumnStem(col.name), s.name + " against " + col.name + " (" + how + ")", col.name, {}};
-    Panel sp;
-    sp.y_label = "converged (%)";
-    sp.log_x = col.log_scale;
-    sp.y_fixed = std::make_pair(-3.0, 105.0);
-    Series share_s;
-    share_s.label = "converged, Wilson 95 %";
-    share_s.color = kBlue;
-    share_s.markers = true;
-    for (const auto& b : bins) {
-      share_s.x.push_back(b.x);
-      share_s.y.push_back(100 * b.share);
-      share_s.y_lo.push_back(100 * b.share_lo);
-      share_s.y_hi.push_back(100 * b.share_hi);
-    }
-    sp.series.push_back(share_s);
-    Panel tp;
-    tp.y_label = "median t_conv. (s)";
-    tp.log_x = col.log_scale;
-    Series med;
-    med.label = "median, 25-75 %";
-    med.color = kOrange;
-    med.markers = true;
-    for (const auto& b : bins) {
-      if (!b.t_median_s) continue;
-      med.x.push_back(b.x);
-      med.y.push_back(*b.t_median_s);
-      med.y_lo.push_back(*b.t_q25_s);
-      med.y_hi.push_back(*b.t_q75_s);
-    }
-    tp.series.push_back(med);
-    f.panels = {sp, tp};
-    f.legend = false;
-    figs.push_back(f);
-  }
-
   // Heat maps over each pair of grid keys.
   for (size_t a = 0; a < s.grid.size(); ++a) {
     for (size_t b = a + 1; b < s.grid.size(); ++b) {
@@ -463,7 +438,7 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
       const std::string pair = ColumnStem(s.grid[a].axis_label) + "_x_" + ColumnStem(s.grid[b].axis_label);
       const std::string over = s.grid.size() > 2 ? " (over the other grid keys)" : "";
       auto heat = [&](const std::string& stem, const std::string& title, const std::string& bar_label, auto value, auto text) {
-        Figure f{stem + "_" + pair, s.name + ": " + title + over, s.grid[a].axis_label, {}};
+        Figure f{stem + "_" + pair, title + over, s.grid[a].axis_label, {}};
         Panel p;
         p.y_label = s.grid[b].axis_label;
         HeatMap h;
@@ -480,22 +455,101 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
         f.legend = false;
         figs.push_back(f);
       };
-      heat("heat_t_converged", "median time to converge", "median t_converged (s)",
+      heat("heat_t_converged", "Median time to converge", "median t_converged (s)",
            [](const HeatCell& c) { return c.t_median_s; },
            [](const HeatCell& c) {
              const std::string n = std::to_string(c.converged) + "/" + std::to_string(c.ran) + " conv.";
              return (c.t_median_s ? F("%.1f s", *c.t_median_s) : std::string("none")) + "\n" + n;
            });
-      heat("heat_saturation", "median share of saturated input samples", "median input saturation (%)",
+      heat("heat_saturation", "Median share of saturated input samples", "median input saturation (%)",
            [](const HeatCell& c) { return c.saturation_median ? std::optional<double>(100 * *c.saturation_median) : std::nullopt; },
            [](const HeatCell& c) { return c.saturation_median ? F("%.1f %%", 100 * *c.saturation_median) : std::string("-"); });
-      heat("heat_min_separation", "smallest separation", "smallest separation (m)",
+      heat("heat_min_separation", "Smallest separation", "smallest separation (m)",
            [](const HeatCell& c) { return c.min_separation_m; },
            [](const HeatCell& c) {
              return (c.min_separation_m ? F("%.2f m", *c.min_separation_m) : std::string("-")) + "\n" +
-                    std::to_string(c.below_wing_span) + " below span";
+                    std::to_string(c.below_wing_span) + "/" + std::to_string(c.ran) + " below span";
            });
     }
+  }
+  // Share converged and median t_converged against each varied column:
+  // grid keys, then the other keys, then per-UAV keys. A column not of the
+  // grid gets one series per grid point when there are 2 to kMaxGridSeries.
+  size_t grid_points = 1;
+  for (const auto& g : s.grid) grid_points *= g.labels.size();
+  const bool per_point = !s.grid.empty() && grid_points >= 2 && grid_points <= static_cast<size_t>(kMaxGridSeries);
+  std::vector<size_t> order;
+  for (int pass = 0; pass < 3; ++pass) {
+    for (size_t c = 0; c < s.columns.size(); ++c) {
+      const bool uav = s.columns[c].key.rfind("uav.", 0) == 0;
+      if ((pass == 0 && s.columns[c].grid) || (pass == 1 && !s.columns[c].grid && !uav) || (pass == 2 && !s.columns[c].grid && uav)) {
+        order.push_back(c);
+      }
+    }
+  }
+  for (size_t c : order) {
+    const StudyColumn& col = s.columns[c];
+    // A component set together with an earlier one of its key (a scalar
+    // range or grid value on a 3-vector) would repeat that one's figure.
+    bool repeats = false;
+    for (size_t e = 0; e < c && !repeats; ++e) {
+      if (s.columns[e].key != col.key) continue;
+      repeats = std::all_of(t.rows.begin(), t.rows.end(), [&](const run::VariantRow& r) { return r.varied[e] == r.varied[c]; });
+    }
+    if (repeats) continue;
+    const bool per_value = PerValue(t, c, col.grid);
+    // The tables the series are drawn from: the whole study, or each grid point.
+    std::vector<std::pair<std::string, run::ResultsTable>> parts;
+    if (per_point && !col.grid) {
+      for (size_t g = 0; g < grid_points; ++g) {
+        run::ResultsTable part;
+        part.varied_columns = t.varied_columns;
+        for (const auto& r : t.rows) {
+          if (static_cast<size_t>(r.index / std::max(1L, s.samples)) == g) part.rows.push_back(r);
+        }
+        parts.push_back({GridPointLabel(s, g), std::move(part)});
+      }
+    } else {
+      parts.push_back({"", t});
+    }
+    Panel sp, tp;
+    sp.y_label = "converged (%)";
+    sp.log_x = tp.log_x = col.log_scale;
+    sp.y_fixed = std::make_pair(-3.0, 105.0);
+    tp.y_label = "median t_conv. (s)";
+    std::vector<std::vector<KeyBin>> binned;
+    size_t most_bins = 0;
+    for (const auto& part : parts) {
+      binned.push_back(BinByColumn(part.second, c, per_value));
+      if (binned.back().size() > most_bins) most_bins = binned.back().size();
+    }
+    for (size_t k = 0; k < parts.size(); ++k) {
+      const std::vector<KeyBin>& bins = binned[k];
+      const Eigen::Vector3f color = parts.size() == 1 ? kBlue : kTableau[k % 10];
+      Series share_s, med;
+      share_s.label = med.label = parts[k].first;
+      share_s.color = color;
+      med.color = parts.size() == 1 ? kOrange : color;
+      share_s.markers = med.markers = true;
+      for (const auto& b : bins) {
+        share_s.x.push_back(b.x);
+        share_s.y.push_back(100 * b.share);
+        share_s.y_lo.push_back(100 * b.share_lo);
+        share_s.y_hi.push_back(100 * b.share_hi);
+        if (!b.t_median_s) continue;
+        med.x.push_back(b.x);
+        med.y.push_back(*b.t_median_s);
+        med.y_lo.push_back(*b.t_q25_s);
+        med.y_hi.push_back(*b.t_q75_s);
+      }
+      sp.series.push_back(share_s);
+      tp.series.push_back(med);
+    }
+    if (most_bins < 2) continue;
+    const std::string how = per_value ? "per value" : (parts.size() > 1 ? "binned per grid point" : std::to_string(most_bins) + " equal-count bins");
+    Figure f{"by_" + ColumnStem(col.name), "Against " + col.name + " (" + how + ")", col.name, {sp, tp}};
+    f.legend = parts.size() > 1;
+    figs.push_back(f);
   }
   return figs;
 }

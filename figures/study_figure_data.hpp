@@ -39,6 +39,8 @@ namespace uavform::figures {
 inline constexpr int kMaxPerValue = 12;
 inline constexpr int kMinPerBin = 20;
 inline constexpr int kMaxBins = 10;
+/// Most grid points that get a series of their own in the figures of the other keys.
+inline constexpr int kMaxGridSeries = 6;
 
 /// One grid key of the study (study.json "grid"): its values, as labels.
 struct StudyGridAxis {
@@ -77,6 +79,8 @@ StudyFolderData LoadStudyFolderData(const std::filesystem::path& dir);
 
 /// Grid value index of each grid key for variant index (the last key varies fastest).
 std::vector<size_t> GridValueIndices(const StudyFolderData& s, long index);
+/// "key = value, key = value" of grid point g, each key by the last part of its path ("c = 0.2, d = 0.4").
+std::string GridPointLabel(const StudyFolderData& s, size_t g);
 
 /// The empirical CDF of t_converged_s as a staircase: x = the distinct
 /// values, sorted, with the first repeated; y = 0, then the percentage of
@@ -123,10 +127,14 @@ std::string ColumnStem(const std::string& column);
 ///   t_converged_ecdf, t_converged_hist        (when a variant converged)
 ///   min_separation_hist                       (the wing span marked)
 ///   min_separation_vs_t_converged             (the converged variants)
-///   by_<column>                               share converged (Wilson 95 %) and median t_converged (25-75 %)
-///                                             against each varied column that takes more than one value
 ///   heat_t_converged_<a>_x_<b>, heat_saturation_<a>_x_<b>, heat_min_separation_<a>_x_<b>
 ///                                             for each pair of grid keys with more than one value each
+///   by_<column>                               share converged (Wilson 95 %) and median t_converged (25-75 %)
+///                                             against each varied column that takes more than one value
+///                                             (and is not equal to an earlier component of its key in every row):
+///                                             grid columns, the other columns, then per-UAV columns; a
+///                                             column not of the grid gets one series per grid point when
+///                                             the grid has 2 to kMaxGridSeries points
 std::vector<Figure> BuildStudyFigures(const StudyFolderData& s);
 
 }  // namespace uavform::figures

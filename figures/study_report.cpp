@@ -328,6 +328,7 @@ StudyFiguresReport WriteStudyFigures(const fs::path& dir, const std::vector<Form
   const std::vector<Figure> figs = BuildStudyFigures(s);
   const fs::path fig_dir = dir / "figures";
   std::error_code ec;
+  fs::remove_all(fig_dir, ec);  // figures of an earlier merge (the study's own folder)
   fs::create_directories(fig_dir, ec);
   if (ec) throw std::runtime_error("cannot create output folder " + fig_dir.string() + ": " + ec.message());
   auto drawn = [&](Format f) { return std::find(formats.begin(), formats.end(), f) != formats.end(); };
