@@ -394,8 +394,10 @@ void DrawHeatMap(plstream& pls, const HeatMap& h, bool vector, double char_scale
 
 // char_scale: PLplot character size factor. PLplot sizes text in millimetres
 // of the device, so it is scaled with the page to keep the layout (margins,
-// legend, labels) the same at any size.
-void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
+// legend, labels) the same at any size. pllegend() sizes its text from the
+// default character height, not the current one: its text scale takes
+// page_scale (the page against the 1500 x 1000 px, 540 x 360 pt layout).
+void Draw(plstream& pls, const Figure& f, bool vector, double char_scale, double page_scale) {
   const size_t np = f.panels.size();
   pls.schr(0, char_scale);
   // The page: left margin for labels, right margin for the legend.
@@ -586,7 +588,7 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale) {
     PLFLT lw = 0, lh = 0;
     pls.width(vector ? 0.5 : 1.0);
     pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02,
-               0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(legend.size()), opts.data(), 0.8, 0.75, 1.8, 0.0,
+               0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(legend.size()), opts.data(), 0.8, 0.75 * page_scale, 1.8, 0.0,
                tcolors.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, lcolors.data(), lstyles.data(),
                lwidths.data(), nullptr, nullptr, nullptr, nullptr);
   }
@@ -614,7 +616,7 @@ std::string DrawWithPlplot(const Figure& f, Format fmt, const PlotOptions& opt, 
     // The layout was tuned at 1500 x 1000 pixels and 540 x 360 points.
     const double page_scale = vector ? std::min(opt.vector_width / 540.0, opt.vector_height / 360.0)
                                      : std::min(opt.png_width / 1500.0, opt.png_height / 1000.0);
-    Draw(pls, f, vector, (vector ? 0.85 : 1.05) * page_scale);
+    Draw(pls, f, vector, (vector ? 0.85 : 1.05) * page_scale, page_scale);
   }  // ~plstream ends the page, writes the file and closes it
   const std::string printed = PlplotSaid(capture.Restore());
   if (!t_plplot_abort.empty()) return OneLine(t_plplot_abort);

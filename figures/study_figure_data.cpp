@@ -234,14 +234,14 @@ Histogram MakeHistogram(const std::vector<double>& values) {
     return k;
   };
   // The width m * 10^e (m = 1, 2, 5; e from one below raw's decade to one
-  // above) whose bin count is closest to target, the wider on a tie.
+  // above) whose bin count is closest to target, the narrower on a tie.
   const int e0 = static_cast<int>(std::floor(std::log10(raw)));
   int e = e0, m = 1;
   long best = -1;
   for (int ee = e0 - 1; ee <= e0 + 1; ++ee) {
     for (int mm : {1, 2, 5}) {
       const long n = bin_of(hi, mm, ee) - bin_of(lo, mm, ee) + 1;
-      if (best < 0 || std::abs(n - target) <= std::abs(best - target)) best = n, e = ee, m = mm;
+      if (best < 0 || std::abs(n - target) < std::abs(best - target)) best = n, e = ee, m = mm;
     }
   }
   const long first = bin_of(lo, m, e), last = bin_of(hi, m, e);

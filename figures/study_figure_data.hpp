@@ -23,7 +23,7 @@
 ///  - a column that takes one value only is not drawn.
 /// Histograms have equal-width bins [a, b) with edges on whole multiples of
 /// a 1, 2 or 5 × 10^k width: the width whose number of bins is closest to
-/// clamp(ceil(sqrt(n)), 5, 30) for n values (the wider on a tie).
+/// clamp(ceil(sqrt(n)), 5, 30) for n values (the narrower on a tie).
 
 #include <cstdint>
 #include <filesystem>

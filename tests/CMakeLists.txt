@@ -54,8 +54,9 @@ gtest_discover_tests(uavform_cli_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEO
 add_subdirectory(render)
 add_subdirectory(fuzz)
 
-add_executable(uavform_figures_tests figures/figures_test.cpp figures/report_test.cpp)
-target_link_libraries(uavform_figures_tests PRIVATE uavform_figures uavform_sim uavform_render GTest::gtest_main nlohmann_json::nlohmann_json)
+add_executable(uavform_figures_tests figures/figures_test.cpp figures/report_test.cpp figures/study_figures_test.cpp)
+target_link_libraries(uavform_figures_tests PRIVATE uavform_figures uavform_study uavform_sim uavform_render GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
 target_compile_definitions(uavform_figures_tests PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(uavform_figures_tests PROPERTIES LABELS "figures" DISCOVERY_TIMEOUT 60)
 
