@@ -269,7 +269,8 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
   const long grid_n = st.value("grid_points", 1L);
   const std::string base = s.base_source == s.base + " (built-in)" ? "the built-in scene `" + s.base + "`" : "`" + s.base_source + "`";
   const std::string overview = "Base scene: " + base + "; " + std::to_string(s.variants) + " variants (" +
-                               std::to_string(grid_n) + " grid points × " + std::to_string(s.samples) + " samples), seed " +
+                               std::to_string(grid_n) + (grid_n == 1 ? " grid point × " : " grid points × ") + std::to_string(s.samples) +
+                               (s.samples == 1 ? " sample), seed " : " samples), seed ") +
                                std::to_string(s.seed) + ".";
   std::vector<std::string> reproduce;
   if (!s.source.empty()) reproduce.push_back(detail::ShellCommand({"uavform", "study", s.source, "--out", s.dir.string()}));

@@ -709,6 +709,19 @@ TEST_F(RealStudy, ReportNumbersAreStudyJsonsAndAgreeWithARecomputation) {
   }
 }
 
+// Regression: a study without a grid said "1 grid points".
+TEST(StudyReport, OneGridPointIsSingular) {
+  const fs::path d = RandomStudy();
+  WriteStudyReport(LoadStudyFolderData(d), {});
+  const std::string md = Slurp(d / "report.md");
+  EXPECT_NE(md.find("; 120 variants (1 grid point × 120 samples), seed 9."), std::string::npos) << md.substr(0, 400);
+  const fs::path g = GridStudy();
+  WriteStudyReport(LoadStudyFolderData(g), {});
+  EXPECT_NE(Slurp(g / "report.md").find("; 48 variants (6 grid points × 8 samples), seed 9."), std::string::npos);
+  fs::remove_all(d);
+  fs::remove_all(g);
+}
+
 TEST(StudyFigures, AFolderThatIsNotMergedSaysSo) {
   const fs::path d = Fresh("unmerged");
   try {
