@@ -9,3 +9,6 @@ target_compile_definitions(uavform_render_bench PRIVATE UAVFORM_SOURCE_DIR="${PR
 
 add_executable(uavform_run_bench run_bench.cpp)
 target_link_libraries(uavform_run_bench PRIVATE uavform_run benchmark::benchmark)
+
+add_executable(uavform_study_bench study_bench.cpp)
+target_link_libraries(uavform_study_bench PRIVATE uavform_study benchmark::benchmark)
