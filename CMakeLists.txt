@@ -49,7 +49,7 @@ target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
 # the streaming writer and the validating reader, below sim/, render/ and figures/ ---
-add_library(uavform_run STATIC run/line_reader.cpp run/results_table.cpp run/run_data.cpp run/run_writer.cpp)
+add_library(uavform_run STATIC run/line_reader.cpp run/results_table.cpp run/run_data.cpp run/run_writer.cpp run/statistics.cpp)
 target_include_directories(uavform_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_run PUBLIC Eigen3::Eigen PRIVATE uavform_io nlohmann_json::nlohmann_json)
 
@@ -133,9 +133,12 @@ add_library(uavform_figures STATIC
   figures/figure_plot.cpp
   figures/figures_job.cpp
   figures/report.cpp
+  figures/study_figure_data.cpp
+  figures/study_report.cpp
 )
 target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgConfig::PLPLOT nlohmann_json::nlohmann_json)
+target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgConfig::PLPLOT
+                      nlohmann_json::nlohmann_json)
 
 # --- slurm/: Slurm batch scripts and their submission with sbatch ---
 add_library(uavform_slurm STATIC slurm/batch_script.cpp)
