@@ -194,6 +194,7 @@ struct FrameRenderer::Impl {
   double grid_step_x = 1, grid_step_y = 1, grid_step_z = 1;
   float tube_radius = 0.1f;
   double formation_radius = 10.0;  // largest slot offset, m
+  std::vector<OverlayItem> overlay_items;  // the last frame's overlay
 
   Impl(const RunData& r, const MeshData& mesh, View v, const RenderOptions& o)
       : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples) {
@@ -602,9 +603,12 @@ struct FrameRenderer::Impl {
     // Required text first, each box reserved; then the tick labels, each left
     // out where it would leave the image or touch a reserved box.
     LabelLayout layout(W, H, 0.3f * lh);
+    overlay_items.clear();
+    OverlayKind kind = OverlayKind::kTitle;
     auto put = [&](TextRenderer& r, const std::string& s, float x, float y, const Vector4f& c, float align) {
       r.Add(s, x, y, c, align);
       layout.Reserve(TextRect(r.atlas(), s, x, y, align));
+      overlay_items.push_back({kind, s, layout.placed().back()});
     };
 
     // Title, time and w.
@@ -613,12 +617,15 @@ struct FrameRenderer::Impl {
     std::snprintf(buf, sizeof buf, "t = %6.2f s", t);
     const bool roomy = atlas_large.Measure(title) + atlas_large.Measure(buf) + 4 * m < W;
     put(roomy ? tl : ts, title, m, m + atlas_large.ascender, ink, 0.0f);
+    kind = OverlayKind::kTime;
     put(tl, buf, W - m, m + atlas_large.ascender, ink, 1.0f);
     if (!run.w_t_s.empty()) {
+      kind = OverlayKind::kW;
       const Vector3d w = WAt(run, t);
       std::snprintf(buf, sizeof buf, "w = [%.2f, %.2f, %.2f] m\xC2\xB2", w.x(), w.y(), w.z());
       put(ts, buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 4, ink, 1.0f);
       if (run.t_converged_s && t >= *run.t_converged_s) {
+        kind = OverlayKind::kConverged;
         std::snprintf(buf, sizeof buf, "converged (max w <= %g m\xC2\xB2) at t = %.2f s", run.converged_w_m2, *run.t_converged_s);
         put(ts, buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 6 + lh, faint, 1.0f);
       }
@@ -636,6 +643,7 @@ struct FrameRenderer::Impl {
     }
     std::snprintf(buf, sizeof buf, "aircraft drawn \xC3\x97%g", scale_mesh);
     note += buf;
+    kind = OverlayKind::kNote;
     put(ts, note, W - m, H - m, faint, 1.0f);
 
     // Pixel-space quads (the note's backing, the legend's swatches), drawn
@@ -663,11 +671,14 @@ struct FrameRenderer::Impl {
       const float y0 = y + 0.15f * lh, y1 = y0 + box;
       quad(sx, y0, sx + box, y1, c);
       layout.Reserve({sx, y0, sx + box, y1});
+      overlay_items.push_back({OverlayKind::kSwatch, "", layout.placed().back()});
+      kind = OverlayKind::kLegend;
       std::snprintf(buf, sizeof buf, "%s  %s", u.id.c_str(), u.leader ? "leader" : ("slot " + std::to_string(u.slot)).c_str());
       put(ts, buf, sx + box + 8, y + atlas_small.ascender, ink, 0.0f);
       y += lh * 1.05f;
     }
     if (run.uavs.size() > 24) {
+      kind = OverlayKind::kLegend;
       std::snprintf(buf, sizeof buf, "... %zu UAVs in all", run.uavs.size());
       put(ts, buf, sx, y + atlas_small.ascender, faint, 0.0f);
     }
@@ -692,6 +703,7 @@ struct FrameRenderer::Impl {
       Vector3f d = Display(q);
       if (a != 2) d.z() = floor_z;
       if (Project(cam.view_proj, d, W, H, px)) {
+        kind = OverlayKind::kAxisName;
         put(ts, names[a], px.x() + (a == 1 ? -3.2f * lh : (a == 2 ? -8.0f : 0.0f)), px.y() + (a == 2 ? -0.6f * lh : 2.3f * lh),
             ink, a == 0 ? 0.5f : 1.0f);
       }
@@ -709,6 +721,7 @@ struct FrameRenderer::Impl {
         const float align = a == 0 ? 0.5f : 1.0f;
         if (layout.TryPlace(TextRect(ts.atlas(), label, px.x() + dx, px.y() + dy, align))) {
           ts.Add(label, px.x() + dx, px.y() + dy, faint, align);
+          overlay_items.push_back({OverlayKind::kTick, label, layout.placed().back()});
         }
       }
     }
@@ -736,6 +749,8 @@ FrameRenderer::~FrameRenderer() = default;
 
 double FrameRenderer::mesh_scale() const { return impl_->scale_mesh; }
 double FrameRenderer::stretch() const { return impl_->k_stretch; }
+int FrameRenderer::msaa_samples() const { return impl_->fbo.samples(); }
+const std::vector<OverlayItem>& FrameRenderer::overlay_items() const { return impl_->overlay_items; }
 
 void FrameRenderer::Render(double t, RgbImage& img) {
   const auto t0 = Clock::now();

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "render/label_layout.hpp"
 #include "render/mesh.hpp"
 #include "render/png_io.hpp"
 #include "run/run_data.hpp"
@@ -51,6 +52,16 @@ struct RenderOptions {
   bool overlay = true;               ///< legend, time, w, axes labels
 };
 
+/// One element of the overlay as drawn by the last Render(): a text or a
+/// legend swatch and the pixel box it covers (y down). For checks of the
+/// layout; the renderer itself does not read it back.
+enum class OverlayKind { kTitle, kTime, kW, kConverged, kLegend, kSwatch, kNote, kAxisName, kTick };
+struct OverlayItem {
+  OverlayKind kind;
+  std::string text;  ///< empty for a swatch
+  PixelRect box;
+};
+
 /// Time spent per stage, accumulated over Render() calls (seconds).
 struct RenderTimings {
   double draw_s = 0, readback_s = 0;
@@ -70,6 +81,10 @@ class FrameRenderer {
   const RenderTimings& timings() const { return timings_; }
   double mesh_scale() const;
   double stretch() const;
+  /// Samples per pixel of the framebuffer as allocated by the driver.
+  int msaa_samples() const;
+  /// The overlay of the last Render() (empty before the first, or without overlay).
+  const std::vector<OverlayItem>& overlay_items() const;
 
  private:
   struct Impl;

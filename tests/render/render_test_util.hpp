@@ -1,12 +1,14 @@
 #pragma once
 // Helpers for renderer tests: hand-made run folders and snapshot comparison.
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,10 +36,18 @@ struct HandUav {
   double gamma, psi, alpha, sigma;
 };
 
+/// What else a hand-made run folder holds.
+struct HandRunExtras {
+  Eigen::Vector3d frame_velocity_mps{30, 0, 0};  ///< summary.json's relative_frame velocity
+  std::string scene = "snapshot";
+  std::optional<double> t_converged_s;           ///< summary.json's t_converged_s
+  bool w_csv = false;  ///< w.csv with w = [300, 200, 100] (1 - t/2 s)^2 m^2
+};
+
 /// Writes trajectory.csv (2 s at 10 Hz, straight lines) and a summary.json
 /// with the slots into dir.
 inline void WriteHandRun(const fs::path& dir, const std::vector<HandUav>& uavs,
-                         const std::vector<Eigen::Vector3d>& slots = {}) {
+                         const std::vector<Eigen::Vector3d>& slots = {}, const HandRunExtras& extras = {}) {
   std::ofstream f(dir / "trajectory.csv");
   f << "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
        "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps\n";
@@ -53,13 +63,41 @@ inline void WriteHandRun(const fs::path& dir, const std::vector<HandUav>& uavs,
   {
     // Always written, so that the title ("snapshot") does not depend on the folder name.
     std::ofstream s(dir / "summary.json");
-    s << "{\"scene\": \"snapshot\", \"slots_m\": [";
+    s << "{\"scene\": \"" << extras.scene << "\", \"slots_m\": [";
     for (size_t i = 0; i < slots.size(); ++i) {
       s << (i ? "," : "") << "[" << slots[i].x() << "," << slots[i].y() << "," << slots[i].z() << "]";
     }
-    s << "], \"relative_frame\": {\"origin_m\": [0, 0, 0], \"velocity_mps\": [30, 0, 0]}, "
-         "\"airframe\": {\"length_m\": 3.048, \"semi_span_m\": 1.829}, \"converged_w_m2\": 1.0, \"t_converged_s\": null}\n";
+    const Eigen::Vector3d& v = extras.frame_velocity_mps;
+    s << "], \"relative_frame\": {\"origin_m\": [0, 0, 0], \"velocity_mps\": [" << v.x() << ", " << v.y() << ", " << v.z()
+      << "]}, \"airframe\": {\"length_m\": 3.048, \"semi_span_m\": 1.829}, \"converged_w_m2\": 1.0, \"t_converged_s\": ";
+    if (extras.t_converged_s) {
+      s << *extras.t_converged_s;
+    } else {
+      s << "null";
+    }
+    s << "}\n";
   }
+  if (extras.w_csv) {
+    std::ofstream w(dir / "w.csv");
+    w << "t_s,wx_m2,wy_m2,wz_m2\n";
+    for (int k = 0; k <= 20; ++k) {
+      const double t = 0.1 * k, d = (1 - t / 2) * (1 - t / 2);
+      w << t << "," << 300 * d << "," << 200 * d << "," << 100 * d << "\n";
+    }
+  }
+}
+
+/// The same UAVs turned by angle_rad about the vertical through the origin:
+/// positions, velocities and headings (for checks that a view does not
+/// depend on the direction of flight).
+inline std::vector<HandUav> Turned(std::vector<HandUav> uavs, double angle_rad) {
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(angle_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (auto& u : uavs) {
+    u.p0 = R * u.p0;
+    u.v = R * u.v;
+    u.psi += angle_rad;
+  }
+  return uavs;
 }
 
 /// Compares img with tests/render/golden/<name>.png. With
