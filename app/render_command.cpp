@@ -78,7 +78,7 @@ void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help) {
   c->add_option("--mesh-forward", a.mesh_forward, "the mesh file's nose axis: +x -x +y -y +z -z")->capture_default_str();
   c->add_option("--mesh-up", a.mesh_up, "the mesh file's up axis, at right angles to --mesh-forward")->capture_default_str();
   c->add_option("--camera", a.camera, "auto, chase, top or side")->check(CLI::IsMember({"auto", "chase", "top", "side"}))->capture_default_str();
-  c->add_option("--msaa", a.msaa, "multisample count (clamped to GL_MAX_SAMPLES, 4 on llvmpipe)")->check(CLI::Range(1, 16))->capture_default_str();
+  c->add_option("--msaa", a.msaa, "samples per pixel; 1 = no anti-aliasing (clamped to GL_MAX_SAMPLES, 4 on llvmpipe; the count used is printed)")->check(CLI::Range(1, 16))->capture_default_str();
   c->add_option("--trail", a.trail_s, "trail length in seconds; 0 = the whole flight so far")->check(kFiniteNonNegative)->capture_default_str();
   c->add_option("--background", a.background, "background colour #rrggbb")->capture_default_str();
   c->add_option("--mesh-scale", a.mesh_scale, "aircraft visibility scale; 0 = automatic (shown on the image)")->check(kFiniteNonNegative)->capture_default_str();
@@ -201,7 +201,8 @@ int Render(const render::RenderJob& job) {
   std::printf("  render       %d frames in %.1f s (%.1f frames/s): draw %.1f s, readback %.1f s, PNG %.1f s on %d threads\n",
               rep.frames, rep.wall_s, rep.wall_s > 0 ? rep.frames / rep.wall_s : 0.0, rep.draw_s, rep.readback_s,
               rep.encode_s, job.encoder_threads);
-  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(job.backend));
+  std::printf("               %s via %s; %d sample%s per pixel (--msaa %d)\n", rep.gl_description.c_str(),
+              render::ToString(job.backend), rep.msaa_samples, rep.msaa_samples == 1 ? "" : "s", job.options.msaa_samples);
   if (job.resume) std::printf("  resume       %d frames were there already and readable\n", rep.kept);
   std::printf("  frames       %s/frames/<view>/frame_NNNNNN.png\n", job.out_dir.string().c_str());
   for (const auto& p : rep.stills) std::printf("  still        %s\n", p.string().c_str());

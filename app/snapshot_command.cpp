@@ -354,7 +354,8 @@ int Snapshot(const SnapshotArgs& a) {
   for (double t : times) at += (at.empty() ? "" : ", ") + render::FormatSnapshotTime(t);
   std::printf("  snapshot     %d images at t = %s s, %s, in %.2f s: %s/<view>/t_<time>.png\n", rep.frames, at.c_str(),
               now.size.c_str(), rep.wall_s, fresh.string().c_str());
-  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(job.backend));
+  std::printf("               %s via %s; %d sample%s per pixel (--msaa %d)\n", rep.gl_description.c_str(),
+              render::ToString(job.backend), rep.msaa_samples, rep.msaa_samples == 1 ? "" : "s", job.options.msaa_samples);
   return Combine(code, a.update ? Update(a, base, now, fresh, images) : Check(a, base, now, fresh, images));
 }
 

@@ -140,18 +140,26 @@ Framebuffer::Framebuffer(int width, int height, int samples) : width_(width), he
   const GlApi& gl = Gl();
   GLint max_samples = 1;
   gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
-  samples_ = std::clamp(samples, 1, static_cast<int>(max_samples));
+  // One sample means a plain renderbuffer: asked for 1 sample, Mesa rounds
+  // up to the smallest multisample count it supports (4 on llvmpipe), which
+  // is still anti-aliased. Counts it lacks are rounded up likewise (2 -> 4).
+  const int asked = std::clamp(samples, 1, static_cast<int>(max_samples));
+  const int storage_samples = asked > 1 ? asked : 0;
   gl.GenRenderbuffers(1, &msaa_color_);
   gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_color_);
-  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width, height);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, storage_samples, GL_RGBA8, width, height);
   gl.GenRenderbuffers(1, &msaa_depth_);
   gl.BindRenderbuffer(GL_RENDERBUFFER, msaa_depth_);
-  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width, height);
+  gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, storage_samples, GL_DEPTH_COMPONENT24, width, height);
   gl.GenFramebuffers(1, &msaa_fbo_);
   gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
   gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color_);
   gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, msaa_depth_);
   const GLenum s1 = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+  // What the driver allocated (GL_SAMPLES of the bound framebuffer: 0 when single-sample).
+  GLint allocated = 0;
+  gl.GetIntegerv(GL_SAMPLES, &allocated);
+  samples_ = std::max(1, static_cast<int>(allocated));
   gl.GenRenderbuffers(1, &resolve_color_);
   gl.BindRenderbuffer(GL_RENDERBUFFER, resolve_color_);
   gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, width, height);

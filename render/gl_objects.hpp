@@ -59,11 +59,13 @@ class Texture2D {
   GLuint id_ = 0;
 };
 
-/// Multisampled colour + depth renderbuffers, resolved by a blit into a
-/// single-sample framebuffer and read back as top-down RGB rows.
+/// Multisampled colour + depth renderbuffers (single-sample ones for 1
+/// sample), resolved by a blit into a single-sample framebuffer and read back
+/// as top-down RGB rows.
 class Framebuffer {
  public:
-  /// samples is clamped to GL_MAX_SAMPLES (4 on llvmpipe).
+  /// samples is clamped to 1..GL_MAX_SAMPLES (4 on llvmpipe); the driver may
+  /// round a count it lacks up to one it has (llvmpipe: 2 -> 4).
   Framebuffer(int width, int height, int samples);
   ~Framebuffer();
   Framebuffer(const Framebuffer&) = delete;
@@ -74,6 +76,7 @@ class Framebuffer {
   void ReadRgb(std::vector<uint8_t>& rgb) const;
   int width() const { return width_; }
   int height() const { return height_; }
+  /// Samples per pixel as allocated (1 for a single-sample framebuffer).
   int samples() const { return samples_; }
 
  private:

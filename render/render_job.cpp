@@ -322,6 +322,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
     const fs::path frames_dir = job.out_dir / "frames" / ToString(view);
     MakeWritableDir(frames_dir);
     FrameRenderer renderer(run, frame_mesh, view, job.options);
+    report.msaa_samples = renderer.msaa_samples();
     for (int k = a; k < b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
       io::ThrowIfInterrupted();
@@ -388,6 +389,7 @@ RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std:
   }
   for (View view : views) {
     FrameRenderer renderer(run, mesh, view, job.options);
+    report.msaa_samples = renderer.msaa_samples();
     for (const StillRequest& s : stills) {
       if (s.view != view) continue;
       RgbImage img;

@@ -47,6 +47,7 @@ struct RenderReport {
   double wall_s = 0;
   double draw_s = 0, readback_s = 0, encode_s = 0;  ///< encode: summed over worker threads
   std::string gl_description;
+  int msaa_samples = 0;        ///< samples per pixel the driver allocated for the frames
   std::vector<std::filesystem::path> stills, videos;
 };
 
