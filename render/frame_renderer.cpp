@@ -10,9 +10,10 @@
 #include <stdexcept>
 
 #include "render/gl_objects.hpp"
-#include "run/uav_colors.hpp"
+#include "render/overlay_colors.hpp"
 #include "render/pose.hpp"
 #include "render/text.hpp"
+#include "run/uav_colors.hpp"
 
 namespace uavform::render {
 namespace {
@@ -184,6 +185,8 @@ struct FrameRenderer::Impl {
   GlyphAtlas atlas_small, atlas_large;
   std::unique_ptr<TextRenderer> text_small, text_large;
   std::vector<Vector3f> colors;  // per UAV
+  OverlayColors palette;         // text, grid, axes and shadows for the background
+  std::vector<size_t> legend_order;  // indices into run.uavs, the leader first
   // Display mapping and framing.
   Vector3d center = Vector3d::Zero();
   double k_stretch = 1;
@@ -199,7 +202,13 @@ struct FrameRenderer::Impl {
   Impl(const RunData& r, const MeshData& mesh, View v, const RenderOptions& o)
       : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples) {
     // Colours: leader near black, followers by order of appearance.
-    colors = UavColors(run);
+    colors = UavColors(run, o.background);
+    palette = OverlayColorsOn(o.background);
+    // The legend lists the leader first, then the followers in file order.
+    legend_order.push_back(static_cast<size_t>(run.leader_index()));
+    for (size_t i = 0; i < run.uavs.size(); ++i) {
+      if (i != legend_order.front()) legend_order.push_back(i);
+    }
     // Mesh (static).
     Geometry g;
     for (size_t i = 0; i < mesh.positions.size(); ++i) g.Add(mesh.positions[i], mesh.normals[i], Vector4f(1, 1, 1, 1));
@@ -336,7 +345,8 @@ struct FrameRenderer::Impl {
 
   void BuildStaticLines(const Vector3d& lo, const Vector3d& hi) {
     Geometry g;
-    const Vector4f grid(0.80f, 0.82f, 0.86f, 1.0f), axis(0.35f, 0.36f, 0.40f, 1.0f);
+    const Vector4f grid(palette.grid.x(), palette.grid.y(), palette.grid.z(), 1.0f);
+    const Vector4f axis(palette.axis.x(), palette.axis.y(), palette.axis.z(), 1.0f);
     auto line = [&](const Vector3f& a, const Vector3f& b, const Vector4f& c) {
       g.Add(a, Vector3f::Zero(), c);
       g.Add(b, Vector3f::Zero(), c);
@@ -513,7 +523,7 @@ struct FrameRenderer::Impl {
     Matrix4f flatten = Matrix4f::Identity();
     flatten(2, 2) = 0;
     flatten(2, 3) = floor_z + 0.002f * (box_hi.z() - box_lo.z());
-    SetTint(Vector4f(0.1f, 0.1f, 0.12f, 0.22f), true);
+    SetTint(Vector4f(palette.shadow.x(), palette.shadow.y(), palette.shadow.z(), palette.shadow_alpha), true);
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       SetModel(flatten * Pose(now[i], t));
       shadow_buf.Draw(GL_TRIANGLES);
@@ -594,7 +604,8 @@ struct FrameRenderer::Impl {
     const GlApi& gl = Gl();
     gl.Disable(GL_DEPTH_TEST);
     const int W = opt.width, H = opt.height;
-    const Vector4f ink(0.12f, 0.12f, 0.14f, 1.0f), faint(0.35f, 0.36f, 0.40f, 1.0f);
+    const Vector4f ink(palette.ink.x(), palette.ink.y(), palette.ink.z(), 1.0f);
+    const Vector4f faint(palette.faint.x(), palette.faint.y(), palette.faint.z(), 1.0f);
     TextRenderer& ts = *text_small;
     TextRenderer& tl = *text_large;
     const float m = 0.02f * H;
@@ -665,7 +676,8 @@ struct FrameRenderer::Impl {
     // Legend: swatch, id, role/slot.
     float y = m + atlas_large.line_height + 10;
     const float sx = m, box = 0.8f * lh;
-    for (size_t i = 0; i < run.uavs.size() && i < 24; ++i) {
+    for (size_t row = 0; row < legend_order.size() && row < 24; ++row) {
+      const size_t i = legend_order[row];
       const auto& u = run.uavs[i];
       const Vector4f c(colors[i].x(), colors[i].y(), colors[i].z(), 1.0f);
       const float y0 = y + 0.15f * lh, y1 = y0 + box;

@@ -12,7 +12,7 @@
 #include "render/frame_renderer.hpp"
 #include "render/gl_context.hpp"
 #include "render/mesh.hpp"
-#include "render/run_data.hpp"
+#include "run/run_data.hpp"
 #include "render_test_util.hpp"
 
 namespace uavform::render {
@@ -419,7 +419,7 @@ TEST_F(FrameRendererTest, DISABLED_TopCameraIsOrthographic) {
 
 // Issue 13.9: the legend listed the first 24 UAVs of trajectory.csv, so
 // swarm_64's leader u62 was never explained. The leader comes first.
-TEST_F(FrameRendererTest, DISABLED_LegendListsTheLeaderFirst) {
+TEST_F(FrameRendererTest, LegendListsTheLeaderFirst) {
   std::vector<HandUav> u;
   for (int i = 0; i < 30; ++i) {
     u.push_back({"u" + std::to_string(i), i == 29, i == 29 ? 0 : i + 1, {-20.0 * (i % 6), 20.0 * (i / 6), 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0});
@@ -444,7 +444,7 @@ TEST_F(FrameRendererTest, DISABLED_LegendListsTheLeaderFirst) {
 // Issue 13.10: on a dark --background the dark text and the near-black
 // leader vanished. Text must keep WCAG AA contrast (4.5:1) with the
 // background and the leader's swatch 3:1.
-TEST_F(FrameRendererTest, DISABLED_DarkBackgroundKeepsOverlayAndLeaderReadable) {
+TEST_F(FrameRendererTest, DarkBackgroundKeepsOverlayAndLeaderReadable) {
   HandRunExtras extras;
   extras.w_csv = true;
   extras.t_converged_s = 1.0;
