@@ -17,12 +17,17 @@ LabelLayout::LabelLayout(int width_px, int height_px, float pad_px) : width_(wid
 
 void LabelLayout::Reserve(const PixelRect& r) { placed_.push_back(r); }
 
-bool LabelLayout::TryPlace(const PixelRect& r) {
+bool LabelLayout::Fits(const PixelRect& r) const {
   if (r.x0 < 0 || r.y0 < 0 || r.x1 > static_cast<float>(width_) || r.y1 > static_cast<float>(height_)) return false;
   for (const PixelRect& p : placed_) {
     // Each side keeps half the clearance, so two rectangles end up pad apart.
     if (r.Overlaps(p, 0.5f * pad_)) return false;
   }
+  return true;
+}
+
+bool LabelLayout::TryPlace(const PixelRect& r) {
+  if (!Fits(r)) return false;
   placed_.push_back(r);
   return true;
 }

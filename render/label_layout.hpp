@@ -1,10 +1,12 @@
 #pragma once
 /// @file label_layout.hpp
-/// Where the overlay's text goes. Required text (title, time, w, legend,
-/// scale note, axis names) is reserved first; optional labels (axis ticks)
-/// are then placed only where they stay inside the image and clear of
-/// everything already placed, so that at small sizes or with crowded axes a
-/// tick label is left out rather than drawn over another label. GL-free.
+/// Where the overlay's text goes. Every element (time, scale note, title, w,
+/// convergence line, legend rows and swatches, axis names, tick labels) is
+/// placed by the same rule, most important first: a box is taken only if it
+/// lies inside the image and keeps a clearance from every box taken before;
+/// otherwise the element tries its next place or form, and is left out when
+/// none fits. So text never overlaps other text or leaves the image, and
+/// small frames show fewer elements. GL-free.
 
 #include <string>
 #include <vector>
@@ -26,12 +28,14 @@ PixelRect TextRect(const GlyphAtlas& atlas, const std::string& s, float x, float
 
 class LabelLayout {
  public:
-  /// pad_px: the clearance kept between an optional label and anything else.
+  /// pad_px: the clearance kept between a placed box and anything else.
   LabelLayout(int width_px, int height_px, float pad_px);
   /// Records r as occupied, whatever it overlaps.
   void Reserve(const PixelRect& r);
-  /// Records r and returns true if it lies inside the image and clear of
-  /// every recorded rectangle; otherwise returns false and records nothing.
+  /// True if r lies inside the image and clear of every recorded rectangle.
+  bool Fits(const PixelRect& r) const;
+  /// Records r and returns true if it Fits; otherwise returns false and
+  /// records nothing.
   bool TryPlace(const PixelRect& r);
   const std::vector<PixelRect>& placed() const { return placed_; }
 

@@ -1,4 +1,4 @@
-// render/label_layout.hpp: optional labels never overlap reserved ones or
+// render/label_layout.hpp: placed boxes never overlap recorded ones or
 // leave the image. Rectangles are checked by hand; TextRect against the
 // atlas's own metrics.
 
@@ -26,6 +26,15 @@ TEST(LabelLayout, OptionalLabelsAvoidReservedOnesAndEachOther) {
   EXPECT_FALSE(l.TryPlace({21, 10, 30, 20}));    // 1 px from the first: closer than the 2 px pad
   EXPECT_TRUE(l.TryPlace({22, 10, 30, 20}));     // exactly the pad apart
   EXPECT_EQ(l.placed().size(), 3u);
+}
+
+TEST(LabelLayout, FitsChecksWithoutRecording) {
+  LabelLayout l(100, 50, 2.0f);
+  l.Reserve({0, 0, 50, 20});
+  EXPECT_FALSE(l.Fits({40, 10, 60, 30}));
+  EXPECT_TRUE(l.Fits({60, 10, 80, 30}));
+  EXPECT_TRUE(l.Fits({60, 10, 80, 30}));  // still free: Fits records nothing
+  EXPECT_EQ(l.placed().size(), 1u);
 }
 
 TEST(LabelLayout, OptionalLabelsStayInsideTheImage) {
