@@ -82,7 +82,7 @@ void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help) {
   c->add_option("--trail", a.trail_s, "trail length in seconds; 0 = the whole flight so far")->check(kFiniteNonNegative)->capture_default_str();
   c->add_option("--background", a.background, "background colour #rrggbb")->capture_default_str();
   c->add_option("--mesh-scale", a.mesh_scale, "aircraft visibility scale; 0 = automatic (shown on the image)")->check(kFiniteNonNegative)->capture_default_str();
-  c->add_option("--stretch", a.stretch, "inertial view y/z stretch; 0 = automatic, 1 = true aspect")->check(kFiniteNonNegative)->capture_default_str();
+  c->add_option("--stretch", a.stretch, "cross-track and vertical stretch, shown on the image; 0 = automatic (inertial view only), 1 = true aspect")->check(kFiniteNonNegative)->capture_default_str();
 }
 
 void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {

@@ -108,6 +108,72 @@ std::string FormatTick(double v, double step) {
   return buf;
 }
 
+Matrix4f Orthographic(float half_w, float half_h, float n, float f) {
+  Matrix4f m = Matrix4f::Identity();
+  m(0, 0) = 1.0f / half_w;
+  m(1, 1) = 1.0f / half_h;
+  m(2, 2) = -2.0f / (f - n);
+  m(2, 3) = -(f + n) / (f - n);
+  return m;
+}
+
+// A cruise heading within this of a multiple of 90 deg is taken as that
+// multiple, so that the axes are world axes (a run whose frame velocity is
+// not in summary.json takes the leader's first velocity, rarely exact).
+constexpr double kAxisSnapRad = 5.0 * M_PI / 180;
+
+// The horizontal frame both views are drawn in: display x along the cruise
+// heading h (the relative frame's velocity), display y to its left, z up.
+// Track coordinates: s = x cos h + y sin h, n = -x sin h + y cos h. When h is
+// a multiple of 90 deg, s and n are world x or y up to sign, and the axes are
+// named and labelled as such; otherwise they are "along-track" and
+// "cross-track" and the note gives h.
+struct CruiseFrame {
+  double heading_rad = 0, cos_h = 1, sin_h = 0;
+  bool aligned = true;
+  std::string name[2] = {"x", "y"};  // display x and y
+  double sign[2] = {1, 1};           // world value = sign * track value
+
+  Vector3d Track(const Vector3d& p) const {
+    return {p.x() * cos_h + p.y() * sin_h, -p.x() * sin_h + p.y() * cos_h, p.z()};
+  }
+};
+
+CruiseFrame MakeCruiseFrame(const RunData& run) {
+  Eigen::Vector2d v = run.relative_velocity_mps.head<2>();
+  if (v.norm() < 1e-6) {
+    // A frame at rest: the leader's way from its first to its last sample.
+    const auto& s = run.uavs[run.leader_index()].samples;
+    v = (s.back().position_m - s.front().position_m).head<2>();
+  }
+  const double h = v.norm() < 1e-6 ? 0.0 : std::atan2(v.y(), v.x());
+  const double quarter = std::round(h / (M_PI / 2));
+  CruiseFrame f;
+  if (std::abs(h - quarter * M_PI / 2) <= kAxisSnapRad) {
+    const int q = (static_cast<int>(quarter) % 4 + 4) % 4;
+    // q = 0: s = x, n = y;  1: s = y, n = -x;  2: s = -x, n = -y;  3: s = -y, n = x.
+    static const double kCos[4] = {1, 0, -1, 0}, kSin[4] = {0, 1, 0, -1};
+    static const char* kName0[4] = {"x", "y", "x", "y"};
+    static const char* kName1[4] = {"y", "x", "y", "x"};
+    static const double kSign0[4] = {1, 1, -1, -1}, kSign1[4] = {1, -1, -1, 1};
+    f.heading_rad = q * M_PI / 2;
+    f.cos_h = kCos[q];
+    f.sin_h = kSin[q];
+    f.name[0] = kName0[q];
+    f.name[1] = kName1[q];
+    f.sign[0] = kSign0[q];
+    f.sign[1] = kSign1[q];
+  } else {
+    f.heading_rad = h;
+    f.cos_h = std::cos(h);
+    f.sin_h = std::sin(h);
+    f.aligned = false;
+    f.name[0] = "along-track";
+    f.name[1] = "cross-track";
+  }
+  return f;
+}
+
 // Vertex stream with the shared layout.
 struct Geometry {
   std::vector<float> v;
@@ -172,6 +238,23 @@ CameraPreset ParseCamera(const std::string& s) {
 }
 
 struct FrameRenderer::Impl {
+  // A text of the overlay at a fixed place (baseline at y; x is the left,
+  // centre or right end for align 0, 0.5, 1).
+  struct Label {
+    OverlayKind kind;
+    std::string text;
+    float x, y, align;
+    bool large;
+    Vector4f color;
+  };
+  // Where a text that changes from frame to frame goes: right-aligned at x,
+  // baseline y. Its box was reserved at the widest the run needs.
+  struct Slot {
+    bool shown = false;
+    float x = 0, y = 0;
+    bool large = false;
+  };
+
   const RunData& run;
   View view;
   RenderOptions opt;
@@ -182,26 +265,35 @@ struct FrameRenderer::Impl {
   VertexBuffer lines{{3, 3, 4}};     // per-frame unlit lines
   VertexBuffer static_lines{{3, 3, 4}};  // grid and axes
   VertexBuffer shadow_buf{{3, 3, 4}};  // the mesh's roughly horizontal triangles
+  VertexBuffer overlay_quads{{3, 3, 4}};  // legend swatches and the note's backing, in pixels
   GlyphAtlas atlas_small, atlas_large;
   std::unique_ptr<TextRenderer> text_small, text_large;
   std::vector<Vector3f> colors;  // per UAV
   OverlayColors palette;         // text, grid, axes and shadows for the background
   std::vector<size_t> legend_order;  // indices into run.uavs, the leader first
   // Display mapping and framing.
-  Vector3d center = Vector3d::Zero();
+  CruiseFrame cruise;
+  Vector3d center = Vector3d::Zero();  // track coordinates
   double k_stretch = 1;
   double scale_mesh = 1;
   Vector3f box_lo, box_hi;  // display coordinates
-  Vector3d real_lo, real_hi;  // the same box in real metres of this view
+  Vector3d real_lo, real_hi;  // the same box in track coordinates (m)
   float floor_z = 0;
-  double grid_step_x = 1, grid_step_y = 1, grid_step_z = 1;
+  double grid_step[3] = {1, 1, 1};  // along-track, cross-track, vertical (m)
   float tube_radius = 0.1f;
   double formation_radius = 10.0;  // largest slot offset, m
+  // Overlay: laid out once; the chase camera's axes are laid out per frame.
+  float margin = 4;
+  std::vector<Label> labels;       // title, note, legend; axes for a fixed camera
+  LabelLayout layout_base{1, 1, 0};  // every box but the axes'
+  Slot time_slot, w_slot, converged_slot;
+  std::string converged_text;
+  std::vector<PixelRect> legend_swatches;
   std::vector<OverlayItem> overlay_items;  // the last frame's overlay
 
   Impl(const RunData& r, const MeshData& mesh, View v, const RenderOptions& o)
       : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples) {
-    // Colours: leader near black, followers by order of appearance.
+    // Colours: leader near black (near white on a dark background), followers by order of appearance.
     colors = UavColors(run, o.background);
     palette = OverlayColorsOn(o.background);
     // The legend lists the leader first, then the followers in file order.
@@ -224,12 +316,16 @@ struct FrameRenderer::Impl {
       for (int k = 0; k < 3; ++k) sg.Add(mesh.positions[mesh.indices[t + k]], Vector3f::UnitZ(), Vector4f(1, 1, 1, 1));
     }
     shadow_buf.Upload(sg.v);
-    const int small = std::max(10, o.height / 50), large = std::max(12, o.height / 34);
-    atlas_small = BuildGlyphAtlas(DefaultFontPath(), small);
-    atlas_large = BuildGlyphAtlas(DefaultFontPath(), large);
+    // Text follows the smaller of the height and the height of a 16:9 frame
+    // of the same width, so a portrait frame does not get landscape-sized text.
+    const int base = std::min(o.height, o.width * 9 / 16);
+    atlas_small = BuildGlyphAtlas(DefaultFontPath(), std::max(10, base / 50));
+    atlas_large = BuildGlyphAtlas(DefaultFontPath(), std::max(12, base / 34));
     text_small = std::make_unique<TextRenderer>(atlas_small);
     text_large = std::make_unique<TextRenderer>(atlas_large);
+    margin = 0.02f * static_cast<float>(base);
     Frame();
+    if (opt.overlay) LayOutOverlay();
   }
 
   // Real coordinates of a sample in this view (m): inertial, or relative to
@@ -237,16 +333,20 @@ struct FrameRenderer::Impl {
   Vector3d Real(const Vector3d& p, double t) const {
     return view == View::kInertial ? p : RelativePosition(run, p, t);
   }
-  Vector3f Display(const Vector3d& real) const {
-    const Vector3d d = real - center;
+  // Track coordinates (m) to drawing units: centred, cross-track and
+  // vertical stretched.
+  Vector3f DisplayTrack(const Vector3d& q) const {
+    const Vector3d d = q - center;
     return Vector3f(static_cast<float>(d.x()), static_cast<float>(k_stretch * d.y()), static_cast<float>(k_stretch * d.z()));
   }
+  Vector3f Display(const Vector3d& real) const { return DisplayTrack(cruise.Track(real)); }
 
   void Frame() {
+    cruise = MakeCruiseFrame(run);
     Vector3d lo(1e300, 1e300, 1e300), hi = -lo;
     for (const auto& u : run.uavs) {
       for (const auto& s : u.samples) {
-        const Vector3d p = Real(s.position_m, s.t_s);
+        const Vector3d p = cruise.Track(Real(s.position_m, s.t_s));
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
       }
@@ -255,7 +355,7 @@ struct FrameRenderer::Impl {
       // Include the final slots around the leader.
       const auto& l = run.uavs[run.leader_index()].samples.back();
       for (const auto& d : run.slots_m) {
-        const Vector3d p = Real(l.position_m, l.t_s) + d;
+        const Vector3d p = cruise.Track(Real(l.position_m, l.t_s) + d);
         lo = lo.cwiseMin(p);
         hi = hi.cwiseMax(p);
       }
@@ -266,10 +366,14 @@ struct FrameRenderer::Impl {
     center = 0.5 * (lo + hi);
     const Vector3d ext = hi - lo;
     const bool chase = opt.camera == CameraPreset::kChase;  // close up: true aspect, true size
-    if (view == View::kInertial && !chase) {
-      k_stretch = opt.stretch > 0 ? opt.stretch : std::max(1.0, std::round(0.22 * ext.x() / std::max(ext.y(), ext.z())));
+    // The automatic stretch makes the formation visible along a long flight:
+    // cross-track and vertical against along-track, whatever the heading.
+    if (opt.stretch > 0) {
+      k_stretch = opt.stretch;
+    } else if (view == View::kInertial && !chase) {
+      k_stretch = std::max(1.0, std::round(0.22 * ext.x() / std::max(ext.y(), ext.z())));
     } else {
-      k_stretch = opt.stretch > 0 ? opt.stretch : 1.0;
+      k_stretch = 1.0;
     }
     const double extent = std::max({ext.x(), k_stretch * ext.y(), k_stretch * ext.z()});
     const double fraction = view == View::kInertial ? 0.045 : 0.07;  // aircraft length / scene extent
@@ -289,12 +393,12 @@ struct FrameRenderer::Impl {
     formation_radius = 10.0;
     for (const auto& d : run.slots_m) formation_radius = std::max(formation_radius, d.norm());
     tube_radius = static_cast<float>(chase ? 0.004 * formation_radius : 0.0018 * extent);
-    box_lo = Display(lo);
-    box_hi = Display(hi);
+    box_lo = DisplayTrack(lo);
+    box_hi = DisplayTrack(hi);
     floor_z = box_lo.z() - 0.08f * static_cast<float>(extent);
-    grid_step_x = NiceStep(ext.x(), 8);
-    grid_step_y = NiceStep(ext.y(), view == View::kInertial ? 4 : 6);
-    grid_step_z = NiceStep(ext.z(), 4);
+    grid_step[0] = NiceStep(ext.x(), 8);
+    grid_step[1] = NiceStep(ext.y(), k_stretch > 1 ? 4 : 6);  // a stretched axis gets fewer lines
+    grid_step[2] = NiceStep(ext.z(), 4);
     real_lo = lo;
     real_hi = hi;
     if (opt.mesh_scale <= 0 && !chase) CapScaleBySeparationOnScreen();
@@ -332,7 +436,7 @@ struct FrameRenderer::Impl {
     }
     std::sort(nearest.begin(), nearest.end());
     const float median_nearest = nearest[nearest.size() / 2];
-    // Drawn length of a true-size aircraft along x at the formation's centre.
+    // Drawn length of a true-size aircraft along the track at the formation's centre.
     Eigen::Vector2f a, b;
     if (!Project(cam.view_proj, centroid, W, H, a) ||
         !Project(cam.view_proj, centroid + Vector3f(static_cast<float>(run.length_m), 0, 0), W, H, b)) {
@@ -343,44 +447,39 @@ struct FrameRenderer::Impl {
     scale_mesh = std::min(scale_mesh, std::max(1.0, std::floor(2.5 * median_nearest / length_px)));
   }
 
+  // Grid lines at multiples of the steps in track coordinates, which are
+  // multiples in world coordinates too when the axes are world axes.
   void BuildStaticLines(const Vector3d& lo, const Vector3d& hi) {
     Geometry g;
     const Vector4f grid(palette.grid.x(), palette.grid.y(), palette.grid.z(), 1.0f);
     const Vector4f axis(palette.axis.x(), palette.axis.y(), palette.axis.z(), 1.0f);
+    auto floor = [&](double s, double n) {
+      Vector3f p = DisplayTrack({s, n, 0});
+      p.z() = floor_z;
+      return p;
+    };
     auto line = [&](const Vector3f& a, const Vector3f& b, const Vector4f& c) {
       g.Add(a, Vector3f::Zero(), c);
       g.Add(b, Vector3f::Zero(), c);
     };
-    const double x0 = std::ceil(lo.x() / grid_step_x) * grid_step_x, y0 = std::ceil(lo.y() / grid_step_y) * grid_step_y;
-    for (double x = x0; x <= hi.x(); x += grid_step_x) {
-      Vector3f a = Display({x, lo.y(), 0}), b = Display({x, hi.y(), 0});
-      a.z() = b.z() = floor_z;
-      line(a, b, grid);
+    for (double s = std::ceil(lo.x() / grid_step[0]) * grid_step[0]; s <= hi.x(); s += grid_step[0]) {
+      line(floor(s, lo.y()), floor(s, hi.y()), grid);
     }
-    for (double y = y0; y <= hi.y(); y += grid_step_y) {
-      Vector3f a = Display({lo.x(), y, 0}), b = Display({hi.x(), y, 0});
-      a.z() = b.z() = floor_z;
-      line(a, b, grid);
+    for (double n = std::ceil(lo.y() / grid_step[1]) * grid_step[1]; n <= hi.y(); n += grid_step[1]) {
+      line(floor(lo.x(), n), floor(hi.x(), n), grid);
     }
-    // Axes: x along the front edge, y along the left edge, z up the back-left corner.
-    Vector3f o = Display({lo.x(), lo.y(), 0});
-    o.z() = floor_z;
-    Vector3f xe = Display({hi.x(), lo.y(), 0});
-    xe.z() = floor_z;
-    Vector3f ye = Display({lo.x(), hi.y(), 0});
-    ye.z() = floor_z;
-    Vector3f zb = Display({lo.x(), hi.y(), 0});
-    zb.z() = floor_z;
-    Vector3f zt = Display({lo.x(), hi.y(), hi.z()});
-    line(o, xe, axis);
-    line(o, ye, axis);
-    line(zb, zt, axis);
+    // Axes: along-track on the front edge, cross-track on the left edge,
+    // vertical up the back-left corner.
+    line(floor(lo.x(), lo.y()), floor(hi.x(), lo.y()), axis);
+    line(floor(lo.x(), lo.y()), floor(lo.x(), hi.y()), axis);
+    line(floor(lo.x(), hi.y()), DisplayTrack({lo.x(), hi.y(), hi.z()}), axis);
     static_lines.Upload(g.v);
   }
 
   struct Camera {
     Matrix4f view_proj;
     Vector3f eye;
+    Vector3f target;  // the point looked at (display)
   };
 
   // Every UAV's sample at time t, in the order of run.uavs.
@@ -391,7 +490,16 @@ struct FrameRenderer::Impl {
     return now;
   }
 
+  // Drawn heading (display frame) of a sample's velocity: the true heading
+  // against the cruise heading, through the cross-track stretch.
+  double DrawnHeading(const TrackSample& s) const {
+    const double d = s.psi_rad - cruise.heading_rad;
+    return std::atan2(k_stretch * std::sin(d), std::cos(d));
+  }
+
   // now: SamplesAt(t); the chase camera follows it, the others do not move.
+  // Top and side are orthographic, so that positions can be read off the
+  // grid; auto and chase are perspective.
   Camera MakeCamera(double t, const std::vector<TrackSample>& now) const {
     const float aspect = static_cast<float>(opt.width) / opt.height;
     const float fov = 22.0f * static_cast<float>(M_PI) / 180.0f;
@@ -399,29 +507,49 @@ struct FrameRenderer::Impl {
     Vector3f half = 0.5f * (box_hi - box_lo);
     half.z() = std::max(half.z(), 0.5f * (box_hi.z() - floor_z));
     const float radius = half.norm();
-    Vector3f dir;  // from target to eye
-    Vector3f up = Vector3f::UnitZ();
-    Vector3f target = c;
-    float dist = 0;
     switch (opt.camera) {
       case CameraPreset::kTop:
-        dir = Vector3f(0, -0.001f, 1).normalized();
-        up = Vector3f::UnitY();
-        dist = std::max(half.x() / aspect, half.y()) / std::tan(fov / 2) * 1.08f + half.z();
-        break;
-      case CameraPreset::kSide:
-        dir = Vector3f(0, -1, 0);
-        dist = std::max(half.x() / aspect, half.z()) / std::tan(fov / 2) * 1.08f + half.y();
-        break;
+      case CameraPreset::kSide: {
+        // Looking down with the track to the right, or from the right of the
+        // track (display -y) with z up. The box's footprint fills the frame
+        // but for bands kept for the text: the title, time and w rows above,
+        // the tick labels, axis name and note below, the cross axis' ticks
+        // and name on the left (LayOutOverlay places them there).
+        const bool top = opt.camera == CameraPreset::kTop;
+        const Vector3f target = top ? c : Vector3f(c.x(), c.y(), 0.5f * (floor_z + box_hi.z()));
+        const Vector3f dir = top ? Vector3f(0, 0, 1) : Vector3f(0, -1, 0);  // from target to eye
+        const Vector3f up = top ? Vector3f(0, 1, 0) : Vector3f(0, 0, 1);
+        const float W = static_cast<float>(opt.width), H = static_cast<float>(opt.height);
+        float x0 = 0, x1 = W, y0 = 0, y1 = H;
+        if (opt.overlay) {
+          const float ls = LineHeight(false), ll = LineHeight(true);
+          y0 = margin + ll + 2 * ls;
+          y1 = H - margin - 2.6f * ls;
+          x0 = margin + 6 * ls;
+          x1 = W - margin;
+          if (x1 - x0 < 0.5f * W || y1 - y0 < 0.5f * H) x0 = 0, x1 = W, y0 = 0, y1 = H;  // too small for bands
+        }
+        const float fx = half.x(), fy = top ? half.y() : half.z();
+        const float px_per_unit = std::min((x1 - x0) / (2.08f * fx), (y1 - y0) / (2.08f * fy));
+        const float dist = 2 * radius + 1;
+        const float n = 0.01f * dist, f = dist + 3 * radius;
+        Matrix4f proj = Orthographic(1, 1, n, f);
+        proj(0, 0) = 2 * px_per_unit / W;
+        proj(0, 3) = (x0 + x1) / W - 1;
+        proj(1, 1) = 2 * px_per_unit / H;
+        proj(1, 3) = 1 - (y0 + y1) / H;
+        const Vector3f eye = target + dist * dir;
+        return {proj * LookAt(eye, target, up), eye, target};
+      }
       case CameraPreset::kChase: {
         const TrackSample& s = now[run.leader_index()];
-        const Vector3f fwd = view == View::kInertial
-                                 ? Vector3f(static_cast<float>(std::cos(s.psi_rad)), static_cast<float>(std::sin(s.psi_rad)), 0)
-                                 : Vector3f(1, 0, 0);
-        // Behind, above and to the right of the formation, far enough back
-        // that every UAV at time t fits in the view: span is at least twice
-        // the largest slot offset, and more while the UAVs are spread wider
-        // than the target shape (early in a reconfiguration).
+        const double h = DrawnHeading(s);
+        const Vector3f fwd(static_cast<float>(std::cos(h)), static_cast<float>(std::sin(h)), 0);
+        // Behind, above and to the right of the formation, along the leader's
+        // heading, far enough back that every UAV at time t fits in the
+        // view: span is at least twice the largest slot offset, and more
+        // while the UAVs are spread wider than the target shape (early in a
+        // reconfiguration).
         std::vector<Vector3f> at;
         Vector3f centre = Vector3f::Zero();
         for (const TrackSample& su : now) {
@@ -438,19 +566,19 @@ struct FrameRenderer::Impl {
         const float fit = 1.2f * spread / std::tan(fov * 1.1f) / 1.05f;
         const float span = std::max(static_cast<float>(2.0 * formation_radius * std::max(1.0, scale_mesh)), fit);
         const Vector3f p = centre;  // the leader alone when it flies alone
-        target = p + 0.1f * span * fwd;
+        const Vector3f target = p + 0.1f * span * fwd;
         const Vector3f right(fwd.y(), -fwd.x(), 0);
         const Vector3f eye = p - 0.85f * span * fwd + 0.32f * span * Vector3f::UnitZ() + 0.3f * span * right;
         const Matrix4f proj = Perspective(fov * 2.2f, aspect, 0.01f * span, 40.0f * span + 4 * radius);
-        return {proj * LookAt(eye, target, up), eye};
+        return {proj * LookAt(eye, target, Vector3f::UnitZ()), eye, target};
       }
       case CameraPreset::kAuto:
       default: {
         const float az = -62.0f * static_cast<float>(M_PI) / 180, el = 32.0f * static_cast<float>(M_PI) / 180;
-        dir = Vector3f(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        const Vector3f dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
         // Fit the box's corners in both directions of the frustum.
         const Vector3f fwd = -dir;
-        const Vector3f right = fwd.cross(up).normalized(), cam_up = right.cross(fwd);
+        const Vector3f right = fwd.cross(Vector3f::UnitZ()).normalized(), cam_up = right.cross(fwd);
         float need = 0;
         for (int i = 0; i < 8; ++i) {
           const Vector3f corner((i & 1) ? box_hi.x() : box_lo.x(), (i & 2) ? box_hi.y() : box_lo.y(),
@@ -460,13 +588,12 @@ struct FrameRenderer::Impl {
           need = std::max(need, std::abs(d.dot(right)) / (std::tan(fov / 2) * aspect) - depth);
           need = std::max(need, std::abs(d.dot(cam_up)) / std::tan(fov / 2) - depth);
         }
-        dist = need * 1.06f;
-        break;
+        const float dist = need * 1.06f;
+        const Vector3f eye = c + dist * dir;
+        const Matrix4f proj = Perspective(fov, aspect, std::max(0.01f * dist, dist - 3 * radius), dist + 3 * radius);
+        return {proj * LookAt(eye, c, Vector3f::UnitZ()), eye, c};
       }
     }
-    const Vector3f eye = target + dist * dir;
-    const Matrix4f proj = Perspective(fov, aspect, std::max(0.01f * dist, dist - 3 * radius), dist + 3 * radius);
-    return {proj * LookAt(eye, target, up), eye};
   }
 
   static bool Project(const Matrix4f& vp, const Vector3f& p, int w, int h, Eigen::Vector2f& px) {
@@ -476,9 +603,12 @@ struct FrameRenderer::Impl {
     return px.x() > -50 && px.x() < w + 50 && px.y() > -50 && px.y() < h + 50;
   }
 
+  // The mesh at a sample: posed along its drawn path (pose.hpp,
+  // DrawnAttitude), so that in a stretched view the aircraft points where
+  // its trail goes.
   Matrix4f Pose(const TrackSample& s, double t) const {
     const Vector3f p = Display(Real(s.position_m, t));
-    const Eigen::Matrix3f R = AttitudeMatrix(s.psi_rad, s.gamma_rad + s.alpha_rad, s.sigma_rad);
+    const Eigen::Matrix3f R = DrawnAttitude(s.psi_rad, s.gamma_rad, s.alpha_rad, s.sigma_rad, cruise.heading_rad, k_stretch);
     Matrix4f m = Matrix4f::Identity();
     m.block<3, 3>(0, 0) = R * static_cast<float>(scale_mesh);
     m.block<3, 1>(0, 3) = p;
@@ -495,7 +625,6 @@ struct FrameRenderer::Impl {
     Gl().Uniform4fv(program.Uniform("tint"), 1, c.data());
     Gl().Uniform1i(program.Uniform("unlit"), unlit ? 1 : 0);
   }
-
   void Draw(double t) {
     const GlApi& gl = Gl();
     fbo.Bind();
@@ -600,142 +729,391 @@ struct FrameRenderer::Impl {
     if (opt.overlay) DrawOverlay(cam, t);
   }
 
+  // ---- Overlay ----------------------------------------------------------
+  // Every element is placed with the same rules (label_layout.hpp): inside
+  // the image and clear of everything placed before it, trying its
+  // candidate places and forms in order and left out when none fits. In
+  // order of importance: the time, the scale note, the title, w and the
+  // convergence line, the legend, the axis names, the tick labels. Texts
+  // that change with time get a box as wide as the run needs, so nothing
+  // moves between frames.
+
+  float LineHeight(bool large) const { return static_cast<float>((large ? atlas_large : atlas_small).line_height); }
+  const GlyphAtlas& Atlas(bool large) const { return large ? atlas_large : atlas_small; }
+  Vector4f Ink() const { return {palette.ink.x(), palette.ink.y(), palette.ink.z(), 1.0f}; }
+  Vector4f Faint() const { return {palette.faint.x(), palette.faint.y(), palette.faint.z(), 1.0f}; }
+  float Pad() const { return 0.3f * LineHeight(false); }
+
+  static std::string TimeText(double t) {
+    char buf[48];
+    std::snprintf(buf, sizeof buf, "t = %6.2f s", t);
+    return buf;
+  }
+  static std::string WText(const Vector3d& w) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "w = [%.2f, %.2f, %.2f] m\xC2\xB2", w.x(), w.y(), w.z());
+    return buf;
+  }
+
+  // Places the first candidate that fits; returns its index or -1.
+  // Each candidate is (text, x, baseline y, align, large).
+  struct Candidate {
+    std::string text;
+    float x, y, align;
+    bool large;
+  };
+  int PlaceFirst(LabelLayout& layout, const std::vector<Candidate>& cands, PixelRect* box = nullptr) const {
+    for (size_t i = 0; i < cands.size(); ++i) {
+      const Candidate& c = cands[i];
+      const PixelRect r = TextRect(Atlas(c.large), c.text, c.x, c.y, c.align);
+      if (layout.TryPlace(r)) {
+        if (box) *box = r;
+        return static_cast<int>(i);
+      }
+    }
+    return -1;
+  }
+
+  void LayOutOverlay() {
+    const int W = opt.width, H = opt.height;
+    const float m = margin, lh = LineHeight(false);
+    LabelLayout layout(W, H, Pad());
+    Geometry quads;
+    auto quad = [&](const PixelRect& r, const Vector4f& c) {
+      for (const auto& p : {Vector3f(r.x0, r.y0, 0), Vector3f(r.x1, r.y0, 0), Vector3f(r.x1, r.y1, 0), Vector3f(r.x0, r.y0, 0),
+                            Vector3f(r.x1, r.y1, 0), Vector3f(r.x0, r.y1, 0)}) {
+        quads.Add(p, Vector3f::Zero(), c);
+      }
+    };
+
+    // Time, top right: its box as wide as the run's widest time.
+    {
+      const std::string widest = TimeText(std::abs(run.t_end_s) >= std::abs(run.t_begin_s) ? run.t_end_s : run.t_begin_s);
+      PixelRect r;
+      const int k = PlaceFirst(layout, {{widest, W - m, m + atlas_large.ascender, 1.0f, true},
+                                        {widest, W - m, m + atlas_small.ascender, 1.0f, false}}, &r);
+      if (k >= 0) time_slot = {true, W - m, k == 0 ? m + atlas_large.ascender : m + atlas_small.ascender, k == 0};
+    }
+
+    // Scale note, bottom right, on a backing in the background colour (axes
+    // and grid lines pass there): one line, or one line per part, long or
+    // short forms; the frame's velocity is dropped last.
+    {
+      char buf[160];
+      std::vector<std::pair<std::string, std::string>> parts;  // long, short
+      if (view == View::kRelative) {
+        const Vector3d& v = run.relative_velocity_mps;
+        std::snprintf(buf, sizeof buf, "[%.2f, %.2f, %.2f] m/s", v.x(), v.y(), v.z());
+        parts.emplace_back(std::string("frame moves at ") + buf, std::string("frame at ") + buf);
+      }
+      if (!cruise.aligned) {
+        std::snprintf(buf, sizeof buf, "%.0f\xC2\xB0", cruise.heading_rad * 180 / M_PI);
+        parts.emplace_back(std::string("along-track: heading ") + buf, std::string("heading ") + buf);
+      }
+      if (k_stretch != 1.0) {
+        std::snprintf(buf, sizeof buf, "%s and z stretched \xC3\x97%g", cruise.name[1].c_str(), k_stretch);
+        std::string l = buf;
+        std::snprintf(buf, sizeof buf, "%s, z \xC3\x97%g", cruise.name[1].c_str(), k_stretch);
+        parts.emplace_back(l, buf);
+      }
+      std::snprintf(buf, sizeof buf, "\xC3\x97%g", scale_mesh);
+      parts.emplace_back(std::string("aircraft drawn ") + buf, std::string("aircraft ") + buf);
+      auto join = [&](bool shrt, size_t from) {
+        std::string s;
+        for (size_t i = from; i < parts.size(); ++i) s += (s.empty() ? "" : ";  ") + (shrt ? parts[i].second : parts[i].first);
+        return std::vector<std::string>{s};
+      };
+      auto stack = [&](bool shrt, size_t from) {
+        std::vector<std::string> v;
+        for (size_t i = from; i < parts.size(); ++i) v.push_back(shrt ? parts[i].second : parts[i].first);
+        return v;
+      };
+      const size_t essential = view == View::kRelative ? 1 : 0;  // the frame's velocity can go
+      const std::vector<std::vector<std::string>> forms{join(false, 0), join(true, 0), stack(false, 0), stack(true, 0),
+                                                        stack(true, essential)};
+      const float pitch = 1.05f * lh;
+      // The bottom line's baseline: the margin above the edge, or less where
+      // the margin is too thin for the descenders and the backing.
+      const float bottom = std::min(H - m, H - 3 - (lh - atlas_small.ascender));
+      for (const auto& lines : forms) {
+        // The lines are one block (checked against the rest, not each other).
+        std::vector<PixelRect> backs;
+        bool ok = true;
+        for (size_t i = 0; i < lines.size() && ok; ++i) {
+          // Bottom line first, upward.
+          const std::string& s = lines[lines.size() - 1 - i];
+          const float y = bottom - static_cast<float>(i) * pitch;
+          const PixelRect r = TextRect(atlas_small, s, W - m, y, 1.0f);
+          const PixelRect back{std::max(0.0f, r.x0 - 4), std::max(0.0f, r.y0 - 2), std::min<float>(W, r.x1 + 4),
+                               std::min<float>(H, r.y1 + 2)};
+          ok = layout.Fits(r) && layout.Fits(back);
+          backs.push_back(back);
+        }
+        if (!ok) continue;
+        for (const PixelRect& b : backs) layout.Reserve(b);
+        for (size_t i = 0; i < lines.size(); ++i) {
+          const float y = bottom - static_cast<float>(i) * pitch;
+          labels.push_back({OverlayKind::kNote, lines[lines.size() - 1 - i], W - m, y, 1.0f, false, Faint()});
+          quad(backs[i], Vector4f(opt.background.x(), opt.background.y(), opt.background.z(), 0.85f));
+        }
+        break;
+      }
+    }
+
+    // Title, top left: large, small, or the scene's name alone.
+    PixelRect title_box{m, m, m, m};
+    {
+      const std::string frame = view == View::kInertial ? "inertial frame" : "relative-motion frame";
+      const std::string full = run.scene + "  \xC2\xB7  " + frame;
+      const float yl = m + atlas_large.ascender;
+      const std::vector<Candidate> c{{full, m, yl, 0.0f, true}, {full, m, yl, 0.0f, false}, {run.scene, m, yl, 0.0f, false}};
+      const int k = PlaceFirst(layout, c, &title_box);
+      if (k >= 0) labels.push_back({OverlayKind::kTitle, c[k].text, m, yl, 0.0f, c[k].large, Ink()});
+    }
+
+    // w and the convergence line, right-aligned under the time; w as wide
+    // as the run's widest, the convergence line long or short.
+    float below = time_slot.shown ? time_slot.y - Atlas(time_slot.large).ascender + LineHeight(time_slot.large) : m;
+    if (!run.w_t_s.empty()) {
+      std::string widest;
+      int widest_px = -1;
+      for (const Vector3d& w : run.w_m2) {
+        std::string s = WText(w);
+        const int px = atlas_small.Measure(s);
+        if (px > widest_px) widest_px = px, widest = std::move(s);
+      }
+      const float y = below + Pad() + 1 + atlas_small.ascender;
+      if (PlaceFirst(layout, {{widest, W - m, y, 1.0f, false}}) == 0) {
+        w_slot = {true, W - m, y, false};
+        below = y - atlas_small.ascender + lh;
+      }
+      if (run.t_converged_s) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf, "converged (max w <= %g m\xC2\xB2) at t = %.2f s", run.converged_w_m2, *run.t_converged_s);
+        const std::string full = buf;
+        std::snprintf(buf, sizeof buf, "converged at t = %.2f s", *run.t_converged_s);
+        const std::string shrt = buf;
+        const float yc = below + Pad() + 1 + atlas_small.ascender;
+        const int k = PlaceFirst(layout, {{full, W - m, yc, 1.0f, false}, {shrt, W - m, yc, 1.0f, false}});
+        if (k >= 0) {
+          converged_slot = {true, W - m, yc, false};
+          converged_text = k == 0 ? full : shrt;
+        }
+      }
+    }
+
+    // Legend, top left under the title: swatch, id, role/slot, the leader
+    // first. The rows are one block at a fixed pitch; a row that would touch
+    // something else moves down; the rows that do not fit are summed up in
+    // "... N UAVs in all".
+    {
+      const float top = std::max(title_box.y1, m + LineHeight(true)) + 10;
+      const float box = 0.8f * lh, pitch = 1.05f * lh;
+      const size_t all = legend_order.size();
+      for (size_t rows = std::min<size_t>(all, 24);; --rows) {
+        const bool more = rows < all;
+        std::vector<Label> placed;
+        std::vector<PixelRect> boxes, swatches;
+        std::vector<size_t> swatch_uav;
+        float y = top;
+        bool ok = true;
+        for (size_t r = 0; r < rows + (more ? 1 : 0) && ok; ++r) {
+          const bool summary = r == rows;
+          std::string text;
+          if (summary) {
+            text = "... " + std::to_string(all) + " UAVs in all";
+          } else {
+            const auto& u = run.uavs[legend_order[r]];
+            text = u.id + "  " + (u.leader ? std::string("leader") : "slot " + std::to_string(u.slot));
+          }
+          const float tx = summary ? m : m + box + 8;
+          // Rows are checked against what the legend must clear, not
+          // against each other (the pitch keeps them apart).
+          for (;; y += 0.5f * lh) {
+            const PixelRect sw{m, y + 0.15f * lh, m + box, y + 0.15f * lh + box};
+            const PixelRect tr = TextRect(atlas_small, text, tx, y + atlas_small.ascender, 0.0f);
+            if (tr.y1 > H) {
+              ok = false;
+              break;
+            }
+            if (layout.Fits(tr) && (summary || layout.Fits(sw))) {
+              boxes.push_back(tr);
+              if (!summary) {
+                boxes.push_back(sw);
+                swatches.push_back(sw);
+                swatch_uav.push_back(legend_order[r]);
+              }
+              placed.push_back({OverlayKind::kLegend, text, tx, y + atlas_small.ascender, 0.0f, false, summary ? Faint() : Ink()});
+              break;
+            }
+          }
+          y += pitch;
+        }
+        if (ok) {
+          for (const PixelRect& b : boxes) layout.Reserve(b);
+          for (size_t i = 0; i < swatches.size(); ++i) {
+            const Vector3f& c = colors[swatch_uav[i]];
+            quad(swatches[i], Vector4f(c.x(), c.y(), c.z(), 1.0f));
+            legend_swatches.push_back(swatches[i]);
+          }
+          labels.insert(labels.end(), placed.begin(), placed.end());
+          break;
+        }
+        if (rows == 0) break;
+      }
+    }
+
+    overlay_quads.Upload(quads.v);
+    layout_base = layout;
+    if (opt.camera != CameraPreset::kChase) {
+      const Camera cam = MakeCamera(run.t_end_s, SamplesAt(run.t_end_s));
+      LabelLayout l = layout_base;
+      LayOutAxes(l, cam, labels);
+    }
+  }
+
+  // Axis names and tick labels (real metres) along the three axes: ticks
+  // just outside each axis line on the side away from the box, the name
+  // further out in a gap between two ticks near the middle (the vertical
+  // axis' above its top), or beyond the axis' end. An axis seen end-on (the
+  // vertical from the top camera) is left out.
+  void LayOutAxes(LabelLayout& layout, const Camera& cam, std::vector<Label>& out) const {
+    const int W = opt.width, H = opt.height;
+    const float lh = LineHeight(false), gap = 0.35f * lh;
+    const Vector3d& lo = real_lo;
+    const Vector3d& hi = real_hi;
+    auto floor_point = [&](double s, double n) {
+      Vector3f p = DisplayTrack({s, n, 0});
+      p.z() = floor_z;
+      return p;
+    };
+    // Point on axis a at track value v.
+    auto at = [&](int a, double v) {
+      if (a == 0) return floor_point(v, lo.y());
+      if (a == 1) return floor_point(lo.x(), v);
+      Vector3f p = DisplayTrack({lo.x(), hi.y(), v});
+      return p;
+    };
+
+    const Vector3f ends[3][2] = {{floor_point(lo.x(), lo.y()), floor_point(hi.x(), lo.y())},
+                                 {floor_point(lo.x(), lo.y()), floor_point(lo.x(), hi.y())},
+                                 {floor_point(lo.x(), hi.y()), DisplayTrack({lo.x(), hi.y(), hi.z()})}};
+    // The labels go on the side away from the floor under the point looked at
+    // (the floor's centre but for the chase camera).
+    const Vector3f floor_centre(cam.target.x(), cam.target.y(), floor_z);
+    const std::string names[3] = {cruise.name[0] + " (m)", cruise.name[1] + " (m)", "z (m)"};
+    const double signs[3] = {cruise.sign[0], cruise.sign[1], 1.0};
+    auto support = [](float w, float h, const Eigen::Vector2f& n) { return 0.5f * (w * std::abs(n.x()) + h * std::abs(n.y())); };
+    struct AxisOnScreen {
+      bool ok = false;
+      Eigen::Vector2f s0, s1, d, n;
+      std::vector<std::pair<Eigen::Vector2f, std::string>> ticks;
+      float tick_support = 0;
+    };
+    // Pixel position of a point in front of the camera, on the image or not.
+    auto in_front = [&](const Vector3f& p, Eigen::Vector2f& px) {
+      const Vector4f c = cam.view_proj * Vector4f(p.x(), p.y(), p.z(), 1.0f);
+      if (c.w() <= 0) return false;
+      px = {(c.x() / c.w() * 0.5f + 0.5f) * W, (0.5f - c.y() / c.w() * 0.5f) * H};
+      return true;
+    };
+    AxisOnScreen axes[3];
+    for (int a = 0; a < 3; ++a) {
+      AxisOnScreen& ax = axes[a];
+      Eigen::Vector2f ref;
+      if (!in_front(floor_centre, ref)) continue;
+      // An end behind the camera (the chase camera inside the box): the
+      // axis is clipped to the part in front of it.
+      Vector3f e0 = ends[a][0], e1 = ends[a][1];
+      const float w0 = (cam.view_proj.row(3) * Vector4f(e0.x(), e0.y(), e0.z(), 1.0f))(0);
+      const float w1 = (cam.view_proj.row(3) * Vector4f(e1.x(), e1.y(), e1.z(), 1.0f))(0);
+      const float w_min = 0.05f * std::max(w0, w1);
+      if (w_min <= 0) continue;
+      if (w0 < w_min) e0 = e0 + (w_min - w0) / (w1 - w0) * (e1 - e0);
+      if (w1 < w_min) e1 = e1 + (w_min - w1) / (w0 - w1) * (e0 - e1);
+      if (!in_front(e0, ax.s0) || !in_front(e1, ax.s1)) continue;
+      if ((ax.s1 - ax.s0).norm() < 2 * lh) continue;  // seen end-on
+      ax.ok = true;
+      ax.d = (ax.s1 - ax.s0).normalized();
+      ax.n = Eigen::Vector2f(-ax.d.y(), ax.d.x());
+      // Floor axes: outward, away from the floor's centre. The vertical
+      // axis stands at the box's left corner (back left, or left from the
+      // side), often right above the floor's centre: its labels go left.
+      if (a == 2 ? ax.n.x() > 0 : ax.n.dot(0.5f * (ax.s0 + ax.s1) - ref) < 0) ax.n = -ax.n;
+      const double st = grid_step[a];
+      for (double v = std::ceil(lo[a] / st) * st; v <= hi[a] + 1e-9; v += st) {
+        Eigen::Vector2f px;
+        if (!Project(cam.view_proj, at(a, v), W, H, px)) continue;
+        std::string label = FormatTick(signs[a] * v, st);
+        ax.tick_support = std::max(ax.tick_support, support(static_cast<float>(atlas_small.Measure(label)), lh, ax.n));
+        ax.ticks.emplace_back(px, std::move(label));
+      }
+    }
+    // A text of width w centred at c: its baseline-left corner.
+    auto place = [&](LabelLayout& l, OverlayKind kind, const std::string& text, const Eigen::Vector2f& c) {
+      const float w = static_cast<float>(atlas_small.Measure(text));
+      const float x = c.x() - 0.5f * w, y = c.y() - 0.5f * lh + atlas_small.ascender;
+      if (!l.TryPlace(TextRect(atlas_small, text, x, y, 0.0f))) return false;
+      out.push_back({kind, text, x, y, 0.0f, false, kind == OverlayKind::kTick ? Faint() : Ink()});
+      return true;
+    };
+    for (int a = 0; a < 3; ++a) {
+      const AxisOnScreen& ax = axes[a];
+      if (!ax.ok) continue;
+      const float w = static_cast<float>(atlas_small.Measure(names[a]));
+      const float out_n = ax.tick_support + 3 * gap + support(w, lh, ax.n);
+      std::vector<Eigen::Vector2f> cands;
+      const Eigen::Vector2f beyond = ax.s1 + (gap + support(w, lh, ax.d)) * ax.d;
+      if (a == 2) cands.push_back(beyond);
+      // Gaps between ticks, nearest the middle first.
+      const double st = grid_step[a], mid = 0.5 * (lo[a] + hi[a]);
+      std::vector<double> gaps;
+      for (double v = (std::floor(lo[a] / st) + 0.5) * st; v <= hi[a]; v += st) {
+        if (v >= lo[a]) gaps.push_back(v);
+      }
+      if (gaps.empty()) gaps.push_back(mid);
+      std::stable_sort(gaps.begin(), gaps.end(), [&](double x, double y) { return std::abs(x - mid) < std::abs(y - mid); });
+      for (double v : gaps) {
+        Eigen::Vector2f px;
+        if (Project(cam.view_proj, at(a, v), W, H, px)) cands.push_back(px + out_n * ax.n);
+      }
+      if (a != 2) cands.push_back(beyond);
+      for (const auto& c : cands) {
+        if (place(layout, OverlayKind::kAxisName, names[a], c)) break;
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      const AxisOnScreen& ax = axes[a];
+      if (!ax.ok) continue;
+      for (const auto& [px, label] : ax.ticks) {
+        const float w = static_cast<float>(atlas_small.Measure(label));
+        place(layout, OverlayKind::kTick, label, px + (gap + support(w, lh, ax.n)) * ax.n);
+      }
+    }
+  }
+
   void DrawOverlay(const Camera& cam, double t) {
     const GlApi& gl = Gl();
     gl.Disable(GL_DEPTH_TEST);
     const int W = opt.width, H = opt.height;
-    const Vector4f ink(palette.ink.x(), palette.ink.y(), palette.ink.z(), 1.0f);
-    const Vector4f faint(palette.faint.x(), palette.faint.y(), palette.faint.z(), 1.0f);
-    TextRenderer& ts = *text_small;
-    TextRenderer& tl = *text_large;
-    const float m = 0.02f * H;
-    const float lh = static_cast<float>(atlas_small.line_height);
-
-    // Required text first, each box reserved; then the tick labels, each left
-    // out where it would leave the image or touch a reserved box.
-    LabelLayout layout(W, H, 0.3f * lh);
     overlay_items.clear();
-    OverlayKind kind = OverlayKind::kTitle;
-    auto put = [&](TextRenderer& r, const std::string& s, float x, float y, const Vector4f& c, float align) {
-      r.Add(s, x, y, c, align);
-      layout.Reserve(TextRect(r.atlas(), s, x, y, align));
-      overlay_items.push_back({kind, s, layout.placed().back()});
+    auto draw = [&](const Label& l) {
+      (l.large ? *text_large : *text_small).Add(l.text, l.x, l.y, l.color, l.align);
+      overlay_items.push_back({l.kind, l.text, TextRect(Atlas(l.large), l.text, l.x, l.y, l.align)});
     };
-
-    // Title, time and w.
-    const std::string title = run.scene + (view == View::kInertial ? "  \xC2\xB7  inertial frame" : "  \xC2\xB7  relative-motion frame");
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "t = %6.2f s", t);
-    const bool roomy = atlas_large.Measure(title) + atlas_large.Measure(buf) + 4 * m < W;
-    put(roomy ? tl : ts, title, m, m + atlas_large.ascender, ink, 0.0f);
-    kind = OverlayKind::kTime;
-    put(tl, buf, W - m, m + atlas_large.ascender, ink, 1.0f);
-    if (!run.w_t_s.empty()) {
-      kind = OverlayKind::kW;
-      const Vector3d w = WAt(run, t);
-      std::snprintf(buf, sizeof buf, "w = [%.2f, %.2f, %.2f] m\xC2\xB2", w.x(), w.y(), w.z());
-      put(ts, buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 4, ink, 1.0f);
-      if (run.t_converged_s && t >= *run.t_converged_s) {
-        kind = OverlayKind::kConverged;
-        std::snprintf(buf, sizeof buf, "converged (max w <= %g m\xC2\xB2) at t = %.2f s", run.converged_w_m2, *run.t_converged_s);
-        put(ts, buf, W - m, m + atlas_large.line_height + atlas_small.ascender + 6 + lh, faint, 1.0f);
-      }
+    for (const PixelRect& r : legend_swatches) overlay_items.push_back({OverlayKind::kSwatch, "", r});
+    for (const Label& l : labels) draw(l);
+    if (time_slot.shown) draw({OverlayKind::kTime, TimeText(t), time_slot.x, time_slot.y, 1.0f, time_slot.large, Ink()});
+    if (w_slot.shown) draw({OverlayKind::kW, WText(WAt(run, t)), w_slot.x, w_slot.y, 1.0f, false, Ink()});
+    if (converged_slot.shown && t >= *run.t_converged_s) {
+      draw({OverlayKind::kConverged, converged_text, converged_slot.x, converged_slot.y, 1.0f, false, Faint()});
     }
-    // Scale notes.
-    std::string note;
-    if (view == View::kInertial && k_stretch != 1.0) {
-      std::snprintf(buf, sizeof buf, "y and z stretched \xC3\x97%g;  ", k_stretch);
-      note += buf;
-    }
-    if (view == View::kRelative) {
-      const Vector3d& v = run.relative_velocity_mps;
-      std::snprintf(buf, sizeof buf, "frame moves at [%.2f, %.2f, %.2f] m/s;  ", v.x(), v.y(), v.z());
-      note += buf;
-    }
-    std::snprintf(buf, sizeof buf, "aircraft drawn \xC3\x97%g", scale_mesh);
-    note += buf;
-    kind = OverlayKind::kNote;
-    put(ts, note, W - m, H - m, faint, 1.0f);
-
-    // Pixel-space quads (the note's backing, the legend's swatches), drawn
-    // below with an orthographic matrix before the text.
-    Geometry sw;
-    auto quad = [&](float x0, float y0, float x1, float y1, const Vector4f& c) {
-      for (const auto& p : {Vector3f(x0, y0, 0), Vector3f(x1, y0, 0), Vector3f(x1, y1, 0), Vector3f(x0, y0, 0),
-                            Vector3f(x1, y1, 0), Vector3f(x0, y1, 0)}) {
-        sw.Add(p, Vector3f::Zero(), c);
-      }
-    };
-    {
-      // The note sits in the scene's corner, where axes and grid lines pass:
-      // a backing in the background colour keeps it legible.
-      const PixelRect r = TextRect(ts.atlas(), note, W - m, H - m, 1.0f);
-      quad(r.x0 - 4, r.y0 - 2, r.x1 + 4, r.y1 + 2, Vector4f(opt.background.x(), opt.background.y(), opt.background.z(), 0.85f));
-    }
-
-    // Legend: swatch, id, role/slot.
-    float y = m + atlas_large.line_height + 10;
-    const float sx = m, box = 0.8f * lh;
-    for (size_t row = 0; row < legend_order.size() && row < 24; ++row) {
-      const size_t i = legend_order[row];
-      const auto& u = run.uavs[i];
-      const Vector4f c(colors[i].x(), colors[i].y(), colors[i].z(), 1.0f);
-      const float y0 = y + 0.15f * lh, y1 = y0 + box;
-      quad(sx, y0, sx + box, y1, c);
-      layout.Reserve({sx, y0, sx + box, y1});
-      overlay_items.push_back({OverlayKind::kSwatch, "", layout.placed().back()});
-      kind = OverlayKind::kLegend;
-      std::snprintf(buf, sizeof buf, "%s  %s", u.id.c_str(), u.leader ? "leader" : ("slot " + std::to_string(u.slot)).c_str());
-      put(ts, buf, sx + box + 8, y + atlas_small.ascender, ink, 0.0f);
-      y += lh * 1.05f;
-    }
-    if (run.uavs.size() > 24) {
-      kind = OverlayKind::kLegend;
-      std::snprintf(buf, sizeof buf, "... %zu UAVs in all", run.uavs.size());
-      put(ts, buf, sx, y + atlas_small.ascender, faint, 0.0f);
-    }
-
-    // Axes (real metres): names reserved, then the tick labels that fit.
-    // Ticks run along the front edge (x), the left edge (y) and the
-    // back-left corner (z).
-    const Vector3d& lo = real_lo;
-    const Vector3d& hi = real_hi;
-    const double steps[3] = {grid_step_x, grid_step_y, grid_step_z};
-    const char* names[3] = {"x (m)", "y (m)", "z (m)"};
-    auto axis_base = [&](int a) { return Vector3d(lo.x(), a == 2 ? hi.y() : lo.y(), 0); };
-    Eigen::Vector2f px;
-    for (int a = 0; a < 3; ++a) {
-      Vector3d q = axis_base(a);
-      // x: halfway between the two ticks around the axis' middle, so that
-      // the name sits in a gap of the tick labels below it; y: the middle
-      // (its name stands off to the left of the tick labels); z: the top.
-      const double mid = 0.5 * (lo[a] + hi[a]);
-      const double gap = (std::floor(mid / steps[a]) + 0.5) * steps[a];
-      q[a] = a == 2 ? hi.z() : (a == 0 && gap >= lo[a] && gap <= hi[a] ? gap : mid);
-      Vector3f d = Display(q);
-      if (a != 2) d.z() = floor_z;
-      if (Project(cam.view_proj, d, W, H, px)) {
-        kind = OverlayKind::kAxisName;
-        put(ts, names[a], px.x() + (a == 1 ? -3.2f * lh : (a == 2 ? -8.0f : 0.0f)), px.y() + (a == 2 ? -0.6f * lh : 2.3f * lh),
-            ink, a == 0 ? 0.5f : 1.0f);
-      }
-    }
-    for (int a = 0; a < 3; ++a) {
-      const double st = steps[a];
-      for (double v = std::ceil(lo[a] / st) * st; v <= hi[a] + 1e-9; v += st) {
-        Vector3d q = axis_base(a);
-        q[a] = v;
-        Vector3f d = Display(q);
-        if (a != 2) d.z() = floor_z;
-        if (!Project(cam.view_proj, d, W, H, px)) continue;
-        const float dx = a == 2 ? -8.0f : 0.0f, dy = a == 2 ? 0.35f * lh : (a == 0 ? 1.1f * lh : 0.9f * lh);
-        const std::string label = FormatTick(v, st);
-        const float align = a == 0 ? 0.5f : 1.0f;
-        if (layout.TryPlace(TextRect(ts.atlas(), label, px.x() + dx, px.y() + dy, align))) {
-          ts.Add(label, px.x() + dx, px.y() + dy, faint, align);
-          overlay_items.push_back({OverlayKind::kTick, label, layout.placed().back()});
-        }
-      }
+    if (opt.camera == CameraPreset::kChase) {
+      // The chase camera moves: its axes are laid out anew in every frame.
+      LabelLayout l = layout_base;
+      std::vector<Label> axis_labels;
+      LayOutAxes(l, cam, axis_labels);
+      for (const Label& a : axis_labels) draw(a);
     }
 
     Matrix4f ortho = Matrix4f::Identity();
@@ -747,10 +1125,9 @@ struct FrameRenderer::Impl {
     gl.UniformMatrix4fv(program.Uniform("view_proj"), 1, GL_FALSE, ortho.data());
     SetModel(Matrix4f::Identity());
     SetTint(Vector4f(1, 1, 1, 1), true);
-    lines.Upload(sw.v);
-    lines.Draw(GL_TRIANGLES);
-    ts.Flush(W, H);
-    tl.Flush(W, H);
+    overlay_quads.Draw(GL_TRIANGLES);
+    text_small->Flush(W, H);
+    text_large->Flush(W, H);
     gl.Enable(GL_DEPTH_TEST);
   }
 };

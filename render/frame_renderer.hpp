@@ -7,15 +7,22 @@
 /// fading trail tube, a ground shadow and drop line, a ground grid, axes with
 /// tick labels in metres, a legend, the time and the live w readout.
 ///
-/// Views:
-///  - kInertial: the whole flight in the inertial frame. y and z are
-///    stretched by a common factor (shown on the image) so that a 30 m
-///    formation is visible along a 1.2 km flight, as in the paper's Fig. 4.
+/// Views, both drawn in the frame of the cruise direction (display x along
+/// the heading of the relative frame's velocity, y to its left, z up), so a
+/// flight in any direction is framed as one along +x:
+///  - kInertial: the whole flight in the inertial frame. Cross-track and
+///    vertical are stretched by a common factor (shown on the image) so that
+///    a 30 m formation is visible along a 1.2 km flight, as in the paper's
+///    Fig. 4. The aircraft are posed along their drawn (stretched) paths.
 ///  - kRelative: positions relative to the frame moving at the cruise
-///    velocity (origin from summary.json), true aspect, with the target
-///    slots drawn as rings around the leader (Fig. 5).
+///    velocity (origin from summary.json), true aspect unless a stretch is
+///    asked for (then shown), with the target slots drawn as rings around
+///    the leader (Fig. 5).
+/// Cameras: auto and chase are perspective; top and side orthographic.
 /// The aircraft is drawn larger than life by a visibility scale, shown on the
 /// image: at true scale a 3 m aircraft over a 1.2 km flight is one pixel.
+/// The overlay's text is laid out by label_layout.hpp's rules: nothing
+/// overlaps or leaves the image.
 
 #include <memory>
 #include <string>
@@ -48,7 +55,7 @@ struct RenderOptions {
   Eigen::Vector3f background{1.0f, 1.0f, 1.0f};
   CameraPreset camera = CameraPreset::kAuto;
   double mesh_scale = 0;             ///< visibility scale; 0 = automatic (printed on the image)
-  double stretch = 0;                ///< inertial y/z stretch; 0 = automatic, 1 = true aspect
+  double stretch = 0;                ///< cross-track and vertical stretch, either view; 0 = automatic, 1 = true aspect
   bool overlay = true;               ///< legend, time, w, axes labels
 };
 

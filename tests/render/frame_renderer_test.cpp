@@ -31,9 +31,9 @@ HandRunExtras FrameMovingAt(const Eigen::Vector3d& v_mps) {
 }
 // On-screen position of an aircraft against the grid: within a pixel.
 constexpr double kPositionTolerancePx = 1.0;
-// Drawn attitude against the drawn path: the mesh's principal axis is not
-// exactly its nose line (tail fin, wings), a few degrees.
-constexpr double kAttitudeToleranceDeg = 6.0;
+// Drawn attitude against the drawn path, measured as the turn of the mesh's
+// principal axis against a level one (pixels and shading: a degree or two).
+constexpr double kAttitudeToleranceDeg = 3.0;
 // WCAG 2 contrast ratios: 4.5 for text, 3 for graphics.
 constexpr double kTextContrast = 4.5;
 constexpr double kGraphicsContrast = 3.0;
@@ -65,7 +65,10 @@ std::vector<HandUav> Trio(double speed_mps = 30) {
           {"f1", false, 1, {-15, 15, 497}, {speed_mps, 0, 2.6}, 0.087, 0.0, 0.09, 0.0},
           {"f2", false, 2, {-15, -15, 503}, {speed_mps, 0, -1.5}, -0.05, 0.0, 0.09, -0.35}};
 }
-std::vector<Eigen::Vector3d> TrioSlots() { return {{-10, 12, 0}, {-10, -12, 0}}; }
+std::vector<Eigen::Vector3d> TrioSlots(double turned_rad = 0) {
+  const Eigen::AngleAxisd R(turned_rad, Eigen::Vector3d::UnitZ());
+  return {R * Eigen::Vector3d(-10, 12, 0), R * Eigen::Vector3d(-10, -12, 0)};
+}
 
 // The paper's shape: a leader and six followers on a hexagon of 30 m.
 std::vector<HandUav> Hexagon() {
@@ -127,7 +130,7 @@ MeshData* FrameRendererTest::mesh_ = nullptr;
 // y got stretch 1 and a thin line of trails. The inertial view is drawn in
 // the frame of the cruise direction, so a flight turned by any angle (with
 // its frame velocity) gives the same picture and the same stretch.
-TEST_F(FrameRendererTest, DISABLED_InertialViewOfACruiseAlongYIsStretchedAlongTrack) {
+TEST_F(FrameRendererTest, InertialViewOfACruiseAlongYIsStretchedAlongTrack) {
   const Eigen::Vector3d v_frame(600, 0, 0);
   RenderOptions o = Options(480, 270);
   o.overlay = false;
@@ -140,7 +143,7 @@ TEST_F(FrameRendererTest, DISABLED_InertialViewOfACruiseAlongYIsStretchedAlongTr
     const double a = heading_deg * kDeg;
     const Eigen::Vector3d v = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) * v_frame;
     double stretch = 0;
-    const RgbImage turned = Render(MakeRun("turned", test::Turned(Trio(600), a), TrioSlots(), FrameMovingAt(v)), View::kInertial, o, 2.0,
+    const RgbImage turned = Render(MakeRun("turned", test::Turned(Trio(600), a), TrioSlots(a), FrameMovingAt(v)), View::kInertial, o, 2.0,
                                    nullptr, &stretch);
     EXPECT_EQ(stretch, stretch_east);
     const CompareResult c = CompareImages(turned, east, test::SnapshotTolerance());
@@ -152,7 +155,7 @@ TEST_F(FrameRendererTest, DISABLED_InertialViewOfACruiseAlongYIsStretchedAlongTr
 // heading (vee_north from the side, vee_west from the front). With the frame
 // at rest the relative view is the inertial one, whose chase camera follows
 // the leader's heading; and a turned flight gives the same picture.
-TEST_F(FrameRendererTest, DISABLED_RelativeChaseCameraLooksAlongTheLeadersHeading) {
+TEST_F(FrameRendererTest, RelativeChaseCameraLooksAlongTheLeadersHeading) {
   RenderOptions o = Options(480, 270);
   o.overlay = false;
   o.camera = CameraPreset::kChase;
@@ -168,7 +171,7 @@ TEST_F(FrameRendererTest, DISABLED_RelativeChaseCameraLooksAlongTheLeadersHeadin
     SCOPED_TRACE("heading " + std::to_string(heading_deg) + " deg");
     const double a = heading_deg * kDeg;
     const Eigen::Vector3d v = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(30, 0, 0);
-    const RunData turned = MakeRun("turned", test::Turned(Trio(), a), TrioSlots(), FrameMovingAt(v));
+    const RunData turned = MakeRun("turned", test::Turned(Trio(), a), TrioSlots(a), FrameMovingAt(v));
     const CompareResult c = CompareImages(Render(turned, View::kRelative, o), east, test::SnapshotTolerance());
     EXPECT_TRUE(c.match) << c.Describe();
   }
@@ -191,7 +194,7 @@ std::string Name(const LayoutCase& c) {
 void PrintTo(const LayoutCase& c, std::ostream* os) { *os << Name(c); }
 class OverlayLayoutTest : public FrameRendererTest, public ::testing::WithParamInterface<LayoutCase> {};
 
-TEST_P(OverlayLayoutTest, DISABLED_OverlayTextNeverOverlapsOrLeavesTheImage) {
+TEST_P(OverlayLayoutTest, OverlayTextNeverOverlapsOrLeavesTheImage) {
   const LayoutCase& c = GetParam();
   HandRunExtras extras;
   extras.scene = "paper_hexagon";
@@ -254,7 +257,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 // Issue 13.4: the font size followed the height alone, so a 500 x 900
 // portrait frame got bigger text than a 1280 x 720 one.
-TEST_F(FrameRendererTest, DISABLED_OverlayFontFollowsBothDimensions) {
+TEST_F(FrameRendererTest, OverlayFontFollowsBothDimensions) {
   const RunData run = MakeRun("font", Trio(), TrioSlots());
   auto time_height = [&](int w, int h) {
     std::vector<OverlayItem> items;
@@ -306,7 +309,7 @@ TEST_F(FrameRendererTest, MsaaOneIsSingleSample) {
 }
 
 // Issue 13.6: --stretch stretched the relative view without saying so.
-TEST_F(FrameRendererTest, DISABLED_RelativeViewStretchIsShownOnTheImage) {
+TEST_F(FrameRendererTest, RelativeViewStretchIsShownOnTheImage) {
   const RunData run = MakeRun("stretch", Trio(), TrioSlots());
   RenderOptions o = Options(640, 360);
   o.stretch = 3;
@@ -321,51 +324,75 @@ TEST_F(FrameRendererTest, DISABLED_RelativeViewStretchIsShownOnTheImage) {
 
 // Issue 13.7: in a stretched view the trail was stretched but the aircraft
 // kept its true attitude: a 20 deg descent drawn x3 plunges at 47.5 deg while
-// the aircraft sat at 20 deg. Seen from the side, the aircraft's long axis
-// must follow the drawn path: atan(3 tan 20 deg).
-TEST_F(FrameRendererTest, DISABLED_StretchedViewPosesTheAircraftAlongItsDrawnPath) {
-  const double gamma = -20 * kDeg, k = 3;
-  const RunData run = MakeRun("pose", {{"L", true, 0, {0, 0, 500}, {30 * std::cos(gamma), 0, 30 * std::sin(gamma)}, gamma, 0.0, 0.0, 0.0}});
-  RenderOptions o = Options(640, 360);
-  o.overlay = false;
-  o.camera = CameraPreset::kSide;
-  o.stretch = k;
-  o.mesh_scale = 6;
-  o.trail_s = 0.05;
-  const RgbImage img = Render(run, View::kInertial, o, 1.0);
-  // The aircraft: dark pixels whose eight neighbours are dark too (thin
-  // lines such as the axes drop out).
-  auto dark = [&](int x, int y) { return RelativeLuminance(At(img, x, y)) < 0.12; };
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  std::vector<Eigen::Vector2d> pts;
-  for (int y = 1; y + 1 < img.height; ++y) {
-    for (int x = 1; x + 1 < img.width; ++x) {
-      bool all = true;
-      for (int dy = -1; dy <= 1 && all; ++dy) {
-        for (int dx = -1; dx <= 1 && all; ++dx) all = dark(x + dx, y + dy);
+// the aircraft sat at 20 deg. Seen from the side, the aircraft must be turned
+// against a level one by the drawn path's angle, atan(3 tan 20 deg).
+TEST_F(FrameRendererTest, StretchedViewPosesTheAircraftAlongItsDrawnPath) {
+  const double k = 3;
+  // Angle (deg, positive nose down) of the long axis of the aircraft's
+  // pixels: the largest connected patch of dark pixels whose eight
+  // neighbours are dark too (thin lines such as the axes and the drop line
+  // drop out, and the shadow on the floor is a separate patch).
+  auto long_axis_deg = [&](double gamma) {
+    const RunData run = MakeRun("pose", {{"L", true, 0, {0, 0, 500}, {30 * std::cos(gamma), 0, 30 * std::sin(gamma)}, gamma, 0.0, 0.0, 0.0}});
+    RenderOptions o = Options(640, 360);
+    o.overlay = false;
+    o.camera = CameraPreset::kSide;
+    o.stretch = k;
+    o.mesh_scale = 6;
+    o.trail_s = 0.05;
+    const RgbImage img = Render(run, View::kInertial, o, 1.0);
+    auto dark = [&](int x, int y) { return RelativeLuminance(At(img, x, y)) < 0.3; };
+    const int w = img.width, h = img.height;
+    std::vector<char> core(static_cast<size_t>(w) * h, 0);
+    for (int y = 1; y + 1 < h; ++y) {
+      for (int x = 1; x + 1 < w; ++x) {
+        bool all = true;
+        for (int dy = -1; dy <= 1 && all; ++dy) {
+          for (int dx = -1; dx <= 1 && all; ++dx) all = dark(x + dx, y + dy);
+        }
+        core[static_cast<size_t>(y) * w + x] = all;
       }
-      if (all) pts.emplace_back(x, y);
     }
-  }
-  ASSERT_GT(pts.size(), 100u);
-  for (const auto& p : pts) mean += p;
-  mean /= static_cast<double>(pts.size());
-  Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
-  for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(cov);
-  const Eigen::Vector2d axis = es.eigenvectors().col(1);
-  // Screen y grows downward: a descent to the right has axis.y / axis.x > 0.
-  const double drawn_deg = std::atan(std::abs(axis.y() / axis.x())) / kDeg;
-  const double expected_deg = std::atan(k * std::tan(-gamma)) / kDeg;
-  RecordProperty("drawn_deg", std::to_string(drawn_deg));
-  EXPECT_NEAR(drawn_deg, expected_deg, kAttitudeToleranceDeg);
+    std::vector<Eigen::Vector2d> pts;
+    for (int start = 0; start < w * h; ++start) {
+      if (!core[start]) continue;
+      std::vector<Eigen::Vector2d> patch;
+      std::vector<int> stack{start};
+      core[start] = 0;
+      while (!stack.empty()) {
+        const int i = stack.back();
+        stack.pop_back();
+        patch.emplace_back(i % w, i / w);
+        for (const int j : {i - 1, i + 1, i - w, i + w}) {
+          if (j >= 0 && j < w * h && core[j]) {
+            core[j] = 0;
+            stack.push_back(j);
+          }
+        }
+      }
+      if (patch.size() > pts.size()) pts = std::move(patch);
+    }
+    EXPECT_GT(pts.size(), 100u);
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : pts) mean += p;
+    mean /= static_cast<double>(pts.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::Vector2d axis = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(cov).eigenvectors().col(1);
+    return std::atan(axis.y() / axis.x()) / kDeg;  // screen y grows downward
+  };
+  const double level = long_axis_deg(0), descending = long_axis_deg(-20 * kDeg);
+  const double expected_deg = std::atan(k * std::tan(20 * kDeg)) / kDeg;
+  RecordProperty("level_deg", std::to_string(level));
+  RecordProperty("descending_deg", std::to_string(descending));
+  EXPECT_NEAR(descending - level, expected_deg, kAttitudeToleranceDeg);
 }
 
 // Issue 13.8: --camera top was a perspective view, so aircraft high above
 // the grid sat outward of their grid coordinates. From an orthographic top
 // view, a UAV's on-screen position does not depend on its altitude and lies
 // on the grid lines through its x and y.
-TEST_F(FrameRendererTest, DISABLED_TopCameraIsOrthographic) {
+TEST_F(FrameRendererTest, TopCameraIsOrthographic) {
   auto run_with = [&](double z_a) {
     // B and C fix the box; A (blue, the first follower) is at x = y = 100 m.
     return MakeRun("top", {{"B", true, 0, {-120, -120, 440}, {0.001, 0, 0}, 0.0, 0.0, 0.0, 0.0},
