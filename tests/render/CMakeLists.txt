@@ -13,6 +13,7 @@ add_executable(uavform_render_tests folder_compare_test.cpp image_compare_test.c
 target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main LibXml2::LibXml2)
 gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
 
-add_executable(uavform_gl_tests snapshot_test.cpp frame_renderer_test.cpp render_job_test.cpp)
-target_link_libraries(uavform_gl_tests PRIVATE uavform_render_test_util GTest::gtest_main)
+add_executable(uavform_gl_tests snapshot_test.cpp frame_renderer_test.cpp cruise_scenes_test.cpp render_job_test.cpp)
+# uavform_sim only for cruise_scenes_test, which simulates its scenes first.
+target_link_libraries(uavform_gl_tests PRIVATE uavform_render_test_util uavform_sim GTest::gtest_main)
 gtest_discover_tests(uavform_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
