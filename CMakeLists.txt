@@ -95,8 +95,11 @@ find_package(assimp REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+# OSMesa and EGL are loaded at run time (render/shared_library.hpp): only
+# their headers are needed to build, and the binary does not link them, so
+# commands that draw nothing never map Mesa and LLVM.
+pkg_check_modules(OSMESA REQUIRED osmesa)
+pkg_check_modules(EGL REQUIRED egl)
 
 add_library(uavform_render STATIC
   render/egl_context.cpp
@@ -113,13 +116,15 @@ add_library(uavform_render STATIC
   render/render_job.cpp
   render/snapshot_manifest.cpp
   render/snapshot_report.cpp
+  render/shared_library.cpp
   render/text.cpp
 )
 target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(uavform_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIRS} ${EGL_INCLUDE_DIRS})
 target_compile_definitions(uavform_render PRIVATE UAVFORM_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 target_link_libraries(uavform_render
   PUBLIC Eigen3::Eigen uavform_run
-  PRIVATE uavform_io PkgConfig::OSMESA PkgConfig::EGL assimp::assimp PNG::PNG Freetype::Freetype
+  PRIVATE uavform_io ${CMAKE_DL_LIBS} assimp::assimp PNG::PNG Freetype::Freetype
           nlohmann_json::nlohmann_json Threads::Threads)
 
 # The mesh generator; its output, assets/cessna172_0p35.glb, is committed.

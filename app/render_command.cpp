@@ -73,7 +73,7 @@ bool IsAxis(const std::string& s) {
 void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help) {
   c->add_option("--view", a.view, "inertial, relative or both")->check(CLI::IsMember({"inertial", "relative", "both"}))->capture_default_str();
   c->add_option("--size", a.size, size_help)->capture_default_str();
-  c->add_option("--backend", a.backend, "OpenGL backend: osmesa (default) or egl")->check(CLI::IsMember({"osmesa", "egl"}))->capture_default_str();
+  c->add_option("--backend", a.backend, "OpenGL backend: auto (osmesa if present, else egl), osmesa or egl")->check(CLI::IsMember({"auto", "osmesa", "egl"}))->capture_default_str();
   c->add_option("--mesh", a.mesh, "aircraft mesh, any format assimp reads (default: assets/cessna172_0p35.glb)");
   c->add_option("--mesh-forward", a.mesh_forward, "the mesh file's nose axis: +x -x +y -y +z -z")->capture_default_str();
   c->add_option("--mesh-up", a.mesh_up, "the mesh file's up axis, at right angles to --mesh-forward")->capture_default_str();
@@ -201,7 +201,7 @@ int Render(const render::RenderJob& job) {
   std::printf("  render       %d frames in %.1f s (%.1f frames/s): draw %.1f s, readback %.1f s, PNG %.1f s on %d threads\n",
               rep.frames, rep.wall_s, rep.wall_s > 0 ? rep.frames / rep.wall_s : 0.0, rep.draw_s, rep.readback_s,
               rep.encode_s, job.encoder_threads);
-  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(job.backend));
+  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(rep.backend));
   if (job.resume) std::printf("  resume       %d frames were there already and readable\n", rep.kept);
   std::printf("  frames       %s/frames/<view>/frame_NNNNNN.png\n", job.out_dir.string().c_str());
   for (const auto& p : rep.stills) std::printf("  still        %s\n", p.string().c_str());

@@ -21,7 +21,7 @@ struct RenderArgs {
   std::optional<std::string> frames, shard;
   bool video = false;
   bool resume = false;
-  std::string backend = "osmesa";
+  std::string backend = "auto";
   std::optional<std::string> mesh;
   std::string mesh_forward = "+x", mesh_up = "+z";
   std::string camera = "auto";

@@ -174,7 +174,7 @@ render::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::Rende
                                       const std::vector<double>& times, const std::vector<std::string>& images) {
   render::SnapshotManifest m;
   m.uavform_version = kUavformVersion;
-  m.renderer.backend = render::ToString(job.backend);
+  m.renderer.backend = render::ToString(rep.backend);
   m.renderer.gl = rep.gl_description;
   std::tie(m.renderer.mesa_version, m.renderer.llvm_version) = render::MesaAndLlvmVersions(rep.gl_description);
   const char* threads = std::getenv("LP_NUM_THREADS");
@@ -354,7 +354,7 @@ int Snapshot(const SnapshotArgs& a) {
   for (double t : times) at += (at.empty() ? "" : ", ") + render::FormatSnapshotTime(t);
   std::printf("  snapshot     %d images at t = %s s, %s, in %.2f s: %s/<view>/t_<time>.png\n", rep.frames, at.c_str(),
               now.size.c_str(), rep.wall_s, fresh.string().c_str());
-  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(job.backend));
+  std::printf("               %s via %s\n", rep.gl_description.c_str(), render::ToString(rep.backend));
   return Combine(code, a.update ? Update(a, base, now, fresh, images) : Check(a, base, now, fresh, images));
 }
 

@@ -8,7 +8,7 @@ namespace {
 const GlApi* g_current = nullptr;
 }
 
-GlApi LoadGlApi(GlProcLoader loader, const char* backend) {
+GlApi LoadGlApi(const GlProcLoader& loader, const char* backend) {
   GlApi api;
 #define UAVFORM_GL_LOAD(type, name)                                                                   \
   api.name = reinterpret_cast<type>(loader("gl" #name));                                              \

@@ -7,6 +7,8 @@
 
 #include <GL/glcorearb.h>
 
+#include <functional>
+
 // GL/gl.h (pulled in by osmesa.h) defines GL_VERSION_1_1, which makes
 // glcorearb.h skip the pointer types of the OpenGL 1.1 functions; declare
 // them here (an identical typedef may be repeated in C++).
@@ -91,10 +93,11 @@ struct GlApi {
 #undef UAVFORM_GL_MEMBER
 };
 
-using GlProcLoader = void* (*)(const char* name);
+/// The backend's GetProcAddress (OSMesaGetProcAddress, eglGetProcAddress).
+using GlProcLoader = std::function<void*(const char* name)>;
 
 /// Loads every function; throws std::runtime_error naming the first missing one.
-GlApi LoadGlApi(GlProcLoader loader, const char* backend);
+GlApi LoadGlApi(const GlProcLoader& loader, const char* backend);
 
 /// The table of the current context (set by GlContext).
 const GlApi& Gl();

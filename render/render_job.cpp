@@ -298,6 +298,8 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   if (job.video && !every_frame) {
     throw std::invalid_argument("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
   }
+  // The backend first: a missing one is found before anything is written.
+  auto ctx = CreateGlContext(job.backend);
   MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
   NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
   // Frames of the shipped mesh use its coarse level of detail unless the
@@ -310,9 +312,9 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   }
   const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
   MakeWritableDir(job.out_dir);
-  auto ctx = CreateGlContext(job.backend);
   RenderReport report;
   report.gl_description = ctx->Describe();
+  report.backend = ctx->backend();
   int todo = 0;
   for (int k = a; k < b; ++k) todo += (k % job.shard_count == job.shard_index);
   todo *= static_cast<int>(job.views.size());
@@ -376,10 +378,11 @@ RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std:
   const auto wall0 = Clock::now();
   MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
   NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
+  auto ctx = CreateGlContext(job.backend);  // a missing backend stops here, before a folder is made
   for (const StillRequest& s : stills) MakeWritableDir(s.path.parent_path().empty() ? "." : s.path.parent_path());
-  auto ctx = CreateGlContext(job.backend);
   RenderReport report;
   report.gl_description = ctx->Describe();
+  report.backend = ctx->backend();
   PngWriterPool pool(job.encoder_threads, job.png);
   // One renderer per view, in the order the views first appear.
   std::vector<View> views;

@@ -34,7 +34,7 @@ struct RenderJob {
   /// the frame size (from an earlier, interrupted run of the same render)
   /// and render only the others.
   bool resume = false;
-  Backend backend = Backend::kOsmesa;
+  Backend backend = Backend::kAuto;
   std::filesystem::path mesh_path;            ///< empty: the shipped mesh
   MeshAxes mesh_axes;
   int encoder_threads = 2;
@@ -47,6 +47,7 @@ struct RenderReport {
   double wall_s = 0;
   double draw_s = 0, readback_s = 0, encode_s = 0;  ///< encode: summed over worker threads
   std::string gl_description;
+  Backend backend = Backend::kAuto;  ///< the backend used (kOsmesa or kEgl once a context was made)
   std::vector<std::filesystem::path> stills, videos;
 };
 

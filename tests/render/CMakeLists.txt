@@ -13,6 +13,9 @@ add_executable(uavform_render_tests folder_compare_test.cpp image_compare_test.c
 target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main LibXml2::LibXml2)
 gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
 
-add_executable(uavform_gl_tests snapshot_test.cpp render_job_test.cpp)
+add_executable(uavform_gl_tests snapshot_test.cpp render_job_test.cpp backend_test.cpp)
 target_link_libraries(uavform_gl_tests PRIVATE uavform_render_test_util GTest::gtest_main)
+# Some tests run the executable as a user would (backends, start-up, ffmpeg).
+target_compile_definitions(uavform_gl_tests PRIVATE UAVFORM_EXE="$<TARGET_FILE:uavform>")
+add_dependencies(uavform_gl_tests uavform)
 gtest_discover_tests(uavform_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)

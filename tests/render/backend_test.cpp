@@ -1,0 +1,214 @@
+// The OpenGL backends as loaded at run time: auto prefers OSMesa, falls back
+// to EGL when libOSMesa is hidden, a missing backend is one line naming the
+// library and its Debian package, and commands that draw nothing never map
+// Mesa or LLVM (checked on the real executable). Label: gl.
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "render/frame_renderer.hpp"
+#include "render/gl_context.hpp"
+#include "render/mesh.hpp"
+#include "run/run_data.hpp"
+#include "render_test_util.hpp"
+
+extern char** environ;
+
+namespace uavform::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A library name that exists nowhere, to hide a backend.
+constexpr const char* kHidden = "libOSMesa-hidden-by-uavform-test.so.8";
+
+// Sets an environment variable for one scope.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    setenv(name, value, 1);
+  }
+  ~ScopedEnv() {
+    if (old_) {
+      setenv(name_, old_->c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+struct ExecResult {
+  int status = -1;
+  std::string out, err;
+};
+
+// Runs the uavform executable with args and extra environment entries
+// ("NAME=value"), without a shell; stdout and stderr go to files.
+ExecResult ExecUavform(const std::vector<std::string>& args, const std::vector<std::string>& env_extra,
+                       const fs::path& dir) {
+  std::vector<std::string> argv_s{UAVFORM_EXE};
+  argv_s.insert(argv_s.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_s(env_extra);
+  for (char** e = environ; *e; ++e) env_s.emplace_back(*e);
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = 0;
+  ExecResult r;
+  if (posix_spawn(&pid, UAVFORM_EXE, &fa, nullptr, argv.data(), envp.data()) == 0) {
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+  posix_spawn_file_actions_destroy(&fa);
+  r.out = Slurp(out);
+  r.err = Slurp(err);
+  return r;
+}
+
+RgbImage RenderSnapshot(Backend backend, Backend* used) {
+  const auto dir = test::TempDir("backend_snapshot");
+  test::WriteHandRun(dir, {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.52},
+                           {"f", false, 1, {-15, 15, 497}, {30, 0, 2.6}, 0.087, 0.0, 0.09, 0.0}},
+                     {{-10, 12, 0}});
+  const RunData run = LoadRunFolder(dir);
+  MeshData mesh = LoadMesh(DefaultMeshPath());
+  NormalizeMesh(mesh, {}, 3.048, 0.37);
+  RenderOptions o;
+  o.width = 320;
+  o.height = 180;
+  o.mesh_scale = 2.0;
+  auto ctx = CreateGlContext(backend);
+  *used = ctx->backend();
+  RgbImage img;
+  FrameRenderer(run, mesh, View::kRelative, o).Render(1.5, img);
+  fs::remove_all(dir);
+  return img;
+}
+
+TEST(GlBackends, AutoPrefersOsmesa) {
+  EXPECT_EQ(CreateGlContext(Backend::kAuto)->backend(), Backend::kOsmesa);
+}
+
+TEST(GlBackends, AutoFallsBackToEglWhenOsmesaIsHiddenWithTheSamePixels) {
+  Backend with_osmesa = Backend::kAuto, without = Backend::kAuto;
+  const RgbImage a = RenderSnapshot(Backend::kAuto, &with_osmesa);
+  RgbImage b;
+  {
+    const ScopedEnv hide("UAVFORM_OSMESA_LIBRARY", kHidden);
+    EXPECT_THROW(CreateGlContext(Backend::kOsmesa), std::runtime_error);
+    b = RenderSnapshot(Backend::kAuto, &without);
+  }
+  EXPECT_EQ(with_osmesa, Backend::kOsmesa);
+  EXPECT_EQ(without, Backend::kEgl);
+  const CompareResult c = CompareImages(a, b, test::SnapshotTolerance());
+  EXPECT_TRUE(c.identical) << c.Describe();
+}
+
+TEST(GlBackends, MissingBackendIsOneLineNamingTheLibraryAndThePackageWithExit1) {
+  const auto dir = test::TempDir("missing_backend");
+  test::WriteHandRun(dir, {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0}});
+  const std::vector<std::string> render{"render", dir.string(), "--out", (dir / "out").string(), "--no-stills",
+                                        "--size", "64x64"};
+  const std::string no_file = ": cannot open shared object file: No such file or directory";
+  const std::string osmesa = "OSMesa backend: cannot load " + std::string(kHidden) + no_file + " (Debian package libosmesa6)";
+  const std::string egl = "EGL backend: cannot load libEGL-hidden.so.1" + no_file + " (Debian packages libegl1 and libegl-mesa0)";
+  const std::string hide_osmesa = std::string("UAVFORM_OSMESA_LIBRARY=") + kHidden;
+  const std::string hide_egl = "UAVFORM_EGL_LIBRARY=libEGL-hidden.so.1";
+
+  auto with = [&](std::vector<std::string> extra) {
+    std::vector<std::string> a = render;
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  ExecResult r = ExecUavform(with({"--backend", "osmesa"}), {hide_osmesa}, dir);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.err, "uavform: error: " + osmesa + "\n");
+  r = ExecUavform(with({"--backend", "egl"}), {hide_egl}, dir);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.err, "uavform: error: " + egl + "\n");
+  r = ExecUavform(render, {hide_osmesa, hide_egl}, dir);  // --backend auto
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.err, "uavform: error: no OpenGL backend starts: " + osmesa + "; " + egl + "\n");
+  EXPECT_FALSE(fs::exists(dir / "out")) << "nothing is written when no backend starts";
+  // Auto with OSMesa hidden still renders, through EGL.
+  r = ExecUavform(with({"--frames", "0:1"}), {hide_osmesa}, dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find(" via egl\n"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
+// The shared objects a run of uavform loaded (LD_DEBUG=files: the loader
+// logs each one it maps, at start-up and through dlopen).
+std::string LoadedObjects(const std::vector<std::string>& args, const fs::path& dir, int* status) {
+  const fs::path log = dir / "ld";
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind("ld.", 0) == 0) fs::remove(e.path());
+  }
+  const ExecResult r = ExecUavform(args, {"LD_DEBUG=files", "LD_DEBUG_OUTPUT=" + log.string()}, dir);
+  *status = r.status;
+  std::string all;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().rfind("ld.", 0) == 0) all += Slurp(e.path());  // ld.<pid>
+  }
+  return all;
+}
+
+TEST(Startup, CommandsThatDrawNothingDoNotMapMesaOrLlvm) {
+  const auto dir = test::TempDir("startup");
+  const std::string golden = std::string(UAVFORM_SOURCE_DIR) + "/tests/render/golden/inertial_auto.png";
+  const fs::path run = dir / "run";
+  const std::vector<std::vector<std::string>> commands{
+      {"--version"},
+      {"--help"},
+      {"simulate", "--out", run.string()},
+      {"figures", run.string(), "--format", "png"},
+      {"compare", golden, golden},
+  };
+  for (const auto& args : commands) {
+    int status = -1;
+    const std::string objects = LoadedObjects(args, dir, &status);
+    EXPECT_EQ(status, 0) << args[0];
+    EXPECT_NE(objects.find("libstdc++"), std::string::npos) << "LD_DEBUG logged nothing for " << args[0];
+    for (const char* lib : {"libLLVM", "libOSMesa", "libEGL", "libGL", "libgallium", "swrast"}) {
+      EXPECT_EQ(objects.find(lib), std::string::npos) << args[0] << " mapped " << lib;
+    }
+  }
+  // The check can see them: render maps Mesa and LLVM.
+  int status = -1;
+  const std::string objects =
+      LoadedObjects({"render", run.string(), "--frames", "0:1", "--no-stills", "--size", "64x64", "--view", "inertial"}, dir, &status);
+  EXPECT_EQ(status, 0);
+  EXPECT_NE(objects.find("libLLVM"), std::string::npos);
+  EXPECT_NE(objects.find("libOSMesa"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace uavform::render
