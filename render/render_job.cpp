@@ -10,6 +10,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -17,6 +19,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -233,17 +236,34 @@ std::string DescribeStatus(int status) {
   return "status " + std::to_string(status);
 }
 
-void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
+// ffmpeg reads an argument starting with '-' as an option and one with a
+// colon as protocol:rest; the file: protocol takes any path as it is.
+std::string FfmpegFile(const fs::path& p) { return "file:" + p.string(); }
+
+// The image2 demuxer expands printf-style patterns in the whole name, so a
+// '%' in the folder must be doubled.
+std::string FramePattern(const fs::path& frames_dir) {
+  std::string dir;
+  for (char c : frames_dir.string()) {
+    dir += c;
+    if (c == '%') dir += '%';
+  }
+  return dir + "/frame_%06d.png";
+}
+
+// Encodes frames 0 .. frames-1 of frames_dir, exactly those.
+void EncodeVideo(const fs::path& frames_dir, int frames, double fps, const fs::path& mp4) {
   const std::string ffmpeg = FfmpegPath();
   if (ffmpeg.empty()) {
     throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg; scripts/setup.sh installs it)");
   }
   const std::string who = "EncodeVideo(" + mp4.string() + ")";
   io::WriteAtomically(mp4, who, [&](const fs::path& tmp) {
-    const ChildResult r = RunChild({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", FormatFps(fps), "-i",
-                                    (frames_dir / "frame_%06d.png").string(), "-c:v", "libx264", "-preset", "medium",
-                                    "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", tmp.string()},
-                                   who);
+    const ChildResult r = RunChild(
+        {ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", FormatFps(fps), "-start_number", "0", "-i",
+         FfmpegFile(FramePattern(frames_dir)), "-frames:v", std::to_string(frames), "-c:v", "libx264", "-preset",
+         "medium", "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", FfmpegFile(tmp)},
+        who);
     // ffmpeg 5.1 exits 0 when it cannot write the end of the file ("Error
     // writing trailer of X: No space left on device"), leaving a truncated
     // video: at -loglevel error, anything it says is a failure.
@@ -267,6 +287,38 @@ bool FrameIsComplete(const fs::path& png, int width, int height) {
   } catch (const std::exception&) {
     return false;
   }
+}
+
+// The frame number of "frame_<digits>.png", or nothing for any other name.
+std::optional<long long> FrameNumber(const std::string& name) {
+  constexpr std::string_view prefix = "frame_", suffix = ".png";
+  if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+    return std::nullopt;
+  }
+  const char* first = name.data() + prefix.size();
+  const char* last = name.data() + name.size() - suffix.size();
+  if (!std::all_of(first, last, [](char c) { return c >= '0' && c <= '9'; })) return std::nullopt;
+  long long k = 0;
+  const auto [end, ec] = std::from_chars(first, last, k);
+  if (ec == std::errc::result_out_of_range) return std::numeric_limits<long long>::max();
+  return end == last ? std::optional<long long>(k) : std::nullopt;
+}
+
+// A render owns its frames folder: frames numbered count or more are left
+// from an earlier, longer render (or a higher --fps) and would be read as
+// this run's, so they go. Frames below count are this run's numbers, written
+// by this render or by another shard of it.
+void RemoveFramesFrom(const fs::path& frames_dir, int count) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
+    const auto k = FrameNumber(e.path().filename().string());
+    if (!k || *k < count || !e.is_regular_file()) continue;
+    if (!fs::remove(e.path(), ec) && ec) {
+      throw std::runtime_error("cannot remove the earlier render's " + e.path().string() + ": " + ec.message());
+    }
+  }
+  if (ec) throw std::runtime_error("cannot list " + frames_dir.string() + ": " + ec.message());
 }
 
 }  // namespace
@@ -323,6 +375,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   for (View view : job.views) {
     const fs::path frames_dir = job.out_dir / "frames" / ToString(view);
     MakeWritableDir(frames_dir);
+    RemoveFramesFrom(frames_dir, total);
     FrameRenderer renderer(run, frame_mesh, view, job.options);
     for (int k = a; k < b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
@@ -366,7 +419,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
     for (View view : job.views) {
       io::ThrowIfInterrupted();
       const fs::path mp4 = job.out_dir / (std::string(ToString(view)) + ".mp4");
-      EncodeVideo(job.out_dir / "frames" / ToString(view), job.fps, mp4);
+      EncodeVideo(job.out_dir / "frames" / ToString(view), total, job.fps, mp4);
       report.videos.push_back(mp4);
     }
   }

@@ -7,6 +7,10 @@
 ///   OUT/<view>.mp4                       with video = true (ffmpeg, libx264)
 /// PNG encoding runs on worker threads so that it overlaps with drawing;
 /// every file is written under a temporary name and renamed into place.
+/// A render owns OUT/frames/<view>/: frames numbered at or past the run's
+/// frame count are removed first (an earlier, longer render's), so shards of
+/// one render still share a folder and a video holds this run's frames only.
+/// ffmpeg runs from an argument vector, never a shell.
 
 #include <filesystem>
 #include <functional>

@@ -3,10 +3,6 @@
 // library and its Debian package, and commands that draw nothing never map
 // Mesa or LLVM (checked on the real executable). Label: gl.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -17,8 +13,6 @@
 #include "render/mesh.hpp"
 #include "run/run_data.hpp"
 #include "render_test_util.hpp"
-
-extern char** environ;
 
 namespace uavform::render {
 namespace {
@@ -55,41 +49,9 @@ std::string Slurp(const fs::path& p) {
   return s.str();
 }
 
-struct ExecResult {
-  int status = -1;
-  std::string out, err;
-};
-
-// Runs the uavform executable with args and extra environment entries
-// ("NAME=value"), without a shell; stdout and stderr go to files.
-ExecResult ExecUavform(const std::vector<std::string>& args, const std::vector<std::string>& env_extra,
-                       const fs::path& dir) {
-  std::vector<std::string> argv_s{UAVFORM_EXE};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> env_s(env_extra);
-  for (char** e = environ; *e; ++e) env_s.emplace_back(*e);
-  std::vector<char*> envp;
-  for (auto& e : env_s) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  ExecResult r;
-  if (posix_spawn(&pid, UAVFORM_EXE, &fa, nullptr, argv.data(), envp.data()) == 0) {
-    int raw = 0;
-    waitpid(pid, &raw, 0);
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  }
-  posix_spawn_file_actions_destroy(&fa);
-  r.out = Slurp(out);
-  r.err = Slurp(err);
-  return r;
+test::ExecResult ExecUavform(std::vector<std::string> args, const std::vector<std::string>& env_extra, const fs::path& dir) {
+  args.insert(args.begin(), UAVFORM_EXE);
+  return test::Exec(args, env_extra, dir);
 }
 
 RgbImage RenderSnapshot(Backend backend, Backend* used) {
@@ -147,7 +109,7 @@ TEST(GlBackends, MissingBackendIsOneLineNamingTheLibraryAndThePackageWithExit1) 
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  ExecResult r = ExecUavform(with({"--backend", "osmesa"}), {hide_osmesa}, dir);
+  test::ExecResult r = ExecUavform(with({"--backend", "osmesa"}), {hide_osmesa}, dir);
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(r.err, "uavform: error: " + osmesa + "\n");
   r = ExecUavform(with({"--backend", "egl"}), {hide_egl}, dir);
@@ -171,7 +133,7 @@ std::string LoadedObjects(const std::vector<std::string>& args, const fs::path& 
   for (const auto& e : fs::directory_iterator(dir)) {
     if (e.path().filename().string().rfind("ld.", 0) == 0) fs::remove(e.path());
   }
-  const ExecResult r = ExecUavform(args, {"LD_DEBUG=files", "LD_DEBUG_OUTPUT=" + log.string()}, dir);
+  const test::ExecResult r = ExecUavform(args, {"LD_DEBUG=files", "LD_DEBUG_OUTPUT=" + log.string()}, dir);
   *status = r.status;
   std::string all;
   for (const auto& e : fs::directory_iterator(dir)) {

@@ -16,6 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 RenderJob SmallJob(const fs::path& dir) {
+  fs::create_directories(dir);
   test::WriteHandRun(dir, {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0, 0, 0.09, 0},
                            {"f", false, 1, {-10, 10, 500}, {30, -2, 0}, 0, -0.07, 0.09, -0.2}},
                      {{-10, 8, 0}});
@@ -186,6 +187,91 @@ TEST(RenderJob, EncodesAnH264Video) {
   const RenderReport r = RunRenderJob(j);
   ASSERT_EQ(r.videos.size(), 1u);
   EXPECT_GT(fs::file_size(r.videos[0]), 1000u);
+  fs::remove_all(dir);
+}
+
+int CountFrameFiles(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().rfind("frame_", 0) == 0;
+  return n;
+}
+
+// Frames in the video as ffprobe decodes them (an independent reader).
+int VideoFrames(const fs::path& mp4) {
+  const test::ExecResult r = test::Exec({"ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0",
+                                         "-show_entries", "stream=nb_read_frames", "-of", "csv=p=0", mp4.string()},
+                                        {}, mp4.parent_path());
+  EXPECT_EQ(r.status, 0) << r.err;
+  return std::atoi(r.out.c_str());
+}
+
+TEST(RenderJob, VideoEncodesStaleFramesFromAnEarlierRender) {
+  // Issue 13 item 1: 2 s at 10 fps leaves frames 0..20; the same run again at
+  // 5 fps with --video must encode its own 11 frames, not 21.
+  const auto dir = test::TempDir("stale");
+  RenderJob j = SmallJob(dir);
+  j.views = {View::kInertial};
+  j.stills = false;
+  j.fps = 10;
+  EXPECT_EQ(RunRenderJob(j).frames, 21);
+  j.fps = 5;
+  j.video = true;
+  const RenderReport r = RunRenderJob(j);
+  EXPECT_EQ(r.frames, 11);
+  EXPECT_EQ(CountFrameFiles(j.out_dir / "frames" / "inertial"), 11) << "frames 11..20 are not this run's";
+  ASSERT_EQ(r.videos.size(), 1u);
+  EXPECT_EQ(VideoFrames(r.videos[0]), 11);
+  fs::remove_all(dir);
+}
+
+TEST(RenderJob, ShardsOfAShorterRunIntoAFolderOfALongerOneLeaveOnlyItsFrames) {
+  const auto dir = test::TempDir("stale_shards");
+  RenderJob j = SmallJob(dir);
+  j.views = {View::kInertial};
+  j.stills = false;
+  j.fps = 10;
+  RunRenderJob(j);  // frames 0..20
+  j.fps = 5;        // frames 0..10, in two shards
+  j.shard_count = 2;
+  for (int k = 0; k < 2; ++k) {
+    j.shard_index = k;
+    EXPECT_EQ(RunRenderJob(j).frames, k == 0 ? 6 : 5);
+  }
+  EXPECT_EQ(CountFrameFiles(j.out_dir / "frames" / "inertial"), 11);
+  // Every frame is this run's: frame 10 shows t = 2 s, as frame 20 at 10 fps did.
+  const RgbImage a = ReadPng(j.out_dir / "frames" / "inertial" / "frame_000010.png");
+  j.shard_count = 1;
+  j.shard_index = 0;
+  j.first_frame = 10;
+  j.out_dir = dir / "single";
+  RunRenderJob(j);
+  EXPECT_TRUE(CompareImages(a, ReadPng(j.out_dir / "frames" / "inertial" / "frame_000010.png")).identical);
+  fs::remove_all(dir);
+}
+
+TEST(RenderJob, VideoEncodingGoesThroughAShellWithUnescapedPaths) {
+  // Issue 12 item 9: ffmpeg was started through popen with the paths in
+  // single quotes. An output folder with quotes, blanks, $() and a leading
+  // dash must be a plain folder name to ffmpeg, and run nothing.
+  const auto dir = test::TempDir("shell");
+  const RenderJob j = SmallJob(dir / "run");
+  const std::string name = "-q'x \"y\" $(touch pwned) `touch pwned2` z%d";
+  const test::ExecResult r =
+      test::Exec({UAVFORM_EXE, "render", j.run_dir.string(), "--out=" + name, "--video", "--no-stills", "--size", "64x64",
+                  "--fps", "5"},
+                 {}, dir, dir);
+  EXPECT_EQ(r.status, 0) << r.err;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string f = e.path().filename().string();
+    EXPECT_TRUE(f != "pwned" && f != "pwned2") << "a shell ran: " << e.path();
+  }
+  for (const char* v : {"inertial", "relative"}) {
+    const fs::path mp4 = dir / name / (std::string(v) + ".mp4");
+    EXPECT_TRUE(fs::exists(mp4)) << mp4;
+    if (fs::exists(mp4)) {
+      EXPECT_EQ(VideoFrames(mp4), 11);
+    }
+  }
   fs::remove_all(dir);
 }
 

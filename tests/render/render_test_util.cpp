@@ -1,5 +1,9 @@
 #include "render_test_util.hpp"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <cstdlib>
 #include <sstream>
 
@@ -39,6 +43,44 @@ void CheckEnvironment(const fs::path& golden_dir, bool update) {
 }
 
 }  // namespace
+
+ExecResult Exec(const std::vector<std::string>& args, const std::vector<std::string>& env_extra,
+                const fs::path& scratch_dir, const fs::path& cwd) {
+  std::vector<std::string> argv_s(args);
+  std::vector<char*> argv;
+  for (auto& a : argv_s) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_s(env_extra);
+  for (char** e = environ; *e; ++e) env_s.emplace_back(*e);
+  std::vector<char*> envp;
+  for (auto& e : env_s) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const fs::path out = fs::absolute(scratch_dir / "exec_stdout.txt"), err = fs::absolute(scratch_dir / "exec_stderr.txt");
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (!cwd.empty()) posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
+  pid_t pid = 0;
+  ExecResult r;
+  if (posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), envp.data()) == 0) {
+    int raw = 0;
+    waitpid(pid, &raw, 0);
+    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  }
+  posix_spawn_file_actions_destroy(&fa);
+  auto slurp = [](const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  };
+  r.out = slurp(out);
+  r.err = slurp(err);
+  fs::remove(out);
+  fs::remove(err);
+  return r;
+}
 
 void ExpectMatchesGolden(const std::string& name, const RgbImage& img) {
   const fs::path golden = fs::path(UAVFORM_SOURCE_DIR) / "tests/render/golden" / (name + ".png");

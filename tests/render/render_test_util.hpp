@@ -68,6 +68,18 @@ inline void WriteHandRun(const fs::path& dir, const std::vector<HandUav>& uavs,
 /// three under build/snapshot_failures/<name>/ and fails with their paths.
 void ExpectMatchesGolden(const std::string& name, const RgbImage& img);
 
+struct ExecResult {
+  int status = -1;  ///< exit status, or -1 if the program could not start or was killed
+  std::string out, err;
+};
+
+/// Runs argv[0] (searched on PATH) with argv, without a shell, with extra
+/// environment entries ("NAME=value") added to this process's, from the
+/// working folder cwd (empty: this one); stdout and stderr are captured
+/// through files in scratch_dir.
+ExecResult Exec(const std::vector<std::string>& argv, const std::vector<std::string>& env_extra,
+                const fs::path& scratch_dir, const fs::path& cwd = {});
+
 /// The snapshot tolerance (documented in tests/render/golden/README.md).
 inline CompareTolerance SnapshotTolerance() { return {}; }
 
