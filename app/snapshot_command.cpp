@@ -344,7 +344,7 @@ int Snapshot(const SnapshotArgs& a) {
     }
   }
   RemoveListedImages(fresh, images);
-  job.png = {6, false};  // baselines are committed: small files (zlib 6, adaptive filters)
+  job.png = {6, render::PngFilter::kAdaptive};  // baselines are committed: small files (zlib 6, adaptive filters)
   job.encoder_threads = a.jobs;
   const render::RenderReport rep = render::RenderStillsAt(job, run, stills);
   const render::SnapshotManifest now = MakeManifest(a, job, run, run_dir, rep, times, images);

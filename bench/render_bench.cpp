@@ -65,12 +65,13 @@ void BM_EncodePng(benchmark::State& state) {
   r.Render(20.0, img);
   const fs::path out = fs::temp_directory_path() / "uavform_bench_frame.png";
   const int level = static_cast<int>(state.range(0));
-  const bool up = state.range(1) == 1;
-  for (auto _ : state) render::WritePng(out, img, {level, up});
+  const auto filter = static_cast<render::PngFilter>(state.range(1));
+  for (auto _ : state) render::WritePng(out, img, {level, filter});
   state.counters["bytes"] = static_cast<double>(fs::file_size(out));
-  state.SetLabel(up ? "filter up" : "adaptive filter");
+  state.SetLabel(filter == render::PngFilter::kNone ? "no filter" : filter == render::PngFilter::kUp ? "filter up" : "adaptive filter");
 }
-BENCHMARK(BM_EncodePng)->Args({1, 1})->Args({1, 0})->Args({3, 1})->Args({6, 0})->Unit(benchmark::kMillisecond);
+// Args: zlib level, PngFilter (0 none, 1 up, 2 adaptive).
+BENCHMARK(BM_EncodePng)->Args({1, 0})->Args({1, 1})->Args({1, 2})->Args({3, 0})->Args({6, 2})->Unit(benchmark::kMillisecond);
 
 void BM_PaperFramesBothViews(benchmark::State& state) {
   render::RenderJob job;

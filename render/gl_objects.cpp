@@ -1,7 +1,6 @@
 #include "render/gl_objects.hpp"
 
 #include <algorithm>
-#include <cstring>
 #include <numeric>
 #include <stdexcept>
 
@@ -192,13 +191,23 @@ void Framebuffer::ReadRgb(std::vector<uint8_t>& rgb) const {
   gl.BlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, resolve_fbo_);
   gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
-  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
-  const size_t row = static_cast<size_t>(width_) * 3;
-  scratch_.resize(row * height_);
-  gl.ReadPixels(0, 0, width_, height_, GL_RGB, GL_UNSIGNED_BYTE, scratch_.data());
-  rgb.resize(scratch_.size());
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
+  // RGBA is the renderbuffer's own layout, so Mesa copies rows as they are;
+  // asking for GL_RGB instead runs its per-pixel format conversion (about
+  // 10 M instructions a 1280 x 720 frame against 0.4 M). Dropping alpha and
+  // flipping the rows here is one pass.
+  const size_t w = static_cast<size_t>(width_);
+  scratch_.resize(w * 4 * height_);
+  gl.ReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, scratch_.data());
+  rgb.resize(w * 3 * height_);
   for (int y = 0; y < height_; ++y) {
-    std::memcpy(rgb.data() + row * y, scratch_.data() + row * (height_ - 1 - y), row);
+    const uint8_t* src = scratch_.data() + w * 4 * (height_ - 1 - y);
+    uint8_t* dst = rgb.data() + w * 3 * y;
+    for (size_t x = 0; x < w; ++x) {
+      dst[3 * x] = src[4 * x];
+      dst[3 * x + 1] = src[4 * x + 1];
+      dst[3 * x + 2] = src[4 * x + 2];
+    }
   }
   gl.BindFramebuffer(GL_FRAMEBUFFER, msaa_fbo_);
 }

@@ -60,7 +60,9 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
     PngSink sink{f.get(), &where, &path};
     png_set_write_fn(png, &sink, PngWrite, PngFlush);
     png_set_compression_level(png, opt.zlib_level);
-    png_set_filter(png, 0, opt.filter_up ? PNG_FILTER_UP : PNG_ALL_FILTERS);
+    png_set_filter(png, 0, opt.filter == PngFilter::kNone ? PNG_FILTER_NONE
+                           : opt.filter == PngFilter::kUp ? PNG_FILTER_UP
+                                                          : PNG_ALL_FILTERS);
     png_set_IHDR(png, info, img.width, img.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                  PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
     png_write_info(png, info);

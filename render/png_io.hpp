@@ -14,9 +14,15 @@ struct RgbImage {
   std::vector<uint8_t> rgb;  ///< top-down rows, 3 bytes per pixel
 };
 
+/// The PNG row filter. Rendered frames (flat colours, thin lines, text)
+/// compress best unfiltered: at zlib level 1 a 1280 x 720 paper frame is
+/// 81.5 kB in 4.4 ms unfiltered, 96.8 kB in 5.8 ms with the up filter and
+/// 94.5 kB in 8.7 ms with Paeth (bench BM_EncodePng).
+enum class PngFilter { kNone, kUp, kAdaptive };
+
 struct PngOptions {
-  int zlib_level = 1;  ///< 0..9; 1 is several times faster than 6 for 10-20 % more bytes
-  bool filter_up = true;  ///< PNG_FILTER_UP only (fast); false lets libpng choose adaptively
+  int zlib_level = 1;                   ///< 0..9; 1 is several times faster than 6 for 10-20 % more bytes
+  PngFilter filter = PngFilter::kNone;  ///< kAdaptive lets libpng choose per row (slow; used for stills)
 };
 
 /// Throws std::runtime_error naming the file and libpng's or the system's reason.

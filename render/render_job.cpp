@@ -407,7 +407,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
       const fs::path path = job.out_dir / (std::string(ToString(view)) + ".png");
       PngOptions best = job.png;
       best.zlib_level = 6;
-      best.filter_up = false;
+      best.filter = PngFilter::kAdaptive;
       WritePng(path, img, best);
       report.stills.push_back(path);
     }

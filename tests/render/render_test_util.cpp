@@ -92,7 +92,7 @@ void ExpectMatchesGolden(const std::string& name, const RgbImage& img) {
     checked = true;
   }
   if (updating) {
-    WritePng(golden, img, {6, false});
+    WritePng(golden, img, {6, PngFilter::kAdaptive});
     std::printf("updated golden %s\n", golden.c_str());
     return;
   }
