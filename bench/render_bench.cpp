@@ -1,9 +1,12 @@
 // Renderer benchmarks on the paper scenario at 1280x720 with 4x MSAA:
 //  - BM_RenderFrame/<view>: draw + readback of one frame (the GL part);
 //  - BM_EncodePng/<level>: libpng on one such frame, per zlib level;
-//  - BM_PaperFramesBothViews: the whole pipeline (draw, readback, PNG on two
-//    worker threads) for the paper scenario's 40 s at 30 fps, both views,
-//    i.e. 2 x 1201 frames; reports frames/s.
+//  - BM_PaperFramesBothViews: the whole pipeline as `uavform render` runs it
+//    (two drawing threads, PNG on two worker threads) for the paper
+//    scenario's 40 s at 30 fps, both views, i.e. 2 x 1201 frames; reports
+//    frames/s;
+//  - BM_PaperFramesThreads/<drawing threads>/<PNG threads>: the same with
+//    other thread counts.
 // Run: build/bench/uavform_render_bench
 #include <benchmark/benchmark.h>
 
@@ -88,6 +91,26 @@ void BM_PaperFramesBothViews(benchmark::State& state) {
   fs::remove_all(job.out_dir);
 }
 BENCHMARK(BM_PaperFramesBothViews)->Unit(benchmark::kSecond)->Iterations(1);
+
+// The same frames with other thread counts: Args are the drawing threads
+// (each with its own GL context) and the PNG encoder threads. llvmpipe's own
+// rasteriser threads per context are LP_NUM_THREADS (2 unless set).
+void BM_PaperFramesThreads(benchmark::State& state) {
+  render::RenderJob job;
+  job.run_dir = PaperRun();
+  job.out_dir = fs::temp_directory_path() / "uavform_render_bench_out";
+  job.stills = false;
+  job.render_threads = static_cast<int>(state.range(0));
+  job.encoder_threads = static_cast<int>(state.range(1));
+  render::RenderReport rep;
+  for (auto _ : state) rep = render::RunRenderJob(job);
+  state.counters["frames_per_s"] = rep.frames / rep.wall_s;
+  state.counters["draw_s"] = rep.draw_s;
+  state.counters["readback_s"] = rep.readback_s;
+  state.counters["png_thread_s"] = rep.encode_s;
+  fs::remove_all(job.out_dir);
+}
+BENCHMARK(BM_PaperFramesThreads)->Args({1, 2})->Args({2, 1})->Args({2, 2})->Args({3, 2})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 }  // namespace uavform

@@ -7,6 +7,7 @@
 #include <EGL/eglext.h>
 
 #include <cstdio>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -52,8 +53,7 @@ class EglContext final : public GlContext {
     // Without Mesa's EGL driver (libegl-mesa0) glvnd finds no vendor for
     // the surfaceless platform and fails here.
     if (dpy_ == EGL_NO_DISPLAY) throw std::runtime_error(Error("eglGetPlatformDisplayEXT(SURFACELESS_MESA)", true));
-    EGLint major = 0, minor = 0;
-    if (!egl_.Initialize(dpy_, &major, &minor)) throw std::runtime_error(Error("eglInitialize", true));
+    InitializeDisplay();
     try {
       if (!egl_.BindAPI(EGL_OPENGL_API)) throw std::runtime_error(Error("eglBindAPI(EGL_OPENGL_API)"));
       const EGLint config_attribs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
@@ -94,10 +94,28 @@ class EglContext final : public GlContext {
                   name_packages ? "; Mesa's EGL driver is in the Debian package libegl-mesa0" : "");
     return buf;
   }
+  // The surfaceless display is one per process, shared by the contexts of
+  // all threads, and eglTerminate would end it for all of them; so it is
+  // initialised with the first context and terminated with the last.
+  struct DisplayUsers {
+    std::mutex mu;
+    int count = 0;
+  };
+  static DisplayUsers& Users() {
+    static DisplayUsers users;
+    return users;
+  }
+  void InitializeDisplay() {
+    std::lock_guard<std::mutex> lock(Users().mu);
+    EGLint major = 0, minor = 0;
+    if (Users().count == 0 && !egl_.Initialize(dpy_, &major, &minor)) throw std::runtime_error(Error("eglInitialize", true));
+    ++Users().count;
+  }
   void Release() {
     egl_.MakeCurrent(dpy_, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     if (ctx_ != EGL_NO_CONTEXT) egl_.DestroyContext(dpy_, ctx_);
-    egl_.Terminate(dpy_);
+    std::lock_guard<std::mutex> lock(Users().mu);
+    if (--Users().count == 0) egl_.Terminate(dpy_);
   }
   EglApi egl_;
   EGLDisplay dpy_ = EGL_NO_DISPLAY;

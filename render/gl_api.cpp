@@ -5,7 +5,9 @@
 
 namespace uavform::render {
 namespace {
-const GlApi* g_current = nullptr;
+// Each thread has its own current context (OSMesa and EGL make a context
+// current per thread), so the table is per thread too.
+thread_local const GlApi* g_current = nullptr;
 }
 
 GlApi LoadGlApi(const GlProcLoader& loader, const char* backend) {

@@ -99,7 +99,7 @@ using GlProcLoader = std::function<void*(const char* name)>;
 /// Loads every function; throws std::runtime_error naming the first missing one.
 GlApi LoadGlApi(const GlProcLoader& loader, const char* backend);
 
-/// The table of the current context (set by GlContext).
+/// The table of this thread's current context (set by GlContext).
 const GlApi& Gl();
 void SetCurrentGlApi(const GlApi* api);
 

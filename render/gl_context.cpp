@@ -1,6 +1,7 @@
 #include "render/gl_context.hpp"
 
 #include <cstdlib>
+#include <mutex>
 #include <stdexcept>
 
 namespace uavform::render {
@@ -50,7 +51,8 @@ std::string GlContext::Describe() const {
 std::unique_ptr<GlContext> CreateGlContext(Backend backend) {
   // llvmpipe rasterises in tiles on LP_NUM_THREADS threads; pin the count so
   // that the same input gives the same pixels (setenv does not override).
-  setenv("LP_NUM_THREADS", "2", 0);
+  static std::once_flag pinned;
+  std::call_once(pinned, [] { setenv("LP_NUM_THREADS", "2", 0); });
   switch (backend) {
     case Backend::kOsmesa: return CreateOsmesaContext(BackendLibrary(Backend::kOsmesa));
     case Backend::kEgl: return CreateEglContext(BackendLibrary(Backend::kEgl));

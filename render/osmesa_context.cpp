@@ -1,9 +1,18 @@
 // OSMesa backend. libOSMesa is loaded at run time (shared_library.hpp) and
 // every GL function comes from OSMesaGetProcAddress. OSMesa needs a client
-// buffer to make a context current; a 1 x 1 one is enough because the
+// buffer to make a context current; a tiny one is enough because the
 // renderer draws into its own framebuffer.
+//
+// Quirk: OSMesaMakeCurrent looks up its drawable by format and size
+// (osmesa_find_buffer in Mesa's st/osmesa), so contexts whose buffers have
+// the same format and size share one drawable. That drawable is not safe to
+// use from two threads at once (two drawing threads crashed in Mesa while
+// one destroyed its framebuffer objects), so each live context gets a
+// buffer width no other live context has.
 #include <GL/osmesa.h>
 
+#include <mutex>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -29,10 +38,51 @@ struct OsmesaApi {
   decltype(&OSMesaGetProcAddress) GetProcAddress;
 };
 
+// Buffer widths of the live contexts: the smallest free one is taken.
+class BufferWidths {
+ public:
+  static int Take() {
+    std::lock_guard<std::mutex> lock(mu());
+    int w = 1;
+    while (used().count(w)) ++w;
+    used().insert(w);
+    return w;
+  }
+  static void Give(int w) {
+    std::lock_guard<std::mutex> lock(mu());
+    used().erase(w);
+  }
+
+ private:
+  static std::mutex& mu() {
+    static std::mutex m;
+    return m;
+  }
+  static std::set<int>& used() {
+    static std::set<int> u;
+    return u;
+  }
+};
+
 class OsmesaContext final : public GlContext {
  public:
   explicit OsmesaContext(const std::string& library)
-      : GlContext(Backend::kOsmesa), api_(Load(library)), buffer_(4) {
+      : GlContext(Backend::kOsmesa), api_(Load(library)), width_(BufferWidths::Take()), buffer_(4 * width_) {
+    try {
+      Create();
+    } catch (...) {
+      BufferWidths::Give(width_);
+      throw;
+    }
+  }
+  ~OsmesaContext() override {
+    Unpublish();
+    api_.DestroyContext(ctx_);
+    BufferWidths::Give(width_);
+  }
+
+ private:
+  void Create() {
     const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_STENCIL_BITS, 0,
                            OSMESA_PROFILE, OSMESA_CORE_PROFILE, OSMESA_CONTEXT_MAJOR_VERSION, 4,
                            OSMESA_CONTEXT_MINOR_VERSION, 5, 0};
@@ -40,7 +90,7 @@ class OsmesaContext final : public GlContext {
     if (!ctx_) {
       throw std::runtime_error("OSMesa backend: OSMesaCreateContextAttribs() could not create an OpenGL 4.5 core context");
     }
-    if (!api_.MakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, 1, 1)) {
+    if (!api_.MakeCurrent(ctx_, buffer_.data(), GL_UNSIGNED_BYTE, width_, 1)) {
       api_.DestroyContext(ctx_);
       throw std::runtime_error("OSMesa backend: OSMesaMakeCurrent() failed");
     }
@@ -51,12 +101,6 @@ class OsmesaContext final : public GlContext {
       throw;
     }
   }
-  ~OsmesaContext() override {
-    Unpublish();
-    api_.DestroyContext(ctx_);
-  }
-
- private:
   static OsmesaApi Load(const std::string& library) {
     try {
       return OsmesaApi(SharedLibrary(library));
@@ -65,8 +109,9 @@ class OsmesaContext final : public GlContext {
     }
   }
   OsmesaApi api_;
-  OSMesaContext ctx_ = nullptr;
+  int width_;
   std::vector<unsigned char> buffer_;
+  OSMesaContext ctx_ = nullptr;
 };
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
@@ -19,8 +20,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <exception>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -367,16 +370,17 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   RenderReport report;
   report.gl_description = ctx->Describe();
   report.backend = ctx->backend();
-  int todo = 0;
-  for (int k = a; k < b; ++k) todo += (k % job.shard_count == job.shard_index);
-  todo *= static_cast<int>(job.views.size());
-  int done = 0;
-  PngWriterPool pool(job.encoder_threads, job.png);
+  // Every frame to draw, view by view.
+  struct Task {
+    View view;
+    int k;
+    fs::path png;
+  };
+  std::vector<Task> tasks;
   for (View view : job.views) {
     const fs::path frames_dir = job.out_dir / "frames" / ToString(view);
     MakeWritableDir(frames_dir);
     RemoveFramesFrom(frames_dir, total);
-    FrameRenderer renderer(run, frame_mesh, view, job.options);
     for (int k = a; k < b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
       io::ThrowIfInterrupted();
@@ -384,19 +388,74 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
       std::snprintf(name, sizeof name, "frame_%06d.png", k);
       if (job.resume && FrameIsComplete(frames_dir / name, job.options.width, job.options.height)) {
         ++report.kept;
-        if (progress) progress(++done, todo);
         continue;
       }
-      RgbImage img;
-      renderer.Render(run.t_begin_s + k / job.fps, img);
-      pool.Submit(frames_dir / name, std::move(img));
-      ++done;
-      ++report.frames;
-      if (progress) progress(done, todo);
+      tasks.push_back({view, k, frames_dir / name});
     }
-    report.draw_s += renderer.timings().draw_s;
-    report.readback_s += renderer.timings().readback_s;
-    if (job.stills) {
+  }
+  const int todo = report.kept + static_cast<int>(tasks.size());
+  if (progress && report.kept > 0) progress(report.kept, todo);
+  PngWriterPool pool(job.encoder_threads, job.png);
+  // Drawing threads, each with its own context (this thread's is the
+  // first) and one renderer at a time, take the next task until none is
+  // left. llvmpipe's draw calls, vertex stage and scene binning run on the
+  // thread that issues them; a second such thread keeps both cores busy while
+  // the first waits for its rasteriser. Frames do not depend on which thread
+  // drew them (renders are bit-identical for any thread count).
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mu;  // guards done, the progress callback, report sums and error
+  int done = report.kept;  // frames kept or written
+  std::exception_ptr error;
+  auto draw = [&](bool make_context) {
+    std::unique_ptr<GlContext> own;
+    RenderTimings timings;
+    try {
+      if (make_context) own = CreateGlContext(report.backend);
+      std::optional<FrameRenderer> renderer;
+      View view = View::kInertial;
+      auto add_timings = [&] {
+        if (!renderer) return;
+        timings.draw_s += renderer->timings().draw_s;
+        timings.readback_s += renderer->timings().readback_s;
+      };
+      for (size_t i; !failed && (i = next++) < tasks.size();) {
+        io::ThrowIfInterrupted();
+        const Task& task = tasks[i];
+        if (!renderer || view != task.view) {
+          add_timings();
+          view = task.view;
+          renderer.reset();  // one framebuffer at a time
+          renderer.emplace(run, frame_mesh, view, job.options);
+        }
+        RgbImage img;
+        renderer->Render(run.t_begin_s + task.k / job.fps, img);
+        pool.Submit(task.png, std::move(img));
+        std::lock_guard<std::mutex> lock(mu);
+        ++done;
+        if (progress) progress(done, todo);
+      }
+      add_timings();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    report.draw_s += timings.draw_s;
+    report.readback_s += timings.readback_s;
+  };
+  {
+    const int threads = std::clamp(job.render_threads, 1, std::max(1, todo));
+    std::vector<std::thread> extra;
+    for (int t = 1; t < threads; ++t) extra.emplace_back(draw, true);
+    draw(false);  // on this thread's context
+    for (auto& t : extra) t.join();
+  }
+  if (error) std::rethrow_exception(error);
+  report.frames = done - report.kept;
+  if (job.stills) {
+    for (View view : job.views) {
       io::ThrowIfInterrupted();
       RenderOptions still = job.options;
       still.width = job.options.width * 3 / 2;

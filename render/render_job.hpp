@@ -41,7 +41,8 @@ struct RenderJob {
   Backend backend = Backend::kAuto;
   std::filesystem::path mesh_path;            ///< empty: the shipped mesh
   MeshAxes mesh_axes;
-  int encoder_threads = 2;
+  int render_threads = 2;                     ///< threads drawing frames, each with its own GL context
+  int encoder_threads = 2;                    ///< PNG encoder threads
   PngOptions png;
 };
 

@@ -205,6 +205,38 @@ int VideoFrames(const fs::path& mp4) {
   return std::atoi(r.out.c_str());
 }
 
+TEST(RenderJob, FramesAreBitIdenticalForAnyThreadCountAndBothBackends) {
+  const auto dir = test::TempDir("threads");
+  RenderJob j = SmallJob(dir);
+  j.stills = false;
+  struct Config {
+    int render_threads, encoder_threads;
+    Backend backend;
+  };
+  const Config configs[] = {{1, 1, Backend::kOsmesa}, {3, 2, Backend::kOsmesa}, {2, 3, Backend::kEgl}};
+  for (int c = 0; c < 3; ++c) {
+    j.render_threads = configs[c].render_threads;
+    j.encoder_threads = configs[c].encoder_threads;
+    j.backend = configs[c].backend;
+    j.out_dir = dir / ("out" + std::to_string(c));
+    const RenderReport r = RunRenderJob(j);
+    EXPECT_EQ(r.frames, 22);
+    EXPECT_EQ(r.backend, configs[c].backend);
+  }
+  int compared = 0;
+  for (const char* v : {"inertial", "relative"}) {
+    for (const auto& e : fs::directory_iterator(dir / "out0" / "frames" / v)) {
+      const std::string a = FileBytes(e.path());
+      for (int c = 1; c < 3; ++c) {
+        EXPECT_EQ(a, FileBytes(dir / ("out" + std::to_string(c)) / "frames" / v / e.path().filename())) << e.path();
+      }
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 22);
+  fs::remove_all(dir);
+}
+
 TEST(RenderJob, VideoEncodesStaleFramesFromAnEarlierRender) {
   // Issue 13 item 1: 2 s at 10 fps leaves frames 0..20; the same run again at
   // 5 fps with --video must encode its own 11 frames, not 21.
