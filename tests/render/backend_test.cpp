@@ -78,6 +78,20 @@ TEST(GlBackends, AutoPrefersOsmesa) {
   EXPECT_EQ(CreateGlContext(Backend::kAuto)->backend(), Backend::kOsmesa);
 }
 
+TEST(GlBackends, EglRendersTheSameImageAsOsmesa) {
+  Backend a_used = Backend::kAuto, b_used = Backend::kAuto;
+  const RgbImage a = RenderSnapshot(Backend::kOsmesa, &a_used);
+  const RgbImage b = RenderSnapshot(Backend::kEgl, &b_used);
+  EXPECT_EQ(a_used, Backend::kOsmesa);
+  EXPECT_EQ(b_used, Backend::kEgl);
+  // Something was drawn: the aircraft and text are not the background.
+  int dark = 0;
+  for (size_t i = 0; i < b.rgb.size(); i += 3) dark += b.rgb[i] < 128 && b.rgb[i + 1] < 128 && b.rgb[i + 2] < 128;
+  EXPECT_GT(dark, 50);
+  const CompareResult c = CompareImages(a, b, test::SnapshotTolerance());
+  EXPECT_TRUE(c.match) << c.Describe();
+}
+
 TEST(GlBackends, AutoFallsBackToEglWhenOsmesaIsHiddenWithTheSamePixels) {
   Backend with_osmesa = Backend::kAuto, without = Backend::kAuto;
   const RgbImage a = RenderSnapshot(Backend::kAuto, &with_osmesa);
@@ -146,12 +160,26 @@ TEST(Startup, CommandsThatDrawNothingDoNotMapMesaOrLlvm) {
   const auto dir = test::TempDir("startup");
   const std::string golden = std::string(UAVFORM_SOURCE_DIR) + "/tests/render/golden/inertial_auto.png";
   const fs::path run = dir / "run";
+  // A study of two variants of a 2 s paper scene.
+  {
+    std::ifstream in(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
+    std::stringstream scene;
+    scene << in.rdbuf();
+    std::string text = scene.str();
+    const std::string end = "t_end_s = 60.0";
+    ASSERT_NE(text.find(end), std::string::npos);
+    text.replace(text.find(end), end.size(), "t_end_s = 2.0");
+    std::ofstream(dir / "b.toml") << text;
+    std::ofstream(dir / "s.toml") << "name = \"startup\"\nbase = \"b.toml\"\nsamples = 2\nseed = 1\n[random]\n"
+                                     "\"uav.position_m\" = { jitter_normal_m = [1.0, 1.0, 1.0] }\n";
+  }
   const std::vector<std::vector<std::string>> commands{
       {"--version"},
       {"--help"},
       {"simulate", "--out", run.string()},
       {"figures", run.string(), "--format", "png"},
       {"compare", golden, golden},
+      {"study", (dir / "s.toml").string(), "--out", (dir / "study").string(), "--jobs", "1"},
   };
   for (const auto& args : commands) {
     int status = -1;
