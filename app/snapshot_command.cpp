@@ -174,7 +174,7 @@ render::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::Rende
                                       const std::vector<double>& times, const std::vector<std::string>& images) {
   render::SnapshotManifest m;
   m.uavform_version = kUavformVersion;
-  m.renderer.backend = render::ToString(job.backend);
+  m.renderer.backend = render::ToString(rep.backend);
   m.renderer.gl = rep.gl_description;
   std::tie(m.renderer.mesa_version, m.renderer.llvm_version) = render::MesaAndLlvmVersions(rep.gl_description);
   const char* threads = std::getenv("LP_NUM_THREADS");
@@ -344,7 +344,7 @@ int Snapshot(const SnapshotArgs& a) {
     }
   }
   RemoveListedImages(fresh, images);
-  job.png = {6, false};  // baselines are committed: small files (zlib 6, adaptive filters)
+  job.png = {6, render::PngFilter::kAdaptive};  // baselines are committed: small files (zlib 6, adaptive filters)
   job.encoder_threads = a.jobs;
   const render::RenderReport rep = render::RenderStillsAt(job, run, stills);
   const render::SnapshotManifest now = MakeManifest(a, job, run, run_dir, rep, times, images);
@@ -355,7 +355,7 @@ int Snapshot(const SnapshotArgs& a) {
   std::printf("  snapshot     %d images at t = %s s, %s, in %.2f s: %s/<view>/t_<time>.png\n", rep.frames, at.c_str(),
               now.size.c_str(), rep.wall_s, fresh.string().c_str());
   std::printf("               %s via %s; %d sample%s per pixel (--msaa %d)\n", rep.gl_description.c_str(),
-              render::ToString(job.backend), rep.msaa_samples, rep.msaa_samples == 1 ? "" : "s", job.options.msaa_samples);
+              render::ToString(rep.backend), rep.msaa_samples, rep.msaa_samples == 1 ? "" : "s", job.options.msaa_samples);
   return Combine(code, a.update ? Update(a, base, now, fresh, images) : Check(a, base, now, fresh, images));
 }
 

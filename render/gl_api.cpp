@@ -5,10 +5,12 @@
 
 namespace uavform::render {
 namespace {
-const GlApi* g_current = nullptr;
+// Each thread has its own current context (OSMesa and EGL make a context
+// current per thread), so the table is per thread too.
+thread_local const GlApi* g_current = nullptr;
 }
 
-GlApi LoadGlApi(GlProcLoader loader, const char* backend) {
+GlApi LoadGlApi(const GlProcLoader& loader, const char* backend) {
   GlApi api;
 #define UAVFORM_GL_LOAD(type, name)                                                                   \
   api.name = reinterpret_cast<type>(loader("gl" #name));                                              \

@@ -10,6 +10,9 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -17,7 +20,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <exception>
+#include <limits>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -233,17 +239,34 @@ std::string DescribeStatus(int status) {
   return "status " + std::to_string(status);
 }
 
-void EncodeVideo(const fs::path& frames_dir, double fps, const fs::path& mp4) {
+// ffmpeg reads an argument starting with '-' as an option and one with a
+// colon as protocol:rest; the file: protocol takes any path as it is.
+std::string FfmpegFile(const fs::path& p) { return "file:" + p.string(); }
+
+// The image2 demuxer expands printf-style patterns in the whole name, so a
+// '%' in the folder must be doubled.
+std::string FramePattern(const fs::path& frames_dir) {
+  std::string dir;
+  for (char c : frames_dir.string()) {
+    dir += c;
+    if (c == '%') dir += '%';
+  }
+  return dir + "/frame_%06d.png";
+}
+
+// Encodes frames 0 .. frames-1 of frames_dir, exactly those.
+void EncodeVideo(const fs::path& frames_dir, int frames, double fps, const fs::path& mp4) {
   const std::string ffmpeg = FfmpegPath();
   if (ffmpeg.empty()) {
     throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg; scripts/setup.sh installs it)");
   }
   const std::string who = "EncodeVideo(" + mp4.string() + ")";
   io::WriteAtomically(mp4, who, [&](const fs::path& tmp) {
-    const ChildResult r = RunChild({ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", FormatFps(fps), "-i",
-                                    (frames_dir / "frame_%06d.png").string(), "-c:v", "libx264", "-preset", "medium",
-                                    "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", tmp.string()},
-                                   who);
+    const ChildResult r = RunChild(
+        {ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", FormatFps(fps), "-start_number", "0", "-i",
+         FfmpegFile(FramePattern(frames_dir)), "-frames:v", std::to_string(frames), "-c:v", "libx264", "-preset",
+         "medium", "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", FfmpegFile(tmp)},
+        who);
     // ffmpeg 5.1 exits 0 when it cannot write the end of the file ("Error
     // writing trailer of X: No space left on device"), leaving a truncated
     // video: at -loglevel error, anything it says is a failure.
@@ -267,6 +290,38 @@ bool FrameIsComplete(const fs::path& png, int width, int height) {
   } catch (const std::exception&) {
     return false;
   }
+}
+
+// The frame number of "frame_<digits>.png", or nothing for any other name.
+std::optional<long long> FrameNumber(const std::string& name) {
+  constexpr std::string_view prefix = "frame_", suffix = ".png";
+  if (name.size() <= prefix.size() + suffix.size() || name.rfind(prefix, 0) != 0 ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+    return std::nullopt;
+  }
+  const char* first = name.data() + prefix.size();
+  const char* last = name.data() + name.size() - suffix.size();
+  if (!std::all_of(first, last, [](char c) { return c >= '0' && c <= '9'; })) return std::nullopt;
+  long long k = 0;
+  const auto [end, ec] = std::from_chars(first, last, k);
+  if (ec == std::errc::result_out_of_range) return std::numeric_limits<long long>::max();
+  return end == last ? std::optional<long long>(k) : std::nullopt;
+}
+
+// A render owns its frames folder: frames numbered count or more are left
+// from an earlier, longer render (or a higher --fps) and would be read as
+// this run's, so they go. Frames below count are this run's numbers, written
+// by this render or by another shard of it.
+void RemoveFramesFrom(const fs::path& frames_dir, int count) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(frames_dir, ec)) {
+    const auto k = FrameNumber(e.path().filename().string());
+    if (!k || *k < count || !e.is_regular_file()) continue;
+    if (!fs::remove(e.path(), ec) && ec) {
+      throw std::runtime_error("cannot remove the earlier render's " + e.path().string() + ": " + ec.message());
+    }
+  }
+  if (ec) throw std::runtime_error("cannot list " + frames_dir.string() + ": " + ec.message());
 }
 
 }  // namespace
@@ -298,6 +353,8 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   if (job.video && !every_frame) {
     throw std::invalid_argument("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
   }
+  // The backend first: a missing one is found before anything is written.
+  auto ctx = CreateGlContext(job.backend);
   MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
   NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
   // Frames of the shipped mesh use its coarse level of detail unless the
@@ -310,19 +367,20 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   }
   const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
   MakeWritableDir(job.out_dir);
-  auto ctx = CreateGlContext(job.backend);
   RenderReport report;
   report.gl_description = ctx->Describe();
-  int todo = 0;
-  for (int k = a; k < b; ++k) todo += (k % job.shard_count == job.shard_index);
-  todo *= static_cast<int>(job.views.size());
-  int done = 0;
-  PngWriterPool pool(job.encoder_threads, job.png);
+  report.backend = ctx->backend();
+  // Every frame to draw, view by view.
+  struct Task {
+    View view;
+    int k;
+    fs::path png;
+  };
+  std::vector<Task> tasks;
   for (View view : job.views) {
     const fs::path frames_dir = job.out_dir / "frames" / ToString(view);
     MakeWritableDir(frames_dir);
-    FrameRenderer renderer(run, frame_mesh, view, job.options);
-    report.msaa_samples = renderer.msaa_samples();
+    RemoveFramesFrom(frames_dir, total);
     for (int k = a; k < b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
       io::ThrowIfInterrupted();
@@ -330,19 +388,76 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
       std::snprintf(name, sizeof name, "frame_%06d.png", k);
       if (job.resume && FrameIsComplete(frames_dir / name, job.options.width, job.options.height)) {
         ++report.kept;
-        if (progress) progress(++done, todo);
         continue;
       }
-      RgbImage img;
-      renderer.Render(run.t_begin_s + k / job.fps, img);
-      pool.Submit(frames_dir / name, std::move(img));
-      ++done;
-      ++report.frames;
-      if (progress) progress(done, todo);
+      tasks.push_back({view, k, frames_dir / name});
     }
-    report.draw_s += renderer.timings().draw_s;
-    report.readback_s += renderer.timings().readback_s;
-    if (job.stills) {
+  }
+  const int todo = report.kept + static_cast<int>(tasks.size());
+  if (progress && report.kept > 0) progress(report.kept, todo);
+  PngWriterPool pool(job.encoder_threads, job.png);
+  // Drawing threads, each with its own context (this thread's is the
+  // first) and one renderer at a time, take the next task until none is
+  // left. llvmpipe's draw calls, vertex stage and scene binning run on the
+  // thread that issues them; a second such thread keeps both cores busy while
+  // the first waits for its rasteriser. Frames do not depend on which thread
+  // drew them (renders are bit-identical for any thread count).
+  std::atomic<size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mu;  // guards done, the progress callback, report sums and error
+  int done = report.kept;  // frames kept or written
+  std::exception_ptr error;
+  auto draw = [&](bool make_context) {
+    std::unique_ptr<GlContext> own;
+    RenderTimings timings;
+    try {
+      if (make_context) own = CreateGlContext(report.backend);
+      std::optional<FrameRenderer> renderer;
+      View view = View::kInertial;
+      auto add_timings = [&] {
+        if (!renderer) return;
+        timings.draw_s += renderer->timings().draw_s;
+        timings.readback_s += renderer->timings().readback_s;
+      };
+      for (size_t i; !failed && (i = next++) < tasks.size();) {
+        io::ThrowIfInterrupted();
+        const Task& task = tasks[i];
+        if (!renderer || view != task.view) {
+          add_timings();
+          view = task.view;
+          renderer.reset();  // one framebuffer at a time
+          renderer.emplace(run, frame_mesh, view, job.options);
+          std::lock_guard<std::mutex> lock(mu);
+          report.msaa_samples = renderer->msaa_samples();
+        }
+        RgbImage img;
+        renderer->Render(run.t_begin_s + task.k / job.fps, img);
+        pool.Submit(task.png, std::move(img));
+        std::lock_guard<std::mutex> lock(mu);
+        ++done;
+        if (progress) progress(done, todo);
+      }
+      add_timings();
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mu);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+    std::lock_guard<std::mutex> lock(mu);
+    report.draw_s += timings.draw_s;
+    report.readback_s += timings.readback_s;
+  };
+  {
+    const int threads = std::clamp(job.render_threads, 1, std::max(1, todo));
+    std::vector<std::thread> extra;
+    for (int t = 1; t < threads; ++t) extra.emplace_back(draw, true);
+    draw(false);  // on this thread's context
+    for (auto& t : extra) t.join();
+  }
+  if (error) std::rethrow_exception(error);
+  report.frames = done - report.kept;
+  if (job.stills) {
+    for (View view : job.views) {
       io::ThrowIfInterrupted();
       RenderOptions still = job.options;
       still.width = job.options.width * 3 / 2;
@@ -353,7 +468,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
       const fs::path path = job.out_dir / (std::string(ToString(view)) + ".png");
       PngOptions best = job.png;
       best.zlib_level = 6;
-      best.filter_up = false;
+      best.filter = PngFilter::kAdaptive;
       WritePng(path, img, best);
       report.stills.push_back(path);
     }
@@ -365,7 +480,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
     for (View view : job.views) {
       io::ThrowIfInterrupted();
       const fs::path mp4 = job.out_dir / (std::string(ToString(view)) + ".mp4");
-      EncodeVideo(job.out_dir / "frames" / ToString(view), job.fps, mp4);
+      EncodeVideo(job.out_dir / "frames" / ToString(view), total, job.fps, mp4);
       report.videos.push_back(mp4);
     }
   }
@@ -377,10 +492,11 @@ RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std:
   const auto wall0 = Clock::now();
   MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
   NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
+  auto ctx = CreateGlContext(job.backend);  // a missing backend stops here, before a folder is made
   for (const StillRequest& s : stills) MakeWritableDir(s.path.parent_path().empty() ? "." : s.path.parent_path());
-  auto ctx = CreateGlContext(job.backend);
   RenderReport report;
   report.gl_description = ctx->Describe();
+  report.backend = ctx->backend();
   PngWriterPool pool(job.encoder_threads, job.png);
   // One renderer per view, in the order the views first appear.
   std::vector<View> views;

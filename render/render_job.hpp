@@ -7,6 +7,10 @@
 ///   OUT/<view>.mp4                       with video = true (ffmpeg, libx264)
 /// PNG encoding runs on worker threads so that it overlaps with drawing;
 /// every file is written under a temporary name and renamed into place.
+/// A render owns OUT/frames/<view>/: frames numbered at or past the run's
+/// frame count are removed first (an earlier, longer render's), so shards of
+/// one render still share a folder and a video holds this run's frames only.
+/// ffmpeg runs from an argument vector, never a shell.
 
 #include <filesystem>
 #include <functional>
@@ -34,10 +38,11 @@ struct RenderJob {
   /// the frame size (from an earlier, interrupted run of the same render)
   /// and render only the others.
   bool resume = false;
-  Backend backend = Backend::kOsmesa;
+  Backend backend = Backend::kAuto;
   std::filesystem::path mesh_path;            ///< empty: the shipped mesh
   MeshAxes mesh_axes;
-  int encoder_threads = 2;
+  int render_threads = 2;                     ///< threads drawing frames, each with its own GL context
+  int encoder_threads = 2;                    ///< PNG encoder threads
   PngOptions png;
 };
 
@@ -48,6 +53,7 @@ struct RenderReport {
   double draw_s = 0, readback_s = 0, encode_s = 0;  ///< encode: summed over worker threads
   std::string gl_description;
   int msaa_samples = 0;        ///< samples per pixel the driver allocated for the frames
+  Backend backend = Backend::kAuto;  ///< the backend used (kOsmesa or kEgl once a context was made)
   std::vector<std::filesystem::path> stills, videos;
 };
 
