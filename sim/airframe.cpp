@@ -10,7 +10,12 @@
 namespace uavform {
 
 double WrapPi(double angle_rad) {
-  double a = std::fmod(angle_rad + kPi, 2.0 * kPi);
+  // fmod is exact, so where angle + pi is already in (0, 2 pi) it returns
+  // its argument: skip the call there (the autopilot's heading error, in
+  // every right-hand side, is nearly always that case).
+  const double shifted = angle_rad + kPi;
+  if (shifted > 0.0 && shifted < 2.0 * kPi) return shifted - kPi;
+  double a = std::fmod(shifted, 2.0 * kPi);
   if (a <= 0.0) a += 2.0 * kPi;
   return a - kPi;
 }

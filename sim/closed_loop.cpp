@@ -51,6 +51,16 @@ FormationError ErrorOf(const Roles& roles, const std::vector<Eigen::Vector3d>& p
   return ComputeFormationError(positions[roles.leader], fp, roles.offsets_m);
 }
 
+// w only, without the allocations of a FormationError: for the output samples.
+Eigen::Vector3d WOf(const Roles& roles, const std::vector<Eigen::Vector3d>& positions) {
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < roles.followers.size(); ++i) {
+    const Eigen::Vector3d e = positions[roles.leader] - positions[roles.followers[i]] + roles.offsets_m[i];
+    w += 0.5 * e.cwiseProduct(e);
+  }
+  return w;
+}
+
 // Checks the envelope where the model holds; returns an empty string if fine.
 // Called at every output sample, so the stream is only built for a message.
 std::string EnvelopeViolation(const Scenario& s, const UavState& st, const UavInput& in) {
@@ -126,6 +136,7 @@ class ClosedLoopRun {
 
  private:
   bool EnvelopeHolds(double t);
+  void CountSaturationIfPending();
   void ControlStep(double t);
   void Record(double t);
   bool Advance(double t_next);
@@ -156,6 +167,12 @@ class ClosedLoopRun {
   int held_iterations_ = 0;
   bool held_converged_ = false;  // no Algorithm 1 call yet
   double held_delta_chi_ = 0, held_hjb_ = 0;
+
+  // Input saturation is counted at every control sample, with the new
+  // targets, at the sample's state. That is exactly the integrator's first
+  // right-hand side after the restart, so the count is taken there
+  // (saturation_pending_) and evaluated separately only if no such call came.
+  bool saturation_pending_ = false;
 
   long iterations_sum_ = 0;
   long saturated_count_ = 0, saturation_checks_ = 0;
@@ -211,11 +228,13 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   positions_.resize(n_);
   uav_samples_.resize(n_);
 
-  auto rhs = [this](double, std::span<const double> yy, std::span<double> ydot) {
+  auto rhs = [this](double t, std::span<const double> yy, std::span<double> ydot) {
+    const bool count_saturation = saturation_pending_ && t == t_ && std::equal(yy.begin(), yy.end(), y_.begin());
     for (int u = 0; u < n_; ++u) {
       const UavInput in = InputOf(yy, u);
       UavStateRate rate;
       const AutopilotOutput cmd = Evaluate(yy, u, rate);
+      if (count_saturation) saturated_count_ += cmd.saturated;
       double* d = ydot.data() + u * kStatesPerUav;
       d[0] = rate.dx_mps;
       d[1] = rate.dy_mps;
@@ -226,6 +245,10 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
       d[6] = (cmd.command.thrust_N - in.thrust_N) / tau_[0];
       d[7] = (cmd.command.alpha_rad - in.alpha_rad) / tau_[1];
       d[8] = (cmd.command.sigma_rad - in.sigma_rad) / tau_[2];
+    }
+    if (count_saturation) {
+      saturation_checks_ += n_;
+      saturation_pending_ = false;
     }
   };
   // Absolute tolerances: rtol times a typical size per component. The
@@ -271,7 +294,18 @@ bool ClosedLoopRun::EnvelopeHolds(double t) {
 }
 
 // Algorithm 1 at the present state, then the limiter and the targets.
+void ClosedLoopRun::CountSaturationIfPending() {
+  if (!saturation_pending_) return;
+  for (int u = 0; u < n_; ++u) {
+    UavStateRate rate;
+    saturated_count_ += Evaluate(y_, u, rate).saturated;
+  }
+  saturation_checks_ += n_;
+  saturation_pending_ = false;
+}
+
 void ClosedLoopRun::ControlStep(double t) {
+  CountSaturationIfPending();  // of the previous sample, if the integrator never ran
   UpdatePositions();
   const FormationError fe = ErrorOf(roles_, positions_);
   if (!r_.t_converged_s && fe.w_m2.maxCoeff() <= s_.converged_w_m2) r_.t_converged_s = t;
@@ -291,12 +325,7 @@ void ClosedLoopRun::ControlStep(double t) {
     dv_cmd_[u] = LimitVelocityCommand(dv_raw_[u], s_.limiter);
     target_[u] = DesiredFlightPath(s_.cruise_velocity_mps, dv_cmd_[u]);
   }
-  // Input saturation at this sample, with the new targets.
-  for (int u = 0; u < n_; ++u) {
-    UavStateRate rate;
-    saturated_count_ += Evaluate(y_, u, rate).saturated;
-    ++saturation_checks_;
-  }
+  saturation_pending_ = true;  // at this sample, with the new targets
   if (r_.sng_calls > 1) {
     // The held command jumps here: restart CVODE. CVodeReInit() zeroes its
     // counters; keep the totals here.
@@ -311,7 +340,7 @@ void ClosedLoopRun::Record(double t) {
   UpdatePositions();
   FormationSample fs;
   fs.t_s = t;
-  fs.w_m2 = ErrorOf(roles_, positions_).w_m2;
+  fs.w_m2 = WOf(roles_, positions_);
   fs.pi_iterations = held_iterations_;
   fs.pi_converged = held_converged_;
   fs.pi_delta_chi = held_delta_chi_;
@@ -390,6 +419,7 @@ void ClosedLoopRun::Run() {
 }
 
 SimulationResult ClosedLoopRun::Finish() && {
+  CountSaturationIfPending();
   if (r_.min_separation_m == std::numeric_limits<double>::infinity()) r_.min_separation_m = 0;
   r_.t_stop_s = t_;
   r_.pi_iterations_mean = r_.sng_calls ? static_cast<double>(iterations_sum_) / r_.sng_calls : 0.0;

@@ -166,6 +166,17 @@ sunbooleantype InvTest(N_Vector x, N_Vector z) {  // z = 1/x where x_i != 0; fal
 
 // --- fused and vector-array operations ----------------------------------------
 
+// z_i = sum_k c_k x_k,i for K inputs known at compile time, in one pass: every
+// input element is read before z_i is written, so z may be any input.
+template <int K>
+void Combine(const Real* c, const Real* const* x, Index n, Real* z) {
+  for (Index i = 0; i < n; ++i) {
+    Real acc = c[0] * x[0][i];
+    for (int k = 1; k < K; ++k) acc += c[k] * x[k][i];
+    z[i] = acc;
+  }
+}
+
 int LinearCombination(int nvec, Real* c, N_Vector* X, N_Vector z) {  // z = sum_k c_k X_k
   const Index n = Len(z);
   Real* zd = Data(z);
@@ -177,13 +188,37 @@ int LinearCombination(int nvec, Real* c, N_Vector* X, N_Vector z) {  // z = sum_
     LinearSum(c[0], X[0], c[1], X[1], z);
     return 0;
   }
-  // Column by column keeps the inner loop contiguous. Where z is one of the
-  // inputs, that input's column is used before z is overwritten: start from
-  // it (z = c_k X_k), then add the others.
+  // The sum starts from the input that is z, if one is (SUNDIALS' own
+  // kernel does the same), then adds the others in order; each element is
+  // summed in that order whatever the path below.
   int first = 0;
   for (int k = 0; k < nvec; ++k) {
     if (X[k] == z) first = k;
   }
+  constexpr int kMaxFused = 8;
+  if (nvec <= kMaxFused) {
+    // ERKStep combines up to stages + 1 vectors per stage and per solution;
+    // one pass instead of one per vector.
+    Real cs[kMaxFused];
+    const Real* xs[kMaxFused];
+    cs[0] = c[first];
+    xs[0] = Data(X[first]);
+    for (int k = 0, m = 1; k < nvec; ++k) {
+      if (k == first) continue;
+      cs[m] = c[k];
+      xs[m++] = Data(X[k]);
+    }
+    switch (nvec) {
+      case 3: Combine<3>(cs, xs, n, zd); return 0;
+      case 4: Combine<4>(cs, xs, n, zd); return 0;
+      case 5: Combine<5>(cs, xs, n, zd); return 0;
+      case 6: Combine<6>(cs, xs, n, zd); return 0;
+      case 7: Combine<7>(cs, xs, n, zd); return 0;
+      case 8: Combine<8>(cs, xs, n, zd); return 0;
+    }
+  }
+  // Column by column keeps the inner loop contiguous. Where z is one of the
+  // inputs, that input's column is used before z is overwritten.
   const Real* fd = Data(X[first]);
   for (Index i = 0; i < n; ++i) zd[i] = c[first] * fd[i];
   for (int k = 0; k < nvec; ++k) {

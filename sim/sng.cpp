@@ -197,7 +197,11 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
   res.chi_follower.assign(n, s.chi0);
   res.chi_leader = s.chi0;
   res.converged = true;
-  std::vector<double> chif(n), chif_next(n), dvf(n), dvf_next(n);
+  std::vector<double> work(4 * static_cast<size_t>(n));
+  double* chif = work.data();
+  double* chif_next = chif + n;
+  double* dvf = chif + 2 * n;
+  double* dvf_next = chif + 3 * n;
   AxisGame ag;
   for (int a = 0; a < 3; ++a) {
     MakeAxisGame(f, g, a, ag);
@@ -206,9 +210,9 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
       continue;
     }
     double chi0 = s.chi0[a];
-    std::fill(chif.begin(), chif.end(), s.chi0[a]);
-    double dv0 = AxisPolicies(ag, chi0, chif.data(), dvf.data());
-    AxisRates rate = AxisRate(ag, dv0, dvf.data());
+    std::fill(chif, chif + n, s.chi0[a]);
+    double dv0 = AxisPolicies(ag, chi0, chif, dvf);
+    AxisRates rate = AxisRate(ag, dv0, dvf);
     // Finite input can still overflow here (w^2, B dV): such an axis has no
     // usable policy, as when the iteration diverges.
     AxisStatus status = std::isfinite(dv0) && std::isfinite(rate.f) && std::isfinite(rate.scale) &&
@@ -218,6 +222,9 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
     bool axis_converged = false;
     double delta = 0;
     int it = 0;
+    const double* b = ag.b();
+    const double* gf = ag.gf();
+    const double* hf = ag.hf();
     while (status != AxisStatus::kDiverged && it < s.max_iterations) {
       if (!(std::abs(rate.f) > kDegenerateRate * rate.scale) || rate.f == 0.0) {
         status = AxisStatus::kDegenerate;
@@ -225,17 +232,31 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
         break;
       }
       ++it;
-      // Steps 4-5: each player's HJB equation r_i + chi_i f = 0 at the new policy.
+      // Steps 4-5: each player's HJB equation r_i + chi_i f = 0 at the new
+      // policy, then steps 2-3: the policies from the updated costates. The
+      // arithmetic is that of LeaderUtility, FollowerUtility, AxisPolicies
+      // and AxisRate, operation for operation, in three passes over the
+      // followers instead of six (this loop is a fifth of a closed-loop run).
       const double minus_inv_f = -1.0 / rate.f;
-      const double chi0_next = LeaderUtility(ag, dv0, dvf.data()) * minus_inv_f;
-      delta = std::abs(chi0_next - chi0);
+      double u = dv0;  // the leader's u = dV0 + sum_j C dVj
+      double delta_f = 0;
       for (int j = 0; j < n; ++j) {
-        chif_next[j] = FollowerUtility(ag, dv0, dvf[j]) * minus_inv_f;
-        delta = std::max(delta, std::abs(chif_next[j] - chif[j]));
+        u += ag.c * dvf[j];
+        const double v = dvf[j] + ag.d * dv0;
+        chif_next[j] = (ag.follower_state_cost + ag.rf * v * v) * minus_inv_f;
+        delta_f = std::max(delta_f, std::abs(chif_next[j] - chif[j]));
       }
-      // Steps 2-3: policies from the updated costates.
-      const double dv0_next = AxisPolicies(ag, chi0_next, chif_next.data(), dvf_next.data());
-      const AxisRates rate_next = AxisRate(ag, dv0_next, dvf_next.data());
+      const double chi0_next = (ag.leader_state_cost + ag.r0 * u * u) * minus_inv_f;
+      delta = std::max(std::abs(chi0_next - chi0), delta_f);
+      double dv0_next = ag.g0 * chi0_next;
+      for (int j = 0; j < n; ++j) dv0_next += gf[j] * chif_next[j];
+      AxisRates rate_next{ag.b0 * dv0_next, std::abs(ag.b0 * dv0_next)};
+      for (int j = 0; j < n; ++j) {
+        dvf_next[j] = -ag.d * dv0_next - hf[j] * chif_next[j];
+        const double term = b[j] * dvf_next[j];
+        rate_next.f += term;
+        rate_next.scale += std::abs(term);
+      }
       if (!std::isfinite(dv0_next) || !std::isfinite(rate_next.f) || !std::isfinite(delta)) {
         status = AxisStatus::kDiverged;
         break;
@@ -247,9 +268,9 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
         break;
       }
       chi0 = chi0_next;
-      chif.swap(chif_next);
+      std::swap(chif, chif_next);
       dv0 = dv0_next;
-      dvf.swap(dvf_next);
+      std::swap(dvf, dvf_next);
       rate = rate_next;
     }
     res.axis_status[a] = status;
@@ -269,7 +290,7 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
       res.chi_follower[j][a] = chif[j];
     }
     res.dw_dt_m2ps[a] = rate.f;
-    double hjb = std::abs(LeaderUtility(ag, dv0, dvf.data()) + chi0 * rate.f);
+    double hjb = std::abs(LeaderUtility(ag, dv0, dvf) + chi0 * rate.f);
     for (int j = 0; j < n; ++j) hjb = std::max(hjb, std::abs(FollowerUtility(ag, dv0, dvf[j]) + chif[j] * rate.f));
     res.hjb_residual_max[a] = hjb;
   }

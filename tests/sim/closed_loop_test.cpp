@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/autopilot.hpp"
 #include "sim/scene_file.hpp"
 #include "sim/units.hpp"
 #include "test_util.hpp"
@@ -139,6 +140,29 @@ TEST_F(PaperHexagon, DefaultToleranceAgreesWithATightIntegration) {
   EXPECT_LT(worst_m, 0.05);
   ASSERT_TRUE(ref.t_converged_s && r.t_converged_s);
   EXPECT_NEAR(*r.t_converged_s, *ref.t_converged_s, 1.0 / scene_->control_rate_hz + 1e-9);
+}
+
+TEST_F(PaperHexagon, InputSaturationFractionMatchesARecountFromTheSamples) {
+  // Every output sample here is also a control sample, recorded after the
+  // new command: recount the clipped inputs from the recorded state, input
+  // and command with the autopilot's own functions.
+  ASSERT_EQ(scene_->output_rate_hz, scene_->control_rate_hz);
+  const Scenario& s = *scene_;
+  const double cruise = s.cruise_velocity_mps.norm();
+  const UavInput trim{result_->trim.thrust_N, result_->trim.alpha_rad, 0.0};
+  long clipped = 0, checks = 0;
+  for (size_t k = 0; k < rec_->t_s.size(); ++k) {
+    for (int u = 0; u < result_->n_uav(); ++u) {
+      const UavSample& x = rec_->at(static_cast<int>(k), u);
+      const UavStateRate rate = Dynamics(x.state, x.input, s.airframe, s.environment());
+      const FlightPathTarget target = DesiredFlightPath(s.cruise_velocity_mps, x.dv_cmd_mps);
+      clipped += AutopilotCommand(x.state, rate, target, cruise, trim, s.gains, s.limits).saturated;
+      ++checks;
+    }
+  }
+  EXPECT_EQ(result_->sng_calls * result_->n_uav(), checks);
+  EXPECT_GT(clipped, 0);
+  EXPECT_DOUBLE_EQ(result_->input_saturation_fraction, static_cast<double>(clipped) / checks);
 }
 
 TEST(ClosedLoop, PaperLiteralSettingsRunWithoutCrashing) {

@@ -133,7 +133,7 @@ TEST_F(VectorOpsTest, InvTestSkipsZerosAndReportsThem) {
 TEST_F(VectorOpsTest, FusedOperationsMatchSundialsIncludingInPlace) {
   for (int n : kLengths) {
     SCOPED_TRACE(n);
-    for (int nvec : {1, 2, 3, 6}) {
+    for (int nvec : {1, 2, 3, 5, 6, 9}) {
       SCOPED_TRACE(nvec);
       std::vector<std::array<N_Vector, 2>> X, Y, Z;
       for (int k = 0; k < nvec; ++k) {
