@@ -56,6 +56,7 @@ target_link_libraries(uavform_run PUBLIC Eigen3::Eigen PRIVATE uavform_io nlohma
 # --- sim/: dynamics, assignment, game, controller, closed loop, scene files ---
 add_library(uavform_sim STATIC
   sim/airframe.cpp
+  sim/arkode_integrator.cpp
   sim/assignment.cpp
   sim/autopilot.cpp
   sim/closed_loop.cpp
@@ -73,7 +74,7 @@ add_library(uavform_sim STATIC
 target_include_directories(uavform_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(uavform_sim
   PUBLIC Eigen3::Eigen
-  PRIVATE uavform_run uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE uavform_run uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sim/autopilot.hpp"
+#include "sim/arkode_integrator.hpp"
 #include "sim/cvode_integrator.hpp"
 #include "sim/formation.hpp"
 #include "sim/sng.hpp"
@@ -157,7 +158,7 @@ class ClosedLoopRun {
 
   std::vector<double> y_;
   std::vector<double> abstol_;
-  std::unique_ptr<CvodeIntegrator> integrator_;
+  std::unique_ptr<OdeIntegrator> integrator_;
   std::vector<Eigen::Vector3d> positions_;
   std::vector<UavSample> uav_samples_;
 
@@ -167,6 +168,7 @@ class ClosedLoopRun {
   int held_iterations_ = 0;
   bool held_converged_ = false;  // no Algorithm 1 call yet
   double held_delta_chi_ = 0, held_hjb_ = 0;
+  SngWarmStart warm_start_;  // the last sample's costates (Chi0Start::kPrevious)
 
   // Input saturation is counted at every control sample, with the new
   // targets, at the sample's state. That is exactly the integrator's first
@@ -259,11 +261,18 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   const double typical[kStatesPerUav] = {100.0, 100.0, 100.0, cruise_speed_, 0.1, 0.1, 1e4, 10.0, 10.0};
   abstol_.resize(y_.size());
   for (size_t i = 0; i < y_.size(); ++i) abstol_[i] = s.rtol * typical[i % kStatesPerUav];
-  CvodeOptions opt;
-  opt.rtol = s.rtol;
-  opt.abs_tol = abstol_;
-  opt.half_bandwidth = kStatesPerUav - 1;
-  integrator_ = std::make_unique<CvodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
+  if (s.integrator == IntegratorKind::kArkode) {
+    ArkodeOptions opt;
+    opt.rtol = s.rtol;
+    opt.abs_tol = abstol_;
+    integrator_ = std::make_unique<ArkodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
+  } else {
+    CvodeOptions opt;
+    opt.rtol = s.rtol;
+    opt.abs_tol = abstol_;
+    opt.half_bandwidth = kStatesPerUav - 1;
+    integrator_ = std::make_unique<CvodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
+  }
 
   // w(0) is a property of the start, whatever happens next.
   UpdatePositions();
@@ -310,7 +319,12 @@ void ClosedLoopRun::ControlStep(double t) {
   const FormationError fe = ErrorOf(roles_, positions_);
   if (!r_.t_converged_s && fe.w_m2.maxCoeff() <= s_.converged_w_m2) r_.t_converged_s = t;
   if (!r_.t_converged_1m2_s && fe.w_m2.maxCoeff() <= 1.0) r_.t_converged_1m2_s = t;
-  const SngResult sng = SolveSng(fe, weights_, s_.sng);
+  const bool warm = s_.chi0_start == Chi0Start::kPrevious && r_.sng_calls > 0;
+  const SngResult sng = SolveSng(fe, weights_, s_.sng, warm ? &warm_start_ : nullptr);
+  if (s_.chi0_start == Chi0Start::kPrevious) {
+    warm_start_.chi_leader = sng.chi_leader;
+    warm_start_.chi_follower = sng.chi_follower;
+  }
   ++r_.sng_calls;
   iterations_sum_ += sng.iterations;
   r_.pi_iterations_max = std::max(r_.pi_iterations_max, sng.iterations);
@@ -326,13 +340,7 @@ void ClosedLoopRun::ControlStep(double t) {
     target_[u] = DesiredFlightPath(s_.cruise_velocity_mps, dv_cmd_[u]);
   }
   saturation_pending_ = true;  // at this sample, with the new targets
-  if (r_.sng_calls > 1) {
-    // The held command jumps here: restart CVODE. CVodeReInit() zeroes its
-    // counters; keep the totals here.
-    r_.cvode_steps += integrator_->num_steps();
-    r_.rhs_evals += integrator_->num_rhs_evals();
-    integrator_->Reset(t, y_);
-  }
+  if (r_.sng_calls > 1) integrator_->Reset(t, y_);  // the held command jumps here
   if (progress_) progress_(t);
 }
 
@@ -424,8 +432,8 @@ SimulationResult ClosedLoopRun::Finish() && {
   r_.t_stop_s = t_;
   r_.pi_iterations_mean = r_.sng_calls ? static_cast<double>(iterations_sum_) / r_.sng_calls : 0.0;
   r_.input_saturation_fraction = saturation_checks_ ? static_cast<double>(saturated_count_) / saturation_checks_ : 0.0;
-  r_.cvode_steps += integrator_->num_steps();
-  r_.rhs_evals += integrator_->num_rhs_evals();
+  r_.integrator_steps = integrator_->num_steps();
+  r_.rhs_evals = integrator_->num_rhs_evals();
   r_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   return std::move(r_);
 }

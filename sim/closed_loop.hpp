@@ -70,8 +70,8 @@ struct SimulationResult {
   std::string status_message;
   double t_stop_s = 0;
   double wall_time_s = 0;
-  long cvode_steps = 0;
-  long rhs_evals = 0;
+  long integrator_steps = 0;  ///< accepted steps of the integrator (Scenario::integrator)
+  long rhs_evals = 0;         ///< its right-hand-side evaluations
 
   int n_uav() const { return static_cast<int>(slot_number.size()); }
 };

@@ -59,6 +59,18 @@ struct CvodeIntegrator::Impl {
   int n = 0;
   std::exception_ptr rhs_error;
   std::string cvode_message;  // last message from CVODE's error handler
+  long steps_before_reset = 0, rhs_before_reset = 0;  // CVodeReInit() zeroes CVODE's counters
+
+  long Steps() const {
+    long v = 0;
+    CVodeGetNumSteps(mem.get(), &v);
+    return v;
+  }
+  long RhsEvals() const {
+    long v = 0;
+    CVodeGetNumRhsEvals(mem.get(), &v);
+    return v;
+  }
 
   static int RhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<Impl*>(user_data);
@@ -150,6 +162,8 @@ void CvodeIntegrator::Reset(double t0, std::span<const double> y0) {
   // sides in 40 s against 21 869), because the step before a stop time is
   // shortened to land on it and the next interval then starts too small or,
   // after a quiet interval, too large and fails its error test.
+  m.steps_before_reset += m.Steps();
+  m.rhs_before_reset += m.RhsEvals();
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m.y.get()));
   m.Check(CVodeReInit(m.mem.get(), t0, m.y.get()), "CVodeReInit");
 }
@@ -167,16 +181,8 @@ void CvodeIntegrator::AdvanceTo(double t_stop, std::span<double> y) {
   std::copy(data, data + m.n, y.begin());
 }
 
-long CvodeIntegrator::num_steps() const {
-  long v = 0;
-  CVodeGetNumSteps(impl_->mem.get(), &v);
-  return v;
-}
+long CvodeIntegrator::num_steps() const { return impl_->steps_before_reset + impl_->Steps(); }
 
-long CvodeIntegrator::num_rhs_evals() const {
-  long v = 0;
-  CVodeGetNumRhsEvals(impl_->mem.get(), &v);
-  return v;
-}
+long CvodeIntegrator::num_rhs_evals() const { return impl_->rhs_before_reset + impl_->RhsEvals(); }
 
 }  // namespace uavform

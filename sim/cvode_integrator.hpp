@@ -14,20 +14,12 @@
 /// tolerances -> CVodeSetLinearSolver -> CVodeSetUserData. Every return code
 /// is checked; every handle is released in reverse order on any exit.
 
-#include <functional>
 #include <memory>
 #include <span>
-#include <stdexcept>
-#include <string>
+
+#include "sim/ode_integrator.hpp"
 
 namespace uavform {
-
-/// Thrown when CVODE fails; what() carries the function, the return flag name
-/// and CVODE's own message.
-class IntegratorError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 enum class CvodeMethod { kAdams, kBdf };
 
@@ -41,26 +33,22 @@ struct CvodeOptions {
   double max_step_s = 0;         ///< 0: no limit
 };
 
-class CvodeIntegrator {
+class CvodeIntegrator final : public OdeIntegrator {
  public:
-  /// ydot = f(t, y). It may throw; the exception is stored, CVODE is told the
-  /// evaluation failed unrecoverably, and AdvanceTo() rethrows its message.
-  using Rhs = std::function<void(double t, std::span<const double> y, std::span<double> ydot)>;
-
   CvodeIntegrator(int n, Rhs rhs, const CvodeOptions& options, double t0, std::span<const double> y0);
-  ~CvodeIntegrator();
+  ~CvodeIntegrator() override;
   CvodeIntegrator(const CvodeIntegrator&) = delete;
   CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
 
   /// Restarts at (t0, y0) after a discontinuity of the right-hand side
   /// (CVodeReInit: order 1, CVODE's own estimate of the first step).
-  void Reset(double t0, std::span<const double> y0);
+  void Reset(double t0, std::span<const double> y0) override;
 
   /// Integrates to t_stop exactly (CVodeSetStopTime) and writes y(t_stop).
-  void AdvanceTo(double t_stop, std::span<double> y);
+  void AdvanceTo(double t_stop, std::span<double> y) override;
 
-  long num_steps() const;
-  long num_rhs_evals() const;
+  long num_steps() const override;
+  long num_rhs_evals() const override;
 
  private:
   struct Impl;

@@ -121,16 +121,18 @@ std::string SummaryJson(const Scenario& s, const SimulationResult& r, const std:
                    {"q_follower", Vec(s.weights.q_follower)}, {"r_follower", Vec(s.weights.r_follower)},
                    {"c", Vec(s.weights.c)},                   {"d", Vec(s.weights.d)},
                    {"weight_scale", s.weight_scale},          {"chi0", Vec(s.sng.chi0)},
+                   {"chi0_start", ToString(s.chi0_start)},
                    {"tolerance", s.sng.tolerance},            {"max_iterations", s.sng.max_iterations},
                    {"limiter", ToString(s.limiter.kind)},     {"dv_max_mps", s.limiter.dv_max_mps},
                    {"kp", Vec(s.gains.kp)},                   {"kd", Vec(s.gains.kd)},
                    {"actuator_tau_s", Vec(Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s))},
-                   {"altitude_m", s.altitude_m},              {"cruise_velocity_mps", Vec(s.cruise_velocity_mps)}};
+                   {"altitude_m", s.altitude_m},              {"cruise_velocity_mps", Vec(s.cruise_velocity_mps)},
+                   {"integrator", ToString(s.integrator)},    {"rtol", s.rtol}};
   j["t_end_s"] = s.t_end_s;
   j["control_rate_hz"] = s.control_rate_hz;
   j["output_rate_hz"] = s.output_rate_hz;
   j["wall_time_s"] = r.wall_time_s;
-  j["cvode"] = {{"steps", r.cvode_steps}, {"rhs_evals", r.rhs_evals}};
+  j["integrator"] = {{"method", ToString(s.integrator)}, {"steps", r.integrator_steps}, {"rhs_evals", r.rhs_evals}};
   if (!command_line.empty()) {
     j["command"] = nlohmann::json::array();
     for (const std::string& a : command_line) j["command"].push_back(ValidUtf8(a));

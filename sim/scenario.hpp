@@ -31,6 +31,21 @@ struct UavSpec {
 
 enum class AssignmentSolver { kAuto, kExhaustive, kPolynomial };
 
+/// The SUNDIALS integrator of the closed loop (sim/ode_integrator.hpp).
+enum class IntegratorKind {
+  kCvode,   ///< CVODE Adams-Moulton with fixed-point iteration: restarts at order 1 (the default)
+  kArkode,  ///< ARKODE ERKStep, Bogacki-Shampine 3(2): one-step, so restarts cost no order
+};
+const char* ToString(IntegratorKind k);  ///< "cvode" or "arkode", as in scene files
+
+/// Where Algorithm 1 starts at each control sample.
+enum class Chi0Start {
+  kFixed,     ///< from SngSettings::chi0 every time, as the paper prescribes (the default)
+  kPrevious,  ///< from the previous sample's converged costates (the first from SngSettings::chi0)
+};
+
+const char* ToString(Chi0Start c);  ///< "fixed" or "previous"
+
 struct Scenario {
   std::string name = "unnamed";
   std::string description;
@@ -40,7 +55,8 @@ struct Scenario {
   double t_end_s = 60.0;
   double control_rate_hz = 50.0;  ///< Algorithm 1 sampling (zero-order hold)
   double output_rate_hz = 50.0;   ///< trajectory.csv / w.csv sampling
-  double rtol = 1e-6;             ///< CVODE relative tolerance
+  double rtol = 1e-6;             ///< relative tolerance of the integrator
+  IntegratorKind integrator = IntegratorKind::kCvode;
   double v_min_mps = 10.0;        ///< envelope: the run stops below this airspeed
   double gamma_max_rad = 1.3962634015954636;  ///< envelope: |gamma| limit, 80 deg
 
@@ -55,6 +71,7 @@ struct Scenario {
   GameWeights weights;
   double weight_scale = 1.0;  ///< multiplies every Q (notes on scale)
   SngSettings sng;
+  Chi0Start chi0_start = Chi0Start::kFixed;  ///< scene key game.chi0 = "previous" selects kPrevious
   double converged_w_m2 = 1.0;  ///< varsigma_2
 
   // [limiter], [autopilot]

@@ -276,6 +276,10 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
   s.control_rate_hz = sim.Number("control_rate_hz", s.control_rate_hz, kRate_hz);
   s.output_rate_hz = sim.Number("output_rate_hz", s.output_rate_hz, kRate_hz);
   s.rtol = sim.Number("rtol", s.rtol, kRtol);
+  const std::string integrator = sim.String("integrator", ToString(s.integrator));
+  if (integrator == "cvode") s.integrator = IntegratorKind::kCvode;
+  else if (integrator == "arkode") s.integrator = IntegratorKind::kArkode;
+  else sim.FailAt("integrator", "must be \"cvode\" or \"arkode\", got " + Quoted(integrator));
   s.v_min_mps = sim.Number("v_min_mps", s.v_min_mps, kVMin_mps);
   s.gamma_max_rad = DegToRad(sim.Number("gamma_max_deg", RadToDeg(s.gamma_max_rad), kGammaMax_deg));
   sim.Finish();
@@ -331,7 +335,19 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     g.c = game.Vec3("c", g.c, &kCoupling);
     g.d = game.Vec3("d", g.d, &kCoupling);
     s.weight_scale = game.Number("weight_scale", s.weight_scale, kWeight);
-    s.sng.chi0 = game.Vec3("chi0", s.sng.chi0);
+    // chi0 is either the start of every Algorithm 1 call (three numbers) or
+    // "previous": the last sample's converged costates, the first call from
+    // the default (1, 1, 1).
+    const toml::node* chi0_node = game.Node("chi0");
+    if (chi0_node && chi0_node->is_string()) {
+      const std::string v = game.String("chi0", "");
+      if (v != "previous") {
+        game.FailAt("chi0", "expected an array of 3 numbers or \"previous\", got " + Quoted(v));
+      }
+      s.chi0_start = Chi0Start::kPrevious;
+    } else {
+      s.sng.chi0 = game.Vec3("chi0", s.sng.chi0);
+    }
     for (int i = 0; i < 3; ++i) {
       if (!Contains(kChi0Magnitude, std::abs(s.sng.chi0[i]))) {
         game.Fail("chi0[" + std::to_string(i) + "]", game.LineAt("chi0"),

@@ -189,7 +189,23 @@ Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const
   return u;
 }
 
-SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s) {
+namespace {
+
+// Whether warm can start axis a: every value there finite and of chi0's sign
+// (a zero has neither sign).
+bool WarmUsable(const SngWarmStart* warm, int n, double chi0, int a) {
+  if (!warm || static_cast<int>(warm->chi_follower.size()) != n) return false;
+  auto same_sign = [chi0](double v) { return std::isfinite(v) && (chi0 > 0 ? v > 0.0 : v < 0.0); };
+  if (!same_sign(warm->chi_leader[a])) return false;
+  for (const Eigen::Vector3d& c : warm->chi_follower) {
+    if (!same_sign(c[a])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s, const SngWarmStart* warm) {
   CheckSngInput(f, g, s);
   const int n = static_cast<int>(f.b_follower_m.size());
   SngResult res;
@@ -210,7 +226,12 @@ SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSetti
       continue;
     }
     double chi0 = s.chi0[a];
-    std::fill(chif, chif + n, s.chi0[a]);
+    if (WarmUsable(warm, n, s.chi0[a], a)) {
+      chi0 = warm->chi_leader[a];
+      for (int j = 0; j < n; ++j) chif[j] = warm->chi_follower[j][a];
+    } else {
+      std::fill(chif, chif + n, s.chi0[a]);
+    }
     double dv0 = AxisPolicies(ag, chi0, chif, dvf);
     AxisRates rate = AxisRate(ag, dv0, dvf);
     // Finite input can still overflow here (w^2, B dV): such an axis has no

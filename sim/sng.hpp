@@ -99,7 +99,21 @@ struct Utilities {
 };
 Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const SngPolicy& p);
 
-/// Algorithm 1.
-SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s);
+/// Costates to start Algorithm 1 from instead of SngSettings::chi0, such as
+/// the previous control sample's converged ones (scene option
+/// chi0 = "previous"). Per axis, they are used only when every player's value
+/// there is finite, nonzero and of the sign of SngSettings::chi0 on that axis
+/// (the sign selects the stabilising root); otherwise that axis starts from
+/// SngSettings::chi0. Not an approximation: the stopping rule is the same, so
+/// the fixed point is the same, within tolerance, and only the number of
+/// iterations to reach it changes.
+struct SngWarmStart {
+  Eigen::Vector3d chi_leader = Eigen::Vector3d::Ones();
+  std::vector<Eigen::Vector3d> chi_follower;  ///< one per follower, in the order of FormationError
+};
+
+/// Algorithm 1, from s.chi0, or per axis from *warm when it is usable there.
+SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s,
+                   const SngWarmStart* warm = nullptr);
 
 }  // namespace uavform

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "sim/autopilot.hpp"
 #include "sim/scene_file.hpp"
+#include "sim/sng.hpp"
 #include "sim/units.hpp"
 #include "test_util.hpp"
 
@@ -120,26 +122,140 @@ TEST_F(PaperHexagon, FiniteDifferenceOfWMatchesSumOfBTimesDeltaV) {
   RecordProperty("worst_abs_error_m2ps", std::to_string(worst));
 }
 
+// Largest position difference (m) between two recordings of the same scene.
+double WorstPositionDifference_m(const SampleRecorder& a, const SampleRecorder& b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    const UavState &p = a.samples[i].state, &q = b.samples[i].state;
+    worst = std::max({worst, std::abs(p.x_m - q.x_m), std::abs(p.y_m - q.y_m), std::abs(p.z_m - q.z_m)});
+  }
+  return worst;
+}
+
+// The paper scenario integrated by CVODE at rtol = 1e-10: the reference for
+// the integrators at their default tolerance. Computed once, on first use.
+const std::pair<SimulationResult, SampleRecorder>& TightReference(const Scenario& scene) {
+  static const auto* ref = [&scene] {
+    Scenario tight = scene;
+    tight.rtol = 1e-10;
+    tight.integrator = IntegratorKind::kCvode;
+    auto* p = new std::pair<SimulationResult, SampleRecorder>;
+    p->first = RunClosedLoop(tight, &p->second);
+    return p;
+  }();
+  return *ref;
+}
+
 TEST_F(PaperHexagon, DefaultToleranceAgreesWithATightIntegration) {
-  // The same scenario integrated at rtol = 1e-10 is the reference. With the
-  // default 1e-6 the positions stayed within 1.7 cm of it over the 60 s
-  // (the saturated leader amplifies integration error: the commands switch
-  // sign on it), and the convergence time was the same sample.
-  Scenario tight = *scene_;
-  tight.rtol = 1e-10;
-  SampleRecorder ref_rec;
-  const SimulationResult ref = RunClosedLoop(tight, &ref_rec);
+  // With the default CVODE at rtol = 1e-6 the positions stayed within 1.7 cm
+  // of the reference over the 60 s (the saturated leader amplifies
+  // integration error: the commands switch sign on it), and the convergence
+  // time was the same sample.
+  ASSERT_EQ(scene_->integrator, IntegratorKind::kCvode);
+  ASSERT_EQ(scene_->chi0_start, Chi0Start::kFixed);
+  const auto& [ref, ref_rec] = TightReference(*scene_);
   const SimulationResult& r = *result_;
   ASSERT_EQ(ref_rec.samples.size(), rec_->samples.size());
-  double worst_m = 0;
-  for (size_t i = 0; i < rec_->samples.size(); ++i) {
-    const UavState &a = rec_->samples[i].state, &b = ref_rec.samples[i].state;
-    worst_m = std::max({worst_m, std::abs(a.x_m - b.x_m), std::abs(a.y_m - b.y_m), std::abs(a.z_m - b.z_m)});
-  }
+  const double worst_m = WorstPositionDifference_m(*rec_, ref_rec);
   RecordProperty("worst_position_difference_m", std::to_string(worst_m));
   EXPECT_LT(worst_m, 0.05);
   ASSERT_TRUE(ref.t_converged_s && r.t_converged_s);
   EXPECT_NEAR(*r.t_converged_s, *ref.t_converged_s, 1.0 / scene_->control_rate_hz + 1e-9);
+}
+
+TEST_F(PaperHexagon, DefaultReproducesThePublishedFigures) {
+  // docs/paper-comparison.md and the README quote these for the default
+  // method (CVODE, chi0 = (1, 1, 1)).
+  const SimulationResult& r = *result_;
+  ASSERT_TRUE(r.t_converged_1m2_s.has_value());
+  EXPECT_NEAR(*r.t_converged_1m2_s, 26.32, 1e-9);
+  EXPECT_NEAR(r.min_separation_m, 11.14, 0.005);
+  EXPECT_NEAR(r.min_separation_t_s, 8.48, 1e-9);
+}
+
+TEST_F(PaperHexagon, ArkodeAgreesWithATightCvodeIntegration) {
+  // ARKODE's Bogacki-Shampine pair at the default rtol = 1e-6 against CVODE
+  // (Adams, another method) at 1e-10: measured 0.1 mm over the 60 s; the
+  // bound is 1 mm (with rtol 1e-3 it was 5.4 mm). Same convergence sample and closest approach.
+  Scenario arkode = *scene_;
+  arkode.integrator = IntegratorKind::kArkode;
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(arkode, &rec);
+  const auto& [ref, ref_rec] = TightReference(*scene_);
+  ASSERT_EQ(ref_rec.samples.size(), rec.samples.size());
+  const double worst_m = WorstPositionDifference_m(rec, ref_rec);
+  RecordProperty("worst_position_difference_m", std::to_string(worst_m));
+  EXPECT_LT(worst_m, 1e-3);
+  ASSERT_TRUE(ref.t_converged_s && r.t_converged_s);
+  EXPECT_NEAR(*r.t_converged_s, *ref.t_converged_s, 1e-9);
+  EXPECT_NEAR(r.min_separation_m, ref.min_separation_m, 1e-4);
+  EXPECT_NEAR(r.min_separation_t_s, ref.min_separation_t_s, 1e-9);
+}
+
+TEST_F(PaperHexagon, PreviousChiReachesTheSameFixedPointInFewerIterations) {
+  // At every recorded control sample of the default run (output and control
+  // rates are both 50 Hz), Algorithm 1 is started from the costates it
+  // converged to at the sample before, at that sample's state. Its policy
+  // must be that of the cold start from chi0 = (1, 1, 1), which the run
+  // recorded, within what the stopping rule allows, and take fewer
+  // iterations.
+  ASSERT_EQ(scene_->output_rate_hz, scene_->control_rate_hz);
+  const SimulationResult& r = *result_;
+  const GameWeights g = scene_->scaled_weights();
+  const int leader = r.plan.used.leader;
+  std::vector<int> followers;
+  for (int u = 0; u < r.n_uav(); ++u) {
+    if (u != leader) followers.push_back(u);
+  }
+  SngWarmStart warm;
+  long cold_iterations = 0, warm_iterations = 0;
+  double worst_mps = 0;
+  const int n_samples = static_cast<int>(rec_->t_s.size());
+  for (int k = 0; k < n_samples; ++k) {
+    const FormationError fe = FormationErrorAt(*rec_, r, *scene_, k);
+    const SngResult cold = SolveSng(fe, g, scene_->sng);
+    const SngResult hot = SolveSng(fe, g, scene_->sng, k > 0 ? &warm : nullptr);
+    ASSERT_TRUE(hot.converged) << "t = " << rec_->t_s[k];
+    // The cold solve repeats what the run did.
+    ASSERT_EQ(cold.policy.dv_leader_mps, rec_->at(k, leader).dv_raw_mps) << "t = " << rec_->t_s[k];
+    worst_mps = std::max(worst_mps, (hot.policy.dv_leader_mps - cold.policy.dv_leader_mps).cwiseAbs().maxCoeff());
+    for (size_t j = 0; j < followers.size(); ++j) {
+      worst_mps = std::max(worst_mps, (hot.policy.dv_follower_mps[j] - cold.policy.dv_follower_mps[j]).cwiseAbs().maxCoeff());
+    }
+    cold_iterations += cold.iterations;
+    warm_iterations += hot.iterations;
+    warm.chi_leader = hot.chi_leader;
+    warm.chi_follower = hot.chi_follower;
+  }
+  const double cold_mean = static_cast<double>(cold_iterations) / n_samples;
+  const double warm_mean = static_cast<double>(warm_iterations) / n_samples;
+  RecordProperty("worst_policy_difference_mps", std::to_string(worst_mps));
+  RecordProperty("iterations_cold", std::to_string(cold_mean));
+  RecordProperty("iterations_previous", std::to_string(warm_mean));
+  // Measured: 0.55 mm/s at worst (the raw commands reach 1.1 km/s), 38.2
+  // iterations a call from (1, 1, 1), 18.4 from the previous sample.
+  EXPECT_LT(worst_mps, 2e-3);
+  EXPECT_LT(warm_mean, 0.6 * cold_mean) << "cold " << cold_mean << ", previous " << warm_mean;
+}
+
+TEST_F(PaperHexagon, PreviousChiFliesTheSameFormation) {
+  // The whole closed loop with chi0 = "previous": the commands differ from
+  // the default's only within Algorithm 1's tolerance, so the trajectory,
+  // the convergence time and the closest approach must be the default's.
+  Scenario previous = *scene_;
+  previous.chi0_start = Chi0Start::kPrevious;
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(previous, &rec);
+  ASSERT_EQ(rec.samples.size(), rec_->samples.size());
+  const double worst_m = WorstPositionDifference_m(rec, *rec_);
+  RecordProperty("worst_position_difference_m", std::to_string(worst_m));
+  RecordProperty("iterations_mean", std::to_string(r.pi_iterations_mean));
+  EXPECT_LT(worst_m, 0.05);
+  ASSERT_TRUE(r.t_converged_s && result_->t_converged_s);
+  EXPECT_NEAR(*r.t_converged_s, *result_->t_converged_s, 1.0 / scene_->control_rate_hz + 1e-9);
+  EXPECT_NEAR(r.min_separation_m, result_->min_separation_m, 0.01);
+  EXPECT_EQ(r.pi_unconverged_calls, 0);
+  EXPECT_LT(r.pi_iterations_mean, 0.6 * result_->pi_iterations_mean);
 }
 
 TEST_F(PaperHexagon, InputSaturationFractionMatchesARecountFromTheSamples) {

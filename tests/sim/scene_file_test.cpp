@@ -117,6 +117,28 @@ TEST(SceneFile, PinsAreChecked) {
             "t.toml:16: assignment.leader: no UAV has id \"z\"");
 }
 
+TEST(SceneFile, IntegratorIsCvodeUnlessTheSceneSaysArkode) {
+  EXPECT_EQ(ParseScene(kBase, "t.toml").integrator, IntegratorKind::kCvode);
+  const std::string arkode = std::string(kBase) + "[simulation]\nintegrator = \"arkode\"\n";
+  EXPECT_EQ(ParseScene(arkode, "t.toml").integrator, IntegratorKind::kArkode);
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[simulation]\nintegrator = \"rk4\"\n"),
+            "t.toml:16: simulation.integrator: must be \"cvode\" or \"arkode\", got \"rk4\"");
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[simulation]\nintegrator = 4\n"),
+            "t.toml:16: simulation.integrator: expected a string, got an integer");
+}
+
+TEST(SceneFile, Chi0IsFixedUnlessTheSceneSaysPrevious) {
+  const Scenario fixed = ParseScene(kBase, "t.toml");
+  EXPECT_EQ(fixed.chi0_start, Chi0Start::kFixed);
+  EXPECT_EQ(fixed.sng.chi0, Eigen::Vector3d(1, 1, 1));
+  const Scenario previous = ParseScene(std::string(kBase) + "[game]\nchi0 = \"previous\"\n", "t.toml");
+  EXPECT_EQ(previous.chi0_start, Chi0Start::kPrevious);
+  EXPECT_EQ(previous.sng.chi0, Eigen::Vector3d(1, 1, 1));  // the first call's start
+  EXPECT_EQ(ParseScene(std::string(kBase) + "[game]\nchi0 = [2, 2, 2]\n", "t.toml").chi0_start, Chi0Start::kFixed);
+  EXPECT_EQ(ErrorOf(std::string(kBase) + "[game]\nchi0 = \"last\"\n"),
+            "t.toml:16: game.chi0: expected an array of 3 numbers or \"previous\", got \"last\"");
+}
+
 TEST(SceneFile, ShippedScenesAreValid) {
   for (const char* name : {"paper_hexagon", "paper_literal", "vee_nine", "echelon_climb", "swarm_64"}) {
     EXPECT_NO_THROW(LoadSceneFile(test::SourcePath(std::string("scenes/") + name + ".toml"))) << name;
