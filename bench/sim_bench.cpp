@@ -1,4 +1,5 @@
-// Simulator benchmarks: the paper scenario, Algorithm 1 per call, assignment
+// Simulator benchmarks: the paper scenario (default, ARKODE, chi0 =
+// "previous", both), Algorithm 1 per call, assignment
 // at 10/50/200 UAVs, and a 50-UAV closed loop. Run:
 //   build/bench/uavform_sim_bench --benchmark_min_time=1
 #include <benchmark/benchmark.h>
@@ -16,22 +17,48 @@ Scenario Scene(const char* name) {
   return LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/" + name + ".toml");
 }
 
-void BM_PaperScenario40s(benchmark::State& state) {
+// The paper scenario's first 40 s with the given integrator and start of
+// Algorithm 1 (the scene's own: CVODE, chi0 = (1, 1, 1)).
+void PaperScenario40s(benchmark::State& state, IntegratorKind integrator, Chi0Start chi0) {
   Scenario s = Scene("paper_hexagon");
   s.t_end_s = 40.0;
+  s.integrator = integrator;
+  s.chi0_start = chi0;
   long steps = 0, rhs = 0;
+  double iterations = 0;
   for (auto _ : state) {
     SimulationResult r = RunClosedLoop(s);
     benchmark::DoNotOptimize(r.w_final_m2);
-    steps = r.cvode_steps;
+    steps = r.integrator_steps;
     rhs = r.rhs_evals;
+    iterations = r.pi_iterations_mean;
   }
   state.counters["sim_s_per_wall_s"] =
       benchmark::Counter(40.0 * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["cvode_steps"] = static_cast<double>(steps);
+  state.counters["steps"] = static_cast<double>(steps);
   state.counters["rhs_evals"] = static_cast<double>(rhs);
+  state.counters["pi_iterations"] = iterations;
+}
+
+void BM_PaperScenario40s(benchmark::State& state) {
+  PaperScenario40s(state, IntegratorKind::kCvode, Chi0Start::kFixed);
 }
 BENCHMARK(BM_PaperScenario40s)->Unit(benchmark::kMillisecond);
+
+void BM_PaperScenario40sArkode(benchmark::State& state) {
+  PaperScenario40s(state, IntegratorKind::kArkode, Chi0Start::kFixed);
+}
+BENCHMARK(BM_PaperScenario40sArkode)->Unit(benchmark::kMillisecond);
+
+void BM_PaperScenario40sChi0Previous(benchmark::State& state) {
+  PaperScenario40s(state, IntegratorKind::kCvode, Chi0Start::kPrevious);
+}
+BENCHMARK(BM_PaperScenario40sChi0Previous)->Unit(benchmark::kMillisecond);
+
+void BM_PaperScenario40sArkodeChi0Previous(benchmark::State& state) {
+  PaperScenario40s(state, IntegratorKind::kArkode, Chi0Start::kPrevious);
+}
+BENCHMARK(BM_PaperScenario40sArkodeChi0Previous)->Unit(benchmark::kMillisecond);
 
 void BM_Algorithm1PaperInitialState(benchmark::State& state) {
   const Scenario s = Scene("paper_hexagon");
