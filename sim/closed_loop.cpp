@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "sim/autopilot.hpp"
+#include "sim/arkode_integrator.hpp"
 #include "sim/cvode_integrator.hpp"
 #include "sim/formation.hpp"
 #include "sim/sng.hpp"
@@ -49,6 +50,16 @@ FormationError ErrorOf(const Roles& roles, const std::vector<Eigen::Vector3d>& p
   fp.reserve(roles.followers.size());
   for (int u : roles.followers) fp.push_back(positions[u]);
   return ComputeFormationError(positions[roles.leader], fp, roles.offsets_m);
+}
+
+// w only, without the allocations of a FormationError: for the output samples.
+Eigen::Vector3d WOf(const Roles& roles, const std::vector<Eigen::Vector3d>& positions) {
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < roles.followers.size(); ++i) {
+    const Eigen::Vector3d e = positions[roles.leader] - positions[roles.followers[i]] + roles.offsets_m[i];
+    w += 0.5 * e.cwiseProduct(e);
+  }
+  return w;
 }
 
 // Checks the envelope where the model holds; returns an empty string if fine.
@@ -126,6 +137,7 @@ class ClosedLoopRun {
 
  private:
   bool EnvelopeHolds(double t);
+  void CountSaturationIfPending();
   void ControlStep(double t);
   void Record(double t);
   bool Advance(double t_next);
@@ -146,7 +158,7 @@ class ClosedLoopRun {
 
   std::vector<double> y_;
   std::vector<double> abstol_;
-  std::unique_ptr<CvodeIntegrator> integrator_;
+  std::unique_ptr<OdeIntegrator> integrator_;
   std::vector<Eigen::Vector3d> positions_;
   std::vector<UavSample> uav_samples_;
 
@@ -156,6 +168,13 @@ class ClosedLoopRun {
   int held_iterations_ = 0;
   bool held_converged_ = false;  // no Algorithm 1 call yet
   double held_delta_chi_ = 0, held_hjb_ = 0;
+  SngWarmStart warm_start_;  // the last sample's costates (Chi0Start::kPrevious)
+
+  // Input saturation is counted at every control sample, with the new
+  // targets, at the sample's state. That is exactly the integrator's first
+  // right-hand side after the restart, so the count is taken there
+  // (saturation_pending_) and evaluated separately only if no such call came.
+  bool saturation_pending_ = false;
 
   long iterations_sum_ = 0;
   long saturated_count_ = 0, saturation_checks_ = 0;
@@ -211,11 +230,13 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   positions_.resize(n_);
   uav_samples_.resize(n_);
 
-  auto rhs = [this](double, std::span<const double> yy, std::span<double> ydot) {
+  auto rhs = [this](double t, std::span<const double> yy, std::span<double> ydot) {
+    const bool count_saturation = saturation_pending_ && t == t_ && std::equal(yy.begin(), yy.end(), y_.begin());
     for (int u = 0; u < n_; ++u) {
       const UavInput in = InputOf(yy, u);
       UavStateRate rate;
       const AutopilotOutput cmd = Evaluate(yy, u, rate);
+      if (count_saturation) saturated_count_ += cmd.saturated;
       double* d = ydot.data() + u * kStatesPerUav;
       d[0] = rate.dx_mps;
       d[1] = rate.dy_mps;
@@ -227,6 +248,10 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
       d[7] = (cmd.command.alpha_rad - in.alpha_rad) / tau_[1];
       d[8] = (cmd.command.sigma_rad - in.sigma_rad) / tau_[2];
     }
+    if (count_saturation) {
+      saturation_checks_ += n_;
+      saturation_pending_ = false;
+    }
   };
   // Absolute tolerances: rtol times a typical size per component. The
   // actuator outputs get 100x looser ones (1e-5 rad, 0.01 N at rtol 1e-6):
@@ -236,11 +261,18 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   const double typical[kStatesPerUav] = {100.0, 100.0, 100.0, cruise_speed_, 0.1, 0.1, 1e4, 10.0, 10.0};
   abstol_.resize(y_.size());
   for (size_t i = 0; i < y_.size(); ++i) abstol_[i] = s.rtol * typical[i % kStatesPerUav];
-  CvodeOptions opt;
-  opt.rtol = s.rtol;
-  opt.abs_tol = abstol_;
-  opt.half_bandwidth = kStatesPerUav - 1;
-  integrator_ = std::make_unique<CvodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
+  if (s.integrator == IntegratorKind::kArkode) {
+    ArkodeOptions opt;
+    opt.rtol = s.rtol;
+    opt.abs_tol = abstol_;
+    integrator_ = std::make_unique<ArkodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
+  } else {
+    CvodeOptions opt;
+    opt.rtol = s.rtol;
+    opt.abs_tol = abstol_;
+    opt.half_bandwidth = kStatesPerUav - 1;
+    integrator_ = std::make_unique<CvodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
+  }
 
   // w(0) is a property of the start, whatever happens next.
   UpdatePositions();
@@ -271,12 +303,28 @@ bool ClosedLoopRun::EnvelopeHolds(double t) {
 }
 
 // Algorithm 1 at the present state, then the limiter and the targets.
+void ClosedLoopRun::CountSaturationIfPending() {
+  if (!saturation_pending_) return;
+  for (int u = 0; u < n_; ++u) {
+    UavStateRate rate;
+    saturated_count_ += Evaluate(y_, u, rate).saturated;
+  }
+  saturation_checks_ += n_;
+  saturation_pending_ = false;
+}
+
 void ClosedLoopRun::ControlStep(double t) {
+  CountSaturationIfPending();  // of the previous sample, if the integrator never ran
   UpdatePositions();
   const FormationError fe = ErrorOf(roles_, positions_);
   if (!r_.t_converged_s && fe.w_m2.maxCoeff() <= s_.converged_w_m2) r_.t_converged_s = t;
   if (!r_.t_converged_1m2_s && fe.w_m2.maxCoeff() <= 1.0) r_.t_converged_1m2_s = t;
-  const SngResult sng = SolveSng(fe, weights_, s_.sng);
+  const bool warm = s_.chi0_start == Chi0Start::kPrevious && r_.sng_calls > 0;
+  const SngResult sng = SolveSng(fe, weights_, s_.sng, warm ? &warm_start_ : nullptr);
+  if (s_.chi0_start == Chi0Start::kPrevious) {
+    warm_start_.chi_leader = sng.chi_leader;
+    warm_start_.chi_follower = sng.chi_follower;
+  }
   ++r_.sng_calls;
   iterations_sum_ += sng.iterations;
   r_.pi_iterations_max = std::max(r_.pi_iterations_max, sng.iterations);
@@ -291,19 +339,8 @@ void ClosedLoopRun::ControlStep(double t) {
     dv_cmd_[u] = LimitVelocityCommand(dv_raw_[u], s_.limiter);
     target_[u] = DesiredFlightPath(s_.cruise_velocity_mps, dv_cmd_[u]);
   }
-  // Input saturation at this sample, with the new targets.
-  for (int u = 0; u < n_; ++u) {
-    UavStateRate rate;
-    saturated_count_ += Evaluate(y_, u, rate).saturated;
-    ++saturation_checks_;
-  }
-  if (r_.sng_calls > 1) {
-    // The held command jumps here: restart CVODE. CVodeReInit() zeroes its
-    // counters; keep the totals here.
-    r_.cvode_steps += integrator_->num_steps();
-    r_.rhs_evals += integrator_->num_rhs_evals();
-    integrator_->Reset(t, y_);
-  }
+  saturation_pending_ = true;  // at this sample, with the new targets
+  if (r_.sng_calls > 1) integrator_->Reset(t, y_);  // the held command jumps here
   if (progress_) progress_(t);
 }
 
@@ -311,7 +348,7 @@ void ClosedLoopRun::Record(double t) {
   UpdatePositions();
   FormationSample fs;
   fs.t_s = t;
-  fs.w_m2 = ErrorOf(roles_, positions_).w_m2;
+  fs.w_m2 = WOf(roles_, positions_);
   fs.pi_iterations = held_iterations_;
   fs.pi_converged = held_converged_;
   fs.pi_delta_chi = held_delta_chi_;
@@ -390,12 +427,13 @@ void ClosedLoopRun::Run() {
 }
 
 SimulationResult ClosedLoopRun::Finish() && {
+  CountSaturationIfPending();
   if (r_.min_separation_m == std::numeric_limits<double>::infinity()) r_.min_separation_m = 0;
   r_.t_stop_s = t_;
   r_.pi_iterations_mean = r_.sng_calls ? static_cast<double>(iterations_sum_) / r_.sng_calls : 0.0;
   r_.input_saturation_fraction = saturation_checks_ ? static_cast<double>(saturated_count_) / saturation_checks_ : 0.0;
-  r_.cvode_steps += integrator_->num_steps();
-  r_.rhs_evals += integrator_->num_rhs_evals();
+  r_.integrator_steps = integrator_->num_steps();
+  r_.rhs_evals = integrator_->num_rhs_evals();
   r_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
   return std::move(r_);
 }
