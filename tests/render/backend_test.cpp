@@ -136,7 +136,7 @@ TEST(GlBackends, MissingBackendIsOneLineNamingTheLibraryAndThePackageWithExit1) 
   // Auto with OSMesa hidden still renders, through EGL.
   r = ExecUavform(with({"--frames", "0:1"}), {hide_osmesa}, dir);
   EXPECT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find(" via egl\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" via egl;"), std::string::npos) << r.out;
   fs::remove_all(dir);
 }
 
