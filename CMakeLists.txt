@@ -61,6 +61,7 @@ add_library(uavform_sim STATIC
   sim/autopilot.cpp
   sim/closed_loop.cpp
   sim/cvode_integrator.cpp
+  sim/sundials_problem.cpp
   sim/cvode_vector_ops.cpp
   sim/formation.cpp
   sim/run_output.cpp

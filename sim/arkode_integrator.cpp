@@ -1,6 +1,6 @@
 #include "sim/arkode_integrator.hpp"
 
-#include "sim/cvode_vector_ops.hpp"
+#include "sim/sundials_problem.hpp"
 
 #include <arkode/arkode_erkstep.h>
 #include <nvector/nvector_serial.h>
@@ -15,12 +15,6 @@
 namespace uavform {
 namespace {
 
-struct ContextDeleter {
-  void operator()(SUNContext c) const { SUNContext_Free(&c); }
-};
-struct VectorDeleter {
-  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
-};
 struct ErkStepDeleter {
   void operator()(void* mem) const { ERKStepFree(&mem); }
 };
@@ -43,78 +37,29 @@ ARKODE_ERKTableID TableId(ErkTable t) {
 
 }  // namespace
 
-struct ArkodeIntegrator::Impl {
-  // Declared first so that it is destroyed last.
-  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
-  std::unique_ptr<_generic_N_Vector, VectorDeleter> y;
-  std::unique_ptr<_generic_N_Vector, VectorDeleter> abstol;
+// The shared SUNDIALS objects are in the base, destroyed after these.
+struct ArkodeIntegrator::Impl : detail::SundialsProblem {
   std::unique_ptr<void, ErkStepDeleter> mem;
-  Rhs rhs;
-  int n = 0;
-  std::exception_ptr rhs_error;
-  std::string message;  // last message from ARKODE's error handler
-
-  static int RhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-    auto* self = static_cast<Impl*>(user_data);
-    try {
-      self->rhs(t, std::span<const double>(N_VGetArrayPointer(y), self->n),
-                std::span<double>(N_VGetArrayPointer(ydot), self->n));
-      return 0;
-    } catch (...) {
-      self->rhs_error = std::current_exception();
-      return -1;  // unrecoverable
-    }
-  }
-
-  static void ErrorHandler(int, const char* module, const char* function, char* msg, void* data) {
-    auto* self = static_cast<Impl*>(data);
-    self->message = std::string(module) + "::" + function + ": " + msg;
-  }
-
-  void Check(int flag, const char* call) const {
-    if (flag < 0) {
-      std::ostringstream s;
-      s << "ArkodeIntegrator: " << call << " failed with " << FlagName(flag);
-      if (!message.empty()) s << " (" << message << ")";
-      throw IntegratorError(s.str());
-    }
-  }
 };
 
 ArkodeIntegrator::ArkodeIntegrator(int n, Rhs rhs, const ArkodeOptions& options, double t0,
                                    std::span<const double> y0)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.n = n;
-  m.rhs = std::move(rhs);
-  if (n <= 0 || static_cast<int>(y0.size()) != n) {
-    throw std::invalid_argument("ArkodeIntegrator: state size must be positive and match y0");
-  }
-  SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) throw IntegratorError("ArkodeIntegrator: SUNContext_Create failed");
-  m.ctx.reset(ctx);
-  m.y.reset(N_VNew_Serial(n, ctx));
-  if (!m.y) throw IntegratorError("ArkodeIntegrator: N_VNew_Serial failed");
-  InstallFastSerialOps(m.y.get());  // every vector ARKODE clones from y inherits them
-  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m.y.get()));
+  m.Start("ArkodeIntegrator", &FlagName, n, std::move(rhs), y0);
+  SUNContext ctx = m.ctx.get();
   m.mem.reset(ERKStepCreate(&Impl::RhsAdapter, t0, m.y.get(), ctx));
   if (!m.mem) throw IntegratorError("ArkodeIntegrator: ERKStepCreate failed");
   void* mem = m.mem.get();
-  m.Check(ERKStepSetErrHandlerFn(mem, &Impl::ErrorHandler, &m), "ERKStepSetErrHandlerFn");
+  m.Check(ERKStepSetErrHandlerFn(mem, &Impl::ErrorHandler, m.user_data()), "ERKStepSetErrHandlerFn");
   if (!options.abs_tol.empty()) {
-    if (static_cast<int>(options.abs_tol.size()) != n) {
-      throw std::invalid_argument("ArkodeIntegrator: abs_tol must have one entry per state");
-    }
-    m.abstol.reset(N_VNew_Serial(n, ctx));
-    if (!m.abstol) throw IntegratorError("ArkodeIntegrator: N_VNew_Serial failed");
-    InstallFastSerialOps(m.abstol.get());
-    std::copy(options.abs_tol.begin(), options.abs_tol.end(), N_VGetArrayPointer(m.abstol.get()));
+    m.MakeAbsTol(options.abs_tol);
     m.Check(ERKStepSVtolerances(mem, options.rtol, m.abstol.get()), "ERKStepSVtolerances");
   } else {
     m.Check(ERKStepSStolerances(mem, options.rtol, options.atol), "ERKStepSStolerances");
   }
   m.Check(ERKStepSetTableNum(mem, TableId(options.table)), "ERKStepSetTableNum");
-  m.Check(ERKStepSetUserData(mem, &m), "ERKStepSetUserData");
+  m.Check(ERKStepSetUserData(mem, m.user_data()), "ERKStepSetUserData");
   m.Check(ERKStepSetMaxNumSteps(mem, options.max_steps), "ERKStepSetMaxNumSteps");
   if (options.max_step_s > 0) m.Check(ERKStepSetMaxStep(mem, options.max_step_s), "ERKStepSetMaxStep");
 }

@@ -1,6 +1,6 @@
 #include "sim/cvode_integrator.hpp"
 
-#include "sim/cvode_vector_ops.hpp"
+#include "sim/sundials_problem.hpp"
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -17,12 +17,6 @@
 namespace uavform {
 namespace {
 
-struct ContextDeleter {
-  void operator()(SUNContext c) const { SUNContext_Free(&c); }
-};
-struct VectorDeleter {
-  void operator()(_generic_N_Vector* v) const { N_VDestroy(v); }
-};
 struct MatrixDeleter {
   void operator()(_generic_SUNMatrix* m) const { SUNMatDestroy(m); }
 };
@@ -46,19 +40,12 @@ std::string FlagName(int flag) {
 
 }  // namespace
 
-struct CvodeIntegrator::Impl {
-  // Declared first so that it is destroyed last.
-  std::unique_ptr<std::remove_pointer_t<SUNContext>, ContextDeleter> ctx;
-  std::unique_ptr<_generic_N_Vector, VectorDeleter> y;
-  std::unique_ptr<_generic_N_Vector, VectorDeleter> abstol;
+// The shared SUNDIALS objects are in the base, destroyed after these.
+struct CvodeIntegrator::Impl : detail::SundialsProblem {
   std::unique_ptr<_generic_SUNMatrix, MatrixDeleter> A;
   std::unique_ptr<_generic_SUNLinearSolver, LinSolDeleter> LS;
   std::unique_ptr<_generic_SUNNonlinearSolver, NonlinSolDeleter> NLS;
   std::unique_ptr<void, CvodeDeleter> mem;
-  Rhs rhs;
-  int n = 0;
-  std::exception_ptr rhs_error;
-  std::string cvode_message;  // last message from CVODE's error handler
   long steps_before_reset = 0, rhs_before_reset = 0;  // CVodeReInit() zeroes CVODE's counters
 
   long Steps() const {
@@ -72,49 +59,14 @@ struct CvodeIntegrator::Impl {
     return v;
   }
 
-  static int RhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
-    auto* self = static_cast<Impl*>(user_data);
-    try {
-      self->rhs(t, std::span<const double>(N_VGetArrayPointer(y), self->n),
-                std::span<double>(N_VGetArrayPointer(ydot), self->n));
-      return 0;
-    } catch (...) {
-      self->rhs_error = std::current_exception();
-      return -1;  // unrecoverable
-    }
-  }
-
-  static void ErrorHandler(int, const char* module, const char* function, char* msg, void* data) {
-    auto* self = static_cast<Impl*>(data);
-    self->cvode_message = std::string(module) + "::" + function + ": " + msg;
-  }
-
-  void Check(int flag, const char* call) const {
-    if (flag < 0) {
-      std::ostringstream s;
-      s << "CvodeIntegrator: " << call << " failed with " << FlagName(flag);
-      if (!cvode_message.empty()) s << " (" << cvode_message << ")";
-      throw IntegratorError(s.str());
-    }
-  }
 };
 
 CvodeIntegrator::CvodeIntegrator(int n, Rhs rhs, const CvodeOptions& options, double t0,
                                  std::span<const double> y0)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
-  m.n = n;
-  m.rhs = std::move(rhs);
-  if (n <= 0 || static_cast<int>(y0.size()) != n) {
-    throw std::invalid_argument("CvodeIntegrator: state size must be positive and match y0");
-  }
-  SUNContext ctx = nullptr;
-  if (SUNContext_Create(nullptr, &ctx) != 0) throw IntegratorError("CvodeIntegrator: SUNContext_Create failed");
-  m.ctx.reset(ctx);
-  m.y.reset(N_VNew_Serial(n, ctx));
-  if (!m.y) throw IntegratorError("CvodeIntegrator: N_VNew_Serial failed");
-  InstallFastSerialOps(m.y.get());  // every vector CVODE clones from y inherits them
-  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m.y.get()));
+  m.Start("CvodeIntegrator", &FlagName, n, std::move(rhs), y0);
+  SUNContext ctx = m.ctx.get();
   const bool bdf = options.method == CvodeMethod::kBdf;
   if (bdf) {
     const int bw = std::clamp(options.half_bandwidth, 0, n - 1);
@@ -129,16 +81,10 @@ CvodeIntegrator::CvodeIntegrator(int n, Rhs rhs, const CvodeOptions& options, do
   m.mem.reset(CVodeCreate(bdf ? CV_BDF : CV_ADAMS, ctx));
   if (!m.mem) throw IntegratorError("CvodeIntegrator: CVodeCreate failed");
   void* mem = m.mem.get();
-  m.Check(CVodeSetErrHandlerFn(mem, &Impl::ErrorHandler, &m), "CVodeSetErrHandlerFn");
+  m.Check(CVodeSetErrHandlerFn(mem, &Impl::ErrorHandler, m.user_data()), "CVodeSetErrHandlerFn");
   m.Check(CVodeInit(mem, &Impl::RhsAdapter, t0, m.y.get()), "CVodeInit");
   if (!options.abs_tol.empty()) {
-    if (static_cast<int>(options.abs_tol.size()) != n) {
-      throw std::invalid_argument("CvodeIntegrator: abs_tol must have one entry per state");
-    }
-    m.abstol.reset(N_VNew_Serial(n, ctx));
-    if (!m.abstol) throw IntegratorError("CvodeIntegrator: N_VNew_Serial failed");
-    InstallFastSerialOps(m.abstol.get());
-    std::copy(options.abs_tol.begin(), options.abs_tol.end(), N_VGetArrayPointer(m.abstol.get()));
+    m.MakeAbsTol(options.abs_tol);
     m.Check(CVodeSVtolerances(mem, options.rtol, m.abstol.get()), "CVodeSVtolerances");
   } else {
     m.Check(CVodeSStolerances(mem, options.rtol, options.atol), "CVodeSStolerances");
@@ -148,7 +94,7 @@ CvodeIntegrator::CvodeIntegrator(int n, Rhs rhs, const CvodeOptions& options, do
   } else {
     m.Check(CVodeSetNonlinearSolver(mem, m.NLS.get()), "CVodeSetNonlinearSolver");
   }
-  m.Check(CVodeSetUserData(mem, &m), "CVodeSetUserData");
+  m.Check(CVodeSetUserData(mem, m.user_data()), "CVodeSetUserData");
   m.Check(CVodeSetMaxNumSteps(mem, options.max_steps), "CVodeSetMaxNumSteps");
   if (options.max_step_s > 0) m.Check(CVodeSetMaxStep(mem, options.max_step_s), "CVodeSetMaxStep");
 }
@@ -171,7 +117,7 @@ void CvodeIntegrator::Reset(double t0, std::span<const double> y0) {
 void CvodeIntegrator::AdvanceTo(double t_stop, std::span<double> y) {
   Impl& m = *impl_;
   m.rhs_error = nullptr;
-  m.cvode_message.clear();
+  m.message.clear();
   m.Check(CVodeSetStopTime(m.mem.get(), t_stop), "CVodeSetStopTime");
   sunrealtype t_reached = 0;
   const int flag = CVode(m.mem.get(), t_stop, m.y.get(), &t_reached, CV_NORMAL);
