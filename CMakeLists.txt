@@ -44,7 +44,7 @@ endforeach()
 configure_file(cmake/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scenes.cpp @ONLY)
 
 # --- io/: writing files atomically, shared by sim/, render/ and figures/ ---
-add_library(uavform_io STATIC io/atomic_write.cpp io/interrupt.cpp)
+add_library(uavform_io STATIC io/atomic_write.cpp io/interrupt.cpp io/read_file.cpp)
 target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,

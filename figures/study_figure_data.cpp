@@ -13,6 +13,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/read_file.hpp"
 #include "run/statistics.hpp"
 
 namespace uavform::figures {
@@ -40,14 +41,6 @@ std::string F(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
   return b;
-}
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error(p.string() + ": cannot read: " + std::strerror(errno));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // The study key a results column comes from: "uav[s1].position_m[0]" ->
@@ -95,7 +88,7 @@ StudyFolderData LoadStudyFolderData(const fs::path& dir) {
   if (!fs::is_regular_file(sj, ec)) {
     throw std::runtime_error(dir.string() + ": no study.json (the study is not merged yet: `uavform study merge " + dir.string() + "`)");
   }
-  s.study_json = ReadText(sj);
+  s.study_json = io::ReadWholeFile(sj);
   json j;
   try {
     j = json::parse(s.study_json);

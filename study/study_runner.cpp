@@ -18,6 +18,7 @@
 #include <sstream>
 #include <thread>
 
+#include "io/read_file.hpp"
 #include "io/atomic_write.hpp"
 #include "io/interrupt.hpp"
 #include "run/line_reader.hpp"
@@ -40,14 +41,6 @@ using Clock = std::chrono::steady_clock;
 double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 std::string ShardName(int k, int n) { return std::to_string(k) + "-of-" + std::to_string(n); }
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error(p.string() + ": cannot read: " + std::strerror(errno));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // A file rows are appended to as they finish: each row is one write(2) of a
 // whole line, so a killed process leaves complete lines (and at worst a torn
@@ -88,7 +81,7 @@ class AppendFile {
 
 // Cuts a torn last line (no '\n') off a file appended to by a killed run.
 void DropTornTail(const fs::path& p) {
-  const std::string text = ReadText(p);
+  const std::string text = io::ReadWholeFile(p);
   const size_t nl = text.rfind('\n');
   const size_t keep = nl == std::string::npos ? 0 : nl + 1;
   if (keep != text.size() && ::truncate(p.c_str(), static_cast<off_t>(keep)) != 0) {
@@ -103,7 +96,7 @@ void ClaimFolder(const fs::path& dir, const StudySpec& spec) {
   if (ec) throw std::runtime_error("RunStudy(): cannot create output folder " + (dir / "shards").string() + ": " + ec.message());
   const fs::path resolved = dir / kResolvedFile;
   if (fs::exists(resolved, ec)) {
-    const StudySpec old = StudyFromResolvedJson(ReadText(resolved), resolved.string());
+    const StudySpec old = StudyFromResolvedJson(io::ReadWholeFile(resolved), resolved.string());
     if (StudyHash(old) != StudyHash(spec)) {
       throw StudyError(dir.string() + ": holds another study (" + old.name + ", hash " + StudyHash(old) + "; this one is " +
                        StudyHash(spec) + "): use another --out, or remove the folder");
@@ -171,7 +164,7 @@ StudySpec LoadStudyFolder(const fs::path& dir) {
   if (!fs::is_regular_file(p, ec)) {
     throw StudyError(dir.string() + ": not a study folder (no " + std::string(kResolvedFile) + "; run `uavform study` into it first)");
   }
-  return StudyFromResolvedJson(ReadText(p), p.string());
+  return StudyFromResolvedJson(io::ReadWholeFile(p), p.string());
 }
 
 StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
@@ -334,7 +327,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   for (const fs::path& meta : metas) {
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(ReadText(meta));
+      j = nlohmann::json::parse(io::ReadWholeFile(meta));
     } catch (const nlohmann::json::exception& e) {
       throw StudyError(meta.string() + ": not a shard description: " + e.what());
     }
