@@ -102,6 +102,8 @@ void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
 // Checks the render options and turns them into a job; the caller sets the
 // run and output folders once the run exists. Every check that does not need
 // the run is here, so that a bad option is found before a scene is simulated.
+void ProbeBackend(const render::RenderJob& job) { (void)render::CreateGlContext(job.backend); }
+
 render::RenderJob MakeJob(const RenderArgs& a) {
   render::RenderJob j;
   if (a.view == "inertial") j.views = {render::View::kInertial};
@@ -231,6 +233,7 @@ Command AddRenderCommand(CLI::App& app) {
             // Every option is checked before a scene is simulated or a file written.
             render::RenderJob job = MakeJob(a->render);
             CheckRenderSlurmOptions(a->slurm, a->slurm_args, a->render);
+            if (!a->slurm) ProbeBackend(job);  // the batch job's nodes start their own
             fs::path run_dir;
             const int code = ToRunFolder(a->target, a->out, run_dir);
             if (code != 0 && code != kExitStoppedEarly) return code;
@@ -255,6 +258,7 @@ Command AddRunCommand(CLI::App& app) {
   return {c, [a] {
             render::RenderJob job = MakeJob(a->render);
             const figures::FiguresJob fjob = MakeFiguresJob("png,svg", std::nullopt);
+            ProbeBackend(job);
             fs::path run_dir;
             const int code = Simulate(a->scene, a->out, &run_dir);
             if (code != 0 && code != kExitStoppedEarly) return code;

@@ -50,5 +50,9 @@ void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full);
 /// --mesh file, which is read (a file assimp cannot read is LoadMesh's
 /// run-time error).
 render::RenderJob MakeJob(const RenderArgs& a);
+/// Starts the job's OpenGL backend once and lets it go: a backend that
+/// cannot start (a missing libOSMesa and libEGL) is found before a scene is
+/// simulated into the output folder. Throws as CreateGlContext() does.
+void ProbeBackend(const render::RenderJob& job);
 
 }  // namespace uavform::app

@@ -71,6 +71,7 @@ Scenario LoadScenario(const std::optional<std::string>& scene) {
 }
 
 int Simulate(const std::optional<std::string>& scene, const std::optional<std::string>& out, fs::path* dir_out) {
+  if (out && out->empty()) throw BadInput("--out: the output folder must not be empty");
   const Scenario s = LoadScenario(scene);  // throws SceneError before anything is written
   const fs::path dir = out ? fs::path(*out) : fs::path("out") / s.name;
   if (dir_out) *dir_out = dir;
@@ -101,6 +102,7 @@ bool IsRunFolder(const std::string& p) {
 }
 
 int ToRunFolder(const std::string& target, const std::optional<std::string>& out, fs::path& run_dir) {
+  if (out && out->empty()) throw BadInput("--out: the output folder must not be empty");
   if (IsRunFolder(target)) {
     run_dir = target;
     return 0;

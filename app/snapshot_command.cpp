@@ -324,6 +324,7 @@ int Snapshot(const SnapshotArgs& a) {
   if (a.update && a.junit) throw BadInput("--junit: not with --update, which writes the baseline instead of testing it");
   const Baseline base = CheckBaseline(a.baseline, a.update);
   CheckReportFolder(a.report, {a.baseline});
+  ProbeBackend(job);
   fs::path run_dir;
   const int code = ToRunFolder(a.target, a.out, run_dir);
   if (code != 0 && code != kExitStoppedEarly) return code;

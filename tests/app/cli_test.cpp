@@ -39,6 +39,16 @@ TEST(Cli, BadSceneExitsWithStatus2OneLineAndWritesNothing) {
   fs::remove_all(dir);
 }
 
+// A user's review: --out "" simulated the scene, then exited 1 ("cannot
+// create output folder : Invalid argument").
+TEST(Cli, AnEmptyOutFolderIsABadOptionRegression) {
+  for (const char* cmd : {"simulate", "figures", "render"}) {
+    const CliResult r = Exec(std::string(cmd) + " " + UAVFORM_SOURCE_DIR + "/scenes/paper_hexagon.toml --out ''");
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_EQ(r.err, "uavform: error: --out: the output folder must not be empty\n") << cmd;
+  }
+}
+
 TEST(Cli, SimulateWritesTheRunFolder) {
   const fs::path out = fs::temp_directory_path() / "uavform_cli_run";
   fs::remove_all(out);

@@ -133,6 +133,20 @@ TEST(GlBackends, MissingBackendIsOneLineNamingTheLibraryAndThePackageWithExit1) 
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(r.err, "uavform: error: no OpenGL backend starts: " + osmesa + "; " + egl + "\n");
   EXPECT_FALSE(fs::exists(dir / "out")) << "nothing is written when no backend starts";
+  // A scene target (render, run, snapshot): the backend is started before the
+  // scene is simulated into the output folder (a user's review found the run
+  // folder written, then exit 1).
+  const fs::path scene = fs::path(UAVFORM_SOURCE_DIR) / "scenes" / "paper_hexagon.toml";
+  for (const std::vector<std::string>& cmd :
+       {std::vector<std::string>{"render", scene.string(), "--out", (dir / "scene_out").string(), "--size", "64x64"},
+        std::vector<std::string>{"run", scene.string(), "--out", (dir / "scene_out").string(), "--size", "64x64"},
+        std::vector<std::string>{"snapshot", scene.string(), "--out", (dir / "scene_out").string(), "--baseline",
+                                 (dir / "baseline").string(), "--update", "--size", "64x64"}}) {
+    r = ExecUavform(cmd, {hide_osmesa, hide_egl}, dir);
+    EXPECT_EQ(r.status, 1) << cmd[0] << ": " << r.err;
+    EXPECT_EQ(r.err, "uavform: error: no OpenGL backend starts: " + osmesa + "; " + egl + "\n") << cmd[0];
+    EXPECT_FALSE(fs::exists(dir / "scene_out")) << cmd[0] << " simulated before finding no backend";
+  }
   // Auto with OSMesa hidden still renders, through EGL.
   r = ExecUavform(with({"--frames", "0:1"}), {hide_osmesa}, dir);
   EXPECT_EQ(r.status, 0) << r.err;
