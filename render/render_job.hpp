@@ -41,7 +41,7 @@ struct RenderJob {
   Backend backend = Backend::kAuto;
   std::filesystem::path mesh_path;            ///< empty: the shipped mesh
   MeshAxes mesh_axes;
-  int render_threads = 2;                     ///< threads drawing frames, each with its own GL context
+  int render_threads = 1;                     ///< threads drawing frames, each with its own GL context (2 crashes inside Mesa 22.3, see docs/rendering.md)
   int encoder_threads = 2;                    ///< PNG encoder threads
   PngOptions png;
 };
