@@ -34,6 +34,23 @@ TEST(CliRender, RenderOfARunThatStoppedEarlyExitsThree) {
   fs::remove_all(dir);
 }
 
+// Frames drawn on two threads, each with its own OSMesa context, crashed
+// inside Mesa 22.3's llvmpipe (SIGSEGV in 29 of 30 such renders; the test
+// suite's smaller runs passed). Two renders of the paper run must finish.
+TEST(CliRender, RenderOfThePaperRunCrashedInsideMesaRegression) {
+  const fs::path dir = FreshDir("paper_small");
+  ASSERT_EQ(Exec("simulate --out " + (dir / "run").string()).status, 0);
+  for (int i = 0; i < 2; ++i) {
+    const CliResult r = Exec("render " + (dir / "run").string() + " --out " + (dir / "o").string() +
+                             " --size 160x96 --fps 2 --view inertial --no-stills");
+    ASSERT_EQ(r.status, 0) << "render " << i << ": " << r.err;
+  }
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir / "o" / "frames" / "inertial")) frames += e.path().extension() == ".png";
+  EXPECT_EQ(frames, 121);  // 60 s at 2 fps, both ends
+  fs::remove_all(dir);
+}
+
 // Issue 12 item 14: airframe.cg_fraction was accepted and ignored (frames
 // with 0.05 and 0.95 were byte-identical). It is the mesh's pivot now.
 TEST(CliRender, CgFractionIsAcceptedAndIgnoredRegression) {
