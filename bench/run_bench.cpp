@@ -2,7 +2,9 @@
 // through run/ (std::to_chars / std::from_chars, streamed through a fixed
 // buffer). Run:
 //   build/bench/uavform_run_bench --benchmark_min_time=1
-// bytes_per_second is the CSV text written or read.
+// bytes_per_second is the CSV text written or read per second of wall time
+// (the writer formats on a thread of its own, so the calling thread's CPU
+// time would overstate it). Writing includes the fsync of both CSVs.
 #include <benchmark/benchmark.h>
 #include <unistd.h>
 
@@ -61,7 +63,7 @@ void BM_WriteRunFolder(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(CsvBytes(d) * state.iterations()));
   fs::remove_all(d);
 }
-BENCHMARK(BM_WriteRunFolder)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WriteRunFolder)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ReadRunFolder(benchmark::State& state) {
   const fs::path d = BenchDir();
@@ -73,7 +75,7 @@ void BM_ReadRunFolder(benchmark::State& state) {
   state.SetBytesProcessed(static_cast<int64_t>(CsvBytes(d) * state.iterations()));
   fs::remove_all(d);
 }
-BENCHMARK(BM_ReadRunFolder)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ReadRunFolder)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace uavform::run

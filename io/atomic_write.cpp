@@ -62,13 +62,10 @@ void SyncPath(const fs::path& p, std::string_view who) {
   if (rc != 0 && err != EINVAL) Throw(who, "cannot sync " + p.string() + ": " + Why(err));
 }
 
-void CommitTemporary(const fs::path& tmp, const fs::path& path, std::string_view who) {
-  try {
-    SyncPath(tmp, who);
-  } catch (...) {
-    RemoveQuietly(tmp);
-    throw;
-  }
+namespace {
+
+// Renames the synced tmp onto path and syncs the folder.
+void RenameSynced(const fs::path& tmp, const fs::path& path, std::string_view who) {
   std::error_code ec;
   fs::rename(tmp, path, ec);
   if (ec) {
@@ -77,6 +74,18 @@ void CommitTemporary(const fs::path& tmp, const fs::path& path, std::string_view
   }
   const fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
   SyncPath(dir, who);
+}
+
+}  // namespace
+
+void CommitTemporary(const fs::path& tmp, const fs::path& path, std::string_view who) {
+  try {
+    SyncPath(tmp, who);
+  } catch (...) {
+    RemoveQuietly(tmp);
+    throw;
+  }
+  RenameSynced(tmp, path, who);
 }
 
 void WriteAtomically(const fs::path& path, std::string_view who, const std::function<void(const fs::path& tmp)>& write) {
@@ -109,7 +118,8 @@ StreamingFile::StreamingFile(fs::path path, std::string who) : path_(std::move(p
     RemoveQuietly(tmp_);
     Throw(who_, "cannot write " + tmp_.string() + ": " + Why(err));
   }
-  buffer_.resize(kBufferBytes);
+  buffer_.reset(new char[kBufferBytes]);
+  capacity_ = kBufferBytes;
 }
 
 StreamingFile::~StreamingFile() {
@@ -128,15 +138,25 @@ void StreamingFile::Fail(const std::string& what, int err) {
 void StreamingFile::Flush(size_t need) {
   size_t off = 0;
   while (off < used_) {
-    const ssize_t n = ::write(fd_, buffer_.data() + off, used_ - off);
+    const ssize_t n = ::write(fd_, buffer_.get() + off, used_ - off);
     if (n < 0) {
       if (errno == EINTR) continue;
       Fail("cannot write", errno);
     }
     off += static_cast<size_t>(n);
   }
+  written_ += static_cast<off_t>(used_);
   used_ = 0;
-  if (need > buffer_.size()) buffer_.resize(need);
+  if (written_ - writeback_from_ >= static_cast<off_t>(kWritebackBytes)) {
+    // Advice only: a file system without it (or an error here) leaves the
+    // work to the fsync of Finish(), which reports any real failure.
+    ::sync_file_range(fd_, writeback_from_, written_ - writeback_from_, SYNC_FILE_RANGE_WRITE);
+    writeback_from_ = written_;
+  }
+  if (need > capacity_) {
+    buffer_.reset(new char[need]);
+    capacity_ = need;
+  }
 }
 
 fs::path StreamingFile::Finish() {
@@ -151,9 +171,9 @@ fs::path StreamingFile::Finish() {
 }
 
 void StreamingFile::Commit() {
-  if (fd_ >= 0) Finish();
+  if (fd_ >= 0) Finish();  // synced: no second fsync of the same data
   done_ = true;
-  CommitTemporary(tmp_, path_, who_);
+  RenameSynced(tmp_, path_, who_);
 }
 
 }  // namespace uavform::io

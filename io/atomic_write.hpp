@@ -14,7 +14,10 @@
 ///  - std::filesystem::rename is atomic within one file system (POSIX
 ///    rename(2)), and the temporary sits in the same folder.
 
+#include <sys/types.h>
+
 #include <filesystem>
+#include <memory>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -49,11 +52,17 @@ void WriteFileAtomic(const std::filesystem::path& path, std::string_view text, s
 
 /// A file written in pieces (a streamed CSV) under a temporary name and
 /// renamed into place by Commit(). Writes go through a fixed buffer, so the
-/// memory used does not grow with the file. Destroyed without Commit() (an
-/// exception, an interruption), it removes its temporary file.
+/// memory used does not grow with the file. Every kWritebackBytes written,
+/// the kernel is asked to start writing them to the disk
+/// (sync_file_range(SYNC_FILE_RANGE_WRITE), which does not wait), so the
+/// fsync of Finish() only waits for the tail and the dirty page cache stays
+/// bounded however long the file. Destroyed without Commit() (an exception,
+/// an interruption), it removes its temporary file.
 class StreamingFile {
  public:
-  static constexpr size_t kBufferBytes = 1 << 20;
+  /// Small enough to stay in the cache between formatting and write(2).
+  static constexpr size_t kBufferBytes = 256 << 10;
+  static constexpr size_t kWritebackBytes = 1 << 20;
 
   StreamingFile(std::filesystem::path path, std::string who);
   ~StreamingFile();
@@ -63,8 +72,8 @@ class StreamingFile {
   /// Room for at least n more bytes at the returned pointer; call Advance(k)
   /// with the k <= n bytes written there.
   char* Reserve(size_t n) {
-    if (buffer_.size() - used_ < n) Flush(n);
-    return buffer_.data() + used_;
+    if (capacity_ - used_ < n) Flush(n);
+    return buffer_.get() + used_;
   }
   void Advance(size_t k) { used_ += k; }
   void Append(std::string_view s) {
@@ -93,8 +102,9 @@ class StreamingFile {
   std::string who_;
   int fd_ = -1;
   bool done_ = false;
-  std::string buffer_;
-  size_t used_ = 0;
+  std::unique_ptr<char[]> buffer_;  ///< capacity_ bytes, not zeroed: only [0, used_) is ever read
+  size_t capacity_ = 0, used_ = 0;
+  off_t written_ = 0, writeback_from_ = 0;  ///< bytes written to fd_; start of the range not yet handed to writeback
 };
 
 }  // namespace uavform::io

@@ -516,6 +516,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
 
   std::string_view line;
   size_t lineno = 1;
+  size_t first_block_bytes = 0;  // the first time's rows, newlines included
   while (in.Next(line)) {
     lineno = in.line_number();
     if (line.empty()) continue;
@@ -561,6 +562,14 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
         first_block = false;
         seen.assign(run.uavs.size(), 0);
         in_block = static_cast<int>(run.uavs.size());
+        // Room for every time at once, estimated from the first block's
+        // length: no copying of samples as they grow.
+        std::error_code ec;
+        const auto bytes = fs::file_size(csv, ec);
+        if (!ec && first_block_bytes > 0) {
+          const size_t times = static_cast<size_t>(bytes / first_block_bytes) + 2;
+          for (UavTrack& t : run.uavs) t.samples.reserve(times);
+        }
       }
       close_block(lineno);
       block_t = s.t_s;
@@ -600,6 +609,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
       }
     }
     ++in_block;
+    if (first_block) first_block_bytes += line.size() + 1;
     run.uavs[u].samples.push_back(s);
   }
   if (run.uavs.empty()) Fail(csv, lineno, "row", "the file has a header but no samples");

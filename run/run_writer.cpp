@@ -22,26 +22,36 @@ constexpr size_t kMaxRowChars = 16 * (kMaxDoubleChars + 1) + 24 + 64 + 12;
 
 }  // namespace
 
-// Output times waiting to be formatted.
+// Output times waiting to be formatted, then their text waiting to be written.
 struct RunFolderWriter::Batch {
   std::vector<double> t_s;
   std::vector<TrackSample> samples;  // t_s.size() x UAVs
   std::vector<WSample> w;
+  // The formatted text (not zeroed before use: only [0, *_chars) is read).
+  std::unique_ptr<char[]> traj_text, w_text;
+  size_t traj_capacity = 0, w_capacity = 0, traj_chars = 0, w_chars = 0;
+  bool formatted = false;
   void Clear() {
     t_s.clear();
     samples.clear();
     w.clear();
+    traj_chars = w_chars = 0;
+    formatted = false;
   }
 };
 
-// The thread that formats and writes batches, in order.
+// The formatting threads. `order` holds the submitted batches in submit
+// order; `queue` those no thread has taken yet. The thread that finds the
+// oldest batch formatted and no other thread writing takes the write turn
+// and writes, in order, every formatted batch at the front of `order`.
 struct RunFolderWriter::Worker {
   std::mutex mu;
   std::condition_variable cv;
-  std::deque<std::unique_ptr<Batch>> queue, spare;
-  bool closing = false;
+  std::deque<std::unique_ptr<Batch>> order, spare;
+  std::deque<Batch*> queue;
+  bool closing = false, writing = false;
   std::exception_ptr error;
-  std::thread thread;
+  std::vector<std::thread> threads;
 };
 
 RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs, std::string who)
@@ -62,41 +72,58 @@ RunFolderWriter::RunFolderWriter(const fs::path& dir, std::vector<UavRole> uavs,
   traj_->Append("\n");
   w_->Append(HeaderLine(kWColumns));
   w_->Append("\n");
-  worker_->thread = std::thread([this] {
-    Worker& w = *worker_;
-    for (;;) {
-      std::unique_ptr<Batch> b;
-      {
-        std::unique_lock<std::mutex> lock(w.mu);
-        w.cv.wait(lock, [&] { return !w.queue.empty() || w.closing; });
-        if (w.queue.empty()) return;
-        b = std::move(w.queue.front());
-        w.queue.pop_front();
+  const unsigned threads = std::thread::hardware_concurrency() > 1 ? kFormatThreads : 1;
+  for (unsigned i = 0; i < threads; ++i) worker_->threads.emplace_back([this] { Work(); });
+}
+
+void RunFolderWriter::Work() {
+  Worker& w = *worker_;
+  std::unique_lock<std::mutex> lock(w.mu);
+  for (;;) {
+    w.cv.wait(lock, [&] { return !w.queue.empty() || w.closing; });
+    if (w.queue.empty()) return;
+    Batch* b = w.queue.front();
+    w.queue.pop_front();
+    if (!w.error) {
+      lock.unlock();
+      try {
+        Format(*b);
+      } catch (...) {
+        lock.lock();
+        if (!w.error) w.error = std::current_exception();
+        lock.unlock();
       }
-      bool failed;
-      {
-        std::lock_guard<std::mutex> lock(w.mu);
-        failed = w.error != nullptr;
-      }
-      if (!failed) {
+      lock.lock();
+    }
+    b->formatted = true;
+    if (w.writing) continue;  // the thread with the write turn will write it
+    w.writing = true;
+    while (!w.order.empty() && w.order.front()->formatted) {
+      std::unique_ptr<Batch> done = std::move(w.order.front());
+      w.order.pop_front();
+      if (!w.error) {
+        lock.unlock();
         try {
-          Format(*b);
+          traj_->Append(std::string_view(done->traj_text.get(), done->traj_chars));
+          w_->Append(std::string_view(done->w_text.get(), done->w_chars));
         } catch (...) {
-          std::lock_guard<std::mutex> lock(w.mu);
-          w.error = std::current_exception();
+          lock.lock();
+          if (!w.error) w.error = std::current_exception();
+          lock.unlock();
         }
+        lock.lock();
       }
-      b->Clear();
-      std::lock_guard<std::mutex> lock(w.mu);
-      w.spare.push_back(std::move(b));
+      done->Clear();
+      w.spare.push_back(std::move(done));
       w.cv.notify_all();
     }
-  });
+    w.writing = false;
+  }
 }
 
 RunFolderWriter::~RunFolderWriter() {
   // Abandoned (an exception, an interruption): drop what is queued, stop the
-  // thread; then remove the temporary files, and the folders this writer
+  // threads; then remove the temporary files, and the folders this writer
   // created if nothing else was put there meanwhile.
   {
     std::lock_guard<std::mutex> lock(worker_->mu);
@@ -104,7 +131,9 @@ RunFolderWriter::~RunFolderWriter() {
     worker_->closing = true;
   }
   worker_->cv.notify_all();
-  if (worker_->thread.joinable()) worker_->thread.join();
+  for (std::thread& t : worker_->threads) {
+    if (t.joinable()) t.join();
+  }
   traj_.reset();
   w_.reset();
   if (committed_) return;
@@ -131,10 +160,11 @@ void RunFolderWriter::Submit() {
   std::unique_ptr<Batch> next;
   {
     std::unique_lock<std::mutex> lock(w.mu);
-    // Back-pressure: at most kBatchesInFlight batches wait.
-    w.cv.wait(lock, [&] { return w.queue.size() < kBatchesInFlight || w.error; });
+    // Back-pressure: at most kBatchesInFlight batches are held.
+    w.cv.wait(lock, [&] { return w.order.size() < kBatchesInFlight || w.error; });
     if (w.error) std::rethrow_exception(w.error);
-    w.queue.push_back(std::move(current_));
+    w.queue.push_back(current_.get());
+    w.order.push_back(std::move(current_));
     if (!w.spare.empty()) {
       next = std::move(w.spare.front());
       w.spare.pop_front();
@@ -144,19 +174,25 @@ void RunFolderWriter::Submit() {
   current_ = next ? std::move(next) : std::make_unique<Batch>();
 }
 
-void RunFolderWriter::Format(const Batch& b) {
+void RunFolderWriter::Format(Batch& b) const {
   const size_t n = uavs_.size();
+  const auto room = [](std::unique_ptr<char[]>& text, size_t& capacity, size_t need) {
+    if (capacity < need) {
+      text.reset(new char[need]);
+      capacity = need;
+    }
+    return text.get();
+  };
+  char* p = room(b.traj_text, b.traj_capacity, b.t_s.size() * n * kMaxRowChars);
+  char* q = room(b.w_text, b.w_capacity, b.t_s.size() * 8 * (kMaxDoubleChars + 1));
   for (size_t k = 0; k < b.t_s.size(); ++k) {
-    const double t_s = b.t_s[k];
     const std::span<const TrackSample> per_uav(b.samples.data() + k * n, n);
     const WSample& ws = b.w[k];
     char t_text[kMaxDoubleChars];
-    const size_t t_len = static_cast<size_t>(FormatDouble(t_text, t_s) - t_text);
-    for (size_t u = 0; u < uavs_.size(); ++u) {
+    const size_t t_len = static_cast<size_t>(FormatDouble(t_text, b.t_s[k]) - t_text);
+    for (size_t u = 0; u < n; ++u) {
       const TrackSample& s = per_uav[u];
       const UavRole& role = uavs_[u];
-      char* const start = traj_->Reserve(kMaxRowChars);
-      char* p = start;
       p = std::copy(t_text, t_text + t_len, p);
       *p++ = ',';
       p = std::copy(role.id.begin(), role.id.end(), p);
@@ -171,25 +207,24 @@ void RunFolderWriter::Format(const Batch& b) {
         p = FormatDouble(p, v);
       }
       *p++ = '\n';
-      traj_->Advance(static_cast<size_t>(p - start));
     }
-    char* const start = w_->Reserve(8 * (kMaxDoubleChars + 1));
-    char* p = std::copy(t_text, t_text + t_len, start);
+    q = std::copy(t_text, t_text + t_len, q);
     for (int a = 0; a < 3; ++a) {
-      *p++ = ',';
-      p = FormatDouble(p, ws.w_m2[a]);
+      *q++ = ',';
+      q = FormatDouble(q, ws.w_m2[a]);
     }
-    *p++ = ',';
-    p = FormatInt(p, ws.pi_iterations);
-    *p++ = ',';
-    *p++ = ws.pi_converged ? '1' : '0';
-    *p++ = ',';
-    p = FormatDouble(p, ws.pi_delta_chi);
-    *p++ = ',';
-    p = FormatDouble(p, ws.pi_hjb_residual);
-    *p++ = '\n';
-    w_->Advance(static_cast<size_t>(p - start));
+    *q++ = ',';
+    q = FormatInt(q, ws.pi_iterations);
+    *q++ = ',';
+    *q++ = ws.pi_converged ? '1' : '0';
+    *q++ = ',';
+    q = FormatDouble(q, ws.pi_delta_chi);
+    *q++ = ',';
+    q = FormatDouble(q, ws.pi_hjb_residual);
+    *q++ = '\n';
   }
+  b.traj_chars = static_cast<size_t>(p - b.traj_text.get());
+  b.w_chars = static_cast<size_t>(q - b.w_text.get());
 }
 
 void RunFolderWriter::Commit(const std::string& summary_json) {
@@ -199,7 +234,7 @@ void RunFolderWriter::Commit(const std::string& summary_json) {
     worker_->closing = true;
   }
   worker_->cv.notify_all();
-  worker_->thread.join();
+  for (std::thread& t : worker_->threads) t.join();
   if (worker_->error) std::rethrow_exception(worker_->error);
   // Both CSVs complete and synced before anything under a final name changes.
   traj_->Finish();

@@ -1,13 +1,15 @@
 #pragma once
 /// @file run_writer.hpp
 /// Writes a run folder (schema.hpp) while the run is going: every sample is
-/// formatted (std::to_chars, shortest round-trip text) into a fixed buffer
-/// and streamed to temporary files beside trajectory.csv and w.csv, so the
-/// memory used does not grow with the run's length. The formatting and
-/// writing happen on a thread of the writer's own, a few batches behind the
-/// simulation (at most kBatchesInFlight batches of kBatchTimes output times
-/// are held), so a run and its output share the machine's cores; the text
-/// is the same as if it were written in line.
+/// formatted (std::to_chars, shortest round-trip text) and streamed through
+/// a fixed buffer to temporary files beside trajectory.csv and w.csv, so the
+/// memory used does not grow with the run's length. The formatting happens
+/// on kFormatThreads threads of the writer's own (fewer on a one-core
+/// machine), a few batches behind the simulation: at most kBatchesInFlight
+/// batches of kBatchTimes output times are held, each batch is formatted
+/// into its own text by whichever thread is free, and the texts are written
+/// in the order of the batches, so the files are the same bytes as if they
+/// were written in line by one thread.
 ///
 /// Nothing under a final name changes until Commit(): then both CSVs are
 /// completed and synced, the old summary.json is removed (its presence marks
@@ -32,8 +34,12 @@ namespace uavform::run {
 
 class RunFolderWriter {
  public:
-  static constexpr size_t kBatchTimes = 512;
-  static constexpr size_t kBatchesInFlight = 3;
+  static constexpr size_t kBatchTimes = 64;
+  static constexpr size_t kBatchesInFlight = 8;
+  /// std::to_chars writes about 315 MB/s of CSV text on one core of the
+  /// reference machine (README, Performance): two threads keep the writer
+  /// ahead of the disk and of any simulation.
+  static constexpr unsigned kFormatThreads = 2;
 
   /// Creates dir if needed and opens the temporary files. uavs: each UAV's
   /// id and role, in the order of every Append(). Throws std::runtime_error
@@ -58,7 +64,8 @@ class RunFolderWriter {
   struct Batch;
   struct Worker;
   void Submit();
-  void Format(const Batch& b);
+  void Work();
+  void Format(Batch& b) const;
 
   std::filesystem::path dir_;
   std::vector<UavRole> uavs_;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cstring>
 #include <limits>
 #include <random>
@@ -140,6 +142,46 @@ TEST(RunWriter, TheHeaderIsTheSchema) {
             "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps");
   const std::string w = test::Slurp(dir / "w.csv");
   EXPECT_EQ(w.substr(0, w.find('\n')), "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual");
+  std::filesystem::remove_all(dir);
+}
+
+// The writer formats batches on several threads and writes them in order:
+// a long run (many batches) is the same bytes as the rows formatted one
+// after another here, with std::to_chars and printf-free code of its own.
+TEST(RunWriter, BatchesFormattedOnSeveralThreadsAreWrittenInOrder) {
+  const auto dir = test::FreshDir("ordered");
+  const int times = static_cast<int>(RunFolderWriter::kBatchTimes * RunFolderWriter::kBatchesInFlight * 5 + 17);
+  const RunData run = AwkwardRun(times);
+  const auto num = [](double v) {
+    char b[64];
+    return std::string(b, std::to_chars(b, b + sizeof b, v).ptr);
+  };
+  std::string traj = "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
+                     "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps\n";
+  std::string w = "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual\n";
+  for (int k = 0; k < times; ++k) {
+    for (const UavTrack& t : run.uavs) {
+      const TrackSample& s = t.samples[k];
+      traj += num(s.t_s) + "," + t.id + (t.leader ? ",leader," : ",follower,") + std::to_string(t.slot);
+      for (double v : {s.position_m.x(), s.position_m.y(), s.position_m.z(), s.V_mps, s.gamma_rad, s.psi_rad, s.thrust_N,
+                       s.alpha_rad, s.sigma_rad, s.dv_raw_mps.x(), s.dv_raw_mps.y(), s.dv_raw_mps.z(), s.dv_cmd_mps.x(),
+                       s.dv_cmd_mps.y(), s.dv_cmd_mps.z()}) {
+        traj += "," + num(v);
+      }
+      traj += "\n";
+    }
+    w += num(run.uavs[0].samples[k].t_s) + "," + num(run.w_m2[k][0]) + "," + num(run.w_m2[k][1]) + "," +
+         num(run.w_m2[k][2]) + "," + std::to_string(run.pi_iterations[k]) + "," + std::to_string(run.pi_converged[k]) +
+         "," + num(run.pi_delta_chi[k]) + "," + num(run.pi_hjb_residual[k]) + "\n";
+  }
+  for (int repeat = 0; repeat < 3; ++repeat) {
+    WriteRunFolder(dir, run, "{}\n");
+    const std::string got = test::Slurp(dir / "trajectory.csv");
+    ASSERT_EQ(got.size(), traj.size()) << "repeat " << repeat;
+    ASSERT_TRUE(got == traj) << "repeat " << repeat << ": first difference at byte "
+                             << std::mismatch(got.begin(), got.end(), traj.begin()).first - got.begin();
+    ASSERT_EQ(test::Slurp(dir / "w.csv"), w) << "repeat " << repeat;
+  }
   std::filesystem::remove_all(dir);
 }
 
