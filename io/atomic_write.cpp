@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -77,6 +78,59 @@ void RenameSynced(const fs::path& tmp, const fs::path& path, std::string_view wh
 }
 
 }  // namespace
+
+namespace {
+
+// A path DIR/.STEM.XXXXXX.tmp that does not exist yet, for a folder.
+fs::path UniqueFolderBeside(const fs::path& destination) {
+  static constexpr char kChars[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
+  std::random_device rd;
+  for (;;) {
+    std::string x(6, 'x');
+    for (char& c : x) c = kChars[rd() % (sizeof kChars - 1)];
+    const fs::path p = destination.parent_path() / ("." + destination.filename().string() + "." + x + ".tmp");
+    std::error_code ec;
+    if (!fs::exists(p, ec) && !ec) return p;
+  }
+}
+
+}  // namespace
+
+StagingFolder::StagingFolder(const fs::path& destination, std::string who)
+    : destination_(destination), who_(std::move(who)) {
+  for (;;) {
+    path_ = UniqueFolderBeside(destination_);
+    std::error_code ec;
+    if (fs::create_directory(path_, ec)) return;
+    if (ec) Throw(who_, "cannot create the folder " + path_.string() + ": " + ec.message());
+  }
+}
+
+StagingFolder::~StagingFolder() {
+  if (done_) return;
+  std::error_code ignored;
+  fs::remove_all(path_, ignored);
+}
+
+void StagingFolder::Replace() {
+  std::error_code ec;
+  fs::path aside;
+  if (fs::exists(destination_, ec)) {
+    aside = UniqueFolderBeside(destination_);
+    fs::rename(destination_, aside, ec);
+    if (ec) Throw(who_, "cannot move " + destination_.string() + " aside to replace it: " + ec.message());
+  }
+  fs::rename(path_, destination_, ec);
+  if (ec) {
+    const std::string why = ec.message();
+    if (!aside.empty()) fs::rename(aside, destination_, ec);
+    Throw(who_, "cannot rename " + path_.string() + " to " + destination_.string() + ": " + why);
+  }
+  done_ = true;
+  if (!aside.empty()) fs::remove_all(aside, ec);
+  const fs::path parent = destination_.parent_path().empty() ? fs::path(".") : destination_.parent_path();
+  SyncPath(parent, who_);
+}
 
 void CommitTemporary(const fs::path& tmp, const fs::path& path, std::string_view who) {
   try {

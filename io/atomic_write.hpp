@@ -32,6 +32,33 @@ std::filesystem::path CreateTemporaryBeside(const std::filesystem::path& path, s
 /// True for a name CreateTemporaryBeside makes (".STEM.XXXXXX.tmp[.EXT]").
 bool IsTemporaryName(const std::string& filename);
 
+/// A folder filled under a unique temporary name beside its destination
+/// (DIR/.STEM.XXXXXX.tmp) and put in place by Replace(): until then an
+/// existing folder of that name is untouched. Destroyed without Replace()
+/// (an exception, an interruption), it removes the temporary folder and
+/// everything in it.
+class StagingFolder {
+ public:
+  /// Creates DIR/.STEM.XXXXXX.tmp for destination DIR/STEM; throws naming
+  /// `who` and the reason.
+  StagingFolder(const std::filesystem::path& destination, std::string who);
+  ~StagingFolder();
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+
+  /// Moves an existing destination aside, renames the staged folder onto
+  /// it, removes the old one and syncs the parent folder. If the second
+  /// rename fails, the old folder is moved back before the error is thrown.
+  void Replace();
+
+ private:
+  std::filesystem::path destination_, path_;
+  std::string who_;
+  bool done_ = false;
+};
+
 /// fsync of a file or folder by path; throws naming `who` and the reason.
 void SyncPath(const std::filesystem::path& p, std::string_view who);
 

@@ -310,8 +310,9 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   const std::string hash = StudyHash(spec);
   const VariantMaker maker(spec);
   std::error_code ec;
-  // Until this merge is complete the folder is not a merged study.
-  fs::remove(dir / "study.json", ec);
+  // The previous merge (study.json, results.csv, runs/) stays as it was
+  // until this one is complete: the new kept runs are made in a staging
+  // folder, and everything is replaced only after they all are.
   // Every shard file of this study, whatever the sharding that made it.
   std::map<long, run::VariantRow> rows;
   std::map<long, std::string> timings;
@@ -398,21 +399,23 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   // study and its index, so they are the runs the rows describe).
   const long n_keep = o.keep.value_or(keep);
   rep.kept = SelectKept(rep.table, n_keep);
-  fs::remove_all(dir / "runs", ec);
+  io::StagingFolder staging(dir / "runs", "MergeStudy()");
   for (long i : rep.kept) {
     const Variant v = maker.Make(i);
-    const fs::path run_dir = dir / "runs" / std::to_string(i);
-    const Scenario s = ParseScene(v.scene_toml, (run_dir / "scene.toml").string());
+    const fs::path run_dir = staging.path() / std::to_string(i);
+    // The kept run's summary names the folder it ends up in.
+    const fs::path final_dir = dir / "runs" / std::to_string(i);
+    const Scenario s = ParseScene(v.scene_toml, (final_dir / "scene.toml").string());
     // An interruption (io/interrupt.hpp) stops the run at its next control
-    // sample; its writer removes what it had written.
+    // sample; its writer removes what it had written, the staging folder the rest.
     SimulateToFolder(run_dir, s, [](double) { io::ThrowIfInterrupted(); },
-                     {"uavform", "simulate", (run_dir / "scene.toml").string(), "--out", run_dir.string()});
+                     {"uavform", "simulate", (final_dir / "scene.toml").string(), "--out", final_dir.string()});
     io::WriteFileAtomic(run_dir / "scene.toml", v.scene_toml, "MergeStudy()");
   }
+  io::ThrowIfInterrupted();
 
   std::string timing_text = "index,wall_s\n";
   for (const auto& [i, line] : timings) timing_text += line + "\n";
-  io::WriteFileAtomic(dir / "timings.csv", timing_text, "MergeStudy()");
 
   nlohmann::json j;
   j["study"] = nlohmann::json::parse(ResolvedStudyJson(spec));
@@ -433,9 +436,20 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
                      {"below_wing_span", a.below_wing_span},
                      {"statuses", a.statuses}};
   j["kept"] = rep.kept;
-  // results.csv last but one, study.json last: its presence marks a merged study.
+  const std::string study_json = j.dump(2) + "\n";
+  // From here until study.json is written the folder is not a merged study:
+  // runs/, timings.csv, results.csv, then study.json, whose presence marks
+  // a merged study.
+  fs::remove(dir / "study.json", ec);
+  if (ec) throw std::runtime_error("MergeStudy(): cannot remove the old " + (dir / "study.json").string() + ": " + ec.message());
+  if (rep.kept.empty()) {
+    fs::remove_all(dir / "runs", ec);  // no kept runs: no runs/ folder (the empty staging folder goes with `staging`)
+  } else {
+    staging.Replace();
+  }
+  io::WriteFileAtomic(dir / "timings.csv", timing_text, "MergeStudy()");
   run::WriteResults(dir / "results.csv", rep.table);
-  io::WriteFileAtomic(dir / "study.json", j.dump(2) + "\n", "MergeStudy()");
+  io::WriteFileAtomic(dir / "study.json", study_json, "MergeStudy()");
   return rep;
 }
 

@@ -177,5 +177,40 @@ TEST_F(DiskFull, ReportFailsAfterTheFigures) {
   EXPECT_FALSE(fs::exists(out / "report.md"));
 }
 
+// A merge on a full disk used to remove study.json and the old runs/ first
+// and then fail while making the new kept runs, losing the previous merge.
+TEST_F(DiskFull, StudyMergeKeepsThePreviousMergeRegression) {
+  std::ofstream(dir_ / "b.toml") << SceneB();
+  std::ofstream(dir_ / "s.toml") << "name = \"full\"\nbase = \"b.toml\"\nsamples = 8\nseed = 3\n[random]\n"
+                                    "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";
+  const std::string study = (dir_ / "s.toml").string();
+  // Sizes from the same study in an ordinary folder: merged keeping 1, then 4.
+  const fs::path ref = dir_ / "ref";
+  ASSERT_EQ(Exec("study " + study + " --out " + ref.string() + " --keep 1").status, 0);
+  const uintmax_t first = PagesBytesUnder(ref);
+  ASSERT_EQ(Exec("study merge " + ref.string() + " --keep 4").status, 0);
+  const uintmax_t new_runs = PagesBytesUnder(ref / "runs");
+  ASSERT_GT(new_runs, 4 * 64 * kPage);
+  // Room for the first merge and half the new kept runs beside it.
+  MOUNT_OR_SKIP(t, "merge", first + new_runs / 2);
+  const fs::path out = t.dir() / "o";
+  const CliResult r1 = Exec("study " + study + " --out " + out.string() + " --keep 1");
+  ASSERT_EQ(r1.status, 0) << r1.err;
+  std::map<std::string, std::string> before;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (e.is_regular_file()) before[fs::relative(e.path(), out).string()] = Slurp(e.path());
+  }
+  ASSERT_TRUE(before.count("study.json"));
+  const CliResult r = Exec("study merge " + out.string() + " --keep 4");
+  ExpectOutOfSpace(r, "o/\\.runs\\.[A-Za-z0-9]{6}\\.tmp/[0-9]+/[a-z]+\\.(csv|json|toml)");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  std::map<std::string, std::string> after;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (e.is_regular_file()) after[fs::relative(e.path(), out).string()] = Slurp(e.path());
+  }
+  EXPECT_EQ(after.size(), before.size());
+  for (const auto& [f, text] : before) EXPECT_TRUE(after.count(f) && after[f] == text) << f << " changed or is gone";
+}
+
 }  // namespace
 }  // namespace uavform::test

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "process_util.hpp"
@@ -242,6 +243,65 @@ TEST_P(Interrupt, StudyKeepsWholeRowsAndResumesFromThem) {
   for (size_t i = 1; i < lines.size(); ++i) indices.insert(lines[i].substr(0, lines[i].find(',')));
   EXPECT_EQ(lines.size(), 401u);
   EXPECT_EQ(indices.size(), 400u);
+  fs::remove_all(dir);
+}
+
+// Every file under dir (relative path -> bytes), hidden temporaries included.
+std::map<std::string, std::string> Contents(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = Slurp(e.path());
+  }
+  return files;
+}
+
+// A merge made the kept runs straight into runs/ after removing study.json
+// and the old runs/: interrupted (or out of space) while simulating them,
+// it lost the previous merge. The previous merge now stays whole.
+TEST_P(Interrupt, StudyMergeKeepsThePreviousMergeRegression) {
+  const int sig = GetParam();
+  const fs::path dir = FreshDir("int_merge_" + std::to_string(sig));
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 400.0");
+  std::ofstream(dir / "s.toml") << "name = \"merge\"\nbase = \"b.toml\"\nsamples = 8\nseed = 5\n[random]\n"
+                                   "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";
+  const fs::path out = dir / "o";
+  const CliResult first = Exec("study " + (dir / "s.toml").string() + " --out " + out.string() + " --jobs 2 --keep 1");
+  ASSERT_EQ(first.status, 0) << first.err;
+  const fs::path study = out / "study.json";
+  ASSERT_TRUE(fs::exists(study));
+  ASSERT_TRUE(fs::is_directory(out / "runs"));
+  std::map<std::string, std::string> before;
+  for (const char* f : {"study.json", "results.csv", "timings.csv"}) before[f] = Slurp(out / f);
+  const auto runs_before = Contents(out / "runs");
+  ASSERT_FALSE(runs_before.empty());
+
+  Child c({"study", "merge", out.string(), "--keep", "4"});
+  ASSERT_TRUE(c.started());
+  // Mid-way through the kept runs: one is streaming its trajectory.
+  ASSERT_TRUE(WaitFor([&] {
+    for (const fs::path& p : TemporaryFilesUnder(out)) {
+      std::error_code ec;
+      if (p.filename().string().rfind(".trajectory.", 0) == 0 && fs::file_size(p, ec) > (64u << 10)) return true;
+    }
+    return !c.Running();
+  }));
+  ASSERT_TRUE(c.Running()) << "the merge finished before it could be interrupted: " << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  for (const auto& [f, text] : before) EXPECT_EQ(Slurp(out / f), text) << f << " changed";
+  EXPECT_EQ(Contents(out / "runs"), runs_before) << "the previous merge's kept runs changed";
+  // Merged again to the end, the new kept runs replace the old ones.
+  const CliResult again = Exec("study merge " + out.string() + " --keep 4");
+  ASSERT_EQ(again.status, 0) << again.err;
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  size_t kept = 0;
+  for (const auto& e : fs::directory_iterator(out / "runs")) {
+    EXPECT_TRUE(fs::exists(e.path() / "summary.json")) << e.path();
+    ++kept;
+  }
+  EXPECT_EQ(kept, 8u);
   fs::remove_all(dir);
 }
 
