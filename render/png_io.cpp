@@ -42,6 +42,24 @@ void PngWrite(png_structp png, png_bytep data, png_size_t n) {
 }
 void PngFlush(png_structp) {}
 
+// Where ReadPng's bytes come from: libpng's own reader says only "Read
+// Error" for a short read, so this one says how far the file went, or the
+// system's reason.
+struct PngSource {
+  FILE* file;
+  const std::string* where;
+  size_t read = 0;
+};
+void PngRead(png_structp png, png_bytep data, png_size_t n) {
+  auto* src = static_cast<PngSource*>(png_get_io_ptr(png));
+  const size_t got = std::fread(data, 1, n, src->file);
+  src->read += got;
+  if (got == n) return;
+  if (std::ferror(src->file)) throw std::runtime_error(*src->where + ": cannot read: " + std::strerror(errno));
+  throw std::runtime_error(*src->where + ": the file ends after " + std::to_string(src->read) +
+                           " bytes, before the PNG does (cut short, or not a PNG file)");
+}
+
 }  // namespace
 
 void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngOptions& opt) {
@@ -88,7 +106,8 @@ RgbImage ReadPng(const std::filesystem::path& path) {
     ~Guard() { png_destroy_read_struct(p, i, nullptr); }
   } guard{&png, &info};
   if (!png || !info) throw std::runtime_error(where + ": out of memory");
-  png_init_io(png, f.get());
+  PngSource source{f.get(), &where};
+  png_set_read_fn(png, &source, PngRead);
   png_read_info(png, info);
   png_set_strip_16(png);
   png_set_palette_to_rgb(png);

@@ -8,7 +8,7 @@ target_compile_definitions(uavform_render_test_util PUBLIC
 # libxml2 reads the JUnit and HTML reports back; headless Chromium opens the
 # HTML report (snapshot_report_test.cpp).
 find_package(LibXml2 REQUIRED)
-add_executable(uavform_render_tests folder_compare_test.cpp image_compare_test.cpp label_layout_test.cpp mesh_test.cpp
+add_executable(uavform_render_tests folder_compare_test.cpp image_compare_test.cpp label_layout_test.cpp mesh_test.cpp png_io_test.cpp
                pose_test.cpp snapshot_manifest_test.cpp snapshot_report_test.cpp)
 target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main LibXml2::LibXml2)
 gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
