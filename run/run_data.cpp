@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <unordered_map>
 
@@ -375,8 +376,21 @@ void ReadSummary(const fs::path& path, RunData& run) {
   text << in.rdbuf();
   std::string s = text.str();
   nlohmann::json j;
+  // A key twice in one object: JSON leaves the meaning open (nlohmann_json
+  // keeps the last), so it is refused, with the line of the second.
+  std::vector<std::set<std::string>> keys_at_depth;
+  std::string duplicate;
+  const nlohmann::json::parser_callback_t no_duplicates = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+    if (event == nlohmann::json::parse_event_t::object_start) keys_at_depth.emplace_back();
+    if (event == nlohmann::json::parse_event_t::object_end && !keys_at_depth.empty()) keys_at_depth.pop_back();
+    if (event == nlohmann::json::parse_event_t::key && duplicate.empty() && !keys_at_depth.empty() &&
+        !keys_at_depth.back().insert(parsed.get<std::string>()).second) {
+      duplicate = parsed.get<std::string>();
+    }
+    return true;
+  };
   try {
-    j = nlohmann::json::parse(s);
+    j = nlohmann::json::parse(s, no_duplicates);
   } catch (const nlohmann::json::parse_error& e) {
     const size_t byte = std::min<size_t>(e.byte, s.size());
     const size_t line = static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(byte ? byte - 1 : 0), '\n')) + 1;
@@ -391,6 +405,20 @@ void ReadSummary(const fs::path& path, RunData& run) {
     const size_t at = number.empty() ? std::string::npos : s.find(number);
     const size_t line = at == std::string::npos ? 1 : static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(at), '\n')) + 1;
     Fail(path, line, "summary", "the number " + number + " is outside the range of a double");
+  }
+  if (!duplicate.empty()) {
+    // The lines of the key's first two occurrences as a key.
+    std::vector<size_t> lines;
+    const std::string quoted = nlohmann::json(duplicate).dump();
+    for (size_t p = s.find(quoted); p != std::string::npos && lines.size() < 2; p = s.find(quoted, p + 1)) {
+      size_t q = p + quoted.size();
+      while (q < s.size() && std::isspace(static_cast<unsigned char>(s[q]))) ++q;
+      if (q < s.size() && s[q] == ':') lines.push_back(static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(p), '\n')) + 1);
+    }
+    const size_t line = lines.empty() ? 1 : lines.back();
+    Fail(path, line, ValidUtf8(duplicate), "the key appears twice in one object" +
+                                               (lines.size() == 2 ? " (lines " + std::to_string(lines[0]) + " and " + std::to_string(lines[1]) + ")" : std::string()) +
+                                               "; give it once");
   }
   CheckSummary(j, s, path);
   // What summary.json says of the formation must be what trajectory.csv shows.

@@ -145,6 +145,11 @@ TEST(RunData, BadSummariesNameTheKeyAndLine) {
        js + ":3: summary: JSON syntax error while parsing object separator - unexpected string literal; expected ':'"},
       // Found by fuzzing: nlohmann_json's out_of_range escaped as exit 1.
       {"{\n\"scene\": \"x\",\n\"t_end_s\": 5001e308}", js + ":3: summary: the number 5001e308 is outside the range of a double"},
+      // A key twice in one object was read as its last value.
+      {"{\n\"scene\": \"x\",\n\"t_end_s\": 5,\n\"t_end_s\": 6}",
+       js + ":4: t_end_s: the key appears twice in one object (lines 3 and 4); give it once"},
+      {"{\"relative_frame\": {\"origin_m\": [0, 0, 0],\n  \"origin_m\": [1, 1, 1]}}",
+       js + ":2: origin_m: the key appears twice in one object (lines 1 and 2); give it once"},
   };
   for (const Case& c : cases) {
     Write(dir / "summary.json", c.text);
