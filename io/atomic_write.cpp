@@ -37,7 +37,13 @@ fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
   std::vector<char> name(text.begin(), text.end());
   name.push_back('\0');
   const int fd = ::mkstemps(name.data(), static_cast<int>(suffix.size()));
-  if (fd < 0) Throw(who, "cannot write " + pattern.string() + ": " + Why(errno));
+  if (fd < 0) {
+    const int err = errno;
+    std::error_code ec;
+    const fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    if (err == ENOENT && !fs::exists(dir, ec)) Throw(who, "cannot write " + path.string() + ": the folder " + dir.string() + " does not exist");
+    Throw(who, "cannot write " + path.string() + ": " + Why(err));
+  }
   // mkstemps makes the file 0600; outputs are ordinary readable files.
   ::fchmod(fd, 0644);
   ::close(fd);

@@ -117,7 +117,8 @@ TEST(AtomicWrite, AMissingFolderIsAnErrorNamingTheFile) {
     FAIL() << "no exception";
   } catch (const std::runtime_error& e) {
     const std::string m = e.what();
-    EXPECT_EQ(m, "WriteRunOutputs(): cannot write " + (d / ".w.XXXXXX.tmp.csv").string() + ": No such file or directory");
+    // The file asked for, not its temporary name.
+    EXPECT_EQ(m, "WriteRunOutputs(): cannot write " + (d / "w.csv").string() + ": the folder " + d.string() + " does not exist");
   }
   fs::remove_all(d.parent_path().parent_path());
 }
