@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <functional>
 #include <vector>
 
 #include "app/cli.hpp"
@@ -43,8 +44,22 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    // CLI11 checks required arguments before unknown ones: `figures -x`
+    // would say "TARGET is required". The unknown option is the mistake.
+    std::string what = e.what();
+    if (dynamic_cast<const CLI::RequiredError*>(&e)) {
+      std::vector<std::string> unknown;
+      const std::function<void(const CLI::App*)> collect = [&](const CLI::App* a) {
+        for (const std::string& r : a->remaining()) {
+          if (r.size() > 1 && r[0] == '-') unknown.push_back(r);
+        }
+        for (const CLI::App* sub : a->get_subcommands()) collect(sub);
+      };
+      collect(&app);
+      if (!unknown.empty()) what = "The following argument was not expected: " + unknown.front();
+    }
     // One line, like every other bad input.
-    std::fprintf(stderr, "uavform: error: %s (see uavform --help)\n", e.what());
+    std::fprintf(stderr, "uavform: error: %s (see uavform --help)\n", what.c_str());
     return app::kExitBadInput;
   }
 

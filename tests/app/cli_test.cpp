@@ -49,6 +49,25 @@ TEST(Cli, AnEmptyOutFolderIsABadOptionRegression) {
   }
 }
 
+// CLI11 checks required arguments first: `figures -x` said "TARGET is
+// required", not that -x is no option of figures.
+TEST(Cli, AnUnknownOptionIsNamedEvenWithoutTheRequiredArgumentRegression) {
+  const struct {
+    const char* args;
+    const char* err;
+  } cases[] = {
+      {"figures -x", "uavform: error: The following argument was not expected: -x (see uavform --help)\n"},
+      {"render --frobnicate", "uavform: error: The following argument was not expected: --frobnicate (see uavform --help)\n"},
+      {"study merge --keep 3 -q", "uavform: error: The following argument was not expected: -q (see uavform --help)\n"},
+      {"figures", "uavform: error: TARGET is required (see uavform --help)\n"},
+  };
+  for (const auto& c : cases) {
+    const CliResult r = Exec(c.args);
+    EXPECT_EQ(r.status, 2) << c.args;
+    EXPECT_EQ(r.err, c.err) << c.args;
+  }
+}
+
 TEST(Cli, SimulateWritesTheRunFolder) {
   const fs::path out = fs::temp_directory_path() / "uavform_cli_run";
   fs::remove_all(out);
