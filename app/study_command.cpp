@@ -40,8 +40,12 @@ void PrintAggregates(const study::StudyAggregates& a, const fs::path& dir) {
   std::printf("  variants     %ld (%ld ran", a.variants, a.ran);
   for (const auto& [status, n] : a.statuses) std::printf(", %ld %s", n, status.c_str());
   std::printf(")\n");
-  std::printf("  converged    %ld of %ld (%.1f %%, 95 %% interval %.1f-%.1f %%)\n", a.converged, a.ran, 100 * a.share_converged,
-              100 * a.share_converged_95.lo, 100 * a.share_converged_95.hi);
+  if (a.ran == 0) {
+    std::printf("  converged    n/a: no variant ran (results.csv has each invalid variant's reason)\n");
+  } else {
+    std::printf("  converged    %ld of %ld (%.1f %%, 95 %% interval %.1f-%.1f %%)\n", a.converged, a.ran, 100 * a.share_converged,
+                100 * a.share_converged_95.lo, 100 * a.share_converged_95.hi);
+  }
   if (a.t_converged_s) {
     const auto& q = a.t_converged_s->q;
     std::printf("  t_converged  median %.2f s (5-95 %%: %.2f-%.2f s)\n", q[2], q[0], q[4]);

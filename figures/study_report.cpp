@@ -112,9 +112,14 @@ Table AggregatesTable(const json& a) {
   }
   t.rows.push_back({"variants", std::to_string(a["variants"].get<long>()) + " (" + statuses + ")"});
   const long ran = a["ran"].get<long>(), conv = a["converged"].get<long>();
-  t.rows.push_back({"converged", std::to_string(conv) + " of the " + std::to_string(ran) + " that ran: " + Pct(a["share_converged"].get<double>()) +
-                                     " (Wilson 95 %: " + Pct(a["share_converged_wilson95"][0].get<double>()) + " to " +
-                                     Pct(a["share_converged_wilson95"][1].get<double>()) + ")"});
+  if (ran == 0) {
+    // No share of nothing: every variant made an invalid scene (their statuses above).
+    t.rows.push_back({"converged", "n/a: no variant ran"});
+  } else {
+    t.rows.push_back({"converged", std::to_string(conv) + " of the " + std::to_string(ran) + " that ran: " + Pct(a["share_converged"].get<double>()) +
+                                       " (Wilson 95 %: " + Pct(a["share_converged_wilson95"][0].get<double>()) + " to " +
+                                       Pct(a["share_converged_wilson95"][1].get<double>()) + ")"});
+  }
   const json& tq = a["t_converged_s"];
   t.rows.push_back({"t_converged (s)" + (tq.is_null() ? std::string() : ", over the " + std::to_string(tq["n"].get<long>()) + " converged"),
                     QuantileText(tq, "%.2f")});
@@ -122,7 +127,7 @@ Table AggregatesTable(const json& a) {
   t.rows.push_back({"minimum separation (m)" + (sq.is_null() ? std::string() : ", over the " + std::to_string(sq["n"].get<long>()) + " that ran"),
                     QuantileText(sq, "%.2f")});
   t.rows.push_back({"below the wing span (" + Fmt("%.2f", a["wing_span_m"].get<double>()) + " m)",
-                    std::to_string(a["below_wing_span"].get<long>()) + " of " + std::to_string(ran)});
+                    ran == 0 ? std::string("n/a: no variant ran") : std::to_string(a["below_wing_span"].get<long>()) + " of " + std::to_string(ran)});
   return t;
 }
 
@@ -186,7 +191,7 @@ Table VariantTable(const StudyFolderData& s, const std::vector<const run::Varian
   t.header.push_back("render it with");
   for (const run::VariantRow* r : rows) {
     std::vector<std::string> row = {std::to_string(r->index), r->status + (r->message.empty() ? "" : " (" + r->message + ")"),
-                                    r->t_converged_s ? Fmt("%.2f", *r->t_converged_s) : "never",
+                                    r->t_converged_s ? Fmt("%.2f", *r->t_converged_s) : r->status == "invalid" ? "-" : "never",
                                     r->min_separation_m ? Fmt("%.2f", *r->min_separation_m) : "-",
                                     r->input_saturation_fraction ? Fmt("%.1f", 100 * *r->input_saturation_fraction) : "-"};
     if (show_varied) {
@@ -248,6 +253,9 @@ StudyLists ReportLists(const run::ResultsTable& t) {
     return std::make_pair(*a->min_separation_m, a->index) < std::make_pair(*b->min_separation_m, b->index);
   });
   l.closest.assign(sep.begin(), sep.begin() + std::min<size_t>(sep.size(), kReportListed));
+  for (const auto& r : t.rows) {
+    if (r.status == "invalid" && l.invalid.size() < kReportListed) l.invalid.push_back(&r);
+  }
   return l;
 }
 
@@ -266,6 +274,12 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
       {"Slowest or failed variants", "Stopped early first, then never converged, then the latest to converge.", VariantTable(s, lists.worst)},
       {"Fastest variants", "The earliest to converge.", VariantTable(s, lists.best)},
       {"Closest approaches", "The smallest distance between any two UAVs.", VariantTable(s, lists.closest)}};
+  if (!lists.invalid.empty()) {
+    variant_sections.push_back({"Invalid variants",
+                                "Variants whose scene is not a valid scene (the reason is the scene reader's); they did not run. The first " +
+                                    std::to_string(kReportListed) + " by index (results.csv has them all).",
+                                VariantTable(s, lists.invalid)});
+  }
   const long grid_n = st.value("grid_points", 1L);
   const std::string base = s.base_source == s.base + " (built-in)" ? "the built-in scene `" + s.base + "`" : "`" + s.base_source + "`";
   const std::string overview = "Base scene: " + base + "; " + std::to_string(s.variants) + " variants (" +

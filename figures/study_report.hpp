@@ -25,10 +25,11 @@ inline constexpr int kReportListed = 5;
 std::string RenderCommand(const StudyFolderData& s, long index);
 
 /// The report's lists: slowest or failed first (run::SlowestFirst), fastest
-/// (run::FastestFirst), and the smallest min_separation_m (ties by index);
+/// (run::FastestFirst), the smallest min_separation_m (ties by index), and
+/// the variants whose scene was invalid (by index, with the reason);
 /// kReportListed of each at most.
 struct StudyLists {
-  std::vector<const run::VariantRow*> worst, best, closest;
+  std::vector<const run::VariantRow*> worst, best, closest, invalid;
 };
 StudyLists ReportLists(const run::ResultsTable& table);
 

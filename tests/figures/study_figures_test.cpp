@@ -722,6 +722,48 @@ TEST(StudyReport, OneGridPointIsSingular) {
   fs::remove_all(g);
 }
 
+// Regression: a study whose every variant made an invalid scene reported
+// "0 of the 0 that ran: 0.0 % (Wilson 95 %: 0.0 % to 100.0 %)" and listed
+// no variant at all, so the reason was only in results.csv.
+TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
+  const fs::path d = Fresh("none_ran");
+  run::ResultsTable t;
+  t.varied_columns = {"airframe.cd0"};
+  for (long i = 0; i < 7; ++i) {
+    run::VariantRow r;
+    r.index = i;
+    r.varied = {2.0 + i};
+    r.status = "invalid";
+    r.message = "airframe.cd0: must be in [0, 1], got " + std::to_string(2 + i);
+    t.rows.push_back(r);
+  }
+  run::WriteResults(d / "results.csv", t);
+  const json random = json::array({{{"key", {{"key", "airframe.cd0"}, {"kind", "number"}, {"per_uav", false}}},
+                                    {"distribution", "normal"}, {"params", {0.5, 1000.0}}}});
+  json j = StudyJson("none", 7, 7, json::array(), random, {});
+  j["aggregates"]["share_converged"] = 0.0;
+  j["aggregates"]["share_converged_wilson95"] = {0.0, 1.0};
+  j["aggregates"]["statuses"] = {{"invalid", 7}};
+  std::ofstream(d / "study.json") << j.dump(2);
+  WriteStudyReport(LoadStudyFolderData(d), {});
+  const std::string md = Slurp(d / "report.md");
+  EXPECT_NE(md.find("| converged | n/a: no variant ran |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| below the wing span (3.66 m) | n/a: no variant ran |"), std::string::npos) << md;
+  EXPECT_EQ(md.find("0 of the 0"), std::string::npos) << md;
+  const size_t at = md.find("## Invalid variants");
+  ASSERT_NE(at, std::string::npos) << md;
+  const std::string section = md.substr(at);
+  // The first kReportListed by index, each with the scene reader's reason.
+  for (long i = 0; i < 7; ++i) {
+    const bool listed = i < kReportListed;
+    EXPECT_EQ(section.find("| " + std::to_string(i) + " | invalid (airframe.cd0: must be in [0, 1], got " + std::to_string(2 + i) + ") | - |") !=
+                  std::string::npos,
+              listed)
+        << i << "\n" << section;
+  }
+  fs::remove_all(d);
+}
+
 TEST(StudyFigures, AFolderThatIsNotMergedSaysSo) {
   const fs::path d = Fresh("unmerged");
   try {
