@@ -426,9 +426,13 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale, double
       }
       if (s.histogram) yr.Add(0.0);
     }
+    const Range data_x = xr;
     for (const auto& r : p.refs) {
       if (!r.vertical && (!p.log_y || r.value > 0)) yr.Add(Y(p, r.value));
+      // A vertical marker (the wing span on a histogram) is inside the window.
+      if (r.vertical && (!p.log_x || r.value > 0)) xr.Add(X(p, r.value));
     }
+    const bool marker_outside_data = xr.lo < data_x.lo || xr.hi > data_x.hi;
     if (p.y_range) {
       yr.lo = std::max(yr.lo, Y(p, p.y_range->first));
       yr.hi = std::min(yr.hi, Y(p, p.y_range->second));
@@ -443,7 +447,9 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale, double
     }
     // Markers and error bars at the ends would sit on the frame: a little room.
     bool points = false;
-    for (const auto& s : p.series) points = points || s.markers_only || s.markers || !s.y_lo.empty();
+    // A staircase's first and last steps too, and a marker beyond the data.
+    points = points || marker_outside_data;
+    for (const auto& s : p.series) points = points || s.markers_only || s.markers || !s.y_lo.empty() || s.steps;
     xr.Pad(p.equal_aspect ? 0.03 : (points ? 0.04 : 0.0));
     yr.Pad(0.05);
     if (p.y_fixed) yr = {Y(p, p.y_fixed->first), Y(p, p.y_fixed->second)};
@@ -521,12 +527,16 @@ void Draw(plstream& pls, const Figure& f, bool vector, double char_scale, double
       if (s.histogram) {
         DrawHistogram(pls, s, xs, p, vector, color);
       } else if (s.steps) {
+        // A staircase from the left edge (at the first level) to the right
+        // edge (at the last), as an ECDF holds beyond its data.
         std::vector<PLFLT> sx, sy;
+        if (!xs.empty()) sx.push_back(xr.lo), sy.push_back(ys.front());
         for (size_t k = 0; k < xs.size(); ++k) {
           if (k > 0) sx.push_back(xs[k]), sy.push_back(ys[k - 1]);
           sx.push_back(xs[k]);
           sy.push_back(ys[k]);
         }
+        if (!xs.empty()) sx.push_back(xr.hi), sy.push_back(ys.back());
         pls.lsty(Style(s.style));
         pls.width(vector ? 1.0 : 2.0);
         pls.line(static_cast<PLINT>(sx.size()), sx.data(), sy.data());
