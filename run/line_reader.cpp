@@ -11,7 +11,8 @@ namespace uavform::run {
 
 namespace {
 constexpr size_t kBlockBytes = 1 << 20;
-}
+}  // namespace
+
 
 LineReader::LineReader(const std::filesystem::path& path) : path_(path) {
   std::error_code ec;
@@ -43,6 +44,12 @@ bool LineReader::Fill() {
   if (begin_ > 0) std::memmove(buf_.data(), buf_.data() + begin_, keep);
   begin_ = 0;
   end_ = keep;
+  if (keep >= kMaxLineBytes) {
+    // Not a line of a run-folder file (those are a few kB at most): NUL
+    // bytes, a binary file. Refused before it takes all memory.
+    throw RunFolderError(path_.string() + ":" + std::to_string(line_ + 1) + ": line: longer than " +
+                         std::to_string(kMaxLineBytes >> 20) + " MiB without a newline (not a CSV of uavform's)");
+  }
   if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);  // a line longer than the buffer
   const size_t n = std::fread(buf_.data() + end_, 1, buf_.size() - end_, file_);
   if (n == 0) {

@@ -12,6 +12,10 @@ namespace uavform::run {
 
 class LineReader {
  public:
+  /// Longest line read: beyond it Next() throws RunFolderError
+  /// "FILE:LINE: line: longer than 16 MiB ...".
+  static constexpr size_t kMaxLineBytes = size_t{16} << 20;
+
   /// Throws RunFolderError "FILE: cannot read: <reason>".
   explicit LineReader(const std::filesystem::path& path);
   ~LineReader();

@@ -591,11 +591,15 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
         seen.assign(run.uavs.size(), 0);
         in_block = static_cast<int>(run.uavs.size());
         // Room for every time at once, estimated from the first block's
-        // length: no copying of samples as they grow.
+        // length: no copying of samples as they grow. At most
+        // kMaxReservedBytes up front: blank lines or a sparse tail count in
+        // the file's size but hold no samples (beyond it, the vectors grow).
         std::error_code ec;
         const auto bytes = fs::file_size(csv, ec);
         if (!ec && first_block_bytes > 0) {
-          const size_t times = static_cast<size_t>(bytes / first_block_bytes) + 2;
+          constexpr size_t kMaxReservedBytes = size_t{64} << 20;
+          const size_t cap = kMaxReservedBytes / (run.uavs.size() * sizeof(TrackSample));
+          const size_t times = std::min<size_t>(static_cast<size_t>(bytes / first_block_bytes) + 2, cap);
           for (UavTrack& t : run.uavs) t.samples.reserve(times);
         }
       }

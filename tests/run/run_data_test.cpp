@@ -123,6 +123,28 @@ TEST(RunData, EveryTimeNeedsOneRowForEveryUav) {
 }
 
 // Issue 9: a summary.json with a wrong type said only "type must be string, but is number".
+// Regression: the samples were reserved from the file's size over the
+// first time's rows, and blank lines count in the size but hold nothing:
+// 300 MB of them after three valid rows made `figures` fail with a bare
+// std::bad_alloc under a 1 GB address-space limit. The reservation is
+// capped; blank lines still read as nothing.
+TEST(RunData, BlankLinesAndAnEndlessLineRegression) {
+  const auto dir = test::FreshDir("blank");
+  const std::string rows = TwoUavRows();
+  const size_t second = rows.find("1,a,");
+  Write(dir / "trajectory.csv", kHeader + rows.substr(0, second) + std::string(4 << 20, '\n') + rows.substr(second));
+  const RunData r = LoadRunFolder(dir);
+  ASSERT_EQ(r.uavs.size(), 2u);
+  EXPECT_EQ(r.uavs[0].samples.size(), 2u);
+  EXPECT_EQ(r.uavs[1].samples[1].position_m.x(), 20.0);
+  // A tail of NUL bytes (a sparse or binary file) is one endless line: it is
+  // refused when it passes 16 MiB, instead of being read into memory whole.
+  Write(dir / "trajectory.csv", kHeader + rows + std::string(17 << 20, '\0'));
+  EXPECT_EQ(ErrorOf(dir), (dir / "trajectory.csv").string() +
+                              ":6: line: longer than 16 MiB without a newline (not a CSV of uavform's)");
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RunData, BadSummariesNameTheKeyAndLine) {
   const auto dir = test::FreshDir("badsummary");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
