@@ -1,6 +1,12 @@
 #include "run/run_writer.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <condition_variable>
+#include <cstring>
 #include <cstdio>
 #include <deque>
 #include <mutex>
@@ -242,6 +248,19 @@ void RunFolderWriter::Commit(const std::string& summary_json) {
   io::StreamingFile summary(dir_ / kSummaryFile, who_);
   summary.Append(summary_json);
   summary.Finish();
+  // Two runs committing into one folder at once would interleave their
+  // renames (one's trajectory.csv with the other's summary.json, a folder
+  // that looks complete): the commits take the folder's lock in turn, so
+  // the last one leaves its three files.
+  const int lock_fd = ::open(dir_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (lock_fd < 0) throw std::runtime_error(who_ + ": cannot open the folder " + dir_.string() + ": " + std::strerror(errno));
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }  // closing releases the lock
+  } unlock{lock_fd};
+  while (::flock(lock_fd, LOCK_EX) != 0) {
+    if (errno != EINTR) throw std::runtime_error(who_ + ": cannot lock the folder " + dir_.string() + ": " + std::strerror(errno));
+  }
   // From here the folder is incomplete until the new summary.json is in place.
   std::error_code ec;
   fs::remove(dir_ / kSummaryFile, ec);

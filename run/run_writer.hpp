@@ -14,7 +14,9 @@
 /// Nothing under a final name changes until Commit(): then both CSVs are
 /// completed and synced, the old summary.json is removed (its presence marks
 /// a complete folder), the CSVs are renamed into place and the new
-/// summary.json is written last. A writer destroyed without Commit() (an
+/// summary.json is written last. Commits into one folder take the folder's
+/// flock(2) in turn, so runs committing at once never mix their files: the
+/// last one leaves its three. A writer destroyed without Commit() (an
 /// exception, an interruption) removes its temporary files and leaves the
 /// folder as it was (a folder it created, still empty, is removed again).
 

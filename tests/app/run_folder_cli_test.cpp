@@ -82,5 +82,41 @@ TEST(CliRunFolder, MemoryGrowsWithTheRunRegression) {
   fs::remove_all(dir);
 }
 
+// A review found that four simulates into one --out at once could leave a
+// folder that looks complete (summary.json present, every exit status 0)
+// with one run's trajectory.csv and another's w.csv and summary.json (6 of
+// 60 rounds). Commits now take the folder's lock in turn.
+TEST(CliRunFolder, RunsCommittingIntoOneFolderAtOnceMixedTheirFilesRegression) {
+  const fs::path dir = FreshDir("concurrent");
+  constexpr int kVariants = 4;
+  std::vector<std::string> traj(kVariants), w(kVariants);
+  for (int v = 0; v < kVariants; ++v) {
+    // Variants that differ in one start altitude, and in name.
+    std::string scene = Replace(SceneB(), "name = \"rot_0\"", "name = \"v" + std::to_string(v) + "\"");
+    scene = Replace(scene, "t_end_s = 20.0", "t_end_s = 4.0");
+    scene = Replace(scene, "position_m = [0.0, 0.0, 500.0]", "position_m = [0.0, 0.0, 50" + std::to_string(v) + ".0]");
+    std::ofstream(dir / ("v" + std::to_string(v) + ".toml")) << scene;
+    const fs::path ref = dir / ("ref" + std::to_string(v));
+    ASSERT_EQ(Exec("simulate " + (dir / ("v" + std::to_string(v) + ".toml")).string() + " --out " + ref.string()).status, 0);
+    traj[v] = Slurp(ref / "trajectory.csv");
+    w[v] = Slurp(ref / "w.csv");
+  }
+  const fs::path shared = dir / "shared";
+  const std::string cmd = "for v in 0 1 2 3; do " + Quote(Exe()) + " simulate " + Quote(dir.string()) + "/v$v.toml --out " +
+                          Quote(shared.string()) + " > /dev/null 2>&1 & done; wait";
+  for (int round = 0; round < 25; ++round) {
+    ASSERT_EQ(std::system(("bash -c " + Quote(cmd)).c_str()), 0);
+    const std::string t = Slurp(shared / "trajectory.csv");
+    int v = 0;
+    while (v < kVariants && traj[v] != t) ++v;
+    ASSERT_LT(v, kVariants) << "round " << round << ": trajectory.csv is none of the runs'";
+    EXPECT_EQ(Slurp(shared / "w.csv"), w[v]) << "round " << round << ": w.csv is not the run of trajectory.csv (v" << v << ")";
+    const auto summary = nlohmann::json::parse(Slurp(shared / "summary.json"));
+    EXPECT_EQ(summary.value("scene", ""), "v" + std::to_string(v)) << "round " << round << ": summary.json is another run's";
+    if (HasFailure()) break;
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace uavform::test
