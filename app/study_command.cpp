@@ -109,6 +109,11 @@ Command AddStudyCommand(CLI::App& app) {
   c->require_subcommand(0, 1);
 
   return {c, [a, merge, scene, slurm] {
+            // An empty folder name would be the current folder.
+            for (const auto* o : {&a->out, &a->scene_out, &a->slurm_out}) {
+              if (*o && (*o)->empty()) throw BadInput("--out: the output folder must not be empty");
+            }
+            if (merge->parsed() && a->merge_dir.empty()) throw BadInput("study merge: DIR must not be empty");
             if (slurm->parsed()) {
               const study::StudySpec spec = study::LoadStudyFile(a->slurm_study);  // StudyError before anything is written
               const fs::path dir = a->slurm_out ? fs::path(*a->slurm_out) : fs::path("out") / spec.name;

@@ -30,6 +30,16 @@ void RemoveQuietly(const fs::path& p) {
 }  // namespace
 
 fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
+  // The rename that commits the file would replace whatever is at path: a
+  // symbolic link (not its target), a FIFO, a device node (as root). Only a
+  // regular file, or nothing, is replaced.
+  std::error_code sec;
+  const fs::file_status st = fs::symlink_status(path, sec);
+  if (fs::exists(st) && !fs::is_regular_file(st)) {
+    const char* what = fs::is_symlink(st) ? "a symbolic link" : fs::is_directory(st) ? "a folder" : "a device, FIFO or socket";
+    throw std::invalid_argument(std::string(who) + ": cannot write " + path.string() + ": it is " + what +
+                                ", not a regular file; give the path of a file");
+  }
   const std::string ext = path.extension().string();
   const std::string suffix = ".tmp" + ext;
   const fs::path pattern = path.parent_path() / ("." + path.stem().string() + ".XXXXXX" + suffix);
@@ -121,7 +131,8 @@ StagingFolder::~StagingFolder() {
 void StagingFolder::Replace() {
   std::error_code ec;
   fs::path aside;
-  if (fs::exists(destination_, ec)) {
+  // symlink_status: a link (even a dangling one) is replaced, not followed.
+  if (fs::exists(fs::symlink_status(destination_, ec))) {
     aside = UniqueFolderBeside(destination_);
     fs::rename(destination_, aside, ec);
     if (ec) Throw(who_, "cannot move " + destination_.string() + " aside to replace it: " + ec.message());

@@ -197,8 +197,7 @@ ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
   return t;
 }
 
-void WriteResults(const fs::path& csv, const ResultsTable& t) {
-  io::StreamingFile f(csv, "WriteResults()");
+void WriteResults(io::StreamingFile& f, const ResultsTable& t) {
   f.Append(ResultsHeader(t.varied_columns));
   std::string row;
   for (const VariantRow& r : t.rows) {
@@ -206,6 +205,11 @@ void WriteResults(const fs::path& csv, const ResultsTable& t) {
     AppendResultRow(row, r);
     f.Append(row);
   }
+}
+
+void WriteResults(const fs::path& csv, const ResultsTable& t) {
+  io::StreamingFile f(csv, "WriteResults()");
+  WriteResults(f, t);
   f.Commit();
 }
 

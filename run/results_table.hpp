@@ -18,6 +18,10 @@
 #include <string_view>
 #include <vector>
 
+namespace uavform::io {
+class StreamingFile;
+}
+
 namespace uavform::run {
 
 inline constexpr std::array<std::string_view, 14> kResultColumns = {
@@ -58,6 +62,9 @@ ResultsTable ReadResults(const std::filesystem::path& csv, bool allow_torn_tail 
 
 /// Writes the table atomically (io/atomic_write.hpp).
 void WriteResults(const std::filesystem::path& csv, const ResultsTable& table);
+/// The same text into f, not committed (for a caller that commits several
+/// files together).
+void WriteResults(io::StreamingFile& f, const ResultsTable& table);
 
 /// The variants that ran (status other than invalid), slowest first: those
 /// that stopped early (envelope exit, integrator failure), then those that

@@ -92,6 +92,18 @@ void DropTornTail(const fs::path& p) {
 // Writes study.resolved.json, or checks that dir holds this study.
 void ClaimFolder(const fs::path& dir, const StudySpec& spec) {
   std::error_code ec;
+  // A folder that holds no study but has what a study replaces (figures/,
+  // runs/, a report, results) is not taken over: those could be the user's
+  // own. (shards/ and slurm/ are a study's first files: Slurm tasks start
+  // in a folder `study slurm` made.)
+  if (!fs::exists(dir / kResolvedFile, ec)) {
+    for (const char* f : {"figures", "runs", "report.md", "report.html", "results.csv", "study.json", "timings.csv"}) {
+      if (fs::exists(fs::symlink_status(dir / f, ec))) {
+        throw StudyError(dir.string() + ": holds no study (no " + std::string(kResolvedFile) + ") but has " + f +
+                         ", which a study would replace: give an empty or new folder with --out");
+      }
+    }
+  }
   fs::create_directories(dir / "shards", ec);
   if (ec) throw std::runtime_error("RunStudy(): cannot create output folder " + (dir / "shards").string() + ": " + ec.message());
   const fs::path resolved = dir / kResolvedFile;
@@ -436,10 +448,21 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
                      {"below_wing_span", a.below_wing_span},
                      {"statuses", a.statuses}};
   j["kept"] = rep.kept;
-  const std::string study_json = j.dump(2) + "\n";
-  // From here until study.json is written the folder is not a merged study:
-  // runs/, timings.csv, results.csv, then study.json, whose presence marks
-  // a merged study.
+  // Every new file complete (synced, under a temporary name) before
+  // anything of the previous merge is replaced: a full disk here leaves it.
+  io::StreamingFile timings_file(dir / "timings.csv", "MergeStudy()");
+  timings_file.Append(timing_text);
+  timings_file.Finish();
+  io::StreamingFile results_file(dir / "results.csv", "MergeStudy()");
+  run::WriteResults(results_file, rep.table);
+  results_file.Finish();
+  io::StreamingFile study_file(dir / "study.json", "MergeStudy()");
+  study_file.Append(j.dump(2) + "\n");
+  study_file.Finish();
+  io::ThrowIfInterrupted();
+  // From here until study.json is in place the folder is not a merged
+  // study: runs/, timings.csv, results.csv, then study.json, whose presence
+  // marks a merged study.
   fs::remove(dir / "study.json", ec);
   if (ec) throw std::runtime_error("MergeStudy(): cannot remove the old " + (dir / "study.json").string() + ": " + ec.message());
   if (rep.kept.empty()) {
@@ -447,9 +470,9 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   } else {
     staging.Replace();
   }
-  io::WriteFileAtomic(dir / "timings.csv", timing_text, "MergeStudy()");
-  run::WriteResults(dir / "results.csv", rep.table);
-  io::WriteFileAtomic(dir / "study.json", study_json, "MergeStudy()");
+  timings_file.Commit();
+  results_file.Commit();
+  study_file.Commit();
   return rep;
 }
 

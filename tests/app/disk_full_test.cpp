@@ -8,6 +8,7 @@
 // outputs are deterministic), counted in the 4 KiB pages tmpfs allocates.
 
 #include <gtest/gtest.h>
+#include <sys/statvfs.h>
 
 #include <filesystem>
 #include <fstream>
@@ -210,6 +211,31 @@ TEST_F(DiskFull, StudyMergeKeepsThePreviousMergeRegression) {
   }
   EXPECT_EQ(after.size(), before.size());
   for (const auto& [f, text] : before) EXPECT_TRUE(after.count(f) && after[f] == text) << f << " changed or is gone";
+}
+
+// A review: with no kept runs, a merge on a full disk removed study.json and
+// then failed writing results.csv. Every new file is now complete before
+// anything of the previous merge is replaced.
+TEST_F(DiskFull, StudyMergeOnAFullDiskKeepsStudyJsonRegression) {
+  std::ofstream(dir_ / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
+  std::ofstream(dir_ / "s.toml") << "name = \"fullmerge\"\nbase = \"b.toml\"\nsamples = 40\nseed = 3\n[random]\n"
+                                    "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";
+  MOUNT_OR_SKIP(t, "merge_last", 16 << 20);
+  const fs::path out = t.dir() / "o";
+  const CliResult r1 = Exec("study " + (dir_ / "s.toml").string() + " --out " + out.string() + " --keep 0");
+  ASSERT_EQ(r1.status, 0) << r1.err;
+  std::map<std::string, std::string> before;
+  for (const char* f : {"study.json", "results.csv", "timings.csv"}) before[f] = Slurp(out / f);
+  // Fill the file system but for one page.
+  struct statvfs v {};
+  ASSERT_EQ(::statvfs(t.dir().c_str(), &v), 0);
+  const uintmax_t free_bytes = static_cast<uintmax_t>(v.f_bavail) * v.f_frsize;
+  ASSERT_GT(free_bytes, kPage);
+  std::ofstream(t.dir() / "filler", std::ios::binary) << std::string(free_bytes - kPage, 'x');
+  const CliResult r = Exec("study merge " + out.string() + " --keep 0");
+  ExpectOutOfSpace(r, "o/((timings|results)\\.csv|study\\.json)");
+  EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
+  for (const auto& [f, text] : before) EXPECT_TRUE(fs::exists(out / f) && Slurp(out / f) == text) << f << " changed or is gone";
 }
 
 }  // namespace

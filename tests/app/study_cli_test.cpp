@@ -83,6 +83,32 @@ TEST(CliStudy, ABadStudyExitsTwoWithFileLineKeyAndWritesNothing) {
   fs::remove_all(dir);
 }
 
+// A review: `study STUDY --out ''` wrote the study into the current folder
+// and deleted its figures/ and runs/; so did --out of any folder holding
+// no study. Both are refused now, and nothing of the folder is touched.
+TEST(CliStudy, AnEmptyOrForeignOutFolderIsRefusedRegression) {
+  const fs::path dir = FreshDir("study_foreign");
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
+  std::ofstream(dir / "s.toml") << kStudy;
+  fs::create_directories(dir / "mine" / "figures");
+  std::ofstream(dir / "mine" / "figures" / "paper_fig.txt") << "my figure";
+  const std::string study = (dir / "s.toml").string();
+  for (const std::string& args : std::vector<std::string>{"study " + study + " --out ''", "study merge ''", "study slurm " + study + " --out ''",
+                                  "study scene " + (dir / "mine").string() + " 1 --out ''"}) {
+    const CliResult r = Exec(args, dir / "mine");
+    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    EXPECT_NE(r.err.find("must not be empty"), std::string::npos) << args << ": " << r.err;
+  }
+  const CliResult r = Exec("study " + study + " --out " + (dir / "mine").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: " + (dir / "mine").string() +
+                       ": holds no study (no study.resolved.json) but has figures, which a study would replace: give an "
+                       "empty or new folder with --out\n");
+  EXPECT_EQ(Slurp(dir / "mine" / "figures" / "paper_fig.txt"), "my figure");
+  EXPECT_FALSE(fs::exists(dir / "mine" / "shards"));
+  fs::remove_all(dir);
+}
+
 TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
   const fs::path dir = FreshDir("study_merge");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");

@@ -3,6 +3,7 @@
 #include "io/atomic_write.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <fstream>
@@ -121,6 +122,35 @@ TEST(AtomicWrite, AMissingFolderIsAnErrorNamingTheFile) {
     EXPECT_EQ(m, "WriteRunOutputs(): cannot write " + (d / "w.csv").string() + ": the folder " + d.string() + " does not exist");
   }
   fs::remove_all(d.parent_path().parent_path());
+}
+
+// A review: the commit's rename replaced whatever was at the path, so
+// `study scene DIR 1 --out /dev/full` (as root) turned the device into a
+// text file, and a symbolic link became a file beside its target.
+TEST(AtomicWrite, OnlyARegularFileIsReplacedRegression) {
+  const fs::path d = FreshDir("special");
+  std::ofstream(d / "target.txt") << "the target";
+  fs::create_symlink(d / "target.txt", d / "link.txt");
+  fs::create_directory(d / "folder.txt");
+  ASSERT_EQ(::mkfifo((d / "fifo.txt").c_str(), 0644), 0);
+  for (const auto& [name, what] : {std::pair{"link.txt", "a symbolic link"}, std::pair{"folder.txt", "a folder"},
+                                   std::pair{"fifo.txt", "a device, FIFO or socket"}}) {
+    try {
+      WriteFileAtomic(d / name, "new text", "StudyScene()");
+      ADD_FAILURE() << name << ": no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), "StudyScene(): cannot write " + (d / name).string() + ": it is " + what +
+                                           ", not a regular file; give the path of a file");
+    }
+  }
+  EXPECT_TRUE(fs::is_symlink(d / "link.txt"));
+  EXPECT_EQ(Slurp(d / "target.txt"), "the target");
+  EXPECT_TRUE(fs::is_fifo(d / "fifo.txt"));
+  EXPECT_EQ(EntriesIn(d), 4);  // no temporary left
+  // A regular file is replaced as before.
+  WriteFileAtomic(d / "target.txt", "replaced", "StudyScene()");
+  EXPECT_EQ(Slurp(d / "target.txt"), "replaced");
+  fs::remove_all(d);
 }
 
 }  // namespace
