@@ -379,13 +379,21 @@ void ReadSummary(const fs::path& path, RunData& run) {
   // A key twice in one object: JSON leaves the meaning open (nlohmann_json
   // keeps the last), so it is refused, with the line of the second.
   std::vector<std::set<std::string>> keys_at_depth;
-  std::string duplicate;
-  const nlohmann::json::parser_callback_t no_duplicates = [&](int, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
+  std::vector<std::string> key_path;  // the key at each depth, to find the duplicate's lines
+  std::string duplicate, duplicate_path;
+  const nlohmann::json::parser_callback_t no_duplicates = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
     if (event == nlohmann::json::parse_event_t::object_start) keys_at_depth.emplace_back();
     if (event == nlohmann::json::parse_event_t::object_end && !keys_at_depth.empty()) keys_at_depth.pop_back();
-    if (event == nlohmann::json::parse_event_t::key && duplicate.empty() && !keys_at_depth.empty() &&
-        !keys_at_depth.back().insert(parsed.get<std::string>()).second) {
-      duplicate = parsed.get<std::string>();
+    if (event == nlohmann::json::parse_event_t::key && duplicate.empty() && !keys_at_depth.empty()) {
+      const std::string key = parsed.get<std::string>();
+      key_path.resize(static_cast<size_t>(std::max(depth, 1)));
+      key_path.back() = key;
+      if (!keys_at_depth.back().insert(key).second) {
+        duplicate = key;
+        for (const std::string& k : key_path) {
+          if (!k.empty()) duplicate_path += (duplicate_path.empty() ? "" : ".") + k;
+        }
+      }
     }
     return true;
   };
@@ -407,10 +415,18 @@ void ReadSummary(const fs::path& path, RunData& run) {
     Fail(path, line, "summary", "the number " + number + " is outside the range of a double");
   }
   if (!duplicate.empty()) {
-    // The lines of the key's first two occurrences as a key.
+    // The lines of the key's first two occurrences as a key, from where its
+    // object's path first appears in the text.
     std::vector<size_t> lines;
     const std::string quoted = nlohmann::json(duplicate).dump();
-    for (size_t p = s.find(quoted); p != std::string::npos && lines.size() < 2; p = s.find(quoted, p + 1)) {
+    const size_t from_line = LineOfKey(s, duplicate_path);
+    size_t from = 0;
+    for (size_t l = 1; l < from_line && from != std::string::npos; ++l) {
+      from = s.find('\n', from);
+      if (from != std::string::npos) ++from;
+    }
+    if (from == std::string::npos) from = 0;
+    for (size_t p = s.find(quoted, from); p != std::string::npos && lines.size() < 2; p = s.find(quoted, p + 1)) {
       size_t q = p + quoted.size();
       while (q < s.size() && std::isspace(static_cast<unsigned char>(s[q]))) ++q;
       if (q < s.size() && s[q] == ':') lines.push_back(static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(p), '\n')) + 1);

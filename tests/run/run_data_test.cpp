@@ -172,6 +172,9 @@ TEST(RunData, BadSummariesNameTheKeyAndLine) {
        js + ":4: t_end_s: the key appears twice in one object (lines 3 and 4); give it once"},
       {"{\"relative_frame\": {\"origin_m\": [0, 0, 0],\n  \"origin_m\": [1, 1, 1]}}",
        js + ":2: origin_m: the key appears twice in one object (lines 1 and 2); give it once"},
+      // The same key in an earlier object does not count (a review: lines 37 and 105 for a twice-given settings.integrator).
+      {"{\"relative_frame\": {\"integrator\": 1},\n\"settings\": {\n\"integrator\": \"cvode\",\n\"integrator\": \"arkode\"}}",
+       js + ":4: integrator: the key appears twice in one object (lines 3 and 4); give it once"},
   };
   for (const Case& c : cases) {
     Write(dir / "summary.json", c.text);
