@@ -96,6 +96,12 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
 
 RgbImage ReadPng(const std::filesystem::path& path) {
   const std::string where = "ReadPng(" + path.string() + ")";
+  // A FIFO or a device would block (or never end) in fopen or fread.
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) && !std::filesystem::is_directory(st)) {
+    throw std::runtime_error(where + ": cannot read: it is not a regular file (a FIFO, socket or device)");
+  }
   std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
   if (!f) throw std::runtime_error(where + ": cannot open: " + std::strerror(errno));
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning);

@@ -5,6 +5,7 @@
 #include "render/png_io.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -74,6 +75,9 @@ TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
   std::ofstream(d / "text.png", std::ios::binary) << "this is a text file, not an image\n";
   EXPECT_EQ(ErrorOf(d / "text.png"), "ReadPng(" + (d / "text.png").string() + "): libpng: Not a PNG file");
   EXPECT_EQ(ErrorOf(d), "ReadPng(" + d.string() + "): cannot read: Is a directory");
+  // A FIFO blocked `compare` in fopen, deaf to SIGINT and SIGTERM.
+  ASSERT_EQ(::mkfifo((d / "fifo.png").c_str(), 0644), 0);
+  EXPECT_EQ(ErrorOf(d / "fifo.png"), "ReadPng(" + (d / "fifo.png").string() + "): cannot read: it is not a regular file (a FIFO, socket or device)");
   EXPECT_EQ(ErrorOf(d / "none.png"), "ReadPng(" + (d / "none.png").string() + "): cannot open: No such file or directory");
   fs::remove_all(d);
 }
