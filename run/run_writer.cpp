@@ -259,7 +259,12 @@ void RunFolderWriter::Commit(const std::string& summary_json) {
     ~Unlock() { ::close(fd); }  // closing releases the lock
   } unlock{lock_fd};
   while (::flock(lock_fd, LOCK_EX) != 0) {
-    if (errno != EINTR) throw std::runtime_error(who_ + ": cannot lock the folder " + dir_.string() + ": " + std::strerror(errno));
+    if (errno == EINTR) continue;
+    // A file system without flock (Lustre mounted without it says ENOSYS,
+    // some network file systems ENOLCK or EOPNOTSUPP): commit unlocked, as
+    // before, rather than fail a finished run.
+    if (errno == ENOSYS || errno == ENOLCK || errno == EOPNOTSUPP || errno == EINVAL) break;
+    throw std::runtime_error(who_ + ": cannot lock the folder " + dir_.string() + ": " + std::strerror(errno));
   }
   // From here the folder is incomplete until the new summary.json is in place.
   std::error_code ec;
