@@ -93,10 +93,6 @@ void RenameSynced(const fs::path& tmp, const fs::path& path, std::string_view wh
   SyncPath(dir, who);
 }
 
-}  // namespace
-
-namespace {
-
 // A path DIR/.STEM.XXXXXX.tmp that does not exist yet, for a folder.
 fs::path UniqueFolderBeside(const fs::path& destination) {
   static constexpr char kChars[] = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789";
