@@ -338,6 +338,22 @@ std::vector<HeatCell> HeatCells(const StudyFolderData& s, size_t a, size_t b) {
   return cells;
 }
 
+namespace {
+
+// A histogram of values (MakeHistogram's bins) as a series.
+Series HistogramSeries(const std::vector<double>& values, const std::string& label, const Eigen::Vector3f& color) {
+  const Histogram hist = MakeHistogram(values);
+  Series hs;
+  hs.label = label;
+  hs.color = color;
+  hs.histogram = true;
+  hs.x = hist.edges;
+  hs.y.assign(hist.counts.begin(), hist.counts.end());
+  return hs;
+}
+
+}  // namespace
+
 std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
   std::vector<Figure> figs;
   const run::ResultsTable& t = s.table;
@@ -369,14 +385,7 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
     Figure h{"t_converged_hist", "Time to converge (" + std::to_string(converged) + " of " + std::to_string(ran) + " converged)", "t_converged (s)", {}};
     Panel hp;
     hp.y_label = "variants";
-    const Histogram hist = MakeHistogram(tc);
-    Series hs;
-    hs.label = "t_converged";
-    hs.color = kBlue;
-    hs.histogram = true;
-    hs.x = hist.edges;
-    hs.y.assign(hist.counts.begin(), hist.counts.end());
-    hp.series.push_back(hs);
+    hp.series.push_back(HistogramSeries(tc, "t_converged", kBlue));
     h.panels.push_back(hp);
     h.legend = false;
     figs.push_back(h);
@@ -388,14 +397,7 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
              "minimum separation (m)", {}};
     Panel p;
     p.y_label = "variants";
-    const Histogram hist = MakeHistogram(sep);
-    Series hs;
-    hs.label = "min separation";
-    hs.color = kDark;
-    hs.histogram = true;
-    hs.x = hist.edges;
-    hs.y.assign(hist.counts.begin(), hist.counts.end());
-    p.series.push_back(hs);
+    p.series.push_back(HistogramSeries(sep, "min separation", kDark));
     p.refs.push_back({true, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
     f.panels.push_back(p);
     f.legend = false;
