@@ -147,27 +147,39 @@ double Lerp(double a, double b, double u) { return a + (b - a) * u; }
 
 // ---- summary.json ----
 
-// Line of a dotted key's first occurrence in the JSON text (0 if not found):
-// JSON parsers do not keep positions, so the key is found in the text.
-size_t LineOfKey(const std::string& text, const std::string& dotted) {
-  size_t pos = 0;
-  size_t start = 0;
+// The 1-based line of byte pos in text.
+size_t LineAt(const std::string& text, size_t pos) {
+  return static_cast<size_t>(std::count(text.begin(), text.begin() + static_cast<long>(std::min(pos, text.size())), '\n')) + 1;
+}
+
+// Where quoted (a key with its quotes) next appears as a key, followed by
+// ':', at or after from; npos if nowhere.
+size_t FindKey(const std::string& text, const std::string& quoted, size_t from) {
+  for (size_t p = text.find(quoted, from); p != std::string::npos; p = text.find(quoted, p + 1)) {
+    size_t q = p + quoted.size();
+    while (q < text.size() && std::isspace(static_cast<unsigned char>(text[q]))) ++q;
+    if (q < text.size() && text[q] == ':') return p;
+  }
+  return std::string::npos;
+}
+
+// Byte offset of a dotted key's first occurrence in the JSON text (npos if
+// not found): JSON parsers do not keep positions, so the key is found in
+// the text, each part after the one before.
+size_t PosOfKey(const std::string& text, const std::string& dotted) {
+  size_t pos = 0, start = 0;
   for (;;) {
     const size_t dot = dotted.find('.', start);
-    const std::string part = "\"" + dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start) + "\"";
-    size_t p = text.find(part, pos);
-    while (p != std::string::npos) {
-      size_t q = p + part.size();
-      while (q < text.size() && std::isspace(static_cast<unsigned char>(text[q]))) ++q;
-      if (q < text.size() && text[q] == ':') break;
-      p = text.find(part, p + 1);
-    }
-    if (p == std::string::npos) return 0;
-    pos = p;
-    if (dot == std::string::npos) break;
+    pos = FindKey(text, "\"" + dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start) + "\"", pos);
+    if (pos == std::string::npos || dot == std::string::npos) return pos;
     start = dot + 1;
   }
-  return static_cast<size_t>(std::count(text.begin(), text.begin() + static_cast<long>(pos), '\n')) + 1;
+}
+
+// Line of a dotted key's first occurrence (0 if not found).
+size_t LineOfKey(const std::string& text, const std::string& dotted) {
+  const size_t pos = PosOfKey(text, dotted);
+  return pos == std::string::npos ? 0 : LineAt(text, pos);
 }
 
 enum class Kind { kString, kNumber, kNullableNumber, kInteger, kBool, kVec3, kNullableVec3, kVec3List, kSlotMap, kObject, kStrings };
@@ -401,7 +413,7 @@ void ReadSummary(const fs::path& path, RunData& run) {
     j = nlohmann::json::parse(s, no_duplicates);
   } catch (const nlohmann::json::parse_error& e) {
     const size_t byte = std::min<size_t>(e.byte, s.size());
-    const size_t line = static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(byte ? byte - 1 : 0), '\n')) + 1;
+    const size_t line = LineAt(s, byte ? byte - 1 : 0);
     std::string why = e.what();
     const size_t colon = why.find("syntax error");
     Fail(path, line, "summary", colon == std::string::npos ? why : "JSON " + why.substr(colon));
@@ -411,7 +423,7 @@ void ReadSummary(const fs::path& path, RunData& run) {
     std::string why = e.what(), number;
     if (const size_t q = why.find('\''); q != std::string::npos) number = why.substr(q + 1, why.find('\'', q + 1) - q - 1);
     const size_t at = number.empty() ? std::string::npos : s.find(number);
-    const size_t line = at == std::string::npos ? 1 : static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(at), '\n')) + 1;
+    const size_t line = at == std::string::npos ? 1 : LineAt(s, at);
     Fail(path, line, "summary", "the number " + number + " is outside the range of a double");
   }
   if (!duplicate.empty()) {
@@ -419,17 +431,10 @@ void ReadSummary(const fs::path& path, RunData& run) {
     // object's path first appears in the text.
     std::vector<size_t> lines;
     const std::string quoted = nlohmann::json(duplicate).dump();
-    const size_t from_line = LineOfKey(s, duplicate_path);
-    size_t from = 0;
-    for (size_t l = 1; l < from_line && from != std::string::npos; ++l) {
-      from = s.find('\n', from);
-      if (from != std::string::npos) ++from;
-    }
-    if (from == std::string::npos) from = 0;
-    for (size_t p = s.find(quoted, from); p != std::string::npos && lines.size() < 2; p = s.find(quoted, p + 1)) {
-      size_t q = p + quoted.size();
-      while (q < s.size() && std::isspace(static_cast<unsigned char>(s[q]))) ++q;
-      if (q < s.size() && s[q] == ':') lines.push_back(static_cast<size_t>(std::count(s.begin(), s.begin() + static_cast<long>(p), '\n')) + 1);
+    const size_t first = PosOfKey(s, duplicate_path);
+    for (size_t p = first == std::string::npos ? FindKey(s, quoted, 0) : first; p != std::string::npos && lines.size() < 2;
+         p = FindKey(s, quoted, p + 1)) {
+      lines.push_back(LineAt(s, p));
     }
     const size_t line = lines.empty() ? 1 : lines.back();
     Fail(path, line, ValidUtf8(duplicate), "the key appears twice in one object" +
