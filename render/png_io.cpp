@@ -3,9 +3,12 @@
 #include "io/atomic_write.hpp"
 
 #include <png.h>
+#include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
@@ -13,6 +16,12 @@
 
 namespace uavform::render {
 namespace {
+
+// Bounds of ReadPng (see there).
+constexpr unsigned long long kAllocationFloorBytes = 8ULL << 20;
+constexpr unsigned long long kDeflateMaxRatio = 1032;
+constexpr unsigned long long kRawSlackBytes = 64ULL << 10;
+constexpr unsigned long long kMaxRgbBytes = 4ULL << 30;
 
 struct FileCloser {
   void operator()(FILE* f) const { std::fclose(f); }
@@ -60,6 +69,22 @@ void PngRead(png_structp png, png_bytep data, png_size_t n) {
                            " bytes, before the PNG does (cut short, or not a PNG file)");
 }
 
+// ReadPng's allocator: std::malloc, refusing a size the file cannot need.
+struct PngAllocator {
+  const std::string* where;
+  unsigned long long file_bytes;
+  unsigned long long max_bytes;
+};
+png_voidp PngMalloc(png_structp png, png_alloc_size_t n) {
+  const auto* a = static_cast<const PngAllocator*>(png_get_mem_ptr(png));
+  if (n > a->max_bytes) {
+    throw std::runtime_error(*a->where + ": declares a chunk or row of " + std::to_string(n) + " bytes, more than its " +
+                             std::to_string(a->file_bytes) + " bytes can hold (cut short, or not a PNG file)");
+  }
+  return std::malloc(n);
+}
+void PngFree(png_structp, png_voidp p) { std::free(p); }
+
 }  // namespace
 
 void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngOptions& opt) {
@@ -104,7 +129,18 @@ RgbImage ReadPng(const std::filesystem::path& path) {
   }
   std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
   if (!f) throw std::runtime_error(where + ": cannot open: " + std::strerror(errno));
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning);
+  struct stat file_stat {};
+  if (::fstat(::fileno(f.get()), &file_stat) != 0) {
+    throw std::runtime_error(where + ": cannot read: " + std::strerror(errno));
+  }
+  const auto file_bytes = static_cast<unsigned long long>(file_stat.st_size);
+  // libpng allocates a chunk's declared length before reading its bytes,
+  // so a few bytes declaring a 2 GB chunk would take 2 GB before the read
+  // fails. No single allocation is allowed past what the file can need: a
+  // row or a chunk is at most what its bytes decompress to (8 MiB at least).
+  PngAllocator allocator{&where, file_bytes, std::max(kAllocationFloorBytes, kDeflateMaxRatio * file_bytes + kRawSlackBytes)};
+  png_structp png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning,
+                                             &allocator, PngMalloc, PngFree);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   struct Guard {
     png_structp* p;
@@ -115,6 +151,23 @@ RgbImage ReadPng(const std::filesystem::path& path) {
   PngSource source{f.get(), &where};
   png_set_read_fn(png, &source, PngRead);
   png_read_info(png, info);
+  // The image is allocated before its rows are read: refuse a size the file
+  // cannot hold (deflate packs at most 1032 bytes into one) or that is
+  // larger than any image uavform compares.
+  const unsigned long long raw_bytes =
+      (static_cast<unsigned long long>(png_get_rowbytes(png, info)) + 1) * png_get_image_height(png, info);
+  const unsigned long long rgb_bytes =
+      3ULL * png_get_image_width(png, info) * png_get_image_height(png, info);
+  const std::string size_text = std::to_string(png_get_image_width(png, info)) + " x " +
+                                std::to_string(png_get_image_height(png, info)) + " pixels";
+  if (raw_bytes > kDeflateMaxRatio * file_bytes + kRawSlackBytes) {
+    throw std::runtime_error(where + ": declares " + size_text + ", more than its " + std::to_string(file_bytes) +
+                             " bytes can hold (cut short, or not a PNG file)");
+  }
+  if (rgb_bytes > kMaxRgbBytes) {
+    throw std::runtime_error(where + ": declares " + size_text + ", larger than the " +
+                             std::to_string(kMaxRgbBytes >> 30) + " GiB of RGB uavform reads");
+  }
   png_set_strip_16(png);
   png_set_palette_to_rgb(png);
   png_set_expand_gray_1_2_4_to_8(png);

@@ -27,6 +27,11 @@ struct PngOptions {
 
 /// Throws std::runtime_error naming the file and libpng's or the system's reason.
 void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngOptions& opt = {});
+/// Reads any PNG as 8-bit RGB (grey, palette, 16-bit and alpha converted).
+/// Throws std::runtime_error naming the file and the reason, and allocates
+/// no more than the file can describe: the image at most 1032 decoded bytes
+/// per file byte (deflate's largest ratio) and 4 GiB of RGB, and each of
+/// libpng's blocks (a chunk, a row) at most that much (8 MiB at least).
 RgbImage ReadPng(const std::filesystem::path& path);
 
 }  // namespace uavform::render

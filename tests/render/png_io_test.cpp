@@ -5,8 +5,10 @@
 #include "render/png_io.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <filesystem>
 #include <fstream>
@@ -50,6 +52,52 @@ std::string ErrorOf(const fs::path& p) {
   return "(no error)";
 }
 
+// One PNG chunk, built by hand: length, name, data and the CRC of name and
+// data (zlib's crc32 is the CRC of the PNG specification).
+std::string Chunk(const std::string& name, const std::string& data, uint32_t declared_length) {
+  auto be32 = [](uint32_t v) {
+    return std::string{static_cast<char>(v >> 24), static_cast<char>(v >> 16), static_cast<char>(v >> 8),
+                       static_cast<char>(v)};
+  };
+  const std::string body = name + data;
+  const uLong crc = crc32(0, reinterpret_cast<const Bytef*>(body.data()), static_cast<uInt>(body.size()));
+  return be32(declared_length) + body + be32(static_cast<uint32_t>(crc));
+}
+std::string Chunk(const std::string& name, const std::string& data) {
+  return Chunk(name, data, static_cast<uint32_t>(data.size()));
+}
+std::string Ihdr(uint32_t width, uint32_t height, int bit_depth, int colour_type) {
+  const std::string data{static_cast<char>(width >> 24), static_cast<char>(width >> 16), static_cast<char>(width >> 8),
+                         static_cast<char>(width), static_cast<char>(height >> 24), static_cast<char>(height >> 16),
+                         static_cast<char>(height >> 8), static_cast<char>(height), static_cast<char>(bit_depth),
+                         static_cast<char>(colour_type), 0, 0, 0};
+  return Chunk("IHDR", data);
+}
+const std::string kSignature = "\x89PNG\r\n\x1a\n";
+
+// ReadPng in a child process whose address space is capped at 1 GiB: an
+// allocation the file cannot justify fails there (std::bad_alloc, or
+// libpng's "insufficient memory") instead of passing unnoticed on a large
+// machine. Exits 0 if the message is `expected`, else prints what came.
+[[noreturn]] void ReadCappedAndExit(const fs::path& p, const std::string& expected) {
+  const rlimit cap{1ULL << 30, 1ULL << 30};
+  ::setrlimit(RLIMIT_AS, &cap);
+  std::string got;
+  try {
+    ReadPng(p);
+    got = "(no error)";
+  } catch (const std::runtime_error& e) {
+    got = e.what();
+  } catch (const std::exception& e) {
+    got = std::string("not a runtime_error: ") + e.what();
+  }
+  std::fprintf(stderr, "%s\n", got.c_str());
+  std::_Exit(got == expected ? 0 : 1);
+}
+void ReadWithOneGiB(const fs::path& p, const std::string& expected) {
+  EXPECT_EXIT(ReadCappedAndExit(p, expected), ::testing::ExitedWithCode(0), "") << "expected: " << expected;
+}
+
 TEST(PngIo, WhatIsWrittenReadsBackPixelForPixel) {
   const fs::path d = Fresh("roundtrip");
   const RgbImage img = Pattern();
@@ -79,6 +127,45 @@ TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
   ASSERT_EQ(::mkfifo((d / "fifo.png").c_str(), 0644), 0);
   EXPECT_EQ(ErrorOf(d / "fifo.png"), "ReadPng(" + (d / "fifo.png").string() + "): cannot read: it is not a regular file (a FIFO, socket or device)");
   EXPECT_EQ(ErrorOf(d / "none.png"), "ReadPng(" + (d / "none.png").string() + "): cannot open: No such file or directory");
+  fs::remove_all(d);
+}
+
+// Fuzzing found 87 bytes declaring a 1.9 GB chunk: libpng allocated it
+// before reading, past the fuzzer's 2 GB limit. A block libpng asks for,
+// and the image, are now at most what the file can decompress to.
+TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
+  const fs::path d = Fresh("limits");
+  // A text chunk declaring 2^31 - 1 bytes, in a file of 52 bytes.
+  std::ofstream(d / "chunk.png", std::ios::binary)
+      << kSignature + Ihdr(16, 16, 8, 2) + Chunk("tEXt", "Comment", 0x7fffffffu);
+  ReadWithOneGiB(d / "chunk.png", "ReadPng(" + (d / "chunk.png").string() +
+                                     "): declares a chunk or row of 2147483648 bytes, more than its 52 bytes can hold (cut short, or not a PNG file)");
+
+  // 60000 x 60000 RGB pixels (10.8 GB) declared by 60 bytes.
+  std::ofstream(d / "huge.png", std::ios::binary)
+      << kSignature + Ihdr(60000, 60000, 8, 2) + Chunk("IDAT", "x") + Chunk("IEND", "");
+  const auto huge_bytes = fs::file_size(d / "huge.png");
+  ReadWithOneGiB(d / "huge.png", "ReadPng(" + (d / "huge.png").string() + "): declares 60000 x 60000 pixels, more than its " +
+                                     std::to_string(huge_bytes) + " bytes can hold (cut short, or not a PNG file)");
+
+  // 40000 x 40000 one-bit grey pixels: 200 MB of rows, which deflate packs
+  // into about 0.2 MB, and 4.8 GB as RGB, past the 4 GiB ReadPng reads.
+  const uint32_t side = 40000;
+  const std::string rows(static_cast<size_t>(side / 8 + 1) * side, '\0');
+  uLongf packed_size = compressBound(static_cast<uLong>(rows.size()));
+  std::string packed(packed_size, '\0');
+  ASSERT_EQ(compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size, reinterpret_cast<const Bytef*>(rows.data()),
+                      static_cast<uLong>(rows.size()), 9),
+            Z_OK);
+  packed.resize(packed_size);
+  std::ofstream(d / "big.png", std::ios::binary)
+      << kSignature + Ihdr(side, side, 1, 0) + Chunk("IDAT", packed) + Chunk("IEND", "");
+  ReadWithOneGiB(d / "big.png", "ReadPng(" + (d / "big.png").string() +
+                                    "): declares 40000 x 40000 pixels, larger than the 4 GiB of RGB uavform reads");
+
+  // Within the limits, the same reader still reads a small image.
+  WritePng(d / "a.png", Pattern());
+  ReadWithOneGiB(d / "a.png", "(no error)");
   fs::remove_all(d);
 }
 
