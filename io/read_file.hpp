@@ -1,14 +1,21 @@
 #pragma once
-/// Reading a whole file into memory, for the small files uavform reads as a
-/// whole (study.json, study.resolved.json, the shards' meta files).
+/// Reading files uavform is given: whether a path can be read as a file at
+/// all, and reading a small file (study.json, study.resolved.json, the
+/// shards' meta files) as a whole.
 
 #include <filesystem>
 #include <string>
 
 namespace uavform::io {
 
+/// Why `path` cannot be read as a file, asked before opening it: "it is a
+/// folder, not a file", or "it is not a regular file (a FIFO, socket or
+/// device)", which would block in open() or never end. Empty for a regular
+/// file, a link to one, or nothing at all (opening it then says why).
+std::string WhyNotAFile(const std::filesystem::path& path);
+
 /// The bytes of the file. Throws std::runtime_error "PATH: cannot read:
-/// REASON" when it cannot be opened.
+/// REASON" when it is not a file (WhyNotAFile) or cannot be opened.
 std::string ReadWholeFile(const std::filesystem::path& path);
 
 }  // namespace uavform::io

@@ -1,6 +1,7 @@
 #include "render/png_io.hpp"
 
 #include "io/atomic_write.hpp"
+#include "io/read_file.hpp"
 
 #include <png.h>
 #include <sys/stat.h>
@@ -121,12 +122,7 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
 
 RgbImage ReadPng(const std::filesystem::path& path) {
   const std::string where = "ReadPng(" + path.string() + ")";
-  // A FIFO or a device would block (or never end) in fopen or fread.
-  std::error_code ec;
-  const std::filesystem::file_status st = std::filesystem::status(path, ec);
-  if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st) && !std::filesystem::is_directory(st)) {
-    throw std::runtime_error(where + ": cannot read: it is not a regular file (a FIFO, socket or device)");
-  }
+  if (const std::string why = io::WhyNotAFile(path); !why.empty()) throw std::runtime_error(where + ": cannot read: " + why);
   std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
   if (!f) throw std::runtime_error(where + ": cannot open: " + std::strerror(errno));
   struct stat file_stat {};

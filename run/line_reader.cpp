@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "io/read_file.hpp"
 #include "run/run_error.hpp"
 
 namespace uavform::run {
@@ -15,20 +16,15 @@ constexpr size_t kBlockBytes = 1 << 20;
 
 
 LineReader::LineReader(const std::filesystem::path& path) : path_(path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw RunFolderError(path.string() + ": cannot read: it is a folder, not a file");
-  }
-  // A FIFO or a device would block or never end: only regular files (or
-  // links to them) are read.
-  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec)) {
-    throw RunFolderError(path.string() + ": cannot read: it is not a regular file");
+  if (const std::string why = io::WhyNotAFile(path); !why.empty()) {
+    throw RunFolderError(path.string() + ": cannot read: " + why);
   }
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
   // One block of the file's size for a small file (the fixed block was
   // zeroed for each of a folder's files, 40 % of reading a small folder),
   // 1 MiB for a large one.
+  std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
   buf_.resize(ec ? kBlockBytes : std::clamp<size_t>(static_cast<size_t>(size) + 1, 4096, kBlockBytes));
 }

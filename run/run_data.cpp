@@ -12,6 +12,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "io/read_file.hpp"
 #include "run/line_reader.hpp"
 #include "run/number_text.hpp"
 #include "run/run_writer.hpp"
@@ -379,9 +380,9 @@ void CheckSummary(const nlohmann::json& j, const std::string& text, const fs::pa
 Eigen::Vector3d Vec3(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 
 void ReadSummary(const fs::path& path, RunData& run) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw RunFolderError(path.string() + ": cannot read: it is a folder, not a file");
-  if (!std::filesystem::is_regular_file(path, ec)) throw RunFolderError(path.string() + ": cannot read: it is not a regular file");
+  if (const std::string why = io::WhyNotAFile(path); !why.empty()) {
+    throw RunFolderError(path.string() + ": cannot read: " + why);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
   std::stringstream text;

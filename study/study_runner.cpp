@@ -79,6 +79,13 @@ class AppendFile {
   int fd_ = -1;
 };
 
+// A file of a study folder: one that is not a file (a FIFO would block in
+// open) is bad input, like a file that does not parse.
+std::string ReadFolderFile(const fs::path& p) {
+  if (const std::string why = io::WhyNotAFile(p); !why.empty()) throw StudyError(p.string() + ": cannot read: " + why);
+  return io::ReadWholeFile(p);
+}
+
 // Cuts a torn last line (no '\n') off a file appended to by a killed run.
 void DropTornTail(const fs::path& p) {
   const std::string text = io::ReadWholeFile(p);
@@ -108,7 +115,7 @@ void ClaimFolder(const fs::path& dir, const StudySpec& spec) {
   if (ec) throw std::runtime_error("RunStudy(): cannot create output folder " + (dir / "shards").string() + ": " + ec.message());
   const fs::path resolved = dir / kResolvedFile;
   if (fs::exists(resolved, ec)) {
-    const StudySpec old = StudyFromResolvedJson(io::ReadWholeFile(resolved), resolved.string());
+    const StudySpec old = StudyFromResolvedJson(ReadFolderFile(resolved), resolved.string());
     if (StudyHash(old) != StudyHash(spec)) {
       throw StudyError(dir.string() + ": holds another study (" + old.name + ", hash " + StudyHash(old) + "; this one is " +
                        StudyHash(spec) + "): use another --out, or remove the folder");
@@ -176,7 +183,7 @@ StudySpec LoadStudyFolder(const fs::path& dir) {
   if (!fs::is_regular_file(p, ec)) {
     throw StudyError(dir.string() + ": not a study folder (no " + std::string(kResolvedFile) + "; run `uavform study` into it first)");
   }
-  return StudyFromResolvedJson(io::ReadWholeFile(p), p.string());
+  return StudyFromResolvedJson(ReadFolderFile(p), p.string());
 }
 
 StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
@@ -340,7 +347,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   for (const fs::path& meta : metas) {
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(io::ReadWholeFile(meta));
+      j = nlohmann::json::parse(ReadFolderFile(meta));
     } catch (const nlohmann::json::exception& e) {
       throw StudyError(meta.string() + ": not a shard description: " + e.what());
     }

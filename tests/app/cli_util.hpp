@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "../test_files.hpp"
+
 namespace uavform::test {
 
 struct CliResult {
@@ -49,14 +51,6 @@ inline CliResult Exec(const std::string& args, const std::filesystem::path& cwd 
   return r;
 }
 
-/// The bytes of a file ("" if it cannot be read).
-inline std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 /// s quoted for /bin/sh: inside single quotes, each ' as '\''.
 inline std::string Quote(const std::string& s) {
   std::string q = "'";
@@ -71,14 +65,6 @@ inline int RunScript(const std::filesystem::path& script, const std::string& env
   const std::string cmd = "cd / && env " + env + " bash " + Quote(script.string()) + " >> " + Quote(log.string()) + " 2>&1";
   const int raw = std::system(cmd.c_str());
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-}
-
-/// A fresh folder under the temporary directory, unique to this process.
-inline std::filesystem::path FreshDir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("uavform_cli_" + name + "_" + std::to_string(getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d;
 }
 
 /// The review's base scene B (issue 12): three UAVs, two slots, 20 s.

@@ -18,13 +18,6 @@ using render::test::FillRect;
 using render::test::FlatImage;
 using render::test::Put;
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 // A: same.png, differ.png, missing.png, sub/deep.png; B: same.png,
 // differ.png (a 10 x 10 magenta block on the 64 x 48 teal), extra.png, sub/deep.png.
 struct Folders {

@@ -15,25 +15,14 @@
 #include "run/run_data.hpp"
 #include "sim/run_output.hpp"
 #include "sim/scene_file.hpp"
+#include "../test_files.hpp"
 
 namespace uavform::figures {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path Fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavform_report_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::uavform::test::Slurp;
+using ::uavform::test::FreshDir;
 
 Scenario Paper(double t_end_s) {
   Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
@@ -50,7 +39,7 @@ std::map<std::string, ReportRow> Rows(const fs::path& dir) {
 // Issue 13 item 11: with converged_w_m2 = 0.25 the row "time to max w ≤ 1 m²"
 // showed the time to 0.25 m² beside the paper's time to 1 m².
 TEST(Report, MislabelsTheConvergenceThresholdRegression) {
-  const fs::path dir = Fresh("threshold");
+  const fs::path dir = FreshDir("threshold");
   Scenario s = Paper(42.0);
   s.converged_w_m2 = 0.25;
   const SimulationResult r = SimulateToFolder(dir, s);
@@ -71,7 +60,7 @@ TEST(Report, MislabelsTheConvergenceThresholdRegression) {
 // different time grids gave wrong times (s1 thinned to 25 Hz: 16.96 s for
 // the true 8.48 s). Such a run folder is now refused with its line.
 TEST(Report, SeparationPairsSamplesByIndexRegression) {
-  const fs::path dir = Fresh("thinned");
+  const fs::path dir = FreshDir("thinned");
   SimulateToFolder(dir, Paper(2.0));
   std::ifstream in(dir / "trajectory.csv");
   std::string line, kept;
@@ -102,7 +91,7 @@ TEST(Report, SeparationPairsSamplesByIndexRegression) {
 // Issue 13 item 13: "Reproduce" printed `uavform run <scene>` without the
 // options, and `uavform run ` with a trailing blank for the built-in scene.
 TEST(Report, ReproduceCommandDoesNotReproduceTheRunRegression) {
-  const fs::path dir = Fresh("reproduce");
+  const fs::path dir = FreshDir("reproduce");
   SimulateToFolder(dir, Paper(1.0), {}, {"/opt/bin/uavform", "run", "scenes/x.toml", "--out", "my run", "--size", "640x360", "--trail", "it's"});
   FiguresJob job;
   job.run_dir = job.out_dir = dir;
@@ -123,7 +112,7 @@ TEST(Report, ReproduceCommandDoesNotReproduceTheRunRegression) {
 // Issue 13 items 14 and 15: stills went missing when figures --out was not
 // the run folder, and the videos were never shown.
 TEST(Report, StillsAndVideosAreFoundInTheRunFolderRegression) {
-  const fs::path root = Fresh("stills");
+  const fs::path root = FreshDir("stills");
   const fs::path run_dir = root / "run", out = root / "elsewhere";
   SimulateToFolder(run_dir, Paper(1.0));
   for (const char* f : {"inertial.png", "relative.png", "inertial.mp4", "relative.mp4"}) std::ofstream(run_dir / f) << "x";
@@ -144,7 +133,7 @@ TEST(Report, StillsAndVideosAreFoundInTheRunFolderRegression) {
 // "[json.exception.type_error.302] type must be number, but is number" (exit
 // 1), and refused a folder without summary.json although it is optional.
 TEST(Report, ARunFolderWithoutSummaryKeysGetsAReportRegression) {
-  const fs::path dir = Fresh("nokeys");
+  const fs::path dir = FreshDir("nokeys");
   SimulateToFolder(dir, Paper(1.0));
   FiguresJob job;
   job.run_dir = job.out_dir = dir;

@@ -22,28 +22,17 @@
 #include "render/png_io.hpp"
 #include "run/results_table.hpp"
 #include "study/study_runner.hpp"
+#include "../test_files.hpp"
 
 namespace uavform::figures {
 namespace {
 
 namespace fs = std::filesystem;
+using ::uavform::test::Slurp;
+using ::uavform::test::FreshDir;
 using nlohmann::json;
 
 constexpr double kTol = 1e-12;
-
-fs::path Fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavform_study_figures_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // --- An independent reading of results.csv -------------------------------
 
@@ -185,7 +174,7 @@ json StudyJson(const std::string& name, long samples, long variants, const json&
 // 120 variants, random keys only: a log-uniform scalar, an integer with
 // many ties and a column with six values.
 fs::path RandomStudy() {
-  const fs::path d = Fresh("random");
+  const fs::path d = FreshDir("random");
   run::ResultsTable t;
   t.varied_columns = {"game.weight_scale", "game.max_iterations", "autopilot.kd[0]"};
   for (long i = 0; i < 120; ++i) {
@@ -205,7 +194,7 @@ fs::path RandomStudy() {
 
 // A 3 x 2 grid, 8 samples per point, and a per-UAV jitter of two UAVs.
 fs::path GridStudy() {
-  const fs::path d = Fresh("grid");
+  const fs::path d = FreshDir("grid");
   run::ResultsTable t;
   t.varied_columns = {"limiter.dv_max_mps", "game.weight_scale", "uav[a].position_m[0]", "uav[b].position_m[0]"};
   const double dv[3] = {2, 3, 5}, ws[2] = {0.01, 1.0};
@@ -465,7 +454,7 @@ TEST(StudyFigures, GridKeysArePerValueAndHeatMapsRecomputeEachCell) {
 
 TEST(StudyFigures, OtherKeysGetOneSeriesPerGridPoint) {
   // A 2-point grid with 60 draws each: the random key is binned per point.
-  const fs::path d = Fresh("per_point");
+  const fs::path d = FreshDir("per_point");
   run::ResultsTable t;
   t.varied_columns = {"game.d[0]", "game.d[1]", "game.d[2]", "cloud.n_uav"};
   for (long i = 0; i < 120; ++i) {
@@ -562,7 +551,7 @@ TEST(StudyReport, ListsAreTheSlowestFastestAndClosestWithTheirCommands) {
 class RealStudy : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(Fresh("real"));
+    dir_ = new fs::path(FreshDir("real"));
     std::ofstream(*dir_ / "tiny.toml") << R"(name = "tiny"
 [simulation]
 t_end_s = 5.0
@@ -726,7 +715,7 @@ TEST(StudyReport, OneGridPointIsSingular) {
 // "0 of the 0 that ran: 0.0 % (Wilson 95 %: 0.0 % to 100.0 %)" and listed
 // no variant at all, so the reason was only in results.csv.
 TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
-  const fs::path d = Fresh("none_ran");
+  const fs::path d = FreshDir("none_ran");
   run::ResultsTable t;
   t.varied_columns = {"airframe.cd0"};
   for (long i = 0; i < 7; ++i) {
@@ -765,7 +754,7 @@ TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
 }
 
 TEST(StudyFigures, AFolderThatIsNotMergedSaysSo) {
-  const fs::path d = Fresh("unmerged");
+  const fs::path d = FreshDir("unmerged");
   try {
     LoadStudyFolderData(d);
     ADD_FAILURE() << "no error";

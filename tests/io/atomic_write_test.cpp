@@ -1,6 +1,7 @@
 // io/atomic_write.hpp: the destination appears whole or not at all.
 
 #include "io/atomic_write.hpp"
+#include "../test_files.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -15,20 +16,8 @@ namespace uavform::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path FreshDir(const char* name) {
-  const fs::path d = fs::temp_directory_path() / ("uavform_io_" + std::string(name) + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::uavform::test::Slurp;
+using ::uavform::test::FreshDir;
 
 int EntriesIn(const fs::path& d) {
   int n = 0;

@@ -13,11 +13,13 @@
 #include "render/mesh.hpp"
 #include "run/run_data.hpp"
 #include "render_test_util.hpp"
+#include "../test_files.hpp"
 
 namespace uavform::render {
 namespace {
 
 namespace fs = std::filesystem;
+using ::uavform::test::Slurp;
 
 // A library name that exists nowhere, to hide a backend.
 constexpr const char* kHidden = "libOSMesa-hidden-by-uavform-test.so.8";
@@ -41,13 +43,6 @@ class ScopedEnv {
   const char* name_;
   std::optional<std::string> old_;
 };
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 test::ExecResult ExecUavform(std::vector<std::string> args, const std::vector<std::string>& env_extra, const fs::path& dir) {
   args.insert(args.begin(), UAVFORM_EXE);

@@ -3,6 +3,7 @@
 // libpng's bare "Read Error".
 
 #include "render/png_io.hpp"
+#include "../test_files.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -18,20 +19,8 @@ namespace uavform::render {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path Fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavform_png_io_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::uavform::test::Slurp;
+using ::uavform::test::FreshDir;
 
 // A 7 x 5 image whose every byte is a function of its place.
 RgbImage Pattern() {
@@ -99,7 +88,7 @@ void ReadWithOneGiB(const fs::path& p, const std::string& expected) {
 }
 
 TEST(PngIo, WhatIsWrittenReadsBackPixelForPixel) {
-  const fs::path d = Fresh("roundtrip");
+  const fs::path d = FreshDir("roundtrip");
   const RgbImage img = Pattern();
   WritePng(d / "a.png", img);
   const RgbImage back = ReadPng(d / "a.png");
@@ -110,7 +99,7 @@ TEST(PngIo, WhatIsWrittenReadsBackPixelForPixel) {
 }
 
 TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
-  const fs::path d = Fresh("cut");
+  const fs::path d = FreshDir("cut");
   WritePng(d / "a.png", Pattern());
   const std::string whole = Slurp(d / "a.png");
   const size_t keep = whole.size() - 20;  // inside the image data or the end chunk
@@ -122,7 +111,7 @@ TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
                                           "): the file ends after 3 bytes, before the PNG does (cut short, or not a PNG file)");
   std::ofstream(d / "text.png", std::ios::binary) << "this is a text file, not an image\n";
   EXPECT_EQ(ErrorOf(d / "text.png"), "ReadPng(" + (d / "text.png").string() + "): libpng: Not a PNG file");
-  EXPECT_EQ(ErrorOf(d), "ReadPng(" + d.string() + "): cannot read: Is a directory");
+  EXPECT_EQ(ErrorOf(d), "ReadPng(" + d.string() + "): cannot read: it is a folder, not a file");
   // A FIFO blocked `compare` in fopen, deaf to SIGINT and SIGTERM.
   ASSERT_EQ(::mkfifo((d / "fifo.png").c_str(), 0644), 0);
   EXPECT_EQ(ErrorOf(d / "fifo.png"), "ReadPng(" + (d / "fifo.png").string() + "): cannot read: it is not a regular file (a FIFO, socket or device)");
@@ -134,7 +123,7 @@ TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
 // before reading, past the fuzzer's 2 GB limit. A block libpng asks for,
 // and the image, are now at most what the file can decompress to.
 TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
-  const fs::path d = Fresh("limits");
+  const fs::path d = FreshDir("limits");
   // A text chunk declaring 2^31 - 1 bytes, in a file of 52 bytes.
   std::ofstream(d / "chunk.png", std::ios::binary)
       << kSignature + Ihdr(16, 16, 8, 2) + Chunk("tEXt", "Comment", 0x7fffffffu);

@@ -11,11 +11,13 @@
 #include "folder_test_util.hpp"
 #include "render_test_util.hpp"
 #include "xml_test_util.hpp"
+#include "../test_files.hpp"
 
 namespace uavform::render {
 namespace {
 
 namespace fs = std::filesystem;
+using ::uavform::test::Slurp;
 namespace ut = ::uavform::test;
 using test::FlatImage;
 using test::Rgb;
@@ -51,13 +53,6 @@ Case MakeCase(const std::string& name) {
   return c;
 }
 ReportText Text() { return {"uavform compare", "A", "B", {"renderer differs: gl X (A), Y (B)."}}; }
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 size_t CountNear(const RgbImage& img, Rgb c, int tol = 2) {
   size_t n = 0;

@@ -218,10 +218,10 @@ TEST(RunData, AFifoIsRefusedInsteadOfBlockingRegression) {
   const auto dir = test::FreshDir("fifo");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   ASSERT_EQ(mkfifo((dir / "w.csv").c_str(), 0600), 0);
-  EXPECT_EQ(ErrorOf(dir), (dir / "w.csv").string() + ": cannot read: it is not a regular file");
+  EXPECT_EQ(ErrorOf(dir), (dir / "w.csv").string() + ": cannot read: it is not a regular file (a FIFO, socket or device)");
   std::filesystem::remove(dir / "w.csv");
   ASSERT_EQ(mkfifo((dir / "summary.json").c_str(), 0600), 0);
-  EXPECT_EQ(ErrorOf(dir), (dir / "summary.json").string() + ": cannot read: it is not a regular file");
+  EXPECT_EQ(ErrorOf(dir), (dir / "summary.json").string() + ": cannot read: it is not a regular file (a FIFO, socket or device)");
   std::filesystem::remove_all(dir);
 }
 

@@ -3,6 +3,7 @@
 // arguments (the real one is tested with a running cluster, label slurm).
 
 #include "slurm/batch_script.hpp"
+#include "../test_files.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -17,20 +18,8 @@ namespace uavform::slurm {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavform_batch_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using ::uavform::test::FreshDir;
+using ::uavform::test::Slurp;
 
 // What bash makes of the text `printf %s WORD`.
 std::string BashPrints(const fs::path& dir, const std::string& word) {
@@ -41,7 +30,7 @@ std::string BashPrints(const fs::path& dir, const std::string& word) {
 }
 
 TEST(BatchScript, ShellQuoteIsOneBashWordForAnyText) {
-  const fs::path dir = TempDir("quote");
+  const fs::path dir = FreshDir("quote");
   for (const std::string s : {"plain", "two words", "it's", "'", "''", "\"double\"", "$HOME `date` $(id) \\n *?[a]",
                               "tab\there", "-starts-with-dash", "%A_%a", ""}) {
     EXPECT_EQ(BashPrints(dir, ShellQuote(s)), s) << ShellQuote(s);
@@ -126,7 +115,7 @@ fs::path FakeSbatch(const fs::path& dir, const std::string& out, int status) {
 }
 
 TEST(BatchScript, SubmitPassesParsableAndTheArgumentsAndReturnsTheJobId) {
-  const fs::path dir = TempDir("submit");
+  const fs::path dir = FreshDir("submit");
   const fs::path sbatch = FakeSbatch(dir, "sbatch: warning: something\\n1234;cluster\\n", 0);
   EXPECT_EQ(Submit(sbatch, "/x y/a.sbatch", {"--dependency=afterok:99"}), "1234");
   EXPECT_EQ(Slurp(dir / "args"), "--parsable\n--dependency=afterok:99\n/x y/a.sbatch\n");
@@ -134,7 +123,7 @@ TEST(BatchScript, SubmitPassesParsableAndTheArgumentsAndReturnsTheJobId) {
 }
 
 TEST(BatchScript, AFailedSubmissionIsOneLineWithSbatchsOwnWords) {
-  const fs::path dir = TempDir("submitfail");
+  const fs::path dir = FreshDir("submitfail");
   const fs::path sbatch = FakeSbatch(dir, "sbatch: error: Batch job submission failed: Invalid partition name specified\\n", 1);
   try {
     Submit(sbatch, "/a.sbatch");
@@ -150,7 +139,7 @@ TEST(BatchScript, AFailedSubmissionIsOneLineWithSbatchsOwnWords) {
 }
 
 TEST(BatchScript, FindSbatchLooksOnPath) {
-  const fs::path dir = TempDir("find");
+  const fs::path dir = FreshDir("find");
   FakeSbatch(dir, "1\\n", 0);
   const char* old = std::getenv("PATH");
   const std::string saved = old ? old : "";

@@ -19,25 +19,14 @@
 #include "sim/scene_file.hpp"
 #include "study/aggregates.hpp"
 #include "study/variants.hpp"
+#include "../test_files.hpp"
 
 namespace uavform::study {
 namespace {
 
 namespace fs = std::filesystem;
-
-fs::path Fresh(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavform_study_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using ::uavform::test::Slurp;
+using ::uavform::test::FreshDir;
 
 // Three UAVs into two slots, 4 s: a variant takes a few milliseconds.
 const char* kBase = R"(name = "tiny"
@@ -83,7 +72,7 @@ seed = 7
 )";
 
 TEST(Study, AVariantIsAFunctionOfTheStudyAndItsIndex) {
-  const fs::path d = Fresh("variant");
+  const fs::path d = FreshDir("variant");
   const StudySpec s = Study(d, kStudy);
   ASSERT_EQ(s.variant_count(), 12);
   const VariantMaker m1(s), m2(s);
@@ -111,7 +100,7 @@ TEST(Study, AVariantIsAFunctionOfTheStudyAndItsIndex) {
   EXPECT_NE(v.varied[5], 0.0);
   EXPECT_NE(v.varied[5] - 0.0, v.varied[8] - (-10.0));
   // The same index with another key added: the other keys' draws do not move.
-  const fs::path d2 = Fresh("variant2");
+  const fs::path d2 = FreshDir("variant2");
   const StudySpec s2 = Study(d2, kStudy + "\"autopilot.thrust_max_N\" = { uniform = [350.0, 450.0] }\n");
   const VariantMaker m3(s2);
   const Variant w = m3.Make(7);
@@ -148,7 +137,7 @@ TEST(Study, DrawsAreUniformAndNormal) {
 }
 
 TEST(Study, ResultsAreTheSameBytesWhateverTheThreadsAndShards) {
-  const fs::path d = Fresh("bytes");
+  const fs::path d = FreshDir("bytes");
   const StudySpec s = Study(d, kStudy);
   auto run = [&](const std::string& name, int jobs, int k, int n) {
     StudyRunOptions o;
@@ -178,7 +167,7 @@ TEST(Study, ResultsAreTheSameBytesWhateverTheThreadsAndShards) {
 }
 
 TEST(Study, AStoppedRunResumesToTheSameResults) {
-  const fs::path d = Fresh("resume");
+  const fs::path d = FreshDir("resume");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "ref";
@@ -212,7 +201,7 @@ TEST(Study, AStoppedRunResumesToTheSameResults) {
 // A user's review: a full disk when the shard was created left it empty (no
 // header), and every --resume after (as Slurm tasks run) refused it.
 TEST(Study, AnEmptyShardFromAFullDiskResumesRegression) {
-  const fs::path d = Fresh("emptyshard");
+  const fs::path d = FreshDir("emptyshard");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "ref";
@@ -230,7 +219,7 @@ TEST(Study, AnEmptyShardFromAFullDiskResumesRegression) {
 }
 
 TEST(Study, MergeNamesTheMissingVariantsAndRefusesAnotherStudy) {
-  const fs::path d = Fresh("merge");
+  const fs::path d = FreshDir("merge");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "m";
@@ -293,7 +282,7 @@ TEST(Study, AggregatesMatchAHandComputation) {
 }
 
 TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
-  const fs::path d = Fresh("invalid");
+  const fs::path d = FreshDir("invalid");
   // d up to 1.2: K = 1 - 2 * 0.2 * d <= 0 from d = 2.5 on; pick [0.4, 3.0].
   const StudySpec s = Study(d, "name = \"k\"\nbase = \"tiny.toml\"\nsamples = 8\n[random]\n\"game.d\" = { uniform = [0.4, 3.0] }\n");
   StudyRunOptions o;
@@ -323,7 +312,7 @@ TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
 // files covering the same variant) and rows copied from another study's
 // shard, both with exit 0.
 TEST(Study, MergeRefusesConflictingOrForeignRowsRegression) {
-  const fs::path d = Fresh("foreign");
+  const fs::path d = FreshDir("foreign");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "m";
@@ -368,7 +357,7 @@ TEST(Study, MergeRefusesConflictingOrForeignRowsRegression) {
 // and d: a study of c, d and formation size got K = 1 - N c d <= 0 (invalid
 // variants) where the cloud should have scaled the varied c and d.
 TEST(Study, CloudScalesTheBaseCAndDNotTheVariedOnesRegression) {
-  const fs::path d = Fresh("cloud_cd");
+  const fs::path d = FreshDir("cloud_cd");
   const StudySpec s = Study(d, "name = \"cd\"\nbase = \"tiny.toml\"\nsamples = 3\n[grid]\n\"game.c\" = [0.01, 0.2]\n"
                                "\"game.d\" = [0.1, 0.4]\n[cloud]\nn_uav = 20\n");
   const VariantMaker m(s);
@@ -394,7 +383,7 @@ struct BadStudy {
 };
 
 TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
-  const fs::path d = Fresh("bad");
+  const fs::path d = FreshDir("bad");
   std::ofstream(d / "tiny.toml") << kBase;
   const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n";
   const BadStudy cases[] = {
@@ -457,7 +446,7 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
 }
 
 TEST(Study, TheMinimumStudyOfTheIssueWorksAsWritten) {
-  const fs::path d = Fresh("minimum");
+  const fs::path d = FreshDir("minimum");
   std::ofstream(d / "s.toml") << R"(name = "paper_robustness"          # output folder out/<name>/ by default
 description = "..."
 base = "paper_hexagon"             # a built-in scene name, or a path relative to this file
