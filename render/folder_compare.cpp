@@ -107,7 +107,10 @@ std::vector<std::string> ListPngFiles(const fs::path& dir) {
       if (it->is_directory(ec)) it.disable_recursion_pending();
       continue;
     }
-    if (it->is_regular_file(ec) && IsPngName(name)) out.push_back(fs::relative(it->path(), dir).generic_string());
+    // A *.png that is not a file (a folder, a FIFO) is listed too: paired
+    // with an image of the other folder, reading it says what it is,
+    // where leaving it out would report the image as missing.
+    if (IsPngName(name)) out.push_back(fs::relative(it->path(), dir).generic_string());
   }
   std::sort(out.begin(), out.end());
   return out;

@@ -157,5 +157,20 @@ TEST(FolderCompare, UnreadableImageOrFolderNamesTheFile) {
   fs::remove_all(root);
 }
 
+// A user's review: B/d.png being a folder was reported as "missing in B".
+TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefusedRegression) {
+  const fs::path root = test::TempDir("not_a_file");
+  test::Put(root / "A/d.png", FlatImage(8, 8, {1, 1, 1}));
+  fs::create_directories(root / "B/d.png");
+  EXPECT_EQ(ListPngFiles(root / "B"), (std::vector<std::string>{"d.png"}));
+  try {
+    CompareFolders(root / "A", root / "B", {}, 1);
+    ADD_FAILURE() << "no error";
+  } catch (const ImageReadError& e) {
+    EXPECT_EQ(std::string(e.what()), "ReadPng(" + (root / "B/d.png").string() + "): cannot read: it is a folder, not a file");
+  }
+  fs::remove_all(root);
+}
+
 }  // namespace
 }  // namespace uavform::render
