@@ -303,6 +303,7 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
      << aggregates.Markdown();
   if (!s.grid.empty()) md << "## Grid points\n\nOver the " << s.samples << " samples of each point.\n\n" << grid_note << grid.Markdown();
   md << "## Figures\n\n";
+  if (figure_files.empty()) md << "None.\n\n";
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
   for (const Section& sec : variant_sections) {
     Table t = sec.table;
@@ -327,6 +328,7 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
     h << "<h2>Grid points</h2>\n<p>Over the " << s.samples << " samples of each point. " << Html(grid_note) << "</p>\n" << grid.HtmlText();
   }
   h << "<h2>Figures</h2>\n";
+  if (figure_files.empty()) h << "<p>None.</p>\n";
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
   for (const Section& sec : variant_sections) {
     h << "<h2>" << Html(sec.title) << "</h2>\n<p>" << Html(sec.intro) << "</p>\n" << (sec.table.rows.empty() ? "<p>None.</p>\n" : sec.table.HtmlText());

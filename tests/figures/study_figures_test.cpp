@@ -739,6 +739,9 @@ TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
   EXPECT_NE(md.find("| converged | n/a: no variant ran |"), std::string::npos) << md;
   EXPECT_NE(md.find("| below the wing span (3.66 m) | n/a: no variant ran |"), std::string::npos) << md;
   EXPECT_EQ(md.find("0 of the 0"), std::string::npos) << md;
+  // Nothing to plot: the Figures section says so, as the other empty ones do.
+  EXPECT_NE(md.find("## Figures\n\nNone.\n\n## "), std::string::npos) << md;
+  EXPECT_NE(Slurp(d / "report.html").find("<h2>Figures</h2>\n<p>None.</p>\n<h2>"), std::string::npos);
   const size_t at = md.find("## Invalid variants");
   ASSERT_NE(at, std::string::npos) << md;
   const std::string section = md.substr(at);
