@@ -22,7 +22,8 @@ namespace {
 constexpr unsigned long long kAllocationFloorBytes = 8ULL << 20;
 constexpr unsigned long long kDeflateMaxRatio = 1032;
 constexpr unsigned long long kRawSlackBytes = 64ULL << 10;
-constexpr unsigned long long kMaxRgbBytes = 4ULL << 30;
+constexpr unsigned long long kMaxRgbBytes = 1ULL << 30;
+constexpr unsigned long long kMaxBlockBytes = 64ULL << 20;
 
 struct FileCloser {
   void operator()(FILE* f) const { std::fclose(f); }
@@ -82,6 +83,10 @@ png_voidp PngMalloc(png_structp png, png_alloc_size_t n) {
     throw std::runtime_error(*a->where + ": declares a chunk or row of " + std::to_string(n) + " bytes, more than its " +
                              std::to_string(a->file_bytes) + " bytes can hold (cut short, or not a PNG file)");
   }
+  // A large file (or a sparse one) can hold a huge text chunk: refusing the
+  // block makes libpng skip an ancillary chunk and fail on a critical one.
+  // No row of an image within libpng's 10^6-pixel width needs this much.
+  if (n > kMaxBlockBytes) return nullptr;
   return std::malloc(n);
 }
 void PngFree(png_structp, png_voidp p) { std::free(p); }
@@ -162,24 +167,43 @@ RgbImage ReadPng(const std::filesystem::path& path) {
   }
   if (rgb_bytes > kMaxRgbBytes) {
     throw std::runtime_error(where + ": declares " + size_text + ", larger than the " +
-                             std::to_string(kMaxRgbBytes >> 30) + " GiB of RGB uavform reads");
+                             std::to_string(kMaxRgbBytes >> 30) + " GiB of RGB uavform reads (" +
+                             std::to_string(rgb_bytes) + " bytes)");
   }
   png_set_strip_16(png);
   png_set_palette_to_rgb(png);
   png_set_expand_gray_1_2_4_to_8(png);
   png_set_gray_to_rgb(png);
   png_set_strip_alpha(png);
+  const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
   RgbImage img;
   img.width = static_cast<int>(png_get_image_width(png, info));
   img.height = static_cast<int>(png_get_image_height(png, info));
-  if (png_get_rowbytes(png, info) != static_cast<size_t>(img.width) * 3) {
-    throw std::runtime_error(where + ": unsupported PNG layout");
+  const size_t row_bytes = static_cast<size_t>(img.width) * 3;
+  if (png_get_rowbytes(png, info) != row_bytes) throw std::runtime_error(where + ": unsupported PNG layout");
+  try {
+    if (passes > 1) {
+      // Every pass of an interlaced image writes into every row.
+      img.rgb.resize(row_bytes * img.height);
+      std::vector<png_bytep> rows(img.height);
+      for (int y = 0; y < img.height; ++y) rows[y] = img.rgb.data() + static_cast<size_t>(y) * row_bytes;
+      png_read_image(png, rows.data());
+    } else {
+      // Address space for the whole image, memory only for the rows that
+      // decode: a file whose data stops early costs what it holds.
+      img.rgb.reserve(row_bytes * img.height);
+      for (int y = 0; y < img.height; ++y) {
+        img.rgb.resize(row_bytes * (y + 1));
+        png_read_row(png, img.rgb.data() + static_cast<size_t>(y) * row_bytes, nullptr);
+      }
+    }
+  } catch (const std::bad_alloc&) {
+    throw std::runtime_error(where + ": out of memory for its " + size_text + " (" + std::to_string(rgb_bytes) + " bytes of RGB)");
   }
-  img.rgb.resize(static_cast<size_t>(img.width) * img.height * 3);
-  std::vector<png_bytep> rows(img.height);
-  for (int y = 0; y < img.height; ++y) rows[y] = img.rgb.data() + static_cast<size_t>(y) * img.width * 3;
-  png_read_image(png, rows.data());
+  // The chunks after the image: a missing IEND, or a critical chunk with a
+  // wrong CRC, is a damaged file.
+  png_read_end(png, nullptr);
   return img;
 }
 

@@ -68,9 +68,17 @@ const std::string kSignature = "\x89PNG\r\n\x1a\n";
 // allocation the file cannot justify fails there (std::bad_alloc, or
 // libpng's "insufficient memory") instead of passing unnoticed on a large
 // machine. Exits 0 if the message is `expected`, else prints what came.
-[[noreturn]] void ReadCappedAndExit(const fs::path& p, const std::string& expected) {
-  const rlimit cap{1ULL << 30, 1ULL << 30};
-  ::setrlimit(RLIMIT_AS, &cap);
+// In a child process whose address space is capped at `as_bytes` (0: not
+// capped): an allocation the file cannot justify fails there (std::bad_alloc,
+// or libpng's "insufficient memory") instead of passing unnoticed on a large
+// machine. Exits 0 if the message is `expected` and the peak resident memory
+// stayed under `max_rss_bytes`, else prints what came.
+[[noreturn]] void ReadInChildAndExit(const fs::path& p, const std::string& expected, unsigned long long as_bytes,
+                                     unsigned long long max_rss_bytes) {
+  if (as_bytes > 0) {
+    const rlimit cap{as_bytes, as_bytes};
+    ::setrlimit(RLIMIT_AS, &cap);
+  }
   std::string got;
   try {
     ReadPng(p);
@@ -80,11 +88,29 @@ const std::string kSignature = "\x89PNG\r\n\x1a\n";
   } catch (const std::exception& e) {
     got = std::string("not a runtime_error: ") + e.what();
   }
-  std::fprintf(stderr, "%s\n", got.c_str());
-  std::_Exit(got == expected ? 0 : 1);
+  rusage use{};
+  ::getrusage(RUSAGE_SELF, &use);
+  const auto rss_bytes = static_cast<unsigned long long>(use.ru_maxrss) * 1024;
+  std::fprintf(stderr, "%s (peak RSS %llu MB)\n", got.c_str(), rss_bytes >> 20);
+  std::_Exit(got == expected && rss_bytes <= max_rss_bytes ? 0 : 1);
 }
 void ReadWithOneGiB(const fs::path& p, const std::string& expected) {
-  EXPECT_EXIT(ReadCappedAndExit(p, expected), ::testing::ExitedWithCode(0), "") << "expected: " << expected;
+  EXPECT_EXIT(ReadInChildAndExit(p, expected, 1ULL << 30, ~0ULL), ::testing::ExitedWithCode(0), "") << "expected: " << expected;
+}
+void ReadWithin(const fs::path& p, const std::string& expected, unsigned long long max_rss_bytes) {
+  EXPECT_EXIT(ReadInChildAndExit(p, expected, 0, max_rss_bytes), ::testing::ExitedWithCode(0), "")
+      << "expected: " << expected << ", in at most " << (max_rss_bytes >> 20) << " MB";
+}
+
+// zlib's deflate of `bytes` (level 9).
+std::string Deflate(const std::string& bytes) {
+  uLongf packed_size = compressBound(static_cast<uLong>(bytes.size()));
+  std::string packed(packed_size, '\0');
+  const int rc = compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size, reinterpret_cast<const Bytef*>(bytes.data()),
+                           static_cast<uLong>(bytes.size()), 9);
+  if (rc != Z_OK) throw std::runtime_error("compress2 failed");
+  packed.resize(packed_size);
+  return packed;
 }
 
 TEST(PngIo, WhatIsWrittenReadsBackPixelForPixel) {
@@ -137,24 +163,50 @@ TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
   ReadWithOneGiB(d / "huge.png", "ReadPng(" + (d / "huge.png").string() + "): declares 60000 x 60000 pixels, more than its " +
                                      std::to_string(huge_bytes) + " bytes can hold (cut short, or not a PNG file)");
 
-  // 40000 x 40000 one-bit grey pixels: 200 MB of rows, which deflate packs
-  // into about 0.2 MB, and 4.8 GB as RGB, past the 4 GiB ReadPng reads.
-  const uint32_t side = 40000;
-  const std::string rows(static_cast<size_t>(side / 8 + 1) * side, '\0');
-  uLongf packed_size = compressBound(static_cast<uLong>(rows.size()));
-  std::string packed(packed_size, '\0');
-  ASSERT_EQ(compress2(reinterpret_cast<Bytef*>(packed.data()), &packed_size, reinterpret_cast<const Bytef*>(rows.data()),
-                      static_cast<uLong>(rows.size()), 9),
-            Z_OK);
-  packed.resize(packed_size);
+  // 19000 x 19000 one-bit grey pixels: 45 MB of rows, which deflate packs
+  // into about 44 kB, and 1.08 GB as RGB, past the 1 GiB ReadPng reads.
+  const uint32_t side = 19000;
   std::ofstream(d / "big.png", std::ios::binary)
-      << kSignature + Ihdr(side, side, 1, 0) + Chunk("IDAT", packed) + Chunk("IEND", "");
+      << kSignature + Ihdr(side, side, 1, 0) +
+             Chunk("IDAT", Deflate(std::string(static_cast<size_t>(side / 8 + 1) * side, '\0'))) + Chunk("IEND", "");
   ReadWithOneGiB(d / "big.png", "ReadPng(" + (d / "big.png").string() +
-                                    "): declares 40000 x 40000 pixels, larger than the 4 GiB of RGB uavform reads");
+                                    "): declares 19000 x 19000 pixels, larger than the 1 GiB of RGB uavform reads (1083000000 bytes)");
 
   // Within the limits, the same reader still reads a small image.
   WritePng(d / "a.png", Pattern());
   ReadWithOneGiB(d / "a.png", "(no error)");
+  fs::remove_all(d);
+}
+
+// A user's review: a file declaring 18000 x 18000 RGB pixels with data for
+// 10 rows, padded to 1 MB after IEND, so that its size allows the image,
+// took 972 MB (the whole image, zero-filled) before "Not enough image data".
+// Memory now follows the rows that decode.
+TEST(PngIo, MemoryFollowsTheRowsThatDecodeRegression) {
+  const fs::path d = FreshDir("rows_decode");
+  const uint32_t side = 18000;
+  std::string ten_rows;
+  for (int y = 0; y < 10; ++y) ten_rows += '\0' + std::string(side * 3, '\x7f');  // filter 0, then grey pixels
+  std::string file = kSignature + Ihdr(side, side, 8, 2) + Chunk("IDAT", Deflate(ten_rows)) + Chunk("IEND", "");
+  file.resize(1 << 20, '\0');
+  std::ofstream(d / "short.png", std::ios::binary) << file;
+  ReadWithin(d / "short.png", "ReadPng(" + (d / "short.png").string() + "): libpng: Not enough image data", 200ULL << 20);
+  fs::remove_all(d);
+}
+
+// A user's review: ReadPng stopped after the last row, so a wrong IEND
+// CRC, or a file cut just before IEND, compared as a good image.
+TEST(PngIo, TheChunksAfterTheImageAreCheckedRegression) {
+  const fs::path d = FreshDir("after_image");
+  WritePng(d / "a.png", Pattern());
+  std::string whole = Slurp(d / "a.png");
+  whole.back() = static_cast<char>(whole.back() ^ 0x55);
+  std::ofstream(d / "crc.png", std::ios::binary) << whole;
+  EXPECT_EQ(ErrorOf(d / "crc.png"), "ReadPng(" + (d / "crc.png").string() + "): libpng: IEND: CRC error");
+  const size_t keep = whole.size() - 12;  // without the IEND chunk
+  std::ofstream(d / "no_iend.png", std::ios::binary) << whole.substr(0, keep);
+  EXPECT_EQ(ErrorOf(d / "no_iend.png"), "ReadPng(" + (d / "no_iend.png").string() + "): the file ends after " +
+                                            std::to_string(keep) + " bytes, before the PNG does (cut short, or not a PNG file)");
   fs::remove_all(d);
 }
 
