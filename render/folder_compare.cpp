@@ -107,10 +107,10 @@ std::vector<std::string> ListPngFiles(const fs::path& dir) {
       if (it->is_directory(ec)) it.disable_recursion_pending();
       continue;
     }
-    // A *.png that is not a file (a folder, a FIFO) is listed too: paired
-    // with an image of the other folder, reading it says what it is,
-    // where leaving it out would report the image as missing.
-    if (IsPngName(name)) out.push_back(fs::relative(it->path(), dir).generic_string());
+    // A *.png that is a FIFO or device is listed too: reading it says what
+    // it is. A folder named *.png is searched like any other folder (and
+    // ComparePngSets pairs it with an image of that name in the other one).
+    if (IsPngName(name) && !it->is_directory(ec)) out.push_back(fs::relative(it->path(), dir).generic_string());
   }
   std::sort(out.begin(), out.end());
   return out;
@@ -131,12 +131,15 @@ FolderComparison ComparePngSets(const fs::path& expected_dir, const std::vector<
   size_t i = 0, j = 0;
   while (i < e.size() || j < a.size()) {
     ImagePair p;
+    std::error_code ec;
+    // An image whose name is a folder on the other side is a pair that
+    // cannot be read (ReadPng says it is a folder), not a missing image.
     if (j == a.size() || (i < e.size() && e[i] < a[j])) {
       p.path = e[i++];
-      p.status = ImageStatus::kMissing;
+      if (!fs::is_directory(actual_dir / p.path, ec)) p.status = ImageStatus::kMissing;
     } else if (i == e.size() || a[j] < e[i]) {
       p.path = a[j++];
-      p.status = ImageStatus::kExtra;
+      if (!fs::is_directory(expected_dir / p.path, ec)) p.status = ImageStatus::kExtra;
     } else {
       p.path = e[i++];
       ++j;

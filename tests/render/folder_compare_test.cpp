@@ -3,6 +3,7 @@
 #include "render/folder_compare.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <fstream>
 
@@ -162,13 +163,22 @@ TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefusedRegression) {
   const fs::path root = test::TempDir("not_a_file");
   test::Put(root / "A/d.png", FlatImage(8, 8, {1, 1, 1}));
   fs::create_directories(root / "B/d.png");
-  EXPECT_EQ(ListPngFiles(root / "B"), (std::vector<std::string>{"d.png"}));
-  try {
-    CompareFolders(root / "A", root / "B", {}, 1);
-    ADD_FAILURE() << "no error";
-  } catch (const ImageReadError& e) {
-    EXPECT_EQ(std::string(e.what()), "ReadPng(" + (root / "B/d.png").string() + "): cannot read: it is a folder, not a file");
+  for (const auto& [a, b] : {std::pair{"A", "B"}, std::pair{"B", "A"}}) {
+    try {
+      CompareFolders(root / a, root / b, {}, 1);
+      ADD_FAILURE() << "no error";
+    } catch (const ImageReadError& e) {
+      EXPECT_EQ(std::string(e.what()), "ReadPng(" + (root / "B/d.png").string() + "): cannot read: it is a folder, not a file");
+    }
   }
+  // A FIFO named like an image is listed, so that reading it says what it is.
+  ASSERT_EQ(::mkfifo((root / "B/f.png").c_str(), 0600), 0);
+  EXPECT_EQ(ListPngFiles(root / "B"), (std::vector<std::string>{"f.png"}));
+  // Folders named *.png on both sides are searched as folders.
+  test::Put(root / "C/shots.png/a.png", FlatImage(8, 8, {1, 1, 1}));
+  test::Put(root / "D/shots.png/a.png", FlatImage(8, 8, {1, 1, 1}));
+  EXPECT_EQ(CompareFolders(root / "C", root / "D", {}, 1).Summary(),
+            "1 image: 1 matching (1 bit-identical), 0 differing, 0 missing, 0 extra");
   fs::remove_all(root);
 }
 
