@@ -14,6 +14,7 @@
 
 #include <toml++/toml.h>
 
+#include "io/read_file.hpp"
 #include "run/schema.hpp"
 #include "sim/assignment.hpp"
 #include "sim/toml_node.hpp"
@@ -588,13 +589,13 @@ Scenario ParseScene(std::string_view toml_text, const std::string& source_name) 
 }
 
 Scenario LoadSceneFile(const std::filesystem::path& path) {
+  // A FIFO would block in open() and a device never end.
+  if (const std::string why = io::WhyNotAFile(path); !why.empty()) {
+    throw SceneError(path.string(), 0, "", "cannot read scene file: " + why);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw SceneError(path.string(), 0, "", std::string("cannot read scene file: ") + std::strerror(errno));
-  }
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    throw SceneError(path.string(), 0, "", "cannot read scene file: it is a directory");
   }
   std::ostringstream text;
   text << in.rdbuf();

@@ -88,7 +88,7 @@ std::string ReadFolderFile(const fs::path& p) {
 
 // Cuts a torn last line (no '\n') off a file appended to by a killed run.
 void DropTornTail(const fs::path& p) {
-  const std::string text = io::ReadWholeFile(p);
+  const std::string text = ReadFolderFile(p);
   const size_t nl = text.rfind('\n');
   const size_t keep = nl == std::string::npos ? 0 : nl + 1;
   if (keep != text.size() && ::truncate(p.c_str(), static_cast<off_t>(keep)) != 0) {
@@ -180,7 +180,7 @@ run::VariantRow RunVariant(long index, const std::vector<double>& varied, const 
 StudySpec LoadStudyFolder(const fs::path& dir) {
   const fs::path p = dir / kResolvedFile;
   std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) {
+  if (!fs::exists(p, ec)) {  // one that is there but not a file: ReadFolderFile says so
     throw StudyError(dir.string() + ": not a study folder (no " + std::string(kResolvedFile) + "; run `uavform study` into it first)");
   }
   return StudyFromResolvedJson(ReadFolderFile(p), p.string());

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/read_file.hpp"
 #include "sim/builtin_scenes.hpp"
 #include "sim/scene_file.hpp"
 #include "sim/toml_node.hpp"
@@ -119,6 +120,7 @@ void ResolveBase(StudySpec& s, const fs::path& dir, int line, const Reader& r) {
     return;
   }
   const fs::path p = fs::path(s.base).is_absolute() ? fs::path(s.base) : dir / s.base;
+  if (const std::string why = io::WhyNotAFile(p); !why.empty()) r.Fail(line, "base", "cannot read " + p.string() + ": " + why);
   std::error_code ec;
   if (!fs::is_regular_file(p, ec)) {
     std::string names;
@@ -384,8 +386,10 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
 }
 
 StudySpec LoadStudyFile(const fs::path& path) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) throw StudyError(path.string() + ": cannot read study file: it is a folder");
+  // A FIFO would block in open() and a device never end.
+  if (const std::string why = io::WhyNotAFile(path); !why.empty()) {
+    throw StudyError(path.string() + ": cannot read study file: " + why);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw StudyError(path.string() + ": cannot read study file: " + std::strerror(errno));
   std::ostringstream text;

@@ -2,12 +2,17 @@
 // Files for tests: a fresh folder of their own and a file's bytes. Shared by
 // every test executable (include it by its relative path).
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 
 namespace uavform::test {
 
@@ -27,5 +32,41 @@ inline std::string Slurp(const std::filesystem::path& p) {
   s << f.rdbuf();
   return s.str();
 }
+
+/// A FIFO at `path` for a test that expects it to be refused unread. Should
+/// the code under test open it anyway (and block), from 5 s on a writer and
+/// a reader come and go every 50 ms, so that it reads an empty file or
+/// writes to a closed one, and the test fails instead of hanging.
+class FifoThatUnblocks {
+ public:
+  explicit FifoThatUnblocks(const std::filesystem::path& path) : path_(path) {
+    std::filesystem::remove(path_);
+    ok_ = ::mkfifo(path_.c_str(), 0600) == 0;
+    writer_ = std::thread([this] {
+      const auto start = std::chrono::steady_clock::now();
+      while (!done_) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        if (std::chrono::steady_clock::now() - start < std::chrono::seconds(5)) continue;
+        for (const int mode : {O_WRONLY, O_RDONLY}) {  // a writer opens only with a reader waiting
+          const int fd = ::open(path_.c_str(), mode | O_NONBLOCK);
+          if (fd >= 0) ::close(fd);
+        }
+      }
+    });
+  }
+  ~FifoThatUnblocks() {
+    done_ = true;
+    writer_.join();
+  }
+  FifoThatUnblocks(const FifoThatUnblocks&) = delete;
+  FifoThatUnblocks& operator=(const FifoThatUnblocks&) = delete;
+  bool ok() const { return ok_; }
+
+ private:
+  std::filesystem::path path_;
+  bool ok_ = false;
+  std::atomic<bool> done_{false};
+  std::thread writer_;
+};
 
 }  // namespace uavform::test

@@ -1,17 +1,11 @@
 // `uavform study` as a user runs it.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
-#include <atomic>
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <thread>
 
 #include "cli_util.hpp"
 
@@ -131,35 +125,38 @@ TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
   fs::remove_all(dir);
 }
 
-// A FIFO in place of a shard's description blocked `study merge` in open(),
-// deaf to SIGTERM. If the binary under test blocks, a writer that comes
-// after 5 s lets it read an empty file, so the test fails instead of hanging.
-TEST(CliStudy, MergeRefusesAFifoInsteadOfBlockingRegression) {
-  const fs::path dir = FreshDir("study_merge_fifo");
+// A FIFO in place of a study folder's file blocked `study merge` and
+// `study --resume` in open(), deaf to SIGTERM; a FIFO as study.resolved.json
+// was "no study.resolved.json". Each is now refused unread, as bad input.
+TEST(CliStudy, AFifoInAStudyFolderIsRefusedInsteadOfBlockingRegression) {
+  const fs::path dir = FreshDir("study_fifo");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;
-  ASSERT_EQ(Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 0/1").status, 0);
-  const fs::path meta = dir / "o" / "shards" / "0-of-1.json";
-  fs::remove(meta);
-  ASSERT_EQ(::mkfifo(meta.c_str(), 0600), 0);
-  std::atomic<bool> done{false};
-  std::thread writer([&] {
-    const auto start = std::chrono::steady_clock::now();
-    while (!done) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      if (std::chrono::steady_clock::now() - start < std::chrono::seconds(5)) continue;
-      const int fd = ::open(meta.c_str(), O_WRONLY | O_NONBLOCK);  // succeeds only with a reader waiting
-      if (fd >= 0) {
-        ::close(fd);
-        return;
-      }
+  const std::string run = "study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 0/1";
+  ASSERT_EQ(Exec(run).status, 0);
+  const std::string not_a_file = ": cannot read: it is not a regular file (a FIFO, socket or device)\n";
+  struct Case {
+    const char* file;
+    std::string command;
+  };
+  for (const Case& c : {Case{"shards/0-of-1.json", "study merge " + (dir / "o").string()},
+                        Case{"study.resolved.json", "study merge " + (dir / "o").string()},
+                        Case{"shards/0-of-1.timings.csv", run + " --resume"}}) {
+    const fs::path kept = dir / "kept";
+    fs::copy_file(dir / "o" / c.file, kept, fs::copy_options::overwrite_existing);
+    CliResult m;
+    {
+      FifoThatUnblocks fifo(dir / "o" / c.file);
+      ASSERT_TRUE(fifo.ok());
+      m = Exec(c.command);
     }
-  });
-  const CliResult m = Exec("study merge " + (dir / "o").string());
-  done = true;
-  writer.join();
-  EXPECT_EQ(m.status, 2);
-  EXPECT_EQ(m.err, "uavform: error: " + meta.string() + ": cannot read: it is not a regular file (a FIFO, socket or device)\n");
+    EXPECT_EQ(m.status, 2) << c.file;
+    const std::string err_tail = (dir / "o" / c.file).string() + not_a_file;
+    EXPECT_TRUE(m.err.size() >= err_tail.size() && m.err.compare(m.err.size() - err_tail.size(), err_tail.size(), err_tail) == 0)
+        << c.file << ": " << m.err;
+    fs::remove(dir / "o" / c.file);
+    fs::copy_file(kept, dir / "o" / c.file);
+  }
   fs::remove_all(dir);
 }
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "../test_files.hpp"
 #include "test_util.hpp"
 
 namespace uavform {
@@ -116,6 +117,32 @@ TEST(SceneFile, UnreadableFile) {
     EXPECT_EQ(std::string(e.what()), missing.string() + ": cannot read scene file: No such file or directory");
     EXPECT_EQ(e.line(), 0);
   }
+}
+
+// A user's review: a FIFO given as the scene blocked `simulate` in open(),
+// deaf to SIGTERM, and /dev/zero was read until memory ran out.
+TEST(SceneFile, AFifoOrDeviceIsRefusedUnreadRegression) {
+  const std::string not_a_file = ": cannot read scene file: it is not a regular file (a FIFO, socket or device)";
+  const fs::path d = ::uavform::test::FreshDir("scene_fifo");
+  std::vector<fs::path> paths = {"/dev/zero", "/dev/null", d / "fifo.toml"};
+  ::uavform::test::FifoThatUnblocks fifo(d / "fifo.toml");
+  ASSERT_TRUE(fifo.ok());
+  for (const fs::path& p : paths) {
+    try {
+      LoadSceneFile(p);
+      ADD_FAILURE() << p;
+    } catch (const SceneError& e) {
+      EXPECT_EQ(std::string(e.what()), p.string() + not_a_file);
+    }
+  }
+  fs::create_directories(d / "folder.toml");
+  try {
+    LoadSceneFile(d / "folder.toml");
+    ADD_FAILURE();
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()), (d / "folder.toml").string() + ": cannot read scene file: it is a folder, not a file");
+  }
+  fs::remove_all(d);
 }
 
 TEST(SceneFile, SyntaxErrorNamesTheLine) {

@@ -445,6 +445,42 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
   fs::remove_all(d);
 }
 
+// A user's review: a FIFO given as the study file (or as its base scene)
+// blocked in open(), deaf to SIGTERM, and /dev/zero was read until memory
+// ran out. Neither is opened now.
+TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnreadRegression) {
+  const fs::path d = FreshDir("not_a_file");
+  const std::string not_a_file = "it is not a regular file (a FIFO, socket or device)";
+  for (const char* device : {"/dev/zero", "/dev/null"}) {
+    try {
+      LoadStudyFile(device);
+      ADD_FAILURE() << device;
+    } catch (const StudyError& e) {
+      EXPECT_EQ(std::string(e.what()), std::string(device) + ": cannot read study file: " + not_a_file);
+    }
+  }
+  {
+    ::uavform::test::FifoThatUnblocks fifo(d / "fifo.toml");
+    ASSERT_TRUE(fifo.ok());
+    try {
+      LoadStudyFile(d / "fifo.toml");
+      ADD_FAILURE();
+    } catch (const StudyError& e) {
+      EXPECT_EQ(std::string(e.what()), (d / "fifo.toml").string() + ": cannot read study file: " + not_a_file);
+    }
+  }
+  std::ofstream(d / "s.toml") << "name = \"b\"\nbase = \"base.toml\"\n";
+  ::uavform::test::FifoThatUnblocks fifo(d / "base.toml");
+  ASSERT_TRUE(fifo.ok());
+  try {
+    LoadStudyFile(d / "s.toml");
+    ADD_FAILURE();
+  } catch (const StudyError& e) {
+    EXPECT_EQ(std::string(e.what()), (d / "s.toml").string() + ":2: base: cannot read " + (d / "base.toml").string() + ": " + not_a_file);
+  }
+  fs::remove_all(d);
+}
+
 TEST(Study, TheMinimumStudyOfTheIssueWorksAsWritten) {
   const fs::path d = FreshDir("minimum");
   std::ofstream(d / "s.toml") << R"(name = "paper_robustness"          # output folder out/<name>/ by default
