@@ -56,8 +56,8 @@ class PngWriterPool {
 
   void Submit(fs::path path, RgbImage img) {
     std::unique_lock<std::mutex> lock(mu_);
-    space_.wait(lock, [&] { return queue_.size() < kMaxQueued || !error_.empty(); });
-    if (!error_.empty()) throw std::runtime_error(error_);
+    space_.wait(lock, [&] { return queue_.size() < kMaxQueued || error_; });
+    if (error_) std::rethrow_exception(error_);
     queue_.push_back({std::move(path), std::move(img)});
     ready_.notify_one();
   }
@@ -75,7 +75,7 @@ class PngWriterPool {
     workers_.clear();
   }
   void ThrowIfFailed() const {
-    if (!error_.empty()) throw std::runtime_error(error_);
+    if (error_) std::rethrow_exception(error_);
   }
   double encode_s() const { return encode_s_; }
 
@@ -99,9 +99,11 @@ class PngWriterPool {
       const auto t0 = Clock::now();
       try {
         WritePng(item.path, item.img, opt_);
-      } catch (const std::exception& e) {
+      } catch (const std::exception&) {
+        // Kept whole: a destination that is not a file (std::invalid_argument)
+        // is bad input, exit 2, where a full disk is exit 1.
         std::lock_guard<std::mutex> lock(mu_);
-        if (error_.empty()) error_ = e.what();
+        if (!error_) error_ = std::current_exception();
         space_.notify_all();
       }
       std::lock_guard<std::mutex> lock(mu_);
@@ -114,7 +116,7 @@ class PngWriterPool {
   std::deque<Item> queue_;
   std::vector<std::thread> workers_;
   bool closing_ = false;
-  std::string error_;
+  std::exception_ptr error_;
   double encode_s_ = 0;
 };
 

@@ -175,6 +175,21 @@ TEST(RenderJob, ResumeKeepsCompleteFramesAndRendersTheRest) {
   // Without --resume every frame is drawn again.
   j.resume = false;
   EXPECT_EQ(RunRenderJob(j).frames, 11);
+  // A FIFO in place of a frame is bad input (std::invalid_argument: exit 2)
+  // and stays a FIFO; a user's review found it reported as a failure to
+  // write (exit 1).
+  fs::remove(frame(4));
+  ASSERT_EQ(::mkfifo(frame(4).c_str(), 0600), 0);
+  j.resume = true;
+  try {
+    RunRenderJob(j);
+    ADD_FAILURE() << "a FIFO frame was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(frame(4).string()), std::string::npos) << e.what();
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not std::invalid_argument: " << e.what();
+  }
+  EXPECT_TRUE(fs::is_fifo(frame(4)));
   fs::remove_all(dir);
 }
 
