@@ -56,7 +56,14 @@ int main(int argc, char** argv) {
         for (const CLI::App* sub : a->get_subcommands()) collect(sub);
       };
       collect(&app);
-      if (!unknown.empty()) what = "The following argument was not expected: " + unknown.front();
+      if (!unknown.empty()) {
+        what = "The following argument was not expected: " + unknown.front();
+      } else if (!app.remaining().empty() && app.get_subcommands().empty()) {
+        // `uavform bogus`: CLI11 says only that a subcommand is required.
+        std::string names;
+        for (const app::Command& c : commands) names += (names.empty() ? "" : ", ") + c.parser->get_name();
+        what = "unknown command \"" + app.remaining().front() + "\" (the commands are " + names + ")";
+      }
     }
     // One line, like every other bad input.
     std::fprintf(stderr, "uavform: error: %s (see uavform --help)\n", what.c_str());

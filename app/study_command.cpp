@@ -108,7 +108,18 @@ Command AddStudyCommand(CLI::App& app) {
   AddSlurmOptions(slurm, a->slurm);
   c->require_subcommand(0, 1);
 
-  return {c, [a, merge, scene, slurm] {
+  return {c, [a, c, merge, scene, slurm] {
+            // `study --keep 1 merge DIR`: CLI11 gives --keep to `study` and
+            // runs `study merge` without it. Say so instead of ignoring it.
+            for (const CLI::App* sub : {merge, scene, slurm}) {
+              if (!sub->parsed()) continue;
+              for (const char* name : {"STUDY", "--out", "--jobs", "--shard", "--resume", "--keep"}) {
+                if (c->get_option(name)->count() == 0) continue;
+                throw BadInput(std::string(name) + " comes before `" + sub->get_name() + "`, where it belongs to `study` itself; " +
+                               "give the options of `study " + sub->get_name() + "` after it (see uavform study " +
+                               sub->get_name() + " --help)");
+              }
+            }
             // An empty folder name would be the current folder.
             for (const auto* o : {&a->out, &a->scene_out, &a->slurm_out}) {
               if (*o && (*o)->empty()) throw BadInput("--out: the output folder must not be empty");

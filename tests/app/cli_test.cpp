@@ -60,6 +60,10 @@ TEST(Cli, AnUnknownOptionIsNamedEvenWithoutTheRequiredArgumentRegression) {
       {"render --frobnicate", "uavform: error: The following argument was not expected: --frobnicate (see uavform --help)\n"},
       {"study merge --keep 3 -q", "uavform: error: The following argument was not expected: -q (see uavform --help)\n"},
       {"figures", "uavform: error: TARGET is required (see uavform --help)\n"},
+      // A review: `uavform bogus` said only "A subcommand is required".
+      {"bogus x", "uavform: error: unknown command \"bogus\" (the commands are simulate, render, run, figures, compare, "
+                  "snapshot, study) (see uavform --help)\n"},
+      {"", "uavform: error: A subcommand is required (see uavform --help)\n"},
   };
   for (const auto& c : cases) {
     const CliResult r = Exec(c.args);

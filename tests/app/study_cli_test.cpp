@@ -125,6 +125,34 @@ TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
   fs::remove_all(dir);
 }
 
+// A review: `study --keep 1 merge DIR` merged without --keep (CLI11 gives
+// the option to `study` itself), and `study s.toml merge DIR` ignored s.toml.
+TEST(CliStudy, OptionsOfStudyBeforeASubcommandAreRefusedRegression) {
+  const fs::path dir = FreshDir("study_parent_options");
+  std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
+  std::ofstream(dir / "s.toml") << kStudy;
+  ASSERT_EQ(Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 0/1").status, 0);
+  const std::string o = (dir / "o").string();
+  const std::string before = Slurp(dir / "o" / "study.json");
+  const struct {
+    std::string args, err;
+  } cases[] = {
+      {"study --keep 1 merge " + o, "--keep comes before `merge`"},
+      {"study " + (dir / "s.toml").string() + " merge " + o, "STUDY comes before `merge`"},
+      {"study --jobs 2 scene " + o + " 0", "--jobs comes before `scene`"},
+      {"study --out " + o + " slurm " + (dir / "s.toml").string(), "--out comes before `slurm`"},
+  };
+  for (const auto& c : cases) {
+    const CliResult r = Exec(c.args);
+    EXPECT_EQ(r.status, 2) << c.args;
+    EXPECT_EQ(r.err.rfind("uavform: error: " + c.err + ", where it belongs to `study` itself; give the options of", 0), 0u)
+        << c.args << "\n" << r.err;
+  }
+  EXPECT_EQ(Slurp(dir / "o" / "study.json"), before) << "nothing was merged";
+  EXPECT_EQ(Exec("study merge " + o + " --keep 1").status, 0);
+  fs::remove_all(dir);
+}
+
 // A FIFO in place of a study folder's file blocked `study merge` and
 // `study --resume` in open(), deaf to SIGTERM; a FIFO as study.resolved.json
 // was "no study.resolved.json". Each is now refused unread, as bad input.
