@@ -8,6 +8,7 @@
 
 #include "app/cli.hpp"
 #include "app/compare_options.hpp"
+#include "io/read_file.hpp"
 #include "render/folder_compare.hpp"
 #include "render/image_compare.hpp"
 #include "render/png_io.hpp"
@@ -49,7 +50,11 @@ void CheckReportFolder(const std::optional<std::string>& report, const std::vect
   bool empty = true;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(r, ec)) empty = false;
   if (empty) return;
-  // An earlier report is replaced; anything else is the user's.
+  // An earlier report is replaced; anything else is the user's. A FIFO as
+  // index.html would block in open().
+  if (const std::string why = io::WhyNotAFile(r / "index.html"); !why.empty()) {
+    throw BadInput("--report " + *report + ": its index.html: " + why + "; give a new or empty folder");
+  }
   std::ifstream index(r / "index.html");
   std::string head(512, '\0');
   index.read(head.data(), static_cast<std::streamsize>(head.size()));

@@ -11,6 +11,7 @@
 
 #include "app/cli.hpp"
 #include "app/figures_command.hpp"
+#include "io/read_file.hpp"
 #include "app/progress.hpp"
 #include "app/render_options.hpp"
 #include "app/slurm_jobs.hpp"
@@ -163,8 +164,7 @@ render::RenderJob MakeJob(const RenderArgs& a) {
   if (a.mesh) {
     // The mesh is read now, not after the simulation: a missing file is a bad
     // command line (exit 2), one assimp cannot read a run-time failure (exit 1).
-    std::error_code ec;
-    if (fs::is_directory(*a.mesh, ec)) throw BadInput("--mesh: cannot open " + *a.mesh + ": it is a folder");
+    if (const std::string why = io::WhyNotAFile(*a.mesh); !why.empty()) throw BadInput("--mesh: cannot open " + *a.mesh + ": " + why);
     std::ifstream probe(*a.mesh, std::ios::binary);
     if (!probe) throw BadInput("--mesh: cannot open " + *a.mesh + ": " + std::strerror(errno));
     render::MeshData mesh = render::LoadMesh(*a.mesh);

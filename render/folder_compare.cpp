@@ -110,7 +110,9 @@ std::vector<std::string> ListPngFiles(const fs::path& dir) {
     // A *.png that is a FIFO or device is listed too: reading it says what
     // it is. A folder named *.png is searched like any other folder (and
     // ComparePngSets pairs it with an image of that name in the other one).
-    if (IsPngName(name) && !it->is_directory(ec)) out.push_back(fs::relative(it->path(), dir).generic_string());
+    // The path as listed, not as resolved: a link to a PNG elsewhere is
+    // listed under its own name.
+    if (IsPngName(name) && !it->is_directory(ec)) out.push_back(it->path().lexically_relative(dir).generic_string());
   }
   std::sort(out.begin(), out.end());
   return out;

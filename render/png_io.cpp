@@ -71,6 +71,28 @@ void PngRead(png_structp png, png_bytep data, png_size_t n) {
                            " bytes, before the PNG does (cut short, or not a PNG file)");
 }
 
+// The bytes of image data (the IDAT chunks' lengths) in a PNG, from its chunk
+// headers alone: what the image can decompress from. A file padded after
+// IEND, or a sparse one, is large without holding more image. Stops at IEND
+// or at the first header that does not fit (libpng then says what is wrong);
+// the file is left at its start.
+unsigned long long IdatBytes(FILE* f, unsigned long long file_bytes) {
+  unsigned long long idat = 0;
+  unsigned long long at = 8;  // after the signature
+  unsigned char header[8];
+  while (at + 12 <= file_bytes && std::fseek(f, static_cast<long>(at), SEEK_SET) == 0 &&
+         std::fread(header, 1, sizeof header, f) == sizeof header) {
+    const unsigned long long length = (static_cast<unsigned long long>(header[0]) << 24) | (header[1] << 16) |
+                                      (header[2] << 8) | header[3];
+    if (length > 0x7fffffffULL) break;
+    if (std::memcmp(header + 4, "IDAT", 4) == 0) idat += length;
+    if (std::memcmp(header + 4, "IEND", 4) == 0) break;
+    at += 12 + length;
+  }
+  std::rewind(f);
+  return idat;
+}
+
 // ReadPng's allocator: std::malloc, refusing a size the file cannot need.
 struct PngAllocator {
   const std::string* where;
@@ -151,9 +173,14 @@ RgbImage ReadPng(const std::filesystem::path& path) {
   if (!png || !info) throw std::runtime_error(where + ": out of memory");
   PngSource source{f.get(), &where};
   png_set_read_fn(png, &source, PngRead);
+  // Every ancillary chunk but tRNS is skipped unread: none changes the RGB
+  // pixels read here (no gamma or background is applied), and text chunks
+  // cost memory (zTXt inflates up to 8 MB each) and time.
+  png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, nullptr, -1);
+  const unsigned long long idat_bytes = IdatBytes(f.get(), file_bytes);
   png_read_info(png, info);
-  // The image is allocated before its rows are read: refuse a size the file
-  // cannot hold (deflate packs at most 1032 bytes into one) or that is
+  // The image is allocated before its rows are read: refuse a size its image
+  // data cannot hold (deflate packs at most 1032 bytes into one) or that is
   // larger than any image uavform compares.
   const unsigned long long raw_bytes =
       (static_cast<unsigned long long>(png_get_rowbytes(png, info)) + 1) * png_get_image_height(png, info);
@@ -161,9 +188,9 @@ RgbImage ReadPng(const std::filesystem::path& path) {
       3ULL * png_get_image_width(png, info) * png_get_image_height(png, info);
   const std::string size_text = std::to_string(png_get_image_width(png, info)) + " x " +
                                 std::to_string(png_get_image_height(png, info)) + " pixels";
-  if (raw_bytes > kDeflateMaxRatio * file_bytes + kRawSlackBytes) {
-    throw std::runtime_error(where + ": declares " + size_text + ", more than its " + std::to_string(file_bytes) +
-                             " bytes can hold (cut short, or not a PNG file)");
+  if (raw_bytes > kDeflateMaxRatio * idat_bytes + kRawSlackBytes) {
+    throw std::runtime_error(where + ": declares " + size_text + ", more than its " + std::to_string(idat_bytes) +
+                             " bytes of image data can hold (cut short, or not a PNG file)");
   }
   if (rgb_bytes > kMaxRgbBytes) {
     throw std::runtime_error(where + ": declares " + size_text + ", larger than the " +

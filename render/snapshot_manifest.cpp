@@ -11,6 +11,8 @@
 #include <sstream>
 #include <utility>
 
+#include "io/read_file.hpp"
+
 namespace uavform::render {
 namespace {
 
@@ -147,6 +149,7 @@ SnapshotManifest ParseManifest(const std::string& text, const std::string& where
 }
 
 SnapshotManifest ReadManifest(const fs::path& file) {
+  if (const std::string why = io::WhyNotAFile(file); !why.empty()) throw ManifestError(file.string() + ": cannot read: " + why);
   std::ifstream f(file, std::ios::binary);
   if (!f) throw ManifestError(file.string() + ": cannot open");
   std::stringstream s;

@@ -250,7 +250,8 @@ TEST(Cli, OptionsCheckedOnlyAfterTheSceneIsSimulatedRegression) {
       {"--size 64x64 --mesh-forward +x --mesh-up +x", "--mesh-up: must be at right angles to --mesh-forward, got +x and +x"},
       {"--size 64x64 --mesh-forward -y --mesh-up +y", "--mesh-up: must be at right angles to --mesh-forward, got -y and +y"},
       {"--size 64x64 --mesh /nonexistent.glb", "--mesh: cannot open /nonexistent.glb: No such file or directory"},
-      {"--size 64x64 --mesh " + dir.string(), "--mesh: cannot open " + dir.string() + ": it is a folder"},
+      {"--size 64x64 --mesh " + dir.string(), "--mesh: cannot open " + dir.string() + ": it is a folder, not a file"},
+      {"--size 64x64 --mesh /dev/zero", "--mesh: cannot open /dev/zero: it is not a regular file (a FIFO, socket or device)"},
       {"--size 321x181 --video", "--size: --video (H.264, 4:2:0) needs an even width and height, got 321x181"},
   };
   for (const auto& [option, message] : cases) {

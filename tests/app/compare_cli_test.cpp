@@ -169,6 +169,18 @@ TEST(CompareCli, ReportIntoAnotherFolderIsRefusedRegression) {
   const fs::path rep = f.root / "rep";
   EXPECT_EQ(Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + rep.string()).status, 1);
   EXPECT_EQ(Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + rep.string()).status, 1);
+  // A review: a FIFO as the folder's index.html blocked compare in open().
+  const fs::path piped = f.root / "piped";
+  fs::create_directories(piped);
+  CliResult p;
+  {
+    FifoThatUnblocks fifo(piped / "index.html");
+    ASSERT_TRUE(fifo.ok());
+    p = Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + piped.string());
+  }
+  EXPECT_EQ(p.status, 2);
+  EXPECT_EQ(p.err, "uavform: error: --report " + piped.string() +
+                       ": its index.html: it is not a regular file (a FIFO, socket or device); give a new or empty folder\n");
 }
 
 }  // namespace

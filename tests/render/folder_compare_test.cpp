@@ -174,6 +174,14 @@ TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefusedRegression) {
   // A FIFO named like an image is listed, so that reading it says what it is.
   ASSERT_EQ(::mkfifo((root / "B/f.png").c_str(), 0600), 0);
   EXPECT_EQ(ListPngFiles(root / "B"), (std::vector<std::string>{"f.png"}));
+  // A review: a link to a PNG elsewhere was listed under its target's path
+  // ("extra ../store/shot.png", "missing x.png"), and a link to a sibling
+  // twice. Links are listed under their own names.
+  test::Put(root / "store/shot.png", FlatImage(8, 8, {1, 1, 1}));
+  test::Put(root / "L/a.png", FlatImage(8, 8, {1, 1, 1}));
+  fs::create_symlink("../store/shot.png", root / "L/x.png");
+  fs::create_symlink("a.png", root / "L/b.png");
+  EXPECT_EQ(ListPngFiles(root / "L"), (std::vector<std::string>{"a.png", "b.png", "x.png"}));
   // Folders named *.png on both sides are searched as folders.
   test::Put(root / "C/shots.png/a.png", FlatImage(8, 8, {1, 1, 1}));
   test::Put(root / "D/shots.png/a.png", FlatImage(8, 8, {1, 1, 1}));

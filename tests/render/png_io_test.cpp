@@ -55,11 +55,11 @@ std::string Chunk(const std::string& name, const std::string& data, uint32_t dec
 std::string Chunk(const std::string& name, const std::string& data) {
   return Chunk(name, data, static_cast<uint32_t>(data.size()));
 }
-std::string Ihdr(uint32_t width, uint32_t height, int bit_depth, int colour_type) {
+std::string Ihdr(uint32_t width, uint32_t height, int bit_depth, int colour_type, int interlace = 0) {
   const std::string data{static_cast<char>(width >> 24), static_cast<char>(width >> 16), static_cast<char>(width >> 8),
                          static_cast<char>(width), static_cast<char>(height >> 24), static_cast<char>(height >> 16),
                          static_cast<char>(height >> 8), static_cast<char>(height), static_cast<char>(bit_depth),
-                         static_cast<char>(colour_type), 0, 0, 0};
+                         static_cast<char>(colour_type), 0, 0, static_cast<char>(interlace)};
   return Chunk("IHDR", data);
 }
 const std::string kSignature = "\x89PNG\r\n\x1a\n";
@@ -153,15 +153,19 @@ TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
   // A text chunk declaring 2^31 - 1 bytes, in a file of 52 bytes.
   std::ofstream(d / "chunk.png", std::ios::binary)
       << kSignature + Ihdr(16, 16, 8, 2) + Chunk("tEXt", "Comment", 0x7fffffffu);
+  // It is skipped unread (no ancillary chunk but tRNS is kept), so the read
+  // stops where the file does. (The address-space cap cannot tell this from
+  // the previous code, whose 2 GB malloc failed there; the fuzz stage's
+  // replay under its 2 GB malloc limit can.)
   ReadWithOneGiB(d / "chunk.png", "ReadPng(" + (d / "chunk.png").string() +
-                                     "): declares a chunk or row of 2147483648 bytes, more than its 52 bytes can hold (cut short, or not a PNG file)");
+                                     "): the file ends after 52 bytes, before the PNG does (cut short, or not a PNG file)");
 
   // 60000 x 60000 RGB pixels (10.8 GB) declared by 60 bytes.
   std::ofstream(d / "huge.png", std::ios::binary)
       << kSignature + Ihdr(60000, 60000, 8, 2) + Chunk("IDAT", "x") + Chunk("IEND", "");
-  const auto huge_bytes = fs::file_size(d / "huge.png");
-  ReadWithOneGiB(d / "huge.png", "ReadPng(" + (d / "huge.png").string() + "): declares 60000 x 60000 pixels, more than its " +
-                                     std::to_string(huge_bytes) + " bytes can hold (cut short, or not a PNG file)");
+  ReadWithOneGiB(d / "huge.png", "ReadPng(" + (d / "huge.png").string() +
+                                     "): declares 60000 x 60000 pixels, more than its 1 bytes of image data can hold (cut short, "
+                                     "or not a PNG file)");
 
   // 19000 x 19000 one-bit grey pixels: 45 MB of rows, which deflate packs
   // into about 44 kB, and 1.08 GB as RGB, past the 1 GiB ReadPng reads.
@@ -179,18 +183,49 @@ TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
 }
 
 // A user's review: a file declaring 18000 x 18000 RGB pixels with data for
-// 10 rows, padded to 1 MB after IEND, so that its size allows the image,
-// took 972 MB (the whole image, zero-filled) before "Not enough image data".
-// Memory now follows the rows that decode.
+// 10 rows, padded to 1 MB so that its size allows the image, took 972 MB
+// (the whole image, zero-filled) before "Not enough image data". Memory now
+// follows the rows that decode; padding after IEND does not count.
 TEST(PngIo, MemoryFollowsTheRowsThatDecodeRegression) {
   const fs::path d = FreshDir("rows_decode");
   const uint32_t side = 18000;
   std::string ten_rows;
   for (int y = 0; y < 10; ++y) ten_rows += '\0' + std::string(side * 3, '\x7f');  // filter 0, then grey pixels
-  std::string file = kSignature + Ihdr(side, side, 8, 2) + Chunk("IDAT", Deflate(ten_rows)) + Chunk("IEND", "");
-  file.resize(1 << 20, '\0');
-  std::ofstream(d / "short.png", std::ios::binary) << file;
+  // The padding inside the IDAT chunk, after the deflate stream's end.
+  const std::string padded_idat = Deflate(ten_rows) + std::string(1 << 20, '\0');
+  std::ofstream(d / "short.png", std::ios::binary)
+      << kSignature + Ihdr(side, side, 8, 2) + Chunk("IDAT", padded_idat) + Chunk("IEND", "");
   ReadWithin(d / "short.png", "ReadPng(" + (d / "short.png").string() + "): libpng: Not enough image data", 200ULL << 20);
+  // Interlaced, every pass writes into every row, so the image is allocated
+  // whole: the bound is what its IDAT chunks hold, not the padded file's size
+  // (the previous code took 972 MB here too).
+  std::string interlaced = kSignature + Ihdr(side, side, 8, 2, 1) + Chunk("IDAT", Deflate(ten_rows)) + Chunk("IEND", "");
+  const std::string idat_bytes = std::to_string(Deflate(ten_rows).size());
+  interlaced.resize(1 << 20, '\0');
+  std::ofstream(d / "interlaced.png", std::ios::binary) << interlaced;
+  ReadWithin(d / "interlaced.png", "ReadPng(" + (d / "interlaced.png").string() + "): declares 18000 x 18000 pixels, more than its " +
+                                       idat_bytes + " bytes of image data can hold (cut short, or not a PNG file)",
+             200ULL << 20);
+  fs::remove_all(d);
+}
+
+// A user's review: 300 zTXt chunks of 7.9 MB of text each, in a 2.3 MB file,
+// took 2.34 GB and 22.7 s; a 67 MB tEXt chunk before the image was refused
+// as "invalid chunk type". Text chunks are skipped unread now.
+TEST(PngIo, TextChunksAreSkippedUnreadRegression) {
+  const fs::path d = FreshDir("text");
+  WritePng(d / "a.png", Pattern());
+  const std::string whole = Slurp(d / "a.png");
+  const size_t after_ihdr = 8 + 25;
+  const std::string ztxt = Chunk("zTXt", std::string("Comment\0\0", 9) + Deflate(std::string(8'000'000, 'a')));
+  std::string many = whole.substr(0, after_ihdr);
+  for (int i = 0; i < 40; ++i) many += ztxt;
+  many += whole.substr(after_ihdr);
+  std::ofstream(d / "ztxt.png", std::ios::binary) << many;
+  ReadWithin(d / "ztxt.png", "(no error)", 100ULL << 20);  // 320 MB of text
+  const std::string big_text = Chunk("tEXt", "Comment" + std::string(1, '\0') + std::string(70'000'000, 't'));
+  std::ofstream(d / "text.png", std::ios::binary) << whole.substr(0, after_ihdr) + big_text + whole.substr(after_ihdr);
+  EXPECT_EQ(ReadPng(d / "text.png").rgb, Pattern().rgb);
   fs::remove_all(d);
 }
 

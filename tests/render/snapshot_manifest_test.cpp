@@ -6,10 +6,13 @@
 
 #include <fstream>
 
+#include "../test_files.hpp"
 #include "render_test_util.hpp"
 
 namespace uavform::render {
 namespace {
+
+namespace fs = std::filesystem;
 
 SnapshotManifest Sample() {
   SnapshotManifest m;
@@ -47,6 +50,23 @@ TEST(SnapshotManifest, RejectsOtherFilesWithTheirName) {
   }
   EXPECT_THROW(ParseManifest("{", "x"), ManifestError);
   EXPECT_THROW(ParseManifest("{\"format\": \"uavform snapshot 1\"}", "x"), ManifestError);  // keys missing
+}
+
+// A review: a FIFO as a baseline's snapshot.json blocked `snapshot` in
+// open(), and /dev/zero was read until memory ran out.
+TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnreadRegression) {
+  const fs::path d = ::uavform::test::FreshDir("manifest_fifo");
+  ::uavform::test::FifoThatUnblocks fifo(d / "snapshot.json");
+  ASSERT_TRUE(fifo.ok());
+  for (const fs::path& p : {d / "snapshot.json", fs::path("/dev/zero")}) {
+    try {
+      ReadManifest(p);
+      ADD_FAILURE() << p;
+    } catch (const ManifestError& e) {
+      EXPECT_EQ(std::string(e.what()), p.string() + ": cannot read: it is not a regular file (a FIFO, socket or device)");
+    }
+  }
+  fs::remove_all(d);
 }
 
 TEST(SnapshotManifest, NotesSayWhatDiffers) {
