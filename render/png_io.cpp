@@ -71,23 +71,40 @@ void PngRead(png_structp png, png_bytep data, png_size_t n) {
                            " bytes, before the PNG does (cut short, or not a PNG file)");
 }
 
-// The bytes of image data (the IDAT chunks' lengths) in a PNG, from its chunk
-// headers alone: what the image can decompress from. A file padded after
-// IEND, or a sparse one, is large without holding more image. Stops at IEND
-// or at the first header that does not fit (libpng then says what is wrong);
-// the file is left at its start.
+// The bytes of image data (the IDAT chunks) in a PNG, from its chunk headers
+// alone: what the image can decompress from. A file padded after IEND, or a
+// sparse one, is large without holding more image. Reads on from the
+// signature through the stdio buffer (skipping small chunks by reading,
+// large ones by seeking) and stops at IEND, at the first chunk after the
+// IDAT run (the IDATs are consecutive), at a type that is not four letters
+// or at the file's end (libpng then says what is wrong). An IDAT cut short
+// counts only the bytes the file has. The file is left at its start.
 unsigned long long IdatBytes(FILE* f, unsigned long long file_bytes) {
   unsigned long long idat = 0;
   unsigned long long at = 8;  // after the signature
+  bool in_idat_run = false;
   unsigned char header[8];
-  while (at + 12 <= file_bytes && std::fseek(f, static_cast<long>(at), SEEK_SET) == 0 &&
-         std::fread(header, 1, sizeof header, f) == sizeof header) {
+  char scratch[4096];
+  auto letter = [](unsigned char c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z'); };
+  if (std::fseek(f, 8, SEEK_SET) != 0) return 0;
+  while (at + 12 <= file_bytes && std::fread(header, 1, sizeof header, f) == sizeof header) {
     const unsigned long long length = (static_cast<unsigned long long>(header[0]) << 24) | (header[1] << 16) |
                                       (header[2] << 8) | header[3];
-    if (length > 0x7fffffffULL) break;
-    if (std::memcmp(header + 4, "IDAT", 4) == 0) idat += length;
-    if (std::memcmp(header + 4, "IEND", 4) == 0) break;
+    if (length > 0x7fffffffULL || !letter(header[4]) || !letter(header[5]) || !letter(header[6]) || !letter(header[7])) break;
+    const bool is_idat = std::memcmp(header + 4, "IDAT", 4) == 0;
+    if (is_idat) {
+      idat += std::min(length, file_bytes - at - 8);
+    } else if (in_idat_run || std::memcmp(header + 4, "IEND", 4) == 0) {
+      break;
+    }
+    in_idat_run = is_idat;
     at += 12 + length;
+    unsigned long long skip = length + 4;  // the data and the CRC
+    if (skip > sizeof scratch) {
+      if (at > file_bytes || std::fseek(f, static_cast<long>(at), SEEK_SET) != 0) break;
+    } else if (std::fread(scratch, 1, skip, f) != skip) {
+      break;
+    }
   }
   std::rewind(f);
   return idat;

@@ -150,6 +150,12 @@ SnapshotManifest ParseManifest(const std::string& text, const std::string& where
 
 SnapshotManifest ReadManifest(const fs::path& file) {
   if (const std::string why = io::WhyNotAFile(file); !why.empty()) throw ManifestError(file.string() + ": cannot read: " + why);
+  // A manifest is a few kB; a huge file (a sparse one) would be read whole.
+  constexpr std::uintmax_t kMaxManifestBytes = 16u << 20;
+  std::error_code ec;
+  if (const std::uintmax_t n = fs::file_size(file, ec); !ec && n > kMaxManifestBytes) {
+    throw ManifestError(file.string() + ": " + std::to_string(n) + " bytes, more than the 16 MiB of any snapshot manifest");
+  }
   std::ifstream f(file, std::ios::binary);
   if (!f) throw ManifestError(file.string() + ": cannot open");
   std::stringstream s;

@@ -206,6 +206,16 @@ TEST(PngIo, MemoryFollowsTheRowsThatDecodeRegression) {
   ReadWithin(d / "interlaced.png", "ReadPng(" + (d / "interlaced.png").string() + "): declares 18000 x 18000 pixels, more than its " +
                                        idat_bytes + " bytes of image data can hold (cut short, or not a PNG file)",
              200ULL << 20);
+  // A review of the IDAT bound: 58 bytes whose last IDAT declares 2^31 - 1
+  // bytes took 1 GiB as an interlaced 18918 x 18918 image. An IDAT cut short
+  // counts the bytes the file has.
+  std::string lying = kSignature + Ihdr(18918, 18918, 8, 2, 1);
+  lying += std::string{0x7f, '\xff', '\xff', '\xff'} + "IDAT" + std::string(17, 'x');
+  std::ofstream(d / "lying.png", std::ios::binary) << lying;
+  ReadWithin(d / "lying.png", "ReadPng(" + (d / "lying.png").string() +
+                                  "): declares 18918 x 18918 pixels, more than its 17 bytes of image data can hold (cut "
+                                  "short, or not a PNG file)",
+             200ULL << 20);
   fs::remove_all(d);
 }
 

@@ -66,6 +66,16 @@ TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnreadRegression) {
       EXPECT_EQ(std::string(e.what()), p.string() + ": cannot read: it is not a regular file (a FIFO, socket or device)");
     }
   }
+  // A review: a 1 GiB sparse snapshot.json took 2.1 GB and 17 s before its
+  // JSON parse error. A manifest is a few kB.
+  { std::ofstream(d / "big.json") << "{"; }
+  fs::resize_file(d / "big.json", 1ULL << 30);
+  try {
+    ReadManifest(d / "big.json");
+    ADD_FAILURE();
+  } catch (const ManifestError& e) {
+    EXPECT_EQ(std::string(e.what()), (d / "big.json").string() + ": 1073741824 bytes, more than the 16 MiB of any snapshot manifest");
+  }
   fs::remove_all(d);
 }
 
