@@ -20,7 +20,7 @@ std::string WhyNotAFile(const std::filesystem::path& path) {
 
 std::string ReadWholeFile(const std::filesystem::path& path) {
   if (const std::string why = WhyNotAFile(path); !why.empty()) {
-    throw std::runtime_error(path.string() + ": cannot read: " + why);
+    throw std::invalid_argument(path.string() + ": cannot read: " + why);
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path.string() + ": cannot read: " + std::strerror(errno));

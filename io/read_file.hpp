@@ -14,8 +14,9 @@ namespace uavform::io {
 /// file, a link to one, or nothing at all (opening it then says why).
 std::string WhyNotAFile(const std::filesystem::path& path);
 
-/// The bytes of the file. Throws std::runtime_error "PATH: cannot read:
-/// REASON" when it is not a file (WhyNotAFile) or cannot be opened.
+/// The bytes of the file. Throws "PATH: cannot read: REASON": as
+/// std::invalid_argument (bad input, exit 2) when it is not a file
+/// (WhyNotAFile), as std::runtime_error when it cannot be opened.
 std::string ReadWholeFile(const std::filesystem::path& path);
 
 }  // namespace uavform::io

@@ -79,16 +79,9 @@ class AppendFile {
   int fd_ = -1;
 };
 
-// A file of a study folder: one that is not a file (a FIFO would block in
-// open) is bad input, like a file that does not parse.
-std::string ReadFolderFile(const fs::path& p) {
-  if (const std::string why = io::WhyNotAFile(p); !why.empty()) throw StudyError(p.string() + ": cannot read: " + why);
-  return io::ReadWholeFile(p);
-}
-
 // Cuts a torn last line (no '\n') off a file appended to by a killed run.
 void DropTornTail(const fs::path& p) {
-  const std::string text = ReadFolderFile(p);
+  const std::string text = io::ReadWholeFile(p);
   const size_t nl = text.rfind('\n');
   const size_t keep = nl == std::string::npos ? 0 : nl + 1;
   if (keep != text.size() && ::truncate(p.c_str(), static_cast<off_t>(keep)) != 0) {
@@ -115,7 +108,7 @@ void ClaimFolder(const fs::path& dir, const StudySpec& spec) {
   if (ec) throw std::runtime_error("RunStudy(): cannot create output folder " + (dir / "shards").string() + ": " + ec.message());
   const fs::path resolved = dir / kResolvedFile;
   if (fs::exists(resolved, ec)) {
-    const StudySpec old = StudyFromResolvedJson(ReadFolderFile(resolved), resolved.string());
+    const StudySpec old = StudyFromResolvedJson(io::ReadWholeFile(resolved), resolved.string());
     if (StudyHash(old) != StudyHash(spec)) {
       throw StudyError(dir.string() + ": holds another study (" + old.name + ", hash " + StudyHash(old) + "; this one is " +
                        StudyHash(spec) + "): use another --out, or remove the folder");
@@ -180,10 +173,10 @@ run::VariantRow RunVariant(long index, const std::vector<double>& varied, const 
 StudySpec LoadStudyFolder(const fs::path& dir) {
   const fs::path p = dir / kResolvedFile;
   std::error_code ec;
-  if (!fs::exists(p, ec)) {  // one that is there but not a file: ReadFolderFile says so
+  if (!fs::exists(p, ec)) {  // one that is there but not a file: ReadWholeFile says so
     throw StudyError(dir.string() + ": not a study folder (no " + std::string(kResolvedFile) + "; run `uavform study` into it first)");
   }
-  return StudyFromResolvedJson(ReadFolderFile(p), p.string());
+  return StudyFromResolvedJson(io::ReadWholeFile(p), p.string());
 }
 
 StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
@@ -347,7 +340,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   for (const fs::path& meta : metas) {
     nlohmann::json j;
     try {
-      j = nlohmann::json::parse(ReadFolderFile(meta));
+      j = nlohmann::json::parse(io::ReadWholeFile(meta));
     } catch (const nlohmann::json::exception& e) {
       throw StudyError(meta.string() + ": not a shard description: " + e.what());
     }

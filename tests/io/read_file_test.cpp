@@ -20,7 +20,7 @@ using ::uavform::test::FreshDir;
 std::string ErrorOf(const fs::path& p) {
   try {
     ReadWholeFile(p);
-  } catch (const std::runtime_error& e) {
+  } catch (const std::exception& e) {
     return e.what();
   }
   return "(no error)";
