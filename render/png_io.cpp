@@ -9,7 +9,6 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
@@ -19,11 +18,9 @@ namespace uavform::render {
 namespace {
 
 // Bounds of ReadPng (see there).
-constexpr unsigned long long kAllocationFloorBytes = 8ULL << 20;
 constexpr unsigned long long kDeflateMaxRatio = 1032;
 constexpr unsigned long long kRawSlackBytes = 64ULL << 10;
 constexpr unsigned long long kMaxRgbBytes = 1ULL << 30;
-constexpr unsigned long long kMaxBlockBytes = 64ULL << 20;
 
 struct FileCloser {
   void operator()(FILE* f) const { std::fclose(f); }
@@ -110,25 +107,6 @@ unsigned long long IdatBytes(FILE* f, unsigned long long file_bytes) {
   return idat;
 }
 
-// ReadPng's allocator: std::malloc, refusing a size the file cannot need.
-struct PngAllocator {
-  const std::string* where;
-  unsigned long long file_bytes;
-  unsigned long long max_bytes;
-};
-png_voidp PngMalloc(png_structp png, png_alloc_size_t n) {
-  const auto* a = static_cast<const PngAllocator*>(png_get_mem_ptr(png));
-  if (n > a->max_bytes) {
-    throw std::runtime_error(*a->where + ": declares a chunk or row of " + std::to_string(n) + " bytes, more than its " +
-                             std::to_string(a->file_bytes) + " bytes can hold (cut short, or not a PNG file)");
-  }
-  // A large file (or a sparse one) can hold a huge text chunk: refusing the
-  // block makes libpng skip an ancillary chunk and fail on a critical one.
-  // No row of an image within libpng's 10^6-pixel width needs this much.
-  if (n > kMaxBlockBytes) return nullptr;
-  return std::malloc(n);
-}
-void PngFree(png_structp, png_voidp p) { std::free(p); }
 
 }  // namespace
 
@@ -174,13 +152,7 @@ RgbImage ReadPng(const std::filesystem::path& path) {
     throw std::runtime_error(where + ": cannot read: " + std::strerror(errno));
   }
   const auto file_bytes = static_cast<unsigned long long>(file_stat.st_size);
-  // libpng allocates a chunk's declared length before reading its bytes,
-  // so a few bytes declaring a 2 GB chunk would take 2 GB before the read
-  // fails. No single allocation is allowed past what the file can need: a
-  // row or a chunk is at most what its bytes decompress to (8 MiB at least).
-  PngAllocator allocator{&where, file_bytes, std::max(kAllocationFloorBytes, kDeflateMaxRatio * file_bytes + kRawSlackBytes)};
-  png_structp png = png_create_read_struct_2(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning,
-                                             &allocator, PngMalloc, PngFree);
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   struct Guard {
     png_structp* p;
@@ -191,8 +163,11 @@ RgbImage ReadPng(const std::filesystem::path& path) {
   PngSource source{f.get(), &where};
   png_set_read_fn(png, &source, PngRead);
   // Every ancillary chunk but tRNS is skipped unread: none changes the RGB
-  // pixels read here (no gamma or background is applied), and text chunks
-  // cost memory (zTXt inflates up to 8 MB each) and time.
+  // pixels read here (no gamma or background is applied). libpng allocates
+  // a chunk it reads at its declared length before reading it (87 bytes
+  // declaring a 1.9 GB chunk took 1.9 GB), and zTXt inflates up to 8 MB
+  // each; a skipped chunk costs neither. The rest are bounded: PLTE and
+  // tRNS by their format, IDAT read in pieces, rows by the image bound below.
   png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, nullptr, -1);
   const unsigned long long idat_bytes = IdatBytes(f.get(), file_bytes);
   png_read_info(png, info);

@@ -32,9 +32,8 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
 /// no more than the file can describe: the image at most 1032 decoded bytes
 /// per byte of its IDAT chunks (deflate's largest ratio) and 1 GiB of RGB
 /// (358 million pixels), held only as its rows decode (an interlaced image
-/// needs all of it at once); each of libpng's blocks (a row) at most 1032
-/// bytes per file byte (8 MiB at least) and 64 MiB. Ancillary chunks other
-/// than tRNS are skipped unread. The chunks after the image are read too: a
+/// needs all of it at once). Ancillary chunks other than tRNS are skipped
+/// unread, so no chunk is allocated at its declared length. The chunks after the image are read too: a
 /// file without IEND, or with a critical chunk's CRC wrong, is refused.
 RgbImage ReadPng(const std::filesystem::path& path);
 

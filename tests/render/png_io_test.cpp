@@ -64,10 +64,6 @@ std::string Ihdr(uint32_t width, uint32_t height, int bit_depth, int colour_type
 }
 const std::string kSignature = "\x89PNG\r\n\x1a\n";
 
-// ReadPng in a child process whose address space is capped at 1 GiB: an
-// allocation the file cannot justify fails there (std::bad_alloc, or
-// libpng's "insufficient memory") instead of passing unnoticed on a large
-// machine. Exits 0 if the message is `expected`, else prints what came.
 // In a child process whose address space is capped at `as_bytes` (0: not
 // capped): an allocation the file cannot justify fails there (std::bad_alloc,
 // or libpng's "insufficient memory") instead of passing unnoticed on a large
@@ -146,8 +142,8 @@ TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
 }
 
 // Fuzzing found 87 bytes declaring a 1.9 GB chunk: libpng allocated it
-// before reading, past the fuzzer's 2 GB limit. A block libpng asks for,
-// and the image, are now at most what the file can decompress to.
+// before reading, past the fuzzer's 2 GB limit. Such a chunk is now skipped
+// unread, and the image is at most what the file can decompress to.
 TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
   const fs::path d = FreshDir("limits");
   // A text chunk declaring 2^31 - 1 bytes, in a file of 52 bytes.
