@@ -6,10 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <set>
-#include <sstream>
 #include <unordered_map>
 
 #include "io/read_file.hpp"
@@ -380,14 +378,12 @@ void CheckSummary(const nlohmann::json& j, const std::string& text, const fs::pa
 Eigen::Vector3d Vec3(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
 
 void ReadSummary(const fs::path& path, RunData& run) {
-  if (const std::string why = io::WhyNotAFile(path); !why.empty()) {
-    throw RunFolderError(path.string() + ": cannot read: " + why);
+  std::string s;
+  try {
+    s = io::ReadWholeFile(path);  // "PATH: cannot read: REASON", a run-folder error here
+  } catch (const std::exception& e) {
+    throw RunFolderError(e.what());
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw RunFolderError(path.string() + ": cannot read: " + std::strerror(errno));
-  std::stringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
   nlohmann::json j;
   // A key twice in one object: JSON leaves the meaning open (nlohmann_json
   // keeps the last), so it is refused, with the line of the second.
