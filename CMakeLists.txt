@@ -44,7 +44,7 @@ endforeach()
 configure_file(cmake/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scenes.cpp @ONLY)
 
 # --- io/: writing files atomically, shared by sim/, render/ and figures/ ---
-add_library(uavform_io STATIC io/atomic_write.cpp io/interrupt.cpp io/read_file.cpp)
+add_library(uavform_io STATIC io/atomic_write.cpp io/interrupt.cpp io/read_file.cpp io/subprocess.cpp)
 target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
@@ -149,6 +149,7 @@ target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgC
 
 # --- slurm/: Slurm batch scripts and their submission with sbatch ---
 add_library(uavform_slurm STATIC slurm/batch_script.cpp)
+target_link_libraries(uavform_slurm PRIVATE uavform_io)
 target_include_directories(uavform_slurm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- app/: the uavform executable ---

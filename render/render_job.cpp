@@ -2,11 +2,8 @@
 
 #include "io/atomic_write.hpp"
 #include "io/interrupt.hpp"
+#include "io/subprocess.hpp"
 
-#include <fcntl.h>
-#include <poll.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -147,100 +144,6 @@ std::string FormatFps(double fps) {
   return b;
 }
 
-extern "C" char** environ;
-
-// A child's exit status and what it printed on stdout and stderr.
-struct ChildResult {
-  int status = 0;  // as waitpid() gives it
-  std::string output;
-};
-
-// Runs argv (no shell) with stdin from /dev/null and stdout and stderr into
-// a pipe. Checks for an interruption every 100 ms; on one, the child is sent
-// SIGTERM (SIGKILL after 2 s), reaped, and io::Interrupted thrown.
-ChildResult RunChild(const std::vector<std::string>& args, const std::string& who) {
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(who + ": cannot create a pipe: " + std::strerror(errno));
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], STDOUT_FILENO);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], STDERR_FILENO);
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = ::posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  ::close(fds[1]);
-  if (rc != 0) {
-    ::close(fds[0]);
-    throw std::runtime_error(who + ": cannot start " + args[0] + ": " + std::strerror(rc));
-  }
-  ChildResult r;
-  int fd = fds[0];
-  auto reap = [&](bool block) {
-    int st = 0;
-    const pid_t w = ::waitpid(pid, &st, block ? 0 : WNOHANG);
-    if (w == pid) r.status = st;
-    return w == pid;
-  };
-  for (;;) {
-    if (const int sig = io::InterruptSignal()) {
-      ::kill(pid, SIGTERM);
-      bool gone = false;
-      for (int i = 0; i < 40 && !(gone = reap(false)); ++i) ::poll(nullptr, 0, 50);
-      if (!gone) {
-        ::kill(pid, SIGKILL);
-        reap(true);
-      }
-      if (fd >= 0) ::close(fd);
-      throw io::Interrupted(sig);
-    }
-    if (fd < 0) {
-      if (reap(false)) break;
-      ::poll(nullptr, 0, 50);
-      continue;
-    }
-    pollfd p{fd, POLLIN, 0};
-    if (::poll(&p, 1, 100) <= 0) continue;  // timeout, or EINTR from the signal
-    char buf[4096];
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n > 0) {
-      // Keep the end: that is where a failing program says why.
-      r.output.append(buf, static_cast<size_t>(n));
-      if (r.output.size() > 65536) r.output.erase(0, r.output.size() - 65536);
-    } else if (n == 0 || errno != EINTR) {
-      ::close(fd);
-      fd = -1;
-    }
-  }
-  return r;
-}
-
-// A program's output as one line: its lines joined by "; ", the last 600
-// characters at most.
-std::string OneLine(const std::string& text) {
-  std::string o;
-  size_t start = 0;
-  while (start < text.size()) {
-    size_t end = text.find('\n', start);
-    if (end == std::string::npos) end = text.size();
-    std::string line = text.substr(start, end - start);
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (!line.empty()) o += (o.empty() ? "" : "; ") + line;
-    start = end + 1;
-  }
-  if (o.size() > 600) o = "..." + o.substr(o.size() - 600);
-  return o;
-}
-
-std::string DescribeStatus(int status) {
-  if (WIFEXITED(status)) return "exit status " + std::to_string(WEXITSTATUS(status));
-  if (WIFSIGNALED(status)) return std::string("killed by signal ") + strsignal(WTERMSIG(status));
-  return "status " + std::to_string(status);
-}
-
 // ffmpeg reads an argument starting with '-' as an option and one with a
 // colon as protocol:rest; the file: protocol takes any path as it is.
 std::string FfmpegFile(const fs::path& p) { return "file:" + p.string(); }
@@ -264,7 +167,7 @@ void EncodeVideo(const fs::path& frames_dir, int frames, double fps, const fs::p
   }
   const std::string who = "EncodeVideo(" + mp4.string() + ")";
   io::WriteAtomically(mp4, who, [&](const fs::path& tmp) {
-    const ChildResult r = RunChild(
+    const io::ChildResult r = io::RunProgram(
         {ffmpeg, "-nostdin", "-y", "-loglevel", "error", "-framerate", FormatFps(fps), "-start_number", "0", "-i",
          FfmpegFile(FramePattern(frames_dir)), "-frames:v", std::to_string(frames), "-c:v", "libx264", "-preset",
          "medium", "-crf", "18", "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", FfmpegFile(tmp)},
@@ -272,10 +175,10 @@ void EncodeVideo(const fs::path& frames_dir, int frames, double fps, const fs::p
     // ffmpeg 5.1 exits 0 when it cannot write the end of the file ("Error
     // writing trailer of X: No space left on device"), leaving a truncated
     // video: at -loglevel error, anything it says is a failure.
-    if (r.status != 0 || !OneLine(r.output).empty()) {
-      const std::string said = OneLine(r.output);
+    if (r.status != 0 || !io::OneLine(r.output).empty()) {
+      const std::string said = io::OneLine(r.output);
       throw std::runtime_error("ffmpeg failed to encode " + mp4.string() + ": " +
-                               (said.empty() ? DescribeStatus(r.status) : said));
+                               (said.empty() ? io::DescribeWaitStatus(r.status) : said));
     }
   });
 }

@@ -1,8 +1,5 @@
 #include "slurm/batch_script.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-extern char** environ;
+#include "io/subprocess.hpp"
 
 namespace uavform::slurm {
 namespace {
@@ -48,76 +45,6 @@ std::string JobName(std::string_view name) {
   return n.empty() ? "uavform" : n;
 }
 
-// A file descriptor with one owner.
-class Fd {
- public:
-  explicit Fd(int fd = -1) : fd_(fd) {}
-  ~Fd() { Close(); }
-  Fd(const Fd&) = delete;
-  Fd& operator=(const Fd&) = delete;
-  int get() const { return fd_; }
-  void Close() {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = -1;
-  }
-
- private:
-  int fd_;
-};
-
-// Runs args[0] (a path) with args, no shell: stdin from /dev/null, stdout
-// and stderr into one pipe. Returns the exit status (-1 if killed) and the
-// output.
-std::pair<int, std::string> RunProgram(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  int fds[2];
-  if (pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("cannot start " + args[0] + ": pipe: " + std::strerror(errno));
-  Fd read_end(fds[0]), write_end(fds[1]);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  struct Guard {
-    posix_spawn_file_actions_t* a;
-    ~Guard() { posix_spawn_file_actions_destroy(a); }
-  } guard{&actions};
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, write_end.get(), 1);  // dup2 clears O_CLOEXEC on 1 and 2
-  posix_spawn_file_actions_adddup2(&actions, write_end.get(), 2);
-  pid_t pid = 0;
-  if (const int err = posix_spawn(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ); err != 0) {
-    throw std::runtime_error("cannot start " + args[0] + ": " + std::strerror(err));
-  }
-  write_end.Close();  // the child holds the only write end now: EOF when it exits
-  std::string output;
-  char buf[4096];
-  for (;;) {
-    const ssize_t n = ::read(read_end.get(), buf, sizeof buf);
-    if (n > 0) {
-      output.append(buf, static_cast<size_t>(n));
-    } else if (n == 0 || errno != EINTR) {
-      break;
-    }
-  }
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
-
-// Lines joined with "; " into one.
-std::string OneLine(const std::string& text) {
-  std::string out;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
-    if (line.empty()) continue;
-    out += (out.empty() ? "" : "; ") + line;
-  }
-  return out;
-}
-
 }  // namespace
 
 std::string ShellQuote(std::string_view s) {
@@ -134,7 +61,7 @@ std::string ShellQuote(std::string_view s) {
 
 void CheckSbatchArg(const std::string& arg) {
   if (HasControl(arg)) {
-    throw std::invalid_argument("--sbatch-arg: \"" + OneLine(arg) +
+    throw std::invalid_argument("--sbatch-arg: \"" + io::OneLine(arg, std::string::npos) +
                                 "\" holds a newline or another control character; give one sbatch option per --sbatch-arg");
   }
   if (arg.empty() || arg[0] != '-') {
@@ -188,7 +115,9 @@ std::string Submit(const fs::path& sbatch, const fs::path& script, const std::ve
   std::vector<std::string> argv = {sbatch.string(), "--parsable"};
   argv.insert(argv.end(), args.begin(), args.end());
   argv.push_back(script.string());
-  const auto [status, output] = RunProgram(argv);
+  const io::ChildResult child = io::RunProgram(argv, "sbatch");
+  const int status = child.exit_code();
+  const std::string& output = child.output;
   // --parsable prints "JOBID" or "JOBID;CLUSTER" on a line of its own (warnings may come before it).
   std::string id;
   std::istringstream in(output);
@@ -199,7 +128,7 @@ std::string Submit(const fs::path& sbatch, const fs::path& script, const std::ve
   }
   if (status != 0 || id.empty()) {
     throw std::runtime_error("sbatch " + script.string() + " failed: " +
-                             (output.empty() ? "exit status " + std::to_string(status) : OneLine(output)));
+                             (output.empty() ? "exit status " + std::to_string(status) : io::OneLine(output, std::string::npos)));
   }
   return id;
 }

@@ -20,6 +20,7 @@ add_executable(uavform_sim_tests
   app/slurm_cli_test.cpp
   io/atomic_write_test.cpp
   io/read_file_test.cpp
+  io/subprocess_test.cpp
   slurm/batch_script_test.cpp
 )
 target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io uavform_slurm GTest::gtest_main

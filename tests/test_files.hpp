@@ -25,6 +25,26 @@ inline std::filesystem::path FreshDir(const std::string& name) {
   return d;
 }
 
+/// A fresh folder (FreshDir) that is removed with everything in it when
+/// the test ends, however it ends (a failed ASSERT returns early).
+class TempDir {
+ public:
+  explicit TempDir(const std::string& name) : path_(FreshDir(name)) {}
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  operator const std::filesystem::path&() const { return path_; }
+  std::filesystem::path operator/(const std::filesystem::path& p) const { return path_ / p; }
+  std::string string() const { return path_.string(); }
+
+ private:
+  std::filesystem::path path_;
+};
+
 /// The bytes of a file ("" if it cannot be read).
 inline std::string Slurp(const std::filesystem::path& p) {
   std::ifstream f(p, std::ios::binary);

@@ -3,7 +3,7 @@
 //
 //   io/  <-  run/  <-  sim/  <-  study/
 //            run/  <-  render/, figures/
-//   slurm/ (batch scripts, sbatch) stands alone.
+//   io/  <-  slurm/ (batch scripts, sbatch)
 //   app/ may include everything.
 
 #include <gtest/gtest.h>
@@ -27,7 +27,7 @@ TEST(Layering, ModulesIncludeOnlyTheModulesBelowThem) {
       {"study", {"io", "run", "sim", "study"}},
       {"render", {"io", "run", "render"}},
       {"figures", {"io", "run", "figures"}},
-      {"slurm", {"slurm"}},
+      {"slurm", {"io", "slurm"}},
   };
   const std::regex include(R"re(^\s*#\s*include\s*"([a-z_]+)/)re");
   int files = 0;
