@@ -92,9 +92,27 @@ target_link_libraries(uavform_study
   PUBLIC uavform_sim uavform_run
   PRIVATE uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 
+# --- image/: RGB images in memory and PNG files (libpng); no GL ---
+find_package(PNG REQUIRED)
+add_library(uavform_image STATIC image/png_io.cpp)
+target_include_directories(uavform_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_image PRIVATE uavform_io PNG::PNG)
+
+# --- verify/: image checking: comparison, folders, snapshot manifests and
+# baselines, the HTML report and JUnit; no GL ---
+add_library(uavform_verify STATIC
+  verify/folder_compare.cpp
+  verify/image_compare.cpp
+  verify/junit.cpp
+  verify/markup.cpp
+  verify/snapshot_manifest.cpp
+  verify/snapshot_report.cpp
+)
+target_include_directories(uavform_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_verify PUBLIC uavform_image PRIVATE uavform_io nlohmann_json::nlohmann_json Threads::Threads)
+
 # --- render/: headless OpenGL renderer (reads run folders; no physics) ---
 find_package(assimp REQUIRED)
-find_package(PNG REQUIRED)
 find_package(Freetype REQUIRED)
 find_package(PkgConfig REQUIRED)
 # OSMesa and EGL are loaded at run time (render/shared_library.hpp): only
@@ -105,19 +123,14 @@ pkg_check_modules(EGL REQUIRED egl)
 
 add_library(uavform_render STATIC
   render/egl_context.cpp
-  render/folder_compare.cpp
   render/frame_renderer.cpp
   render/gl_api.cpp
   render/gl_context.cpp
   render/gl_objects.cpp
-  render/image_compare.cpp
   render/label_layout.cpp
   render/mesh.cpp
   render/osmesa_context.cpp
-  render/png_io.cpp
   render/render_job.cpp
-  render/snapshot_manifest.cpp
-  render/snapshot_report.cpp
   render/shared_library.cpp
   render/text.cpp
 )
@@ -125,8 +138,8 @@ target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(uavform_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIRS} ${EGL_INCLUDE_DIRS})
 target_compile_definitions(uavform_render PRIVATE UAVFORM_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 target_link_libraries(uavform_render
-  PUBLIC Eigen3::Eigen uavform_run
-  PRIVATE uavform_io ${CMAKE_DL_LIBS} assimp::assimp PNG::PNG Freetype::Freetype
+  PUBLIC Eigen3::Eigen uavform_run uavform_image
+  PRIVATE uavform_io ${CMAKE_DL_LIBS} assimp::assimp Freetype::Freetype
           nlohmann_json::nlohmann_json Threads::Threads)
 
 # The mesh generator; its output, assets/cessna172_0p35.glb, is committed.
@@ -164,7 +177,7 @@ add_executable(uavform
   app/snapshot_command.cpp
   app/study_command.cpp
 )
-target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_figures uavform_slurm uavform_io
+target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_verify uavform_image uavform_figures uavform_slurm uavform_io
                       CLI11::CLI11)
 
 if(UAVFORM_BUILD_TESTS)

@@ -9,17 +9,18 @@
 #include "app/cli.hpp"
 #include "app/compare_options.hpp"
 #include "io/read_file.hpp"
-#include "render/folder_compare.hpp"
-#include "render/image_compare.hpp"
-#include "render/png_io.hpp"
-#include "render/snapshot_manifest.hpp"
-#include "render/snapshot_report.hpp"
+#include "verify/folder_compare.hpp"
+#include "verify/image_compare.hpp"
+#include "image/png_io.hpp"
+#include "verify/snapshot_manifest.hpp"
+#include "verify/junit.hpp"
+#include "verify/snapshot_report.hpp"
 
 namespace fs = std::filesystem;
 
 namespace uavform::app {
 
-void AddToleranceOptions(CLI::App* c, render::CompareTolerance& tol) {
+void AddToleranceOptions(CLI::App* c, verify::CompareTolerance& tol) {
   c->add_option("--tolerance", tol.channel_tolerance, "per-channel difference a pixel may have and still pass")
       ->check(CLI::Range(0, 255))
       ->capture_default_str();
@@ -58,16 +59,16 @@ void CheckReportFolder(const std::optional<std::string>& report, const std::vect
   std::ifstream index(r / "index.html");
   std::string head(512, '\0');
   index.read(head.data(), static_cast<std::streamsize>(head.size()));
-  if (head.find(render::kReportGenerator) == std::string::npos) {
+  if (head.find(verify::kReportGenerator) == std::string::npos) {
     throw BadInput("--report " + *report + ": the folder holds other files than a uavform report; give a new or empty folder");
   }
 }
 
-void WriteComparisonOutputs(const render::FolderComparison& cmp, const render::ReportText& text,
+void WriteComparisonOutputs(const verify::FolderComparison& cmp, const verify::ReportText& text,
                             const std::optional<std::string>& report, const std::optional<std::string>& junit,
                             const std::string& suite) {
-  if (report) render::WriteHtmlReport(*report, cmp, text);
-  if (junit) render::WriteJunit(*junit, cmp, text, suite, report ? std::optional<fs::path>(*report) : std::nullopt);
+  if (report) verify::WriteHtmlReport(*report, cmp, text);
+  if (junit) verify::WriteJunit(*junit, cmp, text, suite, report ? std::optional<fs::path>(*report) : std::nullopt);
 }
 
 namespace {
@@ -78,27 +79,27 @@ std::vector<std::string> FolderNotes(const fs::path& a, const fs::path& b) {
   std::error_code ec;
   if (!fs::exists(a / "snapshot.json", ec) || !fs::exists(b / "snapshot.json", ec)) return {};
   try {
-    return render::ManifestNotes(render::ReadManifest(a / "snapshot.json"), render::ReadManifest(b / "snapshot.json"),
+    return verify::ManifestNotes(verify::ReadManifest(a / "snapshot.json"), verify::ReadManifest(b / "snapshot.json"),
                                  "A", "B");
-  } catch (const render::ManifestError& e) {
+  } catch (const verify::ManifestError& e) {
     return {e.what()};
   }
 }
 
-int CompareFiles(const std::string& a, const std::string& b, const render::CompareTolerance& tol,
+int CompareFiles(const std::string& a, const std::string& b, const verify::CompareTolerance& tol,
                  const std::optional<std::string>& diff) {
   // An image that cannot be read is bad input (exit 2), not a difference (exit 1).
   auto read = [](const std::string& path) {
     try {
-      return render::ReadPng(path);
+      return image::ReadPng(path);
     } catch (const std::exception& e) {
       throw BadInput(e.what());
     }
   };
-  const render::RgbImage ia = read(a), ib = read(b);
-  const render::CompareResult r = render::CompareImages(ia, ib, tol);
+  const image::RgbImage ia = read(a), ib = read(b);
+  const verify::CompareResult r = verify::CompareImages(ia, ib, tol);
   std::printf("%s\n", r.Describe().c_str());
-  if (diff && r.same_size) render::WritePng(*diff, render::DiffImage(ia, ib, tol));
+  if (diff && r.same_size) image::WritePng(*diff, verify::DiffImage(ia, ib, tol));
   return r.match ? 0 : 1;
 }
 
@@ -109,7 +110,7 @@ Command AddCompareCommand(CLI::App& app) {
     std::string a, b;
     std::optional<std::string> diff, report, junit;
     int jobs = DefaultJobs();
-    render::CompareTolerance tol;
+    verify::CompareTolerance tol;
   };
   auto a = std::make_shared<Args>();
   CLI::App* c = app.add_subcommand(
@@ -138,14 +139,14 @@ Command AddCompareCommand(CLI::App& app) {
             }
             if (a->diff) throw BadInput("--diff needs two files; for two folders use --report DIR");
             CheckReportFolder(a->report, {a->a, a->b});
-            render::FolderComparison cmp;
+            verify::FolderComparison cmp;
             try {
-              cmp = render::CompareFolders(a->a, a->b, a->tol, a->jobs);
-            } catch (const render::ImageReadError& e) {
+              cmp = verify::CompareFolders(a->a, a->b, a->tol, a->jobs);
+            } catch (const verify::ImageReadError& e) {
               throw BadInput(e.what());
             }
             if (cmp.images.empty()) throw BadInput("compare: no PNG files in A (" + a->a + ") or B (" + a->b + ")");
-            render::ReportText text{"uavform compare", a->a, a->b, FolderNotes(a->a, a->b)};
+            verify::ReportText text{"uavform compare", a->a, a->b, FolderNotes(a->a, a->b)};
             for (const std::string& n : text.notes) std::printf("note: %s\n", n.c_str());
             for (const std::string& line : cmp.FailureLines(a->a, a->b)) std::printf("%s\n", line.c_str());
             std::printf("%s\n", cmp.Summary().c_str());

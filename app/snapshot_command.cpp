@@ -12,10 +12,10 @@
 #include "app/compare_options.hpp"
 #include "app/render_options.hpp"
 #include "io/atomic_write.hpp"
-#include "render/folder_compare.hpp"
+#include "verify/folder_compare.hpp"
 #include "render/render_job.hpp"
-#include "render/snapshot_manifest.hpp"
-#include "render/snapshot_report.hpp"
+#include "verify/snapshot_manifest.hpp"
+#include "verify/snapshot_report.hpp"
 #include "render/text.hpp"
 #include "run/run_data.hpp"
 #include "uavform_version.hpp"
@@ -37,13 +37,13 @@ struct SnapshotArgs {
   bool update = false;
   std::optional<std::string> report, junit, out;
   int jobs = DefaultJobs();
-  render::CompareTolerance tol;
+  verify::CompareTolerance tol;
 };
 
 // The baseline as found before anything is simulated or rendered.
 struct Baseline {
   bool exists = false;  ///< holds a snapshot.json
-  render::SnapshotManifest manifest;
+  verify::SnapshotManifest manifest;
 };
 
 Baseline CheckBaseline(const std::string& dir, bool update) {
@@ -55,8 +55,8 @@ Baseline CheckBaseline(const std::string& dir, bool update) {
   Baseline b;
   if (fs::exists(manifest, ec)) {
     try {
-      b.manifest = render::ReadManifest(manifest);
-    } catch (const render::ManifestError& e) {
+      b.manifest = verify::ReadManifest(manifest);
+    } catch (const verify::ManifestError& e) {
       throw BadInput(e.what());
     }
     b.exists = true;
@@ -97,7 +97,7 @@ std::vector<double> ParseTimes(const std::string& at) {
 std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) {
   const double t0 = run.t_begin_s, t1 = run.t_end_s;
   auto span = [&] {
-    return "the run spans " + render::FormatSnapshotTime(t0) + " to " + render::FormatSnapshotTime(t1) + " s";
+    return "the run spans " + verify::FormatSnapshotTime(t0) + " to " + verify::FormatSnapshotTime(t1) + " s";
   };
   std::vector<double> times;
   if (a.at) {
@@ -112,7 +112,7 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
   } else if (a.every) {
     const double n = std::floor((t1 - t0) / *a.every + 1e-9) + 1;
     if (n > kMaxTimes) {
-      throw BadInput("--every " + render::FormatSnapshotTime(*a.every) + ": " + std::to_string(static_cast<long long>(n)) +
+      throw BadInput("--every " + verify::FormatSnapshotTime(*a.every) + ": " + std::to_string(static_cast<long long>(n)) +
                      " times (" + span() + "); at most " + std::to_string(kMaxTimes));
     }
     for (int k = 0; k < static_cast<int>(n); ++k) times.push_back(t0 + k * *a.every);
@@ -122,10 +122,10 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
   // The name is the time: render exactly the time the name states.
   std::vector<double> out;
   for (double t : times) {
-    const double named = std::stod(render::FormatSnapshotTime(t));
+    const double named = std::stod(verify::FormatSnapshotTime(t));
     for (double o : out) {
       if (o == named && a.at) {
-        throw BadInput("--at: two times give the same image name t_" + render::FormatSnapshotTime(t) +
+        throw BadInput("--at: two times give the same image name t_" + verify::FormatSnapshotTime(t) +
                        ".png (times are rounded to the microsecond)");
       }
     }
@@ -135,7 +135,7 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
 }
 
 std::string ImageName(render::View v, double t_s) {
-  return std::string(render::ToString(v)) + "/t_" + render::FormatSnapshotTime(t_s) + ".png";
+  return std::string(render::ToString(v)) + "/t_" + verify::FormatSnapshotTime(t_s) + ".png";
 }
 
 std::string Num(double v) {
@@ -146,7 +146,7 @@ std::string Num(double v) {
 
 std::string HashOrWhy(const fs::path& f) {
   try {
-    return render::FileFnv1a64(f);
+    return verify::FileFnv1a64(f);
   } catch (const std::exception&) {
     return "(unreadable)";
   }
@@ -169,14 +169,14 @@ std::string MesaEnvironment() {
   return s;
 }
 
-render::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::RenderJob& job, const run::RunData& run,
+verify::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::RenderJob& job, const run::RunData& run,
                                       const fs::path& run_dir, const render::RenderReport& rep,
                                       const std::vector<double>& times, const std::vector<std::string>& images) {
-  render::SnapshotManifest m;
+  verify::SnapshotManifest m;
   m.uavform_version = kUavformVersion;
   m.renderer.backend = render::ToString(rep.backend);
   m.renderer.gl = rep.gl_description;
-  std::tie(m.renderer.mesa_version, m.renderer.llvm_version) = render::MesaAndLlvmVersions(rep.gl_description);
+  std::tie(m.renderer.mesa_version, m.renderer.llvm_version) = verify::MesaAndLlvmVersions(rep.gl_description);
   const char* threads = std::getenv("LP_NUM_THREADS");
   m.renderer.llvmpipe_threads = threads ? threads : "";
   m.renderer.environment = MesaEnvironment();
@@ -219,59 +219,59 @@ void RemoveListedImages(const fs::path& dir, const std::vector<std::string>& kee
   std::error_code ec;
   if (!fs::exists(dir / kManifestName, ec)) return;
   try {
-    for (const std::string& p : render::ReadManifest(dir / kManifestName).images) {
+    for (const std::string& p : verify::ReadManifest(dir / kManifestName).images) {
       if (std::find(keep.begin(), keep.end(), p) == keep.end()) fs::remove(dir / p, ec);
     }
-  } catch (const render::ManifestError&) {
+  } catch (const verify::ManifestError&) {
     // An unreadable manifest in our own output folder: overwritten below.
   }
 }
 
 // --update: the new images replace the baseline's; says what changed.
-int Update(const SnapshotArgs& a, const Baseline& old, const render::SnapshotManifest& now, const fs::path& fresh,
+int Update(const SnapshotArgs& a, const Baseline& old, const verify::SnapshotManifest& now, const fs::path& fresh,
            const std::vector<std::string>& images) {
   const fs::path base = a.baseline;
-  render::FolderComparison cmp;
+  verify::FolderComparison cmp;
   if (old.exists) {
     try {
-      cmp = render::ComparePngSets(base, render::ListPngFiles(base), fresh, images, a.tol, a.jobs);
-    } catch (const render::ImageReadError& e) {
+      cmp = verify::ComparePngSets(base, verify::ListPngFiles(base), fresh, images, a.tol, a.jobs);
+    } catch (const verify::ImageReadError& e) {
       throw BadInput(e.what());
     }
-    for (const std::string& n : render::ManifestNotes(old.manifest, now)) std::printf("  note         %s\n", n.c_str());
+    for (const std::string& n : verify::ManifestNotes(old.manifest, now)) std::printf("  note         %s\n", n.c_str());
   }
   // The report shows the baseline before the update: write it before the
   // baseline's images are replaced or removed.
   if (a.report && old.exists) {
-    const render::ReportText text{"uavform snapshot --update " + now.scene, "the baseline before the update", "this run",
-                                  render::ManifestNotes(old.manifest, now)};
+    const verify::ReportText text{"uavform snapshot --update " + now.scene, "the baseline before the update", "this run",
+                                  verify::ManifestNotes(old.manifest, now)};
     WriteComparisonOutputs(cmp, text, a.report, std::nullopt, a.baseline);
   }
   int added = 0, changed = 0, within = 0, unchanged = 0, removed = 0;
   std::vector<std::string> lines;
   for (const std::string& p : images) {
-    const render::ImagePair* pair = nullptr;
+    const verify::ImagePair* pair = nullptr;
     for (const auto& q : cmp.images) {
       if (q.path == p) pair = &q;
     }
-    if (pair && pair->status == render::ImageStatus::kMatching && pair->result.identical) {
+    if (pair && pair->status == verify::ImageStatus::kMatching && pair->result.identical) {
       ++unchanged;  // pixel for pixel the same: the file is left as it is
       continue;
     }
     CopyInto(fresh / p, base / p);
-    if (!pair || pair->status == render::ImageStatus::kExtra) {
+    if (!pair || pair->status == verify::ImageStatus::kExtra) {
       ++added;
       if (old.exists) lines.push_back("  added        " + p);
-    } else if (pair->status == render::ImageStatus::kDiffering) {
+    } else if (pair->status == verify::ImageStatus::kDiffering) {
       ++changed;
-      lines.push_back("  changed      " + p + ": " + render::FailureReason(*pair, "the baseline", "this run"));
+      lines.push_back("  changed      " + p + ": " + verify::FailureReason(*pair, "the baseline", "this run"));
     } else {
       ++within;
       lines.push_back("  changed      " + p + ": within the tolerance: " + pair->result.Figures());
     }
   }
   for (const auto& q : cmp.images) {
-    if (q.status != render::ImageStatus::kMissing) continue;
+    if (q.status != verify::ImageStatus::kMissing) continue;
     const bool ours = std::find(old.manifest.images.begin(), old.manifest.images.end(), q.path) != old.manifest.images.end();
     if (!ours) {
       lines.push_back("  kept         " + q.path + ": not rendered now, and not listed in the old snapshot.json");
@@ -284,7 +284,7 @@ int Update(const SnapshotArgs& a, const Baseline& old, const render::SnapshotMan
     ++removed;
     lines.push_back("  removed      " + q.path);
   }
-  io::WriteFileAtomic(base / kManifestName, render::ManifestJson(now), "snapshot --update");
+  io::WriteFileAtomic(base / kManifestName, verify::ManifestJson(now), "snapshot --update");
   if (!old.exists) {
     std::printf("  baseline     %s: written, %zu images and snapshot.json\n", a.baseline.c_str(), images.size());
   } else {
@@ -297,16 +297,16 @@ int Update(const SnapshotArgs& a, const Baseline& old, const render::SnapshotMan
 }
 
 // The baseline compared with this run's images.
-int Check(const SnapshotArgs& a, const Baseline& base, const render::SnapshotManifest& now, const fs::path& fresh,
+int Check(const SnapshotArgs& a, const Baseline& base, const verify::SnapshotManifest& now, const fs::path& fresh,
           const std::vector<std::string>& images) {
-  render::FolderComparison cmp;
+  verify::FolderComparison cmp;
   try {
-    cmp = render::ComparePngSets(a.baseline, render::ListPngFiles(a.baseline), fresh, images, a.tol, a.jobs);
-  } catch (const render::ImageReadError& e) {
+    cmp = verify::ComparePngSets(a.baseline, verify::ListPngFiles(a.baseline), fresh, images, a.tol, a.jobs);
+  } catch (const verify::ImageReadError& e) {
     throw BadInput(e.what());
   }
-  const render::ReportText text{"uavform snapshot " + now.scene, "the baseline", "this run",
-                                render::ManifestNotes(base.manifest, now)};
+  const verify::ReportText text{"uavform snapshot " + now.scene, "the baseline", "this run",
+                                verify::ManifestNotes(base.manifest, now)};
   for (const std::string& n : text.notes) std::printf("  note         %s\n", n.c_str());
   std::printf("  baseline     %s: %s\n", a.baseline.c_str(), cmp.Summary().c_str());
   for (const std::string& l : cmp.FailureLines(text.expected_label, text.actual_label)) std::printf("  %s\n", l.c_str());
@@ -345,14 +345,14 @@ int Snapshot(const SnapshotArgs& a) {
     }
   }
   RemoveListedImages(fresh, images);
-  job.png = {6, render::PngFilter::kAdaptive};  // baselines are committed: small files (zlib 6, adaptive filters)
+  job.png = {6, image::PngFilter::kAdaptive};  // baselines are committed: small files (zlib 6, adaptive filters)
   job.encoder_threads = a.jobs;
   const render::RenderReport rep = render::RenderStillsAt(job, run, stills);
-  const render::SnapshotManifest now = MakeManifest(a, job, run, run_dir, rep, times, images);
-  io::WriteFileAtomic(fresh / kManifestName, render::ManifestJson(now), "snapshot");
+  const verify::SnapshotManifest now = MakeManifest(a, job, run, run_dir, rep, times, images);
+  io::WriteFileAtomic(fresh / kManifestName, verify::ManifestJson(now), "snapshot");
 
   std::string at;
-  for (double t : times) at += (at.empty() ? "" : ", ") + render::FormatSnapshotTime(t);
+  for (double t : times) at += (at.empty() ? "" : ", ") + verify::FormatSnapshotTime(t);
   std::printf("  snapshot     %d images at t = %s s, %s, in %.2f s: %s/<view>/t_<time>.png\n", rep.frames, at.c_str(),
               now.size.c_str(), rep.wall_s, fresh.string().c_str());
   std::printf("               %s via %s; %d sample%s per pixel (--msaa %d)\n", rep.gl_description.c_str(),

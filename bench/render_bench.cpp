@@ -15,7 +15,7 @@
 #include "render/frame_renderer.hpp"
 #include "render/gl_context.hpp"
 #include "render/mesh.hpp"
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 #include "render/render_job.hpp"
 #include "run/run_data.hpp"
 #include "sim/closed_loop.hpp"
@@ -46,7 +46,7 @@ void BM_RenderFrame(benchmark::State& state) {
   render::MeshData mesh = render::LoadMesh(render::DefaultMeshPath());
   render::NormalizeMesh(mesh, {}, run.length_m, 0.37);
   render::FrameRenderer r(run, mesh, view, render::RenderOptions{});
-  render::RgbImage img;
+  image::RgbImage img;
   double t = 0;
   for (auto _ : state) {
     r.Render(t, img);
@@ -64,14 +64,14 @@ void BM_EncodePng(benchmark::State& state) {
   render::MeshData mesh = render::LoadMesh(render::DefaultMeshPath());
   render::NormalizeMesh(mesh, {}, run.length_m, 0.37);
   render::FrameRenderer r(run, mesh, render::View::kInertial, render::RenderOptions{});
-  render::RgbImage img;
+  image::RgbImage img;
   r.Render(20.0, img);
   const fs::path out = fs::temp_directory_path() / "uavform_bench_frame.png";
   const int level = static_cast<int>(state.range(0));
-  const auto filter = static_cast<render::PngFilter>(state.range(1));
-  for (auto _ : state) render::WritePng(out, img, {level, filter});
+  const auto filter = static_cast<image::PngFilter>(state.range(1));
+  for (auto _ : state) image::WritePng(out, img, {level, filter});
   state.counters["bytes"] = static_cast<double>(fs::file_size(out));
-  state.SetLabel(filter == render::PngFilter::kNone ? "no filter" : filter == render::PngFilter::kUp ? "filter up" : "adaptive filter");
+  state.SetLabel(filter == image::PngFilter::kNone ? "no filter" : filter == image::PngFilter::kUp ? "filter up" : "adaptive filter");
 }
 // Args: zlib level, PngFilter (0 none, 1 up, 2 adaptive).
 BENCHMARK(BM_EncodePng)->Args({1, 0})->Args({1, 1})->Args({1, 2})->Args({3, 0})->Args({6, 2})->Unit(benchmark::kMillisecond);

@@ -1141,7 +1141,7 @@ double FrameRenderer::stretch() const { return impl_->k_stretch; }
 int FrameRenderer::msaa_samples() const { return impl_->fbo.samples(); }
 const std::vector<OverlayItem>& FrameRenderer::overlay_items() const { return impl_->overlay_items; }
 
-void FrameRenderer::Render(double t, RgbImage& img) {
+void FrameRenderer::Render(double t, image::RgbImage& img) {
   const auto t0 = Clock::now();
   impl_->Draw(t);
   Gl().Finish();

@@ -30,7 +30,7 @@
 
 #include "render/label_layout.hpp"
 #include "render/mesh.hpp"
-#include "render/png_io.hpp"
+#include "image/rgb_image.hpp"
 #include "run/run_data.hpp"
 
 namespace uavform::render {
@@ -84,7 +84,7 @@ class FrameRenderer {
   FrameRenderer& operator=(const FrameRenderer&) = delete;
 
   /// Renders the state at time t into img (top-down RGB).
-  void Render(double t_s, RgbImage& img);
+  void Render(double t_s, image::RgbImage& img);
   const RenderTimings& timings() const { return timings_; }
   double mesh_scale() const;
   double stretch() const;

@@ -25,7 +25,6 @@
 #include <thread>
 #include <vector>
 
-#include "render/png_io.hpp"
 #include "run/run_data.hpp"
 
 namespace uavform::render {
@@ -37,7 +36,7 @@ using Clock = std::chrono::steady_clock;
 // A bounded queue of images and the threads that encode them.
 class PngWriterPool {
  public:
-  PngWriterPool(int threads, PngOptions opt) : opt_(opt) {
+  PngWriterPool(int threads, image::PngOptions opt) : opt_(opt) {
     for (int i = 0; i < std::max(1, threads); ++i) workers_.emplace_back([this] { Work(); });
   }
   // Reached without Close() only while an exception unwinds (a failed
@@ -51,7 +50,7 @@ class PngWriterPool {
     Close();
   }
 
-  void Submit(fs::path path, RgbImage img) {
+  void Submit(fs::path path, image::RgbImage img) {
     std::unique_lock<std::mutex> lock(mu_);
     space_.wait(lock, [&] { return queue_.size() < kMaxQueued || error_; });
     if (error_) std::rethrow_exception(error_);
@@ -80,7 +79,7 @@ class PngWriterPool {
   static constexpr size_t kMaxQueued = 6;
   struct Item {
     fs::path path;
-    RgbImage img;
+    image::RgbImage img;
   };
   void Work() {
     for (;;) {
@@ -95,7 +94,7 @@ class PngWriterPool {
       }
       const auto t0 = Clock::now();
       try {
-        WritePng(item.path, item.img, opt_);
+        image::WritePng(item.path, item.img, opt_);
       } catch (const std::exception&) {
         // Kept whole: a destination that is not a file (std::invalid_argument)
         // is bad input, exit 2, where a full disk is exit 1.
@@ -107,7 +106,7 @@ class PngWriterPool {
       encode_s_ += std::chrono::duration<double>(Clock::now() - t0).count();
     }
   }
-  PngOptions opt_;
+  image::PngOptions opt_;
   std::mutex mu_;
   std::condition_variable ready_, space_;
   std::deque<Item> queue_;
@@ -190,7 +189,7 @@ bool FrameIsComplete(const fs::path& png, int width, int height) {
   std::error_code ec;
   if (!fs::is_regular_file(png, ec)) return false;
   try {
-    const RgbImage img = ReadPng(png);
+    const image::RgbImage img = image::ReadPng(png);
     return img.width == width && img.height == height;
   } catch (const std::exception&) {
     return false;
@@ -335,7 +334,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
           std::lock_guard<std::mutex> lock(mu);
           report.msaa_samples = renderer->msaa_samples();
         }
-        RgbImage img;
+        image::RgbImage img;
         renderer->Render(run.t_begin_s + task.k / job.fps, img);
         pool.Submit(task.png, std::move(img));
         std::lock_guard<std::mutex> lock(mu);
@@ -368,13 +367,13 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
       still.width = job.options.width * 3 / 2;
       still.height = job.options.height * 3 / 2;
       FrameRenderer sr(run, mesh, view, still);
-      RgbImage img;
+      image::RgbImage img;
       sr.Render(run.t_end_s, img);
       const fs::path path = job.out_dir / (std::string(ToString(view)) + ".png");
-      PngOptions best = job.png;
+      image::PngOptions best = job.png;
       best.zlib_level = 6;
-      best.filter = PngFilter::kAdaptive;
-      WritePng(path, img, best);
+      best.filter = image::PngFilter::kAdaptive;
+      image::WritePng(path, img, best);
       report.stills.push_back(path);
     }
   }
@@ -413,7 +412,7 @@ RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std:
     report.msaa_samples = renderer.msaa_samples();
     for (const StillRequest& s : stills) {
       if (s.view != view) continue;
-      RgbImage img;
+      image::RgbImage img;
       renderer.Render(s.t_s, img);
       pool.Submit(s.path, std::move(img));
       report.stills.push_back(s.path);

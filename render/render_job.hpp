@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "image/png_io.hpp"
 #include "render/frame_renderer.hpp"
 #include "render/gl_context.hpp"
 #include "render/mesh.hpp"
@@ -43,7 +44,7 @@ struct RenderJob {
   MeshAxes mesh_axes;
   int render_threads = 1;                     ///< threads drawing frames, each with its own GL context (2 crashes inside Mesa 22.3, see docs/rendering.md)
   int encoder_threads = 2;                    ///< PNG encoder threads
-  PngOptions png;
+  image::PngOptions png;
 };
 
 struct RenderReport {

@@ -55,6 +55,20 @@ add_dependencies(uavform_cli_gl_tests uavform)
 gtest_discover_tests(uavform_cli_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
 
 add_subdirectory(render)
+
+# image/: PNG files. zlib builds the hand-made PNG chunks of png_io_test.cpp.
+find_package(ZLIB REQUIRED)
+add_executable(uavform_image_tests image/png_io_test.cpp)
+target_link_libraries(uavform_image_tests PRIVATE uavform_image GTest::gtest_main ZLIB::ZLIB)
+gtest_discover_tests(uavform_image_tests PROPERTIES LABELS "image" DISCOVERY_TIMEOUT 60)
+
+# verify/: image checking. libxml2 reads the JUnit and HTML reports back;
+# headless Chromium opens the HTML report (snapshot_report_test.cpp).
+find_package(LibXml2 REQUIRED)
+add_executable(uavform_verify_tests verify/folder_compare_test.cpp verify/image_compare_test.cpp verify/junit_test.cpp verify/markup_test.cpp verify/no_gl_test.cpp
+               verify/snapshot_manifest_test.cpp verify/snapshot_report_test.cpp)
+target_link_libraries(uavform_verify_tests PRIVATE uavform_verify GTest::gtest_main LibXml2::LibXml2)
+gtest_discover_tests(uavform_verify_tests PROPERTIES LABELS "verify" DISCOVERY_TIMEOUT 60)
 add_subdirectory(fuzz)
 
 add_executable(uavform_figures_tests figures/figures_test.cpp figures/report_test.cpp figures/study_figures_test.cpp)
@@ -68,7 +82,7 @@ gtest_discover_tests(uavform_figures_tests PROPERTIES LABELS "figures" DISCOVERY
 find_package(LibXml2 REQUIRED)
 foreach(t compare snapshot)
   add_executable(uavform_${t}_cli_tests app/${t}_cli_test.cpp)
-  target_link_libraries(uavform_${t}_cli_tests PRIVATE uavform_render GTest::gtest_main LibXml2::LibXml2)
+  target_link_libraries(uavform_${t}_cli_tests PRIVATE uavform_verify GTest::gtest_main LibXml2::LibXml2)
   target_compile_definitions(uavform_${t}_cli_tests PRIVATE
     UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     UAVFORM_EXE="$<TARGET_FILE:uavform>")

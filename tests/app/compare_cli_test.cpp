@@ -6,17 +6,17 @@
 #include <fstream>
 #include <sstream>
 
-#include "../render/folder_test_util.hpp"
-#include "../render/xml_test_util.hpp"
+#include "../verify/folder_test_util.hpp"
+#include "../verify/xml_test_util.hpp"
 #include "cli_util.hpp"
 
 namespace uavform::test {
 namespace {
 
 namespace fs = std::filesystem;
-using render::test::FillRect;
-using render::test::FlatImage;
-using render::test::Put;
+using verify::test::FillRect;
+using verify::test::FlatImage;
+using verify::test::Put;
 
 // A: same.png, differ.png, missing.png, sub/deep.png; B: same.png,
 // differ.png (a 10 x 10 magenta block on the 64 x 48 teal), extra.png, sub/deep.png.
@@ -28,8 +28,8 @@ Folders Make(const std::string& name) {
   f.root = FreshDir(name);
   f.a = f.root / "A";
   f.b = f.root / "B";
-  const render::RgbImage teal = FlatImage(64, 48, {0, 160, 160});
-  render::RgbImage changed = teal;
+  const image::RgbImage teal = FlatImage(64, 48, {0, 160, 160});
+  image::RgbImage changed = teal;
   FillRect(changed, 5, 5, 10, 10, {255, 0, 255});
   Put(f.a / "same.png", teal);
   Put(f.b / "same.png", teal);

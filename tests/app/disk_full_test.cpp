@@ -16,7 +16,7 @@
 #include <regex>
 
 #include "process_util.hpp"
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 
 namespace uavform::test {
 namespace {
@@ -47,7 +47,7 @@ void ExpectOutOfSpace(const CliResult& r, const std::string& file) {
 void ExpectEveryPngDecodes(const fs::path& dir) {
   for (const fs::path& p : FilesUnder(dir, ".png")) {
     try {
-      render::ReadPng(p);
+      image::ReadPng(p);
     } catch (const std::exception& e) {
       ADD_FAILURE() << p << " does not decode: " << e.what();
     }

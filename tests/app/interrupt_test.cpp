@@ -14,7 +14,7 @@
 #include <set>
 
 #include "process_util.hpp"
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 
 namespace uavform::test {
 namespace {
@@ -54,7 +54,7 @@ void ExpectEveryPngDecodes(const fs::path& dir, size_t at_least) {
   EXPECT_GE(pngs.size(), at_least);
   for (const fs::path& p : pngs) {
     try {
-      const render::RgbImage img = render::ReadPng(p);
+      const image::RgbImage img = image::ReadPng(p);
       EXPECT_GT(img.width, 0) << p;
     } catch (const std::exception& e) {
       ADD_FAILURE() << p << " does not decode: " << e.what();

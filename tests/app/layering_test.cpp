@@ -3,6 +3,7 @@
 //
 //   io/  <-  run/  <-  sim/  <-  study/
 //            run/  <-  render/, figures/
+//   io/  <-  image/ <-  render/ (GL), verify/ (image checking, no GL)
 //   io/  <-  slurm/ (batch scripts, sbatch)
 //   app/ may include everything.
 
@@ -25,7 +26,9 @@ TEST(Layering, ModulesIncludeOnlyTheModulesBelowThem) {
       {"run", {"io", "run"}},
       {"sim", {"io", "run", "sim"}},
       {"study", {"io", "run", "sim", "study"}},
-      {"render", {"io", "run", "render"}},
+      {"image", {"io", "image"}},
+      {"verify", {"io", "image", "verify"}},
+      {"render", {"io", "run", "image", "render"}},
       {"figures", {"io", "run", "figures"}},
       {"slurm", {"io", "slurm"}},
   };

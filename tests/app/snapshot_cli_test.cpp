@@ -8,7 +8,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "../render/xml_test_util.hpp"
+#include "../verify/xml_test_util.hpp"
 #include "cli_util.hpp"
 
 namespace uavform::test {

@@ -16,7 +16,7 @@
 #include "figures/figure_data.hpp"
 #include "figures/figures_job.hpp"
 #include "figures/report.hpp"
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 #include "run/run_data.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/run_output.hpp"
@@ -271,7 +271,7 @@ TEST_F(PaperFigures, FilesAreValidNonBlankImagesOfTheRequestedSize) {
   int png = 0, svg = 0, pdf = 0;
   for (const auto& f : rep.files) {
     if (f.extension() == ".png") {
-      const render::RgbImage img = render::ReadPng(f);
+      const image::RgbImage img = image::ReadPng(f);
       EXPECT_EQ(img.width, 900) << f;
       EXPECT_EQ(img.height, 600) << f;
       size_t dark = 0;

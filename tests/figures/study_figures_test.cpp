@@ -19,7 +19,7 @@
 #include <sstream>
 
 #include "figures/study_figure_data.hpp"
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 #include "run/results_table.hpp"
 #include "study/study_runner.hpp"
 #include "../test_files.hpp"
@@ -605,7 +605,7 @@ TEST_F(RealStudy, FigureFilesAreValidAndNotBlank) {
     if (f.extension() == ".png") {
       ++png;
       stems.insert(f.stem().string());
-      const render::RgbImage img = render::ReadPng(f);
+      const image::RgbImage img = image::ReadPng(f);
       ASSERT_EQ(img.width, 900) << f;
       ASSERT_EQ(img.height, 600) << f;
       size_t dark = 0, edge = 0;

@@ -29,7 +29,7 @@ uavform_fuzz_harness(scene SOURCES fuzz_scene.cpp LIBS uavform_sim
                      REPLAY ${PROJECT_SOURCE_DIR}/scenes)
 uavform_fuzz_harness(run_folder SOURCES fuzz_run_folder.cpp LIBS uavform_run uavform_figures nlohmann_json::nlohmann_json
                      REPLAY ${CMAKE_CURRENT_SOURCE_DIR}/seeds/run_folder)
-uavform_fuzz_harness(png SOURCES fuzz_png.cpp LIBS uavform_render
+uavform_fuzz_harness(png SOURCES fuzz_png.cpp LIBS uavform_verify
                      REPLAY ${CMAKE_CURRENT_SOURCE_DIR}/seeds/png ${PROJECT_SOURCE_DIR}/tests/render/golden)
 uavform_fuzz_harness(study SOURCES fuzz_study.cpp LIBS uavform_study
                      REPLAY ${PROJECT_SOURCE_DIR}/studies ${CMAKE_CURRENT_SOURCE_DIR}/seeds/study)

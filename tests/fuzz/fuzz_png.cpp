@@ -1,4 +1,4 @@
-// Fuzz harness: PNG files as `uavform compare` reads them (render::ReadPng,
+// Fuzz harness: PNG files as `uavform compare` reads them (image::ReadPng,
 // libpng with expansion of grey, palette, 16-bit and alpha to 8-bit RGB),
 // then compared with themselves and made into a difference image.
 //
@@ -15,8 +15,8 @@
 #include <string>
 
 #include "fuzz_util.hpp"
-#include "render/image_compare.hpp"
-#include "render/png_io.hpp"
+#include "verify/image_compare.hpp"
+#include "image/png_io.hpp"
 
 namespace {
 
@@ -43,9 +43,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const int fd = ::open(f.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
   if (fd < 0 || ::write(fd, data, size) != static_cast<ssize_t>(size)) uavform::fuzz::Finding("cannot write " + f.string());
   ::close(fd);
-  uavform::render::RgbImage img;
+  uavform::image::RgbImage img;
   try {
-    img = uavform::render::ReadPng(f);
+    img = uavform::image::ReadPng(f);
   } catch (const std::runtime_error&) {
     return 0;  // the promised rejection
   } catch (...) {
@@ -55,8 +55,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     uavform::fuzz::Finding("ReadPng returned " + std::to_string(img.width) + " x " + std::to_string(img.height) +
                            " with " + std::to_string(img.rgb.size()) + " bytes");
   }
-  const uavform::render::CompareResult r = uavform::render::CompareImages(img, img);
+  const uavform::verify::CompareResult r = uavform::verify::CompareImages(img, img);
   if (!r.match) uavform::fuzz::Finding("an image does not match itself: " + r.Describe());
-  uavform::render::DiffImage(img, img);
+  uavform::verify::DiffImage(img, img);
   return 0;
 }

@@ -1,18 +1,12 @@
 # GL-free renderer tests (label render) and tests that need an OpenGL context
 # through OSMesa or EGL (label gl).
 add_library(uavform_render_test_util STATIC render_test_util.cpp)
-target_link_libraries(uavform_render_test_util PUBLIC uavform_render GTest::gtest)
+target_link_libraries(uavform_render_test_util PUBLIC uavform_render uavform_verify GTest::gtest)
 target_compile_definitions(uavform_render_test_util PUBLIC
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UAVFORM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-# libxml2 reads the JUnit and HTML reports back; headless Chromium opens the
-# HTML report (snapshot_report_test.cpp).
-find_package(LibXml2 REQUIRED)
-add_executable(uavform_render_tests folder_compare_test.cpp image_compare_test.cpp label_layout_test.cpp mesh_test.cpp png_io_test.cpp
-               pose_test.cpp snapshot_manifest_test.cpp snapshot_report_test.cpp)
-# zlib builds the hand-made PNG chunks of png_io_test.cpp.
-find_package(ZLIB REQUIRED)
-target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main LibXml2::LibXml2 ZLIB::ZLIB)
+add_executable(uavform_render_tests label_layout_test.cpp mesh_test.cpp pose_test.cpp)
+target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main)
 gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
 
 add_executable(uavform_gl_tests snapshot_test.cpp frame_renderer_test.cpp cruise_scenes_test.cpp render_job_test.cpp backend_test.cpp)

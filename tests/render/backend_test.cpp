@@ -188,6 +188,7 @@ TEST(Startup, CommandsThatDrawNothingDoNotMapMesaOrLlvm) {
       {"simulate", "--out", run.string()},
       {"figures", run.string(), "--format", "png"},
       {"compare", golden, golden},
+      {"compare", std::string(UAVFORM_SOURCE_DIR) + "/tests/render/golden", std::string(UAVFORM_SOURCE_DIR) + "/tests/render/golden"},
       {"study", (dir / "s.toml").string(), "--out", (dir / "study").string(), "--jobs", "1"},
   };
   for (const auto& args : commands) {

@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "render/gl_api.hpp"
-#include "render/snapshot_manifest.hpp"
+#include "verify/snapshot_manifest.hpp"
 #include "render/text.hpp"
 
 namespace uavform::render::test {

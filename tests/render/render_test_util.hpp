@@ -13,8 +13,24 @@
 #include <vector>
 
 #include "render/frame_renderer.hpp"
-#include "render/image_compare.hpp"
-#include "render/png_io.hpp"
+#include "verify/image_compare.hpp"
+#include "verify/snapshot_manifest.hpp"
+#include "image/png_io.hpp"
+
+namespace uavform::render {
+
+// Render tests check pictures with the image-checking layer.
+using image::PngFilter;
+using image::ReadPng;
+using image::RgbImage;
+using image::WritePng;
+using verify::CompareImages;
+using verify::CompareResult;
+using verify::CompareTolerance;
+using verify::DiffImage;
+using verify::FileFnv1a64;
+
+}  // namespace uavform::render
 
 namespace uavform::render::test {
 

@@ -4,9 +4,11 @@
 #include <cstdint>
 #include <filesystem>
 
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 
-namespace uavform::render::test {
+namespace uavform::verify::test {
+using ::uavform::image::RgbImage;
+using ::uavform::image::WritePng;
 
 struct Rgb {
   uint8_t r, g, b;
@@ -37,4 +39,4 @@ inline void Put(const std::filesystem::path& path, const RgbImage& img) {
   WritePng(path, img);
 }
 
-}  // namespace uavform::render::test
+}  // namespace uavform::verify::test

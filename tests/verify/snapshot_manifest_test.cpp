@@ -1,15 +1,14 @@
 // snapshot.json: round trip, the notes that explain differences, time
 // names, version parsing and the file hash. Label: render.
-#include "render/snapshot_manifest.hpp"
+#include "verify/snapshot_manifest.hpp"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 
 #include "../test_files.hpp"
-#include "render_test_util.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
 namespace {
 
 namespace fs = std::filesystem;
@@ -126,7 +125,7 @@ TEST(SnapshotManifest, MesaAndLlvmVersionsComeFromTheGlString) {
 
 TEST(SnapshotManifest, FileHashIsFnv1a64) {
   // Reference values of the FNV-1a 64-bit test suite (Fowler, Noll, Vo).
-  const auto dir = test::TempDir("fnv");
+  const auto dir = ::uavform::test::FreshDir("fnv");
   std::ofstream(dir / "empty").close();
   std::ofstream(dir / "a") << "a";
   std::ofstream(dir / "foobar") << "foobar";
@@ -147,4 +146,4 @@ TEST(SnapshotManifest, OnlySnapshotImageNamesAreListedRegression) {
 }
 
 }  // namespace
-}  // namespace uavform::render
+}  // namespace uavform::verify

@@ -1,4 +1,4 @@
-#include "render/snapshot_manifest.hpp"
+#include "verify/snapshot_manifest.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -13,7 +13,7 @@
 
 #include "io/read_file.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
 namespace {
 
 namespace fs = std::filesystem;
@@ -209,4 +209,4 @@ std::vector<std::string> ManifestNotes(const SnapshotManifest& b, const Snapshot
   return notes;
 }
 
-}  // namespace uavform::render
+}  // namespace uavform::verify

@@ -16,9 +16,9 @@
 #include <string>
 #include <vector>
 
-#include "render/image_compare.hpp"
+#include "verify/image_compare.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
 
 /// A folder or image that cannot be read (bad input: the CLI exits 2).
 /// what() names the file and the reason.
@@ -79,4 +79,4 @@ FolderComparison ComparePngSets(const std::filesystem::path& expected_dir, const
 FolderComparison CompareFolders(const std::filesystem::path& expected_dir, const std::filesystem::path& actual_dir,
                                 const CompareTolerance& tol, int jobs);
 
-}  // namespace uavform::render
+}  // namespace uavform::verify

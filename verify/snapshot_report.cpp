@@ -1,4 +1,4 @@
-#include "render/snapshot_report.hpp"
+#include "verify/snapshot_report.hpp"
 
 #include <cstdio>
 #include <regex>
@@ -6,9 +6,14 @@
 #include <stdexcept>
 
 #include "io/atomic_write.hpp"
-#include "render/png_io.hpp"
+#include "verify/markup.hpp"
+#include "image/png_io.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
+
+using image::RgbImage;
+using image::ReadPng;
+using image::WritePng;
 namespace {
 
 namespace fs = std::filesystem;
@@ -51,47 +56,7 @@ void CopyAtomically(const fs::path& from, const fs::path& to) {
   });
 }
 
-// Decodes one UTF-8 sequence at s[i]; returns its length, or 0 if invalid.
-size_t Utf8Length(const std::string& s, size_t i, unsigned& cp) {
-  const unsigned char c = static_cast<unsigned char>(s[i]);
-  size_t n = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
-  if (n == 0 || i + n > s.size()) return 0;
-  cp = n == 1 ? c : n == 2 ? (c & 0x1Fu) : n == 3 ? (c & 0x0Fu) : (c & 0x07u);
-  for (size_t k = 1; k < n; ++k) {
-    const unsigned char d = static_cast<unsigned char>(s[i + k]);
-    if ((d & 0xC0) != 0x80) return 0;
-    cp = (cp << 6) | (d & 0x3Fu);
-  }
-  static constexpr unsigned kMin[5] = {0, 0, 0x80, 0x800, 0x10000};
-  if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return 0;
-  return n;
-}
-
 }  // namespace
-
-std::string EscapeMarkup(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (size_t i = 0; i < s.size();) {
-    unsigned cp = 0;
-    const size_t n = Utf8Length(s, i, cp);
-    if (n == 0 || (cp < 0x20 && cp != '\t' && cp != '\n') || cp == 0x7F || cp == 0xFFFE || cp == 0xFFFF) {
-      out += "\xEF\xBF\xBD";  // U+FFFD
-      i += n == 0 ? 1 : n;
-      continue;
-    }
-    switch (cp) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out.append(s, i, n);
-    }
-    i += n;
-  }
-  return out;
-}
 
 RowImages ReportRowImages(int row) {
   char b[32];
@@ -206,57 +171,4 @@ void WriteHtmlReport(const fs::path& dir, const FolderComparison& c, const Repor
   io::WriteFileAtomic(dir / "index.html", ReportHtml(c, text), "WriteHtmlReport()");
 }
 
-std::string JunitXml(const FolderComparison& c, const ReportText& text, const std::string& suite,
-                     const std::optional<fs::path>& report_dir) {
-  const std::string s = EscapeMarkup(suite);
-  const std::string time = Fixed("%.3f", c.seconds);
-  std::ostringstream x;
-  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
-  x << "<testsuites name=\"" << EscapeMarkup(text.title) << "\" tests=\"" << c.images.size() << "\" failures=\""
-    << c.failing() << "\" errors=\"0\" time=\"" << time << "\">\n";
-  x << "  <testsuite name=\"" << s << "\" tests=\"" << c.images.size() << "\" failures=\"" << c.failing()
-    << "\" errors=\"0\" skipped=\"0\" time=\"" << time << "\">\n";
-  x << "    <properties>\n";
-  x << "      <property name=\"expected\" value=\"" << EscapeMarkup(text.expected_label) << "\"/>\n";
-  x << "      <property name=\"actual\" value=\"" << EscapeMarkup(text.actual_label) << "\"/>\n";
-  x << "      <property name=\"tolerance\" value=\"" << EscapeMarkup(DescribeTolerance(c.tolerance)) << "\"/>\n";
-  for (const std::string& n : text.notes) x << "      <property name=\"note\" value=\"" << EscapeMarkup(n) << "\"/>\n";
-  x << "    </properties>\n";
-  int row = 0;
-  for (const ImagePair& p : c.images) {
-    x << "    <testcase classname=\"" << s << "\" name=\"" << EscapeMarkup(p.path) << "\" time=\""
-      << Fixed("%.3f", p.seconds) << "\"";
-    if (!Failing(p)) {
-      x << "/>\n";
-      continue;
-    }
-    const std::string reason = FailureReason(p, text.expected_label, text.actual_label);
-    x << ">\n      <failure type=\"" << ToString(p.status) << "\" message=\"" << EscapeMarkup(reason) << "\">"
-      << EscapeMarkup(p.path + (p.status == ImageStatus::kDiffering ? " differs"
-                                : p.status == ImageStatus::kMissing ? " is missing"
-                                                                    : " is extra") +
-                      ": " + reason + "\nTolerance: " +
-                      DescribeTolerance(c.tolerance) + ".");
-    for (const std::string& n : text.notes) x << EscapeMarkup("\nNote: " + n);
-    x << "</failure>\n";
-    const RowImages img = ReportRowImages(++row);
-    if (report_dir) {
-      const std::string& shown = HasDiff(p) ? img.diff : HasActual(p) ? img.actual : img.expected;
-      x << "      <system-out>" << EscapeMarkup("[[ATTACHMENT|" + (*report_dir / shown).string() + "]]")
-        << "</system-out>\n";
-    }
-    x << "    </testcase>\n";
-  }
-  x << "  </testsuite>\n</testsuites>\n";
-  return x.str();
-}
-
-void WriteJunit(const fs::path& file, const FolderComparison& c, const ReportText& text, const std::string& suite,
-                const std::optional<fs::path>& report_dir) {
-  std::error_code ec;
-  if (!file.parent_path().empty()) fs::create_directories(file.parent_path(), ec);
-  if (ec) throw std::runtime_error("WriteJunit(): cannot create " + file.parent_path().string() + ": " + ec.message());
-  io::WriteFileAtomic(file, JunitXml(c, text, suite, report_dir), "WriteJunit()");
-}
-
-}  // namespace uavform::render
+}  // namespace uavform::verify

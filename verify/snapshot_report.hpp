@@ -1,7 +1,7 @@
 #pragma once
 /// @file snapshot_report.hpp
-/// What a folder comparison (folder_compare.hpp) leaves for people and CI
-/// systems to read. GL-free.
+/// The HTML report of a folder comparison (folder_compare.hpp), for people;
+/// junit.hpp writes the same comparison for CI systems. GL-free.
 ///  - An HTML report: DIR/index.html with one row per failing image (its
 ///    path, why it fails, the figures, and the expected, actual and amplified
 ///    difference images, each with a close-up of where the failing pixels
@@ -10,20 +10,15 @@
 ///    self-contained: it opens from disk or as a CI artifact, and moving it
 ///    moves everything. Image paths are named by row number, never by the
 ///    user's file names; those are escaped wherever they are shown.
-///  - A JUnit XML file: one <testcase> per image, a <failure> with the reason
-///    and the figures for each failing one, read by GitLab, GitHub Actions
-///    (through a JUnit reporter action) and Jenkins. With an HTML report, a
-///    failing case names its difference image as a GitLab / Jenkins
-///    attachment ("[[ATTACHMENT|PATH]]" in <system-out>).
 
 #include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "render/folder_compare.hpp"
+#include "verify/folder_compare.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
 
 /// Text around the table.
 struct ReportText {
@@ -59,20 +54,4 @@ void WriteHtmlReport(const std::filesystem::path& dir, const FolderComparison& c
 /// run knows a folder holds an earlier report it may replace).
 inline constexpr const char* kReportGenerator = "<meta name=\"generator\" content=\"uavform image report\">";
 
-/// The JUnit XML document (pure). suite names the <testsuite> and is every
-/// case's classname (GitLab shows the classname as the suite); each case is
-/// named by its image path. report_dir: the HTML report's folder as the user
-/// gave it, to name difference images as attachments; nullopt for none.
-std::string JunitXml(const FolderComparison& c, const ReportText& text, const std::string& suite,
-                     const std::optional<std::filesystem::path>& report_dir);
-
-/// JunitXml written atomically to file. Throws std::runtime_error.
-void WriteJunit(const std::filesystem::path& file, const FolderComparison& c, const ReportText& text,
-                const std::string& suite, const std::optional<std::filesystem::path>& report_dir);
-
-/// Text safe inside HTML or XML elements and quoted attributes: & < > " '
-/// as entities; bytes that are not valid UTF-8 and control characters other
-/// than tab and newline (not allowed in XML 1.0) become U+FFFD.
-std::string EscapeMarkup(const std::string& s);
-
-}  // namespace uavform::render
+}  // namespace uavform::verify

@@ -1,12 +1,15 @@
-#include "render/image_compare.hpp"
+#include "verify/image_compare.hpp"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <tuple>
 #include <vector>
 
-namespace uavform::render {
+namespace uavform::verify {
+
+using image::RgbImage;
 namespace {
 // A close-up shows the failing pixels with this margin, at least this wide and high.
 constexpr int kCloseUpMargin = 16, kCloseUpMinSide = 64;
@@ -146,4 +149,4 @@ RgbImage Crop(const RgbImage& img, const PixelBox& box) {
   return c;
 }
 
-}  // namespace uavform::render
+}  // namespace uavform::verify

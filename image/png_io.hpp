@@ -3,16 +3,11 @@
 /// PNG files through libpng: 8-bit RGB write (atomic: temporary file, then
 /// rename) and 8-bit RGB/RGBA/grey read (converted to RGB).
 
-#include <cstdint>
 #include <filesystem>
-#include <vector>
 
-namespace uavform::render {
+#include "image/rgb_image.hpp"
 
-struct RgbImage {
-  int width = 0, height = 0;
-  std::vector<uint8_t> rgb;  ///< top-down rows, 3 bytes per pixel
-};
+namespace uavform::image {
 
 /// The PNG row filter. Rendered frames (flat colours, thin lines, text)
 /// compress best unfiltered: at zlib level 1 a 1280 x 720 paper frame is
@@ -37,4 +32,4 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
 /// file without IEND, or with a critical chunk's CRC wrong, is refused.
 RgbImage ReadPng(const std::filesystem::path& path);
 
-}  // namespace uavform::render
+}  // namespace uavform::image

@@ -1,4 +1,4 @@
-#include "render/folder_compare.hpp"
+#include "verify/folder_compare.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -7,9 +7,12 @@
 #include <exception>
 #include <thread>
 
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
+
+using image::RgbImage;
+using image::ReadPng;
 namespace {
 
 namespace fs = std::filesystem;
@@ -195,4 +198,4 @@ FolderComparison CompareFolders(const fs::path& expected_dir, const fs::path& ac
   return ComparePngSets(expected_dir, ListPngFiles(expected_dir), actual_dir, ListPngFiles(actual_dir), tol, jobs);
 }
 
-}  // namespace uavform::render
+}  // namespace uavform::verify

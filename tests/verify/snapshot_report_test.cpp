@@ -1,6 +1,5 @@
-// The HTML report opened from disk in headless Chromium (DOM and pixels) and
-// the JUnit file read back by libxml2's XML parser. Label: render.
-#include "render/snapshot_report.hpp"
+// The HTML report opened from disk in headless Chromium (DOM and pixels).
+#include "verify/snapshot_report.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,11 +8,13 @@
 
 #include "chromium_test_util.hpp"
 #include "folder_test_util.hpp"
-#include "render_test_util.hpp"
+#include "report_case.hpp"
 #include "xml_test_util.hpp"
 #include "../test_files.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
+using ::uavform::image::RgbImage;
+using ::uavform::image::ReadPng;
 namespace {
 
 namespace fs = std::filesystem;
@@ -21,38 +22,18 @@ using ::uavform::test::Slurp;
 namespace ut = ::uavform::test;
 using test::FlatImage;
 using test::Rgb;
-
-constexpr Rgb kTeal{0, 160, 160}, kMagenta{255, 0, 255}, kBlue{0, 0, 200}, kOrange{200, 100, 0}, kGreen{0, 200, 0},
-    kYellow{255, 255, 0};
-constexpr int kW = 200, kH = 150;
-const std::string kOddName = "odd & <b>\"name\".png";
-
-// Failing rows in path order: 1 differ.png (B has a 100 x 75 magenta block on
-// A's teal), 2 extra.png (orange, B only), 3 missing.png (blue, A only),
-// 4 the odd name (green, B only); same.png (yellow) matches.
-struct Case {
-  fs::path root, a, b, report;
-  FolderComparison cmp;
-};
-Case MakeCase(const std::string& name) {
-  Case c;
-  c.root = test::TempDir(name);
-  c.a = c.root / "A";
-  c.b = c.root / "B";
-  c.report = c.root / "report";
-  RgbImage changed = FlatImage(kW, kH, kTeal);
-  test::FillRect(changed, 50, 40, 100, 75, kMagenta);
-  test::Put(c.a / "differ.png", FlatImage(kW, kH, kTeal));
-  test::Put(c.b / "differ.png", changed);
-  test::Put(c.b / "extra.png", FlatImage(kW, kH, kOrange));
-  test::Put(c.a / "missing.png", FlatImage(kW, kH, kBlue));
-  test::Put(c.b / kOddName, FlatImage(kW, kH, kGreen));
-  test::Put(c.a / "same.png", FlatImage(kW, kH, kYellow));
-  test::Put(c.b / "same.png", FlatImage(kW, kH, kYellow));
-  c.cmp = CompareFolders(c.a, c.b, {}, 2);
-  return c;
-}
-ReportText Text() { return {"uavform compare", "A", "B", {"renderer differs: gl X (A), Y (B)."}}; }
+using test::MakeCase;
+using test::Case;
+using test::Text;
+using test::kOddName;
+using test::kTeal;
+using test::kMagenta;
+using test::kBlue;
+using test::kOrange;
+using test::kGreen;
+using test::kYellow;
+using test::kW;
+using test::kH;
 
 size_t CountNear(const RgbImage& img, Rgb c, int tol = 2) {
   size_t n = 0;
@@ -60,66 +41,6 @@ size_t CountNear(const RgbImage& img, Rgb c, int tol = 2) {
     n += std::abs(img.rgb[p] - c.r) <= tol && std::abs(img.rgb[p + 1] - c.g) <= tol && std::abs(img.rgb[p + 2] - c.b) <= tol;
   }
   return n;
-}
-
-TEST(SnapshotReport, EscapeMarkupEscapesAndReplacesWhatXmlCannotHold) {
-  EXPECT_EQ(EscapeMarkup("a&b<c>\"d\"'e'"), "a&amp;b&lt;c&gt;&quot;d&quot;&#39;e&#39;");
-  EXPECT_EQ(EscapeMarkup("\xC3\xA9t\xC3\xA9"), "\xC3\xA9t\xC3\xA9");           // UTF-8 kept
-  EXPECT_EQ(EscapeMarkup("a\xFF" "b"), "a\xEF\xBF\xBD" "b");                    // not UTF-8
-  EXPECT_EQ(EscapeMarkup("a\x01" "b\tc\n"), "a\xEF\xBF\xBD" "b\tc\n");          // control character
-  EXPECT_EQ(EscapeMarkup("\xC0\xAF"), "\xEF\xBF\xBD\xEF\xBF\xBD");             // overlong '/'
-}
-
-TEST(SnapshotReport, JunitFileParsesWithOneCasePerImageAndTheFailures) {
-  const Case c = MakeCase("junit");
-  const fs::path file = c.root / "out/junit.xml";
-  WriteJunit(file, c.cmp, Text(), "my suite", c.report);
-  const ut::XmlDoc doc = ut::ParseXml(Slurp(file));
-  ASSERT_TRUE(doc) << Slurp(file);
-  xmlDoc* d = doc.get();
-  const auto suites = ut::Select(d, "/testsuites");
-  ASSERT_EQ(suites.size(), 1u);
-  EXPECT_EQ(ut::Attr(suites[0], "tests"), "5");
-  EXPECT_EQ(ut::Attr(suites[0], "failures"), "4");
-  const auto suite = ut::Select(d, "/testsuites/testsuite");
-  ASSERT_EQ(suite.size(), 1u);
-  EXPECT_EQ(ut::Attr(suite[0], "name"), "my suite");
-  EXPECT_EQ(ut::Attr(suite[0], "tests"), "5");
-  EXPECT_EQ(ut::Attr(suite[0], "failures"), "4");
-  EXPECT_EQ(ut::Attr(suite[0], "errors"), "0");
-  const auto cases = ut::Select(d, "/testsuites/testsuite/testcase");
-  ASSERT_EQ(cases.size(), 5u);
-  const std::vector<std::string> names = {"differ.png", "extra.png", "missing.png", kOddName, "same.png"};
-  const std::vector<std::string> types = {"differing", "extra", "missing", "extra", ""};
-  // 7 500 of 30 000 pixels fail by 255 + 160 + 95: mean 7500 * 510 / 90000 = 42.5.
-  const std::vector<std::string> messages = {
-      "75.0000 % of pixels within tolerance, mean |diff| 42.500, max |diff| 255", "in B, not in A", "in A, not in B",
-      "in B, not in A", ""};
-  const std::vector<std::string> attachments = {"images/0001_diff.png", "images/0002_actual.png",
-                                                "images/0003_expected.png", "images/0004_actual.png", ""};
-  for (size_t i = 0; i < cases.size(); ++i) {
-    SCOPED_TRACE(names[i]);
-    EXPECT_EQ(ut::Attr(cases[i], "name"), names[i]);
-    EXPECT_EQ(ut::Attr(cases[i], "classname"), "my suite");
-    const auto failure = ut::Select(d, "failure", cases[i]);
-    const auto out = ut::Select(d, "system-out", cases[i]);
-    if (types[i].empty()) {
-      EXPECT_TRUE(failure.empty());
-      EXPECT_TRUE(out.empty());
-      continue;
-    }
-    ASSERT_EQ(failure.size(), 1u);
-    EXPECT_EQ(ut::Attr(failure[0], "type"), types[i]);
-    EXPECT_EQ(ut::Attr(failure[0], "message"), messages[i]);
-    EXPECT_NE(ut::Text(failure[0]).find("Note: renderer differs: gl X (A), Y (B)."), std::string::npos);
-    ASSERT_EQ(out.size(), 1u);
-    EXPECT_EQ(ut::Text(out[0]), "[[ATTACHMENT|" + (c.report / attachments[i]).string() + "]]");
-  }
-  // Without a report there is nothing to attach.
-  const ut::XmlDoc bare = ut::ParseXml(JunitXml(c.cmp, Text(), "s", std::nullopt));
-  ASSERT_TRUE(bare);
-  EXPECT_TRUE(ut::Select(bare.get(), "//system-out").empty());
-  fs::remove_all(c.root);
 }
 
 TEST(SnapshotReport, HtmlReportInChromiumShowsTheThreeImagesOfEachFailingRow) {
@@ -195,7 +116,7 @@ TEST(SnapshotReport, HtmlReportInChromiumShowsTheThreeImagesOfEachFailingRow) {
 }
 
 TEST(SnapshotReport, AllMatchingReportHasNoTable) {
-  const fs::path root = test::TempDir("html_ok");
+  const fs::path root = ::uavform::test::FreshDir("html_ok");
   test::Put(root / "A/x.png", FlatImage(8, 8, kYellow));
   test::Put(root / "B/x.png", FlatImage(8, 8, kYellow));
   const FolderComparison c = CompareFolders(root / "A", root / "B", {}, 1);
@@ -209,4 +130,4 @@ TEST(SnapshotReport, AllMatchingReportHasNoTable) {
 }
 
 }  // namespace
-}  // namespace uavform::render
+}  // namespace uavform::verify

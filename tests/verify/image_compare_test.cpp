@@ -1,11 +1,12 @@
-#include "render/image_compare.hpp"
+#include "verify/image_compare.hpp"
 
 #include <gtest/gtest.h>
 
 #include <array>
 #include <vector>
 
-namespace uavform::render {
+namespace uavform::verify {
+using ::uavform::image::RgbImage;
 namespace {
 
 RgbImage Flat(int w, int h, uint8_t v) {
@@ -103,4 +104,4 @@ TEST(ImageCompare, DiffImageMarksFailingPixelsRed) {
 }
 
 }  // namespace
-}  // namespace uavform::render
+}  // namespace uavform::verify

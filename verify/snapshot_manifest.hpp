@@ -16,7 +16,7 @@
 #include <utility>
 #include <vector>
 
-namespace uavform::render {
+namespace uavform::verify {
 
 /// A snapshot.json that cannot be read or is not one (bad input: exit 2).
 class ManifestError : public std::runtime_error {
@@ -85,4 +85,4 @@ std::string FileFnv1a64(const std::filesystem::path& file);
 /// without trailing zeros: 0 -> "0", 30.5 -> "30.5", 0.1 + 0.2 -> "0.3", -1.25 -> "-1.25".
 std::string FormatSnapshotTime(double t_s);
 
-}  // namespace uavform::render
+}  // namespace uavform::verify

@@ -1,6 +1,6 @@
 // Folder comparison: pairing by relative path, the four outcomes, counts and
 // messages word for word, independence from the thread count. Label: render.
-#include "render/folder_compare.hpp"
+#include "verify/folder_compare.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -8,9 +8,11 @@
 #include <fstream>
 
 #include "folder_test_util.hpp"
-#include "render_test_util.hpp"
+#include "../test_files.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
+using ::uavform::image::RgbImage;
+using ::uavform::image::ReadPng;
 namespace {
 
 namespace fs = std::filesystem;
@@ -24,7 +26,7 @@ struct Folders {
   fs::path a, b;
 };
 Folders MakeFolders(const std::string& name) {
-  const fs::path root = test::TempDir(name);
+  const fs::path root = ::uavform::test::FreshDir(name);
   Folders f{root / "A", root / "B"};
   const RgbImage teal = FlatImage(64, 48, {0, 160, 160});
   RgbImage changed = teal;
@@ -83,7 +85,7 @@ TEST(FolderCompare, MissingExtraDifferingAndMatchingWithCountsAndMessages) {
 }
 
 TEST(FolderCompare, AllMatchingIsOk) {
-  const fs::path root = test::TempDir("allmatch");
+  const fs::path root = ::uavform::test::FreshDir("allmatch");
   test::Put(root / "A/x.png", FlatImage(8, 8, {10, 10, 10}));
   test::Put(root / "B/x.png", FlatImage(8, 8, {12, 10, 10}));  // within 3 levels, mean 2/3 > 0.5: fails
   test::Put(root / "A/y.png", FlatImage(8, 8, {10, 10, 10}));
@@ -100,7 +102,7 @@ TEST(FolderCompare, AllMatchingIsOk) {
 }
 
 TEST(FolderCompare, ImagesOfAnotherSizeDifferAndSaySo) {
-  const fs::path root = test::TempDir("size");
+  const fs::path root = ::uavform::test::FreshDir("size");
   test::Put(root / "A/x.png", FlatImage(64, 48, {10, 10, 10}));
   test::Put(root / "B/x.png", FlatImage(32, 24, {10, 10, 10}));
   const FolderComparison c = CompareFolders(root / "A", root / "B", {}, 1);
@@ -110,7 +112,7 @@ TEST(FolderCompare, ImagesOfAnotherSizeDifferAndSaySo) {
 }
 
 TEST(FolderCompare, ResultDoesNotDependOnTheNumberOfThreads) {
-  const fs::path root = test::TempDir("jobs");
+  const fs::path root = ::uavform::test::FreshDir("jobs");
   for (int i = 0; i < 23; ++i) {
     const std::string n = "img_" + std::to_string(i) + ".png";
     test::Put(root / "A" / n, FlatImage(16, 16, {uint8_t(i), 0, 0}));
@@ -127,7 +129,7 @@ TEST(FolderCompare, ResultDoesNotDependOnTheNumberOfThreads) {
 }
 
 TEST(FolderCompare, UnreadableImageOrFolderNamesTheFile) {
-  const fs::path root = test::TempDir("unreadable");
+  const fs::path root = ::uavform::test::FreshDir("unreadable");
   test::Put(root / "A/a.png", FlatImage(8, 8, {1, 1, 1}));
   test::Put(root / "B/a.png", FlatImage(8, 8, {1, 1, 1}));
   for (const char* n : {"b.png", "c.png"}) {
@@ -160,7 +162,7 @@ TEST(FolderCompare, UnreadableImageOrFolderNamesTheFile) {
 
 // A user's review: B/d.png being a folder was reported as "missing in B".
 TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefusedRegression) {
-  const fs::path root = test::TempDir("not_a_file");
+  const fs::path root = ::uavform::test::FreshDir("not_a_file");
   test::Put(root / "A/d.png", FlatImage(8, 8, {1, 1, 1}));
   fs::create_directories(root / "B/d.png");
   for (const auto& [a, b] : {std::pair{"A", "B"}, std::pair{"B", "A"}}) {
@@ -191,4 +193,4 @@ TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefusedRegression) {
 }
 
 }  // namespace
-}  // namespace uavform::render
+}  // namespace uavform::verify

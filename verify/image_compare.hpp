@@ -9,9 +9,9 @@
 
 #include <string>
 
-#include "render/png_io.hpp"
+#include "image/rgb_image.hpp"
 
-namespace uavform::render {
+namespace uavform::verify {
 
 struct CompareTolerance {
   int channel_tolerance = 3;
@@ -46,13 +46,13 @@ struct CompareResult {
 /// least 99.9 % passing pixels and a mean |diff| of at most 0.5".
 std::string DescribeTolerance(const CompareTolerance& tol);
 
-CompareResult CompareImages(const RgbImage& a, const RgbImage& b, const CompareTolerance& tol = {});
+CompareResult CompareImages(const image::RgbImage& a, const image::RgbImage& b, const CompareTolerance& tol = {});
 
 /// |a - b| per channel, amplified x10 and clipped; failing pixels are red on grey.
-RgbImage DiffImage(const RgbImage& a, const RgbImage& b, const CompareTolerance& tol = {});
+image::RgbImage DiffImage(const image::RgbImage& a, const image::RgbImage& b, const CompareTolerance& tol = {});
 
 /// The pixels of img inside box (clipped to the image).
-RgbImage Crop(const RgbImage& img, const PixelBox& box);
+image::RgbImage Crop(const image::RgbImage& img, const PixelBox& box);
 
 /// Where a report should look closer at two images of the same size: the
 /// pixels outside the tolerance with 16 px around them (at least 64 x 64)
@@ -60,6 +60,6 @@ RgbImage Crop(const RgbImage& img, const PixelBox& box);
 /// 64 px), else the window of that quarter size holding the most failing
 /// pixels (the first, scanning rows top down, among equals). Empty when no
 /// pixel fails, the sizes differ, or the region would be the whole image.
-PixelBox FailureCloseUp(const RgbImage& a, const RgbImage& b, const CompareTolerance& tol = {});
+PixelBox FailureCloseUp(const image::RgbImage& a, const image::RgbImage& b, const CompareTolerance& tol = {});
 
-}  // namespace uavform::render
+}  // namespace uavform::verify

@@ -1,4 +1,4 @@
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 
 #include "io/atomic_write.hpp"
 #include "io/read_file.hpp"
@@ -14,7 +14,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace uavform::render {
+namespace uavform::image {
 namespace {
 
 // Bounds of ReadPng (see there).
@@ -226,4 +226,4 @@ RgbImage ReadPng(const std::filesystem::path& path) {
   return img;
 }
 
-}  // namespace uavform::render
+}  // namespace uavform::image

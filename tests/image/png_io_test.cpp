@@ -1,8 +1,8 @@
-// render/png_io.hpp: a PNG written reads back pixel for pixel, and a file
+// image/png_io.hpp: a PNG written reads back pixel for pixel, and a file
 // that is not a whole PNG is refused with what is wrong with it, not
 // libpng's bare "Read Error".
 
-#include "render/png_io.hpp"
+#include "image/png_io.hpp"
 #include "../test_files.hpp"
 
 #include <gtest/gtest.h>
@@ -15,7 +15,7 @@
 #include <fstream>
 #include <sstream>
 
-namespace uavform::render {
+namespace uavform::image {
 namespace {
 
 namespace fs = std::filesystem;
@@ -252,4 +252,4 @@ TEST(PngIo, TheChunksAfterTheImageAreCheckedRegression) {
 }
 
 }  // namespace
-}  // namespace uavform::render
+}  // namespace uavform::image
