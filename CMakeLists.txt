@@ -44,7 +44,7 @@ endforeach()
 configure_file(cmake/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scenes.cpp @ONLY)
 
 # --- io/: writing files atomically, shared by sim/, render/ and figures/ ---
-add_library(uavform_io STATIC io/atomic_write.cpp io/interrupt.cpp io/read_file.cpp io/subprocess.cpp)
+add_library(uavform_io STATIC io/atomic_write.cpp io/bad_input.cpp io/interrupt.cpp io/read_file.cpp io/subprocess.cpp)
 target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
@@ -101,6 +101,7 @@ target_link_libraries(uavform_image PRIVATE uavform_io PNG::PNG)
 # --- verify/: image checking: comparison, folders, snapshot manifests and
 # baselines, the HTML report and JUnit; no GL ---
 add_library(uavform_verify STATIC
+  verify/baseline.cpp
   verify/folder_compare.cpp
   verify/image_compare.cpp
   verify/junit.cpp
@@ -169,6 +170,7 @@ target_include_directories(uavform_slurm PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(uavform
   app/main.cpp
   app/compare_command.cpp
+  app/exit_status.cpp
   app/figures_command.cpp
   app/progress.cpp
   app/render_command.cpp

@@ -20,18 +20,15 @@
 #include <utility>
 #include <vector>
 
+#include "app/exit_status.hpp"
+#include "io/bad_input.hpp"
 #include "sim/scenario.hpp"
 
 namespace uavform::app {
 
-inline constexpr int kExitRunFailure = 1;
-inline constexpr int kExitBadInput = 2;
-inline constexpr int kExitStoppedEarly = 3;
 
-/// A mistake in the command line or an input file; exit 2.
-struct BadInput : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+/// A mistake in the command line or an input file; exit 2 (io/bad_input.hpp).
+using ::uavform::BadInput;
 
 /// A subcommand: its CLI11 parser and what to do once it has parsed.
 struct Command {

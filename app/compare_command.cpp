@@ -8,7 +8,6 @@
 
 #include "app/cli.hpp"
 #include "app/compare_options.hpp"
-#include "io/read_file.hpp"
 #include "verify/folder_compare.hpp"
 #include "verify/image_compare.hpp"
 #include "image/png_io.hpp"
@@ -34,36 +33,6 @@ void AddToleranceOptions(CLI::App* c, verify::CompareTolerance& tol) {
 
 int DefaultJobs() { return std::max(1u, std::thread::hardware_concurrency()); }
 
-void CheckReportFolder(const std::optional<std::string>& report, const std::vector<std::string>& compared) {
-  if (!report) return;
-  std::error_code ec;
-  const fs::path r = fs::weakly_canonical(fs::absolute(*report, ec), ec);
-  for (const std::string& c : compared) {
-    const fs::path d = fs::weakly_canonical(fs::absolute(c, ec), ec);
-    const auto [end, _] = std::mismatch(d.begin(), d.end(), r.begin(), r.end());
-    if (end == d.end()) {
-      throw BadInput("--report " + *report + ": inside the compared folder " + c +
-                     " (the report's images would be compared next time); give a folder elsewhere");
-    }
-  }
-  if (!fs::exists(r, ec)) return;
-  if (!fs::is_directory(r, ec)) throw BadInput("--report " + *report + ": exists and is not a folder");
-  bool empty = true;
-  for ([[maybe_unused]] const auto& e : fs::directory_iterator(r, ec)) empty = false;
-  if (empty) return;
-  // An earlier report is replaced; anything else is the user's. A FIFO as
-  // index.html would block in open().
-  if (const std::string why = io::WhyNotAFile(r / "index.html"); !why.empty()) {
-    throw BadInput("--report " + *report + ": its index.html: " + why + "; give a new or empty folder");
-  }
-  std::ifstream index(r / "index.html");
-  std::string head(512, '\0');
-  index.read(head.data(), static_cast<std::streamsize>(head.size()));
-  if (head.find(verify::kReportGenerator) == std::string::npos) {
-    throw BadInput("--report " + *report + ": the folder holds other files than a uavform report; give a new or empty folder");
-  }
-}
-
 void WriteComparisonOutputs(const verify::FolderComparison& cmp, const verify::ReportText& text,
                             const std::optional<std::string>& report, const std::optional<std::string>& junit,
                             const std::string& suite) {
@@ -81,22 +50,16 @@ std::vector<std::string> FolderNotes(const fs::path& a, const fs::path& b) {
   try {
     return verify::ManifestNotes(verify::ReadManifest(a / "snapshot.json"), verify::ReadManifest(b / "snapshot.json"),
                                  "A", "B");
-  } catch (const verify::ManifestError& e) {
+  } catch (const BadInput& e) {  // an unreadable manifest is a note, not a failure
     return {e.what()};
   }
 }
 
 int CompareFiles(const std::string& a, const std::string& b, const verify::CompareTolerance& tol,
                  const std::optional<std::string>& diff) {
-  // An image that cannot be read is bad input (exit 2), not a difference (exit 1).
-  auto read = [](const std::string& path) {
-    try {
-      return image::ReadPng(path);
-    } catch (const std::exception& e) {
-      throw BadInput(e.what());
-    }
-  };
-  const image::RgbImage ia = read(a), ib = read(b);
+  // An image that cannot be read is bad input (ImageReadError, exit 2),
+  // not a difference (exit 1).
+  const image::RgbImage ia = image::ReadPng(a), ib = image::ReadPng(b);
   const verify::CompareResult r = verify::CompareImages(ia, ib, tol);
   std::printf("%s\n", r.Describe().c_str());
   if (diff && r.same_size) image::WritePng(*diff, verify::DiffImage(ia, ib, tol));
@@ -138,13 +101,8 @@ Command AddCompareCommand(CLI::App& app) {
               return CompareFiles(a->a, a->b, a->tol, a->diff);
             }
             if (a->diff) throw BadInput("--diff needs two files; for two folders use --report DIR");
-            CheckReportFolder(a->report, {a->a, a->b});
-            verify::FolderComparison cmp;
-            try {
-              cmp = verify::CompareFolders(a->a, a->b, a->tol, a->jobs);
-            } catch (const verify::ImageReadError& e) {
-              throw BadInput(e.what());
-            }
+            verify::CheckReportFolder(a->report, {a->a, a->b});
+            const verify::FolderComparison cmp = verify::CompareFolders(a->a, a->b, a->tol, a->jobs);
             if (cmp.images.empty()) throw BadInput("compare: no PNG files in A (" + a->a + ") or B (" + a->b + ")");
             verify::ReportText text{"uavform compare", a->a, a->b, FolderNotes(a->a, a->b)};
             for (const std::string& n : text.notes) std::printf("note: %s\n", n.c_str());

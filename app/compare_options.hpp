@@ -22,12 +22,6 @@ void AddToleranceOptions(CLI::App* c, verify::CompareTolerance& tol);
 /// The number of CPUs (at least 1).
 int DefaultJobs();
 
-/// Refuses a --report folder that is, or is inside, one of the compared
-/// folders (its images would be compared next time), or that exists with
-/// other content than an earlier uavform report (it would be overwritten).
-/// Throws BadInput (exit 2) before anything is compared or written.
-void CheckReportFolder(const std::optional<std::string>& report, const std::vector<std::string>& compared);
-
 /// Writes REPORT/index.html and the JUnit file when asked for; the JUnit
 /// file names the report's difference images as attachments. Throws
 /// std::runtime_error when a file cannot be written (exit 1).

@@ -21,7 +21,7 @@ figures::FiguresJob MakeFiguresJob(const std::string& formats, const std::option
     try {
       const figures::Format fmt = figures::ParseFormat(f);
       if (std::find(job.formats.begin(), job.formats.end(), fmt) == job.formats.end()) job.formats.push_back(fmt);
-    } catch (const std::invalid_argument& e) {
+    } catch (const BadInput& e) {
       throw BadInput(std::string("--format: ") + e.what());
     }
   }

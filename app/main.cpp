@@ -1,6 +1,6 @@
 // uavform command-line interface. Only wiring: each subcommand lives in its
 // own file (app/*_command.cpp); this file registers them, runs the one given
-// and turns errors into one line on stderr and an exit code (app/cli.hpp).
+// and turns errors into one line on stderr and an exit code (app/exit_status.hpp).
 // SIGINT and SIGTERM stop the command at its next check (io/interrupt.hpp):
 // temporary files are removed, finished files stay, and uavform prints
 // "uavform: interrupted" and exits with 128 + the signal.
@@ -12,19 +12,44 @@
 #include <vector>
 
 #include "app/cli.hpp"
+#include "app/exit_status.hpp"
+#include "io/bad_input.hpp"
 #include "io/interrupt.hpp"
-#include "run/run_data.hpp"
-#include "study/study_spec.hpp"
-#include "sim/scene_file.hpp"
 #include "uavform_version.hpp"
 
 using namespace uavform;
 
 namespace {
 
-int ExitInterrupted(int signal) {
-  std::fprintf(stderr, "uavform: interrupted\n");
-  return 128 + signal;
+// CLI11's parse error as one line of bad input. CLI11 checks required
+// arguments before unknown ones: `figures -x` would say "TARGET is
+// required". The unknown option is the mistake.
+BadInput ParseErrorOf(const CLI::ParseError& e, const CLI::App& app, const std::vector<app::Command>& commands) {
+  std::string what = e.what();
+  if (dynamic_cast<const CLI::RequiredError*>(&e)) {
+    std::vector<std::string> unknown;
+    const std::function<void(const CLI::App*)> collect = [&](const CLI::App* a) {
+      for (const std::string& r : a->remaining()) {
+        if (r.size() > 1 && r[0] == '-') unknown.push_back(r);
+      }
+      for (const CLI::App* sub : a->get_subcommands()) collect(sub);
+    };
+    collect(&app);
+    if (!unknown.empty()) {
+      what = "The following argument was not expected: " + unknown.front();
+    } else if (!app.remaining().empty() && app.get_subcommands().empty()) {
+      // `uavform bogus`: CLI11 says only that a subcommand is required.
+      std::string names;
+      for (const app::Command& c : commands) names += (names.empty() ? "" : ", ") + c.parser->get_name();
+      what = "unknown command \"" + app.remaining().front() + "\" (the commands are " + names + ")";
+    }
+  }
+  return BadInput(what + " (see uavform --help)");
+}
+
+int Finish(const app::ExitStatus& s) {
+  if (!s.line.empty()) std::fputs(s.line.c_str(), stderr);
+  return s.code;
 }
 
 }  // namespace
@@ -41,67 +66,18 @@ int main(int argc, char** argv) {
                                               app::AddCompareCommand(app), app::AddSnapshotCommand(app),
                                               app::AddStudyCommand(app)};
   try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    // CLI11 checks required arguments before unknown ones: `figures -x`
-    // would say "TARGET is required". The unknown option is the mistake.
-    std::string what = e.what();
-    if (dynamic_cast<const CLI::RequiredError*>(&e)) {
-      std::vector<std::string> unknown;
-      const std::function<void(const CLI::App*)> collect = [&](const CLI::App* a) {
-        for (const std::string& r : a->remaining()) {
-          if (r.size() > 1 && r[0] == '-') unknown.push_back(r);
-        }
-        for (const CLI::App* sub : a->get_subcommands()) collect(sub);
-      };
-      collect(&app);
-      if (!unknown.empty()) {
-        what = "The following argument was not expected: " + unknown.front();
-      } else if (!app.remaining().empty() && app.get_subcommands().empty()) {
-        // `uavform bogus`: CLI11 says only that a subcommand is required.
-        std::string names;
-        for (const app::Command& c : commands) names += (names.empty() ? "" : ", ") + c.parser->get_name();
-        what = "unknown command \"" + app.remaining().front() + "\" (the commands are " + names + ")";
-      }
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+      throw ParseErrorOf(e, app, commands);
     }
-    // One line, like every other bad input.
-    std::fprintf(stderr, "uavform: error: %s (see uavform --help)\n", what.c_str());
-    return app::kExitBadInput;
-  }
-
-  try {
     io::InstallInterruptHandlers();
     for (const app::Command& c : commands) {
-      if (!c.parser->parsed()) continue;
-      const int code = c.run();
-      // A signal that came after the last check still stops a script.
-      if (const int sig = io::InterruptSignal()) return ExitInterrupted(sig);
-      return code;
+      if (c.parser->parsed()) return Finish(app::ExitStatusOfCode(c.run(), io::InterruptSignal()));
     }
-  } catch (const io::Interrupted& e) {
-    return ExitInterrupted(e.signal());
-  } catch (const SceneError& e) {
-    std::fprintf(stderr, "uavform: error: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const study::StudyError& e) {
-    std::fprintf(stderr, "uavform: error: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const run::RunFolderError& e) {
-    std::fprintf(stderr, "uavform: error: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const app::BadInput& e) {
-    std::fprintf(stderr, "uavform: error: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "uavform: error: %s\n", e.what());
-    return app::kExitBadInput;
-  } catch (const std::exception& e) {
-    // A failure caused by the signal (ffmpeg stopped by the terminal's
-    // SIGINT, say) is the interruption, not an error of its own.
-    if (const int sig = io::InterruptSignal()) return ExitInterrupted(sig);
-    std::fprintf(stderr, "uavform: error: %s\n", e.what());
-    return app::kExitRunFailure;
+  } catch (...) {
+    return Finish(app::ExitStatusOf(std::current_exception(), io::InterruptSignal()));
   }
   return 0;
 }

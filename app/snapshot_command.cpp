@@ -1,8 +1,7 @@
-#include <charconv>
-#include <sstream>
 // `uavform snapshot`: stills of a run at chosen simulated times, compared
 // with a baseline folder (or, with --update, written into it).
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -14,6 +13,7 @@
 #include "io/atomic_write.hpp"
 #include "verify/folder_compare.hpp"
 #include "render/render_job.hpp"
+#include "verify/baseline.hpp"
 #include "verify/snapshot_manifest.hpp"
 #include "verify/snapshot_report.hpp"
 #include "render/text.hpp"
@@ -25,7 +25,6 @@ namespace fs = std::filesystem;
 namespace uavform::app {
 namespace {
 
-constexpr const char* kManifestName = "snapshot.json";
 constexpr size_t kMaxTimes = 1000;
 constexpr double kTimeSlack_s = 1e-9;  // a time this far outside the run still counts as its end
 
@@ -39,39 +38,6 @@ struct SnapshotArgs {
   int jobs = DefaultJobs();
   verify::CompareTolerance tol;
 };
-
-// The baseline as found before anything is simulated or rendered.
-struct Baseline {
-  bool exists = false;  ///< holds a snapshot.json
-  verify::SnapshotManifest manifest;
-};
-
-Baseline CheckBaseline(const std::string& dir, bool update) {
-  std::error_code ec;
-  const fs::file_status st = fs::status(dir, ec);
-  const std::string where = "--baseline " + dir;
-  if (fs::exists(st) && !fs::is_directory(st)) throw BadInput(where + ": is a file, not a folder");
-  const fs::path manifest = fs::path(dir) / kManifestName;
-  Baseline b;
-  if (fs::exists(manifest, ec)) {
-    try {
-      b.manifest = verify::ReadManifest(manifest);
-    } catch (const verify::ManifestError& e) {
-      throw BadInput(e.what());
-    }
-    b.exists = true;
-    return b;
-  }
-  if (!update) {
-    if (!fs::exists(st)) throw BadInput(where + ": no such folder; run with --update to create the baseline");
-    throw BadInput(where + ": no snapshot.json, so no baseline there yet; run with --update to create it");
-  }
-  if (fs::exists(st) && !fs::is_empty(dir, ec)) {
-    throw BadInput(where + ": holds other files but no snapshot.json; --update writes a baseline only into a new or "
-                           "empty folder or over an earlier baseline");
-  }
-  return b;
-}
 
 // --at: comma-separated seconds, every entry a whole, finite number.
 std::vector<double> ParseTimes(const std::string& at) {
@@ -103,9 +69,7 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
   if (a.at) {
     for (double t : ParseTimes(*a.at)) {
       if (t < t0 - kTimeSlack_s || t > t1 + kTimeSlack_s) {
-        char shown[32];
-        std::snprintf(shown, sizeof shown, "%g", t);
-        throw BadInput(std::string("--at ") + shown + ": outside the run (" + span() + ")");
+        throw BadInput("--at " + FormatNumber(t) + ": outside the run (" + span() + ")");
       }
       times.push_back(t);
     }
@@ -136,12 +100,6 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
 
 std::string ImageName(render::View v, double t_s) {
   return std::string(render::ToString(v)) + "/t_" + verify::FormatSnapshotTime(t_s) + ".png";
-}
-
-std::string Num(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
-  return b;
 }
 
 std::string HashOrWhy(const fs::path& f) {
@@ -189,10 +147,10 @@ verify::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::Rende
   const fs::path mesh = job.mesh_path.empty() ? render::DefaultMeshPath() : job.mesh_path;
   m.options = {{"camera", a.render.camera},
                {"msaa", std::to_string(a.render.msaa)},
-               {"trail_s", Num(a.render.trail_s)},
+               {"trail_s", FormatNumber(a.render.trail_s)},
                {"background", a.render.background},
-               {"mesh_scale", Num(a.render.mesh_scale)},
-               {"stretch", Num(a.render.stretch)},
+               {"mesh_scale", FormatNumber(a.render.mesh_scale)},
+               {"stretch", FormatNumber(a.render.stretch)},
                {"mesh", (job.mesh_path.empty() ? "(shipped) " : "") + mesh.filename().string()},
                {"mesh_fnv1a64", HashOrWhy(mesh)},
                {"mesh_forward", a.render.mesh_forward},
@@ -203,117 +161,60 @@ verify::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::Rende
   return m;
 }
 
-void CopyInto(const fs::path& from, const fs::path& to) {
-  std::error_code ec;
-  fs::create_directories(to.parent_path(), ec);
-  if (ec) throw std::runtime_error("cannot create " + to.parent_path().string() + ": " + ec.message());
-  io::WriteAtomically(to, "snapshot --update (" + to.string() + ")", [&](const fs::path& tmp) {
-    fs::copy_file(from, tmp, fs::copy_options::overwrite_existing, ec);
-    if (ec) throw std::runtime_error("cannot copy " + from.string() + ": " + ec.message());
-  });
-}
-
-// Removes the images an earlier snapshot listed in dir/snapshot.json (so
-// that a folder never mixes two snapshots' images); other files stay.
-void RemoveListedImages(const fs::path& dir, const std::vector<std::string>& keep) {
-  std::error_code ec;
-  if (!fs::exists(dir / kManifestName, ec)) return;
-  try {
-    for (const std::string& p : verify::ReadManifest(dir / kManifestName).images) {
-      if (std::find(keep.begin(), keep.end(), p) == keep.end()) fs::remove(dir / p, ec);
+// Prints what an update changed, as Update made it.
+void PrintUpdate(const verify::BaselineUpdate& u, const std::string& baseline) {
+  using verify::ImageChange;
+  if (!u.baseline_existed) {
+    std::printf("  baseline     %s: written, %zu images and snapshot.json\n", baseline.c_str(), u.images.size());
+    return;
+  }
+  std::printf("  baseline     %s: updated, %d added, %d changed, %d changed within the tolerance, %d unchanged, %d removed\n",
+              baseline.c_str(), u.Count(ImageChange::kAdded), u.Count(ImageChange::kChanged),
+              u.Count(ImageChange::kChangedWithin), u.Count(ImageChange::kUnchanged), u.Count(ImageChange::kRemoved));
+  // Images rendered now first, then those of the old baseline that were not.
+  for (const verify::ImageUpdate& i : u.images) {
+    const char* p = i.path.c_str();
+    switch (i.change) {
+      case ImageChange::kAdded: std::printf("  added        %s\n", p); break;
+      case ImageChange::kChanged: std::printf("  changed      %s: %s\n", p, i.reason.c_str()); break;
+      case ImageChange::kChangedWithin: std::printf("  changed      %s: within the tolerance: %s\n", p, i.reason.c_str()); break;
+      case ImageChange::kRemoved: std::printf("  removed      %s\n", p); break;
+      case ImageChange::kKept: std::printf("  kept         %s: not rendered now, and not listed in the old snapshot.json\n", p); break;
+      case ImageChange::kUnchanged: break;
     }
-  } catch (const verify::ManifestError&) {
-    // An unreadable manifest in our own output folder: overwritten below.
   }
 }
 
 // --update: the new images replace the baseline's; says what changed.
-int Update(const SnapshotArgs& a, const Baseline& old, const verify::SnapshotManifest& now, const fs::path& fresh,
+int Update(const SnapshotArgs& a, const verify::Baseline& old, const verify::SnapshotManifest& now, const fs::path& fresh,
            const std::vector<std::string>& images) {
-  const fs::path base = a.baseline;
-  verify::FolderComparison cmp;
-  if (old.exists) {
-    try {
-      cmp = verify::ComparePngSets(base, verify::ListPngFiles(base), fresh, images, a.tol, a.jobs);
-    } catch (const verify::ImageReadError& e) {
-      throw BadInput(e.what());
-    }
-    for (const std::string& n : verify::ManifestNotes(old.manifest, now)) std::printf("  note         %s\n", n.c_str());
-  }
-  // The report shows the baseline before the update: write it before the
-  // baseline's images are replaced or removed.
+  const verify::BaselineUpdate plan = verify::PlanUpdate(old, now, fresh, images, a.tol, a.jobs);
+  for (const std::string& n : plan.notes) std::printf("  note         %s\n", n.c_str());
+  // The report shows the baseline before the update: it is written before
+  // the baseline's images are replaced or removed.
   if (a.report && old.exists) {
     const verify::ReportText text{"uavform snapshot --update " + now.scene, "the baseline before the update", "this run",
-                                  verify::ManifestNotes(old.manifest, now)};
-    WriteComparisonOutputs(cmp, text, a.report, std::nullopt, a.baseline);
+                                  plan.notes};
+    WriteComparisonOutputs(plan.before, text, a.report, std::nullopt, a.baseline);
   }
-  int added = 0, changed = 0, within = 0, unchanged = 0, removed = 0;
-  std::vector<std::string> lines;
-  for (const std::string& p : images) {
-    const verify::ImagePair* pair = nullptr;
-    for (const auto& q : cmp.images) {
-      if (q.path == p) pair = &q;
-    }
-    if (pair && pair->status == verify::ImageStatus::kMatching && pair->result.identical) {
-      ++unchanged;  // pixel for pixel the same: the file is left as it is
-      continue;
-    }
-    CopyInto(fresh / p, base / p);
-    if (!pair || pair->status == verify::ImageStatus::kExtra) {
-      ++added;
-      if (old.exists) lines.push_back("  added        " + p);
-    } else if (pair->status == verify::ImageStatus::kDiffering) {
-      ++changed;
-      lines.push_back("  changed      " + p + ": " + verify::FailureReason(*pair, "the baseline", "this run"));
-    } else {
-      ++within;
-      lines.push_back("  changed      " + p + ": within the tolerance: " + pair->result.Figures());
-    }
-  }
-  for (const auto& q : cmp.images) {
-    if (q.status != verify::ImageStatus::kMissing) continue;
-    const bool ours = std::find(old.manifest.images.begin(), old.manifest.images.end(), q.path) != old.manifest.images.end();
-    if (!ours) {
-      lines.push_back("  kept         " + q.path + ": not rendered now, and not listed in the old snapshot.json");
-      continue;
-    }
-    std::error_code ec;
-    fs::remove(base / q.path, ec);
-    if (ec) throw std::runtime_error("snapshot --update: cannot remove " + (base / q.path).string() + ": " + ec.message());
-    fs::remove((base / q.path).parent_path(), ec);  // only if now empty
-    ++removed;
-    lines.push_back("  removed      " + q.path);
-  }
-  io::WriteFileAtomic(base / kManifestName, verify::ManifestJson(now), "snapshot --update");
-  if (!old.exists) {
-    std::printf("  baseline     %s: written, %zu images and snapshot.json\n", a.baseline.c_str(), images.size());
-  } else {
-    std::printf("  baseline     %s: updated, %d added, %d changed, %d changed within the tolerance, %d unchanged, %d removed\n",
-                a.baseline.c_str(), added, changed, within, unchanged, removed);
-  }
-  for (const std::string& l : lines) std::printf("%s\n", l.c_str());
+  verify::ApplyUpdate(plan);
+  PrintUpdate(plan, a.baseline);
   if (a.report && old.exists) std::printf("  report       %s\n", (fs::path(*a.report) / "index.html").string().c_str());
   return 0;
 }
 
 // The baseline compared with this run's images.
-int Check(const SnapshotArgs& a, const Baseline& base, const verify::SnapshotManifest& now, const fs::path& fresh,
+int Check(const SnapshotArgs& a, const verify::Baseline& base, const verify::SnapshotManifest& now, const fs::path& fresh,
           const std::vector<std::string>& images) {
-  verify::FolderComparison cmp;
-  try {
-    cmp = verify::ComparePngSets(a.baseline, verify::ListPngFiles(a.baseline), fresh, images, a.tol, a.jobs);
-  } catch (const verify::ImageReadError& e) {
-    throw BadInput(e.what());
-  }
-  const verify::ReportText text{"uavform snapshot " + now.scene, "the baseline", "this run",
-                                verify::ManifestNotes(base.manifest, now)};
+  const verify::BaselineCheck c = verify::Check(base, now, fresh, images, a.tol, a.jobs);
+  const verify::ReportText text{"uavform snapshot " + now.scene, "the baseline", "this run", c.notes};
   for (const std::string& n : text.notes) std::printf("  note         %s\n", n.c_str());
-  std::printf("  baseline     %s: %s\n", a.baseline.c_str(), cmp.Summary().c_str());
-  for (const std::string& l : cmp.FailureLines(text.expected_label, text.actual_label)) std::printf("  %s\n", l.c_str());
-  WriteComparisonOutputs(cmp, text, a.report, a.junit, a.baseline);
+  std::printf("  baseline     %s: %s\n", a.baseline.c_str(), c.comparison.Summary().c_str());
+  for (const std::string& l : c.comparison.FailureLines(text.expected_label, text.actual_label)) std::printf("  %s\n", l.c_str());
+  WriteComparisonOutputs(c.comparison, text, a.report, a.junit, a.baseline);
   if (a.report) std::printf("  report       %s\n", (fs::path(*a.report) / "index.html").string().c_str());
   if (a.junit) std::printf("  junit        %s\n", a.junit->c_str());
-  return cmp.ok() ? 0 : 1;
+  return c.comparison.ok() ? 0 : 1;
 }
 
 int Snapshot(const SnapshotArgs& a) {
@@ -322,8 +223,8 @@ int Snapshot(const SnapshotArgs& a) {
   if (a.every && !(std::isfinite(*a.every) && *a.every > 0)) throw BadInput("--every: needs a time step > 0 s");
   if (a.at) ParseTimes(*a.at);  // the syntax, before anything is simulated
   if (a.update && a.junit) throw BadInput("--junit: not with --update, which writes the baseline instead of testing it");
-  const Baseline base = CheckBaseline(a.baseline, a.update);
-  CheckReportFolder(a.report, {a.baseline});
+  const verify::Baseline base = verify::FindBaseline(a.baseline, a.update);
+  verify::CheckReportFolder(a.report, {a.baseline});
   ProbeBackend(job);
   fs::path run_dir;
   const int code = ToRunFolder(a.target, a.out, run_dir);
@@ -344,12 +245,12 @@ int Snapshot(const SnapshotArgs& a) {
       stills.push_back({v, t, fresh / images.back()});
     }
   }
-  RemoveListedImages(fresh, images);
+  verify::RemoveListedImages(fresh, images);
   job.png = {6, image::PngFilter::kAdaptive};  // baselines are committed: small files (zlib 6, adaptive filters)
   job.encoder_threads = a.jobs;
   const render::RenderReport rep = render::RenderStillsAt(job, run, stills);
   const verify::SnapshotManifest now = MakeManifest(a, job, run, run_dir, rep, times, images);
-  io::WriteFileAtomic(fresh / kManifestName, verify::ManifestJson(now), "snapshot");
+  io::WriteFileAtomic(fresh / verify::kManifestName, verify::ManifestJson(now), "snapshot");
 
   std::string at;
   for (double t : times) at += (at.empty() ? "" : ", ") + verify::FormatSnapshotTime(t);

@@ -70,7 +70,7 @@ void BM_Algorithm1PaperInitialState(benchmark::State& state) {
     followers.push_back(s.uavs[u].position_m);
     offsets.push_back(s.slots_m[plan.used.slot_of_uav[u]]);
   }
-  const FormationError f = ComputeFormationError(s.uavs[plan.used.leader].position_m, followers, offsets);
+  const FormationDeviation f = ComputeFormationDeviation(s.uavs[plan.used.leader].position_m, followers, offsets);
   int iterations = 0;
   for (auto _ : state) {
     SngResult r = SolveSng(f, s.scaled_weights(), s.sng);

@@ -1,4 +1,5 @@
 #include "figures/figure_plot.hpp"
+#include "io/bad_input.hpp"
 
 #include "io/atomic_write.hpp"
 #include "io/interrupt.hpp"
@@ -655,7 +656,7 @@ Format ParseFormat(const std::string& s) {
   if (s == "png") return Format::kPng;
   if (s == "svg") return Format::kSvg;
   if (s == "pdf") return Format::kPdf;
-  throw std::invalid_argument("unknown figure format \"" + s + "\" (use png, svg or pdf)");
+  throw BadInput("unknown figure format \"" + s + "\" (use png, svg or pdf)");
 }
 
 const char* Extension(Format f) { return f == Format::kPng ? "png" : (f == Format::kSvg ? "svg" : "pdf"); }

@@ -17,7 +17,7 @@
 namespace uavform::figures {
 
 enum class Format { kPng, kSvg, kPdf };
-Format ParseFormat(const std::string& s);  ///< png, svg or pdf; throws otherwise
+Format ParseFormat(const std::string& s);  ///< png, svg or pdf; throws BadInput otherwise
 const char* Extension(Format f);
 
 /// Most lines a legend shows; a figure with more labelled series lists the

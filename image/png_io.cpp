@@ -33,6 +33,11 @@ struct FileCloser {
   const auto* where = static_cast<const std::string*>(png_get_error_ptr(png));
   throw std::runtime_error(*where + ": libpng: " + msg);
 }
+// The same for reading, where libpng's complaint is about the file.
+[[noreturn]] void PngReadError(png_structp png, png_const_charp msg) {
+  const auto* where = static_cast<const std::string*>(png_get_error_ptr(png));
+  throw ImageReadError(*where + ": libpng: " + msg);
+}
 void PngWarning(png_structp, png_const_charp) {}
 
 // Where WritePng's bytes go: libpng's own writer says only "Write Error"
@@ -63,8 +68,8 @@ void PngRead(png_structp png, png_bytep data, png_size_t n) {
   const size_t got = std::fread(data, 1, n, src->file);
   src->read += got;
   if (got == n) return;
-  if (std::ferror(src->file)) throw std::runtime_error(*src->where + ": cannot read: " + std::strerror(errno));
-  throw std::runtime_error(*src->where + ": the file ends after " + std::to_string(src->read) +
+  if (std::ferror(src->file)) throw ImageReadError(*src->where + ": cannot read: " + std::strerror(errno));
+  throw ImageReadError(*src->where + ": the file ends after " + std::to_string(src->read) +
                            " bytes, before the PNG does (cut short, or not a PNG file)");
 }
 
@@ -142,87 +147,107 @@ void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngO
   });
 }
 
-RgbImage ReadPng(const std::filesystem::path& path) {
-  const std::string where = "ReadPng(" + path.string() + ")";
-  if (const std::string why = io::WhyNotAFile(path); !why.empty()) throw std::runtime_error(where + ": cannot read: " + why);
-  std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
-  if (!f) throw std::runtime_error(where + ": cannot open: " + std::strerror(errno));
-  struct stat file_stat {};
-  if (::fstat(::fileno(f.get()), &file_stat) != 0) {
-    throw std::runtime_error(where + ": cannot read: " + std::strerror(errno));
+namespace {
+
+// libpng's read and info structures, with one owner.
+class PngReader {
+ public:
+  explicit PngReader(const std::string& where)
+      : png_(png_create_read_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngReadError, PngWarning)),
+        info_(png_ ? png_create_info_struct(png_) : nullptr) {
+    if (!png_ || !info_) throw ImageReadError(where + ": out of memory");
   }
-  const auto file_bytes = static_cast<unsigned long long>(file_stat.st_size);
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, const_cast<std::string*>(&where), PngError, PngWarning);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  struct Guard {
-    png_structp* p;
-    png_infop* i;
-    ~Guard() { png_destroy_read_struct(p, i, nullptr); }
-  } guard{&png, &info};
-  if (!png || !info) throw std::runtime_error(where + ": out of memory");
-  PngSource source{f.get(), &where};
-  png_set_read_fn(png, &source, PngRead);
-  // Every ancillary chunk but tRNS is skipped unread: none changes the RGB
-  // pixels read here (no gamma or background is applied). libpng allocates
-  // a chunk it reads at its declared length before reading it (87 bytes
-  // declaring a 1.9 GB chunk took 1.9 GB), and zTXt inflates up to 8 MB
-  // each; a skipped chunk costs neither. The rest are bounded: PLTE and
-  // tRNS by their format, IDAT read in pieces, rows by the image bound below.
-  png_set_keep_unknown_chunks(png, PNG_HANDLE_CHUNK_NEVER, nullptr, -1);
-  const unsigned long long idat_bytes = IdatBytes(f.get(), file_bytes);
-  png_read_info(png, info);
-  // The image is allocated before its rows are read: refuse a size its image
-  // data cannot hold (deflate packs at most 1032 bytes into one) or that is
-  // larger than any image uavform compares.
-  const unsigned long long raw_bytes =
-      (static_cast<unsigned long long>(png_get_rowbytes(png, info)) + 1) * png_get_image_height(png, info);
-  const unsigned long long rgb_bytes =
-      3ULL * png_get_image_width(png, info) * png_get_image_height(png, info);
-  const std::string size_text = std::to_string(png_get_image_width(png, info)) + " x " +
-                                std::to_string(png_get_image_height(png, info)) + " pixels";
+  ~PngReader() { png_destroy_read_struct(&png_, &info_, nullptr); }
+  PngReader(const PngReader&) = delete;
+  PngReader& operator=(const PngReader&) = delete;
+  png_structp png() const { return png_; }
+  png_infop info() const { return info_; }
+
+ private:
+  png_structp png_;
+  png_infop info_;
+};
+
+// Refuses, before anything is allocated, an image its image data cannot
+// hold (deflate packs at most 1032 bytes into one) or that is larger than
+// any image uavform compares. Returns its size in words, for messages.
+std::string CheckDeclaredSize(const PngReader& r, unsigned long long idat_bytes, const std::string& where) {
+  const png_uint_32 w = png_get_image_width(r.png(), r.info()), h = png_get_image_height(r.png(), r.info());
+  const unsigned long long raw_bytes = (static_cast<unsigned long long>(png_get_rowbytes(r.png(), r.info())) + 1) * h;
+  const unsigned long long rgb_bytes = 3ULL * w * h;
+  const std::string size_text = std::to_string(w) + " x " + std::to_string(h) + " pixels";
   if (raw_bytes > kDeflateMaxRatio * idat_bytes + kRawSlackBytes) {
-    throw std::runtime_error(where + ": declares " + size_text + ", more than its " + std::to_string(idat_bytes) +
-                             " bytes of image data can hold (cut short, or not a PNG file)");
+    throw ImageReadError(where + ": declares " + size_text + ", more than its " + std::to_string(idat_bytes) +
+                         " bytes of image data can hold (cut short, or not a PNG file)");
   }
   if (rgb_bytes > kMaxRgbBytes) {
-    throw std::runtime_error(where + ": declares " + size_text + ", larger than the " +
-                             std::to_string(kMaxRgbBytes >> 30) + " GiB of RGB uavform reads (" +
-                             std::to_string(rgb_bytes) + " bytes)");
+    throw ImageReadError(where + ": declares " + size_text + ", larger than the " + std::to_string(kMaxRgbBytes >> 30) +
+                         " GiB of RGB uavform reads (" + std::to_string(rgb_bytes) + " bytes)");
   }
-  png_set_strip_16(png);
-  png_set_palette_to_rgb(png);
-  png_set_expand_gray_1_2_4_to_8(png);
-  png_set_gray_to_rgb(png);
-  png_set_strip_alpha(png);
-  const int passes = png_set_interlace_handling(png);
-  png_read_update_info(png, info);
-  RgbImage img;
-  img.width = static_cast<int>(png_get_image_width(png, info));
-  img.height = static_cast<int>(png_get_image_height(png, info));
+  return size_text + " (" + std::to_string(rgb_bytes) + " bytes of RGB)";
+}
+
+// The rows, converted to 8-bit RGB, into img.
+void ReadRows(const PngReader& r, RgbImage& img, const std::string& where, const std::string& size_text) {
+  png_set_strip_16(r.png());
+  png_set_palette_to_rgb(r.png());
+  png_set_expand_gray_1_2_4_to_8(r.png());
+  png_set_gray_to_rgb(r.png());
+  png_set_strip_alpha(r.png());
+  const int passes = png_set_interlace_handling(r.png());
+  png_read_update_info(r.png(), r.info());
+  img.width = static_cast<int>(png_get_image_width(r.png(), r.info()));
+  img.height = static_cast<int>(png_get_image_height(r.png(), r.info()));
   const size_t row_bytes = static_cast<size_t>(img.width) * 3;
-  if (png_get_rowbytes(png, info) != row_bytes) throw std::runtime_error(where + ": unsupported PNG layout");
+  if (png_get_rowbytes(r.png(), r.info()) != row_bytes) throw ImageReadError(where + ": unsupported PNG layout");
   try {
     if (passes > 1) {
       // Every pass of an interlaced image writes into every row.
       img.rgb.resize(row_bytes * img.height);
       std::vector<png_bytep> rows(img.height);
       for (int y = 0; y < img.height; ++y) rows[y] = img.rgb.data() + static_cast<size_t>(y) * row_bytes;
-      png_read_image(png, rows.data());
+      png_read_image(r.png(), rows.data());
     } else {
       // Address space for the whole image, memory only for the rows that
       // decode: a file whose data stops early costs what it holds.
       img.rgb.reserve(row_bytes * img.height);
       for (int y = 0; y < img.height; ++y) {
         img.rgb.resize(row_bytes * (y + 1));
-        png_read_row(png, img.rgb.data() + static_cast<size_t>(y) * row_bytes, nullptr);
+        png_read_row(r.png(), img.rgb.data() + static_cast<size_t>(y) * row_bytes, nullptr);
       }
     }
   } catch (const std::bad_alloc&) {
-    throw std::runtime_error(where + ": out of memory for its " + size_text + " (" + std::to_string(rgb_bytes) + " bytes of RGB)");
+    throw ImageReadError(where + ": out of memory for its " + size_text);
   }
+}
+
+}  // namespace
+
+RgbImage ReadPng(const std::filesystem::path& path) {
+  const std::string where = "ReadPng(" + path.string() + ")";
+  if (const std::string why = io::WhyNotAFile(path); !why.empty()) throw ImageReadError(where + ": cannot read: " + why);
+  std::unique_ptr<FILE, FileCloser> f(std::fopen(path.c_str(), "rb"));
+  if (!f) throw ImageReadError(where + ": cannot open: " + std::strerror(errno));
+  struct stat file_stat {};
+  if (::fstat(::fileno(f.get()), &file_stat) != 0) throw ImageReadError(where + ": cannot read: " + std::strerror(errno));
+  const PngReader reader(where);
+  PngSource source{f.get(), &where};
+  png_set_read_fn(reader.png(), &source, PngRead);
+  // Every ancillary chunk but tRNS is skipped unread: none changes the RGB
+  // pixels read here (no gamma or background is applied). libpng allocates
+  // a chunk it reads at its declared length before reading it, and zTXt
+  // inflates up to 8 MB each; a skipped chunk costs neither. The rest are
+  // bounded: PLTE and tRNS by their format, IDAT read in pieces, rows by
+  // CheckDeclaredSize.
+  png_set_keep_unknown_chunks(reader.png(), PNG_HANDLE_CHUNK_NEVER, nullptr, -1);
+  const unsigned long long idat_bytes = IdatBytes(f.get(), static_cast<unsigned long long>(file_stat.st_size));
+  png_read_info(reader.png(), reader.info());
+  const std::string size_text = CheckDeclaredSize(reader, idat_bytes, where);
+  RgbImage img;
+  ReadRows(reader, img, where, size_text);
   // The chunks after the image: a missing IEND, or a critical chunk with a
   // wrong CRC, is a damaged file.
-  png_read_end(png, nullptr);
+  png_read_end(reader.png(), nullptr);
   return img;
 }
 

@@ -6,8 +6,16 @@
 #include <filesystem>
 
 #include "image/rgb_image.hpp"
+#include "io/bad_input.hpp"
 
 namespace uavform::image {
+
+/// An image (or a folder of images) that cannot be read: bad input, exit 2.
+/// what() names the file and the reason.
+class ImageReadError : public BadInput {
+ public:
+  using BadInput::BadInput;
+};
 
 /// The PNG row filter. Rendered frames (flat colours, thin lines, text)
 /// compress best unfiltered: at zlib level 1 a 1280 x 720 paper frame is
@@ -23,7 +31,7 @@ struct PngOptions {
 /// Throws std::runtime_error naming the file and libpng's or the system's reason.
 void WritePng(const std::filesystem::path& path, const RgbImage& img, const PngOptions& opt = {});
 /// Reads any PNG as 8-bit RGB (grey, palette, 16-bit and alpha converted).
-/// Throws std::runtime_error naming the file and the reason, and allocates
+/// Throws ImageReadError naming the file and the reason, and allocates
 /// no more than the file can describe: the image at most 1032 decoded bytes
 /// per byte of its IDAT chunks (deflate's largest ratio) and 1 GiB of RGB
 /// (358 million pixels), held only as its rows decode (an interlaced image

@@ -1,4 +1,5 @@
 #include "io/atomic_write.hpp"
+#include "io/bad_input.hpp"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -37,8 +38,8 @@ fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
   const fs::file_status st = fs::symlink_status(path, sec);
   if (fs::exists(st) && !fs::is_regular_file(st)) {
     const char* what = fs::is_symlink(st) ? "a symbolic link" : fs::is_directory(st) ? "a folder" : "a device, FIFO or socket";
-    throw std::invalid_argument(std::string(who) + ": cannot write " + path.string() + ": it is " + what +
-                                ", not a regular file; give the path of a file");
+    throw BadInput(std::string(who) + ": cannot write " + path.string() + ": it is " + what +
+                   ", not a regular file; give the path of a file");
   }
   const std::string ext = path.extension().string();
   const std::string suffix = ".tmp" + ext;

@@ -26,7 +26,9 @@ namespace uavform::io {
 
 /// Creates an empty file with a unique temporary name beside path:
 /// DIR/.STEM.XXXXXX.tmp.EXT (the extension is kept, for writers that choose a
-/// format by it, such as ffmpeg). Throws std::runtime_error naming `who`.
+/// format by it, such as ffmpeg). Throws BadInput when path is something
+/// other than a regular file (a link, folder, FIFO or device, which the
+/// rename would replace), std::runtime_error naming `who` otherwise.
 std::filesystem::path CreateTemporaryBeside(const std::filesystem::path& path, std::string_view who);
 
 /// True for a name CreateTemporaryBeside makes (".STEM.XXXXXX.tmp[.EXT]").

@@ -1,4 +1,5 @@
 #include "io/read_file.hpp"
+#include "io/bad_input.hpp"
 
 #include <cerrno>
 #include <cstring>
@@ -18,14 +19,14 @@ std::string WhyNotAFile(const std::filesystem::path& path) {
   return {};
 }
 
-std::string ReadWholeFile(const std::filesystem::path& path) {
-  if (const std::string why = WhyNotAFile(path); !why.empty()) {
-    throw std::invalid_argument(path.string() + ": cannot read: " + why);
-  }
+std::string ReadWholeFile(const std::filesystem::path& path, std::string_view what) {
+  const std::string cannot = ": cannot read" + (what.empty() ? std::string() : " " + std::string(what)) + ": ";
+  if (const std::string why = WhyNotAFile(path); !why.empty()) throw BadInput(path.string() + cannot + why);
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read: " + std::strerror(errno));
+  if (!in) throw BadInput(path.string() + cannot + std::strerror(errno));
   std::ostringstream s;
   s << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path.string() + cannot + "read error");
   return s.str();
 }
 

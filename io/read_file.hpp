@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace uavform::io {
 
@@ -14,9 +15,11 @@ namespace uavform::io {
 /// file, a link to one, or nothing at all (opening it then says why).
 std::string WhyNotAFile(const std::filesystem::path& path);
 
-/// The bytes of the file. Throws "PATH: cannot read: REASON": as
-/// std::invalid_argument (bad input, exit 2) when it is not a file
-/// (WhyNotAFile), as std::runtime_error when it cannot be opened.
-std::string ReadWholeFile(const std::filesystem::path& path);
+/// The bytes of the file. `what` names it in messages: "PATH: cannot read
+/// WHAT: REASON" ("scene file"), or "PATH: cannot read: REASON" when empty.
+/// Throws that as BadInput (exit 2) when it is not a file (WhyNotAFile) or
+/// cannot be opened (no such file, no permission), as std::runtime_error
+/// when the read fails part-way.
+std::string ReadWholeFile(const std::filesystem::path& path, std::string_view what = {});
 
 }  // namespace uavform::io

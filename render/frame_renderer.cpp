@@ -1,4 +1,5 @@
 #include "render/frame_renderer.hpp"
+#include "io/bad_input.hpp"
 
 #include "render/label_layout.hpp"
 
@@ -234,7 +235,7 @@ CameraPreset ParseCamera(const std::string& s) {
   if (s == "chase") return CameraPreset::kChase;
   if (s == "top") return CameraPreset::kTop;
   if (s == "side") return CameraPreset::kSide;
-  throw std::invalid_argument("unknown camera \"" + s + "\" (use auto, chase, top or side)");
+  throw BadInput("unknown camera \"" + s + "\" (use auto, chase, top or side)");
 }
 
 struct FrameRenderer::Impl {

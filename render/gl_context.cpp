@@ -1,4 +1,5 @@
 #include "render/gl_context.hpp"
+#include "io/bad_input.hpp"
 
 #include <cstdlib>
 #include <mutex>
@@ -14,7 +15,7 @@ Backend ParseBackend(const std::string& name) {
   if (name == "auto") return Backend::kAuto;
   if (name == "osmesa") return Backend::kOsmesa;
   if (name == "egl") return Backend::kEgl;
-  throw std::invalid_argument("unknown backend \"" + name + "\" (use auto, osmesa or egl)");
+  throw BadInput("unknown backend \"" + name + "\" (use auto, osmesa or egl)");
 }
 
 const char* ToString(Backend b) {
@@ -27,7 +28,7 @@ const char* ToString(Backend b) {
 }
 
 std::string BackendLibrary(Backend b) {
-  if (b == Backend::kAuto) throw std::invalid_argument("BackendLibrary(): auto is not one library");
+  if (b == Backend::kAuto) throw std::logic_error("BackendLibrary(): auto is not one library");
   const char* env = std::getenv(b == Backend::kOsmesa ? "UAVFORM_OSMESA_LIBRARY" : "UAVFORM_EGL_LIBRARY");
   if (env && *env) return env;
   return b == Backend::kOsmesa ? "libOSMesa.so.8" : "libEGL.so.1";

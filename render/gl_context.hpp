@@ -22,7 +22,7 @@
 namespace uavform::render {
 
 enum class Backend { kAuto, kOsmesa, kEgl };
-Backend ParseBackend(const std::string& name);  ///< "auto", "osmesa" or "egl"; throws std::invalid_argument otherwise
+Backend ParseBackend(const std::string& name);  ///< "auto", "osmesa" or "egl"; throws BadInput otherwise
 const char* ToString(Backend b);
 
 /// The library a backend loads: the environment variable

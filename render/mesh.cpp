@@ -1,4 +1,5 @@
 #include "render/mesh.hpp"
+#include "io/bad_input.hpp"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -18,7 +19,7 @@ Eigen::Vector3f ParseAxis(const std::string& s) {
     if (s[1] == 'y') return {0, sign, 0};
     if (s[1] == 'z') return {0, 0, sign};
   }
-  throw std::invalid_argument("NormalizeMesh(): axis \"" + s + "\" is not one of +x, -x, +y, -y, +z, -z");
+  throw BadInput("NormalizeMesh(): axis \"" + s + "\" is not one of +x, -x, +y, -y, +z, -z");
 }
 
 void Collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent, MeshData& out) {
@@ -54,11 +55,11 @@ MeshData LoadMesh(const std::filesystem::path& path) {
       path.string(), aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_JoinIdenticalVertices |
                          aiProcess_SortByPType);
   if (!scene || !scene->mRootNode) {
-    throw std::runtime_error("LoadMesh(): failed to open " + path.string() + ": " + importer.GetErrorString());
+    throw BadInput("LoadMesh(): failed to open " + path.string() + ": " + importer.GetErrorString());
   }
   MeshData out;
   Collect(scene, scene->mRootNode, aiMatrix4x4(), out);
-  if (out.indices.empty()) throw std::runtime_error("LoadMesh(): " + path.string() + " has no triangles");
+  if (out.indices.empty()) throw BadInput("LoadMesh(): " + path.string() + " has no triangles");
   out.min = out.max = out.positions[0];
   for (const auto& p : out.positions) {
     out.min = out.min.cwiseMin(p);
@@ -69,7 +70,7 @@ MeshData LoadMesh(const std::filesystem::path& path) {
 
 void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double cg_fraction) {
   const Eigen::Vector3f fwd = ParseAxis(axes.forward), up = ParseAxis(axes.up);
-  if (std::abs(fwd.dot(up)) > 0.5f) throw std::invalid_argument("NormalizeMesh(): forward and up must differ");
+  if (std::abs(fwd.dot(up)) > 0.5f) throw BadInput("NormalizeMesh(): forward and up must differ");
   // Rows: the body axes expressed in file coordinates (x = forward, y = left = up x forward, z = up).
   Eigen::Matrix3f R;
   R.row(0) = fwd.transpose();
@@ -83,7 +84,7 @@ void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double
   }
   for (auto& n : mesh.normals) n = R * n;
   const float len = hi.x() - lo.x();
-  if (!(len > 0)) throw std::invalid_argument("NormalizeMesh(): the mesh has no extent along its forward axis");
+  if (!(len > 0)) throw BadInput("NormalizeMesh(): the mesh has no extent along its forward axis");
   const float scale = static_cast<float>(length_m) / len;
   const Eigen::Vector3f origin(hi.x() - static_cast<float>(cg_fraction) * len, 0.5f * (lo.y() + hi.y()),
                                0.5f * (lo.z() + hi.z()));

@@ -27,14 +27,15 @@ struct MeshAxes {
 };
 
 /// Reads every triangle of every mesh node (node transforms applied; smooth
-/// normals generated where the file has none). Throws std::runtime_error:
-/// "LoadMesh(): failed to open FILE: <assimp's message>" or "... has no
-/// triangles".
+/// normals generated where the file has none). Throws BadInput (a bad mesh
+/// is bad input, whatever is wrong with it): "LoadMesh(): failed to open
+/// FILE: <assimp's message>" or "... has no triangles".
 MeshData LoadMesh(const std::filesystem::path& path);
 
 /// Rotates into body axes, scales to length_m along x and puts the origin at
 /// the CG (cg_fraction of the length behind the nose, centred in y and z).
-/// Throws std::invalid_argument for axes that are not two distinct signed axes.
+/// Throws BadInput for axes that are not two distinct signed axes, and for a
+/// mesh with no extent along its forward axis.
 void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double cg_fraction);
 
 /// The mesh shipped in assets/: the path compiled in, overridable with

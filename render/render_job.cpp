@@ -1,4 +1,5 @@
 #include "render/render_job.hpp"
+#include "io/bad_input.hpp"
 
 #include "io/atomic_write.hpp"
 #include "io/interrupt.hpp"
@@ -235,19 +236,19 @@ int FrameCount(double t_begin_s, double t_end_s, double fps) {
 }
 
 RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, int)>& progress) {
-  if (!(job.fps > 0 && job.fps <= 240)) throw std::invalid_argument("fps must be in (0, 240]");
+  if (!(job.fps > 0 && job.fps <= 240)) throw BadInput("fps must be in (0, 240]");
   if (job.shard_count < 1 || job.shard_index < 0 || job.shard_index >= job.shard_count) {
-    throw std::invalid_argument("--shard K/N needs 0 <= K < N");
+    throw BadInput("--shard K/N needs 0 <= K < N");
   }
   const auto wall0 = Clock::now();
   const RunData run = LoadRunFolder(job.run_dir);
   const int total = FrameCount(run.t_begin_s, run.t_end_s, job.fps);
   if (job.first_frame && job.end_frame && *job.end_frame <= *job.first_frame) {
-    throw std::invalid_argument("--frames A:B: need A < B, got " + std::to_string(*job.first_frame) + ":" +
+    throw BadInput("--frames A:B: need A < B, got " + std::to_string(*job.first_frame) + ":" +
                                 std::to_string(*job.end_frame));
   }
   if (job.first_frame && (*job.first_frame < 0 || *job.first_frame >= total)) {
-    throw std::invalid_argument("--frames A:B: A = " + std::to_string(*job.first_frame) + " is not a frame of this run (" +
+    throw BadInput("--frames A:B: A = " + std::to_string(*job.first_frame) + " is not a frame of this run (" +
                                 std::to_string(total) + " frames at " + FormatFps(job.fps) + " fps: 0.." +
                                 std::to_string(total - 1) + ")");
   }
@@ -255,7 +256,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   const int b = std::clamp(job.end_frame.value_or(total), a, total);
   const bool every_frame = a == 0 && b == total && job.shard_count == 1;
   if (job.video && !every_frame) {
-    throw std::invalid_argument("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
+    throw BadInput("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
   }
   // The backend first: a missing one is found before anything is written.
   auto ctx = CreateGlContext(job.backend);

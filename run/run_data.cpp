@@ -1,4 +1,5 @@
 #include "run/run_data.hpp"
+#include "io/bad_input.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -31,12 +32,6 @@ std::string Shown(std::string_view s) {
   for (char c : ValidUtf8(s.substr(0, 40))) o += (static_cast<unsigned char>(c) < 0x20) ? '?' : c;
   if (s.size() > 40) o += "...";
   return o + "\"";
-}
-
-std::string Num(double v) {
-  char b[kMaxDoubleChars + 1];
-  *FormatDouble(b, v) = '\0';
-  return b;
 }
 
 // The columns of a header line, by name.
@@ -106,7 +101,7 @@ class Row {
     const std::optional<double> v = ParseDouble(s);
     if (!v) Fail(f_, line_, name, Shown(s) + " is not a number");
     if (!std::isfinite(*v)) Fail(f_, line_, name, "the value " + std::string(s) + " is not finite");
-    if (*v < lo || *v > hi) Fail(f_, line_, name, Num(*v) + " is outside [" + Num(lo) + ", " + Num(hi) + "]");
+    if (*v < lo || *v > hi) Fail(f_, line_, name, FormatNumber(*v) + " is outside [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
     return *v;
   }
   long long Integer(int col, std::string_view name, long long lo, long long hi) const {
@@ -320,7 +315,7 @@ void CheckSummary(const nlohmann::json& j, const std::string& text, const fs::pa
     auto number = [&](const nlohmann::json& x, const std::string& where) {
       if (!x.is_number()) bad("expected " + std::string(Expected(r.kind)) + ", got " + TypeName(x) + where);
       const double d = x.get<double>();
-      if (!std::isfinite(d) || d < r.lo || d > r.hi) bad(Num(d) + " is outside [" + Num(r.lo) + ", " + Num(r.hi) + "]" + where);
+      if (!std::isfinite(d) || d < r.lo || d > r.hi) bad(FormatNumber(d) + " is outside [" + FormatNumber(r.lo) + ", " + FormatNumber(r.hi) + "]" + where);
     };
     auto vec3 = [&](const nlohmann::json& x, const std::string& where) {
       if (!x.is_array() || x.size() != 3) bad("expected an array of 3 numbers, got " + TypeName(x) + where);
@@ -507,7 +502,7 @@ void ReadW(const fs::path& path, RunData& run) {
     const Row row(path, lineno, f.data());
     const double t = row.Number(kWT, kWColumns[kWT], -kMaxAbsTime_s, kMaxAbsTime_s);
     if (!run.w_t_s.empty() && t <= run.w_t_s.back()) {
-      Fail(path, lineno, "t_s", "time " + Num(t) + " does not increase (the row before is at " + Num(run.w_t_s.back()) + ")");
+      Fail(path, lineno, "t_s", "time " + FormatNumber(t) + " does not increase (the row before is at " + FormatNumber(run.w_t_s.back()) + ")");
     }
     run.w_t_s.push_back(t);
     Eigen::Vector3d w;
@@ -554,7 +549,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
     if (in_block == static_cast<int>(run.uavs.size())) return;
     for (size_t u = 0; u < run.uavs.size(); ++u) {
       if (!seen[u]) {
-        Fail(csv, lineno, "uav", "UAV " + run.uavs[u].id + " has no row at t = " + Num(block_t) + " s (rows from line " +
+        Fail(csv, lineno, "uav", "UAV " + run.uavs[u].id + " has no row at t = " + FormatNumber(block_t) + " s (rows from line " +
                                      std::to_string(block_line) + "; every time needs one row for every UAV)");
       }
     }
@@ -602,7 +597,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
     // Which block does the row belong to?
     if (run.uavs.empty() || s.t_s != block_t) {
       if (!run.uavs.empty() && s.t_s < block_t) {
-        Fail(csv, lineno, "t_s", "time goes backwards: " + Num(s.t_s) + " s after " + Num(block_t) + " s");
+        Fail(csv, lineno, "t_s", "time goes backwards: " + FormatNumber(s.t_s) + " s after " + FormatNumber(block_t) + " s");
       }
       if (!run.uavs.empty() && first_block) {
         first_block = false;
@@ -631,7 +626,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
     if (first_block) {
       const std::string key(id);
       if (index_of.count(key)) {
-        Fail(csv, lineno, "uav", "UAV " + key + " has two rows at t = " + Num(s.t_s) + " s (lines " +
+        Fail(csv, lineno, "uav", "UAV " + key + " has two rows at t = " + FormatNumber(s.t_s) + " s (lines " +
                                      std::to_string(block_line + index_of[key]) + " and " + std::to_string(lineno) + ")");
       }
       u = static_cast<int>(run.uavs.size());
@@ -645,11 +640,11 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
         const auto it = index_of.find(std::string(id));
         if (it == index_of.end()) {
           Fail(csv, lineno, "uav", "UAV " + std::string(id) + " has no row at the first time t = " +
-                                       Num(run.uavs.front().samples.front().t_s) + " s (every time needs the same UAVs)");
+                                       FormatNumber(run.uavs.front().samples.front().t_s) + " s (every time needs the same UAVs)");
         }
         u = it->second;
       }
-      if (seen[u]) Fail(csv, lineno, "uav", "UAV " + std::string(id) + " has two rows at t = " + Num(s.t_s) + " s");
+      if (seen[u]) Fail(csv, lineno, "uav", "UAV " + std::string(id) + " has two rows at t = " + FormatNumber(s.t_s) + " s");
       seen[u] = 1;
       const UavTrack& t = run.uavs[u];
       if (t.leader != leader || t.slot != slot) {

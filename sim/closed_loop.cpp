@@ -45,14 +45,14 @@ Roles MakeRoles(const Assignment& a, const std::vector<Eigen::Vector3d>& slots_m
   return r;
 }
 
-FormationError ErrorOf(const Roles& roles, const std::vector<Eigen::Vector3d>& positions) {
+FormationDeviation DeviationOf(const Roles& roles, const std::vector<Eigen::Vector3d>& positions) {
   std::vector<Eigen::Vector3d> fp;
   fp.reserve(roles.followers.size());
   for (int u : roles.followers) fp.push_back(positions[u]);
-  return ComputeFormationError(positions[roles.leader], fp, roles.offsets_m);
+  return ComputeFormationDeviation(positions[roles.leader], fp, roles.offsets_m);
 }
 
-// w only, without the allocations of a FormationError: for the output samples.
+// w only, without the allocations of a FormationDeviation: for the output samples.
 Eigen::Vector3d WOf(const Roles& roles, const std::vector<Eigen::Vector3d>& positions) {
   Eigen::Vector3d w = Eigen::Vector3d::Zero();
   for (size_t i = 0; i < roles.followers.size(); ++i) {
@@ -113,14 +113,14 @@ void SampleRecorder::Record(const FormationSample& s) {
   pi_hjb_residual.push_back(s.pi_hjb_residual);
 }
 
-FormationError FormationErrorAt(const SampleRecorder& rec, const SimulationResult& r, const Scenario& s, int k) {
+FormationDeviation FormationDeviationAt(const SampleRecorder& rec, const SimulationResult& r, const Scenario& s, int k) {
   const Roles roles = MakeRoles(r.plan.used, s.slots_m);
   std::vector<Eigen::Vector3d> pos(r.n_uav());
   for (int u = 0; u < r.n_uav(); ++u) {
     const UavState& st = rec.at(k, u).state;
     pos[u] = {st.x_m, st.y_m, st.z_m};
   }
-  return ErrorOf(roles, pos);
+  return DeviationOf(roles, pos);
 }
 
 namespace {
@@ -276,7 +276,7 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
 
   // w(0) is a property of the start, whatever happens next.
   UpdatePositions();
-  r_.w0_m2 = ErrorOf(roles_, positions_).w_m2;
+  r_.w0_m2 = DeviationOf(roles_, positions_).w_m2;
   r_.min_separation_m = std::numeric_limits<double>::infinity();
   if (sink_) sink_->Begin(r_);
 }
@@ -316,7 +316,7 @@ void ClosedLoopRun::CountSaturationIfPending() {
 void ClosedLoopRun::ControlStep(double t) {
   CountSaturationIfPending();  // of the previous sample, if the integrator never ran
   UpdatePositions();
-  const FormationError fe = ErrorOf(roles_, positions_);
+  const FormationDeviation fe = DeviationOf(roles_, positions_);
   if (!r_.t_converged_s && fe.w_m2.maxCoeff() <= s_.converged_w_m2) r_.t_converged_s = t;
   if (!r_.t_converged_1m2_s && fe.w_m2.maxCoeff() <= 1.0) r_.t_converged_1m2_s = t;
   const bool warm = s_.chi0_start == Chi0Start::kPrevious && r_.sng_calls > 0;

@@ -129,7 +129,7 @@ using ProgressFn = std::function<void(double t_s)>;
 /// scenario; run-time failures end in status, not exceptions.
 SimulationResult RunClosedLoop(const Scenario& s, SampleSink* sink = nullptr, const ProgressFn& progress = {});
 
-/// Formation error of recorded sample k (leader and slots from result).
-FormationError FormationErrorAt(const SampleRecorder& rec, const SimulationResult& r, const Scenario& s, int k);
+/// Formation deviation w (and B) of recorded sample k (leader and slots from result).
+FormationDeviation FormationDeviationAt(const SampleRecorder& rec, const SimulationResult& r, const Scenario& s, int k);
 
 }  // namespace uavform

@@ -1,6 +1,7 @@
 #pragma once
 /// @file formation.hpp
-/// Formation error of a leader-follower group, Zhu & Wu equations (13)-(14).
+/// Formation deviation w of a leader-follower group (the paper calls it the
+/// formation error), Zhu & Wu equations (13)-(14).
 ///
 /// Per follower i with desired offset d_i from the leader:
 ///   e_i = X_0 - X_i + d_i                       (zero when the slot is reached)
@@ -16,15 +17,16 @@
 
 namespace uavform {
 
-/// Formation error and the input matrices of (14), per axis.
-struct FormationError {
+/// The deviation w and the input matrices of (14), per axis: a quantity, not
+/// an exception.
+struct FormationDeviation {
   Eigen::Vector3d w_m2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d b_leader_m = Eigen::Vector3d::Zero();       ///< diagonal of B_0
   std::vector<Eigen::Vector3d> b_follower_m;                  ///< diagonals of B_i
 };
 
 /// leader_m: X_0; followers_m[i]: X_i; offsets_m[i]: d_i of follower i's slot.
-FormationError ComputeFormationError(const Eigen::Vector3d& leader_m,
+FormationDeviation ComputeFormationDeviation(const Eigen::Vector3d& leader_m,
                                      const std::vector<Eigen::Vector3d>& followers_m,
                                      const std::vector<Eigen::Vector3d>& offsets_m);
 

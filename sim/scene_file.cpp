@@ -1,4 +1,5 @@
 #include "sim/scene_file.hpp"
+#include "io/bad_input.hpp"
 
 #include <cerrno>
 #include <charconv>
@@ -75,32 +76,16 @@ constexpr double kMaxControlSamples = 1e7;
 // for the paper's scenario, so 2e7 rows are about 6.5 GB on disk.
 constexpr double kMaxTrajectoryRows = 2e7;
 
-// Shortest text that reads back as v, with a plain exponent (1e6, 1e-5).
-std::string Num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  std::string s(buf, r.ptr);
-  const size_t e = s.find('e');
-  if (e == std::string::npos) return s;
-  std::string exp = s.substr(e + 1);
-  const bool negative = exp[0] == '-';
-  if (exp[0] == '+' || exp[0] == '-') exp.erase(0, 1);
-  exp.erase(0, std::min(exp.find_first_not_of('0'), exp.size() - 1));
-  return s.substr(0, e + 1) + (negative ? "-" : "") + exp;
-}
-
 // A derived value (not one the user wrote), to `digits` significant digits.
 std::string Derived(double v, int digits = 4) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return Num(std::strtod(buf, nullptr));
+  return FormatNumber(std::strtod(buf, nullptr));
 }
 
-std::string Vec(const Eigen::Vector3d& v) { return "[" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + "]"; }
+std::string Vec(const Eigen::Vector3d& v) { return "[" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " + FormatNumber(v.z()) + "]"; }
 
-std::string Text(const Range& r) { return std::string(r.lo_open ? "(" : "[") + Num(r.lo) + ", " + Num(r.hi) + "]"; }
+std::string Text(const Range& r) { return std::string(r.lo_open ? "(" : "[") + FormatNumber(r.lo) + ", " + FormatNumber(r.hi) + "]"; }
 bool Contains(const Range& r, double v) { return (r.lo_open ? v > r.lo : v >= r.lo) && v <= r.hi; }
 
 // A count of leader/mapping choices: exact below 1e15, else three digits.
@@ -153,8 +138,8 @@ class TableReader {
   double AsNumber(const toml::node& n, const std::string& key, const Range* r = nullptr) const {
     if (!n.is_number()) Fail(key, LineOf(n), std::string("expected a number, got ") + TypeName(n));
     const double v = *n.value<double>();
-    if (!std::isfinite(v)) Fail(key, LineOf(n), "must be finite, got " + Num(v));
-    if (r && !Contains(*r, v)) Fail(key, LineOf(n), "must be in " + Text(*r) + ", got " + Num(v));
+    if (!std::isfinite(v)) Fail(key, LineOf(n), "must be finite, got " + FormatNumber(v));
+    if (r && !Contains(*r, v)) Fail(key, LineOf(n), "must be in " + Text(*r) + ", got " + FormatNumber(v));
     return v;
   }
 
@@ -288,8 +273,8 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
   const double control_samples = s.t_end_s * s.control_rate_hz;
   if (control_samples > kMaxControlSamples) {
     FailAtFirstWritten({{&sim, "control_rate_hz"}, {&sim, "t_end_s"}},
-                       "t_end_s * control_rate_hz = " + Num(s.t_end_s) + " * " + Num(s.control_rate_hz) + " = " +
-                           Derived(control_samples, 3) + " control samples, above the limit of " + Num(kMaxControlSamples) +
+                       "t_end_s * control_rate_hz = " + FormatNumber(s.t_end_s) + " * " + FormatNumber(s.control_rate_hz) + " = " +
+                           Derived(control_samples, 3) + " control samples, above the limit of " + FormatNumber(kMaxControlSamples) +
                            ": lower t_end_s or control_rate_hz");
   }
 
@@ -324,7 +309,7 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
   flight.Finish();
   if (!(s.v_min_mps < cruise_speed)) {
     sim.FailAt("v_min_mps", "must be below the cruise speed |flight.cruise_velocity_mps| = " + Derived(cruise_speed, 6) +
-                                " m/s (the run would stop at t = 0), got " + Num(s.v_min_mps));
+                                " m/s (the run would stop at t = 0), got " + FormatNumber(s.v_min_mps));
   }
 
   TableReader game = top.Sub("game");
@@ -353,8 +338,8 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     for (int i = 0; i < 3; ++i) {
       if (!Contains(kChi0Magnitude, std::abs(s.sng.chi0[i]))) {
         game.Fail("chi0[" + std::to_string(i) + "]", game.LineAt("chi0"),
-                  "must be in [" + Num(-kChi0Magnitude.hi) + ", " + Num(-kChi0Magnitude.lo) + "] or " + Text(kChi0Magnitude) +
-                      " (no zero: its sign selects the stabilising root), got " + Num(s.sng.chi0[i]));
+                  "must be in [" + FormatNumber(-kChi0Magnitude.hi) + ", " + FormatNumber(-kChi0Magnitude.lo) + "] or " + Text(kChi0Magnitude) +
+                      " (no zero: its sign selects the stabilising root), got " + FormatNumber(s.sng.chi0[i]));
       }
     }
     s.sng.tolerance = game.Number("tolerance", s.sng.tolerance, kTolerance);
@@ -383,12 +368,12 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     l.thrust_min_N = ap.Number("thrust_min_N", l.thrust_min_N, kThrust_N);
     l.thrust_max_N = ap.Number("thrust_max_N", l.thrust_max_N, kThrust_N);
     if (!(l.thrust_max_N > l.thrust_min_N)) {
-      ap.FailAt("thrust_max_N", "must exceed thrust_min_N = " + Num(l.thrust_min_N) + ", got " + Num(l.thrust_max_N));
+      ap.FailAt("thrust_max_N", "must exceed thrust_min_N = " + FormatNumber(l.thrust_min_N) + ", got " + FormatNumber(l.thrust_max_N));
     }
     const double alpha_min_deg = ap.Number("alpha_min_deg", RadToDeg(l.alpha_min_rad), kAlphaLimit_deg);
     const double alpha_max_deg = ap.Number("alpha_max_deg", RadToDeg(l.alpha_max_rad), kAlphaLimit_deg);
     if (!(alpha_max_deg > alpha_min_deg)) {
-      ap.FailAt("alpha_max_deg", "must exceed alpha_min_deg = " + Num(alpha_min_deg) + ", got " + Num(alpha_max_deg));
+      ap.FailAt("alpha_max_deg", "must exceed alpha_min_deg = " + FormatNumber(alpha_min_deg) + ", got " + FormatNumber(alpha_max_deg));
     }
     l.alpha_min_rad = DegToRad(alpha_min_deg);
     l.alpha_max_rad = DegToRad(alpha_max_deg);
@@ -408,11 +393,11 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
       FailAtFirstWritten(
           {{&air, "mass_kg"}, {&air, "wing_area_m2"}, {&flight, "cruise_velocity_mps"}, {&flight, "altitude_m"},
            {&flight, "gravity_mps2"}, {&air, "cl0"}, {&air, "cl_alpha_per_rad"}, {&air, "cd0"}, {&air, "k_induced"}},
-          e.reason() + " (airframe.mass_kg = " + Num(a.mass_kg) + ", airframe.wing_area_m2 = " + Num(a.wing_area_m2) +
-              ", airframe.cl0 = " + Num(a.cl0) + ", airframe.cl_alpha_per_rad = " + Num(a.cl_alpha_per_rad) +
-              ", airframe.cd0 = " + Num(a.cd0) + ", airframe.k_induced = " + Num(a.k_induced) +
-              ", flight.cruise_velocity_mps = " + Vec(s.cruise_velocity_mps) + ", flight.altitude_m = " + Num(s.altitude_m) +
-              " (" + Derived(rho, 5) + " kg/m^3), flight.gravity_mps2 = " + Num(s.gravity_mps2) + ")");
+          e.reason() + " (airframe.mass_kg = " + FormatNumber(a.mass_kg) + ", airframe.wing_area_m2 = " + FormatNumber(a.wing_area_m2) +
+              ", airframe.cl0 = " + FormatNumber(a.cl0) + ", airframe.cl_alpha_per_rad = " + FormatNumber(a.cl_alpha_per_rad) +
+              ", airframe.cd0 = " + FormatNumber(a.cd0) + ", airframe.k_induced = " + FormatNumber(a.k_induced) +
+              ", flight.cruise_velocity_mps = " + Vec(s.cruise_velocity_mps) + ", flight.altitude_m = " + FormatNumber(s.altitude_m) +
+              " (" + Derived(rho, 5) + " kg/m^3), flight.gravity_mps2 = " + FormatNumber(s.gravity_mps2) + ")");
     }
     const InputLimits& l = s.limits;
     const std::string needs = "the trim at V = " + Derived(cruise_speed, 6) + " m/s needs ";
@@ -421,8 +406,8 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     const std::string thrust = needs + "a thrust of " + Derived(trim.thrust_N) + " N, ";
     if (trim.alpha_rad > l.alpha_max_rad) ap.FailAt("alpha_max_deg", alpha + "above alpha_max_deg = " + Derived(RadToDeg(l.alpha_max_rad), 6) + fix);
     if (trim.alpha_rad < l.alpha_min_rad) ap.FailAt("alpha_min_deg", alpha + "below alpha_min_deg = " + Derived(RadToDeg(l.alpha_min_rad), 6) + fix);
-    if (trim.thrust_N > l.thrust_max_N) ap.FailAt("thrust_max_N", thrust + "above thrust_max_N = " + Num(l.thrust_max_N) + fix);
-    if (trim.thrust_N < l.thrust_min_N) ap.FailAt("thrust_min_N", thrust + "below thrust_min_N = " + Num(l.thrust_min_N) + fix);
+    if (trim.thrust_N > l.thrust_max_N) ap.FailAt("thrust_max_N", thrust + "above thrust_max_N = " + FormatNumber(l.thrust_max_N) + fix);
+    if (trim.thrust_N < l.thrust_min_N) ap.FailAt("thrust_min_N", thrust + "below thrust_min_N = " + FormatNumber(l.thrust_min_N) + fix);
   }
 
   // [formation] before [assignment], which refers to slot numbers.
@@ -472,15 +457,15 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
       if (t.Has("speed_mps")) {
         u.speed_mps = t.Number("speed_mps", 0, kSpeed_mps);
         if (*u.speed_mps < s.v_min_mps) {
-          t.FailAt("speed_mps", "must be at least simulation.v_min_mps = " + Num(s.v_min_mps) +
-                                    " (the run would stop at t = 0), got " + Num(*u.speed_mps));
+          t.FailAt("speed_mps", "must be at least simulation.v_min_mps = " + FormatNumber(s.v_min_mps) +
+                                    " (the run would stop at t = 0), got " + FormatNumber(*u.speed_mps));
         }
       }
       if (t.Has("gamma_deg")) {
         const double gamma_deg = t.Number("gamma_deg", 0, kGamma_deg);
         if (std::abs(DegToRad(gamma_deg)) > s.gamma_max_rad) {
           t.FailAt("gamma_deg", "must be within simulation.gamma_max_deg = " + Derived(RadToDeg(s.gamma_max_rad), 6) +
-                                    " (the run would stop at t = 0), got " + Num(gamma_deg));
+                                    " (the run would stop at t = 0), got " + FormatNumber(gamma_deg));
         }
         u.gamma_rad = DegToRad(gamma_deg);
       }
@@ -500,15 +485,15 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
       FailAtFirstWritten({{&game, "c"}, {&game, "d"}},
                          "K = 1 - N c d must be positive on every axis (policy (29)); on axis " +
                              std::string(1, "xyz"[axis]) + " N = " + std::to_string(followers) + " followers, c = " +
-                             Num(s.weights.c[axis]) + " and d = " + Num(s.weights.d[axis]) + " give K = " +
+                             FormatNumber(s.weights.c[axis]) + " and d = " + FormatNumber(s.weights.d[axis]) + " give K = " +
                              Derived(k[axis]) + ": lower game.c or game.d, or fly fewer UAVs");
     }
     const double rows = s.t_end_s * s.output_rate_hz * static_cast<double>(s.uavs.size());
     if (rows > kMaxTrajectoryRows) {
       FailAtFirstWritten({{&sim, "output_rate_hz"}, {&sim, "t_end_s"}},
-                         "t_end_s * output_rate_hz * UAVs = " + Num(s.t_end_s) + " * " + Num(s.output_rate_hz) + " * " +
+                         "t_end_s * output_rate_hz * UAVs = " + FormatNumber(s.t_end_s) + " * " + FormatNumber(s.output_rate_hz) + " * " +
                              std::to_string(s.uavs.size()) + " = " + Derived(rows, 3) +
-                             " trajectory rows, above the limit of " + Num(kMaxTrajectoryRows) +
+                             " trajectory rows, above the limit of " + FormatNumber(kMaxTrajectoryRows) +
                              " (about 6.5 GB of trajectory.csv): lower t_end_s, output_rate_hz or the number of UAVs");
     }
   }
@@ -567,13 +552,6 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
 
 }  // namespace
 
-SceneError::SceneError(std::string file, int line, std::string key, const std::string& reason)
-    : std::runtime_error(file + (line > 0 ? ":" + std::to_string(line) : std::string()) + ": " +
-                         (key.empty() ? std::string() : key + ": ") + reason),
-      file_(std::move(file)),
-      line_(line),
-      key_(std::move(key)) {}
-
 Scenario ParseScene(std::string_view toml_text, const std::string& source_name) {
   toml::table root;
   try {
@@ -589,18 +567,9 @@ Scenario ParseScene(std::string_view toml_text, const std::string& source_name) 
 }
 
 Scenario LoadSceneFile(const std::filesystem::path& path) {
-  // A FIFO would block in open() and a device never end.
-  if (const std::string why = io::WhyNotAFile(path); !why.empty()) {
-    throw SceneError(path.string(), 0, "", "cannot read scene file: " + why);
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw SceneError(path.string(), 0, "", std::string("cannot read scene file: ") + std::strerror(errno));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw SceneError(path.string(), 0, "", "cannot read scene file: read error");
-  return ParseScene(text.str(), path.string());
+  // A FIFO would block in open() and a device never end: ReadWholeFile
+  // refuses them unread.
+  return ParseScene(io::ReadWholeFile(path, "scene file"), path.string());
 }
 
 }  // namespace uavform

@@ -9,26 +9,24 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
+
+#include "io/bad_input.hpp"
 
 #include "sim/scenario.hpp"
 
 namespace uavform {
 
-/// A scene-file mistake. what() is one line: "FILE:LINE: KEY: reason".
-class SceneError : public std::runtime_error {
+/// A scene-file mistake. what() is one line: "FILE:LINE: KEY: reason"
+/// (line 0 when the error has no line: an unreadable file).
+class SceneError : public BadInput {
  public:
-  SceneError(std::string file, int line, std::string key, const std::string& reason);
-  const std::string& file() const { return file_; }
-  int line() const { return line_; }  ///< 0 when the error has no line (unreadable file)
-  const std::string& key() const { return key_; }
-
- private:
-  std::string file_;
-  int line_;
-  std::string key_;
+  SceneError(std::string file, int line, std::string key, const std::string& reason)
+      : BadInput(std::move(file), line, std::move(key), reason) {}
 };
 
-/// Parses and validates a scene file. Throws SceneError.
+/// Parses and validates a scene file. Throws SceneError, or BadInput when the
+/// file cannot be read ("FILE: cannot read scene file: REASON").
 Scenario LoadSceneFile(const std::filesystem::path& path);
 
 /// Parses and validates scene text; source_name is used in error messages and

@@ -29,7 +29,7 @@ struct AxisGame {
 };
 
 // Fills ag for axis a, reusing its storage.
-void MakeAxisGame(const FormationError& f, const GameWeights& g, int a, AxisGame& ag) {
+void MakeAxisGame(const FormationDeviation& f, const GameWeights& g, int a, AxisGame& ag) {
   ag.w = f.w_m2[a];
   ag.b0 = f.b_leader_m[a];
   ag.n = static_cast<int>(f.b_follower_m.size());
@@ -104,7 +104,7 @@ std::string Vec(const Eigen::Vector3d& v) {
 
 // The caller's data, checked before Algorithm 1 starts: it must never see a
 // non-finite number (a NaN w would pass for an axis at rest).
-void CheckSngInput(const FormationError& f, const GameWeights& g, const SngSettings& s) {
+void CheckSngInput(const FormationDeviation& f, const GameWeights& g, const SngSettings& s) {
   if (!f.w_m2.allFinite()) Refuse("w_m2 must be finite, got " + Vec(f.w_m2));
   if (!f.b_leader_m.allFinite()) Refuse("b_leader_m must be finite, got " + Vec(f.b_leader_m));
   for (size_t j = 0; j < f.b_follower_m.size(); ++j) {
@@ -155,7 +155,7 @@ Eigen::Vector3d LeaderGainK(const GameWeights& g, int n_followers) {
   return Eigen::Vector3d::Ones() - n_followers * g.c.cwiseProduct(g.d);
 }
 
-SngPolicy EvaluatePolicies(const FormationError& f, const GameWeights& g, const Eigen::Vector3d& chi_leader,
+SngPolicy EvaluatePolicies(const FormationDeviation& f, const GameWeights& g, const Eigen::Vector3d& chi_leader,
                            const std::vector<Eigen::Vector3d>& chi_follower) {
   const int n = static_cast<int>(f.b_follower_m.size());
   if (static_cast<int>(chi_follower.size()) != n) {
@@ -174,7 +174,7 @@ SngPolicy EvaluatePolicies(const FormationError& f, const GameWeights& g, const 
   return p;
 }
 
-Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const SngPolicy& p) {
+Utilities EvaluateUtilities(const FormationDeviation& f, const GameWeights& g, const SngPolicy& p) {
   const int n = static_cast<int>(f.b_follower_m.size());
   Utilities u;
   u.follower.assign(n, Eigen::Vector3d::Zero());
@@ -205,7 +205,7 @@ bool WarmUsable(const SngWarmStart* warm, int n, double chi0, int a) {
 
 }  // namespace
 
-SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s, const SngWarmStart* warm) {
+SngResult SolveSng(const FormationDeviation& f, const GameWeights& g, const SngSettings& s, const SngWarmStart* warm) {
   CheckSngInput(f, g, s);
   const int n = static_cast<int>(f.b_follower_m.size());
   SngResult res;

@@ -89,7 +89,7 @@ struct SngResult {
 Eigen::Vector3d LeaderGainK(const GameWeights& g, int n_followers);
 
 /// Policies (29)-(30) for given costates.
-SngPolicy EvaluatePolicies(const FormationError& f, const GameWeights& g, const Eigen::Vector3d& chi_leader,
+SngPolicy EvaluatePolicies(const FormationDeviation& f, const GameWeights& g, const Eigen::Vector3d& chi_leader,
                            const std::vector<Eigen::Vector3d>& chi_follower);
 
 /// Utilities (17)-(18) per axis for a given policy profile.
@@ -97,7 +97,7 @@ struct Utilities {
   Eigen::Vector3d leader = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> follower;
 };
-Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const SngPolicy& p);
+Utilities EvaluateUtilities(const FormationDeviation& f, const GameWeights& g, const SngPolicy& p);
 
 /// Costates to start Algorithm 1 from instead of SngSettings::chi0, such as
 /// the previous control sample's converged ones (scene option
@@ -109,11 +109,11 @@ Utilities EvaluateUtilities(const FormationError& f, const GameWeights& g, const
 /// iterations to reach it changes.
 struct SngWarmStart {
   Eigen::Vector3d chi_leader = Eigen::Vector3d::Ones();
-  std::vector<Eigen::Vector3d> chi_follower;  ///< one per follower, in the order of FormationError
+  std::vector<Eigen::Vector3d> chi_follower;  ///< one per follower, in the order of FormationDeviation
 };
 
 /// Algorithm 1, from s.chi0, or per axis from *warm when it is usable there.
-SngResult SolveSng(const FormationError& f, const GameWeights& g, const SngSettings& s,
+SngResult SolveSng(const FormationDeviation& f, const GameWeights& g, const SngSettings& s,
                    const SngWarmStart* warm = nullptr);
 
 }  // namespace uavform

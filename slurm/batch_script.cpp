@@ -1,4 +1,5 @@
 #include "slurm/batch_script.hpp"
+#include "io/bad_input.hpp"
 
 #include <unistd.h>
 
@@ -61,11 +62,11 @@ std::string ShellQuote(std::string_view s) {
 
 void CheckSbatchArg(const std::string& arg) {
   if (HasControl(arg)) {
-    throw std::invalid_argument("--sbatch-arg: \"" + io::OneLine(arg, std::string::npos) +
+    throw BadInput("--sbatch-arg: \"" + io::OneLine(arg, std::string::npos) +
                                 "\" holds a newline or another control character; give one sbatch option per --sbatch-arg");
   }
   if (arg.empty() || arg[0] != '-') {
-    throw std::invalid_argument("--sbatch-arg: expected an sbatch option such as --time=02:00:00 or --partition=long, got \"" +
+    throw BadInput("--sbatch-arg: expected an sbatch option such as --time=02:00:00 or --partition=long, got \"" +
                                 arg + "\"");
   }
 }
@@ -73,7 +74,7 @@ void CheckSbatchArg(const std::string& arg) {
 std::string BatchScriptText(const BatchScript& s) {
   const std::string log_dir = s.log_dir.string();
   if (HasControl(log_dir) || log_dir.find('\\') != std::string::npos) {
-    throw std::invalid_argument(log_dir + ": a folder with a backslash or a control character in its name cannot hold Slurm's "
+    throw BadInput(log_dir + ": a folder with a backslash or a control character in its name cannot hold Slurm's "
                                 "logs (sbatch reads them in #SBATCH lines); use another --out");
   }
   for (const std::string& a : s.sbatch_args) CheckSbatchArg(a);

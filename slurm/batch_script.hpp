@@ -32,12 +32,12 @@ struct BatchScript {
   std::string command;                 ///< bash text: the uavform command line
 };
 
-/// The script's text. Throws std::invalid_argument for a log folder that an
+/// The script's text. Throws BadInput for a log folder that an
 /// #SBATCH line cannot name (a backslash or a control character in it) or
 /// an sbatch argument CheckSbatchArg refuses.
 std::string BatchScriptText(const BatchScript& s);
 
-/// Throws std::invalid_argument unless arg is one sbatch option on one line:
+/// Throws BadInput unless arg is one sbatch option on one line:
 /// it starts with '-' and holds no control character (a newline would end
 /// the #SBATCH line and start a command).
 void CheckSbatchArg(const std::string& arg);

@@ -147,12 +147,9 @@ run::VariantRow RunVariant(long index, const std::vector<double>& varied, const 
   } catch (const SceneError& e) {
     return invalid(Reason(e));
   }
-  SimulationResult r;
-  try {
-    r = RunClosedLoop(s, nullptr, progress);
-  } catch (const std::invalid_argument& e) {
-    return invalid(e.what());
-  }
+  // A scene that parsed is consistent: RunClosedLoop's std::invalid_argument
+  // would be uavform's own error, and ends the study as one.
+  const SimulationResult r = RunClosedLoop(s, nullptr, progress);
   row.status = ToString(r.status);
   row.converged = r.t_converged_s.has_value();
   row.t_converged_s = r.t_converged_s;

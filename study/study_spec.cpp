@@ -1,4 +1,5 @@
 #include "study/study_spec.hpp"
+#include "io/bad_input.hpp"
 
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
@@ -46,13 +47,6 @@ constexpr long kMaxVariants = 100'000'000;
 // never overflows to infinity.
 constexpr double kMaxSpread = 1e12;
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -62,7 +56,7 @@ class Reader {
   double Number(const toml::node& n, const std::string& key) const {
     if (!n.is_number()) Fail(LineOf(n), key, std::string("expected a number, got ") + TypeName(n));
     const double v = *n.value<double>();
-    if (!std::isfinite(v)) Fail(LineOf(n), key, "must be finite, got " + Num(v));
+    if (!std::isfinite(v)) Fail(LineOf(n), key, "must be finite, got " + FormatNumber(v));
     return v;
   }
   long long Integer(const toml::node& n, const std::string& key, long long lo, long long hi) const {
@@ -105,13 +99,6 @@ std::optional<std::string> NameProblem(const std::string& name) {
   return std::nullopt;
 }
 
-std::string ReadFileText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The base scene's text and a name for it, or why not.
 void ResolveBase(StudySpec& s, const fs::path& dir, int line, const Reader& r) {
   if (auto text = BuiltinScene(s.base)) {
@@ -127,7 +114,7 @@ void ResolveBase(StudySpec& s, const fs::path& dir, int line, const Reader& r) {
     for (const auto& n : BuiltinSceneNames()) names += (names.empty() ? "" : ", ") + n;
     r.Fail(line, "base", "no built-in scene \"" + s.base + "\" and no file " + p.string() + " (built-in scenes: " + names + ")");
   }
-  s.base_text = ReadFileText(p);
+  s.base_text = io::ReadWholeFile(p, "base scene");
   s.base_source = p.string();
 }
 
@@ -171,8 +158,8 @@ VariedKey KeyOf(const std::string& key, int line, const toml::table& base, const
 }
 
 std::string Shown(const std::vector<double>& v) {
-  if (v.size() == 1) return Num(v[0]);
-  return "[" + Num(v[0]) + ", " + Num(v[1]) + ", " + Num(v[2]) + "]";
+  if (v.size() == 1) return FormatNumber(v[0]);
+  return "[" + FormatNumber(v[0]) + ", " + FormatNumber(v[1]) + ", " + FormatNumber(v[2]) + "]";
 }
 
 void ReadGrid(const toml::table& g, StudySpec& s, const toml::table& base, const Reader& r) {
@@ -230,23 +217,23 @@ void ReadRandom(const toml::table& t, StudySpec& s, const toml::table& base, con
     };
     auto check_value = [&](double v, const char* what) {
       if (auto why = ValueProblem(base, rk.key, {v})) {
-        r.Fail(LineOf(dv), dwhere, std::string(what) + " " + Num(v) + " makes the base scene invalid: " + *why);
+        r.Fail(LineOf(dv), dwhere, std::string(what) + " " + FormatNumber(v) + " makes the base scene invalid: " + *why);
       }
     };
     if (dist == "uniform" || dist == "log_uniform") {
       rk.dist = dist == "uniform" ? Distribution::kUniform : Distribution::kLogUniform;
       need(2, "[lo, hi]");
-      if (!(rk.params[0] < rk.params[1])) r.Fail(LineOf(dv), dwhere, "needs lo < hi, got [" + Num(rk.params[0]) + ", " + Num(rk.params[1]) + "]");
+      if (!(rk.params[0] < rk.params[1])) r.Fail(LineOf(dv), dwhere, "needs lo < hi, got [" + FormatNumber(rk.params[0]) + ", " + FormatNumber(rk.params[1]) + "]");
       if (rk.dist == Distribution::kLogUniform && !(rk.params[0] > 0)) {
-        r.Fail(LineOf(dv), dwhere, "needs 0 < lo, got " + Num(rk.params[0]));
+        r.Fail(LineOf(dv), dwhere, "needs 0 < lo, got " + FormatNumber(rk.params[0]));
       }
       check_value(rk.params[0], "lo");
       check_value(rk.params[1], "hi");
     } else if (dist == "normal") {
       rk.dist = Distribution::kNormal;
       need(2, "[mean, sd]");
-      if (!(rk.params[1] > 0)) r.Fail(LineOf(dv), dwhere, "needs sd > 0, got " + Num(rk.params[1]));
-      if (rk.params[1] > kMaxSpread) r.Fail(LineOf(dv), dwhere, "needs sd <= " + Num(kMaxSpread) + ", got " + Num(rk.params[1]));
+      if (!(rk.params[1] > 0)) r.Fail(LineOf(dv), dwhere, "needs sd > 0, got " + FormatNumber(rk.params[1]));
+      if (rk.params[1] > kMaxSpread) r.Fail(LineOf(dv), dwhere, "needs sd <= " + FormatNumber(kMaxSpread) + ", got " + FormatNumber(rk.params[1]));
       check_value(rk.params[0], "mean");
     } else if (dist == "jitter_normal_m" || dist == "jitter_uniform_m") {
       rk.dist = dist == "jitter_normal_m" ? Distribution::kJitterNormal : Distribution::kJitterUniform;
@@ -256,8 +243,8 @@ void ReadRandom(const toml::table& t, StudySpec& s, const toml::table& base, con
       }
       if (rk.params.size() != 1 && rk.params.size() != 3) r.Fail(LineOf(dv), dwhere, "expected a number or [x, y, z]");
       for (double p : rk.params) {
-        if (!(p >= 0)) r.Fail(LineOf(dv), dwhere, "must not be negative, got " + Num(p));
-        if (p > kMaxSpread) r.Fail(LineOf(dv), dwhere, "must be at most " + Num(kMaxSpread) + ", got " + Num(p));
+        if (!(p >= 0)) r.Fail(LineOf(dv), dwhere, "must not be negative, got " + FormatNumber(p));
+        if (p > kMaxSpread) r.Fail(LineOf(dv), dwhere, "must be at most " + FormatNumber(kMaxSpread) + ", got " + FormatNumber(p));
       }
       // The base value the jitter is added to.
       const std::string sub = rk.key.per_uav ? rk.key.key.substr(4) : rk.key.key;
@@ -303,7 +290,7 @@ void ReadCloud(const toml::table& c, StudySpec& s, const Reader& r, int line) {
       const std::vector<double> v = r.Numbers(node, where);
       if (v.size() != 3) r.Fail(LineOf(node), where, "expected [x, y, z]");
       for (int i = 0; i < 3; ++i) {
-        if (!(v[i] >= 0 && v[i] <= 1e5)) r.Fail(LineOf(node), where, "each extent must be in [0, 100000] m, got " + Num(v[i]));
+        if (!(v[i] >= 0 && v[i] <= 1e5)) r.Fail(LineOf(node), where, "each extent must be in [0, 100000] m, got " + FormatNumber(v[i]));
         cloud.box_m[i] = v[i];
       }
     } else if (key == "min_spacing_m") {
@@ -376,7 +363,7 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
   if (count > kMaxVariants) {
     const toml::node* n = root.get("samples");
     r.Fail(n ? LineOf(*n) : 1, "samples",
-           "the study has " + Num(static_cast<double>(count)) + " variants (samples x grid points); at most " + std::to_string(kMaxVariants));
+           "the study has " + FormatNumber(static_cast<double>(count)) + " variants (samples x grid points); at most " + std::to_string(kMaxVariants));
   }
   if (s.random.empty() && !s.cloud && s.samples > 1) {
     const toml::node* n = root.get("samples");
@@ -386,15 +373,9 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
 }
 
 StudySpec LoadStudyFile(const fs::path& path) {
-  // A FIFO would block in open() and a device never end.
-  if (const std::string why = io::WhyNotAFile(path); !why.empty()) {
-    throw StudyError(path.string() + ": cannot read study file: " + why);
-  }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw StudyError(path.string() + ": cannot read study file: " + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseStudy(text.str(), path.string(), path.parent_path());
+  // A FIFO would block in open() and a device never end: ReadWholeFile
+  // refuses them unread.
+  return ParseStudy(io::ReadWholeFile(path, "study file"), path.string(), path.parent_path());
 }
 
 namespace {

@@ -20,12 +20,14 @@
 #include <string>
 #include <vector>
 
+#include "io/bad_input.hpp"
+
 namespace uavform::study {
 
 /// A mistake in a study file: one line "FILE:LINE: KEY: reason" (exit 2).
-class StudyError : public std::runtime_error {
+class StudyError : public BadInput {
  public:
-  using std::runtime_error::runtime_error;
+  using BadInput::BadInput;
 };
 
 /// How a scene key holds its value (found by asking the scene parser).
@@ -91,7 +93,8 @@ struct StudySpec {
 
 /// Reads and checks a study file: every key, every distribution against its
 /// key (a grid value or a range end that makes the base scene invalid is an
-/// error), the base scene itself. Throws StudyError; nothing is written.
+/// error), the base scene itself. Throws StudyError, or BadInput when the
+/// study file or its base scene cannot be read; nothing is written.
 StudySpec LoadStudyFile(const std::filesystem::path& path);
 /// The same from text; source_name is used in messages, and paths in it
 /// (base) are relative to source_dir.

@@ -17,6 +17,8 @@ add_executable(uavform_sim_tests
   app/run_folder_cli_test.cpp
   app/study_cli_test.cpp
   app/layering_test.cpp
+  app/exit_status_test.cpp
+  ${PROJECT_SOURCE_DIR}/app/exit_status.cpp
   app/slurm_cli_test.cpp
   io/atomic_write_test.cpp
   io/read_file_test.cpp

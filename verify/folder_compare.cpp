@@ -32,14 +32,7 @@ double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // Reads and compares one pair present on both sides.
 void ComparePair(const fs::path& expected, const fs::path& actual, const CompareTolerance& tol, ImagePair& p) {
   const auto t0 = Clock::now();
-  auto read = [](const fs::path& f) {
-    try {
-      return ReadPng(f);
-    } catch (const std::exception& e) {
-      throw ImageReadError(e.what());
-    }
-  };
-  const RgbImage e = read(expected), a = read(actual);
+  const RgbImage e = ReadPng(expected), a = ReadPng(actual);
   p.expected_width = e.width, p.expected_height = e.height;
   p.actual_width = a.width, p.actual_height = a.height;
   p.result = CompareImages(a, e, tol);

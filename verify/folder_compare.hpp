@@ -16,16 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "image/png_io.hpp"
 #include "verify/image_compare.hpp"
 
 namespace uavform::verify {
 
 /// A folder or image that cannot be read (bad input: the CLI exits 2).
 /// what() names the file and the reason.
-class ImageReadError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using image::ImageReadError;
 
 enum class ImageStatus { kMatching, kDiffering, kMissing, kExtra };
 const char* ToString(ImageStatus s);  ///< "matching", "differing", "missing", "extra"

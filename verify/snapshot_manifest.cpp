@@ -156,11 +156,7 @@ SnapshotManifest ReadManifest(const fs::path& file) {
   if (const std::uintmax_t n = fs::file_size(file, ec); !ec && n > kMaxManifestBytes) {
     throw ManifestError(file.string() + ": " + std::to_string(n) + " bytes, more than the 16 MiB of any snapshot manifest");
   }
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw ManifestError(file.string() + ": cannot open");
-  std::stringstream s;
-  s << f.rdbuf();
-  return ParseManifest(s.str(), file.string());
+  return ParseManifest(io::ReadWholeFile(file), file.string());
 }
 
 std::vector<std::string> ManifestNotes(const SnapshotManifest& b, const SnapshotManifest& n, const std::string& bl,

@@ -16,12 +16,14 @@
 #include <utility>
 #include <vector>
 
+#include "io/bad_input.hpp"
+
 namespace uavform::verify {
 
 /// A snapshot.json that cannot be read or is not one (bad input: exit 2).
-class ManifestError : public std::runtime_error {
+class ManifestError : public BadInput {
  public:
-  using std::runtime_error::runtime_error;
+  using BadInput::BadInput;
 };
 
 /// What produced the pixels.
@@ -59,7 +61,8 @@ std::string ManifestJson(const SnapshotManifest& m);
 /// Parses a document ManifestJson wrote. where names the file in errors:
 /// "WHERE: not a uavform snapshot.json: <reason>". Throws ManifestError.
 SnapshotManifest ParseManifest(const std::string& text, const std::string& where);
-/// Reads and parses dir/snapshot.json. Throws ManifestError.
+/// Reads and parses dir/snapshot.json. Throws BadInput (ManifestError when
+/// the file is read but is not a manifest).
 SnapshotManifest ReadManifest(const std::filesystem::path& file);
 
 /// Notes for the report and the console, one per kind of difference between

@@ -1,11 +1,15 @@
 #include "verify/snapshot_report.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <fstream>
 #include <regex>
 #include <sstream>
 #include <stdexcept>
 
 #include "io/atomic_write.hpp"
+#include "io/bad_input.hpp"
+#include "io/read_file.hpp"
 #include "verify/markup.hpp"
 #include "image/png_io.hpp"
 
@@ -169,6 +173,36 @@ void WriteHtmlReport(const fs::path& dir, const FolderComparison& c, const Repor
     }
   }
   io::WriteFileAtomic(dir / "index.html", ReportHtml(c, text), "WriteHtmlReport()");
+}
+
+void CheckReportFolder(const std::optional<std::string>& report, const std::vector<std::string>& compared) {
+  if (!report) return;
+  std::error_code ec;
+  const fs::path r = fs::weakly_canonical(fs::absolute(*report, ec), ec);
+  for (const std::string& c : compared) {
+    const fs::path d = fs::weakly_canonical(fs::absolute(c, ec), ec);
+    const auto [end, _] = std::mismatch(d.begin(), d.end(), r.begin(), r.end());
+    if (end == d.end()) {
+      throw BadInput("--report " + *report + ": inside the compared folder " + c +
+                     " (the report's images would be compared next time); give a folder elsewhere");
+    }
+  }
+  if (!fs::exists(r, ec)) return;
+  if (!fs::is_directory(r, ec)) throw BadInput("--report " + *report + ": exists and is not a folder");
+  bool empty = true;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(r, ec)) empty = false;
+  if (empty) return;
+  // An earlier report is replaced; anything else is the user's. A FIFO as
+  // index.html would block in open().
+  if (const std::string why = io::WhyNotAFile(r / "index.html"); !why.empty()) {
+    throw BadInput("--report " + *report + ": its index.html: " + why + "; give a new or empty folder");
+  }
+  std::ifstream index(r / "index.html");
+  std::string head(512, '\0');
+  index.read(head.data(), static_cast<std::streamsize>(head.size()));
+  if (head.find(kReportGenerator) == std::string::npos) {
+    throw BadInput("--report " + *report + ": the folder holds other files than a uavform report; give a new or empty folder");
+  }
 }
 
 }  // namespace uavform::verify

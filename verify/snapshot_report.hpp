@@ -50,6 +50,12 @@ std::string ReportHtml(const FolderComparison& c, const ReportText& text);
 /// std::runtime_error naming the file that cannot be written or read.
 void WriteHtmlReport(const std::filesystem::path& dir, const FolderComparison& c, const ReportText& text);
 
+/// Refuses a --report folder that is, or is inside, one of the compared
+/// folders (its images would be compared next time), or that exists with
+/// other content than an earlier uavform report (it would be overwritten).
+/// Throws BadInput (exit 2) before anything is compared or written.
+void CheckReportFolder(const std::optional<std::string>& report, const std::vector<std::string>& compared);
+
 /// The generator line at the top of every report's index.html (how a later
 /// run knows a folder holds an earlier report it may replace).
 inline constexpr const char* kReportGenerator = "<meta name=\"generator\" content=\"uavform image report\">";

@@ -261,13 +261,23 @@ TEST(Cli, OptionsCheckedOnlyAfterTheSceneIsSimulatedRegression) {
     EXPECT_FALSE(fs::exists(dir / "o")) << option;
     fs::remove_all(dir / "o");
   }
-  // A file assimp cannot read is a run-time failure (README: bad mesh, exit 1),
-  // found before the simulation too.
-  const CliResult not_a_mesh = Exec(base + "--size 64x64 --mesh " + (dir / "short.toml").string());
-  EXPECT_EQ(not_a_mesh.status, 1);
-  EXPECT_EQ(not_a_mesh.err.rfind("uavform: error: LoadMesh(): failed to open " + (dir / "short.toml").string() + ": ", 0), 0u)
-      << not_a_mesh.err;
-  EXPECT_FALSE(fs::exists(dir / "o"));
+  // A bad mesh is bad input whatever is wrong with it (README: exit 2),
+  // found before the simulation too: a file assimp cannot read, one with
+  // lines but no triangles, and one that is flat along its forward axis.
+  std::ofstream(dir / "lines.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nl 1 2\nl 2 3\n";
+  std::ofstream(dir / "flat.obj") << "v 0 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\n";
+  const std::vector<std::pair<std::string, std::string>> meshes = {
+      {"short.toml", "LoadMesh(): failed to open " + (dir / "short.toml").string() + ": "},
+      {"lines.obj", "LoadMesh(): "},
+      {"flat.obj", "NormalizeMesh(): the mesh has no extent along its forward axis"},
+  };
+  for (const auto& [file, message] : meshes) {
+    const CliResult bad_mesh = Exec(base + "--size 64x64 --mesh " + (dir / file).string());
+    EXPECT_EQ(bad_mesh.status, 2) << file;
+    EXPECT_EQ(bad_mesh.err.rfind("uavform: error: " + message, 0), 0u) << bad_mesh.err;
+    EXPECT_EQ(std::count(bad_mesh.err.begin(), bad_mesh.err.end(), '\n'), 1) << bad_mesh.err;
+    EXPECT_FALSE(fs::exists(dir / "o")) << file;
+  }
   // `run` always encodes videos: an odd size is refused before it simulates.
   const CliResult run = Exec("run " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --size 321x180");
   EXPECT_EQ(run.status, 2);

@@ -230,7 +230,7 @@ TEST_F(SnapshotCli, BadAtValuesAreNamedAsGivenRegression) {
     EXPECT_TRUE(Contains(r.err, "is not a time in seconds; give finite numbers separated by commas, e.g. --at 0,10,30.5")) << r.err;
   }
   const CliResult big = Snap(base, "--at 1e300");
-  EXPECT_EQ(big.err, "uavform: error: --at 1e+300: outside the run (the run spans 0 to 60 s)\n");
+  EXPECT_EQ(big.err, "uavform: error: --at 1e300: outside the run (the run spans 0 to 60 s)\n");
 }
 
 }  // namespace

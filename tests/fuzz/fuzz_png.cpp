@@ -2,7 +2,7 @@
 // libpng with expansion of grey, palette, 16-bit and alpha to 8-bit RGB),
 // then compared with themselves and made into a difference image.
 //
-// Promised: ReadPng throws std::runtime_error naming the file and libpng's
+// Promised: ReadPng throws image::ImageReadError (bad input) naming the file and libpng's
 // reason (compare exits 2) and nothing else, whatever the bytes; an image
 // it returns has width x height x 3 bytes.
 
@@ -46,10 +46,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   uavform::image::RgbImage img;
   try {
     img = uavform::image::ReadPng(f);
-  } catch (const std::runtime_error&) {
-    return 0;  // the promised rejection
+  } catch (const uavform::image::ImageReadError&) {
+    return 0;  // the promised rejection: bad input, exit 2
   } catch (...) {
-    uavform::fuzz::Finding("ReadPng threw something other than std::runtime_error: " + uavform::fuzz::CurrentExceptionText());
+    uavform::fuzz::Finding("ReadPng threw something other than ImageReadError: " + uavform::fuzz::CurrentExceptionText());
   }
   if (img.width <= 0 || img.height <= 0 || img.rgb.size() != static_cast<size_t>(img.width) * img.height * 3) {
     uavform::fuzz::Finding("ReadPng returned " + std::to_string(img.width) + " x " + std::to_string(img.height) +

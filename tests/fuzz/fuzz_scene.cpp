@@ -69,7 +69,7 @@ void FirstControlStep(const Scenario& s) {
     offsets.push_back(s.slots_m[slot]);
     follower_uav.push_back(u);
   }
-  const FormationError fe = ComputeFormationError(s.uavs[a.leader].position_m, followers, offsets);
+  const FormationDeviation fe = ComputeFormationDeviation(s.uavs[a.leader].position_m, followers, offsets);
   const SngResult sng = SolveSng(fe, s.scaled_weights(), s.sng);
   if (sng.policy.dv_follower_mps.size() != followers.size()) uavform::fuzz::Finding("SolveSng: wrong number of followers");
 

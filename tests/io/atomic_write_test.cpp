@@ -1,6 +1,7 @@
 // io/atomic_write.hpp: the destination appears whole or not at all.
 
 #include "io/atomic_write.hpp"
+#include "io/bad_input.hpp"
 #include "../test_files.hpp"
 
 #include <gtest/gtest.h>
@@ -127,7 +128,7 @@ TEST(AtomicWrite, OnlyARegularFileIsReplacedRegression) {
     try {
       WriteFileAtomic(d / name, "new text", "StudyScene()");
       ADD_FAILURE() << name << ": no exception";
-    } catch (const std::invalid_argument& e) {
+    } catch (const BadInput& e) {
       EXPECT_EQ(std::string(e.what()), "StudyScene(): cannot write " + (d / name).string() + ": it is " + what +
                                            ", not a regular file; give the path of a file");
     }

@@ -1,4 +1,5 @@
 #include "render/mesh.hpp"
+#include "io/bad_input.hpp"
 
 #include <gtest/gtest.h>
 
@@ -77,8 +78,8 @@ TEST(Mesh, BadFilesGiveAssimpsMessage) {
 
 TEST(Mesh, AxesMustBeTwoDistinctSignedAxes) {
   MeshData m = LoadMesh(DefaultMeshPath());
-  EXPECT_THROW(NormalizeMesh(m, {"+x", "-x"}, 3.0, 0.37), std::invalid_argument);
-  EXPECT_THROW(NormalizeMesh(m, {"forward", "+z"}, 3.0, 0.37), std::invalid_argument);
+  EXPECT_THROW(NormalizeMesh(m, {"+x", "-x"}, 3.0, 0.37), BadInput);
+  EXPECT_THROW(NormalizeMesh(m, {"forward", "+z"}, 3.0, 0.37), BadInput);
 }
 
 }  // namespace

@@ -1,4 +1,5 @@
 #include "render/render_job.hpp"
+#include "io/bad_input.hpp"
 
 #include <gtest/gtest.h>
 
@@ -92,14 +93,14 @@ TEST(RenderJob, ClearErrors) {
   j.out_dir = dir / "out";
   j.video = true;
   j.first_frame = 1;
-  EXPECT_THROW(RunRenderJob(j), std::invalid_argument);
+  EXPECT_THROW(RunRenderJob(j), BadInput);
   // --frames outside the run, or empty. SmallJob renders 2 s at 5 fps: 11 frames.
   j.video = false;
   j.first_frame = 11;
   try {
     RunRenderJob(j);
     ADD_FAILURE() << "expected an out-of-range error";
-  } catch (const std::invalid_argument& e) {
+  } catch (const BadInput& e) {
     EXPECT_EQ(std::string(e.what()), "--frames A:B: A = 11 is not a frame of this run (11 frames at 5 fps: 0..10)");
   }
   j.first_frame = 5;
@@ -107,7 +108,7 @@ TEST(RenderJob, ClearErrors) {
   try {
     RunRenderJob(j);
     ADD_FAILURE() << "expected an empty-range error";
-  } catch (const std::invalid_argument& e) {
+  } catch (const BadInput& e) {
     EXPECT_EQ(std::string(e.what()), "--frames A:B: need A < B, got 5:5");
   }
   EXPECT_FALSE(fs::exists(dir / "out" / "frames")) << "nothing is written for a bad range";
@@ -175,7 +176,7 @@ TEST(RenderJob, ResumeKeepsCompleteFramesAndRendersTheRest) {
   // Without --resume every frame is drawn again.
   j.resume = false;
   EXPECT_EQ(RunRenderJob(j).frames, 11);
-  // A FIFO in place of a frame is bad input (std::invalid_argument: exit 2)
+  // A FIFO in place of a frame is bad input (BadInput: exit 2)
   // and stays a FIFO; a user's review found it reported as a failure to
   // write (exit 1).
   fs::remove(frame(4));
@@ -184,10 +185,10 @@ TEST(RenderJob, ResumeKeepsCompleteFramesAndRendersTheRest) {
   try {
     RunRenderJob(j);
     ADD_FAILURE() << "a FIFO frame was accepted";
-  } catch (const std::invalid_argument& e) {
+  } catch (const BadInput& e) {
     EXPECT_NE(std::string(e.what()).find(frame(4).string()), std::string::npos) << e.what();
   } catch (const std::exception& e) {
-    ADD_FAILURE() << "not std::invalid_argument: " << e.what();
+    ADD_FAILURE() << "not BadInput: " << e.what();
   }
   EXPECT_TRUE(fs::is_fifo(frame(4)));
   fs::remove_all(dir);

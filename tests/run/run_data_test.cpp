@@ -77,8 +77,8 @@ TEST(RunData, BadTrajectoriesNameTheFileLineAndColumn) {
       {kHeader + row0 + "0.1,a,leader,0,nan,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: the value nan is not finite"},
       {kHeader + row0 + "0.1,a,leader,0,abc,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: \"abc\" is not a number"},
       // Issue 9: an absurd value is refused before it reaches a plot or the GL pipeline.
-      {kHeader + row0 + "0.1,a,leader,0,1e308,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: 1e+308 is outside [-1e+08, 1e+08]"},
-      {kHeader + row0 + "0.1,a,leader,0,0,0,500,-1,0,0,70,0.09,0\n", csv + ":3: V_mps: -1 is outside [0, 1e+05]"},
+      {kHeader + row0 + "0.1,a,leader,0,1e308,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: 1e308 is outside [-1e8, 1e8]"},
+      {kHeader + row0 + "0.1,a,leader,0,0,0,500,-1,0,0,70,0.09,0\n", csv + ":3: V_mps: -1 is outside [0, 1e5]"},
       {kHeader + row0 + "0.1,a,pilot,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":3: role: expected leader or follower, got \"pilot\""},
       {kHeader + row0 + "0.1,a,leader,1.5,0,0,500,30,0,0,70,0.09,0\n", csv + ":3: slot: \"1.5\" is not an integer"},
       {kHeader + "0,a,follower,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":2: slot: a follower's slot is 1 or more, got 0"},
@@ -192,7 +192,7 @@ TEST(RunData, BadWFilesNameTheFileLineAndColumn) {
   } cases[] = {
       {"t_s,wx_m2,wy_m2\n", w + ":1: wz_m2: missing column"},
       {"t_s,wx_m2,wy_m2,wz_m2\n0,1,1,1\n0,1,1,1\n", w + ":3: t_s: time 0 does not increase (the row before is at 0)"},
-      {"t_s,wx_m2,wy_m2,wz_m2\n0,1,-1,1\n", w + ":2: wy_m2: -1 is outside [0, 1e+30]"},
+      {"t_s,wx_m2,wy_m2,wz_m2\n0,1,-1,1\n", w + ":2: wy_m2: -1 is outside [0, 1e30]"},
       {"t_s,wx_m2,wy_m2,wz_m2,pi_iterations\n0,1,1,1,3\n",
        w + ":1: pi_converged: missing column (the columns pi_iterations to pi_hjb_residual come all together or not at all)"},
       {"t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual\n0,1,1,1,3,2,0,0\n",
@@ -259,7 +259,7 @@ TEST(RunData, SummaryMustAgreeWithTheTrajectoryRegression) {
       {"{\"leader\": \"b\"}", js + ":1: leader: \"b\", but the leader in trajectory.csv is a"},
       {"{\"assignment\": {\"zz\": 1}}", js + ":1: assignment: UAV zz is not in trajectory.csv"},
       {"{\"assignment\": {\"a\": 0, \"b\": 2}}", js + ":1: assignment: UAV b has slot 2, but slot 1 in trajectory.csv"},
-      {"{\"t_end_s\": -5}", js + ":1: t_end_s: -5 is outside [0, 1e+09]"},
+      {"{\"t_end_s\": -5}", js + ":1: t_end_s: -5 is outside [0, 1e9]"},
       {"{\"settings\": {\"weight_scale\": \"str\"}}", js + ":1: settings.weight_scale: expected a number, got a string"},
   };
   for (const Case& c : cases) {

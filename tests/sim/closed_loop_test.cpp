@@ -98,7 +98,7 @@ TEST_F(PaperHexagon, FiniteDifferenceOfWMatchesSumOfBTimesDeltaV) {
   // From 0.2 s on: in the first instants the actuators' transients make w'''
   // large and the central difference itself inaccurate.
   for (int k = 10; k + 1 < static_cast<int>(rec.t_s.size()); k += 7) {
-    const FormationError fe = FormationErrorAt(rec, r, *scene_, k);
+    const FormationDeviation fe = FormationDeviationAt(rec, r, *scene_, k);
     auto dv = [&](int u) {
       const UavState& s = rec.at(k, u).state;
       const Eigen::Vector3d v(s.V_mps * std::cos(s.gamma_rad) * std::cos(s.psi_rad),
@@ -212,7 +212,7 @@ TEST_F(PaperHexagon, PreviousChiReachesTheSameFixedPointInFewerIterations) {
   double worst_mps = 0;
   const int n_samples = static_cast<int>(rec_->t_s.size());
   for (int k = 0; k < n_samples; ++k) {
-    const FormationError fe = FormationErrorAt(*rec_, r, *scene_, k);
+    const FormationDeviation fe = FormationDeviationAt(*rec_, r, *scene_, k);
     const SngResult cold = SolveSng(fe, g, scene_->sng);
     const SngResult hot = SolveSng(fe, g, scene_->sng, k > 0 ? &warm : nullptr);
     ASSERT_TRUE(hot.converged) << "t = " << rec_->t_s[k];

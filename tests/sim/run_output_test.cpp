@@ -99,7 +99,7 @@ TEST(RunOutput, CsvLosesPrecisionRegression) {
     followers.push_back(run.uavs[u].samples[k].position_m);
     offsets.push_back(s.slots_m[run.uavs[u].slot - 1]);
   }
-  const FormationError fe = ComputeFormationError(run.uavs[leader].samples[k].position_m, followers, offsets);
+  const FormationDeviation fe = ComputeFormationDeviation(run.uavs[leader].samples[k].position_m, followers, offsets);
   for (int a = 0; a < 3; ++a) {
     EXPECT_NEAR(fe.w_m2[a], run.w_m2[k][a], 1e-12 * 1e6 * 1e3) << "axis " << a;  // round-off of 1e6-m differences only
     EXPECT_DOUBLE_EQ(run.w_m2[k][a], (*r.w_final_m2)[a]);

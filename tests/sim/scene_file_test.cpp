@@ -113,7 +113,7 @@ TEST(SceneFile, UnreadableFile) {
   try {
     LoadSceneFile(missing);
     FAIL();
-  } catch (const SceneError& e) {
+  } catch (const BadInput& e) {
     EXPECT_EQ(std::string(e.what()), missing.string() + ": cannot read scene file: No such file or directory");
     EXPECT_EQ(e.line(), 0);
   }
@@ -131,7 +131,7 @@ TEST(SceneFile, AFifoOrDeviceIsRefusedUnreadRegression) {
     try {
       LoadSceneFile(p);
       ADD_FAILURE() << p;
-    } catch (const SceneError& e) {
+    } catch (const BadInput& e) {
       EXPECT_EQ(std::string(e.what()), p.string() + not_a_file);
     }
   }
@@ -139,7 +139,7 @@ TEST(SceneFile, AFifoOrDeviceIsRefusedUnreadRegression) {
   try {
     LoadSceneFile(d / "folder.toml");
     ADD_FAILURE();
-  } catch (const SceneError& e) {
+  } catch (const BadInput& e) {
     EXPECT_EQ(std::string(e.what()), (d / "folder.toml").string() + ": cannot read scene file: it is a folder, not a file");
   }
   fs::remove_all(d);

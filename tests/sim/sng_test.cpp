@@ -23,7 +23,7 @@ struct AxisData {
   double q0, r0, qf, rf, c, d;
 };
 
-AxisData Axis(const FormationError& f, const GameWeights& g, int a) {
+AxisData Axis(const FormationDeviation& f, const GameWeights& g, int a) {
   AxisData x{f.w_m2[a], f.b_leader_m[a], {}, g.q_leader[a], g.r_leader[a], g.q_follower[a], g.r_follower[a], g.c[a], g.d[a]};
   for (const auto& bj : f.b_follower_m) x.b.push_back(bj[a]);
   return x;
@@ -44,14 +44,14 @@ double Rj(const AxisData& x, double dv0, double dvj) {
   return 0.5 * x.qf * x.w * x.w + x.rf * v * v;
 }
 
-FormationError RandomFormation(std::mt19937& rng, int n) {
+FormationDeviation RandomFormation(std::mt19937& rng, int n) {
   std::uniform_real_distribution<double> u(-20, 20);
   std::vector<Eigen::Vector3d> f(n), d(n);
   for (int i = 0; i < n; ++i) {
     f[i] = {u(rng), u(rng), u(rng)};
     d[i] = {u(rng), u(rng), u(rng)};
   }
-  return ComputeFormationError(Eigen::Vector3d(u(rng), u(rng), u(rng)), f, d);
+  return ComputeFormationDeviation(Eigen::Vector3d(u(rng), u(rng), u(rng)), f, d);
 }
 
 GameWeights RandomWeights(std::mt19937& rng, int n) {
@@ -73,7 +73,7 @@ TEST(Sng, PoliciesAreStationaryPointsOfTheHamiltonians) {
   std::uniform_real_distribution<double> chi_dist(-5, 5);
   for (int rep = 0; rep < 50; ++rep) {
     const int n = 1 + rep % 7;
-    const FormationError f = RandomFormation(rng, n);
+    const FormationDeviation f = RandomFormation(rng, n);
     const GameWeights g = RandomWeights(rng, n);
     Eigen::Vector3d chi0(chi_dist(rng), chi_dist(rng), chi_dist(rng));
     std::vector<Eigen::Vector3d> chif(n);
@@ -116,7 +116,7 @@ TEST(Sng, FixedPointSatisfiesTheHjbEquationsToTolerance) {
   s.max_iterations = 500;
   for (int rep = 0; rep < 40; ++rep) {
     const int n = 1 + rep % 6;
-    const FormationError f = RandomFormation(rng, n);
+    const FormationDeviation f = RandomFormation(rng, n);
     const GameWeights g = RandomWeights(rng, n);
     const SngResult r = SolveSng(f, g, s);
     ASSERT_TRUE(r.converged) << "rep " << rep;
@@ -141,7 +141,7 @@ TEST(Sng, OneFollowerSymmetricGameMatchesHandSolution) {
   // By symmetry chi_0 = chi_1 = chi; f = -e^2 chi / r and r_i = q w^2 / 2 +
   // e^2 chi^2 / (4 r), so r_i + chi f = 0 gives chi = |e| sqrt(2 q r / 3) / 2
   // and dV_0 = -e chi / (2 r) = -e|e| sqrt(2 q / (3 r)) / 4 = -4 sqrt(2/3).
-  const FormationError f = ComputeFormationError(Eigen::Vector3d::Zero(), {Eigen::Vector3d(-4, -4, -4)},
+  const FormationDeviation f = ComputeFormationDeviation(Eigen::Vector3d::Zero(), {Eigen::Vector3d(-4, -4, -4)},
                                                  {Eigen::Vector3d::Zero()});
   GameWeights g;
   g.c.setZero();
@@ -162,7 +162,7 @@ TEST(Sng, OneFollowerSymmetricGameMatchesHandSolution) {
 TEST(Sng, PaperInitialStateConvergesAndDecreasesEveryAxis) {
   const auto p = test::PaperPositions();
   const auto d = test::PaperSlots();
-  const FormationError f = ComputeFormationError(p[3], {p[0], p[1], p[2], p[4], p[5], p[6]},
+  const FormationDeviation f = ComputeFormationDeviation(p[3], {p[0], p[1], p[2], p[4], p[5], p[6]},
                                                  {d[1], d[0], d[5], d[3], d[4], d[2]});
   const SngResult r = SolveSng(f, GameWeights{}, SngSettings{});
   EXPECT_TRUE(r.converged);
@@ -177,7 +177,7 @@ TEST(Sng, PaperInitialStateConvergesAndDecreasesEveryAxis) {
 
 TEST(Sng, AxisAtRestGivesZeroCommands) {
   // Followers exactly in their slots on z only.
-  const FormationError f = ComputeFormationError(Eigen::Vector3d(0, 0, 100), {Eigen::Vector3d(-5, 3, 100)},
+  const FormationDeviation f = ComputeFormationDeviation(Eigen::Vector3d(0, 0, 100), {Eigen::Vector3d(-5, 3, 100)},
                                                  {Eigen::Vector3d(0, 0, 0)});
   const SngResult r = SolveSng(f, GameWeights{}, SngSettings{});
   EXPECT_EQ(r.axis_status[2], AxisStatus::kAtRest);
@@ -196,7 +196,7 @@ TEST(Sng, NeverReturnsNonFiniteValues) {
     for (auto& v : fp) {
       for (int a = 0; a < 3; ++a) v[a] = (rep % 5 == 0 && a == rep % 3) ? 0.0 : u(rng) * std::pow(10.0, logscale(rng));
     }
-    const FormationError f = ComputeFormationError(Eigen::Vector3d::Zero(), fp, d);
+    const FormationDeviation f = ComputeFormationDeviation(Eigen::Vector3d::Zero(), fp, d);
     const SngResult r = SolveSng(f, GameWeights{}, SngSettings{});
     ASSERT_TRUE(r.policy.dv_leader_mps.allFinite()) << rep;
     for (const auto& v : r.policy.dv_follower_mps) ASSERT_TRUE(v.allFinite()) << rep;
@@ -205,7 +205,7 @@ TEST(Sng, NeverReturnsNonFiniteValues) {
   }
 }
 
-std::string SngError(const FormationError& f, const GameWeights& g, const SngSettings& s) {
+std::string SngError(const FormationDeviation& f, const GameWeights& g, const SngSettings& s) {
   try {
     SolveSng(f, g, s);
   } catch (const std::invalid_argument& e) {
@@ -219,9 +219,9 @@ std::string SngError(const FormationError& f, const GameWeights& g, const SngSet
 // input and bad settings are a clear error.
 TEST(Sng, NonFiniteInputWasTakenForAnAxisAtRestRegression) {
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  const FormationError good = ComputeFormationError(Eigen::Vector3d::Zero(), {Eigen::Vector3d(-4, -4, -4)},
+  const FormationDeviation good = ComputeFormationDeviation(Eigen::Vector3d::Zero(), {Eigen::Vector3d(-4, -4, -4)},
                                                     {Eigen::Vector3d::Zero()});
-  FormationError f = good;
+  FormationDeviation f = good;
   f.w_m2.x() = nan;
   EXPECT_EQ(SngError(f, GameWeights{}, SngSettings{}), "SolveSng(): w_m2 must be finite, got [nan, 8, 8]");
   f = good;
@@ -257,7 +257,7 @@ TEST(Sng, NonFiniteInputWasTakenForAnAxisAtRestRegression) {
 // Such an axis is diverged now: zero command, and every number finite.
 TEST(Sng, OverflowingInputReturnedInfiniteRatesRegression) {
   for (double scale : {1e100, 1e160, 1e200, 1e300}) {
-    FormationError f;
+    FormationDeviation f;
     f.w_m2 = Eigen::Vector3d::Constant(scale);
     f.b_leader_m = Eigen::Vector3d::Constant(scale);
     f.b_follower_m = {Eigen::Vector3d::Constant(-scale), Eigen::Vector3d::Constant(-0.5 * scale)};

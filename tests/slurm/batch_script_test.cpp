@@ -3,6 +3,7 @@
 // arguments (the real one is tested with a running cluster, label slurm).
 
 #include "slurm/batch_script.hpp"
+#include "io/bad_input.hpp"
 #include "../test_files.hpp"
 
 #include <gtest/gtest.h>
@@ -85,24 +86,24 @@ TEST(BatchScript, SbatchLinesComeFirstAndNameTheArrayAndTheLogs) {
 
 TEST(BatchScript, RefusesArgumentsThatWouldBreakTheSbatchBlock) {
   for (const std::string bad : {"--time=1\nrm -rf /", "--time=1\r", "time=1", ""}) {
-    EXPECT_THROW(CheckSbatchArg(bad), std::invalid_argument) << bad;
+    EXPECT_THROW(CheckSbatchArg(bad), BadInput) << bad;
     BatchScript s = Sample();
     s.sbatch_args = {bad};
-    EXPECT_THROW(BatchScriptText(s), std::invalid_argument) << bad;
+    EXPECT_THROW(BatchScriptText(s), BadInput) << bad;
   }
   try {
     CheckSbatchArg("--mem=1G\n--time=2");
     FAIL();
-  } catch (const std::invalid_argument& e) {
+  } catch (const BadInput& e) {
     EXPECT_STREQ(e.what(), "--sbatch-arg: \"--mem=1G; --time=2\" holds a newline or another control character; give one sbatch "
                            "option per --sbatch-arg");
   }
   EXPECT_NO_THROW(CheckSbatchArg("--constraint=\"a b\""));
   BatchScript s = Sample();
   s.log_dir = "/data/back\\slash";
-  EXPECT_THROW(BatchScriptText(s), std::invalid_argument);
+  EXPECT_THROW(BatchScriptText(s), BadInput);
   s.log_dir = "/data/new\nline";
-  EXPECT_THROW(BatchScriptText(s), std::invalid_argument);
+  EXPECT_THROW(BatchScriptText(s), BadInput);
 }
 
 // A stand-in sbatch: records its arguments one a line, prints `out`, exits `status`.

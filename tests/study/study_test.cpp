@@ -401,9 +401,9 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
        "4: random.game.weight_scale.jitter_normal_m: a scalar key takes one sd"},
       // A user's review: sd 1e308 drew -inf, written into the shard and refused by merge.
       {head + "[random]\n\"uav.position_m\" = { jitter_normal_m = 1e308 }\n",
-       "4: random.uav.position_m.jitter_normal_m: must be at most 1e+12, got 1e+308"},
+       "4: random.uav.position_m.jitter_normal_m: must be at most 1e12, got 1e308"},
       {head + "[random]\n\"game.weight_scale\" = { normal = [1.0, 1e300] }\n",
-       "4: random.game.weight_scale.normal: needs sd <= 1e+12, got 1e+300"},
+       "4: random.game.weight_scale.normal: needs sd <= 1e12, got 1e300"},
       {head + "[random]\n\"game.max_iterations\" = { jitter_normal_m = 3.0 }\n",
        "4: random.game.max_iterations.jitter_normal_m: an integer key cannot be jittered; use uniform or normal"},
       {head + "[random]\n\"game.weight_scale\" = { poisson = [1.0] }\n",
@@ -455,7 +455,7 @@ TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnreadRegression) {
     try {
       LoadStudyFile(device);
       ADD_FAILURE() << device;
-    } catch (const StudyError& e) {
+    } catch (const BadInput& e) {
       EXPECT_EQ(std::string(e.what()), std::string(device) + ": cannot read study file: " + not_a_file);
     }
   }
@@ -465,7 +465,7 @@ TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnreadRegression) {
     try {
       LoadStudyFile(d / "fifo.toml");
       ADD_FAILURE();
-    } catch (const StudyError& e) {
+    } catch (const BadInput& e) {
       EXPECT_EQ(std::string(e.what()), (d / "fifo.toml").string() + ": cannot read study file: " + not_a_file);
     }
   }
