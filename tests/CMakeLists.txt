@@ -67,7 +67,7 @@ gtest_discover_tests(uavform_image_tests PROPERTIES LABELS "image" DISCOVERY_TIM
 # verify/: image checking. libxml2 reads the JUnit and HTML reports back;
 # headless Chromium opens the HTML report (snapshot_report_test.cpp).
 find_package(LibXml2 REQUIRED)
-add_executable(uavform_verify_tests verify/folder_compare_test.cpp verify/image_compare_test.cpp verify/junit_test.cpp verify/markup_test.cpp verify/no_gl_test.cpp
+add_executable(uavform_verify_tests verify/baseline_test.cpp verify/folder_compare_test.cpp verify/image_compare_test.cpp verify/junit_test.cpp verify/markup_test.cpp verify/no_gl_test.cpp
                verify/snapshot_manifest_test.cpp verify/snapshot_report_test.cpp)
 target_link_libraries(uavform_verify_tests PRIVATE uavform_verify GTest::gtest_main LibXml2::LibXml2)
 gtest_discover_tests(uavform_verify_tests PROPERTIES LABELS "verify" DISCOVERY_TIMEOUT 60)
