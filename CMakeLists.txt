@@ -49,9 +49,13 @@ target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
 # the streaming writer and the validating reader, below sim/, render/ and figures/ ---
-add_library(uavform_run STATIC run/line_reader.cpp run/results_table.cpp run/run_data.cpp run/run_writer.cpp run/statistics.cpp)
+add_library(uavform_run STATIC run/line_reader.cpp run/run_data.cpp run/run_summary.cpp run/run_writer.cpp)
 target_include_directories(uavform_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_run PUBLIC Eigen3::Eigen PRIVATE uavform_io nlohmann_json::nlohmann_json)
+
+# --- stats/: the statistics studies are summed up with (Wilson, quantiles) ---
+add_library(uavform_stats STATIC stats/statistics.cpp)
+target_include_directories(uavform_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- sim/: dynamics, assignment, game, controller, closed loop, scene files ---
 add_library(uavform_sim STATIC
@@ -80,6 +84,11 @@ target_link_libraries(uavform_sim
           SUNDIALS::sunnonlinsolfixedpoint_shared)
 
 # --- study/: sweeps and Monte Carlo over scenes, on a thread pool, in shards ---
+# The results table (results.csv) on its own: figures/ reads it without the simulator.
+add_library(uavform_study_table STATIC study/results_table.cpp)
+target_include_directories(uavform_study_table PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(uavform_study_table PUBLIC uavform_io PRIVATE uavform_run)
+
 add_library(uavform_study STATIC
   study/aggregates.cpp
   study/scene_edit.cpp
@@ -89,14 +98,14 @@ add_library(uavform_study STATIC
 )
 target_include_directories(uavform_study PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_study
-  PUBLIC uavform_sim uavform_run
+  PUBLIC uavform_sim uavform_run uavform_study_table uavform_stats
   PRIVATE uavform_io tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 
 # --- image/: RGB images in memory and PNG files (libpng); no GL ---
 find_package(PNG REQUIRED)
 add_library(uavform_image STATIC image/png_io.cpp)
 target_include_directories(uavform_image PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_image PRIVATE uavform_io PNG::PNG)
+target_link_libraries(uavform_image PUBLIC Eigen3::Eigen uavform_io PRIVATE PNG::PNG)
 
 # --- verify/: image checking: comparison, folders, snapshot manifests and
 # baselines, the HTML report and JUnit; no GL ---
@@ -158,7 +167,7 @@ add_library(uavform_figures STATIC
   figures/study_report.cpp
 )
 target_include_directories(uavform_figures PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(uavform_figures PUBLIC uavform_run PRIVATE uavform_io PkgConfig::PLPLOT
+target_link_libraries(uavform_figures PUBLIC uavform_run uavform_study_table uavform_stats uavform_image PRIVATE uavform_io PkgConfig::PLPLOT
                       nlohmann_json::nlohmann_json)
 
 # --- slurm/: Slurm batch scripts and their submission with sbatch ---

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <limits>
 
-#include "run/uav_colors.hpp"
+#include "image/palette.hpp"
 
 namespace uavform::figures {
 namespace {
@@ -25,7 +25,7 @@ Eigen::Vector3d Relative(const RunData& run, const TrackSample& s) { return run:
 Series Make(const RunData& run, size_t i, const std::function<double(const TrackSample&)>& f) {
   Series s;
   s.label = LabelOf(run.uavs[i]);
-  s.color = run::UavColors(run)[i];
+  s.color = image::UavColors(run.leader_flags())[i];
   for (const auto& x : run.uavs[i].samples) {
     s.x.push_back(x.t_s);
     s.y.push_back(f(x));
@@ -40,24 +40,15 @@ const char* kAxisNames[3] = {"x", "y", "z"};
 
 RunLimits ReadLimits(const RunData& run) {
   RunLimits l;
-  if (run.summary_json.empty()) return l;
-  const nlohmann::json j = nlohmann::json::parse(run.summary_json, nullptr, false);
-  if (j.is_discarded()) return l;
-  auto get = [&](const nlohmann::json& o, const char* k, std::optional<double>& out) {
-    if (o.contains(k) && o[k].is_number()) out = o[k].get<double>();
-  };
-  if (j.contains("input_limits")) {
-    const auto& il = j["input_limits"];
-    get(il, "thrust_min_N", l.thrust_min_N);
-    get(il, "thrust_max_N", l.thrust_max_N);
-    get(il, "alpha_min_deg", l.alpha_min_deg);
-    get(il, "alpha_max_deg", l.alpha_max_deg);
-    get(il, "bank_max_deg", l.bank_max_deg);
-  }
-  if (j.contains("trim")) {
-    get(j["trim"], "thrust_N", l.trim_thrust_N);
-    get(j["trim"], "alpha_deg", l.trim_alpha_deg);
-  }
+  if (!run.summary) return l;
+  const run::InputLimitsSummary& il = run.summary->input_limits;
+  l.thrust_min_N = il.thrust_min_N;
+  l.thrust_max_N = il.thrust_max_N;
+  l.alpha_min_deg = il.alpha_min_deg;
+  l.alpha_max_deg = il.alpha_max_deg;
+  l.bank_max_deg = il.bank_max_deg;
+  l.trim_thrust_N = run.summary->trim.thrust_N;
+  l.trim_alpha_deg = run.summary->trim.alpha_deg;
   return l;
 }
 
@@ -236,7 +227,7 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     p.equal_aspect = true;
     const TrackSample& l0 = run.uavs[li].samples.front();
     const Eigen::Vector3d lrel0 = Relative(run, l0);
-    const std::vector<Eigen::Vector3f> colors = run::UavColors(run);
+    const std::vector<Eigen::Vector3f> colors = image::UavColors(run.leader_flags());
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       const auto& u = run.uavs[i];
       Series path;

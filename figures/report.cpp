@@ -3,9 +3,8 @@
 #include "figures/report_text.hpp"
 #include "io/atomic_write.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <array>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -16,7 +15,6 @@ namespace uavform::figures {
 namespace {
 
 namespace fs = std::filesystem;
-using nlohmann::json;
 using detail::Fmt;
 using detail::Html;
 using detail::HtmlHead;
@@ -32,192 +30,181 @@ std::string Vec3(const double* v, const char* f = "%.2f") {
   return "[" + Fmt(f, v[0]) + ", " + Fmt(f, v[1]) + ", " + Fmt(f, v[2]) + "]";
 }
 
-// A summary.json value for people: numbers as %g, arrays as [a, b, c],
-// strings without quotes.
-std::string SettingText(const json& v) {
-  if (v.is_number()) return Fmt("%g", v.get<double>());
-  if (v.is_string()) return v.get<std::string>();
-  if (v.is_array()) {
-    std::string o = "[";
-    for (size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + SettingText(v[i]);
-    return o + "]";
-  }
-  return v.dump();
+constexpr const char* kNotRecorded = "not recorded";
+
+// A recorded setting for people ("[1, 1, 1]", "0.1", "tanh"), or "not recorded".
+std::string Shown(const std::optional<Eigen::Vector3d>& v) {
+  return v ? "[" + Fmt("%g", v->x()) + ", " + Fmt("%g", v->y()) + ", " + Fmt("%g", v->z()) + "]" : kNotRecorded;
 }
+std::string Shown(const std::optional<double>& v) { return v ? Fmt("%g", *v) : kNotRecorded; }
+std::string Shown(const std::optional<std::string>& v) { return v.value_or(kNotRecorded); }
+
+// The run's summary (the reader has checked it), or an empty one: every key
+// is optional, and what a run folder does not record is "not recorded".
+run::RunSummary SummaryOf(const run::RunData& run) { return run.summary.value_or(run::RunSummary{}); }
 
 // The command that reproduces the run: the one recorded in summary.json, or
 // (for runs made by older versions or other programs) `uavform run SCENE`.
-std::string ReproduceCommand(const json& s) {
-  if (s.contains("command") && !s["command"].empty()) return ShellCommand(s["command"].get<std::vector<std::string>>());
-  const std::string source = s.value("scene_source", "");
+std::string ReproduceCommand(const run::RunSummary& s) {
+  if (s.command && !s.command->empty()) return ShellCommand(*s.command);
+  const std::string source = s.scene_source.value_or("");
   if (source.empty() || source.find("built-in") != std::string::npos) return "uavform run";
   return ShellCommand({"uavform", "run", source});
 }
 
-// summary.json of a run, parsed; `needs` says what for when it is missing.
-// summary.json of a run, parsed (the reader has checked its types), or an
-// empty object: every key is optional, and what a run folder does not
-// record is shown as "not recorded".
-json ParseSummary(const run::RunData& run) {
-  if (run.summary_json.empty()) return json::object();
-  return json::parse(run.summary_json);
-}
-
-constexpr const char* kNotRecorded = "not recorded";
-
-// The value at a path of keys, or nullptr when any is missing.
-const json* At(const json& s, std::initializer_list<const char*> path) {
-  const json* j = &s;
-  for (const char* k : path) {
-    if (!j->is_object() || !j->contains(k)) return nullptr;
-    j = &(*j)[k];
-  }
-  return j;
-}
-
-std::optional<double> Number(const json& s, std::initializer_list<const char*> path) {
-  const json* j = At(s, path);
-  if (!j || !j->is_number()) return std::nullopt;
-  return j->get<double>();
-}
-
-std::string Text(const json& s, const char* key, const std::string& fallback = kNotRecorded) {
-  const json* j = At(s, {key});
-  return j && j->is_string() ? j->get<std::string>() : fallback;
+// "completed" or "envelope_exit (UAV s3 left ...)".
+std::string StatusText(const run::RunSummary& s) {
+  std::string st = Shown(s.status);
+  if (!s.status_message.value_or("").empty()) st += " (" + *s.status_message + ")";
+  return st;
 }
 
 // The paper's settings against this run's, where they differ.
-std::vector<std::array<std::string, 3>> Deviations(const json& s) {
+std::vector<std::array<std::string, 3>> Deviations(const run::RunSummary& s) {
   std::vector<std::array<std::string, 3>> out;
-  const json* settings = At(s, {"settings"});
-  if (!settings) return out;
-  const json& g = *settings;
-  auto vec = [&](const char* k) { return g.contains(k) ? SettingText(g[k]) : std::string(kNotRecorded); };
+  if (run::SettingEntries(s.settings).empty()) return out;  // no "settings" recorded
+  const run::SettingsSummary& g = s.settings;
   auto check = [&](const char* key, const std::string& paper, const std::string& ours) {
     if (paper != ours) out.push_back({key, paper, ours});
   };
-  check("Q (leader, followers)", "[1, 1, 1], [1, 1, 1]", vec("q_leader") + ", " + vec("q_follower"));
-  check("R (leader, followers)", "[1, 1, 1], [1, 1, 1]", vec("r_leader") + ", " + vec("r_follower"));
-  check("C", "[0.2, 0.2, 0.2]", vec("c"));
-  check("D", "[0.4, 0.4, 0.4]", vec("d"));
-  check("weight scale on Q", "1", vec("weight_scale"));
-  check("varsigma_1", "1e-05", vec("tolerance"));
-  const std::string limiter = Text(g, "limiter");
+  check("Q (leader, followers)", "[1, 1, 1], [1, 1, 1]", Shown(g.q_leader) + ", " + Shown(g.q_follower));
+  check("R (leader, followers)", "[1, 1, 1], [1, 1, 1]", Shown(g.r_leader) + ", " + Shown(g.r_follower));
+  check("C", "[0.2, 0.2, 0.2]", Shown(g.c));
+  check("D", "[0.4, 0.4, 0.4]", Shown(g.d));
+  check("weight scale on Q", "1", Shown(g.weight_scale));
+  check("varsigma_1", "1e-05", Shown(g.tolerance));
+  const std::string limiter = Shown(g.limiter);
   check("command limiter", "none",
-        limiter == "none" || limiter == kNotRecorded ? limiter : limiter + ", " + vec("dv_max_mps") + " m/s");
-  check("K_p", "[100, 1, 10]", vec("kp"));
-  check("K_d", "[30, 0.3, 3]", vec("kd"));
-  check("actuator lag (s)", "none", vec("actuator_tau_s"));
-  check("cruise velocity (m/s)", "[30.45, 0, 0]", vec("cruise_velocity_mps"));
+        limiter == "none" || limiter == kNotRecorded ? limiter : limiter + ", " + Shown(g.dv_max_mps) + " m/s");
+  check("K_p", "[100, 1, 10]", Shown(g.kp));
+  check("K_d", "[30, 0.3, 3]", Shown(g.kd));
+  check("actuator lag (s)", "none", Shown(g.actuator_tau_s));
+  check("cruise velocity (m/s)", "[30.45, 0, 0]", Shown(g.cruise_velocity_mps));
   return out;
 }
 
-std::vector<ReportRow> RowsAgainstPaper(const json& s, const run::RunData& run) {
-  std::vector<ReportRow> rows;
-  const std::string leader = Text(s, "leader");
+// The leader, the mapping and its cost against the paper's.
+void AssignmentRows(const run::RunSummary& s, std::vector<ReportRow>& rows) {
+  const std::string leader = Shown(s.leader);
   rows.push_back({"leader", "s4", leader, leader == kNotRecorded ? "–" : (leader == "s4" ? "same" : "differs")});
   const std::string paper_map = "s1→2, s2→1, s3→6, s5→4, s6→5, s7→3";
-  if (const json* a = At(s, {"assignment"}); a && a->is_object()) {
+  if (s.assignment) {
     std::string mapping;
-    for (auto it = a->begin(); it != a->end(); ++it) {
-      if (it.value().get<int>() == 0) continue;
-      mapping += (mapping.empty() ? "" : ", ") + it.key() + "→" + std::to_string(it.value().get<int>());
+    for (const auto& [id, slot] : *s.assignment) {
+      if (slot != 0) mapping += (mapping.empty() ? "" : ", ") + id + "→" + std::to_string(slot);
     }
     rows.push_back({"assignment", paper_map, mapping, mapping == paper_map ? "same" : "differs"});
   } else {
     rows.push_back({"assignment", paper_map, kNotRecorded, "–"});
   }
-  const auto cost = Number(s, {"assignment_cost_m"}), opt = Number(s, {"optimal_assignment_cost_m"});
+  const auto cost = s.assignment_cost_m, opt = s.optimal_assignment_cost_m;
   rows.push_back({"assignment cost (m)", "not printed (147.36 for its mapping)",
                   cost ? Fmt("%.2f", *cost) + (opt ? " (optimum " + Fmt("%.2f", *opt) + ")" : "") : kNotRecorded,
                   cost ? Fmt("%+.2f", *cost - 147.36) : "–"});
-  if (const json* w = At(s, {"w0_m2"})) {
-    double w0[3];
-    for (int a = 0; a < 3; ++a) w0[a] = (*w)[a].get<double>();
-    double d0[3] = {w0[0] - kPaperW0[0], w0[1] - kPaperW0[1], w0[2] - kPaperW0[2]};
+}
+
+// w(0), the convergence time and w(40 s) against the paper's.
+void ConvergenceRows(const run::RunSummary& s, const run::RunData& run, std::vector<ReportRow>& rows) {
+  if (s.w0_m2) {
+    const double w0[3] = {s.w0_m2->x(), s.w0_m2->y(), s.w0_m2->z()};
+    const double d0[3] = {w0[0] - kPaperW0[0], w0[1] - kPaperW0[1], w0[2] - kPaperW0[2]};
     rows.push_back({"w(0) (m²)", Vec3(kPaperW0), Vec3(w0), Vec3(d0, "%+.2f")});
   } else {
     rows.push_back({"w(0) (m²)", Vec3(kPaperW0), kNotRecorded, "–"});
   }
   // The paper's time is to max w <= 1 m^2; compare with it only at that
   // threshold, whatever varsigma_2 the scene used.
-  const double threshold = Number(s, {"converged_w_m2"}).value_or(1.0);
-  auto time_text = [](const json* v) {
-    return !v ? std::string(kNotRecorded) : v->is_null() ? std::string("never") : Fmt("%.2f", v->get<double>());
+  const double threshold = s.converged_w_m2.value_or(1.0);
+  auto time_text = [](const run::Nullable<double>& v) {
+    return !v ? std::string(kNotRecorded) : !*v ? std::string("never") : Fmt("%.2f", **v);
   };
-  const json* t1 = At(s, {"t_converged_1m2_s"});
-  if (!t1 && threshold == 1.0) t1 = At(s, {"t_converged_s"});
+  run::Nullable<double> t1 = s.t_converged_1m2_s;
+  if (!t1 && threshold == 1.0) t1 = s.t_converged_s;
   rows.push_back({"time to max w ≤ 1 m² (s)", Fmt("%.2f", kPaperTConverged), time_text(t1),
-                  t1 && !t1->is_null() ? Fmt("%+.2f", t1->get<double>() - kPaperTConverged) : "–"});
+                  t1 && *t1 ? Fmt("%+.2f", **t1 - kPaperTConverged) : "–"});
   if (threshold != 1.0) {
     rows.push_back({"time to max w ≤ " + Fmt("%g", threshold) + " m² (s), this scene's ς2", "not printed",
-                    time_text(At(s, {"t_converged_s"})), "–"});
+                    time_text(s.t_converged_s), "–"});
   }
   if (!run.w_t_s.empty() && run.w_t_s.back() >= 40.0) {
     const Eigen::Vector3d w40 = run::WAt(run, 40.0);
-    double w[3] = {w40.x(), w40.y(), w40.z()};
-    double d[3] = {w[0] - kPaperW40[0], w[1] - kPaperW40[1], w[2] - kPaperW40[2]};
+    const double w[3] = {w40.x(), w40.y(), w40.z()};
+    const double d[3] = {w[0] - kPaperW40[0], w[1] - kPaperW40[1], w[2] - kPaperW40[2]};
     rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), Vec3(w, "%.3f"), Vec3(d, "%+.3f")});
   } else {
     rows.push_back({"w(40 s) (m²)", Vec3(kPaperW40, "%.3f"), run.w_t_s.empty() ? "no w.csv" : "run shorter than 40 s", "–"});
   }
-  const auto sep = Number(s, {"min_separation_m"}), sep_t = Number(s, {"min_separation_t_s"});
+}
+
+std::vector<ReportRow> RowsAgainstPaper(const run::RunSummary& s, const run::RunData& run) {
+  std::vector<ReportRow> rows;
+  AssignmentRows(s, rows);
+  ConvergenceRows(s, run, rows);
+  const auto sep = s.min_separation_m, sep_t = s.min_separation_t_s;
   rows.push_back({"minimum separation (m)", "not printed (\"no close contact\")",
                   sep ? Fmt("%.2f", *sep) + (sep_t ? " at t = " + Fmt("%.2f", *sep_t) + " s" : "") : kNotRecorded, "–"});
-  const auto ta = Number(s, {"trim", "alpha_deg"}), tt = Number(s, {"trim", "thrust_N"});
+  const auto ta = s.trim.alpha_deg, tt = s.trim.thrust_N;
   rows.push_back({"trim α (deg), T (N)", Fmt("%.3f", kPaperTrimAlphaDeg) + ", " + Fmt("%.1f", kPaperTrimThrustN),
                   ta && tt ? Fmt("%.3f", *ta) + ", " + Fmt("%.2f", *tt) : kNotRecorded,
                   ta && tt ? Fmt("%+.3f", *ta - kPaperTrimAlphaDeg) + ", " + Fmt("%+.1f", *tt - kPaperTrimThrustN) : "–"});
   return rows;
 }
 
-std::vector<SettingDifference> SettingsDiff(const json& sa, const json& sb) {
-  const json ga = sa.value("settings", json::object()), gb = sb.value("settings", json::object());
-  auto text = [](const json& j, const std::string& k) { return j.contains(k) ? SettingText(j[k]) : std::string("(not set)"); };
+std::vector<SettingDifference> SettingsDiff(const run::RunSummary& sa, const run::RunSummary& sb) {
+  const std::vector<run::SettingEntry> ga = run::SettingEntries(sa.settings), gb = run::SettingEntries(sb.settings);
+  auto find = [](const std::vector<run::SettingEntry>& g, const std::string& k) -> const run::SettingEntry* {
+    for (const auto& e : g) {
+      if (e.key == k) return &e;
+    }
+    return nullptr;
+  };
   std::set<std::string> keys;
-  for (auto it = ga.begin(); it != ga.end(); ++it) keys.insert(it.key());
-  for (auto it = gb.begin(); it != gb.end(); ++it) keys.insert(it.key());
+  for (const auto& e : ga) keys.insert(e.key);
+  for (const auto& e : gb) keys.insert(e.key);
   std::vector<SettingDifference> out;
   for (const std::string& k : keys) {
-    if (!ga.contains(k) || !gb.contains(k) || ga[k] != gb[k]) out.push_back({k, text(ga, k), text(gb, k)});
+    const run::SettingEntry *a = find(ga, k), *b = find(gb, k);
+    if (!a || !b || a->exact != b->exact) out.push_back({k, a ? a->shown : "(not set)", b ? b->shown : "(not set)"});
   }
   return out;
 }
 
-}  // namespace
+// The report's sections, as Markdown and as HTML.
+struct RunReportParts {
+  std::string scene, description, status, status_message, reproduce;
+  std::optional<double> t_stop_s, wall_time_s;
+  std::vector<std::array<std::string, 3>> deviations;
+  std::vector<ReportRow> rows;
+};
 
-std::vector<ReportRow> CompareWithPaper(const run::RunData& run) {
-  return RowsAgainstPaper(ParseSummary(run), run);
+RunReportParts PartsOf(const run::RunData& run) {
+  const run::RunSummary s = SummaryOf(run);
+  return {s.scene.value_or(run.scene), s.description.value_or(""), Shown(s.status), s.status_message.value_or(""),
+          ReproduceCommand(s), s.t_stop_s, s.wall_time_s, Deviations(s), RowsAgainstPaper(s, run)};
 }
 
-void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
-                 const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
-  const json s = ParseSummary(run);
-  const std::vector<ReportRow> rows = RowsAgainstPaper(s, run);
-  const auto dev = Deviations(s);
-  const std::string scene = s.value("scene", run.scene);
-  const std::string reproduce = ReproduceCommand(s);
-
+std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::string>& figure_files,
+                           const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
   std::ostringstream md;
-  md << "# uavform run report: " << scene << "\n\n" << s.value("description", "") << "\n\n";
-  md << "Status: **" << Text(s, "status") << "**";
-  if (!Text(s, "status_message", "").empty()) md << " (" << Text(s, "status_message") << ")";
-  if (const auto t = Number(s, {"t_stop_s"})) md << "; simulated to " << Fmt("%.2f", *t) << " s";
-  if (const auto w = Number(s, {"wall_time_s"})) md << " in " << Fmt("%.2f", *w) << " s";
+  md << "# uavform run report: " << p.scene << "\n\n" << p.description << "\n\n";
+  md << "Status: **" << p.status << "**";
+  if (!p.status_message.empty()) md << " (" << p.status_message << ")";
+  if (p.t_stop_s) md << "; simulated to " << Fmt("%.2f", *p.t_stop_s) << " s";
+  if (p.wall_time_s) md << " in " << Fmt("%.2f", *p.wall_time_s) << " s";
   md << ".\n\n";
   md << "## Settings that differ from the paper\n\n";
-  if (dev.empty()) {
+  if (p.deviations.empty()) {
     md << "None of the compared settings differ.\n\n";
   } else {
     md << "| setting | paper | this run |\n|---|---|---|\n";
-    for (const auto& d : dev) md << "| " << d[0] << " | " << d[1] << " | " << d[2] << " |\n";
+    for (const auto& d : p.deviations) md << "| " << d[0] << " | " << d[1] << " | " << d[2] << " |\n";
     md << "\nWhy: docs/paper-comparison.md. In short, the printed weights ask for velocity changes of about 1 km/s, "
           "the printed thrust gain is weaker than the drag slope, and the paper's PD needs a realisation of its "
           "derivative (first-order actuators here).\n\n";
   }
   md << "## This run against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
   md << "| quantity | paper | this run | difference |\n|---|---|---|---|\n";
-  for (const auto& r : rows) md << "| " << r.quantity << " | " << r.paper << " | " << r.run << " | " << r.difference << " |\n";
+  for (const auto& r : p.rows) md << "| " << r.quantity << " | " << r.paper << " | " << r.run << " | " << r.difference << " |\n";
   if (!stills.empty()) {
     md << "\n## 3-D views (Figs. 4 and 5)\n\n";
     for (const auto& st : stills) md << "![" << st << "](" << st << ")\n\n";
@@ -228,24 +215,27 @@ void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector
   }
   md << "\n## Figures\n\n";
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
-  md << "## Reproduce\n\n```sh\n" << reproduce << "\n```\n";
-  io::WriteFileAtomic(dir / "report.md", md.str(), "WriteReport()");
+  md << "## Reproduce\n\n```sh\n" << p.reproduce << "\n```\n";
+  return md.str();
+}
 
+std::string ReportHtml(const RunReportParts& p, const std::vector<std::string>& figure_files,
+                       const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
   std::ostringstream h;
-  h << HtmlHead("uavform: " + scene);
-  h << "<h1>uavform run report: " << Html(scene) << "</h1>\n<p>" << Html(s.value("description", "")) << "</p>\n";
-  h << "<p>Status: <b>" << Html(Text(s, "status")) << "</b> " << Html(Text(s, "status_message", "")) << "</p>\n";
+  h << HtmlHead("uavform: " + p.scene);
+  h << "<h1>uavform run report: " << Html(p.scene) << "</h1>\n<p>" << Html(p.description) << "</p>\n";
+  h << "<p>Status: <b>" << Html(p.status) << "</b> " << Html(p.status_message) << "</p>\n";
   h << "<h2>Settings that differ from the paper</h2>\n";
-  if (dev.empty()) {
+  if (p.deviations.empty()) {
     h << "<p>None of the compared settings differ.</p>\n";
   } else {
     h << "<table><tr><th>setting</th><th>paper</th><th>this run</th></tr>\n";
-    for (const auto& d : dev) h << "<tr><td>" << Html(d[0]) << "</td><td>" << Html(d[1]) << "</td><td>" << Html(d[2]) << "</td></tr>\n";
+    for (const auto& d : p.deviations) h << "<tr><td>" << Html(d[0]) << "</td><td>" << Html(d[1]) << "</td><td>" << Html(d[2]) << "</td></tr>\n";
     h << "</table>\n";
   }
   h << "<h2>This run against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
   h << "<table><tr><th>quantity</th><th>paper</th><th>this run</th><th>difference</th></tr>\n";
-  for (const auto& r : rows) {
+  for (const auto& r : p.rows) {
     h << "<tr><td>" << Html(r.quantity) << "</td><td>" << Html(r.paper) << "</td><td>" << Html(r.run) << "</td><td>"
       << Html(r.difference) << "</td></tr>\n";
   }
@@ -263,75 +253,95 @@ void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector
   }
   h << "<h2>Figures</h2>\n";
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
-  h << "<h2>Reproduce</h2>\n<pre>" << Html(reproduce) << "</pre>\n</html>\n";
-  io::WriteFileAtomic(dir / "report.html", h.str(), "WriteReport()");
+  h << "<h2>Reproduce</h2>\n<pre>" << Html(p.reproduce) << "</pre>\n</html>\n";
+  return h.str();
 }
 
-std::vector<SettingDifference> DifferingSettings(const run::RunData& a, const run::RunData& b) {
-  return SettingsDiff(ParseSummary(a), ParseSummary(b));
-}
+// What the comparison of two runs shows.
+struct ComparisonParts {
+  std::string name_a, name_b, description_a, description_b, status_a, status_b;
+  std::string a_dir, b_dir, out_dir;
+  std::vector<SettingDifference> diff;
+  std::vector<ReportRow> ra, rb;
+};
 
-void WriteComparisonReport(const run::RunData& a, const fs::path& a_dir, const run::RunData& b,
-                           const fs::path& b_dir, const fs::path& dir, const std::vector<std::string>& figure_files) {
-  const json sa = ParseSummary(a), sb = ParseSummary(b);
-  const std::vector<ReportRow> ra = RowsAgainstPaper(sa, a), rb = RowsAgainstPaper(sb, b);
-  const std::vector<SettingDifference> diff = SettingsDiff(sa, sb);
-  const std::string name_a = sa.value("scene", a.scene), name_b = sb.value("scene", b.scene);
-  auto status = [](const json& s) {
-    std::string st = Text(s, "status");
-    if (!Text(s, "status_message", "").empty()) st += " (" + Text(s, "status_message") + ")";
-    return st;
-  };
-
+std::string ComparisonMarkdown(const ComparisonParts& p, const std::vector<std::string>& figure_files) {
   std::ostringstream md;
-  md << "# uavform comparison: " << name_a << " (A) and " << name_b << " (B)\n\n";
-  md << "- A: `" << a_dir.string() << "`, " << sa.value("description", "") << "; status **" << status(sa) << "**\n";
-  md << "- B: `" << b_dir.string() << "`, " << sb.value("description", "") << "; status **" << status(sb) << "**\n\n";
+  md << "# uavform comparison: " << p.name_a << " (A) and " << p.name_b << " (B)\n\n";
+  md << "- A: `" << p.a_dir << "`, " << p.description_a << "; status **" << p.status_a << "**\n";
+  md << "- B: `" << p.b_dir << "`, " << p.description_b << "; status **" << p.status_b << "**\n\n";
   md << "In the figures A is drawn solid and B dashed.\n\n## Settings that differ\n\n";
-  if (diff.empty()) {
+  if (p.diff.empty()) {
     md << "None: both runs have the same scene settings.\n\n";
   } else {
     md << "| setting | A | B |\n|---|---|---|\n";
-    for (const auto& d : diff) md << "| " << d.key << " | " << d.a << " | " << d.b << " |\n";
+    for (const auto& d : p.diff) md << "| " << d.key << " | " << d.a << " | " << d.b << " |\n";
     md << "\n";
   }
   md << "## Both runs against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
   md << "| quantity | paper | A | B |\n|---|---|---|---|\n";
-  for (size_t i = 0; i < ra.size() && i < rb.size(); ++i) {
-    md << "| " << ra[i].quantity << " | " << ra[i].paper << " | " << ra[i].run << " | " << rb[i].run << " |\n";
+  for (size_t i = 0; i < p.ra.size() && i < p.rb.size(); ++i) {
+    md << "| " << p.ra[i].quantity << " | " << p.ra[i].paper << " | " << p.ra[i].run << " | " << p.rb[i].run << " |\n";
   }
   md << "\n## Figures\n\n";
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
-  md << "## Reproduce\n\n```sh\nuavform figures " << a_dir.string() << " --compare " << b_dir.string() << " --out "
-     << dir.string() << "\n```\n";
-  io::WriteFileAtomic(dir / "compare.md", md.str(), "WriteComparisonReport()");
+  md << "## Reproduce\n\n```sh\nuavform figures " << p.a_dir << " --compare " << p.b_dir << " --out " << p.out_dir
+     << "\n```\n";
+  return md.str();
+}
 
+std::string ComparisonHtml(const ComparisonParts& p, const std::vector<std::string>& figure_files) {
   std::ostringstream h;
-  h << HtmlHead("uavform: " + name_a + " and " + name_b);
-  h << "<h1>uavform comparison: " << Html(name_a) << " (A) and " << Html(name_b) << " (B)</h1>\n<ul>\n";
-  h << "<li>A: <code>" << Html(a_dir.string()) << "</code>, " << Html(sa.value("description", "")) << "; status <b>"
-    << Html(status(sa)) << "</b></li>\n";
-  h << "<li>B: <code>" << Html(b_dir.string()) << "</code>, " << Html(sb.value("description", "")) << "; status <b>"
-    << Html(status(sb)) << "</b></li>\n</ul>\n<p>In the figures A is drawn solid and B dashed.</p>\n";
+  h << HtmlHead("uavform: " + p.name_a + " and " + p.name_b);
+  h << "<h1>uavform comparison: " << Html(p.name_a) << " (A) and " << Html(p.name_b) << " (B)</h1>\n<ul>\n";
+  h << "<li>A: <code>" << Html(p.a_dir) << "</code>, " << Html(p.description_a) << "; status <b>" << Html(p.status_a)
+    << "</b></li>\n";
+  h << "<li>B: <code>" << Html(p.b_dir) << "</code>, " << Html(p.description_b) << "; status <b>" << Html(p.status_b)
+    << "</b></li>\n</ul>\n<p>In the figures A is drawn solid and B dashed.</p>\n";
   h << "<h2>Settings that differ</h2>\n";
-  if (diff.empty()) {
+  if (p.diff.empty()) {
     h << "<p>None: both runs have the same scene settings.</p>\n";
   } else {
     h << "<table><tr><th>setting</th><th>A</th><th>B</th></tr>\n";
-    for (const auto& d : diff) h << "<tr><td>" << Html(d.key) << "</td><td>" << Html(d.a) << "</td><td>" << Html(d.b) << "</td></tr>\n";
+    for (const auto& d : p.diff) h << "<tr><td>" << Html(d.key) << "</td><td>" << Html(d.a) << "</td><td>" << Html(d.b) << "</td></tr>\n";
     h << "</table>\n";
   }
   h << "<h2>Both runs against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
   h << "<table><tr><th>quantity</th><th>paper</th><th>A</th><th>B</th></tr>\n";
-  for (size_t i = 0; i < ra.size() && i < rb.size(); ++i) {
-    h << "<tr><td>" << Html(ra[i].quantity) << "</td><td>" << Html(ra[i].paper) << "</td><td>" << Html(ra[i].run)
-      << "</td><td>" << Html(rb[i].run) << "</td></tr>\n";
+  for (size_t i = 0; i < p.ra.size() && i < p.rb.size(); ++i) {
+    h << "<tr><td>" << Html(p.ra[i].quantity) << "</td><td>" << Html(p.ra[i].paper) << "</td><td>" << Html(p.ra[i].run)
+      << "</td><td>" << Html(p.rb[i].run) << "</td></tr>\n";
   }
   h << "</table>\n<h2>Figures</h2>\n";
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
-  h << "<h2>Reproduce</h2>\n<pre>uavform figures " << Html(a_dir.string()) << " --compare " << Html(b_dir.string())
-    << " --out " << Html(dir.string()) << "</pre>\n</html>\n";
-  io::WriteFileAtomic(dir / "compare.html", h.str(), "WriteComparisonReport()");
+  h << "<h2>Reproduce</h2>\n<pre>uavform figures " << Html(p.a_dir) << " --compare " << Html(p.b_dir) << " --out "
+    << Html(p.out_dir) << "</pre>\n</html>\n";
+  return h.str();
+}
+
+}  // namespace
+
+std::vector<ReportRow> CompareWithPaper(const run::RunData& run) { return RowsAgainstPaper(SummaryOf(run), run); }
+
+void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
+                 const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
+  const RunReportParts parts = PartsOf(run);
+  io::WriteFileAtomic(dir / "report.md", ReportMarkdown(parts, figure_files, stills, videos), "WriteReport()");
+  io::WriteFileAtomic(dir / "report.html", ReportHtml(parts, figure_files, stills, videos), "WriteReport()");
+}
+
+std::vector<SettingDifference> DifferingSettings(const run::RunData& a, const run::RunData& b) {
+  return SettingsDiff(SummaryOf(a), SummaryOf(b));
+}
+
+void WriteComparisonReport(const run::RunData& a, const fs::path& a_dir, const run::RunData& b,
+                           const fs::path& b_dir, const fs::path& dir, const std::vector<std::string>& figure_files) {
+  const run::RunSummary sa = SummaryOf(a), sb = SummaryOf(b);
+  const ComparisonParts p{sa.scene.value_or(a.scene), sb.scene.value_or(b.scene), sa.description.value_or(""),
+                          sb.description.value_or(""), StatusText(sa), StatusText(sb), a_dir.string(), b_dir.string(),
+                          dir.string(), SettingsDiff(sa, sb), RowsAgainstPaper(sa, a), RowsAgainstPaper(sb, b)};
+  io::WriteFileAtomic(dir / "compare.md", ComparisonMarkdown(p, figure_files), "WriteComparisonReport()");
+  io::WriteFileAtomic(dir / "compare.html", ComparisonHtml(p, figure_files), "WriteComparisonReport()");
 }
 
 }  // namespace uavform::figures

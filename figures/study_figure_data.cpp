@@ -14,7 +14,7 @@
 #include <stdexcept>
 
 #include "io/read_file.hpp"
-#include "run/statistics.hpp"
+#include "stats/statistics.hpp"
 
 namespace uavform::figures {
 
@@ -57,10 +57,10 @@ std::string KeyOfColumn(std::string c) {
 std::optional<double> MedianOf(std::vector<double> v, double p = 0.5) {
   if (v.empty()) return std::nullopt;
   std::sort(v.begin(), v.end());
-  return run::Quantile(v, p);
+  return stats::Quantile(v, p);
 }
 
-bool Ran(const run::VariantRow& r) { return r.status != "invalid"; }
+bool Ran(const study::VariantRow& r) { return r.status != "invalid"; }
 
 }  // namespace
 
@@ -138,7 +138,7 @@ StudyFolderData LoadStudyFolderData(const fs::path& dir) {
     for (const json& r : st.at("random")) {
       if (r.at("distribution").get<std::string>() == "log_uniform") log_keys.insert(r.at("key").at("key").get<std::string>());
     }
-    s.table = run::ReadResults(dir / "results.csv");
+    s.table = study::ReadResults(dir / "results.csv");
     for (size_t c = 0; c < s.table.varied_columns.size(); ++c) {
       StudyColumn col;
       col.name = s.table.varied_columns[c];
@@ -180,7 +180,7 @@ std::string GridPointLabel(const StudyFolderData& s, size_t g) {
   return o;
 }
 
-Series EcdfSeries(const run::ResultsTable& t) {
+Series EcdfSeries(const study::ResultsTable& t) {
   Series e;
   e.label = "t_converged";
   e.color = kBlue;
@@ -247,7 +247,7 @@ Histogram MakeHistogram(const std::vector<double>& values) {
   return h;
 }
 
-bool PerValue(const run::ResultsTable& t, size_t c, bool grid) {
+bool PerValue(const study::ResultsTable& t, size_t c, bool grid) {
   if (grid) return true;
   std::set<double> distinct;
   for (const auto& r : t.rows) {
@@ -258,8 +258,8 @@ bool PerValue(const run::ResultsTable& t, size_t c, bool grid) {
   return true;
 }
 
-std::vector<KeyBin> BinByColumn(const run::ResultsTable& t, size_t c, bool per_value) {
-  std::vector<const run::VariantRow*> ran;
+std::vector<KeyBin> BinByColumn(const study::ResultsTable& t, size_t c, bool per_value) {
+  std::vector<const study::VariantRow*> ran;
   for (const auto& r : t.rows) {
     if (Ran(r)) ran.push_back(&r);
   }
@@ -300,7 +300,7 @@ std::vector<KeyBin> BinByColumn(const run::ResultsTable& t, size_t c, bool per_v
     k.hi = xs.back();
     k.x = per_value ? xs.front() : *MedianOf(xs);
     k.share = static_cast<double>(k.converged) / static_cast<double>(k.ran);
-    const run::Interval w = run::WilsonInterval(k.converged, k.ran);
+    const stats::Interval w = stats::WilsonInterval(k.converged, k.ran);
     k.share_lo = w.lo;
     k.share_hi = w.hi;
     k.t_median_s = MedianOf(tc);
@@ -356,7 +356,7 @@ Series HistogramSeries(const std::vector<double>& values, const std::string& lab
 
 std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
   std::vector<Figure> figs;
-  const run::ResultsTable& t = s.table;
+  const study::ResultsTable& t = s.table;
   long ran = 0, converged = 0, below = 0;
   std::vector<double> tc, sep;
   for (const auto& r : t.rows) {
@@ -489,15 +489,15 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
     bool repeats = false;
     for (size_t e = 0; e < c && !repeats; ++e) {
       if (s.columns[e].key != col.key) continue;
-      repeats = std::all_of(t.rows.begin(), t.rows.end(), [&](const run::VariantRow& r) { return r.varied[e] == r.varied[c]; });
+      repeats = std::all_of(t.rows.begin(), t.rows.end(), [&](const study::VariantRow& r) { return r.varied[e] == r.varied[c]; });
     }
     if (repeats) continue;
     const bool per_value = PerValue(t, c, col.grid);
     // The tables the series are drawn from: the whole study, or each grid point.
-    std::vector<std::pair<std::string, run::ResultsTable>> parts;
+    std::vector<std::pair<std::string, study::ResultsTable>> parts;
     if (per_point && !col.grid) {
       for (size_t g = 0; g < grid_points; ++g) {
-        run::ResultsTable part;
+        study::ResultsTable part;
         part.varied_columns = t.varied_columns;
         for (const auto& r : t.rows) {
           if (static_cast<size_t>(r.index / std::max(1L, s.samples)) == g) part.rows.push_back(r);

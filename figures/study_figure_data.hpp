@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "figures/figure_data.hpp"
-#include "run/results_table.hpp"
+#include "study/results_table.hpp"
 
 namespace uavform::figures {
 
@@ -68,11 +68,11 @@ struct StudyFolderData {
   std::vector<long> kept;                ///< study.json "kept": run folders under runs/
   std::vector<StudyGridAxis> grid;       ///< in study order (the last varies fastest)
   std::vector<StudyColumn> columns;      ///< one per table.varied_columns
-  run::ResultsTable table;
+  study::ResultsTable table;
   std::string study_json;                ///< study.json's text
 };
 
-/// Reads DIR/study.json and DIR/results.csv. Throws run::RunFolderError
+/// Reads DIR/study.json and DIR/results.csv. Throws study::ResultsError
 /// ("FILE:LINE: COLUMN: reason") for a bad results.csv and
 /// std::runtime_error naming the file for a missing or unreadable study.json.
 StudyFolderData LoadStudyFolderData(const std::filesystem::path& dir);
@@ -85,7 +85,7 @@ std::string GridPointLabel(const StudyFolderData& s, size_t g);
 /// The empirical CDF of t_converged_s as a staircase: x = the distinct
 /// values, sorted, with the first repeated; y = 0, then the percentage of
 /// the variants that ran converged at or before each value. Empty if none.
-Series EcdfSeries(const run::ResultsTable& table);
+Series EcdfSeries(const study::ResultsTable& table);
 
 /// A histogram's bins (see the file comment).
 struct Histogram {
@@ -104,9 +104,9 @@ struct KeyBin {
   std::optional<double> t_median_s, t_q25_s, t_q75_s;           ///< over the converged
 };
 /// The points of column c of the table (an index into varied_columns).
-std::vector<KeyBin> BinByColumn(const run::ResultsTable& table, size_t c, bool per_value);
+std::vector<KeyBin> BinByColumn(const study::ResultsTable& table, size_t c, bool per_value);
 /// Whether column c is drawn per value: a grid column, or at most kMaxPerValue distinct values.
-bool PerValue(const run::ResultsTable& table, size_t c, bool grid);
+bool PerValue(const study::ResultsTable& table, size_t c, bool grid);
 
 /// One cell of a heat map over two grid keys (a, b): the variants at value
 /// i of a and value j of b, over every value of the other keys.

@@ -9,7 +9,7 @@
 
 #include "figures/report_text.hpp"
 #include "io/atomic_write.hpp"
-#include "run/statistics.hpp"
+#include "stats/statistics.hpp"
 
 namespace uavform::figures {
 
@@ -162,7 +162,7 @@ Table GridTable(const StudyFolderData& s, size_t* shown, size_t* points) {
   auto median = [](std::vector<double> v, const char* f) {
     if (v.empty()) return std::string("-");
     std::sort(v.begin(), v.end());
-    return Fmt(f, run::Quantile(v, 0.5));
+    return Fmt(f, stats::Quantile(v, 0.5));
   };
   for (size_t g = 0; g < pts.size(); ++g) {
     std::vector<std::string> row;
@@ -181,7 +181,7 @@ Table GridTable(const StudyFolderData& s, size_t* shown, size_t* points) {
   return t;
 }
 
-Table VariantTable(const StudyFolderData& s, const std::vector<const run::VariantRow*>& rows) {
+Table VariantTable(const StudyFolderData& s, const std::vector<const study::VariantRow*>& rows) {
   Table t{{"variant", "status", "t_converged (s)", "min separation (m)", "input saturation (%)"}, {}};
   // The grid values, and the other varied values when there are few.
   size_t others = 0;
@@ -189,7 +189,7 @@ Table VariantTable(const StudyFolderData& s, const std::vector<const run::Varian
   const bool show_varied = !s.grid.empty() || (others > 0 && others <= kMaxVariedShown);
   if (show_varied) t.header.push_back("varied");
   t.header.push_back("render it with");
-  for (const run::VariantRow* r : rows) {
+  for (const study::VariantRow* r : rows) {
     std::vector<std::string> row = {std::to_string(r->index), r->status + (r->message.empty() ? "" : " (" + r->message + ")"),
                                     r->t_converged_s ? Fmt("%.2f", *r->t_converged_s) : r->status == "invalid" ? "-" : "never",
                                     r->min_separation_m ? Fmt("%.2f", *r->min_separation_m) : "-",
@@ -240,12 +240,12 @@ std::string RenderCommand(const StudyFolderData& s, long index) {
          detail::ShellCommand({"uavform", "run", "v" + i + ".toml"});
 }
 
-StudyLists ReportLists(const run::ResultsTable& t) {
+StudyLists ReportLists(const study::ResultsTable& t) {
   StudyLists l;
-  const auto slow = run::SlowestFirst(t), fast = run::FastestFirst(t);
+  const auto slow = study::SlowestFirst(t), fast = study::FastestFirst(t);
   l.worst.assign(slow.begin(), slow.begin() + std::min<size_t>(slow.size(), kReportListed));
   l.best.assign(fast.begin(), fast.begin() + std::min<size_t>(fast.size(), kReportListed));
-  std::vector<const run::VariantRow*> sep;
+  std::vector<const study::VariantRow*> sep;
   for (const auto& r : t.rows) {
     if (r.status != "invalid" && r.min_separation_m) sep.push_back(&r);
   }

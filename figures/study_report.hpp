@@ -24,14 +24,14 @@ inline constexpr int kReportListed = 5;
 /// scene DIR INDEX --out v<INDEX>.toml && uavform run v<INDEX>.toml`.
 std::string RenderCommand(const StudyFolderData& s, long index);
 
-/// The report's lists: slowest or failed first (run::SlowestFirst), fastest
-/// (run::FastestFirst), the smallest min_separation_m (ties by index), and
+/// The report's lists: slowest or failed first (study::SlowestFirst), fastest
+/// (study::FastestFirst), the smallest min_separation_m (ties by index), and
 /// the variants whose scene was invalid (by index, with the reason);
 /// kReportListed of each at most.
 struct StudyLists {
-  std::vector<const run::VariantRow*> worst, best, closest, invalid;
+  std::vector<const study::VariantRow*> worst, best, closest, invalid;
 };
-StudyLists ReportLists(const run::ResultsTable& table);
+StudyLists ReportLists(const study::ResultsTable& table);
 
 /// Writes report.md and report.html into s.dir; figure_files are relative
 /// to it ("figures/t_converged_ecdf.png").

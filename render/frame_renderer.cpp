@@ -14,7 +14,7 @@
 #include "render/overlay_colors.hpp"
 #include "render/pose.hpp"
 #include "render/text.hpp"
-#include "run/uav_colors.hpp"
+#include "image/palette.hpp"
 
 namespace uavform::render {
 namespace {
@@ -295,7 +295,7 @@ struct FrameRenderer::Impl {
   Impl(const RunData& r, const MeshData& mesh, View v, const RenderOptions& o)
       : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples) {
     // Colours: leader near black (near white on a dark background), followers by order of appearance.
-    colors = UavColors(run, o.background);
+    colors = image::UavColors(run.leader_flags(), o.background);
     palette = OverlayColorsOn(o.background);
     // The legend lists the leader first, then the followers in file order.
     legend_order.push_back(static_cast<size_t>(run.leader_index()));

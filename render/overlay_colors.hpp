@@ -3,12 +3,12 @@
 /// Colours of everything the renderer draws but the UAVs, for a background:
 /// text (ink), tick labels and notes (faint), grid lines, axis lines, and
 /// the shadows' tint and opacity. On a light background these are dark
-/// greys; on a dark one (run::IsDarkBackground) light greys at about the
+/// greys; on a dark one (image::IsDarkBackground) light greys at about the
 /// same contrast, and the shadows darker.
 
 #include <Eigen/Core>
 
-#include "run/uav_colors.hpp"
+#include "image/palette.hpp"
 
 namespace uavform::render {
 
@@ -18,7 +18,7 @@ struct OverlayColors {
 };
 
 inline OverlayColors OverlayColorsOn(const Eigen::Vector3f& background) {
-  if (!run::IsDarkBackground(background)) {
+  if (!image::IsDarkBackground(background)) {
     return {{0.12f, 0.12f, 0.14f}, {0.35f, 0.36f, 0.40f}, {0.80f, 0.82f, 0.86f}, {0.35f, 0.36f, 0.40f}, {0.1f, 0.1f, 0.12f}, 0.22f};
   }
   const Eigen::Vector3f white = Eigen::Vector3f::Ones();

@@ -1,8 +1,6 @@
 #include "run/run_data.hpp"
 #include "io/bad_input.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +12,7 @@
 #include "io/read_file.hpp"
 #include "run/line_reader.hpp"
 #include "run/number_text.hpp"
+#include "run/run_summary.hpp"
 #include "run/run_writer.hpp"
 #include "run/schema.hpp"
 
@@ -139,348 +138,27 @@ std::string_view Unquoted(std::string_view s) {
 
 double Lerp(double a, double b, double u) { return a + (b - a) * u; }
 
-// ---- summary.json ----
-
-// The 1-based line of byte pos in text.
-size_t LineAt(const std::string& text, size_t pos) {
-  return static_cast<size_t>(std::count(text.begin(), text.begin() + static_cast<long>(std::min(pos, text.size())), '\n')) + 1;
-}
-
-// Where quoted (a key with its quotes) next appears as a key, followed by
-// ':', at or after from; npos if nowhere.
-size_t FindKey(const std::string& text, const std::string& quoted, size_t from) {
-  for (size_t p = text.find(quoted, from); p != std::string::npos; p = text.find(quoted, p + 1)) {
-    size_t q = p + quoted.size();
-    while (q < text.size() && std::isspace(static_cast<unsigned char>(text[q]))) ++q;
-    if (q < text.size() && text[q] == ':') return p;
-  }
-  return std::string::npos;
-}
-
-// Byte offset of a dotted key's first occurrence in the JSON text (npos if
-// not found): JSON parsers do not keep positions, so the key is found in
-// the text, each part after the one before.
-size_t PosOfKey(const std::string& text, const std::string& dotted) {
-  size_t pos = 0, start = 0;
-  for (;;) {
-    const size_t dot = dotted.find('.', start);
-    pos = FindKey(text, "\"" + dotted.substr(start, dot == std::string::npos ? std::string::npos : dot - start) + "\"", pos);
-    if (pos == std::string::npos || dot == std::string::npos) return pos;
-    start = dot + 1;
-  }
-}
-
-// Line of a dotted key's first occurrence (0 if not found).
-size_t LineOfKey(const std::string& text, const std::string& dotted) {
-  const size_t pos = PosOfKey(text, dotted);
-  return pos == std::string::npos ? 0 : LineAt(text, pos);
-}
-
-enum class Kind { kString, kNumber, kNullableNumber, kInteger, kBool, kVec3, kNullableVec3, kVec3List, kSlotMap, kObject, kStrings };
-
-struct KeyRule {
-  const char* key;
-  Kind kind;
-  double lo = -std::numeric_limits<double>::max(), hi = std::numeric_limits<double>::max();
-};
-
-// Every key uavform writes, with its type; all optional (other programs may
-// write fewer), unknown keys are ignored.
-const KeyRule kSummaryRules[] = {
-    {"scene", Kind::kString},
-    {"description", Kind::kString},
-    {"status", Kind::kString},
-    {"status_message", Kind::kString},
-    {"t_stop_s", Kind::kNumber, -kMaxAbsTime_s, kMaxAbsTime_s},
-    {"leader", Kind::kString},
-    {"assignment", Kind::kSlotMap},
-    {"assignment_cost_m", Kind::kNumber, 0, 1e12},
-    {"assignment_pinned", Kind::kBool},
-    {"assignment_solver", Kind::kString},
-    {"optimal_leader", Kind::kString},
-    {"optimal_assignment", Kind::kSlotMap},
-    {"optimal_assignment_cost_m", Kind::kNumber, 0, 1e12},
-    {"slots_m", Kind::kVec3List, -kMaxAbsPosition_m, kMaxAbsPosition_m},
-    {"w0_m2", Kind::kVec3, 0, kMaxW_m2},
-    {"converged_w_m2", Kind::kNumber, 1e-12, kMaxW_m2},
-    {"t_converged_s", Kind::kNullableNumber, -kMaxAbsTime_s, kMaxAbsTime_s},
-    {"t_converged_1m2_s", Kind::kNullableNumber, -kMaxAbsTime_s, kMaxAbsTime_s},
-    {"w_final_m2", Kind::kNullableVec3, 0, kMaxW_m2},
-    {"min_separation_m", Kind::kNumber, 0, 1e12},
-    {"min_separation_t_s", Kind::kNumber, -kMaxAbsTime_s, kMaxAbsTime_s},
-    {"trim", Kind::kObject},
-    {"trim.alpha_deg", Kind::kNumber, -360, 360},
-    {"trim.thrust_N", Kind::kNumber, -kMaxAbsThrust_N, kMaxAbsThrust_N},
-    {"trim.V_mps", Kind::kNumber, 0, kMaxSpeed_mps},
-    {"trim.residual_mps2", Kind::kNumber},
-    {"pi_iterations", Kind::kObject},
-    {"pi_iterations.mean", Kind::kNumber, 0, 1e9},
-    {"pi_iterations.max", Kind::kInteger, 0, 1e9},
-    {"pi_unconverged_calls", Kind::kInteger, 0, 1e15},
-    {"sng_calls", Kind::kInteger, 0, 1e15},
-    {"input_saturation_fraction", Kind::kNumber, 0, 1},
-    {"input_limits", Kind::kObject},
-    {"input_limits.thrust_min_N", Kind::kNumber, -kMaxAbsThrust_N, kMaxAbsThrust_N},
-    {"input_limits.thrust_max_N", Kind::kNumber, -kMaxAbsThrust_N, kMaxAbsThrust_N},
-    {"input_limits.alpha_min_deg", Kind::kNumber, -360, 360},
-    {"input_limits.alpha_max_deg", Kind::kNumber, -360, 360},
-    {"input_limits.bank_max_deg", Kind::kNumber, 0, 360},
-    {"relative_frame", Kind::kObject},
-    {"relative_frame.origin_m", Kind::kVec3, -kMaxAbsPosition_m, kMaxAbsPosition_m},
-    {"relative_frame.velocity_mps", Kind::kVec3, -kMaxSpeed_mps, kMaxSpeed_mps},
-    {"airframe", Kind::kObject},
-    {"airframe.length_m", Kind::kNumber, 0.01, 1000},
-    {"airframe.semi_span_m", Kind::kNumber, 0.01, 1000},
-    {"airframe.cg_fraction", Kind::kNumber, 0, 1},
-    {"scene_source", Kind::kString},
-    {"settings", Kind::kObject},
-    {"settings.q_leader", Kind::kVec3},
-    {"settings.r_leader", Kind::kVec3},
-    {"settings.q_follower", Kind::kVec3},
-    {"settings.r_follower", Kind::kVec3},
-    {"settings.c", Kind::kVec3},
-    {"settings.d", Kind::kVec3},
-    {"settings.weight_scale", Kind::kNumber},
-    {"settings.chi0", Kind::kVec3},
-    {"settings.chi0_start", Kind::kString},
-    {"settings.integrator", Kind::kString},
-    {"settings.rtol", Kind::kNumber, 0, 1},
-    {"settings.tolerance", Kind::kNumber},
-    {"settings.max_iterations", Kind::kInteger, 0, 1e15},
-    {"settings.limiter", Kind::kString},
-    {"settings.dv_max_mps", Kind::kNumber},
-    {"settings.kp", Kind::kVec3},
-    {"settings.kd", Kind::kVec3},
-    {"settings.actuator_tau_s", Kind::kVec3},
-    {"settings.altitude_m", Kind::kNumber},
-    {"settings.cruise_velocity_mps", Kind::kVec3, -kMaxSpeed_mps, kMaxSpeed_mps},
-    {"t_end_s", Kind::kNumber, 0, kMaxAbsTime_s},
-    {"control_rate_hz", Kind::kNumber, 0, 1e9},
-    {"output_rate_hz", Kind::kNumber, 0, 1e9},
-    {"wall_time_s", Kind::kNumber, 0, 1e12},
-    {"integrator", Kind::kObject},
-    {"integrator.method", Kind::kString},
-    {"integrator.steps", Kind::kInteger, 0, 1e18},
-    {"integrator.rhs_evals", Kind::kInteger, 0, 1e18},
-    {"cvode", Kind::kObject},  // run folders written before the integrator could be chosen
-    {"cvode.steps", Kind::kInteger, 0, 1e18},
-    {"cvode.rhs_evals", Kind::kInteger, 0, 1e18},
-    {"command", Kind::kStrings},
-};
-
-const char* Expected(Kind k) {
-  switch (k) {
-    case Kind::kString: return "a string";
-    case Kind::kNumber: return "a number";
-    case Kind::kNullableNumber: return "a number or null";
-    case Kind::kInteger: return "an integer";
-    case Kind::kBool: return "true or false";
-    case Kind::kVec3: return "an array of 3 numbers";
-    case Kind::kNullableVec3: return "an array of 3 numbers or null";
-    case Kind::kVec3List: return "an array of [x, y, z] arrays";
-    case Kind::kSlotMap: return "an object of UAV id to slot number (0 for the leader)";
-    case Kind::kObject: return "an object";
-    case Kind::kStrings: return "an array of strings";
-  }
-  return "?";
-}
-
-std::string TypeName(const nlohmann::json& v) {
-  if (v.is_null()) return "null";
-  if (v.is_boolean()) return "a boolean";
-  if (v.is_number()) return "a number";
-  if (v.is_string()) return "a string";
-  if (v.is_array()) return "an array";
-  if (v.is_object()) return "an object";
-  return v.type_name();
-}
-
-void CheckSummary(const nlohmann::json& j, const std::string& text, const fs::path& f) {
-  if (!j.is_object()) Fail(f, 1, "summary", "expected a JSON object, got " + TypeName(j));
-  for (const KeyRule& r : kSummaryRules) {
-    const std::string key = r.key;
-    // Sub-keys are checked only when their parent is an object (checked first).
-    const size_t dot = key.find('.');
-    const nlohmann::json* v = nullptr;
-    if (dot == std::string::npos) {
-      if (!j.contains(key)) continue;
-      v = &j[key];
-    } else {
-      const std::string parent = key.substr(0, dot), child = key.substr(dot + 1);
-      if (!j.contains(parent) || !j[parent].is_object() || !j[parent].contains(child)) continue;
-      v = &j[parent][child];
-    }
-    const size_t line = LineOfKey(text, key);
-    auto bad = [&](const std::string& why) { Fail(f, line, key, why); };
-    auto number = [&](const nlohmann::json& x, const std::string& where) {
-      if (!x.is_number()) bad("expected " + std::string(Expected(r.kind)) + ", got " + TypeName(x) + where);
-      const double d = x.get<double>();
-      if (!std::isfinite(d) || d < r.lo || d > r.hi) bad(FormatNumber(d) + " is outside [" + FormatNumber(r.lo) + ", " + FormatNumber(r.hi) + "]" + where);
-    };
-    auto vec3 = [&](const nlohmann::json& x, const std::string& where) {
-      if (!x.is_array() || x.size() != 3) bad("expected an array of 3 numbers, got " + TypeName(x) + where);
-      for (size_t i = 0; i < 3; ++i) {
-        if (!x[i].is_number()) {
-          bad("expected an array of 3 numbers, component " + std::to_string(i + 1) + " is " + TypeName(x[i]) + where);
-        }
-        number(x[i], where);
-      }
-    };
-    switch (r.kind) {
-      case Kind::kString:
-        if (!v->is_string()) bad("expected a string, got " + TypeName(*v));
-        break;
-      case Kind::kNumber: number(*v, ""); break;
-      case Kind::kNullableNumber:
-        if (!v->is_null()) number(*v, "");
-        break;
-      case Kind::kInteger:
-        if (!v->is_number_integer()) bad("expected an integer, got " + TypeName(*v));
-        number(*v, "");
-        break;
-      case Kind::kBool:
-        if (!v->is_boolean()) bad("expected true or false, got " + TypeName(*v));
-        break;
-      case Kind::kVec3: vec3(*v, ""); break;
-      case Kind::kNullableVec3:
-        if (!v->is_null()) vec3(*v, "");
-        break;
-      case Kind::kVec3List:
-        if (!v->is_array()) bad("expected an array of [x, y, z] arrays, got " + TypeName(*v));
-        for (size_t i = 0; i < v->size(); ++i) vec3((*v)[i], " (entry " + std::to_string(i + 1) + ")");
-        break;
-      case Kind::kSlotMap:
-        if (!v->is_object()) bad("expected " + std::string(Expected(r.kind)) + ", got " + TypeName(*v));
-        for (auto it = v->begin(); it != v->end(); ++it) {
-          if (!it.value().is_number_integer() || it.value().get<long long>() < 0 || it.value().get<long long>() > 1000000) {
-            bad("UAV " + it.key() + ": expected a slot number >= 0, got " + it.value().dump());
-          }
-        }
-        break;
-      case Kind::kObject:
-        if (!v->is_object()) bad("expected an object, got " + TypeName(*v));
-        break;
-      case Kind::kStrings:
-        if (!v->is_array()) bad("expected an array of strings, got " + TypeName(*v));
-        for (const auto& s : *v) {
-          if (!s.is_string()) bad("expected an array of strings, got an entry that is " + TypeName(s));
-        }
-        break;
-    }
-  }
-}
-
-Eigen::Vector3d Vec3(const nlohmann::json& v) { return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()}; }
-
+// summary.json (run_summary.hpp), and what the rest of the reader takes from it.
 void ReadSummary(const fs::path& path, RunData& run) {
-  std::string s;
+  std::vector<UavRole> roles;
+  for (const UavTrack& t : run.uavs) roles.push_back({t.id, t.leader, t.slot});
+  std::string text;
   try {
-    s = io::ReadWholeFile(path);  // "PATH: cannot read: REASON", a run-folder error here
+    text = io::ReadWholeFile(path);  // "PATH: cannot read: REASON", a run-folder error here
   } catch (const std::exception& e) {
     throw RunFolderError(e.what());
   }
-  nlohmann::json j;
-  // A key twice in one object: JSON leaves the meaning open (nlohmann_json
-  // keeps the last), so it is refused, with the line of the second.
-  std::vector<std::set<std::string>> keys_at_depth;
-  std::vector<std::string> key_path;  // the key at each depth, to find the duplicate's lines
-  std::string duplicate, duplicate_path;
-  const nlohmann::json::parser_callback_t no_duplicates = [&](int depth, nlohmann::json::parse_event_t event, nlohmann::json& parsed) {
-    if (event == nlohmann::json::parse_event_t::object_start) keys_at_depth.emplace_back();
-    if (event == nlohmann::json::parse_event_t::object_end && !keys_at_depth.empty()) keys_at_depth.pop_back();
-    if (event == nlohmann::json::parse_event_t::key && duplicate.empty() && !keys_at_depth.empty()) {
-      const std::string key = parsed.get<std::string>();
-      key_path.resize(static_cast<size_t>(std::max(depth, 1)));
-      key_path.back() = key;
-      if (!keys_at_depth.back().insert(key).second) {
-        duplicate = key;
-        for (const std::string& k : key_path) {
-          if (!k.empty()) duplicate_path += (duplicate_path.empty() ? "" : ".") + k;
-        }
-      }
-    }
-    return true;
-  };
-  try {
-    j = nlohmann::json::parse(s, no_duplicates);
-  } catch (const nlohmann::json::parse_error& e) {
-    const size_t byte = std::min<size_t>(e.byte, s.size());
-    const size_t line = LineAt(s, byte ? byte - 1 : 0);
-    std::string why = e.what();
-    const size_t colon = why.find("syntax error");
-    Fail(path, line, "summary", colon == std::string::npos ? why : "JSON " + why.substr(colon));
-  } catch (const nlohmann::json::out_of_range& e) {
-    // A number beyond a double's range ("number overflow parsing '1e999'"):
-    // name it and its line.
-    std::string why = e.what(), number;
-    if (const size_t q = why.find('\''); q != std::string::npos) number = why.substr(q + 1, why.find('\'', q + 1) - q - 1);
-    const size_t at = number.empty() ? std::string::npos : s.find(number);
-    const size_t line = at == std::string::npos ? 1 : LineAt(s, at);
-    Fail(path, line, "summary", "the number " + number + " is outside the range of a double");
-  }
-  if (!duplicate.empty()) {
-    // The lines of the key's first two occurrences as a key, from where its
-    // object's path first appears in the text.
-    std::vector<size_t> lines;
-    const std::string quoted = nlohmann::json(duplicate).dump();
-    const size_t first = PosOfKey(s, duplicate_path);
-    for (size_t p = first == std::string::npos ? FindKey(s, quoted, 0) : first; p != std::string::npos && lines.size() < 2;
-         p = FindKey(s, quoted, p + 1)) {
-      lines.push_back(LineAt(s, p));
-    }
-    const size_t line = lines.empty() ? 1 : lines.back();
-    Fail(path, line, ValidUtf8(duplicate), "the key appears twice in one object" +
-                                               (lines.size() == 2 ? " (lines " + std::to_string(lines[0]) + " and " + std::to_string(lines[1]) + ")" : std::string()) +
-                                               "; give it once");
-  }
-  CheckSummary(j, s, path);
-  // What summary.json says of the formation must be what trajectory.csv shows.
-  if (j.contains("status")) {
-    const std::string st = j["status"];
-    if (st != "completed" && st != "envelope_exit" && st != "integrator_failure") {
-      Fail(path, LineOfKey(s, "status"), "status", "\"" + st + "\" is not completed, envelope_exit or integrator_failure");
-    }
-  }
-  if (j.contains("leader")) {
-    const std::string& csv_leader = run.uavs[run.leader_index()].id;
-    if (j["leader"] != csv_leader) {
-      Fail(path, LineOfKey(s, "leader"), "leader",
-           "\"" + j["leader"].get<std::string>() + "\", but the leader in trajectory.csv is " + csv_leader);
-    }
-  }
-  for (const char* key : {"assignment", "optimal_assignment"}) {
-    if (!j.contains(key)) continue;
-    for (auto it = j[key].begin(); it != j[key].end(); ++it) {
-      const bool known = std::any_of(run.uavs.begin(), run.uavs.end(), [&](const UavTrack& t) { return t.id == it.key(); });
-      if (!known) Fail(path, LineOfKey(s, key), key, "UAV " + it.key() + " is not in trajectory.csv");
-    }
-  }
-  if (j.contains("assignment")) {
-    for (const UavTrack& t : run.uavs) {
-      if (j["assignment"].contains(t.id) && j["assignment"][t.id].get<long long>() != t.slot) {
-        Fail(path, LineOfKey(s, "assignment"), "assignment",
-             "UAV " + t.id + " has slot " + std::to_string(j["assignment"][t.id].get<long long>()) + ", but slot " +
-                 std::to_string(t.slot) + " in trajectory.csv");
-      }
-    }
-  }
-  run.scene = j.value("scene", run.scene);
-  if (j.contains("slots_m")) {
-    for (const auto& d : j["slots_m"]) run.slots_m.push_back(Vec3(d));
-  }
-  if (j.contains("relative_frame")) {
-    const auto& rf = j["relative_frame"];
-    if (rf.contains("origin_m")) run.relative_origin_m = Vec3(rf["origin_m"]);
-    if (rf.contains("velocity_mps")) run.relative_velocity_mps = Vec3(rf["velocity_mps"]);
-  }
-  if (j.contains("airframe")) {
-    run.length_m = j["airframe"].value("length_m", run.length_m);
-    run.semi_span_m = j["airframe"].value("semi_span_m", run.semi_span_m);
-    run.cg_fraction = j["airframe"].value("cg_fraction", run.cg_fraction);
-  }
-  run.converged_w_m2 = j.value("converged_w_m2", run.converged_w_m2);
-  if (j.contains("t_converged_s") && !j["t_converged_s"].is_null()) run.t_converged_s = j["t_converged_s"].get<double>();
-  run.summary_json = std::move(s);
+  const RunSummary s = ParseSummary(text, path, roles);
+  run.scene = s.scene.value_or(run.scene);
+  if (s.slots_m) run.slots_m = *s.slots_m;
+  run.relative_origin_m = s.relative_origin_m.value_or(run.relative_origin_m);
+  run.relative_velocity_mps = s.relative_velocity_mps.value_or(run.relative_velocity_mps);
+  run.length_m = s.length_m.value_or(run.length_m);
+  run.semi_span_m = s.semi_span_m.value_or(run.semi_span_m);
+  run.cg_fraction = s.cg_fraction.value_or(run.cg_fraction);
+  run.converged_w_m2 = s.converged_w_m2.value_or(run.converged_w_m2);
+  if (s.t_converged_s && *s.t_converged_s) run.t_converged_s = **s.t_converged_s;
+  run.summary = s;
 }
 
 void ReadW(const fs::path& path, RunData& run) {
@@ -519,6 +197,12 @@ void ReadW(const fs::path& path, RunData& run) {
 }
 
 }  // namespace
+
+std::vector<bool> RunData::leader_flags() const {
+  std::vector<bool> l;
+  for (const UavTrack& t : uavs) l.push_back(t.leader);
+  return l;
+}
 
 int RunData::leader_index() const {
   for (size_t i = 0; i < uavs.size(); ++i) {

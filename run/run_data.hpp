@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "run/run_error.hpp"
+#include "run/run_summary.hpp"
 
 namespace uavform::run {
 
@@ -31,13 +32,6 @@ struct TrackSample {
   double thrust_N = 0, alpha_rad = 0, sigma_rad = 0;
   Eigen::Vector3d dv_raw_mps = Eigen::Vector3d::Zero();  ///< when the columns exist
   Eigen::Vector3d dv_cmd_mps = Eigen::Vector3d::Zero();
-};
-
-/// Who a UAV is in the formation.
-struct UavRole {
-  std::string id;
-  bool leader = false;
-  int slot = 0;  ///< 0 for the leader, 1..M for followers
 };
 
 struct UavTrack {
@@ -80,9 +74,10 @@ struct RunData {
   std::vector<double> pi_hjb_residual;
   bool has_dv = false;             ///< trajectory.csv has the dv*_raw/cmd columns
   bool has_pi = false;             ///< w.csv has the pi_* columns
-  std::string summary_json;        ///< summary.json's text, when present (validated)
+  std::optional<RunSummary> summary;  ///< summary.json, when present (validated)
 
   int leader_index() const;
+  std::vector<bool> leader_flags() const;  ///< per UAV in uavs order: true for the leader
 };
 
 /// trajectory.csv alone. Throws RunFolderError for a bad file, std::runtime_error

@@ -43,6 +43,13 @@ inline constexpr std::array<std::string_view, kWColumnCount> kWColumns = {
 /// Columns a reader needs; the Algorithm 1 diagnostics are optional.
 inline constexpr int kWRequiredColumns = kWZ + 1;
 
+/// Who a UAV is in the formation.
+struct UavRole {
+  std::string id;
+  bool leader = false;
+  int slot = 0;  ///< 0 for the leader, 1..M for followers
+};
+
 /// The header line (without newline) of a column list.
 template <size_t N>
 std::string HeaderLine(const std::array<std::string_view, N>& columns) {

@@ -1,22 +1,17 @@
 #include "sim/run_output.hpp"
 
-#include <nlohmann/json.hpp>
-
 #include <memory>
 
+#include "run/run_summary.hpp"
 #include "run/run_writer.hpp"
 #include "sim/units.hpp"
 
 namespace uavform {
 namespace {
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
-
-nlohmann::json MappingJson(const Scenario& s, const Assignment& a) {
-  nlohmann::json m = nlohmann::json::object();
-  for (size_t u = 0; u < s.uavs.size(); ++u) {
-    m[run::ValidUtf8(s.uavs[u].id)] = static_cast<int>(u) == a.leader ? 0 : a.slot_of_uav[u] + 1;
-  }
+run::SlotMap MappingOf(const Scenario& s, const Assignment& a) {
+  run::SlotMap m;
+  for (size_t u = 0; u < s.uavs.size(); ++u) m[s.uavs[u].id] = static_cast<int>(u) == a.leader ? 0 : a.slot_of_uav[u] + 1;
   return m;
 }
 
@@ -73,71 +68,78 @@ class RunFolderSink final : public SampleSink {
 
 }  // namespace
 
+run::RunSummary MakeRunSummary(const Scenario& s, const SimulationResult& r, const std::vector<std::string>& command_line) {
+  auto id = [&](int u) { return s.uavs[u].id; };
+  run::RunSummary j;
+  j.scene = s.name;
+  j.description = s.description;
+  j.status = ToString(r.status);
+  j.status_message = r.status_message;
+  j.t_stop_s = r.t_stop_s;
+  j.leader = id(r.plan.used.leader);
+  j.assignment = MappingOf(s, r.plan.used);
+  j.assignment_cost_m = r.plan.used.cost_m;
+  j.assignment_pinned = r.plan.pinned;
+  j.assignment_solver = r.plan.solver;
+  j.optimal_leader = id(r.plan.optimal.leader);
+  j.optimal_assignment = MappingOf(s, r.plan.optimal);
+  j.optimal_assignment_cost_m = r.plan.optimal.cost_m;
+  j.slots_m = s.slots_m;
+  j.w0_m2 = r.w0_m2;
+  j.converged_w_m2 = s.converged_w_m2;
+  j.t_converged_s = r.t_converged_s;
+  j.t_converged_1m2_s = r.t_converged_1m2_s;
+  j.w_final_m2 = r.w_final_m2;
+  j.min_separation_m = r.min_separation_m;
+  j.min_separation_t_s = r.min_separation_t_s;
+  j.trim = {RadToDeg(r.trim.alpha_rad), r.trim.thrust_N, r.trim.V_mps, r.trim.residual};
+  j.pi_iterations_mean = r.pi_iterations_mean;
+  j.pi_iterations_max = r.pi_iterations_max;
+  j.pi_unconverged_calls = r.pi_unconverged_calls;
+  j.sng_calls = r.sng_calls;
+  j.input_saturation_fraction = r.input_saturation_fraction;
+  j.input_limits = {s.limits.thrust_min_N, s.limits.thrust_max_N, RadToDeg(s.limits.alpha_min_rad),
+                    RadToDeg(s.limits.alpha_max_rad), RadToDeg(s.limits.sigma_max_rad)};
+  j.relative_origin_m = s.relative_origin_m;
+  j.relative_velocity_mps = s.cruise_velocity_mps;
+  j.length_m = s.airframe.length_m;
+  j.semi_span_m = s.airframe.semi_span_m;
+  j.cg_fraction = s.airframe.cg_fraction;
+  j.scene_source = s.source;
+  run::SettingsSummary& g = j.settings;
+  g.q_leader = s.weights.q_leader;
+  g.r_leader = s.weights.r_leader;
+  g.q_follower = s.weights.q_follower;
+  g.r_follower = s.weights.r_follower;
+  g.c = s.weights.c;
+  g.d = s.weights.d;
+  g.weight_scale = s.weight_scale;
+  g.chi0 = s.sng.chi0;
+  g.chi0_start = ToString(s.chi0_start);
+  g.tolerance = s.sng.tolerance;
+  g.max_iterations = s.sng.max_iterations;
+  g.limiter = ToString(s.limiter.kind);
+  g.dv_max_mps = s.limiter.dv_max_mps;
+  g.kp = s.gains.kp;
+  g.kd = s.gains.kd;
+  g.actuator_tau_s = Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s);
+  g.altitude_m = s.altitude_m;
+  g.cruise_velocity_mps = s.cruise_velocity_mps;
+  g.integrator = ToString(s.integrator);
+  g.rtol = s.rtol;
+  j.t_end_s = s.t_end_s;
+  j.control_rate_hz = s.control_rate_hz;
+  j.output_rate_hz = s.output_rate_hz;
+  j.wall_time_s = r.wall_time_s;
+  j.integrator_method = ToString(s.integrator);
+  j.integrator_steps = r.integrator_steps;
+  j.integrator_rhs_evals = r.rhs_evals;
+  if (!command_line.empty()) j.command = command_line;
+  return j;
+}
+
 std::string SummaryJson(const Scenario& s, const SimulationResult& r, const std::vector<std::string>& command_line) {
-  using run::ValidUtf8;
-  auto id = [&](int u) { return ValidUtf8(s.uavs[u].id); };
-  nlohmann::json j;
-  j["scene"] = ValidUtf8(s.name);
-  j["description"] = ValidUtf8(s.description);
-  j["status"] = ToString(r.status);
-  j["status_message"] = ValidUtf8(r.status_message);
-  j["t_stop_s"] = r.t_stop_s;
-  j["leader"] = id(r.plan.used.leader);
-  j["assignment"] = MappingJson(s, r.plan.used);
-  j["assignment_cost_m"] = r.plan.used.cost_m;
-  j["assignment_pinned"] = r.plan.pinned;
-  j["assignment_solver"] = r.plan.solver;
-  j["optimal_leader"] = id(r.plan.optimal.leader);
-  j["optimal_assignment"] = MappingJson(s, r.plan.optimal);
-  j["optimal_assignment_cost_m"] = r.plan.optimal.cost_m;
-  j["slots_m"] = nlohmann::json::array();
-  for (const auto& d : s.slots_m) j["slots_m"].push_back(Vec(d));
-  j["w0_m2"] = Vec(r.w0_m2);
-  j["converged_w_m2"] = s.converged_w_m2;
-  j["t_converged_s"] = r.t_converged_s ? nlohmann::json(*r.t_converged_s) : nlohmann::json(nullptr);
-  j["t_converged_1m2_s"] = r.t_converged_1m2_s ? nlohmann::json(*r.t_converged_1m2_s) : nlohmann::json(nullptr);
-  j["w_final_m2"] = r.w_final_m2 ? Vec(*r.w_final_m2) : nlohmann::json(nullptr);
-  j["min_separation_m"] = r.min_separation_m;
-  j["min_separation_t_s"] = r.min_separation_t_s;
-  j["trim"] = {{"alpha_deg", RadToDeg(r.trim.alpha_rad)},
-               {"thrust_N", r.trim.thrust_N},
-               {"V_mps", r.trim.V_mps},
-               {"residual_mps2", r.trim.residual}};
-  j["pi_iterations"] = {{"mean", r.pi_iterations_mean}, {"max", r.pi_iterations_max}};
-  j["pi_unconverged_calls"] = r.pi_unconverged_calls;
-  j["sng_calls"] = r.sng_calls;
-  j["input_saturation_fraction"] = r.input_saturation_fraction;
-  j["input_limits"] = {{"thrust_min_N", s.limits.thrust_min_N},
-                       {"thrust_max_N", s.limits.thrust_max_N},
-                       {"alpha_min_deg", RadToDeg(s.limits.alpha_min_rad)},
-                       {"alpha_max_deg", RadToDeg(s.limits.alpha_max_rad)},
-                       {"bank_max_deg", RadToDeg(s.limits.sigma_max_rad)}};
-  j["relative_frame"] = {{"origin_m", Vec(s.relative_origin_m)}, {"velocity_mps", Vec(s.cruise_velocity_mps)}};
-  j["airframe"] = {{"length_m", s.airframe.length_m},
-                   {"semi_span_m", s.airframe.semi_span_m},
-                   {"cg_fraction", s.airframe.cg_fraction}};
-  j["scene_source"] = ValidUtf8(s.source);
-  j["settings"] = {{"q_leader", Vec(s.weights.q_leader)},     {"r_leader", Vec(s.weights.r_leader)},
-                   {"q_follower", Vec(s.weights.q_follower)}, {"r_follower", Vec(s.weights.r_follower)},
-                   {"c", Vec(s.weights.c)},                   {"d", Vec(s.weights.d)},
-                   {"weight_scale", s.weight_scale},          {"chi0", Vec(s.sng.chi0)},
-                   {"chi0_start", ToString(s.chi0_start)},
-                   {"tolerance", s.sng.tolerance},            {"max_iterations", s.sng.max_iterations},
-                   {"limiter", ToString(s.limiter.kind)},     {"dv_max_mps", s.limiter.dv_max_mps},
-                   {"kp", Vec(s.gains.kp)},                   {"kd", Vec(s.gains.kd)},
-                   {"actuator_tau_s", Vec(Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s))},
-                   {"altitude_m", s.altitude_m},              {"cruise_velocity_mps", Vec(s.cruise_velocity_mps)},
-                   {"integrator", ToString(s.integrator)},    {"rtol", s.rtol}};
-  j["t_end_s"] = s.t_end_s;
-  j["control_rate_hz"] = s.control_rate_hz;
-  j["output_rate_hz"] = s.output_rate_hz;
-  j["wall_time_s"] = r.wall_time_s;
-  j["integrator"] = {{"method", ToString(s.integrator)}, {"steps", r.integrator_steps}, {"rhs_evals", r.rhs_evals}};
-  if (!command_line.empty()) {
-    j["command"] = nlohmann::json::array();
-    for (const std::string& a : command_line) j["command"].push_back(ValidUtf8(a));
-  }
-  return j.dump(2) + "\n";
+  return run::SummaryJson(MakeRunSummary(s, r, command_line));
 }
 
 SimulationResult SimulateToFolder(const std::filesystem::path& dir, const Scenario& s, const ProgressFn& progress,

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "run/run_summary.hpp"
 #include "sim/closed_loop.hpp"
 #include "sim/scenario.hpp"
 
@@ -22,6 +23,9 @@ namespace uavform {
 /// if anything cannot be written; the folder is then left as it was.
 SimulationResult SimulateToFolder(const std::filesystem::path& dir, const Scenario& s, const ProgressFn& progress = {},
                                   const std::vector<std::string>& command_line = {});
+
+/// summary.json of a finished run, typed (run/run_summary.hpp).
+run::RunSummary MakeRunSummary(const Scenario& s, const SimulationResult& r, const std::vector<std::string>& command_line = {});
 
 /// The text of summary.json for a finished run (UTF-8 whatever the bytes of
 /// file names in the scene: invalid bytes are written as "\xHH").

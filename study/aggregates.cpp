@@ -18,11 +18,11 @@ std::optional<Quantiles> QuantilesOf(std::vector<double> v) {
 
 }  // namespace
 
-StudyAggregates Aggregate(const run::ResultsTable& t, double wing_span_m) {
+StudyAggregates Aggregate(const study::ResultsTable& t, double wing_span_m) {
   StudyAggregates a;
   a.wing_span_m = wing_span_m;
   std::vector<double> tc, sep;
-  for (const run::VariantRow& r : t.rows) {
+  for (const study::VariantRow& r : t.rows) {
     ++a.variants;
     ++a.statuses[r.status];
     if (r.status == "invalid") continue;

@@ -19,15 +19,15 @@
 #include <string>
 #include <vector>
 
-#include "run/results_table.hpp"
-#include "run/statistics.hpp"
+#include "study/results_table.hpp"
+#include "stats/statistics.hpp"
 
 namespace uavform::study {
 
 // The formulas live in run/statistics.hpp (figures/ uses them too).
-using run::Interval;
-using run::Quantile;
-using run::WilsonInterval;
+using stats::Interval;
+using stats::Quantile;
+using stats::WilsonInterval;
 
 inline constexpr double kQuantileLevels[5] = {0.05, 0.25, 0.50, 0.75, 0.95};
 
@@ -49,6 +49,6 @@ struct StudyAggregates {
   std::map<std::string, long> statuses;
 };
 
-StudyAggregates Aggregate(const run::ResultsTable& table, double wing_span_m);
+StudyAggregates Aggregate(const study::ResultsTable& table, double wing_span_m);
 
 }  // namespace uavform::study

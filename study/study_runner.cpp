@@ -130,9 +130,9 @@ std::string Reason(const SceneError& e) {
 
 }  // namespace
 
-run::VariantRow RunVariant(long index, const std::vector<double>& varied, const std::string& scene_toml,
+study::VariantRow RunVariant(long index, const std::vector<double>& varied, const std::string& scene_toml,
                            const std::string& problem, const std::function<void(double)>& progress) {
-  run::VariantRow row;
+  study::VariantRow row;
   row.index = index;
   row.varied = varied;
   auto invalid = [&](const std::string& why) {
@@ -187,7 +187,7 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
   const std::string shard = ShardName(o.shard_index, o.shard_count);
   const fs::path shard_csv = o.out_dir / "shards" / (shard + ".csv");
   const fs::path timings_csv = o.out_dir / "shards" / (shard + ".timings.csv");
-  const std::string header = run::ResultsHeader(maker.columns());
+  const std::string header = study::ResultsHeader(maker.columns());
   std::error_code ec;
 
   std::set<long> done;
@@ -196,7 +196,7 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
       // An empty shard is one whose header was never written (the disk was
       // full when it was created): it holds no rows.
       if (!fs::exists(p, ec) || (fs::is_regular_file(p, ec) && fs::file_size(p, ec) == 0)) continue;
-      const run::ResultsTable t = run::ReadResults(p, true);
+      const study::ResultsTable t = study::ReadResults(p, true);
       if (t.varied_columns != maker.columns()) {
         throw StudyError(p.string() + ": its columns are not this study's; it cannot be resumed (remove it, or use another --out)");
       }
@@ -251,12 +251,12 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
         const Variant v = maker.Make(todo[k]);
         const double t_make = Since(tm);
         const auto ts = Clock::now();
-        const run::VariantRow row = RunVariant(v.index, v.varied, v.scene_toml, v.problem, [&](double) {
+        const study::VariantRow row = RunVariant(v.index, v.varied, v.scene_toml, v.problem, [&](double) {
           if (o.should_stop && o.should_stop()) throw Stopped{};
         });
         const double t_sim = Since(ts);
         line.clear();
-        run::AppendResultRow(line, row);
+        study::AppendResultRow(line, row);
         char wall[run::kMaxDoubleChars];
         const std::string timing = std::to_string(v.index) + "," + std::string(wall, run::FormatDouble(wall, t_make + t_sim)) + "\n";
         const auto tw = Clock::now();
@@ -301,8 +301,8 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
   return rep;
 }
 
-std::vector<long> SelectKept(const run::ResultsTable& t, long keep) {
-  const std::vector<const run::VariantRow*> slow = run::SlowestFirst(t), fast = run::FastestFirst(t);
+std::vector<long> SelectKept(const study::ResultsTable& t, long keep) {
+  const std::vector<const study::VariantRow*> slow = study::SlowestFirst(t), fast = study::FastestFirst(t);
   std::vector<long> out;
   std::set<long> seen;
   for (long k = 0; k < keep && k < static_cast<long>(slow.size()); ++k) {
@@ -323,7 +323,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   // until this one is complete: the new kept runs are made in a staging
   // folder, and everything is replaced only after they all are.
   // Every shard file of this study, whatever the sharding that made it.
-  std::map<long, run::VariantRow> rows;
+  std::map<long, study::VariantRow> rows;
   std::map<long, std::string> timings;
   long keep = 0;
   std::vector<fs::path> metas;
@@ -348,10 +348,10 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
     keep = std::max<long>(keep, j.value("keep", 0L));
     const fs::path csv = meta.parent_path() / (meta.stem().string() + ".csv");
     if (!fs::exists(csv, ec)) continue;
-    const run::ResultsTable t = run::ReadResults(csv, true);
+    const study::ResultsTable t = study::ReadResults(csv, true);
     if (t.varied_columns != maker.columns()) throw StudyError(csv.string() + ": its columns are not this study's");
     for (size_t k = 0; k < t.rows.size(); ++k) {
-      const run::VariantRow& r = t.rows[k];
+      const study::VariantRow& r = t.rows[k];
       const std::string at = csv.string() + ":" + std::to_string(k + 2) + ": index: ";
       if (r.index >= spec.variant_count()) {
         throw StudyError(at + "variant " + std::to_string(r.index) + " is not in the study (it has " +
@@ -367,8 +367,8 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
       const auto [it, fresh] = rows.emplace(r.index, r);
       if (!fresh) {
         std::string a, b;
-        run::AppendResultRow(a, it->second);
-        run::AppendResultRow(b, r);
+        study::AppendResultRow(a, it->second);
+        study::AppendResultRow(b, r);
         if (a != b) throw StudyError(at + "variant " + std::to_string(r.index) + " has two different results in the shards");
       }
     }
@@ -451,7 +451,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   timings_file.Append(timing_text);
   timings_file.Finish();
   io::StreamingFile results_file(dir / "results.csv", "MergeStudy()");
-  run::WriteResults(results_file, rep.table);
+  study::WriteResults(results_file, rep.table);
   results_file.Finish();
   io::StreamingFile study_file(dir / "study.json", "MergeStudy()");
   study_file.Append(j.dump(2) + "\n");

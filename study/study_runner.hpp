@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "run/results_table.hpp"
+#include "study/results_table.hpp"
 #include "study/aggregates.hpp"
 #include "study/study_spec.hpp"
 
@@ -50,7 +50,7 @@ struct MergeOptions {
 
 struct MergeReport {
   long variants = 0;
-  run::ResultsTable table;
+  study::ResultsTable table;
   StudyAggregates aggregates;
   std::vector<long> kept;  ///< indices written under runs/
 };
@@ -80,11 +80,11 @@ MergeReport MergeStudy(const std::filesystem::path& dir, const MergeOptions& opt
 StudySpec LoadStudyFolder(const std::filesystem::path& dir);
 
 /// One variant's outcome, computed as `uavform simulate` of its scene would.
-run::VariantRow RunVariant(long index, const std::vector<double>& varied, const std::string& scene_toml,
+study::VariantRow RunVariant(long index, const std::vector<double>& varied, const std::string& scene_toml,
                            const std::string& problem, const std::function<void(double)>& progress = {});
 
 /// The kept variants: the `keep` slowest to converge (failed and never
 /// converged first) and the `keep` fastest, in that order, without repeats.
-std::vector<long> SelectKept(const run::ResultsTable& table, long keep);
+std::vector<long> SelectKept(const study::ResultsTable& table, long keep);
 
 }  // namespace uavform::study

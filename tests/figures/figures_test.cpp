@@ -25,6 +25,15 @@
 namespace uavform::figures {
 namespace {
 
+// A copy of run with summary.json's text replaced (read as the reader reads it).
+run::RunData WithSummary(const run::RunData& run, const std::string& summary_text) {
+  run::RunData r = run;
+  std::vector<run::UavRole> roles;
+  for (const run::UavTrack& t : run.uavs) roles.push_back({t.id, t.leader, t.slot});
+  r.summary = run::ParseSummary(summary_text, "summary.json", roles);
+  return r;
+}
+
 namespace fs = std::filesystem;
 
 // Plain CSV reading, independent of render/run_data.
@@ -221,11 +230,10 @@ TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSoRegression) {
   };
   const fs::path out = *dir_ / "report_without_keys";
   for (const auto& [key, row] : row_of_key) {
-    run::RunData r = *run_;
-    nlohmann::json j = nlohmann::json::parse(r.summary_json);
+    nlohmann::json j = nlohmann::json::parse(run::SummaryJson(*run_->summary));
     ASSERT_TRUE(j.contains(key)) << key;
     j.erase(key);
-    r.summary_json = j.dump(2);
+    const run::RunData r = WithSummary(*run_, j.dump(2));
     std::vector<ReportRow> rows;
     ASSERT_NO_THROW(rows = CompareWithPaper(r)) << key;
     bool found = false;
@@ -247,11 +255,10 @@ TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSoRegression) {
   }
   // The settings the report compares with the paper's, absent one at a time.
   for (const char* key : {"q_leader", "weight_scale", "tolerance", "limiter", "dv_max_mps", "kp", "actuator_tau_s"}) {
-    run::RunData r = *run_;
-    nlohmann::json j = nlohmann::json::parse(r.summary_json);
+    nlohmann::json j = nlohmann::json::parse(run::SummaryJson(*run_->summary));
     ASSERT_TRUE(j["settings"].contains(key)) << key;
     j["settings"].erase(key);
-    r.summary_json = j.dump(2);
+    const run::RunData r = WithSummary(*run_, j.dump(2));
     fs::remove_all(out);
     fs::create_directories(out);
     EXPECT_NO_THROW(WriteReport(r, out, {}, {})) << "settings." << key;
@@ -401,19 +408,19 @@ TEST(Figures, LegendListsEverySeriesOrSaysHowManyItLeavesOut) {
 }
 
 TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
-  run::RunData a, b;
-  a.summary_json = R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "tanh", "kp": [1, 2, 3]}})";
-  b.summary_json = R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "none", "extra": 1}})";
+  const run::RunData a = WithSummary({}, R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "tanh", "kp": [1, 2, 3]}})");
+  const run::RunData b = WithSummary({}, R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "none", "weight_scale": 1}})");
   const auto d = DifferingSettings(a, b);
   ASSERT_EQ(d.size(), 3u);
-  EXPECT_EQ(d[0].key, "extra");
-  EXPECT_EQ(d[0].a, "(not set)");
-  EXPECT_EQ(d[0].b, "1");
-  EXPECT_EQ(d[1].key, "kp");
-  EXPECT_EQ(d[1].b, "(not set)");
-  EXPECT_EQ(d[2].key, "limiter");
-  EXPECT_EQ(d[2].a, "tanh");
-  EXPECT_EQ(d[1].a, "[1, 2, 3]");
+  EXPECT_EQ(d[0].key, "kp");
+  EXPECT_EQ(d[0].b, "(not set)");
+  EXPECT_EQ(d[0].a, "[1, 2, 3]");
+  EXPECT_EQ(d[1].key, "limiter");
+  EXPECT_EQ(d[1].a, "tanh");
+  EXPECT_EQ(d[1].b, "none");
+  EXPECT_EQ(d[2].key, "weight_scale");
+  EXPECT_EQ(d[2].a, "(not set)");
+  EXPECT_EQ(d[2].b, "1");
   // A run without summary.json has no settings: every key of the other differs.
   run::RunData empty;
   const auto e = DifferingSettings(a, empty);

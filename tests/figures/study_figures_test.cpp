@@ -20,7 +20,7 @@
 
 #include "figures/study_figure_data.hpp"
 #include "image/png_io.hpp"
-#include "run/results_table.hpp"
+#include "study/results_table.hpp"
 #include "study/study_runner.hpp"
 #include "../test_files.hpp"
 
@@ -124,8 +124,8 @@ bool Has(const std::vector<Figure>& figs, const std::string& name) {
 
 // A results table with every status: invalid, envelope exits, runs that
 // never converged, and convergence times on the 0.02 s control grid (ties).
-run::VariantRow MakeRow(long i, const std::vector<double>& varied) {
-  run::VariantRow r;
+study::VariantRow MakeRow(long i, const std::vector<double>& varied) {
+  study::VariantRow r;
   r.index = i;
   r.varied = varied;
   if (i % 17 == 3) {
@@ -175,13 +175,13 @@ json StudyJson(const std::string& name, long samples, long variants, const json&
 // many ties and a column with six values.
 fs::path RandomStudy() {
   const fs::path d = FreshDir("random");
-  run::ResultsTable t;
+  study::ResultsTable t;
   t.varied_columns = {"game.weight_scale", "game.max_iterations", "autopilot.kd[0]"};
   for (long i = 0; i < 120; ++i) {
     const double u = std::fmod(i * 0.6180339887498949, 1.0);
     t.rows.push_back(MakeRow(i, {std::pow(10.0, -2 + 2 * u), 10.0 + (i * 7 % 40), 100.0 + 50.0 * (i % 6)}));
   }
-  run::WriteResults(d / "results.csv", t);
+  study::WriteResults(d / "results.csv", t);
   const json random = json::array({{{"key", {{"key", "game.weight_scale"}, {"kind", "number"}, {"per_uav", false}}},
                                     {"distribution", "log_uniform"}, {"params", {0.01, 1.0}}},
                                    {{"key", {{"key", "game.max_iterations"}, {"kind", "integer"}, {"per_uav", false}}},
@@ -195,14 +195,14 @@ fs::path RandomStudy() {
 // A 3 x 2 grid, 8 samples per point, and a per-UAV jitter of two UAVs.
 fs::path GridStudy() {
   const fs::path d = FreshDir("grid");
-  run::ResultsTable t;
+  study::ResultsTable t;
   t.varied_columns = {"limiter.dv_max_mps", "game.weight_scale", "uav[a].position_m[0]", "uav[b].position_m[0]"};
   const double dv[3] = {2, 3, 5}, ws[2] = {0.01, 1.0};
   for (long i = 0; i < 48; ++i) {
     const long g = i / 8;
     t.rows.push_back(MakeRow(i, {dv[g / 2], ws[g % 2], 0.37 * i, -10 + 0.3 * i}));
   }
-  run::WriteResults(d / "results.csv", t);
+  study::WriteResults(d / "results.csv", t);
   const json grid = json::array({{{"key", {{"key", "limiter.dv_max_mps"}, {"kind", "number"}, {"per_uav", false}}}, {"values", {{2.0}, {3.0}, {5.0}}}},
                                  {{"key", {{"key", "game.weight_scale"}, {"kind", "number"}, {"per_uav", false}}}, {"values", {{0.01}, {1.0}}}}});
   const json random = json::array({{{"key", {{"key", "uav.position_m"}, {"kind", "vector3"}, {"per_uav", true}}},
@@ -455,13 +455,13 @@ TEST(StudyFigures, GridKeysArePerValueAndHeatMapsRecomputeEachCell) {
 TEST(StudyFigures, OtherKeysGetOneSeriesPerGridPoint) {
   // A 2-point grid with 60 draws each: the random key is binned per point.
   const fs::path d = FreshDir("per_point");
-  run::ResultsTable t;
+  study::ResultsTable t;
   t.varied_columns = {"game.d[0]", "game.d[1]", "game.d[2]", "cloud.n_uav"};
   for (long i = 0; i < 120; ++i) {
     const double dd = i < 60 ? 0.1 : 0.4;
     t.rows.push_back(MakeRow(i, {dd, dd, dd, 4.0 + (i * 11 % 61)}));
   }
-  run::WriteResults(d / "results.csv", t);
+  study::WriteResults(d / "results.csv", t);
   const json grid = json::array({{{"key", {{"key", "game.d"}, {"kind", "vector3"}, {"per_uav", false}}},
                                   {"values", {{0.1, 0.1, 0.1}, {0.4, 0.4, 0.4}}}}});
   std::ofstream(d / "study.json") << StudyJson("pp", 60, 120, grid, json::array(), {}).dump(2);
@@ -716,17 +716,17 @@ TEST(StudyReport, OneGridPointIsSingular) {
 // no variant at all, so the reason was only in results.csv.
 TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
   const fs::path d = FreshDir("none_ran");
-  run::ResultsTable t;
+  study::ResultsTable t;
   t.varied_columns = {"airframe.cd0"};
   for (long i = 0; i < 7; ++i) {
-    run::VariantRow r;
+    study::VariantRow r;
     r.index = i;
     r.varied = {2.0 + i};
     r.status = "invalid";
     r.message = "airframe.cd0: must be in [0, 1], got " + std::to_string(2 + i);
     t.rows.push_back(r);
   }
-  run::WriteResults(d / "results.csv", t);
+  study::WriteResults(d / "results.csv", t);
   const json random = json::array({{{"key", {{"key", "airframe.cd0"}, {"kind", "number"}, {"per_uav", false}}},
                                     {"distribution", "normal"}, {"params", {0.5, 1000.0}}}});
   json j = StudyJson("none", 7, 7, json::array(), random, {});

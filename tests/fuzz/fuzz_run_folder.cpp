@@ -59,7 +59,7 @@ void Consume(const run::RunData& run) {
   std::vector<figures::Figure> figs = figures::BuildFigures(run);
   figs = figures::OverlayFigures(figs, figs);
   figures::ReadLimits(run);
-  if (!run.summary_json.empty()) figures::CompareWithPaper(run);
+  if (run.summary) figures::CompareWithPaper(run);
   for (const run::UavTrack& t : run.uavs) {
     for (double f : {0.0, 0.37, 1.0}) run::SampleAt(t, run.t_begin_s + f * (run.t_end_s - run.t_begin_s));
   }

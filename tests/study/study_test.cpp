@@ -15,7 +15,7 @@
 #include <set>
 #include <sstream>
 
-#include "run/results_table.hpp"
+#include "study/results_table.hpp"
 #include "sim/scene_file.hpp"
 #include "study/aggregates.hpp"
 #include "study/variants.hpp"
@@ -160,7 +160,7 @@ TEST(Study, ResultsAreTheSameBytesWhateverTheThreadsAndShards) {
     EXPECT_EQ(Slurp(d / name / "results.csv"), ref) << n << " shards";
   }
   // 13 lines: the header and 12 variants, sorted by index.
-  const run::ResultsTable t = run::ReadResults(d / "j1" / "results.csv");
+  const study::ResultsTable t = study::ReadResults(d / "j1" / "results.csv");
   ASSERT_EQ(t.rows.size(), 12u);
   for (size_t i = 0; i < t.rows.size(); ++i) EXPECT_EQ(t.rows[i].index, static_cast<long>(i));
   fs::remove_all(d);
@@ -183,7 +183,7 @@ TEST(Study, AStoppedRunResumesToTheSameResults) {
   stop.stop_error = [] { return std::make_exception_ptr(std::runtime_error("interrupted")); };
   EXPECT_THROW(RunStudy(s, stop), std::runtime_error);
   const fs::path shard = d / "stopped" / "shards" / "0-of-1.csv";
-  const run::ResultsTable partial = run::ReadResults(shard);
+  const study::ResultsTable partial = study::ReadResults(shard);
   ASSERT_GT(partial.rows.size(), 0u);
   ASSERT_LT(partial.rows.size(), 12u);
   EXPECT_FALSE(fs::exists(d / "stopped" / "results.csv"));
@@ -255,9 +255,9 @@ TEST(Study, AggregatesMatchAHandComputation) {
   EXPECT_DOUBLE_EQ(Quantile(x, 0.5), 2.5);
   EXPECT_DOUBLE_EQ(Quantile(x, 0.95), 3.85);
   EXPECT_DOUBLE_EQ(Quantile(x, 1.0), 4.0);
-  run::ResultsTable t;
+  study::ResultsTable t;
   auto row = [](long i, const char* status, std::optional<double> tc, std::optional<double> sep) {
-    run::VariantRow r;
+    study::VariantRow r;
     r.index = i;
     r.status = status;
     r.converged = tc.has_value();
@@ -288,7 +288,7 @@ TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
   StudyRunOptions o;
   o.out_dir = d / "k";
   RunStudy(s, o);
-  const run::ResultsTable t = run::ReadResults(d / "k" / "results.csv");
+  const study::ResultsTable t = study::ReadResults(d / "k" / "results.csv");
   int invalid = 0;
   for (const auto& r : t.rows) {
     const bool k_fails = r.varied[0] >= 2.5 || r.varied[1] >= 2.5 || r.varied[2] >= 2.5;

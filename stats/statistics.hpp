@@ -12,7 +12,7 @@
 
 #include <vector>
 
-namespace uavform::run {
+namespace uavform::stats {
 
 struct Interval {
   double lo = 0, hi = 0;
@@ -25,4 +25,4 @@ Interval WilsonInterval(long k, long n, double z = 1.959963984540054);
 /// Type-7 quantile of sorted (ascending, non-empty) x at p in [0, 1].
 double Quantile(const std::vector<double>& sorted, double p);
 
-}  // namespace uavform::run
+}  // namespace uavform::stats

@@ -1,4 +1,4 @@
-#include "run/results_table.hpp"
+#include "study/results_table.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,11 +7,17 @@
 #include "io/atomic_write.hpp"
 #include "run/line_reader.hpp"
 #include "run/number_text.hpp"
-#include "run/run_data.hpp"
 
-namespace uavform::run {
+namespace uavform::study {
 
 namespace fs = std::filesystem;
+using run::FormatDouble;
+using run::FormatInt;
+using run::kMaxDoubleChars;
+using run::LineReader;
+using run::ParseDouble;
+using run::ParseInt;
+using run::SplitFields;
 
 namespace {
 
@@ -78,7 +84,7 @@ bool SplitQuoted(std::string_view line, std::vector<std::string>& fields) {
 }
 
 [[noreturn]] void Fail(const fs::path& f, size_t line, std::string_view col, const std::string& why) {
-  throw RunFolderError(f.string() + ":" + std::to_string(line) + ": " + std::string(col) + ": " + why);
+  throw ResultsError(f.string() + ":" + std::to_string(line) + ": " + std::string(col) + ": " + why);
 }
 
 }  // namespace
@@ -237,4 +243,4 @@ std::vector<const VariantRow*> FastestFirst(const ResultsTable& t) {
   return fast;
 }
 
-}  // namespace uavform::run
+}  // namespace uavform::study

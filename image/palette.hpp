@@ -1,5 +1,5 @@
 #pragma once
-/// @file uav_colors.hpp
+/// @file palette.hpp
 /// UAV colours shared by the renderer and the figures: the leader is near
 /// black (near white on a dark background); followers take a qualitative
 /// palette (Tableau 10) in the order they first appear in trajectory.csv,
@@ -12,9 +12,8 @@
 #include <cmath>
 #include <vector>
 
-#include "run/run_data.hpp"
 
-namespace uavform::run {
+namespace uavform::image {
 
 inline constexpr std::array<std::array<float, 3>, 10> kFollowerPalette{{
     {0.122f, 0.467f, 0.706f}, {1.000f, 0.498f, 0.055f}, {0.173f, 0.627f, 0.173f}, {0.839f, 0.153f, 0.157f},
@@ -47,13 +46,14 @@ inline Eigen::Vector3f LeaderColor(const Eigen::Vector3f& background = Eigen::Ve
   return {c[0], c[1], c[2]};
 }
 
-/// Colour of every UAV of a run, in run.uavs order, on a background (white
-/// for the figures).
-inline std::vector<Eigen::Vector3f> UavColors(const RunData& run, const Eigen::Vector3f& background = Eigen::Vector3f::Ones()) {
+/// Colour of every UAV of a run, in the order of the run's UAVs (leader[u]:
+/// UAV u leads), on a background (white for the figures).
+inline std::vector<Eigen::Vector3f> UavColors(const std::vector<bool>& leader,
+                                              const Eigen::Vector3f& background = Eigen::Vector3f::Ones()) {
   std::vector<Eigen::Vector3f> c;
   int k = 0;
-  for (const auto& u : run.uavs) c.push_back(u.leader ? LeaderColor(background) : FollowerColor(k++));
+  for (const bool l : leader) c.push_back(l ? LeaderColor(background) : FollowerColor(k++));
   return c;
 }
 
-}  // namespace uavform::run
+}  // namespace uavform::image

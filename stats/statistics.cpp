@@ -1,9 +1,9 @@
-#include "run/statistics.hpp"
+#include "stats/statistics.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-namespace uavform::run {
+namespace uavform::stats {
 
 Interval WilsonInterval(long k, long n, double z) {
   if (n <= 0) return {0, 1};
@@ -21,4 +21,4 @@ double Quantile(const std::vector<double>& x, double p) {
   return x[lo] + (h - static_cast<double>(lo)) * (x[lo + 1] - x[lo]);
 }
 
-}  // namespace uavform::run
+}  // namespace uavform::stats

@@ -18,11 +18,20 @@
 #include <string_view>
 #include <vector>
 
+#include "io/bad_input.hpp"
+
 namespace uavform::io {
 class StreamingFile;
 }
 
-namespace uavform::run {
+namespace uavform::study {
+
+/// A results table that is not what it should be (bad input: exit 2).
+/// what() is one line, "FILE:LINE: COLUMN: reason".
+class ResultsError : public BadInput {
+ public:
+  using BadInput::BadInput;
+};
 
 inline constexpr std::array<std::string_view, 14> kResultColumns = {
     "status",           "converged",         "t_converged_s",        "w_final_max_m2",
@@ -55,7 +64,7 @@ std::string ResultsHeader(const std::vector<std::string>& varied_columns);
 /// Appends one row (with '\n') to out.
 void AppendResultRow(std::string& out, const VariantRow& row);
 
-/// Reads a results or shard file, checking every field (RunFolderError
+/// Reads a results or shard file, checking every field (ResultsError
 /// "FILE:LINE: COLUMN: reason"). With allow_torn_tail, a last line without
 /// its '\n' (a study killed while writing it) is ignored instead of an error.
 ResultsTable ReadResults(const std::filesystem::path& csv, bool allow_torn_tail = false);
@@ -74,4 +83,4 @@ std::vector<const VariantRow*> SlowestFirst(const ResultsTable& table);
 /// The variants that completed and converged, fastest first; ties by index.
 std::vector<const VariantRow*> FastestFirst(const ResultsTable& table);
 
-}  // namespace uavform::run
+}  // namespace uavform::study
