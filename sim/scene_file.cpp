@@ -249,16 +249,71 @@ constexpr const char* kNameRule =
     "must be a plain folder name for out/<name>/ (not \".\" or \"..\", no \"/\" or \"\\\", no control characters, no "
     "leading \"-\", at most 255 bytes), got ";
 
-Scenario ReadScene(const toml::table& root, const std::string& file, const std::string& default_name) {
-  Scenario s;
-  TableReader top(file, &root, "", 1);
-  s.name = top.String("name", default_name);
-  if (!IsPlainName(s.name)) {
-    top.FailAt("name", kNameRule + Quoted(s.name) + (top.Has("name") ? "" : " (taken from the file name: set name)"));
-  }
-  s.description = top.String("description", "");
+// Reads a scene, one table at a time, in the order the checks that span
+// tables need: each reader below reads one table, and CheckFlyable and
+// CheckFormation hold the checks that need several. The tables' readers
+// stay, so that a check can blame the first key the file writes.
+class SceneReader {
+ public:
+  SceneReader(const toml::table& root, const std::string& file) : file_(file), top_(file, &root, "", 1) {}
 
-  TableReader sim = top.Sub("simulation");
+  Scenario Read(const std::string& default_name) {
+    ReadName(default_name);
+    ReadSimulation();
+    ReadAirframe();
+    ReadFlight();
+    ReadGame();
+    ReadLimiter();
+    ReadAutopilot();
+    CheckFlyable();
+    ReadFormation();  // before [assignment], which refers to slot numbers
+    ReadUavs();
+    CheckFormation();
+    ReadAssignment();
+    top_.Finish();
+    return s_;
+  }
+
+ private:
+  void ReadName(const std::string& default_name);
+  void ReadSimulation();
+  void ReadAirframe();
+  void ReadFlight();
+  void ReadGame();
+  void ReadChi0();
+  void ReadLimiter();
+  void ReadAutopilot();
+  void CheckFlyable();
+  void ReadFormation();
+  void ReadUavs();
+  UavSpec ReadUav(TableReader& t, std::map<std::string, int>& first_line) const;
+  void CheckFormation();
+  void ReadAssignment();
+  void ReadPinnedSlots(TableReader& t);
+  bool HasUav(const std::string& id) const {
+    for (const auto& u : s_.uavs) if (u.id == id) return true;
+    return false;
+  }
+
+  std::string file_;
+  Scenario s_;
+  TableReader top_;
+  TableReader sim_{file_, nullptr, "simulation", 1}, air_{file_, nullptr, "airframe", 1}, flight_{file_, nullptr, "flight", 1};
+  TableReader game_{file_, nullptr, "game", 1}, ap_{file_, nullptr, "autopilot", 1}, formation_{file_, nullptr, "formation", 1};
+  const toml::node* uav_node_ = nullptr;  // [[uav]]
+};
+
+void SceneReader::ReadName(const std::string& default_name) {
+  s_.name = top_.String("name", default_name);
+  if (!IsPlainName(s_.name)) {
+    top_.FailAt("name", kNameRule + Quoted(s_.name) + (top_.Has("name") ? "" : " (taken from the file name: set name)"));
+  }
+  s_.description = top_.String("description", "");
+}
+
+void SceneReader::ReadSimulation() {
+  Scenario& s = s_;
+  TableReader& sim = sim_ = top_.Sub("simulation");
   s.t_end_s = sim.Number("t_end_s", s.t_end_s, kTEnd_s);
   s.control_rate_hz = sim.Number("control_rate_hz", s.control_rate_hz, kRate_hz);
   s.output_rate_hz = sim.Number("output_rate_hz", s.output_rate_hz, kRate_hz);
@@ -277,23 +332,27 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
                            Derived(control_samples, 3) + " control samples, above the limit of " + FormatNumber(kMaxControlSamples) +
                            ": lower t_end_s or control_rate_hz");
   }
+}
 
-  TableReader air = top.Sub("airframe");
-  {
-    Airframe& a = s.airframe;
-    a.mass_kg = air.Number("mass_kg", a.mass_kg, kMass_kg);
-    a.wing_area_m2 = air.Number("wing_area_m2", a.wing_area_m2, kWingArea_m2);
-    a.length_m = air.Number("length_m", a.length_m, kLength_m);
-    a.semi_span_m = air.Number("semi_span_m", a.semi_span_m, kLength_m);
-    a.cg_fraction = air.Number("cg_fraction", a.cg_fraction, kCgFraction);
-    a.cl0 = air.Number("cl0", a.cl0, kCl0);
-    a.cl_alpha_per_rad = air.Number("cl_alpha_per_rad", a.cl_alpha_per_rad, kClAlpha_per_rad);
-    a.cd0 = air.Number("cd0", a.cd0, kCd0);
-    a.k_induced = air.Number("k_induced", a.k_induced, kInduced);
-    air.Finish();
-  }
+void SceneReader::ReadAirframe() {
+  TableReader& air = air_ = top_.Sub("airframe");
+  Airframe& a = s_.airframe;
+  a.mass_kg = air.Number("mass_kg", a.mass_kg, kMass_kg);
+  a.wing_area_m2 = air.Number("wing_area_m2", a.wing_area_m2, kWingArea_m2);
+  a.length_m = air.Number("length_m", a.length_m, kLength_m);
+  a.semi_span_m = air.Number("semi_span_m", a.semi_span_m, kLength_m);
+  a.cg_fraction = air.Number("cg_fraction", a.cg_fraction, kCgFraction);
+  a.cl0 = air.Number("cl0", a.cl0, kCl0);
+  a.cl_alpha_per_rad = air.Number("cl_alpha_per_rad", a.cl_alpha_per_rad, kClAlpha_per_rad);
+  a.cd0 = air.Number("cd0", a.cd0, kCd0);
+  a.k_induced = air.Number("k_induced", a.k_induced, kInduced);
+  air.Finish();
+}
 
-  TableReader flight = top.Sub("flight");
+void SceneReader::ReadFlight() {
+  Scenario& s = s_;
+  TableReader& flight = flight_ = top_.Sub("flight");
+  TableReader& sim = sim_;
   s.cruise_velocity_mps = flight.Vec3("cruise_velocity_mps", s.cruise_velocity_mps);
   if (s.cruise_velocity_mps.z() != 0.0) {
     flight.FailAt("cruise_velocity_mps", "the baseline motion must be level (z = 0), got " + Vec(s.cruise_velocity_mps));
@@ -311,243 +370,271 @@ Scenario ReadScene(const toml::table& root, const std::string& file, const std::
     sim.FailAt("v_min_mps", "must be below the cruise speed |flight.cruise_velocity_mps| = " + Derived(cruise_speed, 6) +
                                 " m/s (the run would stop at t = 0), got " + FormatNumber(s.v_min_mps));
   }
+}
 
-  TableReader game = top.Sub("game");
-  {
-    GameWeights& g = s.weights;
-    g.q_leader = game.Vec3("q_leader", g.q_leader, &kWeight);
-    g.r_leader = game.Vec3("r_leader", g.r_leader, &kWeight);
-    g.q_follower = game.Vec3("q_follower", g.q_follower, &kWeight);
-    g.r_follower = game.Vec3("r_follower", g.r_follower, &kWeight);
-    g.c = game.Vec3("c", g.c, &kCoupling);
-    g.d = game.Vec3("d", g.d, &kCoupling);
-    s.weight_scale = game.Number("weight_scale", s.weight_scale, kWeight);
-    // chi0 is either the start of every Algorithm 1 call (three numbers) or
-    // "previous": the last sample's converged costates, the first call from
-    // the default (1, 1, 1).
-    const toml::node* chi0_node = game.Node("chi0");
-    if (chi0_node && chi0_node->is_string()) {
-      const std::string v = game.String("chi0", "");
-      if (v != "previous") {
-        game.FailAt("chi0", "expected an array of 3 numbers or \"previous\", got " + Quoted(v));
-      }
-      s.chi0_start = Chi0Start::kPrevious;
-    } else {
-      s.sng.chi0 = game.Vec3("chi0", s.sng.chi0);
-    }
-    for (int i = 0; i < 3; ++i) {
-      if (!Contains(kChi0Magnitude, std::abs(s.sng.chi0[i]))) {
-        game.Fail("chi0[" + std::to_string(i) + "]", game.LineAt("chi0"),
-                  "must be in [" + FormatNumber(-kChi0Magnitude.hi) + ", " + FormatNumber(-kChi0Magnitude.lo) + "] or " + Text(kChi0Magnitude) +
-                      " (no zero: its sign selects the stabilising root), got " + FormatNumber(s.sng.chi0[i]));
-      }
-    }
-    s.sng.tolerance = game.Number("tolerance", s.sng.tolerance, kTolerance);
-    s.sng.max_iterations = game.Integer("max_iterations", s.sng.max_iterations, 1, kMaxIterationsMax);
-    s.converged_w_m2 = game.Number("converged_w_m2", s.converged_w_m2, kConvergedW_m2);
-    game.Finish();
-  }
-  {
-    TableReader t = top.Sub("limiter");
-    const std::string kind = t.String("kind", ToString(s.limiter.kind));
-    if (kind == "none") s.limiter.kind = LimiterKind::kNone;
-    else if (kind == "clamp") s.limiter.kind = LimiterKind::kClamp;
-    else if (kind == "tanh") s.limiter.kind = LimiterKind::kTanh;
-    else t.FailAt("kind", "must be \"none\", \"clamp\" or \"tanh\", got \"" + kind + "\"");
-    s.limiter.dv_max_mps = t.Number("dv_max_mps", s.limiter.dv_max_mps, kDvMax_mps);
-    t.Finish();
-  }
-  TableReader ap = top.Sub("autopilot");
-  {
-    s.gains.kp = ap.Vec3("kp", s.gains.kp, &kGain);
-    s.gains.kd = ap.Vec3("kd", s.gains.kd, &kGain);
-    const Eigen::Vector3d tau =
-        ap.Vec3("actuator_tau_s", Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s), &kTau_s);
-    s.lag = {tau[0], tau[1], tau[2]};
-    InputLimits& l = s.limits;
-    l.thrust_min_N = ap.Number("thrust_min_N", l.thrust_min_N, kThrust_N);
-    l.thrust_max_N = ap.Number("thrust_max_N", l.thrust_max_N, kThrust_N);
-    if (!(l.thrust_max_N > l.thrust_min_N)) {
-      ap.FailAt("thrust_max_N", "must exceed thrust_min_N = " + FormatNumber(l.thrust_min_N) + ", got " + FormatNumber(l.thrust_max_N));
-    }
-    const double alpha_min_deg = ap.Number("alpha_min_deg", RadToDeg(l.alpha_min_rad), kAlphaLimit_deg);
-    const double alpha_max_deg = ap.Number("alpha_max_deg", RadToDeg(l.alpha_max_rad), kAlphaLimit_deg);
-    if (!(alpha_max_deg > alpha_min_deg)) {
-      ap.FailAt("alpha_max_deg", "must exceed alpha_min_deg = " + FormatNumber(alpha_min_deg) + ", got " + FormatNumber(alpha_max_deg));
-    }
-    l.alpha_min_rad = DegToRad(alpha_min_deg);
-    l.alpha_max_rad = DegToRad(alpha_max_deg);
-    l.sigma_max_rad = DegToRad(ap.Number("bank_max_deg", RadToDeg(l.sigma_max_rad), kBankMax_deg));
-    ap.Finish();
-  }
+void SceneReader::ReadGame() {
+  Scenario& s = s_;
+  TableReader& game = game_ = top_.Sub("game");
+  GameWeights& g = s.weights;
+  g.q_leader = game.Vec3("q_leader", g.q_leader, &kWeight);
+  g.r_leader = game.Vec3("r_leader", g.r_leader, &kWeight);
+  g.q_follower = game.Vec3("q_follower", g.q_follower, &kWeight);
+  g.r_follower = game.Vec3("r_follower", g.r_follower, &kWeight);
+  g.c = game.Vec3("c", g.c, &kCoupling);
+  g.d = game.Vec3("d", g.d, &kCoupling);
+  s.weight_scale = game.Number("weight_scale", s.weight_scale, kWeight);
+  ReadChi0();
+  s.sng.tolerance = game.Number("tolerance", s.sng.tolerance, kTolerance);
+  s.sng.max_iterations = game.Integer("max_iterations", s.sng.max_iterations, 1, kMaxIterationsMax);
+  s.converged_w_m2 = game.Number("converged_w_m2", s.converged_w_m2, kConvergedW_m2);
+  game.Finish();
+}
 
-  // The trim: a scene that cannot fly level at its cruise speed, or only
-  // outside its input limits, cannot start.
-  {
-    const Airframe& a = s.airframe;
-    const double rho = IsaDensity_kgpm3(s.altitude_m);
-    Trim trim;
-    try {
-      trim = SolveTrim(cruise_speed, a, {rho, s.gravity_mps2});
-    } catch (const TrimError& e) {
-      FailAtFirstWritten(
-          {{&air, "mass_kg"}, {&air, "wing_area_m2"}, {&flight, "cruise_velocity_mps"}, {&flight, "altitude_m"},
-           {&flight, "gravity_mps2"}, {&air, "cl0"}, {&air, "cl_alpha_per_rad"}, {&air, "cd0"}, {&air, "k_induced"}},
-          e.reason() + " (airframe.mass_kg = " + FormatNumber(a.mass_kg) + ", airframe.wing_area_m2 = " + FormatNumber(a.wing_area_m2) +
-              ", airframe.cl0 = " + FormatNumber(a.cl0) + ", airframe.cl_alpha_per_rad = " + FormatNumber(a.cl_alpha_per_rad) +
-              ", airframe.cd0 = " + FormatNumber(a.cd0) + ", airframe.k_induced = " + FormatNumber(a.k_induced) +
-              ", flight.cruise_velocity_mps = " + Vec(s.cruise_velocity_mps) + ", flight.altitude_m = " + FormatNumber(s.altitude_m) +
-              " (" + Derived(rho, 5) + " kg/m^3), flight.gravity_mps2 = " + FormatNumber(s.gravity_mps2) + ")");
-    }
-    const InputLimits& l = s.limits;
-    const std::string needs = "the trim at V = " + Derived(cruise_speed, 6) + " m/s needs ";
-    const std::string fix = "; widen the limit, or change the airframe or the cruise speed";
-    const std::string alpha = needs + "alpha = " + Derived(RadToDeg(trim.alpha_rad)) + " deg, ";
-    const std::string thrust = needs + "a thrust of " + Derived(trim.thrust_N) + " N, ";
-    if (trim.alpha_rad > l.alpha_max_rad) ap.FailAt("alpha_max_deg", alpha + "above alpha_max_deg = " + Derived(RadToDeg(l.alpha_max_rad), 6) + fix);
-    if (trim.alpha_rad < l.alpha_min_rad) ap.FailAt("alpha_min_deg", alpha + "below alpha_min_deg = " + Derived(RadToDeg(l.alpha_min_rad), 6) + fix);
-    if (trim.thrust_N > l.thrust_max_N) ap.FailAt("thrust_max_N", thrust + "above thrust_max_N = " + FormatNumber(l.thrust_max_N) + fix);
-    if (trim.thrust_N < l.thrust_min_N) ap.FailAt("thrust_min_N", thrust + "below thrust_min_N = " + FormatNumber(l.thrust_min_N) + fix);
+// chi0 is either the start of every Algorithm 1 call (three numbers) or
+// "previous": the last sample's converged costates, the first call from
+// the default (1, 1, 1).
+void SceneReader::ReadChi0() {
+  Scenario& s = s_;
+  TableReader& game = game_;
+  const toml::node* chi0_node = game.Node("chi0");
+  if (chi0_node && chi0_node->is_string()) {
+    const std::string v = game.String("chi0", "");
+    if (v != "previous") game.FailAt("chi0", "expected an array of 3 numbers or \"previous\", got " + Quoted(v));
+    s.chi0_start = Chi0Start::kPrevious;
+  } else {
+    s.sng.chi0 = game.Vec3("chi0", s.sng.chi0);
   }
+  for (int i = 0; i < 3; ++i) {
+    if (!Contains(kChi0Magnitude, std::abs(s.sng.chi0[i]))) {
+      game.Fail("chi0[" + std::to_string(i) + "]", game.LineAt("chi0"),
+                "must be in [" + FormatNumber(-kChi0Magnitude.hi) + ", " + FormatNumber(-kChi0Magnitude.lo) + "] or " +
+                    Text(kChi0Magnitude) + " (no zero: its sign selects the stabilising root), got " + FormatNumber(s.sng.chi0[i]));
+    }
+  }
+}
 
-  // [formation] before [assignment], which refers to slot numbers.
-  TableReader formation = top.Sub("formation");
-  {
-    const toml::node* n = formation.Use("slots_m");
-    if (!n) formation.Fail("slots_m", formation.line(), "missing required key");
-    const toml::array* a = n->as_array();
-    if (!a) formation.Fail("slots_m", LineOf(*n), std::string("expected an array of [x, y, z] offsets, got ") + TypeName(*n));
-    if (static_cast<int>(a->size()) > kMaxSlots) {
-      formation.Fail("slots_m", LineOf(*n), "at most " + std::to_string(kMaxSlots) + " slots, got " + std::to_string(a->size()));
-    }
-    for (size_t i = 0; i < a->size(); ++i) {
-      s.slots_m.push_back(formation.AsVec3(*a->get(i), "slots_m[" + std::to_string(i) + "]", &kPosition_m));
-    }
-    formation.Finish();
-  }
+void SceneReader::ReadLimiter() {
+  Scenario& s = s_;
+  TableReader t = top_.Sub("limiter");
+  const std::string kind = t.String("kind", ToString(s.limiter.kind));
+  if (kind == "none") s.limiter.kind = LimiterKind::kNone;
+  else if (kind == "clamp") s.limiter.kind = LimiterKind::kClamp;
+  else if (kind == "tanh") s.limiter.kind = LimiterKind::kTanh;
+  else t.FailAt("kind", "must be \"none\", \"clamp\" or \"tanh\", got \"" + kind + "\"");
+  s.limiter.dv_max_mps = t.Number("dv_max_mps", s.limiter.dv_max_mps, kDvMax_mps);
+  t.Finish();
+}
 
-  // [[uav]]
-  {
-    const toml::node* n = top.Use("uav");
-    if (!n) top.Fail("uav", 1, "missing required array of tables [[uav]]");
-    const toml::array* a = n->as_array();
-    if (!a || !a->is_array_of_tables()) top.Fail("uav", LineOf(*n), "expected an array of tables [[uav]]");
-    if (static_cast<int>(a->size()) > kMaxUavs) {
-      top.Fail("uav", LineOf(*n), "at most " + std::to_string(kMaxUavs) + " UAVs, got " + std::to_string(a->size()));
-    }
-    std::map<std::string, int> first_line;
-    for (size_t i = 0; i < a->size(); ++i) {
-      const toml::table* ut = a->get(i)->as_table();
-      TableReader t(file, ut, "uav[" + std::to_string(i) + "]", LineOf(*a->get(i)));
-      UavSpec u;
-      const toml::node* idn = t.Use("id");
-      if (!idn) t.Fail("id", t.line(), "missing required key");
-      if (!idn->is_string() || idn->value<std::string>()->empty()) {
-        t.Fail("id", LineOf(*idn), std::string("expected a non-empty string, got ") + TypeName(*idn));
-      }
-      u.id = *idn->value<std::string>();
-      if (!run::IsUavId(u.id)) t.Fail("id", LineOf(*idn), std::string("must be ") + run::kUavIdRule);
-      if (auto it = first_line.find(u.id); it != first_line.end()) {
-        t.Fail("id", LineOf(*idn), "duplicate id \"" + u.id + "\" (first used on line " + std::to_string(it->second) + ")");
-      }
-      first_line[u.id] = LineOf(*idn);
-      const toml::node* pn = t.Use("position_m");
-      if (!pn) t.Fail("position_m", t.line(), "missing required key");
-      u.position_m = t.AsVec3(*pn, "position_m", &kPosition_m);
-      if (t.Has("speed_mps")) {
-        u.speed_mps = t.Number("speed_mps", 0, kSpeed_mps);
-        if (*u.speed_mps < s.v_min_mps) {
-          t.FailAt("speed_mps", "must be at least simulation.v_min_mps = " + FormatNumber(s.v_min_mps) +
-                                    " (the run would stop at t = 0), got " + FormatNumber(*u.speed_mps));
-        }
-      }
-      if (t.Has("gamma_deg")) {
-        const double gamma_deg = t.Number("gamma_deg", 0, kGamma_deg);
-        if (std::abs(DegToRad(gamma_deg)) > s.gamma_max_rad) {
-          t.FailAt("gamma_deg", "must be within simulation.gamma_max_deg = " + Derived(RadToDeg(s.gamma_max_rad), 6) +
-                                    " (the run would stop at t = 0), got " + FormatNumber(gamma_deg));
-        }
-        u.gamma_rad = DegToRad(gamma_deg);
-      }
-      if (t.Has("heading_deg")) u.psi_rad = DegToRad(t.Number("heading_deg", 0, kHeading_deg));
-      t.Finish();
-      s.uavs.push_back(u);
-    }
-    if (s.uavs.size() < 2) top.Fail("uav", LineOf(*n), "a formation needs at least two UAVs, got " + std::to_string(s.uavs.size()));
-    const int followers = static_cast<int>(s.uavs.size()) - 1;
-    if (static_cast<int>(s.slots_m.size()) < followers) {
-      formation.FailAt("slots_m", "has " + std::to_string(s.slots_m.size()) + " slots for " + std::to_string(followers) +
-                                      " followers; every follower needs a slot");
-    }
-    const Eigen::Vector3d k = LeaderGainK(s.weights, followers);
-    for (int axis = 0; axis < 3; ++axis) {
-      if (k[axis] > 0) continue;
-      FailAtFirstWritten({{&game, "c"}, {&game, "d"}},
-                         "K = 1 - N c d must be positive on every axis (policy (29)); on axis " +
-                             std::string(1, "xyz"[axis]) + " N = " + std::to_string(followers) + " followers, c = " +
-                             FormatNumber(s.weights.c[axis]) + " and d = " + FormatNumber(s.weights.d[axis]) + " give K = " +
-                             Derived(k[axis]) + ": lower game.c or game.d, or fly fewer UAVs");
-    }
-    const double rows = s.t_end_s * s.output_rate_hz * static_cast<double>(s.uavs.size());
-    if (rows > kMaxTrajectoryRows) {
-      FailAtFirstWritten({{&sim, "output_rate_hz"}, {&sim, "t_end_s"}},
-                         "t_end_s * output_rate_hz * UAVs = " + FormatNumber(s.t_end_s) + " * " + FormatNumber(s.output_rate_hz) + " * " +
-                             std::to_string(s.uavs.size()) + " = " + Derived(rows, 3) +
-                             " trajectory rows, above the limit of " + FormatNumber(kMaxTrajectoryRows) +
-                             " (about 6.5 GB of trajectory.csv): lower t_end_s, output_rate_hz or the number of UAVs");
-    }
+void SceneReader::ReadAutopilot() {
+  Scenario& s = s_;
+  TableReader& ap = ap_ = top_.Sub("autopilot");
+  s.gains.kp = ap.Vec3("kp", s.gains.kp, &kGain);
+  s.gains.kd = ap.Vec3("kd", s.gains.kd, &kGain);
+  const Eigen::Vector3d tau =
+      ap.Vec3("actuator_tau_s", Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s), &kTau_s);
+  s.lag = {tau[0], tau[1], tau[2]};
+  InputLimits& l = s.limits;
+  l.thrust_min_N = ap.Number("thrust_min_N", l.thrust_min_N, kThrust_N);
+  l.thrust_max_N = ap.Number("thrust_max_N", l.thrust_max_N, kThrust_N);
+  if (!(l.thrust_max_N > l.thrust_min_N)) {
+    ap.FailAt("thrust_max_N", "must exceed thrust_min_N = " + FormatNumber(l.thrust_min_N) + ", got " + FormatNumber(l.thrust_max_N));
   }
+  const double alpha_min_deg = ap.Number("alpha_min_deg", RadToDeg(l.alpha_min_rad), kAlphaLimit_deg);
+  const double alpha_max_deg = ap.Number("alpha_max_deg", RadToDeg(l.alpha_max_rad), kAlphaLimit_deg);
+  if (!(alpha_max_deg > alpha_min_deg)) {
+    ap.FailAt("alpha_max_deg", "must exceed alpha_min_deg = " + FormatNumber(alpha_min_deg) + ", got " + FormatNumber(alpha_max_deg));
+  }
+  l.alpha_min_rad = DegToRad(alpha_min_deg);
+  l.alpha_max_rad = DegToRad(alpha_max_deg);
+  l.sigma_max_rad = DegToRad(ap.Number("bank_max_deg", RadToDeg(l.sigma_max_rad), kBankMax_deg));
+  ap.Finish();
+}
 
-  {
-    TableReader t = top.Sub("assignment");
-    const std::string solver = t.String("solver", "auto");
-    if (solver == "auto") s.solver = AssignmentSolver::kAuto;
-    else if (solver == "exhaustive") s.solver = AssignmentSolver::kExhaustive;
-    else if (solver == "polynomial") s.solver = AssignmentSolver::kPolynomial;
-    else t.FailAt("solver", "must be \"auto\", \"exhaustive\" or \"polynomial\", got \"" + solver + "\"");
-    const double cases = ExhaustiveAssignmentCases(static_cast<int>(s.uavs.size()), static_cast<int>(s.slots_m.size()));
-    if (s.solver == AssignmentSolver::kExhaustive && cases > kExhaustiveMaxCases) {
-      t.FailAt("solver", "the exhaustive search would enumerate " + Count(cases) + " leader and mapping choices (" +
-                             std::to_string(s.uavs.size()) + " UAVs, " + std::to_string(s.slots_m.size()) +
-                             " slots: N M!/(M-N+1)!), above its limit of " + Count(kExhaustiveMaxCases) +
-                             ": use \"polynomial\" (exact, O(N^3 M))");
-    }
-    auto has_uav = [&](const std::string& id) {
-      for (const auto& u : s.uavs) if (u.id == id) return true;
-      return false;
-    };
-    if (t.Node("leader")) {
-      s.pinned_leader = t.String("leader", "");
-      if (!has_uav(*s.pinned_leader)) t.FailAt("leader", "no UAV has id \"" + *s.pinned_leader + "\"");
-    }
-    TableReader slots = t.Sub("slots");
-    if (slots.table()) {
-      if (!s.pinned_leader) t.FailAt("slots", "pinning slots requires assignment.leader");
-      std::map<int64_t, std::string> taken;
-      for (auto&& [k, node] : *slots.table()) {
-        const std::string id(k.str());
-        if (!has_uav(id)) slots.Fail(id, LineOf(node), "no UAV has this id");
-        if (id == *s.pinned_leader) slots.Fail(id, LineOf(node), "the leader holds slot 0 and cannot be pinned to a slot");
-        slots.Use(id);
-        const int64_t slot = slots.AsInteger(node, id);
-        if (slot < 1 || slot > static_cast<int64_t>(s.slots_m.size())) {
-          slots.Fail(id, LineOf(node), "slot must be in 1.." + std::to_string(s.slots_m.size()) + ", got " + std::to_string(slot));
-        }
-        if (taken.count(slot)) slots.Fail(id, LineOf(node), "slot " + std::to_string(slot) + " is already given to " + taken[slot]);
-        taken[slot] = id;
-        s.pinned_slots[id] = static_cast<int>(slot) - 1;
-      }
-      for (const auto& u : s.uavs) {
-        if (u.id != *s.pinned_leader && !s.pinned_slots.count(u.id)) {
-          t.FailAt("slots", "follower \"" + u.id + "\" has no slot; pin every follower or none");
-        }
-      }
-      slots.Finish();
-    }
-    t.Finish();
+// The trim: a scene that cannot fly level at its cruise speed, or only
+// outside its input limits, cannot start.
+void SceneReader::CheckFlyable() {
+  const Scenario& s = s_;
+  const TableReader &air = air_, &flight = flight_, &ap = ap_;
+  const double cruise_speed = s.cruise_velocity_mps.norm();
+  const Airframe& a = s.airframe;
+  const double rho = IsaDensity_kgpm3(s.altitude_m);
+  Trim trim;
+  try {
+    trim = SolveTrim(cruise_speed, a, {rho, s.gravity_mps2});
+  } catch (const TrimError& e) {
+    FailAtFirstWritten(
+        {{&air, "mass_kg"}, {&air, "wing_area_m2"}, {&flight, "cruise_velocity_mps"}, {&flight, "altitude_m"},
+         {&flight, "gravity_mps2"}, {&air, "cl0"}, {&air, "cl_alpha_per_rad"}, {&air, "cd0"}, {&air, "k_induced"}},
+        e.reason() + " (airframe.mass_kg = " + FormatNumber(a.mass_kg) + ", airframe.wing_area_m2 = " + FormatNumber(a.wing_area_m2) +
+            ", airframe.cl0 = " + FormatNumber(a.cl0) + ", airframe.cl_alpha_per_rad = " + FormatNumber(a.cl_alpha_per_rad) +
+            ", airframe.cd0 = " + FormatNumber(a.cd0) + ", airframe.k_induced = " + FormatNumber(a.k_induced) +
+            ", flight.cruise_velocity_mps = " + Vec(s.cruise_velocity_mps) + ", flight.altitude_m = " + FormatNumber(s.altitude_m) +
+            " (" + Derived(rho, 5) + " kg/m^3), flight.gravity_mps2 = " + FormatNumber(s.gravity_mps2) + ")");
   }
-  top.Finish();
-  return s;
+  const InputLimits& l = s.limits;
+  const std::string needs = "the trim at V = " + Derived(cruise_speed, 6) + " m/s needs ";
+  const std::string fix = "; widen the limit, or change the airframe or the cruise speed";
+  const std::string alpha = needs + "alpha = " + Derived(RadToDeg(trim.alpha_rad)) + " deg, ";
+  const std::string thrust = needs + "a thrust of " + Derived(trim.thrust_N) + " N, ";
+  if (trim.alpha_rad > l.alpha_max_rad) ap.FailAt("alpha_max_deg", alpha + "above alpha_max_deg = " + Derived(RadToDeg(l.alpha_max_rad), 6) + fix);
+  if (trim.alpha_rad < l.alpha_min_rad) ap.FailAt("alpha_min_deg", alpha + "below alpha_min_deg = " + Derived(RadToDeg(l.alpha_min_rad), 6) + fix);
+  if (trim.thrust_N > l.thrust_max_N) ap.FailAt("thrust_max_N", thrust + "above thrust_max_N = " + FormatNumber(l.thrust_max_N) + fix);
+  if (trim.thrust_N < l.thrust_min_N) ap.FailAt("thrust_min_N", thrust + "below thrust_min_N = " + FormatNumber(l.thrust_min_N) + fix);
+}
+
+void SceneReader::ReadFormation() {
+  Scenario& s = s_;
+  TableReader& formation = formation_ = top_.Sub("formation");
+  const toml::node* n = formation.Use("slots_m");
+  if (!n) formation.Fail("slots_m", formation.line(), "missing required key");
+  const toml::array* a = n->as_array();
+  if (!a) formation.Fail("slots_m", LineOf(*n), std::string("expected an array of [x, y, z] offsets, got ") + TypeName(*n));
+  if (static_cast<int>(a->size()) > kMaxSlots) {
+    formation.Fail("slots_m", LineOf(*n), "at most " + std::to_string(kMaxSlots) + " slots, got " + std::to_string(a->size()));
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    s.slots_m.push_back(formation.AsVec3(*a->get(i), "slots_m[" + std::to_string(i) + "]", &kPosition_m));
+  }
+  formation.Finish();
+}
+
+void SceneReader::ReadUavs() {
+  TableReader& top = top_;
+  const toml::node* n = uav_node_ = top.Use("uav");
+  if (!n) top.Fail("uav", 1, "missing required array of tables [[uav]]");
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) top.Fail("uav", LineOf(*n), "expected an array of tables [[uav]]");
+  if (static_cast<int>(a->size()) > kMaxUavs) {
+    top.Fail("uav", LineOf(*n), "at most " + std::to_string(kMaxUavs) + " UAVs, got " + std::to_string(a->size()));
+  }
+  std::map<std::string, int> first_line;
+  for (size_t i = 0; i < a->size(); ++i) {
+    TableReader t(file_, a->get(i)->as_table(), "uav[" + std::to_string(i) + "]", LineOf(*a->get(i)));
+    s_.uavs.push_back(ReadUav(t, first_line));
+  }
+}
+
+// One [[uav]] table; first_line holds the ids so far, with their lines.
+UavSpec SceneReader::ReadUav(TableReader& t, std::map<std::string, int>& first_line) const {
+  const Scenario& s = s_;
+  UavSpec u;
+  const toml::node* idn = t.Use("id");
+  if (!idn) t.Fail("id", t.line(), "missing required key");
+  if (!idn->is_string() || idn->value<std::string>()->empty()) {
+    t.Fail("id", LineOf(*idn), std::string("expected a non-empty string, got ") + TypeName(*idn));
+  }
+  u.id = *idn->value<std::string>();
+  if (!run::IsUavId(u.id)) t.Fail("id", LineOf(*idn), std::string("must be ") + run::kUavIdRule);
+  if (auto it = first_line.find(u.id); it != first_line.end()) {
+    t.Fail("id", LineOf(*idn), "duplicate id \"" + u.id + "\" (first used on line " + std::to_string(it->second) + ")");
+  }
+  first_line[u.id] = LineOf(*idn);
+  const toml::node* pn = t.Use("position_m");
+  if (!pn) t.Fail("position_m", t.line(), "missing required key");
+  u.position_m = t.AsVec3(*pn, "position_m", &kPosition_m);
+  if (t.Has("speed_mps")) {
+    u.speed_mps = t.Number("speed_mps", 0, kSpeed_mps);
+    if (*u.speed_mps < s.v_min_mps) {
+      t.FailAt("speed_mps", "must be at least simulation.v_min_mps = " + FormatNumber(s.v_min_mps) +
+                                " (the run would stop at t = 0), got " + FormatNumber(*u.speed_mps));
+    }
+  }
+  if (t.Has("gamma_deg")) {
+    const double gamma_deg = t.Number("gamma_deg", 0, kGamma_deg);
+    if (std::abs(DegToRad(gamma_deg)) > s.gamma_max_rad) {
+      t.FailAt("gamma_deg", "must be within simulation.gamma_max_deg = " + Derived(RadToDeg(s.gamma_max_rad), 6) +
+                                " (the run would stop at t = 0), got " + FormatNumber(gamma_deg));
+    }
+    u.gamma_rad = DegToRad(gamma_deg);
+  }
+  if (t.Has("heading_deg")) u.psi_rad = DegToRad(t.Number("heading_deg", 0, kHeading_deg));
+  t.Finish();
+  return u;
+}
+
+// What the UAVs need of the formation, the game and the output.
+void SceneReader::CheckFormation() {
+  const Scenario& s = s_;
+  const TableReader &top = top_, &formation = formation_, &game = game_, &sim = sim_;
+  const toml::node* n = uav_node_;
+  if (s.uavs.size() < 2) top.Fail("uav", LineOf(*n), "a formation needs at least two UAVs, got " + std::to_string(s.uavs.size()));
+  const int followers = static_cast<int>(s.uavs.size()) - 1;
+  if (static_cast<int>(s.slots_m.size()) < followers) {
+    formation.FailAt("slots_m", "has " + std::to_string(s.slots_m.size()) + " slots for " + std::to_string(followers) +
+                                    " followers; every follower needs a slot");
+  }
+  const Eigen::Vector3d k = LeaderGainK(s.weights, followers);
+  for (int axis = 0; axis < 3; ++axis) {
+    if (k[axis] > 0) continue;
+    FailAtFirstWritten({{&game, "c"}, {&game, "d"}},
+                       "K = 1 - N c d must be positive on every axis (policy (29)); on axis " +
+                           std::string(1, "xyz"[axis]) + " N = " + std::to_string(followers) + " followers, c = " +
+                           FormatNumber(s.weights.c[axis]) + " and d = " + FormatNumber(s.weights.d[axis]) + " give K = " +
+                           Derived(k[axis]) + ": lower game.c or game.d, or fly fewer UAVs");
+  }
+  const double rows = s.t_end_s * s.output_rate_hz * static_cast<double>(s.uavs.size());
+  if (rows > kMaxTrajectoryRows) {
+    FailAtFirstWritten({{&sim, "output_rate_hz"}, {&sim, "t_end_s"}},
+                       "t_end_s * output_rate_hz * UAVs = " + FormatNumber(s.t_end_s) + " * " + FormatNumber(s.output_rate_hz) + " * " +
+                           std::to_string(s.uavs.size()) + " = " + Derived(rows, 3) +
+                           " trajectory rows, above the limit of " + FormatNumber(kMaxTrajectoryRows) +
+                           " (about 6.5 GB of trajectory.csv): lower t_end_s, output_rate_hz or the number of UAVs");
+  }
+}
+
+void SceneReader::ReadAssignment() {
+  Scenario& s = s_;
+  TableReader t = top_.Sub("assignment");
+  const std::string solver = t.String("solver", "auto");
+  if (solver == "auto") s.solver = AssignmentSolver::kAuto;
+  else if (solver == "exhaustive") s.solver = AssignmentSolver::kExhaustive;
+  else if (solver == "polynomial") s.solver = AssignmentSolver::kPolynomial;
+  else t.FailAt("solver", "must be \"auto\", \"exhaustive\" or \"polynomial\", got \"" + solver + "\"");
+  const double cases = ExhaustiveAssignmentCases(static_cast<int>(s.uavs.size()), static_cast<int>(s.slots_m.size()));
+  if (s.solver == AssignmentSolver::kExhaustive && cases > kExhaustiveMaxCases) {
+    t.FailAt("solver", "the exhaustive search would enumerate " + Count(cases) + " leader and mapping choices (" +
+                           std::to_string(s.uavs.size()) + " UAVs, " + std::to_string(s.slots_m.size()) +
+                           " slots: N M!/(M-N+1)!), above its limit of " + Count(kExhaustiveMaxCases) +
+                           ": use \"polynomial\" (exact, O(N^3 M))");
+  }
+  if (t.Node("leader")) {
+    s.pinned_leader = t.String("leader", "");
+    if (!HasUav(*s.pinned_leader)) t.FailAt("leader", "no UAV has id \"" + *s.pinned_leader + "\"");
+  }
+  ReadPinnedSlots(t);
+  t.Finish();
+}
+
+// assignment.slots: every follower pinned to a slot of its own, or none.
+void SceneReader::ReadPinnedSlots(TableReader& t) {
+  Scenario& s = s_;
+  TableReader slots = t.Sub("slots");
+  if (!slots.table()) return;
+  if (!s.pinned_leader) t.FailAt("slots", "pinning slots requires assignment.leader");
+  std::map<int64_t, std::string> taken;
+  for (auto&& [k, node] : *slots.table()) {
+    const std::string id(k.str());
+    if (!HasUav(id)) slots.Fail(id, LineOf(node), "no UAV has this id");
+    if (id == *s.pinned_leader) slots.Fail(id, LineOf(node), "the leader holds slot 0 and cannot be pinned to a slot");
+    slots.Use(id);
+    const int64_t slot = slots.AsInteger(node, id);
+    if (slot < 1 || slot > static_cast<int64_t>(s.slots_m.size())) {
+      slots.Fail(id, LineOf(node), "slot must be in 1.." + std::to_string(s.slots_m.size()) + ", got " + std::to_string(slot));
+    }
+    if (taken.count(slot)) slots.Fail(id, LineOf(node), "slot " + std::to_string(slot) + " is already given to " + taken[slot]);
+    taken[slot] = id;
+    s.pinned_slots[id] = static_cast<int>(slot) - 1;
+  }
+  for (const auto& u : s.uavs) {
+    if (u.id != *s.pinned_leader && !s.pinned_slots.count(u.id)) {
+      t.FailAt("slots", "follower \"" + u.id + "\" has no slot; pin every follower or none");
+    }
+  }
+  slots.Finish();
+}
+
+Scenario ReadScene(const toml::table& root, const std::string& file, const std::string& default_name) {
+  return SceneReader(root, file).Read(default_name);
 }
 
 }  // namespace
