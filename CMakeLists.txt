@@ -61,6 +61,7 @@ target_include_directories(uavform_stats PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_library(uavform_sim STATIC
   sim/airframe.cpp
   sim/arkode_integrator.cpp
+  sim/atmosphere.cpp
   sim/assignment.cpp
   sim/autopilot.cpp
   sim/closed_loop.cpp
@@ -68,6 +69,7 @@ add_library(uavform_sim STATIC
   sim/sundials_problem.cpp
   sim/cvode_vector_ops.cpp
   sim/formation.cpp
+  sim/random_stream.cpp
   sim/run_output.cpp
   sim/scenario.cpp
   sim/scene_file.cpp

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/random_stream.hpp"
 #include "study/study_spec.hpp"
 
 namespace uavform::study {
@@ -51,20 +52,8 @@ class VariantMaker {
   std::unique_ptr<Impl> impl_;
 };
 
-/// SplitMix64-based counter stream: the k-th draw of stream (seed, index,
-/// key) is a pure function of the four.
-class DrawStream {
- public:
-  DrawStream(std::uint64_t seed, long index, const std::string& key);
-  std::uint64_t NextBits();
-  double Uniform01();        ///< in [0, 1), 53 bits
-  double Normal();           ///< standard normal (Box-Muller)
-
- private:
-  std::uint64_t state_;
-};
-
-/// FNV-1a 64-bit hash of text.
-std::uint64_t Fnv1a64(std::string_view text);
+/// The counter stream of variant draws (sim/random_stream.hpp).
+using DrawStream = RandomStream;
+using ::uavform::Fnv1a64;
 
 }  // namespace uavform::study

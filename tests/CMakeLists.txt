@@ -4,6 +4,7 @@ include(GoogleTest)
 add_executable(uavform_sim_tests
   sim/airframe_test.cpp
   sim/arkode_integrator_test.cpp
+  sim/atmosphere_test.cpp
   sim/assignment_test.cpp
   sim/autopilot_test.cpp
   sim/closed_loop_test.cpp
