@@ -72,6 +72,7 @@ add_library(uavform_sim STATIC
   sim/random_stream.cpp
   sim/run_output.cpp
   sim/scenario.cpp
+  sim/small_qp.cpp
   sim/scene_file.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scene.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scenes.cpp

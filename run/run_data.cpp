@@ -73,17 +73,18 @@ std::array<int, N> Locate(const Header& h, const std::array<std::string_view, N>
   return at;
 }
 
-// The optional columns from `first` on: all present or all absent.
+// The optional columns first .. last: all present or all absent.
 template <size_t N>
-bool AllOrNone(const std::array<int, N>& at, int first, const std::array<std::string_view, N>& columns, const fs::path& f) {
+bool AllOrNone(const std::array<int, N>& at, int first, int last, const std::array<std::string_view, N>& columns,
+               const fs::path& f) {
   int present = 0;
-  for (size_t i = first; i < N; ++i) present += at[i] >= 0;
+  for (int i = first; i <= last; ++i) present += at[i] >= 0;
   if (present == 0) return false;
-  if (present != static_cast<int>(N) - first) {
-    for (size_t i = first; i < N; ++i) {
+  if (present != last - first + 1) {
+    for (int i = first; i <= last; ++i) {
       if (at[i] < 0) {
         Fail(f, 1, columns[i], "missing column (the columns " + std::string(columns[first]) + " to " +
-                                   std::string(columns[N - 1]) + " come all together or not at all)");
+                                   std::string(columns[last]) + " come all together or not at all)");
       }
     }
   }
@@ -165,7 +166,7 @@ void ReadW(const fs::path& path, RunData& run) {
   LineReader in(path);
   const Header h = ReadHeader(in, path);
   const auto at = Locate(h, kWColumns, kWRequiredColumns, path);
-  run.has_pi = AllOrNone(at, kWPiIterations, kWColumns, path);
+  run.has_pi = AllOrNone(at, kWPiIterations, kWColumnCount - 1, kWColumns, path);
   const size_t ncols = h.names.size();
   std::vector<std::string_view> raw(ncols);
   std::string_view line;
@@ -216,7 +217,8 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
   const Header h = ReadHeader(in, csv);
   const auto at = Locate(h, kTrajectoryColumns, kTrajectoryRequiredColumns, csv);
   RunData run;
-  run.has_dv = AllOrNone(at, kTrajDvxRaw, kTrajectoryColumns, csv);
+  run.has_dv = AllOrNone(at, kTrajDvxRaw, kTrajDvzCmd, kTrajectoryColumns, csv);
+  run.has_wind = AllOrNone(at, kTrajWindX, kTrajWindZ, kTrajectoryColumns, csv);
   const size_t ncols = h.names.size();
   std::vector<std::string_view> raw(ncols);
   std::array<std::string_view, kTrajectoryColumnCount> f{};
@@ -276,6 +278,9 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
         s.dv_raw_mps[a] = row.Number(kTrajDvxRaw + a, kTrajectoryColumns[kTrajDvxRaw + a], -kMaxAbsCommand_mps, kMaxAbsCommand_mps);
         s.dv_cmd_mps[a] = row.Number(kTrajDvxCmd + a, kTrajectoryColumns[kTrajDvxCmd + a], -kMaxAbsCommand_mps, kMaxAbsCommand_mps);
       }
+    }
+    if (run.has_wind) {
+      for (int a = 0; a < 3; ++a) s.wind_mps[a] = row.Number(kTrajWindX + a, kTrajectoryColumns[kTrajWindX + a], -kMaxSpeed_mps, kMaxSpeed_mps);
     }
 
     // Which block does the row belong to?
@@ -392,6 +397,7 @@ TrackSample SampleAt(const UavTrack& track, double t) {
   r.sigma_rad = Lerp(a.sigma_rad, b.sigma_rad, u);
   r.dv_raw_mps = a.dv_raw_mps + u * (b.dv_raw_mps - a.dv_raw_mps);
   r.dv_cmd_mps = a.dv_cmd_mps + u * (b.dv_cmd_mps - a.dv_cmd_mps);
+  r.wind_mps = a.wind_mps + u * (b.wind_mps - a.wind_mps);
   return r;
 }
 

@@ -32,6 +32,7 @@ struct TrackSample {
   double thrust_N = 0, alpha_rad = 0, sigma_rad = 0;
   Eigen::Vector3d dv_raw_mps = Eigen::Vector3d::Zero();  ///< when the columns exist
   Eigen::Vector3d dv_cmd_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d wind_mps = Eigen::Vector3d::Zero();    ///< the air's velocity at the UAV, when the columns exist
 };
 
 struct UavTrack {
@@ -73,6 +74,7 @@ struct RunData {
   std::vector<double> pi_delta_chi;
   std::vector<double> pi_hjb_residual;
   bool has_dv = false;             ///< trajectory.csv has the dv*_raw/cmd columns
+  bool has_wind = false;           ///< trajectory.csv has the wind_* columns
   bool has_pi = false;             ///< w.csv has the pi_* columns
   std::optional<RunSummary> summary;  ///< summary.json, when present (validated)
 

@@ -41,6 +41,20 @@ AeroForces Aerodynamics(double V_mps, double alpha_rad, const Airframe& a, const
   return {qbar_S * cl, qbar_S * cd};
 }
 
+UavStateRate Dynamics(const UavState& s, const UavInput& u, const Airframe& a, const Environment& env, const AirMotion& air) {
+  UavStateRate r = Dynamics(s, u, a, env);
+  const double cg = std::cos(s.gamma_rad), sg = std::sin(s.gamma_rad), cp = std::cos(s.psi_rad), sp = std::sin(s.psi_rad);
+  const Eigen::Vector3d& w = air.wind_mps;
+  const Eigen::Vector3d& dw = air.wind_rate_mps2;
+  r.dx_mps += w.x();
+  r.dy_mps += w.y();
+  r.dz_mps += w.z();
+  r.dV_mps2 -= dw.x() * cg * cp + dw.y() * cg * sp + dw.z() * sg;
+  r.dgamma_radps -= (-dw.x() * sg * cp - dw.y() * sg * sp + dw.z() * cg) / s.V_mps;
+  r.dpsi_radps -= (-dw.x() * sp + dw.y() * cp) / (s.V_mps * cg);
+  return r;
+}
+
 UavStateRate Dynamics(const UavState& s, const UavInput& u, const Airframe& a, const Environment& env) {
   const AeroForces f = Aerodynamics(s.V_mps, u.alpha_rad, a, env);
   const double m = a.mass_kg;

@@ -21,6 +21,7 @@
 /// model, so (5) uses that grouping too. Both readings agree at sigma = 0,
 /// where the trim is computed. Positive sigma turns toward +y (psi grows).
 
+#include <Eigen/Core>
 #include <stdexcept>
 #include <string>
 
@@ -54,9 +55,9 @@ double IsaDensity_kgpm3(double altitude_m);
 /// Flight state of one UAV in the inertial frame.
 struct UavState {
   double x_m = 0, y_m = 0, z_m = 0;
-  double V_mps = 0;       ///< airspeed (no wind)
-  double gamma_rad = 0;   ///< flight-path inclination, positive climbing
-  double psi_rad = 0;     ///< heading from +x toward +y
+  double V_mps = 0;       ///< airspeed: the speed relative to the air (over the ground in calm air)
+  double gamma_rad = 0;   ///< flight-path inclination relative to the air, positive climbing
+  double psi_rad = 0;     ///< heading relative to the air, from +x toward +y
 };
 
 /// Control inputs of one UAV.
@@ -82,6 +83,25 @@ AeroForces Aerodynamics(double V_mps, double alpha_rad, const Airframe& a, const
 /// Equations (1)-(6). Pure: no I/O, no globals. Requires V > 0 and |gamma| < 90 deg
 /// (the model is singular there); the caller checks the envelope.
 UavStateRate Dynamics(const UavState& s, const UavInput& u, const Airframe& a, const Environment& env);
+
+/// The air's motion at a UAV: its velocity W over the ground (inertial,
+/// m/s) and dW/dt along the UAV's path (m/s^2).
+struct AirMotion {
+  Eigen::Vector3d wind_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d wind_rate_mps2 = Eigen::Vector3d::Zero();
+};
+
+/// Equations (1)-(6) in moving air (sim/atmosphere.hpp). V, gamma and psi
+/// are air-relative; with e_V = (cos g cos p, cos g sin p, sin g),
+/// e_g = (-sin g cos p, -sin g sin p, cos g), e_p = (-sin p, cos p, 0):
+///   dp/dt = V e_V + W                                                  (1)-(3)
+///   m dV/dt = T cos(alpha) - D - m g sin(gamma) - m dW/dt . e_V          (4)
+///   m V dgamma/dt = (T sin(alpha) + L) cos(sigma) - m g cos(gamma) - m dW/dt . e_g   (5)
+///   m V cos(gamma) dpsi/dt = (T sin(alpha) + L) sin(sigma) - m dW/dt . e_p          (6)
+/// (Newton's law for the ground acceleration V' e_V + V gamma' e_g +
+/// V cos(gamma) psi' e_p + dW/dt.) Lift and drag follow the airspeed V.
+/// With W = 0 and dW/dt = 0 this is Dynamics() above.
+UavStateRate Dynamics(const UavState& s, const UavInput& u, const Airframe& a, const Environment& env, const AirMotion& air);
 
 /// Level, straight, unaccelerated cruise.
 struct Trim {

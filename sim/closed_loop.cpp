@@ -7,6 +7,7 @@
 #include <memory>
 #include <sstream>
 
+#include "sim/atmosphere.hpp"
 #include "sim/autopilot.hpp"
 #include "sim/arkode_integrator.hpp"
 #include "sim/cvode_integrator.hpp"
@@ -137,6 +138,10 @@ class ClosedLoopRun {
 
  private:
   bool EnvelopeHolds(double t);
+  void InitialState();
+  void SampleAir(double t);
+  Eigen::Vector3d KnownWind(int u) const;
+  AirMotion AirAt(std::span<const double> yy, int u) const;
   void CountSaturationIfPending();
   void ControlStep(double t);
   void Record(double t);
@@ -155,6 +160,10 @@ class ClosedLoopRun {
   UavInput trim_input_;
   GameWeights weights_;
   Eigen::Vector3d tau_;
+  // The air (sim/atmosphere.hpp); none in calm air, where the run is the
+  // calm-air model exactly.
+  std::unique_ptr<Atmosphere> air_;
+  std::vector<Eigen::Vector3d> held_wind_;  // turbulence and gusts at the last control sample
 
   std::vector<double> y_;
   std::vector<double> abstol_;
@@ -184,7 +193,7 @@ class ClosedLoopRun {
   // The airframe's rate and the autopilot's command for UAV u in state yy.
   AutopilotOutput Evaluate(std::span<const double> yy, int u, UavStateRate& rate) const {
     const UavState st = StateOf(yy, u);
-    rate = Dynamics(st, InputOf(yy, u), s_.airframe, env_);
+    rate = air_ ? Dynamics(st, InputOf(yy, u), s_.airframe, env_, AirAt(yy, u)) : Dynamics(st, InputOf(yy, u), s_.airframe, env_);
     return AutopilotCommand(st, rate, target_[u], cruise_speed_, trim_input_, s_.gains, s_.limits);
   }
 };
@@ -202,28 +211,18 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   for (int u = 0; u < n_; ++u) r_.slot_number[u] = u == roles_.leader ? 0 : r_.plan.used.slot_of_uav[u] + 1;
 
   env_ = s.environment();
-  cruise_speed_ = s.cruise_velocity_mps.norm();
-  const double cruise_heading = std::atan2(s.cruise_velocity_mps.y(), s.cruise_velocity_mps.x());
+  // The cruise airspeed: what the formation's ground velocity needs in the
+  // mean wind at the scene's altitude. The trim is for it, and it
+  // normalises the speed error (55).
+  const Eigen::Vector3d reference_wind =
+      s.atmosphere.calm() ? Eigen::Vector3d::Zero() : MeanWind(s.atmosphere.wind, s.altitude_m);
+  cruise_speed_ = (s.cruise_velocity_mps - reference_wind).norm();
   r_.trim = SolveTrim(cruise_speed_, s.airframe, env_);
   trim_input_ = {r_.trim.thrust_N, r_.trim.alpha_rad, 0.0};
   weights_ = s.scaled_weights();
   tau_ = Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s);
 
-  // Initial state: cruise at trim unless the scene says otherwise.
-  y_.resize(static_cast<size_t>(n_) * kStatesPerUav);
-  for (int u = 0; u < n_; ++u) {
-    const UavSpec& spec = s.uavs[u];
-    double* p = y_.data() + u * kStatesPerUav;
-    p[0] = spec.position_m.x();
-    p[1] = spec.position_m.y();
-    p[2] = spec.position_m.z();
-    p[3] = spec.speed_mps.value_or(cruise_speed_);
-    p[4] = spec.gamma_rad.value_or(0.0);
-    p[5] = spec.psi_rad.value_or(cruise_heading);
-    p[6] = trim_input_.thrust_N;
-    p[7] = trim_input_.alpha_rad;
-    p[8] = trim_input_.sigma_rad;
-  }
+  InitialState();
   target_.resize(n_);
   dv_raw_.assign(n_, Eigen::Vector3d::Zero());
   dv_cmd_.assign(n_, Eigen::Vector3d::Zero());
@@ -281,6 +280,72 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   if (sink_) sink_->Begin(r_);
 }
 
+// Cruise at trim unless the scene says otherwise: each UAV flies at the
+// cruise ground velocity, so its air velocity is that less the wind at it.
+void ClosedLoopRun::InitialState() {
+  const Scenario& s = s_;
+  y_.resize(static_cast<size_t>(n_) * kStatesPerUav);
+  held_wind_.assign(n_, Eigen::Vector3d::Zero());
+  std::vector<Eigen::Vector3d> start(n_);
+  for (int u = 0; u < n_; ++u) start[u] = s.uavs[u].position_m;
+  if (!s.atmosphere.calm()) {
+    air_ = std::make_unique<Atmosphere>(s.atmosphere, s.cruise_velocity_mps, s.altitude_m, 1.0 / s.control_rate_hz, start);
+    air_->Sample(0.0, start, std::vector<double>(n_, cruise_speed_), held_wind_);
+  }
+  for (int u = 0; u < n_; ++u) {
+    const UavSpec& spec = s.uavs[u];
+    const Eigen::Vector3d air_velocity =
+        s.cruise_velocity_mps - (air_ ? Eigen::Vector3d(air_->Mean(start[u].z()) + held_wind_[u]) : Eigen::Vector3d::Zero());
+    double* p = y_.data() + u * kStatesPerUav;
+    p[0] = start[u].x();
+    p[1] = start[u].y();
+    p[2] = start[u].z();
+    p[3] = spec.speed_mps.value_or(air_ ? air_velocity.norm() : cruise_speed_);
+    p[4] = spec.gamma_rad.value_or(air_ ? std::asin(std::clamp(air_velocity.z() / air_velocity.norm(), -1.0, 1.0)) : 0.0);
+    p[5] = spec.psi_rad.value_or(std::atan2(air_velocity.y(), air_velocity.x()));
+    p[6] = trim_input_.thrust_N;
+    p[7] = trim_input_.alpha_rad;
+    p[8] = trim_input_.sigma_rad;
+  }
+}
+
+// The wind the autopilot knows of at UAV u: the mean wind (steady and
+// shear) at its height, not the turbulence or the gusts.
+Eigen::Vector3d ClosedLoopRun::KnownWind(int u) const {
+  return air_ ? air_->Mean(y_[u * kStatesPerUav + 2]) : Eigen::Vector3d::Zero();
+}
+
+// The air's velocity at UAV u in state yy and its rate along the path: the
+// held part is constant between samples, the shear varies with height.
+AirMotion ClosedLoopRun::AirAt(std::span<const double> yy, int u) const {
+  const double* p = yy.data() + u * kStatesPerUav;
+  AirMotion a;
+  a.wind_mps = air_->Mean(p[2]) + held_wind_[u];
+  const double climb_mps = p[3] * std::sin(p[4]) + a.wind_mps.z();
+  a.wind_rate_mps2 = air_->MeanGradient(p[2]) * climb_mps;
+  return a;
+}
+
+// The turbulence and gusts at control sample t, held until the next. Their
+// change is a step of the air: the ground velocity stays, the air velocity
+// (V, gamma, psi) takes the difference.
+void ClosedLoopRun::SampleAir(double t) {
+  if (!air_ || t == 0.0) return;  // the start already holds the air at t = 0
+  std::vector<double> airspeeds(n_);
+  for (int u = 0; u < n_; ++u) airspeeds[u] = y_[u * kStatesPerUav + 3];
+  const std::vector<Eigen::Vector3d> old = held_wind_;
+  air_->Sample(t, positions_, airspeeds, held_wind_);
+  for (int u = 0; u < n_; ++u) {
+    if (held_wind_[u] == old[u]) continue;
+    double* p = y_.data() + u * kStatesPerUav;
+    const Eigen::Vector3d v = p[3] * Eigen::Vector3d(std::cos(p[4]) * std::cos(p[5]), std::cos(p[4]) * std::sin(p[5]), std::sin(p[4])) +
+                              old[u] - held_wind_[u];
+    p[3] = v.norm();
+    p[4] = std::asin(std::clamp(v.z() / p[3], -1.0, 1.0));
+    p[5] += WrapPi(std::atan2(v.y(), v.x()) - p[5]);  // the heading stays unwrapped
+  }
+}
+
 void ClosedLoopRun::UpdatePositions() {
   for (int u = 0; u < n_; ++u) {
     positions_[u] = Eigen::Vector3d(y_[u * kStatesPerUav], y_[u * kStatesPerUav + 1], y_[u * kStatesPerUav + 2]);
@@ -316,6 +381,7 @@ void ClosedLoopRun::CountSaturationIfPending() {
 void ClosedLoopRun::ControlStep(double t) {
   CountSaturationIfPending();  // of the previous sample, if the integrator never ran
   UpdatePositions();
+  SampleAir(t);
   const FormationDeviation fe = DeviationOf(roles_, positions_);
   if (!r_.t_converged_s && fe.w_m2.maxCoeff() <= s_.converged_w_m2) r_.t_converged_s = t;
   if (!r_.t_converged_1m2_s && fe.w_m2.maxCoeff() <= 1.0) r_.t_converged_1m2_s = t;
@@ -337,7 +403,9 @@ void ClosedLoopRun::ControlStep(double t) {
   for (size_t j = 0; j < roles_.followers.size(); ++j) dv_raw_[roles_.followers[j]] = sng.policy.dv_follower_mps[j];
   for (int u = 0; u < n_; ++u) {
     dv_cmd_[u] = LimitVelocityCommand(dv_raw_[u], s_.limiter);
-    target_[u] = DesiredFlightPath(s_.cruise_velocity_mps, dv_cmd_[u]);
+    // The game's commands are over the ground; the autopilot flies the air
+    // velocity they need in the wind it knows (the wind triangle).
+    target_[u] = DesiredFlightPath(air_ ? Eigen::Vector3d(s_.cruise_velocity_mps - KnownWind(u)) : s_.cruise_velocity_mps, dv_cmd_[u]);
   }
   saturation_pending_ = true;  // at this sample, with the new targets
   if (r_.sng_calls > 1) integrator_->Reset(t, y_);  // the held command jumps here
@@ -353,7 +421,10 @@ void ClosedLoopRun::Record(double t) {
   fs.pi_converged = held_converged_;
   fs.pi_delta_chi = held_delta_chi_;
   fs.pi_hjb_residual = held_hjb_;
-  for (int u = 0; u < n_; ++u) uav_samples_[u] = {StateOf(y_, u), InputOf(y_, u), dv_raw_[u], dv_cmd_[u]};
+  for (int u = 0; u < n_; ++u) {
+    const Eigen::Vector3d wind = air_ ? AirAt(y_, u).wind_mps : Eigen::Vector3d::Zero();
+    uav_samples_[u] = {StateOf(y_, u), InputOf(y_, u), dv_raw_[u], dv_cmd_[u], wind};
+  }
   fs.uavs = uav_samples_;
   const double sep = MinPairDistance(positions_);
   if (sep < r_.min_separation_m) {

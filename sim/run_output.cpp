@@ -27,6 +27,7 @@ run::TrackSample ToTrackSample(double t_s, const UavSample& x) {
   s.sigma_rad = x.input.sigma_rad;
   s.dv_raw_mps = x.dv_raw_mps;
   s.dv_cmd_mps = x.dv_cmd_mps;
+  s.wind_mps = x.wind_mps;
   return s;
 }
 

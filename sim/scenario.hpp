@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "sim/airframe.hpp"
+#include "sim/atmosphere.hpp"
 #include "sim/autopilot.hpp"
 #include "sim/sng.hpp"
 
@@ -62,9 +63,9 @@ struct Scenario {
 
   // [airframe], [flight]
   Airframe airframe;
-  double altitude_m = 500.0;  ///< ISA density is taken here and held constant
+  double altitude_m = 500.0;  ///< ISA density is taken here and held constant; the frozen turbulence field's height
   double gravity_mps2 = 9.80665;
-  Eigen::Vector3d cruise_velocity_mps{30.45, 0.0, 0.0};  ///< baseline motion, level (Table 2)
+  Eigen::Vector3d cruise_velocity_mps{30.45, 0.0, 0.0};  ///< baseline motion over the ground, level (Table 2)
   Eigen::Vector3d relative_origin_m{500.0, 0.0, 0.0};    ///< relative-motion frame origin at t = 0 (Table 2)
 
   // [game]
@@ -79,6 +80,9 @@ struct Scenario {
   AutopilotGains gains;
   InputLimits limits;
   ActuatorLag lag;
+
+  // [wind], [turbulence], [[gust]]: calm air unless given
+  AtmosphereSpec atmosphere;
 
   // [assignment], [formation], [[uav]]
   AssignmentSolver solver = AssignmentSolver::kAuto;

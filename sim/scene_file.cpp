@@ -18,6 +18,7 @@
 #include "io/read_file.hpp"
 #include "run/schema.hpp"
 #include "sim/assignment.hpp"
+#include "sim/atmosphere.hpp"
 #include "sim/toml_node.hpp"
 #include "sim/units.hpp"
 
@@ -68,6 +69,12 @@ constexpr Range kBankMax_deg{0.1, 89.0};
 constexpr Range kSpeed_mps{0.0, 300.0, true};
 constexpr Range kGamma_deg{-80.0, 80.0};
 constexpr Range kHeading_deg{-360.0, 360.0};
+constexpr Range kWind_mps{-50.0, 50.0};      // steady wind and gust amplitudes, per component
+constexpr Range kRoughness_m{1e-3, 5.0};     // z0 of the log shear
+constexpr Range kW20_mps{0.0, 50.0};         // the turbulence's wind at 20 ft
+constexpr Range kGustStart_s{0.0, 1e5};
+constexpr Range kGustLength_m{1.0, 1e4};
+constexpr int kMaxGusts = 100;
 constexpr int kMaxUavs = 500;  // the polynomial assignment of 500 UAVs to 499 slots took 5.0 s (1000: 82 s)
 constexpr int kMaxSlots = 1000;
 // t_end_s * control_rate_hz: Algorithm 1 calls, each restarting CVODE.
@@ -265,6 +272,9 @@ class SceneReader {
     ReadGame();
     ReadLimiter();
     ReadAutopilot();
+    ReadWind();
+    ReadTurbulence();
+    ReadGusts();
     CheckFlyable();
     ReadFormation();  // before [assignment], which refers to slot numbers
     ReadUavs();
@@ -283,6 +293,9 @@ class SceneReader {
   void ReadChi0();
   void ReadLimiter();
   void ReadAutopilot();
+  void ReadWind();
+  void ReadTurbulence();
+  void ReadGusts();
   void CheckFlyable();
   void ReadFormation();
   void ReadUavs();
@@ -300,6 +313,7 @@ class SceneReader {
   TableReader top_;
   TableReader sim_{file_, nullptr, "simulation", 1}, air_{file_, nullptr, "airframe", 1}, flight_{file_, nullptr, "flight", 1};
   TableReader game_{file_, nullptr, "game", 1}, ap_{file_, nullptr, "autopilot", 1}, formation_{file_, nullptr, "formation", 1};
+  TableReader wind_{file_, nullptr, "wind", 1};
   const toml::node* uav_node_ = nullptr;  // [[uav]]
 };
 
@@ -450,12 +464,97 @@ void SceneReader::ReadAutopilot() {
   ap.Finish();
 }
 
-// The trim: a scene that cannot fly level at its cruise speed, or only
+// [wind]: the steady wind and its shear with height.
+void SceneReader::ReadWind() {
+  WindSpec& w = s_.atmosphere.wind;
+  TableReader& t = wind_ = top_.Sub("wind");
+  w.steady_mps = t.Vec3("steady_mps", w.steady_mps, &kWind_mps);
+  const std::string shear = t.String("shear", ToString(w.shear));
+  if (shear == "none") w.shear = ShearModel::kNone;
+  else if (shear == "log") w.shear = ShearModel::kLog;
+  else t.FailAt("shear", "must be \"none\" or \"log\", got " + Quoted(shear));
+  w.z0_m = t.Number("z0_m", w.z0_m, kRoughness_m);
+  w.ground_altitude_m = t.Number("ground_altitude_m", w.ground_altitude_m, kAltitude_m);
+  if (!(w.ground_altitude_m < s_.altitude_m)) {
+    t.FailAt("ground_altitude_m", "must be below flight.altitude_m = " + FormatNumber(s_.altitude_m) + ", got " +
+                                      FormatNumber(w.ground_altitude_m));
+  }
+  t.Finish();
+}
+
+// [turbulence]: Dryden, by a named intensity or W20.
+void SceneReader::ReadTurbulence() {
+  TurbulenceSpec& tu = s_.atmosphere.turbulence;
+  TableReader t = top_.Sub("turbulence");
+  const std::string model = t.String("model", t.table() ? "dryden" : ToString(tu.model));
+  if (model == "none") tu.model = TurbulenceModel::kNone;
+  else if (model == "dryden") tu.model = TurbulenceModel::kDryden;
+  else t.FailAt("model", "must be \"none\" or \"dryden\", got " + Quoted(model));
+  if (t.Has("intensity") && t.Has("w20_mps")) t.FailAt("w20_mps", "give intensity or w20_mps, not both");
+  if (t.Has("w20_mps")) {
+    tu.w20_mps = t.Number("w20_mps", tu.w20_mps, kW20_mps);
+  } else {
+    const std::string intensity = t.String("intensity", "moderate");
+    if (intensity == "light") tu.w20_mps = kW20Light_mps;
+    else if (intensity == "moderate") tu.w20_mps = kW20Moderate_mps;
+    else if (intensity == "severe") tu.w20_mps = kW20Severe_mps;
+    else t.FailAt("intensity", "must be \"light\", \"moderate\" or \"severe\" (W20 = 15, 30, 45 kt), got " + Quoted(intensity));
+  }
+  const std::string field = t.String("field", ToString(tu.field));
+  if (field == "frozen") tu.field = TurbulenceField::kFrozen;
+  else if (field == "per_uav") tu.field = TurbulenceField::kPerUav;
+  else t.FailAt("field", "must be \"frozen\" or \"per_uav\", got " + Quoted(field));
+  if (const toml::node* n = t.Use("seed")) {
+    const int64_t seed = t.AsInteger(*n, "seed");
+    if (seed < 0) t.Fail("seed", LineOf(*n), "must be an integer >= 0, got " + std::to_string(seed));
+    tu.seed = static_cast<std::uint64_t>(seed);
+  }
+  t.Finish();
+}
+
+// [[gust]]: any number of 1 - cos discrete gusts.
+void SceneReader::ReadGusts() {
+  const toml::node* n = top_.Use("gust");
+  if (!n) return;
+  const toml::array* a = n->as_array();
+  if (!a || !a->is_array_of_tables()) top_.Fail("gust", LineOf(*n), "expected an array of tables [[gust]]");
+  if (static_cast<int>(a->size()) > kMaxGusts) {
+    top_.Fail("gust", LineOf(*n), "at most " + std::to_string(kMaxGusts) + " gusts, got " + std::to_string(a->size()));
+  }
+  for (size_t i = 0; i < a->size(); ++i) {
+    TableReader t(file_, a->get(i)->as_table(), "gust[" + std::to_string(i) + "]", LineOf(*a->get(i)));
+    GustSpec g;
+    for (const char* key : {"start_s", "length_m", "amplitude_mps"}) {
+      if (!t.Has(key)) t.Fail(key, t.line(), "missing required key");
+    }
+    g.start_s = t.Number("start_s", 0, kGustStart_s);
+    g.length_m = t.Number("length_m", 0, kGustLength_m);
+    g.amplitude_mps = t.Vec3("amplitude_mps", Eigen::Vector3d::Zero(), &kWind_mps);
+    t.Finish();
+    s_.atmosphere.gusts.push_back(g);
+  }
+}
+
+// The trim: a scene that cannot fly level at its cruise airspeed (the
+// cruise ground velocity less the mean wind at its altitude), or only
 // outside its input limits, cannot start.
 void SceneReader::CheckFlyable() {
   const Scenario& s = s_;
-  const TableReader &air = air_, &flight = flight_, &ap = ap_;
-  const double cruise_speed = s.cruise_velocity_mps.norm();
+  const TableReader &air = air_, &flight = flight_, &ap = ap_, &sim = sim_, &wind = wind_;
+  const Eigen::Vector3d air_velocity = s.cruise_velocity_mps - MeanWind(s.atmosphere.wind, s.altitude_m);
+  const double cruise_speed = air_velocity.norm();
+  if (!s.atmosphere.wind.steady_mps.isZero(0.0)) {
+    if (!Contains(kCruiseSpeed_mps, cruise_speed)) {
+      FailAtFirstWritten({{&wind, "steady_mps"}, {&flight, "cruise_velocity_mps"}},
+                         "the cruise airspeed |flight.cruise_velocity_mps - wind at flight.altitude_m| must be in " +
+                             Text(kCruiseSpeed_mps) + " m/s, got " + Derived(cruise_speed, 6) + " from " + Vec(air_velocity));
+    }
+    if (!(s.v_min_mps < cruise_speed)) {
+      FailAtFirstWritten({{&sim, "v_min_mps"}, {&wind, "steady_mps"}},
+                         "simulation.v_min_mps = " + FormatNumber(s.v_min_mps) + " must be below the cruise airspeed " +
+                             Derived(cruise_speed, 6) + " m/s in this wind (the run would stop at t = 0)");
+    }
+  }
   const Airframe& a = s.airframe;
   const double rho = IsaDensity_kgpm3(s.altitude_m);
   Trim trim;

@@ -13,6 +13,7 @@ add_executable(uavform_sim_tests
   sim/formation_test.cpp
   sim/run_output_test.cpp
   sim/scene_file_test.cpp
+  sim/small_qp_test.cpp
   sim/sng_test.cpp
   app/cli_test.cpp
   app/run_folder_cli_test.cpp

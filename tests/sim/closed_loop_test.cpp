@@ -398,3 +398,82 @@ TEST(ClosedLoop, EnvelopeExitAtTZeroReportsW0Regression) {
 
 }  // namespace
 }  // namespace uavform
+
+namespace uavform {
+namespace {
+
+// The paper's scene in a steady wind w at every height: the formation
+// converges as in calm air and then flies at the cruise velocity over the
+// ground, at the airspeed |V - w|. Ground velocities by central differences
+// of the recorded positions, independent of the model's own formula.
+void ExpectCruiseOverTheGroundIn(const Eigen::Vector3d& w) {
+  Scenario s = test::PaperScene();
+  s.atmosphere.wind.steady_mps = w;
+  s.t_end_s = 50;
+  SampleRecorder rec;
+  const SimulationResult r = RunClosedLoop(s, &rec);
+  ASSERT_EQ(r.status, RunStatus::kCompleted) << r.status_message;
+  ASSERT_TRUE(r.t_converged_s.has_value());
+  EXPECT_LT(*r.t_converged_s, 40.0);
+  const double airspeed = (s.cruise_velocity_mps - w).norm();
+  const double dt = 1.0 / s.output_rate_hz;
+  for (int k = static_cast<int>(rec.t_s.size()) - 100; k + 1 < static_cast<int>(rec.t_s.size()); ++k) {
+    for (int u = 0; u < rec.n_uav(); ++u) {
+      const UavState &a = rec.at(k - 1, u).state, &b = rec.at(k + 1, u).state;
+      const Eigen::Vector3d ground = (Eigen::Vector3d(b.x_m, b.y_m, b.z_m) - Eigen::Vector3d(a.x_m, a.y_m, a.z_m)) / (2 * dt);
+      ASSERT_LT((ground - s.cruise_velocity_mps).norm(), 0.05) << "UAV " << u << " at t = " << rec.t_s[k];
+      ASSERT_NEAR(rec.at(k, u).state.V_mps, airspeed, 0.05) << "UAV " << u << " at t = " << rec.t_s[k];
+      ASSERT_EQ(rec.at(k, u).wind_mps, w);
+    }
+  }
+}
+
+TEST(ClosedLoopInWind, ASteadyCrosswindIsFlownAtTheCruiseVelocityOverTheGround) {
+  ExpectCruiseOverTheGroundIn({0.0, 5.0, 0.0});
+}
+
+TEST(ClosedLoopInWind, ASteadyHeadAndTailWindAreFlownAtTheCruiseVelocityOverTheGround) {
+  ExpectCruiseOverTheGroundIn({-5.0, 0.0, 0.0});
+  ExpectCruiseOverTheGroundIn({4.0, -3.0, 0.0});
+}
+
+TEST(ClosedLoopInWind, CalmAirIsTheCalmModelBitForBit) {
+  // A scene with an atmosphere of nothing is the paper's run, every bit.
+  Scenario a = test::PaperScene(), b = test::PaperScene();
+  a.t_end_s = b.t_end_s = 5;
+  b.atmosphere.wind.shear = ShearModel::kLog;  // no steady wind: still calm
+  SampleRecorder ra, rb;
+  RunClosedLoop(a, &ra);
+  RunClosedLoop(b, &rb);
+  ASSERT_EQ(ra.samples.size(), rb.samples.size());
+  for (size_t i = 0; i < ra.samples.size(); ++i) {
+    ASSERT_EQ(ra.samples[i].state.x_m, rb.samples[i].state.x_m);
+    ASSERT_EQ(ra.samples[i].state.V_mps, rb.samples[i].state.V_mps);
+  }
+}
+
+TEST(ClosedLoopInWind, TurbulenceIsReproducibleAndFeltAsAir) {
+  Scenario s = test::PaperScene();
+  s.t_end_s = 10;
+  s.atmosphere.turbulence.model = TurbulenceModel::kDryden;
+  s.atmosphere.turbulence.field = TurbulenceField::kPerUav;
+  SampleRecorder r1, r2;
+  const SimulationResult a = RunClosedLoop(s, &r1);
+  const SimulationResult b = RunClosedLoop(s, &r2);
+  ASSERT_EQ(a.status, RunStatus::kCompleted) << a.status_message;
+  ASSERT_EQ(r1.samples.size(), r2.samples.size());
+  double largest = 0;
+  for (size_t i = 0; i < r1.samples.size(); ++i) {
+    ASSERT_EQ(r1.samples[i].state.x_m, r2.samples[i].state.x_m);
+    ASSERT_EQ(r1.samples[i].wind_mps, r2.samples[i].wind_mps);
+    largest = std::max(largest, r1.samples[i].wind_mps.norm());
+  }
+  EXPECT_GT(largest, 0.5);  // moderate turbulence at 500 m: sigma about 2.4 m/s
+  s.atmosphere.turbulence.seed = 2;
+  SampleRecorder r3;
+  RunClosedLoop(s, &r3);
+  EXPECT_NE(r3.samples.back().state.x_m, r1.samples.back().state.x_m);
+}
+
+}  // namespace
+}  // namespace uavform
