@@ -64,6 +64,7 @@ add_library(uavform_sim STATIC
   sim/atmosphere.cpp
   sim/assignment.cpp
   sim/autopilot.cpp
+  sim/baseline_controllers.cpp
   sim/closed_loop.cpp
   sim/cvode_integrator.cpp
   sim/sundials_problem.cpp
@@ -71,6 +72,7 @@ add_library(uavform_sim STATIC
   sim/formation.cpp
   sim/random_stream.cpp
   sim/run_output.cpp
+  sim/safety_filter.cpp
   sim/scenario.cpp
   sim/small_qp.cpp
   sim/scene_file.cpp

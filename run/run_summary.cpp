@@ -105,6 +105,33 @@ void ForEachKey(V& v, S& s) {
   v.Int("cvode.steps", s.cvode_steps, 0, 1e18);
   v.Int("cvode.rhs_evals", s.cvode_rhs_evals, 0, 1e18);
   v.Strings("command", s.command);
+  v.Strings("min_separation_pair", s.min_separation_pair);
+  v.Num("safety_active_fraction", s.safety_active_fraction, 0, 1);
+  v.Int("safety_infeasible_samples", s.safety_infeasible_samples, 0, 1e18);
+  v.Object("atmosphere");
+  v.Vec3("atmosphere.wind_steady_mps", s.atmosphere.wind_steady_mps, -1e3, 1e3);
+  v.Str("atmosphere.wind_shear", s.atmosphere.wind_shear);
+  v.Num("atmosphere.wind_z0_m", s.atmosphere.wind_z0_m, 0, 1e3);
+  v.Num("atmosphere.ground_altitude_m", s.atmosphere.ground_altitude_m, -kMaxAbsPosition_m, kMaxAbsPosition_m);
+  v.Str("atmosphere.turbulence_model", s.atmosphere.turbulence_model);
+  v.Num("atmosphere.turbulence_w20_mps", s.atmosphere.turbulence_w20_mps, 0, 1e3);
+  v.Str("atmosphere.turbulence_field", s.atmosphere.turbulence_field);
+  v.Int("atmosphere.turbulence_seed", s.atmosphere.turbulence_seed, 0, 9.2e18);
+  v.NumList("atmosphere.gust_start_s", s.atmosphere.gust_start_s, -kMaxAbsTime_s, kMaxAbsTime_s);
+  v.NumList("atmosphere.gust_length_m", s.atmosphere.gust_length_m, 0, 1e9);
+  v.Vec3List("atmosphere.gust_amplitude_mps", s.atmosphere.gust_amplitude_mps, -1e3, 1e3);
+  v.Object("safety");
+  v.Bool("safety.enabled", s.safety.enabled);
+  v.Num("safety.min_distance_m", s.safety.min_distance_m, 0, 1e9);
+  v.Num("safety.sensing_radius_m", s.safety.sensing_radius_m, 0, 1e9);
+  v.Num("safety.alpha1_per_s", s.safety.alpha1_per_s, 0, 1e9);
+  v.Num("safety.alpha2_per_s", s.safety.alpha2_per_s, 0, 1e9);
+  v.Num("safety.tau_v_s", s.safety.tau_v_s, 0, 1e9);
+  v.Num("safety.leader_share", s.safety.leader_share, 0, 1);
+  v.Num("safety.stall_margin_mps", s.safety.stall_margin_mps, 0, 1e9);
+  v.Object("controller");
+  v.Str("controller.kind", s.controller_kind);
+  v.Num("controller.gain_per_s", s.controller_gain_per_s, 0, 1e9);
 }
 
 json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -139,6 +166,9 @@ class Writer {
       for (const auto& [id, slot] : x) m[ValidUtf8(id)] = slot;
       return m;
     });
+  }
+  void NumList(const char* k, const std::optional<std::vector<double>>& v, double, double) {
+    Put(k, v, [](const std::vector<double>& x) { return json(x); });
   }
   void Strings(const char* k, const std::optional<std::vector<std::string>>& v) {
     Put(k, v, [](const std::vector<std::string>& x) {
@@ -271,6 +301,13 @@ class Reader {
       }
       (*out)[it.key()] = it.value().get<long long>();
     }
+  }
+  void NumList(const char* k, std::optional<std::vector<double>>& out, double lo, double hi) {
+    const json* v = Find(k);
+    if (!v) return;
+    if (!v->is_array()) Bad(k, "expected an array of numbers, got " + TypeName(*v));
+    out.emplace();
+    for (size_t i = 0; i < v->size(); ++i) out->push_back(Number(k, (*v)[i], "a number", lo, hi, " (entry " + std::to_string(i + 1) + ")"));
   }
   void Strings(const char* k, std::optional<std::vector<std::string>>& out) {
     const json* v = Find(k);

@@ -55,6 +55,25 @@ struct SettingsSummary {
   std::optional<double> rtol;
 };
 
+/// The air ("atmosphere"; absent for runs made before it could be set).
+struct AtmosphereSummary {
+  std::optional<Eigen::Vector3d> wind_steady_mps;
+  std::optional<std::string> wind_shear;  ///< "none" or "log"
+  std::optional<double> wind_z0_m, ground_altitude_m;
+  std::optional<std::string> turbulence_model;  ///< "none" or "dryden"
+  std::optional<double> turbulence_w20_mps;
+  std::optional<std::string> turbulence_field;  ///< "frozen" or "per_uav"
+  std::optional<long long> turbulence_seed;
+  std::optional<std::vector<double>> gust_start_s, gust_length_m;
+  std::optional<std::vector<Eigen::Vector3d>> gust_amplitude_mps;
+};
+
+/// The safety filter's settings ("safety").
+struct SafetySummary {
+  std::optional<bool> enabled;
+  std::optional<double> min_distance_m, sensing_radius_m, alpha1_per_s, alpha2_per_s, tau_v_s, leader_share, stall_margin_mps;
+};
+
 /// Who holds which slot: UAV id -> 0 for the leader, 1..M for followers.
 using SlotMap = std::map<std::string, long long>;
 
@@ -78,6 +97,7 @@ struct RunSummary {
   Nullable<double> t_converged_1m2_s;        ///< the same for the paper's 1 m^2
   Nullable<Eigen::Vector3d> w_final_m2;      ///< null: no output sample
   std::optional<double> min_separation_m, min_separation_t_s;
+  std::optional<std::vector<std::string>> min_separation_pair;  ///< the two UAVs that came closest
   TrimSummary trim;
   std::optional<double> pi_iterations_mean;
   std::optional<long long> pi_iterations_max;
@@ -93,6 +113,12 @@ struct RunSummary {
   std::optional<long long> integrator_steps, integrator_rhs_evals;
   std::optional<long long> cvode_steps, cvode_rhs_evals;  ///< folders written before the integrator could be chosen
   std::optional<std::vector<std::string>> command;        ///< the command line that made the run
+  AtmosphereSummary atmosphere;
+  SafetySummary safety;
+  std::optional<std::string> controller_kind;  ///< "sng", "pd_slot" or "consensus"
+  std::optional<double> controller_gain_per_s;
+  std::optional<double> safety_active_fraction;      ///< UAV-control-samples the filter changed
+  std::optional<long long> safety_infeasible_samples;  ///< UAV-control-samples it could only minimise the violation
 };
 
 /// The text of summary.json: every member that holds a value, pretty-printed

@@ -9,6 +9,8 @@
 
 #include "sim/atmosphere.hpp"
 #include "sim/autopilot.hpp"
+#include "sim/baseline_controllers.hpp"
+#include "sim/safety_filter.hpp"
 #include "sim/arkode_integrator.hpp"
 #include "sim/cvode_integrator.hpp"
 #include "sim/formation.hpp"
@@ -85,12 +87,22 @@ std::string EnvelopeViolation(const Scenario& s, const UavState& st, const UavIn
   return {};
 }
 
-double MinPairDistance(const std::vector<Eigen::Vector3d>& p) {
+// The closest pair of positions: its distance and the two indices.
+struct ClosestPair {
+  double distance_m = std::numeric_limits<double>::infinity();
+  int a = 0, b = 1;
+};
+ClosestPair MinPairDistance(const std::vector<Eigen::Vector3d>& p) {
   double best = std::numeric_limits<double>::infinity();
+  ClosestPair c;
   for (size_t i = 0; i < p.size(); ++i) {
-    for (size_t j = i + 1; j < p.size(); ++j) best = std::min(best, (p[i] - p[j]).squaredNorm());
+    for (size_t j = i + 1; j < p.size(); ++j) {
+      const double d2 = (p[i] - p[j]).squaredNorm();
+      if (d2 < best) best = d2, c.a = static_cast<int>(i), c.b = static_cast<int>(j);
+    }
   }
-  return std::sqrt(best);
+  c.distance_m = std::sqrt(best);
+  return c;
 }
 
 }  // namespace
@@ -144,6 +156,9 @@ class ClosedLoopRun {
   AirMotion AirAt(std::span<const double> yy, int u) const;
   void CountSaturationIfPending();
   void ControlStep(double t);
+  void GameCommands(const FormationDeviation& fe);
+  std::vector<Eigen::Vector3d> GroundVelocities() const;
+  void FilterCommandsForSafety();
   void Record(double t);
   bool Advance(double t_next);
   void UpdatePositions();
@@ -186,6 +201,8 @@ class ClosedLoopRun {
   bool saturation_pending_ = false;
 
   long iterations_sum_ = 0;
+  long control_samples_ = 0;
+  long safety_active_ = 0, safety_checks_ = 0;
   long saturated_count_ = 0, saturation_checks_ = 0;
   double t_ = 0;
   double last_recorded_t_ = -std::numeric_limits<double>::infinity();
@@ -276,6 +293,7 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   // w(0) is a property of the start, whatever happens next.
   UpdatePositions();
   r_.w0_m2 = DeviationOf(roles_, positions_).w_m2;
+  r_.start_separation_m = MinPairDistance(positions_).distance_m;
   r_.min_separation_m = std::numeric_limits<double>::infinity();
   if (sink_) sink_->Begin(r_);
 }
@@ -378,6 +396,8 @@ void ClosedLoopRun::CountSaturationIfPending() {
   saturation_pending_ = false;
 }
 
+// Algorithm 1 at the present state (or a baseline's law), then the limiter,
+// the safety filter and the targets.
 void ClosedLoopRun::ControlStep(double t) {
   CountSaturationIfPending();  // of the previous sample, if the integrator never ran
   UpdatePositions();
@@ -385,6 +405,26 @@ void ClosedLoopRun::ControlStep(double t) {
   const FormationDeviation fe = DeviationOf(roles_, positions_);
   if (!r_.t_converged_s && fe.w_m2.maxCoeff() <= s_.converged_w_m2) r_.t_converged_s = t;
   if (!r_.t_converged_1m2_s && fe.w_m2.maxCoeff() <= 1.0) r_.t_converged_1m2_s = t;
+  if (s_.controller.kind == ControllerKind::kSng) {
+    GameCommands(fe);
+  } else {
+    const std::vector<Eigen::Vector3d> v = GroundVelocities();
+    dv_raw_ = BaselineCommands(s_.controller, {positions_, v, roles_.leader, roles_.followers, roles_.offsets_m, s_.cruise_velocity_mps});
+  }
+  for (int u = 0; u < n_; ++u) dv_cmd_[u] = LimitVelocityCommand(dv_raw_[u], s_.limiter);
+  if (s_.safety.enabled) FilterCommandsForSafety();
+  for (int u = 0; u < n_; ++u) {
+    // The commands are over the ground; the autopilot flies the air
+    // velocity they need in the wind it knows (the wind triangle).
+    target_[u] = DesiredFlightPath(air_ ? Eigen::Vector3d(s_.cruise_velocity_mps - KnownWind(u)) : s_.cruise_velocity_mps, dv_cmd_[u]);
+  }
+  saturation_pending_ = true;  // at this sample, with the new targets
+  if (++control_samples_ > 1) integrator_->Reset(t, y_);  // the held command jumps here
+  if (progress_) progress_(t);
+}
+
+// Algorithm 1 (the paper's game) into dv_raw_, and its diagnostics.
+void ClosedLoopRun::GameCommands(const FormationDeviation& fe) {
   const bool warm = s_.chi0_start == Chi0Start::kPrevious && r_.sng_calls > 0;
   const SngResult sng = SolveSng(fe, weights_, s_.sng, warm ? &warm_start_ : nullptr);
   if (s_.chi0_start == Chi0Start::kPrevious) {
@@ -401,15 +441,41 @@ void ClosedLoopRun::ControlStep(double t) {
   held_hjb_ = sng.hjb_residual_max.maxCoeff();
   dv_raw_[roles_.leader] = sng.policy.dv_leader_mps;
   for (size_t j = 0; j < roles_.followers.size(); ++j) dv_raw_[roles_.followers[j]] = sng.policy.dv_follower_mps[j];
+}
+
+// Each UAV's velocity over the ground: its air velocity and the wind at it.
+std::vector<Eigen::Vector3d> ClosedLoopRun::GroundVelocities() const {
+  std::vector<Eigen::Vector3d> v(n_);
   for (int u = 0; u < n_; ++u) {
-    dv_cmd_[u] = LimitVelocityCommand(dv_raw_[u], s_.limiter);
-    // The game's commands are over the ground; the autopilot flies the air
-    // velocity they need in the wind it knows (the wind triangle).
-    target_[u] = DesiredFlightPath(air_ ? Eigen::Vector3d(s_.cruise_velocity_mps - KnownWind(u)) : s_.cruise_velocity_mps, dv_cmd_[u]);
+    const UavState st = StateOf(y_, u);
+    v[u] = st.V_mps * Eigen::Vector3d(std::cos(st.gamma_rad) * std::cos(st.psi_rad), std::cos(st.gamma_rad) * std::sin(st.psi_rad),
+                                      std::sin(st.gamma_rad));
+    if (air_) v[u] += AirAt(y_, u).wind_mps;
   }
-  saturation_pending_ = true;  // at this sample, with the new targets
-  if (r_.sng_calls > 1) integrator_->Reset(t, y_);  // the held command jumps here
-  if (progress_) progress_(t);
+  return v;
+}
+
+// The safety filter (sim/safety_filter.hpp) on dv_cmd_, counted.
+void ClosedLoopRun::FilterCommandsForSafety() {
+  const std::vector<Eigen::Vector3d> v = GroundVelocities();
+  std::vector<Eigen::Vector3d> known(n_);
+  for (int u = 0; u < n_; ++u) known[u] = KnownWind(u);
+  SafetyInput in;
+  in.positions_m = positions_;
+  in.velocities_mps = v;
+  in.known_wind_mps = known;
+  in.commands_mps = dv_cmd_;
+  in.leader = roles_.leader;
+  in.cruise_velocity_mps = s_.cruise_velocity_mps;
+  in.box_mps = s_.limiter.kind == LimiterKind::kNone ? 0.0 : s_.limiter.dv_max_mps;
+  in.v_min_mps = s_.v_min_mps;
+  const SafetyOutput out = FilterCommands(s_.safety, in);
+  dv_cmd_ = out.commands_mps;
+  for (int u = 0; u < n_; ++u) {
+    safety_active_ += out.active[u];
+    r_.safety_infeasible_samples += out.infeasible[u];
+  }
+  safety_checks_ += n_;
 }
 
 void ClosedLoopRun::Record(double t) {
@@ -426,10 +492,11 @@ void ClosedLoopRun::Record(double t) {
     uav_samples_[u] = {StateOf(y_, u), InputOf(y_, u), dv_raw_[u], dv_cmd_[u], wind};
   }
   fs.uavs = uav_samples_;
-  const double sep = MinPairDistance(positions_);
-  if (sep < r_.min_separation_m) {
-    r_.min_separation_m = sep;
+  const ClosestPair sep = MinPairDistance(positions_);
+  if (sep.distance_m < r_.min_separation_m) {
+    r_.min_separation_m = sep.distance_m;
     r_.min_separation_t_s = t;
+    r_.min_separation_pair = {sep.a, sep.b};
   }
   r_.w_final_m2 = fs.w_m2;
   ++r_.output_samples;
@@ -503,6 +570,7 @@ SimulationResult ClosedLoopRun::Finish() && {
   r_.t_stop_s = t_;
   r_.pi_iterations_mean = r_.sng_calls ? static_cast<double>(iterations_sum_) / r_.sng_calls : 0.0;
   r_.input_saturation_fraction = saturation_checks_ ? static_cast<double>(saturated_count_) / saturation_checks_ : 0.0;
+  r_.safety_active_fraction = safety_checks_ ? static_cast<double>(safety_active_) / safety_checks_ : 0.0;
   r_.integrator_steps = integrator_->num_steps();
   r_.rhs_evals = integrator_->num_rhs_evals();
   r_.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();

@@ -19,6 +19,7 @@
 /// non-finite state) or CVODE fails; the samples up to there are kept.
 
 #include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <optional>
 #include <span>
@@ -60,11 +61,15 @@ struct SimulationResult {
   std::optional<double> t_converged_1m2_s;          ///< the same for the paper's varsigma_2 = 1 m^2
   double min_separation_m = 0;
   double min_separation_t_s = 0;
+  std::array<int, 2> min_separation_pair{0, 1};  ///< the UAVs (indices) that came closest
+  double start_separation_m = 0;                 ///< the closest pair at t = 0
   double pi_iterations_mean = 0;
   int pi_iterations_max = 0;
   int pi_unconverged_calls = 0;
   int sng_calls = 0;
   double input_saturation_fraction = 0;  ///< UAV-control-samples with any input clipped
+  double safety_active_fraction = 0;     ///< UAV-control-samples in which the safety filter changed the command
+  long safety_infeasible_samples = 0;    ///< UAV-control-samples in which it could only minimise the violation
   long output_samples = 0;               ///< output times recorded
 
   RunStatus status = RunStatus::kCompleted;

@@ -69,6 +69,36 @@ class RunFolderSink final : public SampleSink {
 
 }  // namespace
 
+// What the scene set of the air, the safety filter and the controller, and
+// what the filter did.
+void AddAirSafetyAndController(const Scenario& s, const SimulationResult& r, run::RunSummary& j) {
+  const AtmosphereSpec& a = s.atmosphere;
+  run::AtmosphereSummary& air = j.atmosphere;
+  air.wind_steady_mps = a.wind.steady_mps;
+  air.wind_shear = ToString(a.wind.shear);
+  air.wind_z0_m = a.wind.z0_m;
+  air.ground_altitude_m = a.wind.ground_altitude_m;
+  air.turbulence_model = ToString(a.turbulence.model);
+  air.turbulence_w20_mps = a.turbulence.w20_mps;
+  air.turbulence_field = ToString(a.turbulence.field);
+  air.turbulence_seed = static_cast<long long>(a.turbulence.seed);
+  air.gust_start_s.emplace();
+  air.gust_length_m.emplace();
+  air.gust_amplitude_mps.emplace();
+  for (const GustSpec& g : a.gusts) {
+    air.gust_start_s->push_back(g.start_s);
+    air.gust_length_m->push_back(g.length_m);
+    air.gust_amplitude_mps->push_back(g.amplitude_mps);
+  }
+  const SafetySpec& f = s.safety;
+  j.safety = {f.enabled, f.min_distance_m, f.sensing_radius_m, f.alpha1_per_s, f.alpha2_per_s, f.tau_v_s, f.leader_share,
+              f.stall_margin_mps};
+  j.controller_kind = ToString(s.controller.kind);
+  j.controller_gain_per_s = s.controller.gain_per_s;
+  j.safety_active_fraction = r.safety_active_fraction;
+  j.safety_infeasible_samples = r.safety_infeasible_samples;
+}
+
 run::RunSummary MakeRunSummary(const Scenario& s, const SimulationResult& r, const std::vector<std::string>& command_line) {
   auto id = [&](int u) { return s.uavs[u].id; };
   run::RunSummary j;
@@ -136,6 +166,8 @@ run::RunSummary MakeRunSummary(const Scenario& s, const SimulationResult& r, con
   j.integrator_steps = r.integrator_steps;
   j.integrator_rhs_evals = r.rhs_evals;
   if (!command_line.empty()) j.command = command_line;
+  j.min_separation_pair = std::vector<std::string>{id(r.min_separation_pair[0]), id(r.min_separation_pair[1])};
+  AddAirSafetyAndController(s, r, j);
   return j;
 }
 

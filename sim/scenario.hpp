@@ -15,6 +15,8 @@
 
 #include "sim/airframe.hpp"
 #include "sim/atmosphere.hpp"
+#include "sim/baseline_controllers.hpp"
+#include "sim/safety_filter.hpp"
 #include "sim/autopilot.hpp"
 #include "sim/sng.hpp"
 
@@ -83,6 +85,10 @@ struct Scenario {
 
   // [wind], [turbulence], [[gust]]: calm air unless given
   AtmosphereSpec atmosphere;
+
+  // [safety], [controller]: no filter and the paper's game unless given
+  SafetySpec safety;
+  ControllerSpec controller;
 
   // [assignment], [formation], [[uav]]
   AssignmentSolver solver = AssignmentSolver::kAuto;

@@ -75,6 +75,13 @@ constexpr Range kW20_mps{0.0, 50.0};         // the turbulence's wind at 20 ft
 constexpr Range kGustStart_s{0.0, 1e5};
 constexpr Range kGustLength_m{1.0, 1e4};
 constexpr int kMaxGusts = 100;
+constexpr Range kMinDistance_m{0.1, 1e4};
+constexpr Range kSensing_m{0.1, 1e5};
+constexpr Range kBarrierRate_per_s{1e-3, 100.0};
+constexpr Range kTauV_s{1e-3, 100.0};
+constexpr Range kLeaderShare{0.0, 1.0};
+constexpr Range kStallMargin_mps{0.0, 100.0};
+constexpr Range kBaselineGain_per_s{1e-4, 100.0};
 constexpr int kMaxUavs = 500;  // the polynomial assignment of 500 UAVs to 499 slots took 5.0 s (1000: 82 s)
 constexpr int kMaxSlots = 1000;
 // t_end_s * control_rate_hz: Algorithm 1 calls, each restarting CVODE.
@@ -280,6 +287,8 @@ class SceneReader {
     ReadUavs();
     CheckFormation();
     ReadAssignment();
+    ReadSafety();
+    ReadController();
     top_.Finish();
     return s_;
   }
@@ -302,6 +311,8 @@ class SceneReader {
   UavSpec ReadUav(TableReader& t, std::map<std::string, int>& first_line) const;
   void CheckFormation();
   void ReadAssignment();
+  void ReadSafety();
+  void ReadController();
   void ReadPinnedSlots(TableReader& t);
   bool HasUav(const std::string& id) const {
     for (const auto& u : s_.uavs) if (u.id == id) return true;
@@ -730,6 +741,52 @@ void SceneReader::ReadPinnedSlots(TableReader& t) {
     }
   }
   slots.Finish();
+}
+
+// [safety]: the collision-avoidance filter; its distance must fit between
+// the formation's slots, or the filter would keep the UAVs from them.
+void SceneReader::ReadSafety() {
+  SafetySpec& f = s_.safety;
+  TableReader t = top_.Sub("safety");
+  if (const toml::node* n = t.Use("enabled")) {
+    if (!n->is_boolean()) t.Fail("enabled", LineOf(*n), std::string("expected true or false, got ") + TypeName(*n));
+    f.enabled = *n->value<bool>();
+  } else {
+    f.enabled = t.table() != nullptr;  // a [safety] table turns it on
+  }
+  const std::string method = t.String("method", "cbf");
+  if (method != "cbf") t.FailAt("method", "must be \"cbf\" (the only filter), got " + Quoted(method));
+  f.min_distance_m = t.Number("min_distance_m", f.min_distance_m, kMinDistance_m);
+  f.sensing_radius_m = t.Number("sensing_radius_m", f.sensing_radius_m, kSensing_m);
+  f.alpha1_per_s = t.Number("alpha1_per_s", f.alpha1_per_s, kBarrierRate_per_s);
+  f.alpha2_per_s = t.Number("alpha2_per_s", f.alpha2_per_s, kBarrierRate_per_s);
+  f.tau_v_s = t.Number("tau_v_s", f.tau_v_s, kTauV_s);
+  f.leader_share = t.Number("leader_share", f.leader_share, kLeaderShare);
+  f.stall_margin_mps = t.Number("stall_margin_mps", f.stall_margin_mps, kStallMargin_mps);
+  if (f.enabled && !(f.sensing_radius_m > f.min_distance_m)) {
+    t.FailAt("sensing_radius_m", "must exceed min_distance_m = " + FormatNumber(f.min_distance_m) + ", got " +
+                                     FormatNumber(f.sensing_radius_m));
+  }
+  const SlotSpacing closest = ClosestSlots(s_.slots_m);
+  if (f.enabled && closest.b >= 0 && f.min_distance_m > closest.distance_m) {
+    auto name = [](int slot) { return slot < 0 ? std::string("the leader's place") : "slot " + std::to_string(slot + 1); };
+    t.FailAt("min_distance_m", "must not exceed the closest pair of slots, " + name(closest.a) + " and " + name(closest.b) +
+                                   " at " + Derived(closest.distance_m, 6) + " m, got " + FormatNumber(f.min_distance_m));
+  }
+  t.Finish();
+}
+
+// [controller]: the paper's game or a baseline.
+void SceneReader::ReadController() {
+  ControllerSpec& c = s_.controller;
+  TableReader t = top_.Sub("controller");
+  const std::string kind = t.String("kind", ToString(c.kind));
+  if (kind == "sng") c.kind = ControllerKind::kSng;
+  else if (kind == "pd_slot") c.kind = ControllerKind::kPdSlot;
+  else if (kind == "consensus") c.kind = ControllerKind::kConsensus;
+  else t.FailAt("kind", "must be \"sng\", \"pd_slot\" or \"consensus\", got " + Quoted(kind));
+  c.gain_per_s = t.Number("gain_per_s", c.gain_per_s, kBaselineGain_per_s);
+  t.Finish();
 }
 
 Scenario ReadScene(const toml::table& root, const std::string& file, const std::string& default_name) {

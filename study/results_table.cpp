@@ -128,6 +128,16 @@ void AppendResultRow(std::string& out, const VariantRow& r) {
   AppendOptional(out, r.pi_unconverged_calls);
   out += ',';
   AppendText(out, r.message);
+  out += ',';
+  AppendText(out, r.min_separation_uav_a);
+  out += ',';
+  AppendText(out, r.min_separation_uav_b);
+  out += ',';
+  AppendOptional(out, r.start_separation_m);
+  out += ',';
+  AppendOptional(out, r.safety_active_fraction);
+  out += ',';
+  AppendOptional(out, r.safety_infeasible_samples);
   out += '\n';
 }
 
@@ -138,7 +148,7 @@ ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
   std::vector<std::string> f;
   if (!SplitQuoted(line, f) || f.empty() || f[0] != "index") Fail(csv, 1, "header", "expected a results header starting with index");
   const size_t fixed = kResultColumns.size();
-  if (f.size() < 1 + fixed) Fail(csv, 1, "header", "expected the columns index, the varied keys, then status ... message");
+  if (f.size() < 1 + fixed) Fail(csv, 1, "header", "expected the columns index, the varied keys, then status ... safety_infeasible_samples");
   ResultsTable t;
   t.varied_columns.assign(f.begin() + 1, f.end() - static_cast<long>(fixed));
   for (size_t c = 0; c < fixed; ++c) {
@@ -197,6 +207,15 @@ ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
       *slot = *v;
     }
     r.message = f[c++];
+    r.min_separation_uav_a = f[c++];
+    r.min_separation_uav_b = f[c++];
+    r.start_separation_m = number("start_separation_m");
+    r.safety_active_fraction = number("safety_active_fraction");
+    if (const std::string& s = f[c++]; !s.empty()) {
+      const auto v = ParseInt(s);
+      if (!v || *v < 0) Fail(csv, ln, "safety_infeasible_samples", "\"" + s + "\" is not a count");
+      r.safety_infeasible_samples = *v;
+    }
     if (r.converged != r.t_converged_s.has_value()) Fail(csv, ln, "t_converged_s", "must be given exactly when converged is 1");
     t.rows.push_back(std::move(r));
   }

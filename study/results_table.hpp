@@ -33,11 +33,12 @@ class ResultsError : public BadInput {
   using BadInput::BadInput;
 };
 
-inline constexpr std::array<std::string_view, 14> kResultColumns = {
+inline constexpr std::array<std::string_view, 19> kResultColumns = {
     "status",           "converged",         "t_converged_s",        "w_final_max_m2",
     "min_separation_m", "min_separation_t_s", "input_saturation_fraction", "assignment_cost_m",
     "optimal_assignment_cost_m", "leader",   "pi_iterations_mean",   "pi_iterations_max",
-    "pi_unconverged_calls",      "message"};
+    "pi_unconverged_calls",      "message",  "min_separation_uav_a", "min_separation_uav_b", "start_separation_m",
+    "safety_active_fraction",    "safety_infeasible_samples"};
 
 /// The outcome of one variant.
 struct VariantRow {
@@ -52,6 +53,10 @@ struct VariantRow {
   std::optional<double> pi_iterations_mean;
   std::optional<long long> pi_iterations_max, pi_unconverged_calls;
   std::string message;  ///< why it stopped early or is invalid; empty otherwise
+  std::string min_separation_uav_a, min_separation_uav_b;  ///< the two UAVs that came closest; empty for an invalid variant
+  std::optional<double> start_separation_m;  ///< the closest pair at t = 0
+  std::optional<double> safety_active_fraction;
+  std::optional<long long> safety_infeasible_samples;
 };
 
 struct ResultsTable {

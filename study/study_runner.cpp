@@ -164,6 +164,11 @@ study::VariantRow RunVariant(long index, const std::vector<double>& varied, cons
   row.pi_iterations_max = r.pi_iterations_max;
   row.pi_unconverged_calls = r.pi_unconverged_calls;
   row.message = r.status_message;
+  row.min_separation_uav_a = s.uavs[r.min_separation_pair[0]].id;
+  row.min_separation_uav_b = s.uavs[r.min_separation_pair[1]].id;
+  row.start_separation_m = r.start_separation_m;
+  row.safety_active_fraction = r.safety_active_fraction;
+  row.safety_infeasible_samples = r.safety_infeasible_samples;
   return row;
 }
 
