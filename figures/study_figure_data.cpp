@@ -124,7 +124,10 @@ StudyFolderData LoadStudyFolderData(const fs::path& dir) {
       bool uniform = true;  // every value sets its three components alike
       for (const auto& v : values) uniform = uniform && v.size() == 3 && v[0] == v[1] && v[1] == v[2];
       if (varying.size() == 1) a.axis_label = a.key + "[" + std::to_string(varying[0]) + "]";
-      for (const auto& v : values) {
+      // A string or boolean key: its values by name, its column their places.
+      const std::vector<std::string> names = g.value("labels", std::vector<std::string>{});
+      for (const auto& name : names) a.labels.push_back(name);
+      for (const auto& v : names.empty() ? values : std::vector<std::vector<double>>{}) {
         if (v.size() == 1 || uniform) {
           a.labels.push_back(G(v[0]));
         } else if (varying.size() == 1) {

@@ -50,6 +50,16 @@ void SetValue(toml::table& root, const std::string& dotted, KeyKind kind, const 
   }
 }
 
+void SetLabel(toml::table& root, const std::string& dotted, KeyKind kind, const std::string& label) {
+  auto [t, key] = Parent(root, dotted);
+  if (!t) return;
+  if (kind == KeyKind::kBool) {
+    t->insert_or_assign(key, label == "true");
+  } else {
+    t->insert_or_assign(key, label);
+  }
+}
+
 std::optional<std::vector<double>> GetValue(const toml::table& root, const std::string& dotted) {
   const toml::node* n = root.at_path(dotted).node();
   if (!n) return std::nullopt;
@@ -129,6 +139,16 @@ Probe ProbeKey(const toml::table& base, const std::string& key) {
       if (reason.rfind("expected an integer", 0) == 0) {
         p.ok = true;
         p.kind = KeyKind::kInteger;
+        return p;
+      }
+      if (reason.rfind("expected a string", 0) == 0) {
+        p.ok = true;
+        p.kind = KeyKind::kString;
+        return p;
+      }
+      if (reason.rfind("expected true or false", 0) == 0) {
+        p.ok = true;
+        p.kind = KeyKind::kBool;
         return p;
       }
       if (reason.rfind("expected a table", 0) == 0) {

@@ -22,6 +22,8 @@ void SetValue(toml::table& root, const std::string& dotted, KeyKind kind, const 
 
 /// The value at key, if it is a number or an array of 3 numbers.
 std::optional<std::vector<double>> GetValue(const toml::table& root, const std::string& dotted);
+/// Sets a string key to label, or a boolean key to label == "true".
+void SetLabel(toml::table& root, const std::string& dotted, KeyKind kind, const std::string& label);
 
 /// The scene text of a table.
 std::string Format(const toml::table& root);

@@ -123,7 +123,8 @@ void ResolveBase(StudySpec& s, const fs::path& dir, int line, const Reader& r) {
 // nothing. A value that is in range but makes a derived quantity fail (no
 // trim, K = 1 - N c d <= 0) is not the study's mistake: such variants are
 // recorded as invalid.
-std::optional<std::string> ValueProblem(const toml::table& base, const VariedKey& k, const std::vector<double>& value) {
+std::optional<std::string> ValueProblem(const toml::table& base, const VariedKey& k, const std::vector<double>& value,
+                                        const std::string& label = {}) {
   toml::table t = base;
   if (k.per_uav) {
     toml::array* a = detail::UavArray(t);
@@ -131,6 +132,8 @@ std::optional<std::string> ValueProblem(const toml::table& base, const VariedKey
     for (auto& u : *a) {
       if (u.is_table()) detail::SetValue(*u.as_table(), k.key.substr(4), k.kind, value);
     }
+  } else if (IsCategorical(k.kind)) {
+    detail::SetLabel(t, k.key, k.kind, label);
   } else {
     detail::SetValue(t, k.key, k.kind, value);
   }
@@ -144,7 +147,7 @@ std::optional<std::string> ValueProblem(const toml::table& base, const VariedKey
   // some variants may break.
   bool range = false;
   for (const char* own : {"must be in [", "must be in (", "must be finite", "must be positive", "must not be negative",
-                          "every component must"}) {
+                          "every component must", "must be \""}) {
     range = range || p->reason.rfind(own, 0) == 0;
   }
   if (this_key && range) return p->Text();
@@ -162,6 +165,24 @@ std::string Shown(const std::vector<double>& v) {
   return "[" + FormatNumber(v[0]) + ", " + FormatNumber(v[1]) + ", " + FormatNumber(v[2]) + "]";
 }
 
+// One value of a string or boolean grid key: its name, and its place.
+void ReadLabel(const toml::node& e, GridAxis& axis, const std::string& where, const toml::table& base, const Reader& r) {
+  std::string label;
+  if (axis.key.kind == KeyKind::kBool) {
+    if (!e.is_boolean()) r.Fail(LineOf(e), where, std::string("the key holds true or false, got ") + TypeName(e));
+    label = *e.value<bool>() ? "true" : "false";
+  } else {
+    if (!e.is_string()) r.Fail(LineOf(e), where, std::string("the key holds a string, got ") + TypeName(e));
+    label = *e.value<std::string>();
+  }
+  if (std::find(axis.labels.begin(), axis.labels.end(), label) != axis.labels.end()) {
+    r.Fail(LineOf(e), where, "the value " + label + " is given twice");
+  }
+  if (auto why = ValueProblem(base, axis.key, {}, label)) r.Fail(LineOf(e), where, "value " + label + " makes the base scene invalid: " + *why);
+  axis.values.push_back({static_cast<double>(axis.labels.size())});
+  axis.labels.push_back(label);
+}
+
 void ReadGrid(const toml::table& g, StudySpec& s, const toml::table& base, const Reader& r) {
   for (const auto& [k, node] : g) {
     const std::string key(k.str());
@@ -171,8 +192,13 @@ void ReadGrid(const toml::table& g, StudySpec& s, const toml::table& base, const
     const toml::array* a = node.as_array();
     if (!a || a->empty()) r.Fail(LineOf(node), where, std::string("expected a non-empty array of values, got ") + (a ? "an empty array" : TypeName(node)));
     if (a->size() > 1'000'000) r.Fail(LineOf(node), where, "more than 1000000 values");
+    if (axis.key.per_uav && IsCategorical(axis.key.kind)) r.Fail(LineOf(node), where, "a per-UAV key holds numbers");
     for (const auto& e : *a) {
       std::vector<double> v;
+      if (IsCategorical(axis.key.kind)) {
+        ReadLabel(e, axis, where, base, r);
+        continue;
+      }
       if (axis.key.kind == KeyKind::kVector3) {
         v = r.Numbers(e, where);
         if (v.size() != 1 && v.size() != 3) r.Fail(LineOf(e), where, "each value of a 3-vector key is a number or [x, y, z]");
@@ -202,6 +228,7 @@ void ReadRandom(const toml::table& t, StudySpec& s, const toml::table& base, con
     if (gridded.count(key)) r.Fail(line, where, "the key is also in [grid]; vary it in one of them");
     RandomKey rk;
     rk.key = KeyOf(key, line, base, r, where);
+    if (IsCategorical(rk.key.kind)) r.Fail(line, where, "a string or boolean key is varied on a [grid], by its values");
     const toml::table* d = node.as_table();
     if (!d || d->size() != 1) {
       r.Fail(line, where, "expected one distribution, e.g. { uniform = [lo, hi] } (uniform, log_uniform, normal, "
@@ -324,10 +351,17 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
   s.source = source;
   s.name = fs::path(source).stem().string();
   int base_line = 1;
-  static const std::set<std::string> kKeys = {"name", "description", "base", "samples", "seed", "keep", "grid", "random", "cloud"};
+  static const std::set<std::string> kKeys = {"name",   "description", "base", "samples", "seed",
+                                              "keep",   "common_draws", "grid", "random",  "cloud"};
   for (const auto& [k, node] : root) {
     const std::string key(k.str());
-    if (!kKeys.count(key)) r.Fail(LineOf(node), key, "unknown key (name, description, base, samples, seed, keep, [grid], [random], [cloud])");
+    if (!kKeys.count(key)) {
+      r.Fail(LineOf(node), key, "unknown key (name, description, base, samples, seed, keep, common_draws, [grid], [random], [cloud])");
+    }
+    if (key == "common_draws") {
+      if (!node.is_boolean()) r.Fail(LineOf(node), key, std::string("expected true or false, got ") + TypeName(node));
+      s.common_draws = *node.value<bool>();
+    }
     if (key == "name") s.name = r.String(node, key);
     if (key == "description") s.description = r.String(node, key);
     if (key == "base") {
@@ -385,6 +419,8 @@ const char* KindName(KeyKind k) {
     case KeyKind::kNumber: return "number";
     case KeyKind::kInteger: return "integer";
     case KeyKind::kVector3: return "vector3";
+    case KeyKind::kString: return "string";
+    case KeyKind::kBool: return "boolean";
   }
   return "?";
 }
@@ -392,6 +428,8 @@ const char* KindName(KeyKind k) {
 KeyKind KindFrom(const std::string& s) {
   if (s == "integer") return KeyKind::kInteger;
   if (s == "vector3") return KeyKind::kVector3;
+  if (s == "string") return KeyKind::kString;
+  if (s == "boolean") return KeyKind::kBool;
   return KeyKind::kNumber;
 }
 
@@ -421,7 +459,12 @@ std::string ResolvedStudyJson(const StudySpec& s) {
   j["grid_points"] = s.grid_points();
   j["variants"] = s.variant_count();
   j["grid"] = nlohmann::json::array();
-  for (const GridAxis& g : s.grid) j["grid"].push_back({{"key", KeyJson(g.key)}, {"values", g.values}});
+  for (const GridAxis& g : s.grid) {
+    nlohmann::json axis = {{"key", KeyJson(g.key)}, {"values", g.values}};
+    if (!g.labels.empty()) axis["labels"] = g.labels;
+    j["grid"].push_back(axis);
+  }
+  if (s.common_draws) j["common_draws"] = true;  // absent when false: earlier studies keep their hash
   j["random"] = nlohmann::json::array();
   for (const RandomKey& rk : s.random) {
     j["random"].push_back({{"key", KeyJson(rk.key)}, {"distribution", ToString(rk.dist)}, {"params", rk.params}});
@@ -454,7 +497,11 @@ StudySpec StudyFromResolvedJson(const std::string& text, const std::string& sour
     s.samples = j.at("samples");
     s.seed = j.at("seed");
     s.keep = j.at("keep");
-    for (const auto& g : j.at("grid")) s.grid.push_back({KeyFrom(g.at("key")), g.at("values").get<std::vector<std::vector<double>>>()});
+    for (const auto& g : j.at("grid")) {
+      s.grid.push_back({KeyFrom(g.at("key")), g.at("values").get<std::vector<std::vector<double>>>(),
+                        g.value("labels", std::vector<std::string>{})});
+    }
+    s.common_draws = j.value("common_draws", false);
     for (const auto& r : j.at("random")) {
       RandomKey rk;
       rk.key = KeyFrom(r.at("key"));

@@ -31,7 +31,9 @@ class StudyError : public BadInput {
 };
 
 /// How a scene key holds its value (found by asking the scene parser).
-enum class KeyKind { kNumber, kInteger, kVector3 };
+enum class KeyKind { kNumber, kInteger, kVector3, kString, kBool };
+/// String and boolean keys are varied on a grid only, by their values' names.
+inline bool IsCategorical(KeyKind k) { return k == KeyKind::kString || k == KeyKind::kBool; }
 
 /// A varied scene key. Keys under "uav." apply to every UAV independently.
 struct VariedKey {
@@ -43,8 +45,10 @@ struct VariedKey {
 
 struct GridAxis {
   VariedKey key;
-  /// The values; a vector key's value has 3 components, a scalar's 1.
+  /// The values; a vector key's value has 3 components, a scalar's 1. A
+  /// string or boolean key's value i is {i}: its place in labels.
   std::vector<std::vector<double>> values;
+  std::vector<std::string> labels;  ///< string and boolean keys: the values as written ("sng", "true")
 };
 
 enum class Distribution { kUniform, kLogUniform, kNormal, kJitterNormal, kJitterUniform };
@@ -83,6 +87,10 @@ struct StudySpec {
   long samples = 1;
   std::uint64_t seed = 0;
   long keep = 0;            ///< run folders for the keep slowest/failed and keep fastest variants
+  /// Draw the random values (and the turbulence's seed) of sample d alike at
+  /// every grid point, so that the grid's settings are compared on the same
+  /// starts and the same air; by default every variant draws its own.
+  bool common_draws = false;
   std::vector<GridAxis> grid;
   std::vector<RandomKey> random;
   std::optional<CloudSpec> cloud;

@@ -154,108 +154,158 @@ VariantMaker::~VariantMaker() = default;
 
 const std::vector<std::string>& VariantMaker::columns() const { return impl_->columns; }
 
-Variant VariantMaker::Make(long index) const {
-  const StudySpec& s = impl_->spec;
-  if (index < 0 || index >= s.variant_count()) {
-    throw std::out_of_range("study " + s.name + " has variants 0.." + std::to_string(s.variant_count() - 1) + ", not " +
-                            std::to_string(index));
-  }
-  Variant v;
-  v.index = index;
-  toml::table t = impl_->base;
+namespace {
+
+// One variant in the making: its scene table and the values it records.
+struct Draft {
+  toml::table t;
   std::vector<double> grid_vals, random_vals;
-  // Grid point: the last axis varies fastest.
+  std::string cloud_problem;
+  int cloud_n = 0;
+  double cloud_scale = 1.0;
+};
+
+// The index whose streams give the variant's random values: its own, or,
+// with common_draws, its sample's (the same at every grid point).
+long DrawIndex(const StudySpec& s, long index) { return s.common_draws ? index % s.samples : index; }
+
+// Sets a per-UAV key on every [[uav]] table, recording its values (not for a cloud).
+void SetPerUav(const StudySpec& s, Draft& d, const VariedKey& k,
+               const std::function<std::vector<double>(toml::table&)>& value, std::vector<double>& record) {
+  toml::array* uavs = detail::UavArray(d.t);
+  if (!uavs) return;
+  for (size_t u = 0; u < uavs->size(); ++u) {
+    toml::table* ut = uavs->get(u)->as_table();
+    if (!ut) continue;
+    const std::vector<double> x = value(*ut);
+    detail::SetValue(*ut, k.key.substr(4), k.kind, x);
+    if (!s.cloud) {
+      for (int c = 0; c < Components(k.kind); ++c) record.push_back(k.kind == KeyKind::kInteger ? std::llround(x[c]) : x[c]);
+    }
+  }
+}
+
+// The grid point's values: the last axis varies fastest.
+void ApplyGrid(const StudySpec& s, long index, Draft& d) {
   long g = index / s.samples;
   std::vector<size_t> pick(s.grid.size());
   for (size_t a = s.grid.size(); a-- > 0;) {
     pick[a] = static_cast<size_t>(g % static_cast<long>(s.grid[a].values.size()));
     g /= static_cast<long>(s.grid[a].values.size());
   }
-  std::string cloud_problem;
-  int cloud_n = 0;
-  double cloud_scale = 1.0;
-  if (s.cloud) {
-    DrawStream d(s.seed, index, "cloud");
-    try {
-      cloud_n = MakeCloud(*s.cloud, impl_->base_scene, t, d);
-    } catch (const std::runtime_error& e) {
-      cloud_problem = e.what();
-    }
-  }
-  toml::array* uavs = detail::UavArray(t);
-  auto set_per_uav = [&](const VariedKey& k, const std::function<std::vector<double>(size_t u, toml::table&)>& value,
-                         std::vector<double>& record) {
-    if (!uavs) return;
-    for (size_t u = 0; u < uavs->size(); ++u) {
-      toml::table* ut = uavs->get(u)->as_table();
-      if (!ut) continue;
-      const std::vector<double> x = value(u, *ut);
-      detail::SetValue(*ut, k.key.substr(4), k.kind, x);
-      if (!s.cloud) {
-        for (int c = 0; c < Components(k.kind); ++c) record.push_back(k.kind == KeyKind::kInteger ? std::llround(x[c]) : x[c]);
-      }
-    }
-  };
   for (size_t a = 0; a < s.grid.size(); ++a) {
     const GridAxis& ax = s.grid[a];
     const std::vector<double>& x = ax.values[pick[a]];
-    if (ax.key.per_uav) {
-      set_per_uav(ax.key, [&](size_t, toml::table&) { return x; }, grid_vals);
+    if (IsCategorical(ax.key.kind)) {
+      detail::SetLabel(d.t, ax.key.key, ax.key.kind, ax.labels[pick[a]]);
+      d.grid_vals.push_back(x[0]);  // the value's place among the labels
+    } else if (ax.key.per_uav) {
+      SetPerUav(s, d, ax.key, [&](toml::table&) { return x; }, d.grid_vals);
     } else {
-      detail::SetValue(t, ax.key.key, ax.key.kind, x);
-      for (double c : x) grid_vals.push_back(c);
+      detail::SetValue(d.t, ax.key.key, ax.key.kind, x);
+      for (double c : x) d.grid_vals.push_back(c);
     }
   }
+}
+
+// Every random key's draw from its stream (seed, draw index, key).
+void ApplyRandom(const StudySpec& s, const Scenario& base_scene, long index, Draft& d) {
   for (const RandomKey& rk : s.random) {
-    DrawStream d(s.seed, index, rk.key.key);
+    DrawStream stream(s.seed, DrawIndex(s, index), rk.key.key);
     const bool jitter = rk.dist == Distribution::kJitterNormal || rk.dist == Distribution::kJitterUniform;
     const int nc = Components(rk.key.kind);
     auto drawn = [&](const std::vector<double>& base_value) {
       std::vector<double> x(nc);
       if (jitter) {
-        for (int c = 0; c < nc; ++c) x[c] = base_value[base_value.size() == 1 ? 0 : c] + Jitter(rk, d, c);
+        for (int c = 0; c < nc; ++c) x[c] = base_value[base_value.size() == 1 ? 0 : c] + Jitter(rk, stream, c);
       } else {
-        const double one = Draw(rk, d);  // a scalar distribution sets every component to one draw
+        const double one = Draw(rk, stream);  // a scalar distribution sets every component to one draw
         for (int c = 0; c < nc; ++c) x[c] = rk.key.kind == KeyKind::kInteger ? static_cast<double>(std::llround(one)) : one;
       }
       return x;
     };
     if (rk.key.per_uav) {
       const std::string sub = rk.key.key.substr(4);
-      set_per_uav(rk.key,
-                  [&](size_t, toml::table& ut) {
-                    const auto have = detail::GetValue(ut, sub);
-                    return drawn(have ? *have : UavDefault(impl_->base_scene, sub));
-                  },
-                  random_vals);
+      SetPerUav(s, d, rk.key,
+                [&](toml::table& ut) {
+                  const auto have = detail::GetValue(ut, sub);
+                  return drawn(have ? *have : UavDefault(base_scene, sub));
+                },
+                d.random_vals);
     } else {
-      const auto have = detail::GetValue(t, rk.key.key);
+      const auto have = detail::GetValue(d.t, rk.key.key);
       const std::vector<double> x = drawn(have ? *have : std::vector<double>(nc, 0.0));
-      detail::SetValue(t, rk.key.key, rk.key.kind, x);
-      for (double c : x) random_vals.push_back(c);
+      detail::SetValue(d.t, rk.key.key, rk.key.kind, x);
+      for (double c : x) d.random_vals.push_back(c);
     }
   }
-  // After the grid and the random keys, which may have set c and d.
-  if (s.cloud && cloud_problem.empty()) cloud_scale = ScaleCouplingForCloud(*s.cloud, impl_->base_scene, t, cloud_n);
+}
+
+// A variant in turbulence flies its own realisation of it, from its draw
+// index like every other draw, unless the study varies turbulence.seed.
+void ApplyTurbulenceSeed(const StudySpec& s, long index, Draft& d) {
+  for (const GridAxis& g : s.grid) {
+    if (g.key.key == "turbulence.seed") return;
+  }
+  for (const RandomKey& r : s.random) {
+    if (r.key.key == "turbulence.seed") return;
+  }
+  toml::table* tu = d.t["turbulence"].as_table();
+  if (!tu) return;
+  const toml::node* model = tu->get("model");
+  if (model && model->value<std::string>() == "none") return;
+  DrawStream stream(s.seed, DrawIndex(s, index), "turbulence.seed");
+  tu->insert_or_assign("seed", static_cast<int64_t>(stream.NextBits() >> 11));
+}
+
+// The variant from its draft: its own name and description, and its values.
+Variant Finish(const StudySpec& s, long index, Draft& d) {
+  Variant v;
+  v.index = index;
   // Each variant is its own scene: its own name (the default output folder).
-  t.insert_or_assign("name", s.name + "_" + std::to_string(index));
-  t.insert_or_assign("description", "variant " + std::to_string(index) + " of study " + s.name);
-  v.varied = grid_vals;
-  v.varied.insert(v.varied.end(), random_vals.begin(), random_vals.end());
+  d.t.insert_or_assign("name", s.name + "_" + std::to_string(index));
+  d.t.insert_or_assign("description", "variant " + std::to_string(index) + " of study " + s.name);
+  v.varied = d.grid_vals;
+  v.varied.insert(v.varied.end(), d.random_vals.begin(), d.random_vals.end());
   if (s.cloud) {
-    v.varied.push_back(cloud_n);
-    v.varied.push_back(cloud_scale);
+    v.varied.push_back(d.cloud_n);
+    v.varied.push_back(d.cloud_scale);
   }
   v.scene_toml = "# Variant " + std::to_string(index) + " of study " + s.name + " (" + s.source +
                  "), made by uavform study scene.\n";
-  if (!cloud_problem.empty()) {
+  if (!d.cloud_problem.empty()) {
     // Not a scene: the study records the variant as invalid with this reason.
-    v.scene_toml += "# No scene: " + cloud_problem + "\n";
-    v.problem = cloud_problem;
+    v.scene_toml += "# No scene: " + d.cloud_problem + "\n";
+    v.problem = d.cloud_problem;
     return v;
   }
-  v.scene_toml += detail::Format(t);
+  v.scene_toml += detail::Format(d.t);
   return v;
+}
+
+}  // namespace
+
+Variant VariantMaker::Make(long index) const {
+  const StudySpec& s = impl_->spec;
+  if (index < 0 || index >= s.variant_count()) {
+    throw std::out_of_range("study " + s.name + " has variants 0.." + std::to_string(s.variant_count() - 1) + ", not " +
+                            std::to_string(index));
+  }
+  Draft d{impl_->base, {}, {}, {}, 0, 1.0};
+  if (s.cloud) {
+    DrawStream stream(s.seed, DrawIndex(s, index), "cloud");
+    try {
+      d.cloud_n = MakeCloud(*s.cloud, impl_->base_scene, d.t, stream);
+    } catch (const std::runtime_error& e) {
+      d.cloud_problem = e.what();
+    }
+  }
+  ApplyGrid(s, index, d);
+  ApplyRandom(s, impl_->base_scene, index, d);
+  ApplyTurbulenceSeed(s, index, d);
+  // After the grid and the random keys, which may have set c and d.
+  if (s.cloud && d.cloud_problem.empty()) d.cloud_scale = ScaleCouplingForCloud(*s.cloud, impl_->base_scene, d.t, d.cloud_n);
+  return Finish(s, index, d);
 }
 
 }  // namespace uavform::study

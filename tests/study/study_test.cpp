@@ -387,7 +387,7 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
   std::ofstream(d / "tiny.toml") << kBase;
   const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n";
   const BadStudy cases[] = {
-      {head + "sample = 3\n", "3: sample: unknown key (name, description, base, samples, seed, keep, [grid], [random], [cloud])"},
+      {head + "sample = 3\n", "3: sample: unknown key (name, description, base, samples, seed, keep, common_draws, [grid], [random], [cloud])"},
       {head + "[random]\n\"limiter.dv_max_mpz\" = { uniform = [1.0, 2.0] }\n", "4: random.limiter.dv_max_mpz: \"limiter.dv_max_mpz\" is not a scene key"},
       {head + "[random]\n\"limitr.dv_max_mps\" = { uniform = [1.0, 2.0] }\n", "4: random.limitr.dv_max_mps: \"limitr.dv_max_mps\" is not a scene key"},
       {head + "[grid]\n\"limiter.dv_max_mps\" = [2.0, -1.0]\n",
@@ -409,7 +409,7 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
       {head + "[random]\n\"game.weight_scale\" = { poisson = [1.0] }\n",
        "4: random.game.weight_scale: unknown distribution \"poisson\" (uniform, log_uniform, normal, jitter_normal_m, jitter_uniform_m)"},
       {head + "[random]\n\"limiter.kind\" = { uniform = [1.0, 2.0] }\n",
-       "4: random.limiter.kind: \"limiter.kind\" is not a numeric scene key (the scene parser says: expected a string, got a floating-point number)"},
+       "4: random.limiter.kind: a string or boolean key is varied on a [grid], by its values"},
       {head + "[random]\n\"game.tolerance\" = { jitter_normal_m = 0.1 }\n",
        "4: random.game.tolerance.jitter_normal_m: jitter is added to the base value, and the base scene does not set "
        "game.tolerance; set it there or use uniform or normal"},
@@ -503,6 +503,89 @@ seed = 1
   const Variant v = VariantMaker(s).Make(2999);
   EXPECT_DOUBLE_EQ(v.varied[0], 5.0);
   fs::remove_all(d);
+}
+
+}  // namespace
+}  // namespace uavform::study
+
+namespace uavform::study {
+namespace {
+
+// The values a variant's scene gives a key.
+Scenario SceneOf(const VariantMaker& m, long index) {
+  return ParseScene(m.Make(index).scene_toml, "variant.toml");
+}
+
+TEST(Study, StringAndBooleanKeysAreVariedOnAGridByName) {
+  const fs::path d = FreshDir("categorical");
+  std::ofstream(d / "tiny.toml") << std::string(kBase) + "[turbulence]\nintensity = \"light\"\n";
+  std::ofstream(d / "s.toml") << R"(name = "c"
+base = "tiny.toml"
+samples = 3
+seed = 5
+common_draws = true
+[grid]
+"controller.kind" = ["sng", "pd_slot", "consensus"]
+"safety.enabled" = [false, true]
+[random]
+"uav.position_m" = { jitter_normal_m = [4.0, 4.0, 1.0] }
+)";
+  const StudySpec s = LoadStudyFile(d / "s.toml");
+  ASSERT_EQ(s.variant_count(), 18);
+  ASSERT_EQ(s.grid[0].labels, (std::vector<std::string>{"sng", "pd_slot", "consensus"}));  // as written
+  const VariantMaker m(s);
+  // Variant index = (grid point * samples + draw); the last grid key varies fastest.
+  for (long i = 0; i < s.variant_count(); ++i) {
+    const Scenario v = SceneOf(m, i);
+    const long g = i / 3, kind = g / 2, safe = g % 2;
+    EXPECT_EQ(ToString(v.controller.kind), s.grid[0].labels[kind]) << i;
+    EXPECT_EQ(v.safety.enabled, safe == 1) << i;
+    // The recorded values are the places of the names.
+    EXPECT_EQ(m.Make(i).varied[0], kind);
+    EXPECT_EQ(m.Make(i).varied[1], safe);
+    // Common draws: the same starts and the same air at every grid point.
+    const Scenario first = SceneOf(m, i % 3);
+    EXPECT_EQ(v.uavs[1].position_m, first.uavs[1].position_m) << i;
+    EXPECT_EQ(v.atmosphere.turbulence.seed, first.atmosphere.turbulence.seed) << i;
+  }
+  // Each draw flies its own turbulence.
+  EXPECT_NE(SceneOf(m, 0).atmosphere.turbulence.seed, SceneOf(m, 1).atmosphere.turbulence.seed);
+  // The resolved study reads back to the same study.
+  EXPECT_EQ(StudyHash(StudyFromResolvedJson(ResolvedStudyJson(s), "r.json")), StudyHash(s));
+  EXPECT_EQ(StudyFromResolvedJson(ResolvedStudyJson(s), "r.json").grid[0].labels, s.grid[0].labels);
+}
+
+TEST(Study, WithoutCommonDrawsEachVariantDrawsItsOwn) {
+  const fs::path d = FreshDir("own_draws");
+  std::ofstream(d / "tiny.toml") << kBase;
+  std::ofstream(d / "s.toml") << "name = \"o\"\nbase = \"tiny.toml\"\nsamples = 2\nseed = 5\n[grid]\n"
+                                 "\"safety.enabled\" = [false, true]\n[random]\n\"uav.position_m\" = { jitter_normal_m = 4.0 }\n";
+  const StudySpec s = LoadStudyFile(d / "s.toml");  // a VariantMaker keeps a reference to its study
+  const VariantMaker m(s);
+  EXPECT_NE(SceneOf(m, 0).uavs[1].position_m, SceneOf(m, 2).uavs[1].position_m);
+}
+
+TEST(Study, BadStringAndBooleanValuesNameTheValidOnes) {
+  const fs::path d = FreshDir("categorical_bad");
+  std::ofstream(d / "tiny.toml") << kBase;
+  const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n[grid]\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"\"controller.kind\" = [\"sng\", \"bogus\"]\n",
+       "4: grid.controller.kind: value bogus makes the base scene invalid: controller.kind: must be \"sng\", \"pd_slot\" or "
+       "\"consensus\", got \"bogus\""},
+      {"\"safety.enabled\" = [1]\n", "4: grid.safety.enabled: the key holds true or false, got an integer"},
+      {"\"turbulence.intensity\" = [\"light\", 2.0]\n", "4: grid.turbulence.intensity: the key holds a string, got a floating-point number"},
+      {"\"controller.kind\" = [\"sng\", \"sng\"]\n", "4: grid.controller.kind: the value sng is given twice"},
+  };
+  for (const auto& [body, error] : cases) {
+    std::ofstream(d / "s.toml") << head + body;
+    try {
+      LoadStudyFile(d / "s.toml");
+      ADD_FAILURE() << body;
+    } catch (const StudyError& e) {
+      EXPECT_EQ(std::string(e.what()), (d / "s.toml").string() + ":" + error);
+    }
+  }
 }
 
 }  // namespace
