@@ -52,8 +52,9 @@ void PrintAggregates(const study::StudyAggregates& a, const fs::path& dir) {
   }
   if (a.min_separation_m) {
     const auto& q = a.min_separation_m->q;
-    std::printf("  separation   median minimum %.2f m (5 %%: %.2f m); %ld below the %.2f m wing span\n", q[2], q[0],
-                a.below_wing_span, a.wing_span_m);
+    std::printf("  separation   median minimum %.2f m (5 %%: %.2f m); %ld below the %.2f m wing span (%ld of them started "
+                "within it)\n",
+                q[2], q[0], a.below_wing_span, a.wing_span_m, a.below_wing_span - a.below_wing_span_from_outside);
   }
   std::printf("  results      %s/{results.csv, study.json, timings.csv}\n", dir.string().c_str());
 }

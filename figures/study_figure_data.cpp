@@ -103,6 +103,7 @@ StudyFolderData LoadStudyFolderData(const fs::path& dir) {
     s.variants = st.at("variants").get<long>();
     s.wing_span_m = j.at("aggregates").at("wing_span_m").get<double>();
     s.kept = j.value("kept", std::vector<long>{});
+    s.common_draws = st.value("common_draws", false);
     std::set<std::string> grid_keys, log_keys;
     for (const json& g : st.at("grid")) {
       StudyGridAxis a;

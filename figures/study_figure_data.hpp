@@ -65,6 +65,7 @@ struct StudyFolderData {
   std::uint64_t seed = 0;
   long variants = 0;
   double wing_span_m = 0;
+  bool common_draws = false;             ///< sample d drew alike at every grid point
   std::vector<long> kept;                ///< study.json "kept": run folders under runs/
   std::vector<StudyGridAxis> grid;       ///< in study order (the last varies fastest)
   std::vector<StudyColumn> columns;      ///< one per table.varied_columns

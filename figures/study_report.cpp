@@ -128,6 +128,12 @@ Table AggregatesTable(const json& a) {
                     QuantileText(sq, "%.2f")});
   t.rows.push_back({"below the wing span (" + Fmt("%.2f", a["wing_span_m"].get<double>()) + " m)",
                     ran == 0 ? std::string("n/a: no variant ran") : std::to_string(a["below_wing_span"].get<long>()) + " of " + std::to_string(ran)});
+  if (ran > 0 && a.contains("started_within_wing_span")) {
+    const long within = a["started_within_wing_span"].get<long>(), outside = a["below_wing_span_from_outside"].get<long>();
+    t.rows.push_back({"started closer than the wing span", std::to_string(within) + " of " + std::to_string(ran)});
+    t.rows.push_back({"below the wing span from a start outside it",
+                      std::to_string(outside) + " of the " + std::to_string(ran - within) + " that started outside it"});
+  }
   return t;
 }
 
@@ -178,6 +184,62 @@ Table GridTable(const StudyFolderData& s, size_t* shown, size_t* points) {
     t.rows.push_back(row);
   }
   *shown = pts.size();
+  return t;
+}
+
+// Pairs of variants that differ in safety.enabled alone (the same draw and
+// the same other grid values, in a study with common draws): what the
+// filter changed, for each combination of the other grid keys.
+std::optional<Table> FilterCostTable(const StudyFolderData& s) {
+  size_t axis = s.grid.size();
+  for (size_t k = 0; k < s.grid.size(); ++k) {
+    if (s.grid[k].key == "safety.enabled") axis = k;
+  }
+  if (axis == s.grid.size() || !s.common_draws) return std::nullopt;
+  const auto& labels = s.grid[axis].labels;
+  const auto off = std::find(labels.begin(), labels.end(), "false"), on = std::find(labels.begin(), labels.end(), "true");
+  if (off == labels.end() || on == labels.end()) return std::nullopt;
+  std::map<long, const study::VariantRow*> by_index;
+  for (const auto& r : s.table.rows) by_index[r.index] = &r;
+  struct Cell {
+    long pairs = 0, conv_off = 0, conv_on = 0, below_off = 0, below_on = 0, below_on_from_outside = 0;
+    std::vector<double> dt;
+  };
+  std::map<std::string, Cell> cells;
+  for (const auto& r : s.table.rows) {
+    std::vector<size_t> idx = GridValueIndices(s, r.index);
+    if (labels[idx[axis]] != "false" || r.status == "invalid") continue;
+    // The partner's grid point: the same values but safety.enabled = true.
+    idx[axis] = static_cast<size_t>(on - labels.begin());
+    long g = 0;
+    for (size_t k = 0; k < s.grid.size(); ++k) g = g * static_cast<long>(s.grid[k].labels.size()) + static_cast<long>(idx[k]);
+    const auto it = by_index.find(g * s.samples + r.index % s.samples);
+    if (it == by_index.end() || it->second->status == "invalid") continue;
+    const study::VariantRow& q = *it->second;
+    std::string other;
+    for (size_t k = 0; k < s.grid.size(); ++k) {
+      if (k != axis) other += (other.empty() ? "" : ", ") + s.grid[k].labels[idx[k]];
+    }
+    Cell& c = cells[other.empty() ? "all" : other];
+    ++c.pairs;
+    c.conv_off += r.converged;
+    c.conv_on += q.converged;
+    if (r.converged && q.converged) c.dt.push_back(*q.t_converged_s - *r.t_converged_s);
+    c.below_off += r.min_separation_m && *r.min_separation_m < s.wing_span_m;
+    const bool below_on = q.min_separation_m && *q.min_separation_m < s.wing_span_m;
+    c.below_on += below_on;
+    c.below_on_from_outside += below_on && !(q.start_separation_m && *q.start_separation_m < s.wing_span_m);
+  }
+  Table t{{"other grid values", "pairs", "converged off / on", "below span off / on (on, from outside it)",
+           "convergence time cost (s): median, 95 %"},
+          {}};
+  for (auto& [name, c] : cells) {
+    std::sort(c.dt.begin(), c.dt.end());
+    const std::string cost = c.dt.empty() ? "-" : Fmt("%+.2f", stats::Quantile(c.dt, 0.5)) + ", " + Fmt("%+.2f", stats::Quantile(c.dt, 0.95));
+    t.rows.push_back({name, std::to_string(c.pairs), std::to_string(c.conv_off) + " / " + std::to_string(c.conv_on),
+                      std::to_string(c.below_off) + " / " + std::to_string(c.below_on) + " (" + std::to_string(c.below_on_from_outside) + ")",
+                      cost});
+  }
   return t;
 }
 
@@ -269,11 +331,30 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
   struct Section {
     std::string title, intro;
     Table table;
+    bool last_column_is_a_command = true;
   };
   std::vector<Section> variant_sections = {
       {"Slowest or failed variants", "Stopped early first, then never converged, then the latest to converge.", VariantTable(s, lists.worst)},
       {"Fastest variants", "The earliest to converge.", VariantTable(s, lists.best)},
       {"Closest approaches", "The smallest distance between any two UAVs.", VariantTable(s, lists.closest)}};
+  std::vector<const study::VariantRow*> within;
+  long within_count = 0;
+  for (const auto& r : s.table.rows) {
+    if (r.status == "invalid" || !r.start_separation_m || !(*r.start_separation_m < s.wing_span_m)) continue;
+    ++within_count;
+    if (within.size() < kReportListed) within.push_back(&r);
+  }
+  variant_sections.push_back({"Starts closer than the wing span",
+                              std::to_string(within_count) + " variants started with two UAVs closer than the " +
+                                  Fmt("%.2f", s.wing_span_m) + " m wing span: their closest approach is at the start, whatever "
+                                  "the controller does. The first " + std::to_string(kReportListed) + " by index.",
+                              VariantTable(s, within)});
+  if (const auto cost = FilterCostTable(s)) {
+    variant_sections.push_back({"What the safety filter cost",
+                                "Pairs of variants with the same draw and grid values but safety.enabled: the convergence time with "
+                                "the filter less without it, over the pairs where both converged.",
+                                *cost, false});
+  }
   if (!lists.invalid.empty()) {
     variant_sections.push_back({"Invalid variants",
                                 "Variants whose scene is not a valid scene (the reason is the scene reader's); they did not run. The first " +
@@ -307,7 +388,9 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
   for (const Section& sec : variant_sections) {
     Table t = sec.table;
-    for (auto& row : t.rows) row.back() = MdCode(row.back());
+    for (auto& row : t.rows) {
+      if (sec.last_column_is_a_command) row.back() = MdCode(row.back());
+    }
     md << "## " << sec.title << "\n\n" << sec.intro << "\n\n" << (t.rows.empty() ? std::string("None.\n\n") : t.Markdown());
   }
   md << "## Reproduce\n\n```sh\n";

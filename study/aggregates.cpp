@@ -34,6 +34,9 @@ StudyAggregates Aggregate(const study::ResultsTable& t, double wing_span_m) {
     if (r.min_separation_m) {
       sep.push_back(*r.min_separation_m);
       if (*r.min_separation_m < wing_span_m) ++a.below_wing_span;
+      const bool started_within = r.start_separation_m && *r.start_separation_m < wing_span_m;
+      a.started_within_wing_span += started_within;
+      a.below_wing_span_from_outside += *r.min_separation_m < wing_span_m && !started_within;
     }
   }
   a.share_converged = a.ran ? static_cast<double>(a.converged) / a.ran : 0.0;

@@ -10,7 +10,8 @@
 ///    linear interpolation between order statistics (Hyndman and Fan's
 ///    type 7, numpy's default): q(p) = x[floor(h)] + (h - floor(h))
 ///    (x[floor(h)+1] - x[floor(h)]) with h = (n - 1) p on sorted x;
-///  - the variants whose closest approach was below the wing span;
+///  - the variants whose closest approach was below the wing span, and of
+///    them those whose start was not already (start_separation_m >= span);
 ///  - the statuses counted.
 /// Shares are of the variants that ran (status other than invalid).
 
@@ -46,6 +47,8 @@ struct StudyAggregates {
   std::optional<Quantiles> min_separation_m;
   double wing_span_m = 0;
   long below_wing_span = 0;
+  long started_within_wing_span = 0;    ///< of the variants that ran: two UAVs closer than the span at t = 0
+  long below_wing_span_from_outside = 0;  ///< below the span although no pair started within it
   std::map<std::string, long> statuses;
 };
 

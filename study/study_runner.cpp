@@ -448,6 +448,8 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
                      {"min_separation_m", quantiles(a.min_separation_m)},
                      {"wing_span_m", a.wing_span_m},
                      {"below_wing_span", a.below_wing_span},
+                     {"started_within_wing_span", a.started_within_wing_span},
+                     {"below_wing_span_from_outside", a.below_wing_span_from_outside},
                      {"statuses", a.statuses}};
   j["kept"] = rep.kept;
   // Every new file complete (synced, under a temporary name) before
