@@ -157,6 +157,7 @@ void ReadSummary(const fs::path& path, RunData& run) {
   run.length_m = s.length_m.value_or(run.length_m);
   run.semi_span_m = s.semi_span_m.value_or(run.semi_span_m);
   run.cg_fraction = s.cg_fraction.value_or(run.cg_fraction);
+  run.conflict_distance_m = s.safety.min_distance_m.value_or(run.conflict_distance_m);
   run.converged_w_m2 = s.converged_w_m2.value_or(run.converged_w_m2);
   if (s.t_converged_s && *s.t_converged_s) run.t_converged_s = **s.t_converged_s;
   run.summary = s;
@@ -219,6 +220,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
   RunData run;
   run.has_dv = AllOrNone(at, kTrajDvxRaw, kTrajDvzCmd, kTrajectoryColumns, csv);
   run.has_wind = AllOrNone(at, kTrajWindX, kTrajWindZ, kTrajectoryColumns, csv);
+  run.has_safety = at[kTrajSafetyChange] >= 0;
   const size_t ncols = h.names.size();
   std::vector<std::string_view> raw(ncols);
   std::array<std::string_view, kTrajectoryColumnCount> f{};
@@ -282,6 +284,7 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
     if (run.has_wind) {
       for (int a = 0; a < 3; ++a) s.wind_mps[a] = row.Number(kTrajWindX + a, kTrajectoryColumns[kTrajWindX + a], -kMaxSpeed_mps, kMaxSpeed_mps);
     }
+    if (run.has_safety) s.safety_change_mps = row.Number(kTrajSafetyChange, "safety_change_mps", 0, kMaxAbsCommand_mps);
 
     // Which block does the row belong to?
     if (run.uavs.empty() || s.t_s != block_t) {
@@ -398,6 +401,7 @@ TrackSample SampleAt(const UavTrack& track, double t) {
   r.dv_raw_mps = a.dv_raw_mps + u * (b.dv_raw_mps - a.dv_raw_mps);
   r.dv_cmd_mps = a.dv_cmd_mps + u * (b.dv_cmd_mps - a.dv_cmd_mps);
   r.wind_mps = a.wind_mps + u * (b.wind_mps - a.wind_mps);
+  r.safety_change_mps = a.safety_change_mps + u * (b.safety_change_mps - a.safety_change_mps);
   return r;
 }
 

@@ -33,6 +33,7 @@ struct TrackSample {
   Eigen::Vector3d dv_raw_mps = Eigen::Vector3d::Zero();  ///< when the columns exist
   Eigen::Vector3d dv_cmd_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d wind_mps = Eigen::Vector3d::Zero();    ///< the air's velocity at the UAV, when the columns exist
+  double safety_change_mps = 0;                          ///< the safety filter's change of the command, when the column exists
 };
 
 struct UavTrack {
@@ -75,6 +76,8 @@ struct RunData {
   std::vector<double> pi_hjb_residual;
   bool has_dv = false;             ///< trajectory.csv has the dv*_raw/cmd columns
   bool has_wind = false;           ///< trajectory.csv has the wind_* columns
+  bool has_safety = false;         ///< trajectory.csv has safety_change_mps
+  double conflict_distance_m = 7.0;  ///< pairs closer are conflicts: summary.json safety.min_distance_m, else 7 m
   bool has_pi = false;             ///< w.csv has the pi_* columns
   std::optional<RunSummary> summary;  ///< summary.json, when present (validated)
 

@@ -23,8 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Longest formatted trajectory row: 19 doubles, a slot, an id, a role.
-constexpr size_t kMaxRowChars = 19 * (kMaxDoubleChars + 1) + 24 + 64 + 12;
+// Longest formatted trajectory row: 20 doubles, a slot, an id, a role.
+constexpr size_t kMaxRowChars = 20 * (kMaxDoubleChars + 1) + 24 + 64 + 12;
 
 }  // namespace
 
@@ -208,7 +208,7 @@ void RunFolderWriter::Format(Batch& b) const {
       const double values[] = {s.position_m.x(), s.position_m.y(), s.position_m.z(), s.V_mps, s.gamma_rad, s.psi_rad,
                                s.thrust_N, s.alpha_rad, s.sigma_rad, s.dv_raw_mps.x(), s.dv_raw_mps.y(), s.dv_raw_mps.z(),
                                s.dv_cmd_mps.x(), s.dv_cmd_mps.y(), s.dv_cmd_mps.z(), s.wind_mps.x(), s.wind_mps.y(),
-                               s.wind_mps.z()};
+                               s.wind_mps.z(), s.safety_change_mps};
       for (double v : values) {
         *p++ = ',';
         p = FormatDouble(p, v);

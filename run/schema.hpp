@@ -24,16 +24,19 @@ enum TrajectoryColumn : int {
   kTrajX, kTrajY, kTrajZ, kTrajV, kTrajGamma, kTrajPsi,
   kTrajThrust, kTrajAlpha, kTrajSigma,
   kTrajDvxRaw, kTrajDvyRaw, kTrajDvzRaw, kTrajDvxCmd, kTrajDvyCmd, kTrajDvzCmd,
-  kTrajWindX, kTrajWindY, kTrajWindZ,
+  kTrajWindX, kTrajWindY, kTrajWindZ, kTrajSafetyChange,
   kTrajectoryColumnCount
 };
 inline constexpr std::array<std::string_view, kTrajectoryColumnCount> kTrajectoryColumns = {
     "t_s",       "uav",      "role",      "slot",        "x_m",         "y_m",         "z_m",
     "V_mps",     "gamma_rad", "psi_rad",  "thrust_N",    "alpha_rad",   "sigma_rad",   "dvx_raw_mps",
-    "dvy_raw_mps", "dvz_raw_mps", "dvx_cmd_mps", "dvy_cmd_mps", "dvz_cmd_mps", "wind_x_mps", "wind_y_mps", "wind_z_mps"};
+    "dvy_raw_mps", "dvz_raw_mps", "dvx_cmd_mps", "dvy_cmd_mps", "dvz_cmd_mps", "wind_x_mps", "wind_y_mps", "wind_z_mps",
+    "safety_change_mps"};
 /// Columns a reader needs; the Algorithm 1 commands (dv*) are optional, all
 /// six or none, and so is the air's velocity at the UAV (wind_*, inertial:
-/// steady, shear, turbulence and gusts together), all three or none.
+/// steady, shear, turbulence and gusts together), all three or none, and
+/// safety_change_mps: how far the safety filter moved the command, |dv_cmd -
+/// the limited method command| (0 without the filter).
 inline constexpr int kTrajectoryRequiredColumns = kTrajSigma + 1;
 
 /// Columns of w.csv, in file order.

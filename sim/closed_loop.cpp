@@ -189,6 +189,7 @@ class ClosedLoopRun {
   // Held commands, updated at every control sample.
   std::vector<FlightPathTarget> target_;
   std::vector<Eigen::Vector3d> dv_raw_, dv_cmd_;
+  std::vector<double> safety_change_;  // |the filter's change of dv_cmd_|
   int held_iterations_ = 0;
   bool held_converged_ = false;  // no Algorithm 1 call yet
   double held_delta_chi_ = 0, held_hjb_ = 0;
@@ -243,6 +244,7 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   target_.resize(n_);
   dv_raw_.assign(n_, Eigen::Vector3d::Zero());
   dv_cmd_.assign(n_, Eigen::Vector3d::Zero());
+  safety_change_.assign(n_, 0.0);
   positions_.resize(n_);
   uav_samples_.resize(n_);
 
@@ -470,6 +472,7 @@ void ClosedLoopRun::FilterCommandsForSafety() {
   in.box_mps = s_.limiter.kind == LimiterKind::kNone ? 0.0 : s_.limiter.dv_max_mps;
   in.v_min_mps = s_.v_min_mps;
   const SafetyOutput out = FilterCommands(s_.safety, in);
+  for (int u = 0; u < n_; ++u) safety_change_[u] = (out.commands_mps[u] - dv_cmd_[u]).norm();
   dv_cmd_ = out.commands_mps;
   for (int u = 0; u < n_; ++u) {
     safety_active_ += out.active[u];
@@ -489,7 +492,7 @@ void ClosedLoopRun::Record(double t) {
   fs.pi_hjb_residual = held_hjb_;
   for (int u = 0; u < n_; ++u) {
     const Eigen::Vector3d wind = air_ ? AirAt(y_, u).wind_mps : Eigen::Vector3d::Zero();
-    uav_samples_[u] = {StateOf(y_, u), InputOf(y_, u), dv_raw_[u], dv_cmd_[u], wind};
+    uav_samples_[u] = {StateOf(y_, u), InputOf(y_, u), dv_raw_[u], dv_cmd_[u], wind, safety_change_[u]};
   }
   fs.uavs = uav_samples_;
   const ClosestPair sep = MinPairDistance(positions_);

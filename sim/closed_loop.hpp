@@ -42,6 +42,7 @@ struct UavSample {
   Eigen::Vector3d dv_raw_mps = Eigen::Vector3d::Zero();  ///< Algorithm 1's output (held)
   Eigen::Vector3d dv_cmd_mps = Eigen::Vector3d::Zero();  ///< after the limiter (held)
   Eigen::Vector3d wind_mps = Eigen::Vector3d::Zero();    ///< the air's velocity at the UAV (inertial)
+  double safety_change_mps = 0;                          ///< |the safety filter's change of the command| (held)
 };
 
 enum class RunStatus { kCompleted, kEnvelopeExit, kIntegratorFailure };

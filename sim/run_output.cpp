@@ -28,6 +28,7 @@ run::TrackSample ToTrackSample(double t_s, const UavSample& x) {
   s.dv_raw_mps = x.dv_raw_mps;
   s.dv_cmd_mps = x.dv_cmd_mps;
   s.wind_mps = x.wind_mps;
+  s.safety_change_mps = x.safety_change_mps;
   return s;
 }
 

@@ -42,6 +42,7 @@ RunData AwkwardRun(int n_times) {
       s.dv_raw_mps = {2.6e6 * unit(rng), unit(rng), 1.0 / 3.0};
       s.dv_cmd_mps = {3 * unit(rng), 0.1, -2.0 / 3.0};
       s.wind_mps = {5 * unit(rng), -0.1, 1e-9 * unit(rng)};
+      s.safety_change_mps = std::abs(unit(rng)) * 1e-3;
       run.uavs[u].samples.push_back(s);
     }
     run.w_m2.emplace_back(unit(rng) * unit(rng) + 1, 1e-17, 3.3e8);
@@ -71,10 +72,10 @@ TEST(RunWriter, WhatIsWrittenReadsBackBitForBit) {
       const TrackSample &a = in.uavs[u].samples[k], &b = out.uavs[u].samples[k];
       const double va[] = {a.t_s, a.position_m.x(), a.position_m.y(), a.position_m.z(), a.V_mps, a.gamma_rad, a.psi_rad,
                            a.thrust_N, a.alpha_rad, a.sigma_rad, a.dv_raw_mps.x(), a.dv_raw_mps.y(), a.dv_raw_mps.z(),
-                           a.dv_cmd_mps.x(), a.dv_cmd_mps.y(), a.dv_cmd_mps.z(), a.wind_mps.x(), a.wind_mps.y(), a.wind_mps.z()};
+                           a.dv_cmd_mps.x(), a.dv_cmd_mps.y(), a.dv_cmd_mps.z(), a.wind_mps.x(), a.wind_mps.y(), a.wind_mps.z(), a.safety_change_mps};
       const double vb[] = {b.t_s, b.position_m.x(), b.position_m.y(), b.position_m.z(), b.V_mps, b.gamma_rad, b.psi_rad,
                            b.thrust_N, b.alpha_rad, b.sigma_rad, b.dv_raw_mps.x(), b.dv_raw_mps.y(), b.dv_raw_mps.z(),
-                           b.dv_cmd_mps.x(), b.dv_cmd_mps.y(), b.dv_cmd_mps.z(), b.wind_mps.x(), b.wind_mps.y(), b.wind_mps.z()};
+                           b.dv_cmd_mps.x(), b.dv_cmd_mps.y(), b.dv_cmd_mps.z(), b.wind_mps.x(), b.wind_mps.y(), b.wind_mps.z(), b.safety_change_mps};
       for (size_t c = 0; c < std::size(va); ++c) ASSERT_TRUE(SameBits(va[c], vb[c])) << "uav " << u << " row " << k << " value " << c;
     }
   }
@@ -141,7 +142,8 @@ TEST(RunWriter, TheHeaderIsTheSchema) {
   const std::string t = test::Slurp(dir / "trajectory.csv");
   EXPECT_EQ(t.substr(0, t.find('\n')),
             "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
-            "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps,wind_x_mps,wind_y_mps,wind_z_mps");
+            "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps,wind_x_mps,wind_y_mps,wind_z_mps,"
+            "safety_change_mps");
   const std::string w = test::Slurp(dir / "w.csv");
   EXPECT_EQ(w.substr(0, w.find('\n')), "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual");
   std::filesystem::remove_all(dir);
@@ -159,7 +161,8 @@ TEST(RunWriter, BatchesFormattedOnSeveralThreadsAreWrittenInOrder) {
     return std::string(b, std::to_chars(b, b + sizeof b, v).ptr);
   };
   std::string traj = "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
-                     "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps,wind_x_mps,wind_y_mps,wind_z_mps\n";
+                     "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps,wind_x_mps,wind_y_mps,wind_z_mps,"
+                     "safety_change_mps\n";
   std::string w = "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual\n";
   for (int k = 0; k < times; ++k) {
     for (const UavTrack& t : run.uavs) {
@@ -167,7 +170,7 @@ TEST(RunWriter, BatchesFormattedOnSeveralThreadsAreWrittenInOrder) {
       traj += num(s.t_s) + "," + t.id + (t.leader ? ",leader," : ",follower,") + std::to_string(t.slot);
       for (double v : {s.position_m.x(), s.position_m.y(), s.position_m.z(), s.V_mps, s.gamma_rad, s.psi_rad, s.thrust_N,
                        s.alpha_rad, s.sigma_rad, s.dv_raw_mps.x(), s.dv_raw_mps.y(), s.dv_raw_mps.z(), s.dv_cmd_mps.x(),
-                       s.dv_cmd_mps.y(), s.dv_cmd_mps.z(), s.wind_mps.x(), s.wind_mps.y(), s.wind_mps.z()}) {
+                       s.dv_cmd_mps.y(), s.dv_cmd_mps.z(), s.wind_mps.x(), s.wind_mps.y(), s.wind_mps.z(), s.safety_change_mps}) {
         traj += "," + num(v);
       }
       traj += "\n";
