@@ -69,11 +69,41 @@ void SeparationSeries(const RunData& run, std::vector<double>& t, std::vector<do
   }
 }
 
-std::vector<Figure> BuildFigures(const RunData& run) {
-  std::vector<Figure> figs;
-  const int li = run.leader_index();
-  const RunLimits lim = ReadLimits(run);
+namespace {
 
+// The inputs T, alpha or sigma (which = 0, 1, 2) of the leader or the
+// followers, with the limits and the trim.
+Panel InputPanel(const RunData& run, const RunLimits& lim, int which, bool leader_only) {
+  Panel p;
+  const char* labels[3] = {"T (N)", "#ga (deg)", "#gs (deg)"};
+  p.y_label = labels[which];
+  for (size_t i = 0; i < run.uavs.size(); ++i) {
+    if (run.uavs[i].leader != leader_only) continue;
+    p.series.push_back(Make(run, i, [&](const TrackSample& s) {
+      return which == 0 ? s.thrust_N : (which == 1 ? s.alpha_rad * kDeg : s.sigma_rad * kDeg);
+    }));
+  }
+  const Eigen::Vector3f limit_c(0.75f, 0.2f, 0.2f), trim_c(0.35f, 0.35f, 0.35f);
+  if (which == 0) {
+    if (lim.thrust_min_N) p.refs.push_back({false, *lim.thrust_min_N, "limit", limit_c, LineStyle::kDashed});
+    if (lim.thrust_max_N) p.refs.push_back({false, *lim.thrust_max_N, "limit", limit_c, LineStyle::kDashed});
+    if (lim.trim_thrust_N) p.refs.push_back({false, *lim.trim_thrust_N, "trim", trim_c, LineStyle::kDotted});
+  } else if (which == 1) {
+    if (lim.alpha_min_deg) p.refs.push_back({false, *lim.alpha_min_deg, "limit", limit_c, LineStyle::kDashed});
+    if (lim.alpha_max_deg) p.refs.push_back({false, *lim.alpha_max_deg, "limit", limit_c, LineStyle::kDashed});
+    if (lim.trim_alpha_deg) p.refs.push_back({false, *lim.trim_alpha_deg, "trim", trim_c, LineStyle::kDotted});
+  } else {
+    if (lim.bank_max_deg) {
+      p.refs.push_back({false, *lim.bank_max_deg, "limit", limit_c, LineStyle::kDashed});
+      p.refs.push_back({false, -*lim.bank_max_deg, "limit", limit_c, LineStyle::kDashed});
+    }
+    p.refs.push_back({false, 0.0, "trim", trim_c, LineStyle::kDotted});
+  }
+  return p;
+}
+
+// Fig. 3: w per axis, log scale, with varsigma_2 and the convergence time.
+void AddW(const RunData& run, std::vector<Figure>& figs) {
   if (!run.w_t_s.empty()) {
     Figure f{"fig03_w", "Formation deviation w (Fig. 3)", "t (s)", {}};
     Panel p;
@@ -97,6 +127,11 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     figs.push_back(f);
   }
 
+}
+
+// Fig. 6: the leader in the relative frame.
+void AddLeaderPosition(const RunData& run, std::vector<Figure>& figs) {
+  const int li = run.leader_index();
   {
     Figure f{"fig06_leader_position", "Leader in the relative-motion frame (Fig. 6)", "t (s)", {}};
     for (int a = 0; a < 3; ++a) {
@@ -108,6 +143,10 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     f.legend = false;
     figs.push_back(f);
   }
+}
+
+// Fig. 7: the followers in the relative frame.
+void AddFollowersPosition(const RunData& run, std::vector<Figure>& figs) {
   {
     Figure f{"fig07_followers_position", "Followers in the relative-motion frame (Fig. 7)", "t (s)", {}};
     for (int a = 0; a < 3; ++a) {
@@ -120,37 +159,14 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     }
     figs.push_back(f);
   }
-  auto input_panel = [&](int which, bool leader_only) {
-    Panel p;
-    const char* labels[3] = {"T (N)", "#ga (deg)", "#gs (deg)"};
-    p.y_label = labels[which];
-    for (size_t i = 0; i < run.uavs.size(); ++i) {
-      if (run.uavs[i].leader != leader_only) continue;
-      p.series.push_back(Make(run, i, [&](const TrackSample& s) {
-        return which == 0 ? s.thrust_N : (which == 1 ? s.alpha_rad * kDeg : s.sigma_rad * kDeg);
-      }));
-    }
-    const Eigen::Vector3f limit_c(0.75f, 0.2f, 0.2f), trim_c(0.35f, 0.35f, 0.35f);
-    if (which == 0) {
-      if (lim.thrust_min_N) p.refs.push_back({false, *lim.thrust_min_N, "limit", limit_c, LineStyle::kDashed});
-      if (lim.thrust_max_N) p.refs.push_back({false, *lim.thrust_max_N, "limit", limit_c, LineStyle::kDashed});
-      if (lim.trim_thrust_N) p.refs.push_back({false, *lim.trim_thrust_N, "trim", trim_c, LineStyle::kDotted});
-    } else if (which == 1) {
-      if (lim.alpha_min_deg) p.refs.push_back({false, *lim.alpha_min_deg, "limit", limit_c, LineStyle::kDashed});
-      if (lim.alpha_max_deg) p.refs.push_back({false, *lim.alpha_max_deg, "limit", limit_c, LineStyle::kDashed});
-      if (lim.trim_alpha_deg) p.refs.push_back({false, *lim.trim_alpha_deg, "trim", trim_c, LineStyle::kDotted});
-    } else {
-      if (lim.bank_max_deg) {
-        p.refs.push_back({false, *lim.bank_max_deg, "limit", limit_c, LineStyle::kDashed});
-        p.refs.push_back({false, -*lim.bank_max_deg, "limit", limit_c, LineStyle::kDashed});
-      }
-      p.refs.push_back({false, 0.0, "trim", trim_c, LineStyle::kDotted});
-    }
-    return p;
-  };
+}
+
+// Figs. 8-11: the inputs.
+void AddInputs(const RunData& run, std::vector<Figure>& figs) {
+  const RunLimits lim = ReadLimits(run);
   {
     Figure f{"fig08_leader_inputs", "Leader's inputs (Fig. 8)", "t (s)", {}};
-    for (int w = 0; w < 3; ++w) f.panels.push_back(input_panel(w, true));
+    for (int w = 0; w < 3; ++w) f.panels.push_back(InputPanel(run, lim, w, true));
     f.legend = false;
     figs.push_back(f);
   }
@@ -158,9 +174,13 @@ std::vector<Figure> BuildFigures(const RunData& run) {
   const char* titles[3] = {"Followers' thrust (Fig. 9)", "Followers' angle of attack (Fig. 10)",
                            "Followers' bank angle (Fig. 11)"};
   for (int w = 0; w < 3; ++w) {
-    Figure f{names[w], titles[w], "t (s)", {input_panel(w, false)}};
+    Figure f{names[w], titles[w], "t (s)", {InputPanel(run, lim, w, false)}};
     figs.push_back(f);
   }
+}
+
+// The smallest distance between any two UAVs, its minimum marked.
+void AddSeparation(const RunData& run, std::vector<Figure>& figs) {
   if (run.uavs.size() >= 2) {
     Figure f{"separation", "Smallest distance between any two UAVs", "t (s)", {}};
     Panel p;
@@ -178,6 +198,10 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     f.panels.push_back(p);
     figs.push_back(f);
   }
+}
+
+// Algorithm 1 iterations per call.
+void AddPiIterations(const RunData& run, std::vector<Figure>& figs) {
   if (!run.pi_iterations.empty()) {
     Figure f{"pi_iterations", "Algorithm 1 iterations per call", "t (s)", {}};
     Panel p;
@@ -192,6 +216,11 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     f.legend = false;
     figs.push_back(f);
   }
+}
+
+// The leader's dV: raw, limited and achieved over the ground.
+void AddVelocityTracking(const RunData& run, std::vector<Figure>& figs) {
+  const int li = run.leader_index();
   if (run.has_dv) {
     Figure f{"velocity_tracking", "Leader's velocity change: commanded and achieved", "t (s)", {}};
     const auto& track = run.uavs[li];
@@ -211,7 +240,7 @@ std::vector<Figure> BuildFigures(const RunData& run) {
         cmd.x.push_back(s.t_s);
         cmd.y.push_back(s.dv_cmd_mps[a]);
         got.x.push_back(s.t_s);
-        got.y.push_back((v - run.relative_velocity_mps)[a]);
+        got.y.push_back((v + s.wind_mps - run.relative_velocity_mps)[a]);  // over the ground
       }
       p.series = {raw, cmd, got};
       const double r = std::max(1.0, 1.6 * cmd_max);
@@ -220,6 +249,11 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     }
     figs.push_back(f);
   }
+}
+
+// Paths in the relative frame, starts, slots and assignment lines.
+void AddTopView(const RunData& run, std::vector<Figure>& figs) {
+  const int li = run.leader_index();
   {
     Figure f{"top_view", "Top view in the relative-motion frame: paths and assignment", "x (m)", {}};
     Panel p;
@@ -250,6 +284,89 @@ std::vector<Figure> BuildFigures(const RunData& run) {
     f.panels.push_back(p);
     figs.push_back(f);
   }
+}
+
+// The air's velocity at each UAV (trajectory.csv wind_*), when there is any.
+void AddWind(const RunData& run, std::vector<Figure>& figs) {
+  bool any = false;
+  for (const auto& u : run.uavs) {
+    for (const auto& s : u.samples) any = any || !s.wind_mps.isZero(0.0);
+  }
+  if (!run.has_wind || !any) return;
+  Figure f{"wind", "Wind at each UAV: steady, shear, turbulence and gusts", "t (s)", {}};
+  for (int a = 0; a < 3; ++a) {
+    Panel p;
+    p.y_label = std::string("W#d") + kAxisNames[a] + "#u (m/s)";
+    for (size_t i = 0; i < run.uavs.size(); ++i) p.series.push_back(Make(run, i, [&](const TrackSample& s) { return s.wind_mps[a]; }));
+    f.panels.push_back(p);
+  }
+  figs.push_back(f);
+}
+
+// What the safety filter did: how far it moved each UAV's command, and the
+// smallest separation against its distance D.
+void AddSafety(const RunData& run, std::vector<Figure>& figs) {
+  if (!run.has_safety || !run.summary || !run.summary->safety.enabled.value_or(false)) return;
+  Figure f{"safety", "Safety filter: its change of each command, and the separation it keeps", "t (s)", {}};
+  Panel change;
+  change.y_label = "|#gDV change| (m/s)";
+  for (size_t i = 0; i < run.uavs.size(); ++i) change.series.push_back(Make(run, i, [](const TrackSample& s) { return s.safety_change_mps; }));
+  f.panels.push_back(change);
+  Panel sep;
+  sep.y_label = "separation (m)";
+  Series s;
+  s.label = "min over pairs";
+  s.color = {0.2f, 0.2f, 0.25f};
+  SeparationSeries(run, s.x, s.y);
+  sep.series.push_back(s);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "D = %g m", run.conflict_distance_m);
+  sep.refs.push_back({false, run.conflict_distance_m, buf, {0.75f, 0.2f, 0.2f}, LineStyle::kDashed});
+  f.panels.push_back(sep);
+  figs.push_back(f);
+}
+
+}  // namespace
+
+std::vector<ConflictEvent> ConflictEvents(const RunData& run) {
+  std::vector<ConflictEvent> events;
+  const size_t n = run.uavs.size();
+  if (n < 2) return events;
+  const size_t samples = run.uavs.front().samples.size();
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = i + 1; j < n; ++j) {
+      std::optional<ConflictEvent> open;
+      for (size_t k = 0; k < samples; ++k) {
+        const TrackSample &a = run.uavs[i].samples[k], &b = run.uavs[j].samples[k];
+        const double d = (a.position_m - b.position_m).norm();
+        if (d < run.conflict_distance_m) {
+          if (!open) open = ConflictEvent{run.uavs[i].id, run.uavs[j].id, a.t_s, a.t_s, d, a.t_s};
+          open->end_s = a.t_s;
+          if (d < open->closest_m) open->closest_m = d, open->closest_t_s = a.t_s;
+        } else if (open) {
+          events.push_back(*open);
+          open.reset();
+        }
+      }
+      if (open) events.push_back(*open);
+    }
+  }
+  std::stable_sort(events.begin(), events.end(), [](const ConflictEvent& x, const ConflictEvent& y) { return x.start_s < y.start_s; });
+  return events;
+}
+
+std::vector<Figure> BuildFigures(const RunData& run) {
+  std::vector<Figure> figs;
+  AddW(run, figs);
+  AddLeaderPosition(run, figs);
+  AddFollowersPosition(run, figs);
+  AddInputs(run, figs);
+  AddSeparation(run, figs);
+  AddPiIterations(run, figs);
+  AddVelocityTracking(run, figs);
+  AddTopView(run, figs);
+  AddWind(run, figs);
+  AddSafety(run, figs);
   return figs;
 }
 

@@ -14,6 +14,8 @@
 ///   pi_iterations          Algorithm 1 iterations per call
 ///   velocity_tracking      leader's dV: Algorithm 1 (raw), after the limiter, achieved
 ///   top_view               paths in the relative frame, starts, slots, assignment lines
+///   wind                   the air's velocity at each UAV (runs in wind, turbulence or gusts)
+///   safety                 the safety filter's change of each command, and the separation against D (runs with the filter)
 
 #include <Eigen/Core>
 #include <optional>
@@ -103,5 +105,15 @@ std::vector<Figure> OverlayFigures(const std::vector<Figure>& a, const std::vect
 /// Minimum distance between any two UAVs at each sample of the first UAV's
 /// time grid (the UAVs share it in simulator output).
 void SeparationSeries(const run::RunData& run, std::vector<double>& t_s, std::vector<double>& d_m);
+
+/// A time span in which two UAVs were closer than the run's conflict
+/// distance D (RunData::conflict_distance_m), from the output samples.
+struct ConflictEvent {
+  std::string a, b;         ///< the pair's ids, in trajectory.csv order
+  double start_s = 0, end_s = 0;  ///< first and last sample closer than D
+  double closest_m = 0, closest_t_s = 0;
+};
+/// Every conflict, ordered by start time (then pair).
+std::vector<ConflictEvent> ConflictEvents(const run::RunData& run);
 
 }  // namespace uavform::figures

@@ -1,5 +1,6 @@
 #include "figures/report.hpp"
 
+#include "figures/figure_data.hpp"
 #include "figures/report_text.hpp"
 #include "io/atomic_write.hpp"
 
@@ -175,12 +176,34 @@ struct RunReportParts {
   std::optional<double> t_stop_s, wall_time_s;
   std::vector<std::array<std::string, 3>> deviations;
   std::vector<ReportRow> rows;
+  double conflict_distance_m = 0;
+  std::vector<ConflictEvent> conflicts;
 };
+
+constexpr size_t kConflictsListed = 50;
+
+// "Conflict events": the pairs that came closer than D, as a table.
+std::string ConflictsIntro(const RunReportParts& p) {
+  if (p.conflicts.empty()) return "None: no two UAVs came closer than D = " + Fmt("%g", p.conflict_distance_m) + " m.";
+  return std::to_string(p.conflicts.size()) + " times two UAVs came closer than D = " + Fmt("%g", p.conflict_distance_m) +
+         " m (the safety filter's distance)" +
+         (p.conflicts.size() > kConflictsListed ? "; the first " + std::to_string(kConflictsListed) + " by start" : "") + ".";
+}
+std::vector<std::array<std::string, 4>> ConflictRows(const RunReportParts& p) {
+  std::vector<std::array<std::string, 4>> rows;
+  for (size_t i = 0; i < p.conflicts.size() && i < kConflictsListed; ++i) {
+    const ConflictEvent& c = p.conflicts[i];
+    rows.push_back({c.a + ", " + c.b, Fmt("%.2f", c.start_s), Fmt("%.2f", c.end_s),
+                    Fmt("%.2f", c.closest_m) + " at t = " + Fmt("%.2f", c.closest_t_s) + " s"});
+  }
+  return rows;
+}
 
 RunReportParts PartsOf(const run::RunData& run) {
   const run::RunSummary s = SummaryOf(run);
   return {s.scene.value_or(run.scene), s.description.value_or(""), Shown(s.status), s.status_message.value_or(""),
-          ReproduceCommand(s), s.t_stop_s, s.wall_time_s, Deviations(s), RowsAgainstPaper(s, run)};
+          ReproduceCommand(s), s.t_stop_s, s.wall_time_s, Deviations(s), RowsAgainstPaper(s, run), run.conflict_distance_m,
+          ConflictEvents(run)};
 }
 
 std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::string>& figure_files,
@@ -205,6 +228,11 @@ std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::strin
   md << "## This run against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
   md << "| quantity | paper | this run | difference |\n|---|---|---|---|\n";
   for (const auto& r : p.rows) md << "| " << r.quantity << " | " << r.paper << " | " << r.run << " | " << r.difference << " |\n";
+  md << "\n## Conflict events\n\n" << ConflictsIntro(p) << "\n\n";
+  if (!p.conflicts.empty()) {
+    md << "| pair | from t (s) | to t (s) | closest (m) |\n|---|---|---|---|\n";
+    for (const auto& r : ConflictRows(p)) md << "| " << r[0] << " | " << r[1] << " | " << r[2] << " | " << r[3] << " |\n";
+  }
   if (!stills.empty()) {
     md << "\n## 3-D views (Figs. 4 and 5)\n\n";
     for (const auto& st : stills) md << "![" << st << "](" << st << ")\n\n";
@@ -240,6 +268,14 @@ std::string ReportHtml(const RunReportParts& p, const std::vector<std::string>& 
       << Html(r.difference) << "</td></tr>\n";
   }
   h << "</table>\n";
+  h << "<h2>Conflict events</h2>\n<p>" << Html(ConflictsIntro(p)) << "</p>\n";
+  if (!p.conflicts.empty()) {
+    h << "<table><tr><th>pair</th><th>from t (s)</th><th>to t (s)</th><th>closest (m)</th></tr>\n";
+    for (const auto& r : ConflictRows(p)) {
+      h << "<tr><td>" << Html(r[0]) << "</td><td>" << r[1] << "</td><td>" << r[2] << "</td><td>" << Html(r[3]) << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
   if (!stills.empty()) {
     h << "<h2>3-D views (Figs. 4 and 5)</h2>\n";
     for (const auto& st : stills) h << "<img src=\"" << Html(st) << "\" alt=\"" << Html(st) << "\">\n";

@@ -493,3 +493,40 @@ TEST(Figures, PlplotFailureIsOneLineAndPlplotPrintsNothing) {
 
 }  // namespace
 }  // namespace uavform::figures
+
+namespace uavform::figures {
+namespace {
+
+// Two UAVs on crossing straight lines: a at (t - 5) * 2 m/s along x, b fixed
+// 1 m off the line: |a - b| = sqrt(4 (t - 5)^2 + 1), below D = 3 m for
+// |t - 5| < sqrt(2), closest 1 m at t = 5. A third UAV far away.
+TEST(Figures, ConflictEventsAreTheSpansBelowD) {
+  run::RunData r;
+  r.conflict_distance_m = 3.0;
+  r.uavs = {{"a", true, 0, {}}, {"b", false, 1, {}}, {"c", false, 2, {}}};
+  for (int k = 0; k <= 100; ++k) {
+    const double t = 0.1 * k;
+    run::TrackSample s;
+    s.t_s = t;
+    s.position_m = {2 * (t - 5), 0, 500};
+    r.uavs[0].samples.push_back(s);
+    s.position_m = {0, 1, 500};
+    r.uavs[1].samples.push_back(s);
+    s.position_m = {0, 1000, 500};
+    r.uavs[2].samples.push_back(s);
+  }
+  const std::vector<ConflictEvent> e = ConflictEvents(r);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].a, "a");
+  EXPECT_EQ(e[0].b, "b");
+  // The samples with |t - 5| < sqrt(2) = 1.414: t = 3.6 .. 6.4.
+  EXPECT_NEAR(e[0].start_s, 3.6, 1e-9);
+  EXPECT_NEAR(e[0].end_s, 6.4, 1e-9);
+  EXPECT_NEAR(e[0].closest_m, 1.0, 1e-12);
+  EXPECT_NEAR(e[0].closest_t_s, 5.0, 1e-9);
+  r.conflict_distance_m = 0.5;
+  EXPECT_TRUE(ConflictEvents(r).empty());
+}
+
+}  // namespace
+}  // namespace uavform::figures
