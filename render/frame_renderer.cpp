@@ -287,7 +287,9 @@ struct FrameRenderer::Impl {
   float margin = 4;
   std::vector<Label> labels;       // title, note, legend; axes for a fixed camera
   LabelLayout layout_base{1, 1, 0};  // every box but the axes'
-  Slot time_slot, w_slot, converged_slot;
+  Slot time_slot, w_slot, converged_slot, separation_slot, wind_slot;
+  Eigen::Vector2f wind_arrow_center = Eigen::Vector2f::Zero();  // pixels
+  VertexBuffer wind_arrow{{3, 3, 4}};  // per frame, in pixels
   std::string converged_text;
   std::vector<PixelRect> legend_swatches;
   std::vector<OverlayItem> overlay_items;  // the last frame's overlay
@@ -727,7 +729,40 @@ struct FrameRenderer::Impl {
     dyn.Draw(GL_TRIANGLES);
     gl.DepthMask(GL_TRUE);
 
-    if (opt.overlay) DrawOverlay(cam, t);
+    DrawConflicts(t, now);
+    if (opt.overlay) DrawOverlay(cam, t, now);
+  }
+
+  // A pair closer than the conflict distance D, as drawn at one time.
+  struct Conflict {
+    size_t a, b;
+    double distance_m;
+    Vector3f middle;  // display
+  };
+  std::vector<Conflict> conflicts_now;
+
+  // Pairs closer than D: a red segment between them (their distance is
+  // written beside it in the overlay).
+  void DrawConflicts(double t, const std::vector<TrackSample>& now) {
+    conflicts_now.clear();
+    Geometry g;
+    const Vector4f red(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 0.95f);
+    for (size_t i = 0; i < now.size(); ++i) {
+      for (size_t j = i + 1; j < now.size(); ++j) {
+        const double d = (now[i].position_m - now[j].position_m).norm();
+        if (!(d < run.conflict_distance_m)) continue;
+        const Vector3f pa = Display(Real(now[i].position_m, t)), pb = Display(Real(now[j].position_m, t));
+        Tube(g, {pa, pb}, {red, red}, 2.5f * tube_radius, false);
+        conflicts_now.push_back({i, j, d, 0.5f * (pa + pb)});
+      }
+    }
+    if (g.v.empty()) return;
+    dyn.Upload(g.v, g.idx);
+    SetModel(Matrix4f::Identity());
+    SetTint(Vector4f(1, 1, 1, 1), true);
+    Gl().Disable(GL_DEPTH_TEST);  // seen through the aircraft: the point is the pair
+    dyn.Draw(GL_TRIANGLES);
+    Gl().Enable(GL_DEPTH_TEST);
   }
 
   // ---- Overlay ----------------------------------------------------------
@@ -888,20 +923,39 @@ struct FrameRenderer::Impl {
         w_slot = {true, W - m, y, false};
         below = y - atlas_small.ascender + lh;
       }
-      if (run.t_converged_s) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "converged (max w <= %g m\xC2\xB2) at t = %.2f s", run.converged_w_m2, *run.t_converged_s);
-        const std::string full = buf;
-        std::snprintf(buf, sizeof buf, "converged at t = %.2f s", *run.t_converged_s);
-        const std::string shrt = buf;
-        const float yc = below + Pad() + 1 + atlas_small.ascender;
-        const int k = PlaceFirst(layout, {{full, W - m, yc, 1.0f, false}, {shrt, W - m, yc, 1.0f, false}});
-        if (k >= 0) {
-          converged_slot = {true, W - m, yc, false};
-          converged_text = k == 0 ? full : shrt;
-        }
+    }
+
+    // The closest pair's distance, under w, as wide as the largest it
+    // reaches (red while it is below the conflict distance).
+    if (run.uavs.size() >= 2) {
+      double widest = 0;
+      for (size_t k = 0; k < run.uavs.front().samples.size(); ++k) {
+        std::vector<TrackSample> at;
+        for (const auto& u : run.uavs) at.push_back(u.samples[k]);
+        widest = std::max(widest, ClosestPair(at));
+      }
+      const float yc = below + Pad() + 1 + atlas_small.ascender;
+      if (PlaceFirst(layout, {{SeparationText(widest), W - m, yc, 1.0f, false}}) == 0) {
+        separation_slot = {true, W - m, yc, false};
+        below = yc - atlas_small.ascender + lh;
       }
     }
+    // The convergence line, once the run has converged.
+    if (!run.w_t_s.empty() && run.t_converged_s) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "converged (max w <= %g m\xC2\xB2) at t = %.2f s", run.converged_w_m2, *run.t_converged_s);
+      const std::string full = buf;
+      std::snprintf(buf, sizeof buf, "converged at t = %.2f s", *run.t_converged_s);
+      const std::string shrt = buf;
+      const float yc = below + Pad() + 1 + atlas_small.ascender;
+      const int k = PlaceFirst(layout, {{full, W - m, yc, 1.0f, false}, {shrt, W - m, yc, 1.0f, false}});
+      if (k >= 0) {
+        converged_slot = {true, W - m, yc, false};
+        converged_text = k == 0 ? full : shrt;
+        below = yc - atlas_small.ascender + lh;
+      }
+    }
+    LayOutWind(layout);
 
     // Legend, top left under the title: swatch, id, role/slot, the leader
     // first. The rows are one block at a fixed pitch; a row that would touch
@@ -971,6 +1025,25 @@ struct FrameRenderer::Impl {
       LabelLayout l = layout_base;
       LayOutAxes(l, cam, labels);
     }
+  }
+
+  // The wind's box, bottom left (an arrow, then "wind 5.0 m/s"), when the
+  // run flew in any.
+  void LayOutWind(LabelLayout& layout) {
+    bool any = false;
+    double fastest = 0;
+    for (const auto& u : run.uavs) {
+      for (const auto& s : u.samples) any = any || !s.wind_mps.isZero(0.0), fastest = std::max(fastest, s.wind_mps.norm());
+    }
+    if (!run.has_wind || !any) return;
+    const float m = margin, lh = LineHeight(false);
+    const float y = opt.height - m - (lh - atlas_small.ascender);
+    const float arrow = 2.2f * lh;
+    const PixelRect text = TextRect(atlas_small, WindText(fastest), m + arrow, y, 0.0f);
+    const PixelRect box{m, std::min(text.y0, y - 1.6f * lh), text.x1, text.y1};
+    if (!layout.TryPlace(box)) return;
+    wind_slot = {true, m + arrow, y, false};
+    wind_arrow_center = {m + 0.5f * arrow, 0.5f * (text.y0 + text.y1)};
   }
 
   // Axis names and tick labels (real metres) along the three axes: ticks
@@ -1093,7 +1166,78 @@ struct FrameRenderer::Impl {
     }
   }
 
-  void DrawOverlay(const Camera& cam, double t) {
+  static std::string SeparationText(double d) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "closest pair %.2f m", d);
+    return buf;
+  }
+  static std::string WindText(double speed) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "wind %.1f m/s", speed);
+    return buf;
+  }
+  static double ClosestPair(const std::vector<TrackSample>& now) {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < now.size(); ++i) {
+      for (size_t j = i + 1; j < now.size(); ++j) best = std::min(best, (now[i].position_m - now[j].position_m).norm());
+    }
+    return best;
+  }
+
+  // The distance of each conflict beside its segment, where it fits.
+  void DrawConflictLabels(const Camera& cam, const std::function<void(const Label&)>& draw) const {
+    LabelLayout l = layout_base;
+    const Vector4f red(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f);
+    for (const Conflict& c : conflicts_now) {
+      Eigen::Vector2f px;
+      if (!Project(cam.view_proj, c.middle, opt.width, opt.height, px)) continue;
+      char buf[48];
+      std::snprintf(buf, sizeof buf, "%.1f m", c.distance_m);
+      const float gap = Pad() + 4;
+      const std::vector<Candidate> cands{{buf, px.x() + gap, px.y() - gap, 0.0f, false},
+                                         {buf, px.x() - gap, px.y() - gap, 1.0f, false},
+                                         {buf, px.x() + gap, px.y() + gap + atlas_small.ascender, 0.0f, false},
+                                         {buf, px.x() - gap, px.y() + gap + atlas_small.ascender, 1.0f, false}};
+      const int k = PlaceFirst(l, cands);
+      if (k >= 0) draw({OverlayKind::kConflict, buf, cands[k].x, cands[k].y, cands[k].align, false, red});
+    }
+  }
+
+  // The mean wind over the UAVs as an arrow (its direction on the screen)
+  // and its speed, in the box reserved for it.
+  void DrawWind(const Camera& cam, double t, const std::vector<TrackSample>& now, const std::function<void(const Label&)>& draw) {
+    Vector3d w = Vector3d::Zero(), c = Vector3d::Zero();
+    for (const TrackSample& s : now) w += s.wind_mps / static_cast<double>(now.size()), c += s.position_m / static_cast<double>(now.size());
+    draw({OverlayKind::kWind, WindText(w.norm()), wind_slot.x, wind_slot.y, 0.0f, false, Ink()});
+    const double speed = w.norm();
+    if (speed < 1e-6) return;
+    // The wind's horizontal direction as the camera shows it (a wind vane;
+    // the vertical part, turbulence mostly, would point it at the sky): two
+    // points of the scene 10 m apart along it, projected.
+    const Vector3d horizontal(w.x(), w.y(), 0.0);
+    const Vector3d along = horizontal.norm() > 1e-6 ? horizontal : w;
+    Eigen::Vector2f p0, p1;
+    const Vector3d step = 10.0 * along / along.norm();
+    if (!Project(cam.view_proj, Display(Real(c, t)), opt.width, opt.height, p0) ||
+        !Project(cam.view_proj, Display(Real(c, t) + step), opt.width, opt.height, p1) || (p1 - p0).norm() < 1e-3f) {
+      return;
+    }
+    const Eigen::Vector2f dir = (p1 - p0).normalized(), side(-dir.y(), dir.x());
+    const float lh = LineHeight(false), half = 0.9f * lh, width = 0.09f * lh;
+    const Eigen::Vector2f mid(wind_arrow_center.x(), wind_arrow_center.y());
+    const Eigen::Vector2f tail = mid - half * dir, neck = mid + 0.35f * half * dir, tip = mid + half * dir;
+    Geometry g;
+    const Vector4f ink = Ink();
+    auto tri = [&](const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& d) {
+      for (const auto& q : {a, b, d}) g.Add(Vector3f(q.x(), q.y(), 0), Vector3f::Zero(), ink);
+    };
+    tri(tail + width * side, tail - width * side, neck - width * side);
+    tri(tail + width * side, neck - width * side, neck + width * side);
+    tri(neck + 3.5f * width * side, neck - 3.5f * width * side, tip);
+    wind_arrow.Upload(g.v);
+  }
+
+  void DrawOverlay(const Camera& cam, double t, const std::vector<TrackSample>& now) {
     const GlApi& gl = Gl();
     gl.Disable(GL_DEPTH_TEST);
     const int W = opt.width, H = opt.height;
@@ -1109,6 +1253,14 @@ struct FrameRenderer::Impl {
     if (converged_slot.shown && t >= *run.t_converged_s) {
       draw({OverlayKind::kConverged, converged_text, converged_slot.x, converged_slot.y, 1.0f, false, Faint()});
     }
+    if (separation_slot.shown && now.size() >= 2) {
+      const double d = ClosestPair(now);
+      const Vector4f c = d < run.conflict_distance_m ? Vector4f(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f) : Ink();
+      draw({OverlayKind::kSeparation, SeparationText(d), separation_slot.x, separation_slot.y, 1.0f, false, c});
+    }
+    wind_arrow.Upload({});
+    if (wind_slot.shown) DrawWind(cam, t, now, draw);
+    DrawConflictLabels(cam, draw);
     if (opt.camera == CameraPreset::kChase) {
       // The chase camera moves: its axes are laid out anew in every frame.
       LabelLayout l = layout_base;
@@ -1127,6 +1279,7 @@ struct FrameRenderer::Impl {
     SetModel(Matrix4f::Identity());
     SetTint(Vector4f(1, 1, 1, 1), true);
     overlay_quads.Draw(GL_TRIANGLES);
+    wind_arrow.Draw(GL_TRIANGLES);
     text_small->Flush(W, H);
     text_large->Flush(W, H);
     gl.Enable(GL_DEPTH_TEST);

@@ -62,7 +62,7 @@ struct RenderOptions {
 /// One element of the overlay as drawn by the last Render(): a text or a
 /// legend swatch and the pixel box it covers (y down). For checks of the
 /// layout; the renderer itself does not read it back.
-enum class OverlayKind { kTitle, kTime, kW, kConverged, kLegend, kSwatch, kNote, kAxisName, kTick };
+enum class OverlayKind { kTitle, kTime, kW, kConverged, kLegend, kSwatch, kNote, kAxisName, kTick, kSeparation, kWind, kConflict };
 struct OverlayItem {
   OverlayKind kind;
   std::string text;  ///< empty for a swatch

@@ -12,6 +12,10 @@
 
 namespace uavform::render {
 
+/// Pairs closer than the conflict distance: a red that reads on light and
+/// dark backgrounds.
+inline const Eigen::Vector3f kConflictColor{0.86f, 0.10f, 0.12f};
+
 struct OverlayColors {
   Eigen::Vector3f ink, faint, grid, axis, shadow;
   float shadow_alpha = 0.22f;

@@ -502,3 +502,63 @@ TEST_F(FrameRendererTest, DarkBackgroundKeepsOverlayAndLeaderReadable) {
 
 }  // namespace
 }  // namespace uavform::render
+
+namespace uavform::render {
+namespace {
+
+// Two UAVs 3 m apart (closer than the default conflict distance, 7 m) and
+// a third far off: a red segment joins the pair, its distance is written
+// beside it, and the closest-pair line turns red.
+TEST_F(FrameRendererTest, APairCloserThanTheConflictDistanceIsMarked) {
+  const std::vector<HandUav> u = {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0},
+                                  {"f1", false, 1, {0, 3, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0},
+                                  {"f2", false, 2, {-40, -40, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0}};
+  const RunData run = MakeRun("conflict", u, TrioSlots());
+  for (View v : {View::kInertial, View::kRelative}) {
+    std::vector<OverlayItem> items;
+    const RgbImage img = Render(run, v, Options(640, 360), 1.0, &items);
+    const OverlayItem *label = nullptr, *closest = nullptr;
+    for (const auto& i : items) {
+      if (i.kind == OverlayKind::kConflict) label = &i;
+      if (i.kind == OverlayKind::kSeparation) closest = &i;
+    }
+    ASSERT_TRUE(label) << ToString(v);
+    EXPECT_EQ(label->text, "3.0 m");
+    ASSERT_TRUE(closest) << ToString(v);
+    EXPECT_EQ(closest->text, "closest pair 3.00 m");
+    // The segment's red (kConflictColor, 0.86 0.10 0.12), which no UAV wears.
+    int red = 0;
+    for (int y = 0; y < img.height; ++y) {
+      for (int x = 0; x < img.width; ++x) {
+        const Rgb c = At(img, x, y);
+        red += c.r > 180 && c.g < 60 && c.b < 60;
+      }
+    }
+    EXPECT_GT(red, 15) << ToString(v);
+  }
+  // Far apart: no mark.
+  const std::vector<HandUav> far = {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0},
+                                    {"f1", false, 1, {0, 30, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0}};
+  std::vector<OverlayItem> items;
+  Render(MakeRun("no_conflict", far, TrioSlots()), View::kInertial, Options(640, 360), 1.0, &items);
+  for (const auto& i : items) EXPECT_NE(i.kind, OverlayKind::kConflict);
+}
+
+// Wind in the run: its speed in the overlay; none without.
+TEST_F(FrameRendererTest, TheWindIsShownWhenThereIsAny) {
+  HandRunExtras windy;
+  windy.wind_mps = Eigen::Vector3d(0, 5, 0);
+  for (View v : {View::kInertial, View::kRelative}) {
+    std::vector<OverlayItem> items;
+    Render(MakeRun("windy", Trio(), TrioSlots(), windy), v, Options(640, 360), 1.0, &items);
+    const auto it = std::find_if(items.begin(), items.end(), [](const OverlayItem& i) { return i.kind == OverlayKind::kWind; });
+    ASSERT_NE(it, items.end()) << ToString(v);
+    EXPECT_EQ(it->text, "wind 5.0 m/s");
+  }
+  std::vector<OverlayItem> items;
+  Render(MakeRun("calm", Trio(), TrioSlots()), View::kInertial, Options(640, 360), 1.0, &items);
+  for (const auto& i : items) EXPECT_NE(i.kind, OverlayKind::kWind);
+}
+
+}  // namespace
+}  // namespace uavform::render

@@ -58,6 +58,7 @@ struct HandRunExtras {
   std::string scene = "snapshot";
   std::optional<double> t_converged_s;           ///< summary.json's t_converged_s
   bool w_csv = false;  ///< w.csv with w = [300, 200, 100] (1 - t/2 s)^2 m^2
+  std::optional<Eigen::Vector3d> wind_mps;       ///< trajectory.csv's wind_* columns, the same at every UAV and time
 };
 
 /// Writes trajectory.csv (2 s at 10 Hz, straight lines) and a summary.json
@@ -66,14 +67,17 @@ inline void WriteHandRun(const fs::path& dir, const std::vector<HandUav>& uavs,
                          const std::vector<Eigen::Vector3d>& slots = {}, const HandRunExtras& extras = {}) {
   std::ofstream f(dir / "trajectory.csv");
   f << "t_s,uav,role,slot,x_m,y_m,z_m,V_mps,gamma_rad,psi_rad,thrust_N,alpha_rad,sigma_rad,"
-       "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps\n";
+       "dvx_raw_mps,dvy_raw_mps,dvz_raw_mps,dvx_cmd_mps,dvy_cmd_mps,dvz_cmd_mps"
+    << (extras.wind_mps ? ",wind_x_mps,wind_y_mps,wind_z_mps" : "") << "\n";
   for (int k = 0; k <= 20; ++k) {
     const double t = 0.1 * k;
     for (const auto& u : uavs) {
       const Eigen::Vector3d p = u.p0 + t * u.v;
       f << t << "," << u.id << "," << (u.leader ? "leader" : "follower") << "," << u.slot << "," << p.x() << ","
         << p.y() << "," << p.z() << "," << u.v.norm() << "," << u.gamma << "," << u.psi << ",70," << u.alpha << ","
-        << u.sigma << ",0,0,0,0,0,0\n";
+        << u.sigma << ",0,0,0,0,0,0";
+      if (extras.wind_mps) f << "," << extras.wind_mps->x() << "," << extras.wind_mps->y() << "," << extras.wind_mps->z();
+      f << "\n";
     }
   }
   {
