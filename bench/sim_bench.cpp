@@ -8,6 +8,7 @@
 
 #include "sim/assignment.hpp"
 #include "sim/closed_loop.hpp"
+#include "sim/safety_filter.hpp"
 #include "sim/scene_file.hpp"
 
 namespace uavform {
@@ -59,6 +60,48 @@ void BM_PaperScenario40sArkodeChi0Previous(benchmark::State& state) {
   PaperScenario40s(state, IntegratorKind::kArkode, Chi0Start::kPrevious);
 }
 BENCHMARK(BM_PaperScenario40sArkodeChi0Previous)->Unit(benchmark::kMillisecond);
+
+// The paper scene in moderate Dryden turbulence (frozen field) with the
+// safety filter on, beside BM_PaperScenario40s: the cost of the air and the
+// filter (target: at most 1.3 times the calm, unfiltered run).
+void BM_PaperScenario40sTurbulenceAndSafety(benchmark::State& state) {
+  Scenario s = Scene("paper_hexagon");
+  s.t_end_s = 40.0;
+  s.atmosphere.turbulence.model = TurbulenceModel::kDryden;
+  s.safety.enabled = true;
+  long steps = 0, rhs = 0, active = 0;
+  for (auto _ : state) {
+    SimulationResult r = RunClosedLoop(s);
+    benchmark::DoNotOptimize(r.w_final_m2);
+    steps = r.integrator_steps;
+    rhs = r.rhs_evals;
+    active = static_cast<long>(1000 * r.safety_active_fraction);
+  }
+  state.counters["sim_s_per_wall_s"] = benchmark::Counter(40.0 * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["steps"] = static_cast<double>(steps);
+  state.counters["rhs_evals"] = static_cast<double>(rhs);
+  state.counters["filter_active_permille"] = static_cast<double>(active);
+}
+BENCHMARK(BM_PaperScenario40sTurbulenceAndSafety)->Unit(benchmark::kMillisecond);
+
+// The safety filter alone, on the paper's start with every command pointing
+// one UAV at its neighbour (the filter must act for each).
+void BM_SafetyFilterPaperStart(benchmark::State& state) {
+  const Scenario s = Scene("paper_hexagon");
+  std::vector<Eigen::Vector3d> p, v, w, dv;
+  for (const auto& u : s.uavs) {
+    p.push_back(u.position_m);
+    v.push_back(s.cruise_velocity_mps);
+    w.push_back(Eigen::Vector3d::Zero());
+  }
+  for (size_t i = 0; i < p.size(); ++i) dv.push_back(2.9 * (p[(i + 1) % p.size()] - p[i]).normalized());
+  SafetyInput in{p, v, w, dv, 3, s.cruise_velocity_mps, 3.0, s.v_min_mps};
+  SafetySpec spec;
+  spec.enabled = true;
+  spec.min_distance_m = 12.0;
+  for (auto _ : state) benchmark::DoNotOptimize(FilterCommands(spec, in));
+}
+BENCHMARK(BM_SafetyFilterPaperStart)->Unit(benchmark::kMicrosecond);
 
 void BM_Algorithm1PaperInitialState(benchmark::State& state) {
   const Scenario s = Scene("paper_hexagon");
