@@ -7,12 +7,14 @@ add_executable(uavform_sim_tests
   sim/atmosphere_test.cpp
   sim/assignment_test.cpp
   sim/autopilot_test.cpp
+  sim/baseline_controllers_test.cpp
   sim/closed_loop_test.cpp
   sim/cvode_integrator_test.cpp
   sim/cvode_vector_ops_test.cpp
   sim/formation_test.cpp
   sim/run_output_test.cpp
   sim/scene_file_test.cpp
+  sim/safety_filter_test.cpp
   sim/small_qp_test.cpp
   sim/sng_test.cpp
   app/cli_test.cpp

@@ -456,3 +456,88 @@ TEST(SceneFile, CountsAreBoundedWordForWord) {
 
 }  // namespace
 }  // namespace uavform
+
+namespace uavform {
+namespace {
+
+// kBase plus one table at its end (line 15 on): each case is a mistake in
+// the air, safety or controller tables, with its exact message.
+TEST(SceneFile, AirSafetyAndControllerKeysAreCheckedWithTheirRanges) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"[wind]\nsteady_mps = [0, 60, 0]\n", "t.toml:16: wind.steady_mps[1]: must be in [-50, 50], got 60"},
+      {"[wind]\nshear = \"exp\"\n", "t.toml:16: wind.shear: must be \"none\" or \"log\", got \"exp\""},
+      {"[wind]\nz0_m = 0\n", "t.toml:16: wind.z0_m: must be in [0.001, 5], got 0"},
+      {"[wind]\nground_altitude_m = 600\n", "t.toml:16: wind.ground_altitude_m: must be below flight.altitude_m = 500, got 600"},
+      {"[wind]\nsteady_mps = [25, 0, 0]\n",
+       "t.toml:16: wind.steady_mps: simulation.v_min_mps = 10 must be below the cruise airspeed 5.45 m/s in this wind (the run "
+       "would stop at t = 0)"},
+      {"[turbulence]\nintensity = \"strong\"\n",
+       "t.toml:16: turbulence.intensity: must be \"light\", \"moderate\" or \"severe\" (W20 = 15, 30, 45 kt), got \"strong\""},
+      {"[turbulence]\nintensity = \"light\"\nw20_mps = 5.0\n", "t.toml:17: turbulence.w20_mps: give intensity or w20_mps, not both"},
+      {"[turbulence]\nw20_mps = 80.0\n", "t.toml:16: turbulence.w20_mps: must be in [0, 50], got 80"},
+      {"[turbulence]\nmodel = \"karman\"\n", "t.toml:16: turbulence.model: must be \"none\" or \"dryden\", got \"karman\""},
+      {"[turbulence]\nfield = \"cells\"\n", "t.toml:16: turbulence.field: must be \"frozen\" or \"per_uav\", got \"cells\""},
+      {"[turbulence]\nseed = -1\n", "t.toml:16: turbulence.seed: must be an integer >= 0, got -1"},
+      {"[turbulence]\nseed = 1.5\n", "t.toml:16: turbulence.seed: expected an integer, got a floating-point number"},
+      {"[[gust]]\nstart_s = 1.0\namplitude_mps = [0, 3, 0]\n", "t.toml:15: gust[0].length_m: missing required key"},
+      {"[[gust]]\nstart_s = -1.0\nlength_m = 100.0\namplitude_mps = [0, 3, 0]\n",
+       "t.toml:16: gust[0].start_s: must be in [0, 1e5], got -1"},
+      {"[safety]\nenabled = \"yes\"\n", "t.toml:16: safety.enabled: expected true or false, got a string"},
+      {"[safety]\nmin_distance_m = 12.0\n",
+       "t.toml:16: safety.min_distance_m: must not exceed the closest pair of slots, the leader's place and slot 1 at 10 m, "
+       "got 12"},
+      {"[safety]\nmethod = \"orca\"\n", "t.toml:16: safety.method: must be \"cbf\" (the only filter), got \"orca\""},
+      {"[safety]\nsensing_radius_m = 5.0\n", "t.toml:16: safety.sensing_radius_m: must exceed min_distance_m = 7, got 5"},
+      {"[safety]\nalpha1_per_s = 0.0\n", "t.toml:16: safety.alpha1_per_s: must be in [0.001, 100], got 0"},
+      {"[controller]\nkind = \"mpc\"\n", "t.toml:16: controller.kind: must be \"sng\", \"pd_slot\" or \"consensus\", got \"mpc\""},
+      {"[controller]\ngain_per_s = -0.2\n", "t.toml:16: controller.gain_per_s: must be in [1e-4, 100], got -0.2"},
+      {"[controller]\nkind = \"pd_slot\"\ngain = 0.2\n", "t.toml:17: controller.gain: unknown key"},
+  };
+  for (const auto& [table, error] : cases) EXPECT_EQ(ErrorOf(std::string(kBase) + table), error) << table;
+}
+
+TEST(SceneFile, AirSafetyAndControllerTablesAsTheIssueWritesThem) {
+  const Scenario s = ParseScene(std::string(kBase) + R"([wind]
+steady_mps = [0.0, 5.0, 0.0]
+shear = "log"
+z0_m = 0.6096
+ground_altitude_m = 0.0
+
+[turbulence]
+model = "dryden"
+intensity = "moderate"
+field = "frozen"
+seed = 1
+
+[[gust]]
+start_s = 10.0
+length_m = 120.0
+amplitude_mps = [0.0, 3.5, 0.0]
+
+[safety]
+enabled = true
+min_distance_m = 7.0
+method = "cbf"
+
+[controller]
+kind = "consensus"
+gain_per_s = 0.2
+)",
+                                  "t.toml");
+  EXPECT_EQ(s.atmosphere.wind.shear, ShearModel::kLog);
+  EXPECT_EQ(s.atmosphere.wind.steady_mps, Eigen::Vector3d(0, 5, 0));
+  EXPECT_EQ(s.atmosphere.turbulence.model, TurbulenceModel::kDryden);
+  EXPECT_DOUBLE_EQ(s.atmosphere.turbulence.w20_mps, 30 * 1852.0 / 3600.0);
+  ASSERT_EQ(s.atmosphere.gusts.size(), 1u);
+  EXPECT_EQ(s.atmosphere.gusts[0].amplitude_mps, Eigen::Vector3d(0, 3.5, 0));
+  EXPECT_TRUE(s.safety.enabled);
+  EXPECT_EQ(s.controller.kind, ControllerKind::kConsensus);
+  // Without the tables: calm air, no filter, the paper's game.
+  const Scenario calm = ParseScene(kBase, "t.toml");
+  EXPECT_TRUE(calm.atmosphere.calm());
+  EXPECT_FALSE(calm.safety.enabled);
+  EXPECT_EQ(calm.controller.kind, ControllerKind::kSng);
+}
+
+}  // namespace
+}  // namespace uavform
