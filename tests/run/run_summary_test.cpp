@@ -27,7 +27,13 @@ const std::set<std::string> kDocumentedKeys = {
     "settings.kp", "settings.kd", "settings.actuator_tau_s", "settings.cruise_velocity_mps", "settings.weight_scale",
     "settings.tolerance", "settings.dv_max_mps", "settings.altitude_m", "settings.rtol", "settings.max_iterations",
     "settings.limiter", "settings.chi0_start", "settings.integrator", "wall_time_s", "integrator.method",
-    "integrator.steps", "integrator.rhs_evals", "cvode.steps", "cvode.rhs_evals", "command"};
+    "integrator.steps", "integrator.rhs_evals", "cvode.steps", "cvode.rhs_evals", "command", "min_separation_pair",
+    "atmosphere.wind_steady_mps", "atmosphere.wind_shear", "atmosphere.wind_z0_m", "atmosphere.ground_altitude_m",
+    "atmosphere.turbulence_model", "atmosphere.turbulence_w20_mps", "atmosphere.turbulence_field",
+    "atmosphere.turbulence_seed", "atmosphere.gust_start_s", "atmosphere.gust_length_m", "atmosphere.gust_amplitude_mps",
+    "safety.enabled", "safety.min_distance_m", "safety.sensing_radius_m", "safety.alpha1_per_s", "safety.alpha2_per_s",
+    "safety.tau_v_s", "safety.leader_share", "safety.stall_margin_mps", "safety_active_fraction",
+    "safety_infeasible_samples", "controller.kind", "controller.gain_per_s"};
 
 RunSummary Full() {
   RunSummary s;
@@ -88,6 +94,14 @@ RunSummary Full() {
   s.cvode_steps = 1;
   s.cvode_rhs_evals = 2;
   s.command = std::vector<std::string>{"uavform", "simulate"};
+  s.min_separation_pair = std::vector<std::string>{"s2", "s3"};
+  s.atmosphere = {Eigen::Vector3d(0, 5, 0), "log", 0.6096, 0.0, "dryden", 15.43, "frozen", 7,
+                  std::vector<double>{10}, std::vector<double>{120}, std::vector<Eigen::Vector3d>{{0, 3.5, 0}}};
+  s.safety = {true, 7.0, 60.0, 2.0, 2.0, 1.0, 0.1, 2.0};
+  s.controller_kind = "sng";
+  s.controller_gain_per_s = 0.2;
+  s.safety_active_fraction = 0.015;
+  s.safety_infeasible_samples = 0;
   return s;
 }
 
