@@ -22,6 +22,29 @@ std::string Vec(const Eigen::Vector3d& v, int precision = 2) {
   return buf;
 }
 
+// The air and the safety filter, when the scene has them.
+void PrintAirAndSafety(const Scenario& s, const SimulationResult& r) {
+  const AtmosphereSpec& a = s.atmosphere;
+  if (!a.calm()) {
+    std::string air;
+    if (!a.wind.steady_mps.isZero(0.0)) {
+      air = "wind " + Vec(a.wind.steady_mps, 1) + " m/s" + (a.wind.shear == ShearModel::kLog ? " at 20 ft, log shear" : "");
+    }
+    if (a.turbulence.model == TurbulenceModel::kDryden) {
+      char b[96];
+      std::snprintf(b, sizeof b, "Dryden W20 %.2f m/s (%s, seed %llu)", a.turbulence.w20_mps, ToString(a.turbulence.field),
+                    static_cast<unsigned long long>(a.turbulence.seed));
+      air += (air.empty() ? "" : "; ") + std::string(b);
+    }
+    if (!a.gusts.empty()) air += (air.empty() ? "" : "; ") + std::to_string(a.gusts.size()) + " gust(s)";
+    std::printf("  air          %s; cruise airspeed %.2f m/s\n", air.c_str(), r.trim.V_mps);
+  }
+  if (s.safety.enabled) {
+    std::printf("  safety       D = %g m: changed %.1f %% of UAV control samples, %ld infeasible\n", s.safety.min_distance_m,
+                100.0 * r.safety_active_fraction, r.safety_infeasible_samples);
+  }
+}
+
 void PrintSummary(const Scenario& s, const SimulationResult& r, const fs::path& dir) {
   const auto& id = [&](int u) { return s.uavs[u].id.c_str(); };
   std::printf("uavform %s  scene %s: %zu UAVs, %zu slots, %.0f s\n", kUavformVersion, s.name.c_str(), s.uavs.size(),
@@ -43,9 +66,15 @@ void PrintSummary(const Scenario& s, const SimulationResult& r, const fs::path& 
     std::snprintf(label, sizeof label, "w(%g s)", r.t_stop_s);
     std::printf("  %-12s %s m^2\n", label, Vec(*r.w_final_m2, 4).c_str());
   }
-  std::printf("  separation   min %.2f m at t = %.2f s\n", r.min_separation_m, r.min_separation_t_s);
-  std::printf("  Algorithm 1  %d calls, %.1f iterations mean, %d max, %d unconverged\n", r.sng_calls,
-              r.pi_iterations_mean, r.pi_iterations_max, r.pi_unconverged_calls);
+  std::printf("  separation   min %.2f m at t = %.2f s (%s and %s)\n", r.min_separation_m, r.min_separation_t_s,
+              id(r.min_separation_pair[0]), id(r.min_separation_pair[1]));
+  if (s.controller.kind == ControllerKind::kSng) {
+    std::printf("  Algorithm 1  %d calls, %.1f iterations mean, %d max, %d unconverged\n", r.sng_calls,
+                r.pi_iterations_mean, r.pi_iterations_max, r.pi_unconverged_calls);
+  } else {
+    std::printf("  controller   %s, k = %g /s (Algorithm 1 not used)\n", ToString(s.controller.kind), s.controller.gain_per_s);
+  }
+  PrintAirAndSafety(s, r);
   std::printf("  inputs       clipped in %.1f %% of UAV control samples\n", 100.0 * r.input_saturation_fraction);
   std::printf("  status       %s at t = %.2f s; wall %.3f s (%.0fx real time)\n", ToString(r.status), r.t_stop_s,
               r.wall_time_s, r.wall_time_s > 0 ? r.t_stop_s / r.wall_time_s : 0.0);
