@@ -21,11 +21,34 @@ using json = nlohmann::json;
 
 constexpr double kMax = std::numeric_limits<double>::max();
 
-// Every key of summary.json, once, in the order the reader checks them: its
-// member, its JSON type (the visitor's method) and its range. Dotted keys
-// are members of an object key listed before them.
+// The scene's settings ("settings").
+template <class V, class G>
+void ForEachSettingsKey(V& v, G& g) {
+  v.Vec3("settings.q_leader", g.q_leader, -kMax, kMax);
+  v.Vec3("settings.r_leader", g.r_leader, -kMax, kMax);
+  v.Vec3("settings.q_follower", g.q_follower, -kMax, kMax);
+  v.Vec3("settings.r_follower", g.r_follower, -kMax, kMax);
+  v.Vec3("settings.c", g.c, -kMax, kMax);
+  v.Vec3("settings.d", g.d, -kMax, kMax);
+  v.Num("settings.weight_scale", g.weight_scale, -kMax, kMax);
+  v.Vec3("settings.chi0", g.chi0, -kMax, kMax);
+  v.Str("settings.chi0_start", g.chi0_start);
+  v.Str("settings.integrator", g.integrator);
+  v.Num("settings.rtol", g.rtol, 0, 1);
+  v.Num("settings.tolerance", g.tolerance, -kMax, kMax);
+  v.Int("settings.max_iterations", g.max_iterations, 0, 1e15);
+  v.Str("settings.limiter", g.limiter);
+  v.Num("settings.dv_max_mps", g.dv_max_mps, -kMax, kMax);
+  v.Vec3("settings.kp", g.kp, -kMax, kMax);
+  v.Vec3("settings.kd", g.kd, -kMax, kMax);
+  v.Vec3("settings.actuator_tau_s", g.actuator_tau_s, -kMax, kMax);
+  v.Num("settings.altitude_m", g.altitude_m, -kMax, kMax);
+  v.Vec3("settings.cruise_velocity_mps", g.cruise_velocity_mps, -kMaxSpeed_mps, kMaxSpeed_mps);
+}
+
+// What the run found: status, assignment, w, separation, trim, Algorithm 1.
 template <class V, class S>
-void ForEachKey(V& v, S& s) {
+void ForEachOutcomeKey(V& v, S& s) {
   v.Str("scene", s.scene);
   v.Str("description", s.description);
   v.Str("status", s.status);
@@ -58,6 +81,11 @@ void ForEachKey(V& v, S& s) {
   v.Int("pi_unconverged_calls", s.pi_unconverged_calls, 0, 1e15);
   v.Int("sng_calls", s.sng_calls, 0, 1e15);
   v.Num("input_saturation_fraction", s.input_saturation_fraction, 0, 1);
+}
+
+// How the run was set up: limits, frames, airframe, settings, integrator.
+template <class V, class S>
+void ForEachSetupKey(V& v, S& s) {
   v.Object("input_limits");
   v.Num("input_limits.thrust_min_N", s.input_limits.thrust_min_N, -kMaxAbsThrust_N, kMaxAbsThrust_N);
   v.Num("input_limits.thrust_max_N", s.input_limits.thrust_max_N, -kMaxAbsThrust_N, kMaxAbsThrust_N);
@@ -73,26 +101,7 @@ void ForEachKey(V& v, S& s) {
   v.Num("airframe.cg_fraction", s.cg_fraction, 0, 1);
   v.Str("scene_source", s.scene_source);
   v.Object("settings");
-  v.Vec3("settings.q_leader", s.settings.q_leader, -kMax, kMax);
-  v.Vec3("settings.r_leader", s.settings.r_leader, -kMax, kMax);
-  v.Vec3("settings.q_follower", s.settings.q_follower, -kMax, kMax);
-  v.Vec3("settings.r_follower", s.settings.r_follower, -kMax, kMax);
-  v.Vec3("settings.c", s.settings.c, -kMax, kMax);
-  v.Vec3("settings.d", s.settings.d, -kMax, kMax);
-  v.Num("settings.weight_scale", s.settings.weight_scale, -kMax, kMax);
-  v.Vec3("settings.chi0", s.settings.chi0, -kMax, kMax);
-  v.Str("settings.chi0_start", s.settings.chi0_start);
-  v.Str("settings.integrator", s.settings.integrator);
-  v.Num("settings.rtol", s.settings.rtol, 0, 1);
-  v.Num("settings.tolerance", s.settings.tolerance, -kMax, kMax);
-  v.Int("settings.max_iterations", s.settings.max_iterations, 0, 1e15);
-  v.Str("settings.limiter", s.settings.limiter);
-  v.Num("settings.dv_max_mps", s.settings.dv_max_mps, -kMax, kMax);
-  v.Vec3("settings.kp", s.settings.kp, -kMax, kMax);
-  v.Vec3("settings.kd", s.settings.kd, -kMax, kMax);
-  v.Vec3("settings.actuator_tau_s", s.settings.actuator_tau_s, -kMax, kMax);
-  v.Num("settings.altitude_m", s.settings.altitude_m, -kMax, kMax);
-  v.Vec3("settings.cruise_velocity_mps", s.settings.cruise_velocity_mps, -kMaxSpeed_mps, kMaxSpeed_mps);
+  ForEachSettingsKey(v, s.settings);
   v.Num("t_end_s", s.t_end_s, 0, kMaxAbsTime_s);
   v.Num("control_rate_hz", s.control_rate_hz, 0, 1e9);
   v.Num("output_rate_hz", s.output_rate_hz, 0, 1e9);
@@ -105,6 +114,11 @@ void ForEachKey(V& v, S& s) {
   v.Int("cvode.steps", s.cvode_steps, 0, 1e18);
   v.Int("cvode.rhs_evals", s.cvode_rhs_evals, 0, 1e18);
   v.Strings("command", s.command);
+}
+
+// The air, the safety filter and the controller, and what the filter did.
+template <class V, class S>
+void ForEachAirAndSafetyKey(V& v, S& s) {
   v.Strings("min_separation_pair", s.min_separation_pair);
   v.Num("safety_active_fraction", s.safety_active_fraction, 0, 1);
   v.Int("safety_infeasible_samples", s.safety_infeasible_samples, 0, 1e18);
@@ -132,6 +146,16 @@ void ForEachKey(V& v, S& s) {
   v.Object("controller");
   v.Str("controller.kind", s.controller_kind);
   v.Num("controller.gain_per_s", s.controller_gain_per_s, 0, 1e9);
+}
+
+// Every key of summary.json, once, in the order the reader checks them: its
+// member, its JSON type (the visitor's method) and its range. Dotted keys
+// are members of an object key listed before them.
+template <class V, class S>
+void ForEachKey(V& v, S& s) {
+  ForEachOutcomeKey(v, s);
+  ForEachSetupKey(v, s);
+  ForEachAirAndSafetyKey(v, s);
 }
 
 json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }

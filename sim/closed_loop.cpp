@@ -156,6 +156,8 @@ class ClosedLoopRun {
   AirMotion AirAt(std::span<const double> yy, int u) const;
   void CountSaturationIfPending();
   void ControlStep(double t);
+  void Rhs(double t, std::span<const double> yy, std::span<double> ydot);
+  void MakeIntegrator();
   void GameCommands(const FormationDeviation& fe);
   std::vector<Eigen::Vector3d> GroundVelocities() const;
   void FilterCommandsForSafety();
@@ -248,49 +250,7 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
   positions_.resize(n_);
   uav_samples_.resize(n_);
 
-  auto rhs = [this](double t, std::span<const double> yy, std::span<double> ydot) {
-    const bool count_saturation = saturation_pending_ && t == t_ && std::equal(yy.begin(), yy.end(), y_.begin());
-    for (int u = 0; u < n_; ++u) {
-      const UavInput in = InputOf(yy, u);
-      UavStateRate rate;
-      const AutopilotOutput cmd = Evaluate(yy, u, rate);
-      if (count_saturation) saturated_count_ += cmd.saturated;
-      double* d = ydot.data() + u * kStatesPerUav;
-      d[0] = rate.dx_mps;
-      d[1] = rate.dy_mps;
-      d[2] = rate.dz_mps;
-      d[3] = rate.dV_mps2;
-      d[4] = rate.dgamma_radps;
-      d[5] = rate.dpsi_radps;
-      d[6] = (cmd.command.thrust_N - in.thrust_N) / tau_[0];
-      d[7] = (cmd.command.alpha_rad - in.alpha_rad) / tau_[1];
-      d[8] = (cmd.command.sigma_rad - in.sigma_rad) / tau_[2];
-    }
-    if (count_saturation) {
-      saturation_checks_ += n_;
-      saturation_pending_ = false;
-    }
-  };
-  // Absolute tolerances: rtol times a typical size per component. The
-  // actuator outputs get 100x looser ones (1e-5 rad, 0.01 N at rtol 1e-6):
-  // their errors reach the flight path only through V, gamma and psi, which
-  // stay under the tight ones. On the paper scenario this cut the run time
-  // by about 40 % (161 ms to 99 ms for 40 s when measured).
-  const double typical[kStatesPerUav] = {100.0, 100.0, 100.0, cruise_speed_, 0.1, 0.1, 1e4, 10.0, 10.0};
-  abstol_.resize(y_.size());
-  for (size_t i = 0; i < y_.size(); ++i) abstol_[i] = s.rtol * typical[i % kStatesPerUav];
-  if (s.integrator == IntegratorKind::kArkode) {
-    ArkodeOptions opt;
-    opt.rtol = s.rtol;
-    opt.abs_tol = abstol_;
-    integrator_ = std::make_unique<ArkodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
-  } else {
-    CvodeOptions opt;
-    opt.rtol = s.rtol;
-    opt.abs_tol = abstol_;
-    opt.half_bandwidth = kStatesPerUav - 1;
-    integrator_ = std::make_unique<CvodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
-  }
+  MakeIntegrator();
 
   // w(0) is a property of the start, whatever happens next.
   UpdatePositions();
@@ -363,6 +323,56 @@ void ClosedLoopRun::SampleAir(double t) {
     p[3] = v.norm();
     p[4] = std::asin(std::clamp(v.z() / p[3], -1.0, 1.0));
     p[5] += WrapPi(std::atan2(v.y(), v.x()) - p[5]);  // the heading stays unwrapped
+  }
+}
+
+// The closed loop's right-hand side: every UAV's airframe and autopilot
+// with its actuators. The first call at a control sample's state also
+// counts the input saturation there (CountSaturationIfPending).
+void ClosedLoopRun::Rhs(double t, std::span<const double> yy, std::span<double> ydot) {
+  const bool count_saturation = saturation_pending_ && t == t_ && std::equal(yy.begin(), yy.end(), y_.begin());
+  for (int u = 0; u < n_; ++u) {
+    const UavInput in = InputOf(yy, u);
+    UavStateRate rate;
+    const AutopilotOutput cmd = Evaluate(yy, u, rate);
+    if (count_saturation) saturated_count_ += cmd.saturated;
+    double* d = ydot.data() + u * kStatesPerUav;
+    d[0] = rate.dx_mps;
+    d[1] = rate.dy_mps;
+    d[2] = rate.dz_mps;
+    d[3] = rate.dV_mps2;
+    d[4] = rate.dgamma_radps;
+    d[5] = rate.dpsi_radps;
+    d[6] = (cmd.command.thrust_N - in.thrust_N) / tau_[0];
+    d[7] = (cmd.command.alpha_rad - in.alpha_rad) / tau_[1];
+    d[8] = (cmd.command.sigma_rad - in.sigma_rad) / tau_[2];
+  }
+  if (count_saturation) {
+    saturation_checks_ += n_;
+    saturation_pending_ = false;
+  }
+}
+
+// The scene's integrator (CVODE's Adams method, or ARKODE's explicit pair).
+// Absolute tolerances: rtol times a typical size per component. The
+// actuator outputs get 100x looser ones (1e-5 rad, 0.01 N at rtol 1e-6):
+// their errors reach the flight path only through V, gamma and psi, which
+// stay under the tight ones (on the paper scenario, 40 % less run time).
+void ClosedLoopRun::MakeIntegrator() {
+  const double typical[kStatesPerUav] = {100.0, 100.0, 100.0, cruise_speed_, 0.1, 0.1, 1e4, 10.0, 10.0};
+  abstol_.resize(y_.size());
+  for (size_t i = 0; i < y_.size(); ++i) abstol_[i] = s_.rtol * typical[i % kStatesPerUav];
+  auto rhs = [this](double t, std::span<const double> yy, std::span<double> ydot) { Rhs(t, yy, ydot); };
+  if (s_.integrator == IntegratorKind::kArkode) {
+    ArkodeOptions opt;
+    opt.rtol = s_.rtol;
+    opt.abs_tol = abstol_;
+    integrator_ = std::make_unique<ArkodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
+  } else {
+    CvodeOptions opt;
+    opt.rtol = s_.rtol;
+    opt.abs_tol = abstol_;
+    integrator_ = std::make_unique<CvodeIntegrator>(static_cast<int>(y_.size()), rhs, opt, 0.0, y_);
   }
 }
 

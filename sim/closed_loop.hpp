@@ -1,14 +1,17 @@
 #pragma once
 /// @file closed_loop.hpp
-/// Algorithm 2 of Zhu & Wu: task assignment, then Algorithm 1 sampled at the
-/// control rate (zero-order hold), the command limiter, the auxiliary
-/// controller (52)-(56) with first-order actuators, and the point-mass
-/// dynamics (1)-(6), integrated continuously by SUNDIALS CVODE.
+/// Algorithm 2 of Zhu & Wu: task assignment, then per control sample
+/// (zero-order hold) Algorithm 1 (or a baseline, baseline_controllers.hpp),
+/// the command limiter, the safety filter (safety_filter.hpp), and the
+/// auxiliary controller (52)-(56) with first-order actuators driving the
+/// point-mass dynamics (1)-(6), in calm or moving air (atmosphere.hpp),
+/// integrated continuously by SUNDIALS: CVODE's Adams method with
+/// fixed-point iteration, or ARKODE's explicit Runge-Kutta pair
+/// (Scenario::integrator, ode_integrator.hpp).
 ///
-/// State per UAV (9): x, y, z, V, gamma, psi, and the actuator outputs
-/// T, alpha, sigma. Between control samples the UAVs are decoupled, so the
-/// Jacobian is block diagonal and a banded solver (half-bandwidth 8) is exact.
-/// CVODE is restarted at every control sample, where the held command jumps.
+/// State per UAV (9): x, y, z, V, gamma, psi (air-relative), and the
+/// actuator outputs T, alpha, sigma. The integrator is restarted at every
+/// control sample, where the held command (and the held turbulence) jumps.
 ///
 /// The run goes to t_end whatever w does (a last output sample is taken at
 /// t_end even when it is not a multiple of the output period); the first
