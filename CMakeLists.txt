@@ -145,9 +145,11 @@ add_library(uavform_render STATIC
   render/label_layout.cpp
   render/mesh.cpp
   render/osmesa_context.cpp
+  render/overlay_layout.cpp
   render/render_job.cpp
   render/shared_library.cpp
   render/text.cpp
+  render/view_frames.cpp
 )
 target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(uavform_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIRS} ${EGL_INCLUDE_DIRS})

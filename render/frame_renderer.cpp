@@ -1,20 +1,18 @@
 #include "render/frame_renderer.hpp"
-#include "io/bad_input.hpp"
-
-#include "render/label_layout.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <stdexcept>
+#include <functional>
 
+#include "image/palette.hpp"
+#include "io/bad_input.hpp"
 #include "render/gl_objects.hpp"
 #include "render/overlay_colors.hpp"
 #include "render/pose.hpp"
 #include "render/text.hpp"
-#include "image/palette.hpp"
 
 namespace uavform::render {
 namespace {
@@ -102,13 +100,6 @@ double NiceStep(double span, int target_ticks) {
   return 10 * p;
 }
 
-std::string FormatTick(double v, double step) {
-  char buf[32];
-  const int decimals = step >= 1 ? 0 : static_cast<int>(std::ceil(-std::log10(step)));
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, std::abs(v) < 1e-9 ? 0.0 : v);
-  return buf;
-}
-
 Matrix4f Orthographic(float half_w, float half_h, float n, float f) {
   Matrix4f m = Matrix4f::Identity();
   m(0, 0) = 1.0f / half_w;
@@ -116,63 +107,6 @@ Matrix4f Orthographic(float half_w, float half_h, float n, float f) {
   m(2, 2) = -2.0f / (f - n);
   m(2, 3) = -(f + n) / (f - n);
   return m;
-}
-
-// A cruise heading within this of a multiple of 90 deg is taken as that
-// multiple, so that the axes are world axes (a run whose frame velocity is
-// not in summary.json takes the leader's first velocity, rarely exact).
-constexpr double kAxisSnapRad = 5.0 * M_PI / 180;
-
-// The horizontal frame both views are drawn in: display x along the cruise
-// heading h (the relative frame's velocity), display y to its left, z up.
-// Track coordinates: s = x cos h + y sin h, n = -x sin h + y cos h. When h is
-// a multiple of 90 deg, s and n are world x or y up to sign, and the axes are
-// named and labelled as such; otherwise they are "along-track" and
-// "cross-track" and the note gives h.
-struct CruiseFrame {
-  double heading_rad = 0, cos_h = 1, sin_h = 0;
-  bool aligned = true;
-  std::string name[2] = {"x", "y"};  // display x and y
-  double sign[2] = {1, 1};           // world value = sign * track value
-
-  Vector3d Track(const Vector3d& p) const {
-    return {p.x() * cos_h + p.y() * sin_h, -p.x() * sin_h + p.y() * cos_h, p.z()};
-  }
-};
-
-CruiseFrame MakeCruiseFrame(const RunData& run) {
-  Eigen::Vector2d v = run.relative_velocity_mps.head<2>();
-  if (v.norm() < 1e-6) {
-    // A frame at rest: the leader's way from its first to its last sample.
-    const auto& s = run.uavs[run.leader_index()].samples;
-    v = (s.back().position_m - s.front().position_m).head<2>();
-  }
-  const double h = v.norm() < 1e-6 ? 0.0 : std::atan2(v.y(), v.x());
-  const double quarter = std::round(h / (M_PI / 2));
-  CruiseFrame f;
-  if (std::abs(h - quarter * M_PI / 2) <= kAxisSnapRad) {
-    const int q = (static_cast<int>(quarter) % 4 + 4) % 4;
-    // q = 0: s = x, n = y;  1: s = y, n = -x;  2: s = -x, n = -y;  3: s = -y, n = x.
-    static const double kCos[4] = {1, 0, -1, 0}, kSin[4] = {0, 1, 0, -1};
-    static const char* kName0[4] = {"x", "y", "x", "y"};
-    static const char* kName1[4] = {"y", "x", "y", "x"};
-    static const double kSign0[4] = {1, 1, -1, -1}, kSign1[4] = {1, -1, -1, 1};
-    f.heading_rad = q * M_PI / 2;
-    f.cos_h = kCos[q];
-    f.sin_h = kSin[q];
-    f.name[0] = kName0[q];
-    f.name[1] = kName1[q];
-    f.sign[0] = kSign0[q];
-    f.sign[1] = kSign1[q];
-  } else {
-    f.heading_rad = h;
-    f.cos_h = std::cos(h);
-    f.sin_h = std::sin(h);
-    f.aligned = false;
-    f.name[0] = "along-track";
-    f.name[1] = "cross-track";
-  }
-  return f;
 }
 
 // Vertex stream with the shared layout.
@@ -228,7 +162,6 @@ void Tube(Geometry& g, const std::vector<Vector3f>& pts, const std::vector<Vecto
 
 }  // namespace
 
-const char* ToString(View v) { return v == View::kInertial ? "inertial" : "relative"; }
 
 CameraPreset ParseCamera(const std::string& s) {
   if (s == "auto") return CameraPreset::kAuto;
@@ -238,73 +171,50 @@ CameraPreset ParseCamera(const std::string& s) {
   throw BadInput("unknown camera \"" + s + "\" (use auto, chase, top or side)");
 }
 
+// The renderer's state for one run and view: GL objects, the frames'
+// mappings (view_frames.hpp) and the overlay laid out once.
 struct FrameRenderer::Impl {
-  // A text of the overlay at a fixed place (baseline at y; x is the left,
-  // centre or right end for align 0, 0.5, 1).
-  struct Label {
-    OverlayKind kind;
-    std::string text;
-    float x, y, align;
-    bool large;
-    Vector4f color;
-  };
-  // Where a text that changes from frame to frame goes: right-aligned at x,
-  // baseline y. Its box was reserved at the widest the run needs.
-  struct Slot {
-    bool shown = false;
-    float x = 0, y = 0;
-    bool large = false;
-  };
-
   const RunData& run;
   View view;
   RenderOptions opt;
   Framebuffer fbo;
   ShaderProgram program{"scene", kVs, kFs};
   VertexBuffer mesh_buf{{3, 3, 4}};
-  VertexBuffer dyn{{3, 3, 4}};       // per-frame lit triangles (trails, rings)
+  VertexBuffer dyn{{3, 3, 4}};       // per-frame lit triangles (trails, rings, conflicts)
   VertexBuffer lines{{3, 3, 4}};     // per-frame unlit lines
   VertexBuffer static_lines{{3, 3, 4}};  // grid and axes
   VertexBuffer shadow_buf{{3, 3, 4}};  // the mesh's roughly horizontal triangles
   VertexBuffer overlay_quads{{3, 3, 4}};  // legend swatches and the note's backing, in pixels
+  VertexBuffer wind_arrow{{3, 3, 4}};  // per frame, in pixels
   GlyphAtlas atlas_small, atlas_large;
   std::unique_ptr<TextRenderer> text_small, text_large;
   std::vector<Vector3f> colors;  // per UAV
   OverlayColors palette;         // text, grid, axes and shadows for the background
-  std::vector<size_t> legend_order;  // indices into run.uavs, the leader first
-  // Display mapping and framing.
+  OverlayStyle style;
+  // Frames: view -> track (cruise), track -> display (axes.display).
   CruiseFrame cruise;
-  Vector3d center = Vector3d::Zero();  // track coordinates
-  double k_stretch = 1;
+  AxesBox axes;                  // the grid's box in track and display coordinates
   double scale_mesh = 1;
-  Vector3f box_lo, box_hi;  // display coordinates
-  Vector3d real_lo, real_hi;  // the same box in track coordinates (m)
-  float floor_z = 0;
-  double grid_step[3] = {1, 1, 1};  // along-track, cross-track, vertical (m)
+  Vector3f box_lo, box_hi;       // the box in display coordinates
   float tube_radius = 0.1f;
   double formation_radius = 10.0;  // largest slot offset, m
   // Overlay: laid out once; the chase camera's axes are laid out per frame.
-  float margin = 4;
-  std::vector<Label> labels;       // title, note, legend; axes for a fixed camera
-  LabelLayout layout_base{1, 1, 0};  // every box but the axes'
-  Slot time_slot, w_slot, converged_slot, separation_slot, wind_slot;
-  Eigen::Vector2f wind_arrow_center = Eigen::Vector2f::Zero();  // pixels
-  VertexBuffer wind_arrow{{3, 3, 4}};  // per frame, in pixels
-  std::string converged_text;
-  std::vector<PixelRect> legend_swatches;
+  OverlayPlan overlay;
   std::vector<OverlayItem> overlay_items;  // the last frame's overlay
+  std::vector<ConflictOnScreen> conflicts_now;  // the last frame's conflicting pairs
 
   Impl(const RunData& r, const MeshData& mesh, View v, const RenderOptions& o)
       : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples) {
     // Colours: leader near black (near white on a dark background), followers by order of appearance.
     colors = image::UavColors(run.leader_flags(), o.background);
     palette = OverlayColorsOn(o.background);
-    // The legend lists the leader first, then the followers in file order.
-    legend_order.push_back(static_cast<size_t>(run.leader_index()));
-    for (size_t i = 0; i < run.uavs.size(); ++i) {
-      if (i != legend_order.front()) legend_order.push_back(i);
-    }
-    // Mesh (static).
+    UploadMesh(mesh);
+    MakeFonts();
+    Frame();
+    if (opt.overlay) LayOutFixedOverlay();
+  }
+
+  void UploadMesh(const MeshData& mesh) {
     Geometry g;
     for (size_t i = 0; i < mesh.positions.size(); ++i) g.Add(mesh.positions[i], mesh.normals[i], Vector4f(1, 1, 1, 1));
     g.idx = mesh.indices;
@@ -319,93 +229,110 @@ struct FrameRenderer::Impl {
       for (int k = 0; k < 3; ++k) sg.Add(mesh.positions[mesh.indices[t + k]], Vector3f::UnitZ(), Vector4f(1, 1, 1, 1));
     }
     shadow_buf.Upload(sg.v);
-    // Text follows the smaller of the height and the height of a 16:9 frame
-    // of the same width, so a portrait frame does not get landscape-sized text.
-    const int base = std::min(o.height, o.width * 9 / 16);
+  }
+
+  // Text follows the smaller of the height and the height of a 16:9 frame
+  // of the same width, so a portrait frame does not get landscape-sized text.
+  void MakeFonts() {
+    const int base = std::min(opt.height, opt.width * 9 / 16);
     atlas_small = BuildGlyphAtlas(DefaultFontPath(), std::max(10, base / 50));
     atlas_large = BuildGlyphAtlas(DefaultFontPath(), std::max(12, base / 34));
     text_small = std::make_unique<TextRenderer>(atlas_small);
     text_large = std::make_unique<TextRenderer>(atlas_large);
-    margin = 0.02f * static_cast<float>(base);
-    Frame();
-    if (opt.overlay) LayOutOverlay();
+    style.small_font = &atlas_small;
+    style.large_font = &atlas_large;
+    style.margin_px = 0.02f * static_cast<float>(base);
+    style.ink = {palette.ink.x(), palette.ink.y(), palette.ink.z(), 1.0f};
+    style.faint = {palette.faint.x(), palette.faint.y(), palette.faint.z(), 1.0f};
+    style.background = opt.background;
   }
 
-  // Real coordinates of a sample in this view (m): inertial, or relative to
-  // the frame moving at the cruise velocity.
-  Vector3d Real(const Vector3d& p, double t) const {
-    return view == View::kInertial ? p : RelativePosition(run, p, t);
+  // A sample's position in the view frame (m): inertial, or relative to the
+  // frame moving at the cruise velocity.
+  Vector3d ViewPoint(const Vector3d& inertial_m, double t) const {
+    return view == View::kInertial ? inertial_m : RelativePosition(run, inertial_m, t);
   }
-  // Track coordinates (m) to drawing units: centred, cross-track and
-  // vertical stretched.
-  Vector3f DisplayTrack(const Vector3d& q) const {
-    const Vector3d d = q - center;
-    return Vector3f(static_cast<float>(d.x()), static_cast<float>(k_stretch * d.y()), static_cast<float>(k_stretch * d.z()));
-  }
-  Vector3f Display(const Vector3d& real) const { return DisplayTrack(cruise.Track(real)); }
+  Vector3f DisplayFromTrack(const Vector3d& track_m) const { return axes.display.DisplayFromTrack(track_m); }
+  Vector3f DisplayFromView(const Vector3d& view_m) const { return DisplayFromTrack(cruise.TrackFromView(view_m)); }
+  // An inertial position at time t, as drawn.
+  Vector3f DisplayAt(const Vector3d& inertial_m, double t) const { return DisplayFromView(ViewPoint(inertial_m, t)); }
 
-  void Frame() {
-    cruise = MakeCruiseFrame(run);
+  // The box every sample (and, in the relative view, every final slot)
+  // lies in, track coordinates, padded by 4 % of its size (at least 0.4 m).
+  std::pair<Vector3d, Vector3d> TrackBox() const {
     Vector3d lo(1e300, 1e300, 1e300), hi = -lo;
+    auto take = [&](const Vector3d& view_m) {
+      const Vector3d p = cruise.TrackFromView(view_m);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    };
     for (const auto& u : run.uavs) {
-      for (const auto& s : u.samples) {
-        const Vector3d p = cruise.Track(Real(s.position_m, s.t_s));
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
+      for (const auto& s : u.samples) take(ViewPoint(s.position_m, s.t_s));
     }
     if (view == View::kRelative && !run.slots_m.empty()) {
-      // Include the final slots around the leader.
       const auto& l = run.uavs[run.leader_index()].samples.back();
-      for (const auto& d : run.slots_m) {
-        const Vector3d p = cruise.Track(Real(l.position_m, l.t_s) + d);
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
+      for (const auto& d : run.slots_m) take(ViewPoint(l.position_m, l.t_s) + d);
     }
     const Vector3d pad = (hi - lo).cwiseMax(Vector3d::Constant(10.0)) * 0.04;
-    lo -= pad;
-    hi += pad;
-    center = 0.5 * (lo + hi);
-    const Vector3d ext = hi - lo;
-    const bool chase = opt.camera == CameraPreset::kChase;  // close up: true aspect, true size
-    // The automatic stretch makes the formation visible along a long flight:
-    // cross-track and vertical against along-track, whatever the heading.
-    if (opt.stretch > 0) {
-      k_stretch = opt.stretch;
-    } else if (view == View::kInertial && !chase) {
-      k_stretch = std::max(1.0, std::round(0.22 * ext.x() / std::max(ext.y(), ext.z())));
-    } else {
-      k_stretch = 1.0;
+    return {lo - pad, hi + pad};
+  }
+
+  // The cross-track and vertical stretch: asked for, or automatic in the
+  // inertial view (the formation visible along a long flight, whatever the
+  // heading), or true aspect.
+  double Stretch(const Vector3d& ext) const {
+    if (opt.stretch > 0) return opt.stretch;
+    if (view == View::kInertial && opt.camera != CameraPreset::kChase) {
+      return std::max(1.0, std::round(0.22 * ext.x() / std::max(ext.y(), ext.z())));
     }
-    const double extent = std::max({ext.x(), k_stretch * ext.y(), k_stretch * ext.z()});
+    return 1.0;
+  }
+
+  // The aircraft's visibility scale: asked for, 1 for the chase camera (true
+  // size, close up), or a fraction of the scene's extent; in the relative
+  // view neighbours in the target shape must not overlap: the span stays
+  // below 60 % of the closest pair of slots (the leader at 0).
+  double MeshScale(double extent) const {
+    if (opt.mesh_scale > 0) return opt.mesh_scale;
+    if (opt.camera == CameraPreset::kChase) return 1.0;
     const double fraction = view == View::kInertial ? 0.045 : 0.07;  // aircraft length / scene extent
-    scale_mesh = opt.mesh_scale > 0 ? opt.mesh_scale
-                 : chase           ? 1.0
-                                   : std::max(1.0, std::round(fraction * extent / run.length_m));
-    if (opt.mesh_scale <= 0 && view == View::kRelative && !run.slots_m.empty()) {
-      // In the relative view neighbours in the target shape must not overlap:
-      // the span stays below 60 % of the closest pair of slots (the leader at 0).
+    double scale = std::max(1.0, std::round(fraction * extent / run.length_m));
+    if (view == View::kRelative && !run.slots_m.empty()) {
       double spacing = 1e300;
       for (size_t i = 0; i < run.slots_m.size(); ++i) {
         spacing = std::min(spacing, run.slots_m[i].norm());
         for (size_t j = i + 1; j < run.slots_m.size(); ++j) spacing = std::min(spacing, (run.slots_m[i] - run.slots_m[j]).norm());
       }
-      scale_mesh = std::min(scale_mesh, std::max(1.0, std::floor(0.6 * spacing / (2 * run.semi_span_m))));
+      scale = std::min(scale, std::max(1.0, std::floor(0.6 * spacing / (2 * run.semi_span_m))));
     }
+    return scale;
+  }
+
+  // The frames' mappings, the box, the scales and the grid.
+  void Frame() {
+    cruise = MakeCruiseFrame(run);
+    const auto [lo, hi] = TrackBox();
+    const Vector3d ext = hi - lo;
+    const bool chase = opt.camera == CameraPreset::kChase;
+    axes.cruise = cruise;
+    axes.lo_track_m = lo;
+    axes.hi_track_m = hi;
+    axes.display.center_track_m = 0.5 * (lo + hi);
+    axes.display.stretch = Stretch(ext);
+    const double k = axes.display.stretch;
+    const double extent = std::max({ext.x(), k * ext.y(), k * ext.z()});
+    scale_mesh = MeshScale(extent);
     formation_radius = 10.0;
     for (const auto& d : run.slots_m) formation_radius = std::max(formation_radius, d.norm());
     tube_radius = static_cast<float>(chase ? 0.004 * formation_radius : 0.0018 * extent);
-    box_lo = DisplayTrack(lo);
-    box_hi = DisplayTrack(hi);
-    floor_z = box_lo.z() - 0.08f * static_cast<float>(extent);
-    grid_step[0] = NiceStep(ext.x(), 8);
-    grid_step[1] = NiceStep(ext.y(), k_stretch > 1 ? 4 : 6);  // a stretched axis gets fewer lines
-    grid_step[2] = NiceStep(ext.z(), 4);
-    real_lo = lo;
-    real_hi = hi;
+    box_lo = DisplayFromTrack(lo);
+    box_hi = DisplayFromTrack(hi);
+    axes.floor_z = box_lo.z() - 0.08f * static_cast<float>(extent);
+    axes.grid_step_m[0] = NiceStep(ext.x(), 8);
+    axes.grid_step_m[1] = NiceStep(ext.y(), k > 1 ? 4 : 6);  // a stretched axis gets fewer lines
+    axes.grid_step_m[2] = NiceStep(ext.z(), 4);
     if (opt.mesh_scale <= 0 && !chase) CapScaleBySeparationOnScreen();
-    BuildStaticLines(lo, hi);
+    BuildStaticLines();
   }
 
   // The automatic scale makes aircraft visible across the whole flight; in a
@@ -424,10 +351,10 @@ struct FrameRenderer::Impl {
     std::vector<Eigen::Vector2f> px;
     Vector3f centroid = Vector3f::Zero();
     for (const TrackSample& s : end) {
-      const Vector3f d = Display(Real(s.position_m, run.t_end_s));
+      const Vector3f d = DisplayAt(s.position_m, run.t_end_s);
       centroid += d;
       Eigen::Vector2f p;
-      if (Project(cam.view_proj, d, W, H, p)) px.push_back(p);
+      if (ProjectToPixels(cam.view_proj, d, W, H, p)) px.push_back(p);
     }
     if (px.size() < 2) return;
     centroid /= static_cast<float>(end.size());
@@ -441,8 +368,8 @@ struct FrameRenderer::Impl {
     const float median_nearest = nearest[nearest.size() / 2];
     // Drawn length of a true-size aircraft along the track at the formation's centre.
     Eigen::Vector2f a, b;
-    if (!Project(cam.view_proj, centroid, W, H, a) ||
-        !Project(cam.view_proj, centroid + Vector3f(static_cast<float>(run.length_m), 0, 0), W, H, b)) {
+    if (!ProjectToPixels(cam.view_proj, centroid, W, H, a) ||
+        !ProjectToPixels(cam.view_proj, centroid + Vector3f(static_cast<float>(run.length_m), 0, 0), W, H, b)) {
       return;
     }
     const float length_px = (b - a).norm();
@@ -451,39 +378,28 @@ struct FrameRenderer::Impl {
   }
 
   // Grid lines at multiples of the steps in track coordinates, which are
-  // multiples in world coordinates too when the axes are world axes.
-  void BuildStaticLines(const Vector3d& lo, const Vector3d& hi) {
+  // multiples in world coordinates too when the axes are world axes; the
+  // three axes (AxesBox).
+  void BuildStaticLines() {
     Geometry g;
     const Vector4f grid(palette.grid.x(), palette.grid.y(), palette.grid.z(), 1.0f);
     const Vector4f axis(palette.axis.x(), palette.axis.y(), palette.axis.z(), 1.0f);
-    auto floor = [&](double s, double n) {
-      Vector3f p = DisplayTrack({s, n, 0});
-      p.z() = floor_z;
-      return p;
-    };
+    const Vector3d& lo = axes.lo_track_m;
+    const Vector3d& hi = axes.hi_track_m;
     auto line = [&](const Vector3f& a, const Vector3f& b, const Vector4f& c) {
       g.Add(a, Vector3f::Zero(), c);
       g.Add(b, Vector3f::Zero(), c);
     };
-    for (double s = std::ceil(lo.x() / grid_step[0]) * grid_step[0]; s <= hi.x(); s += grid_step[0]) {
-      line(floor(s, lo.y()), floor(s, hi.y()), grid);
+    const double* step = axes.grid_step_m;
+    for (double s = std::ceil(lo.x() / step[0]) * step[0]; s <= hi.x(); s += step[0]) {
+      line(axes.FloorPoint(s, lo.y()), axes.FloorPoint(s, hi.y()), grid);
     }
-    for (double n = std::ceil(lo.y() / grid_step[1]) * grid_step[1]; n <= hi.y(); n += grid_step[1]) {
-      line(floor(lo.x(), n), floor(hi.x(), n), grid);
+    for (double n = std::ceil(lo.y() / step[1]) * step[1]; n <= hi.y(); n += step[1]) {
+      line(axes.FloorPoint(lo.x(), n), axes.FloorPoint(hi.x(), n), grid);
     }
-    // Axes: along-track on the front edge, cross-track on the left edge,
-    // vertical up the back-left corner.
-    line(floor(lo.x(), lo.y()), floor(hi.x(), lo.y()), axis);
-    line(floor(lo.x(), lo.y()), floor(lo.x(), hi.y()), axis);
-    line(floor(lo.x(), hi.y()), DisplayTrack({lo.x(), hi.y(), hi.z()}), axis);
+    for (int a = 0; a < 3; ++a) line(axes.AxisEnd(a, 0), axes.AxisEnd(a, 1), axis);
     static_lines.Upload(g.v);
   }
-
-  struct Camera {
-    Matrix4f view_proj;
-    Vector3f eye;
-    Vector3f target;  // the point looked at (display)
-  };
 
   // Every UAV's sample at time t, in the order of run.uavs.
   std::vector<TrackSample> SamplesAt(double t) const {
@@ -497,121 +413,132 @@ struct FrameRenderer::Impl {
   // against the cruise heading, through the cross-track stretch.
   double DrawnHeading(const TrackSample& s) const {
     const double d = s.psi_rad - cruise.heading_rad;
-    return std::atan2(k_stretch * std::sin(d), std::cos(d));
+    const double k = axes.display.stretch;
+    return std::atan2(k * std::sin(d), std::cos(d));
   }
 
   // now: SamplesAt(t); the chase camera follows it, the others do not move.
   // Top and side are orthographic, so that positions can be read off the
   // grid; auto and chase are perspective.
   Camera MakeCamera(double t, const std::vector<TrackSample>& now) const {
-    const float aspect = static_cast<float>(opt.width) / opt.height;
-    const float fov = 22.0f * static_cast<float>(M_PI) / 180.0f;
-    const Vector3f c = 0.5f * (box_lo + box_hi);
-    Vector3f half = 0.5f * (box_hi - box_lo);
-    half.z() = std::max(half.z(), 0.5f * (box_hi.z() - floor_z));
-    const float radius = half.norm();
     switch (opt.camera) {
       case CameraPreset::kTop:
-      case CameraPreset::kSide: {
-        // Looking down with the track to the right, or from the right of the
-        // track (display -y) with z up. The box's footprint fills the frame
-        // but for bands kept for the text: the title, time and w rows above,
-        // the tick labels, axis name and note below, the cross axis' ticks
-        // and name on the left (LayOutOverlay places them there).
-        const bool top = opt.camera == CameraPreset::kTop;
-        const Vector3f target = top ? c : Vector3f(c.x(), c.y(), 0.5f * (floor_z + box_hi.z()));
-        const Vector3f dir = top ? Vector3f(0, 0, 1) : Vector3f(0, -1, 0);  // from target to eye
-        const Vector3f up = top ? Vector3f(0, 1, 0) : Vector3f(0, 0, 1);
-        const float W = static_cast<float>(opt.width), H = static_cast<float>(opt.height);
-        float x0 = 0, x1 = W, y0 = 0, y1 = H;
-        if (opt.overlay) {
-          const float ls = LineHeight(false), ll = LineHeight(true);
-          y0 = margin + ll + 2 * ls;
-          y1 = H - margin - 2.6f * ls;
-          x0 = margin + 6 * ls;
-          x1 = W - margin;
-          if (x1 - x0 < 0.5f * W || y1 - y0 < 0.5f * H) x0 = 0, x1 = W, y0 = 0, y1 = H;  // too small for bands
-        }
-        const float fx = half.x(), fy = top ? half.y() : half.z();
-        const float px_per_unit = std::min((x1 - x0) / (2.08f * fx), (y1 - y0) / (2.08f * fy));
-        const float dist = 2 * radius + 1;
-        const float n = 0.01f * dist, f = dist + 3 * radius;
-        Matrix4f proj = Orthographic(1, 1, n, f);
-        proj(0, 0) = 2 * px_per_unit / W;
-        proj(0, 3) = (x0 + x1) / W - 1;
-        proj(1, 1) = 2 * px_per_unit / H;
-        proj(1, 3) = 1 - (y0 + y1) / H;
-        const Vector3f eye = target + dist * dir;
-        return {proj * LookAt(eye, target, up), eye, target};
-      }
-      case CameraPreset::kChase: {
-        const TrackSample& s = now[run.leader_index()];
-        const double h = DrawnHeading(s);
-        const Vector3f fwd(static_cast<float>(std::cos(h)), static_cast<float>(std::sin(h)), 0);
-        // Behind, above and to the right of the formation, along the leader's
-        // heading, far enough back that every UAV at time t fits in the
-        // view: span is at least twice the largest slot offset, and more
-        // while the UAVs are spread wider than the target shape (early in a
-        // reconfiguration).
-        std::vector<Vector3f> at;
-        Vector3f centre = Vector3f::Zero();
-        for (const TrackSample& su : now) {
-          at.push_back(Display(Real(su.position_m, t)));
-          centre += at.back();
-        }
-        centre /= static_cast<float>(at.size());
-        float spread = 0;
-        for (const auto& q : at) spread = std::max(spread, (q - centre).norm());
-        spread += static_cast<float>(run.length_m);
-        // The eye sits about 1.05 span from the target (the offsets below); at
-        // the chase camera's 48 deg field of view a sphere of radius R fits
-        // at a distance R / tan(24 deg), with 20 % to spare.
-        const float fit = 1.2f * spread / std::tan(fov * 1.1f) / 1.05f;
-        const float span = std::max(static_cast<float>(2.0 * formation_radius * std::max(1.0, scale_mesh)), fit);
-        const Vector3f p = centre;  // the leader alone when it flies alone
-        const Vector3f target = p + 0.1f * span * fwd;
-        const Vector3f right(fwd.y(), -fwd.x(), 0);
-        const Vector3f eye = p - 0.85f * span * fwd + 0.32f * span * Vector3f::UnitZ() + 0.3f * span * right;
-        const Matrix4f proj = Perspective(fov * 2.2f, aspect, 0.01f * span, 40.0f * span + 4 * radius);
-        return {proj * LookAt(eye, target, Vector3f::UnitZ()), eye, target};
-      }
+      case CameraPreset::kSide:
+        return OrthographicCamera(opt.camera == CameraPreset::kTop);
+      case CameraPreset::kChase:
+        return ChaseCamera(t, now);
       case CameraPreset::kAuto:
-      default: {
-        const float az = -62.0f * static_cast<float>(M_PI) / 180, el = 32.0f * static_cast<float>(M_PI) / 180;
-        const Vector3f dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
-        // Fit the box's corners in both directions of the frustum.
-        const Vector3f fwd = -dir;
-        const Vector3f right = fwd.cross(Vector3f::UnitZ()).normalized(), cam_up = right.cross(fwd);
-        float need = 0;
-        for (int i = 0; i < 8; ++i) {
-          const Vector3f corner((i & 1) ? box_hi.x() : box_lo.x(), (i & 2) ? box_hi.y() : box_lo.y(),
-                                (i & 4) ? box_hi.z() : floor_z);
-          const Vector3f d = corner - c;
-          const float depth = d.dot(fwd);
-          need = std::max(need, std::abs(d.dot(right)) / (std::tan(fov / 2) * aspect) - depth);
-          need = std::max(need, std::abs(d.dot(cam_up)) / std::tan(fov / 2) - depth);
-        }
-        const float dist = need * 1.06f;
-        const Vector3f eye = c + dist * dir;
-        const Matrix4f proj = Perspective(fov, aspect, std::max(0.01f * dist, dist - 3 * radius), dist + 3 * radius);
-        return {proj * LookAt(eye, c, Vector3f::UnitZ()), eye, c};
-      }
+      default:
+        return AutoCamera();
     }
   }
 
-  static bool Project(const Matrix4f& vp, const Vector3f& p, int w, int h, Eigen::Vector2f& px) {
-    const Vector4f c = vp * Vector4f(p.x(), p.y(), p.z(), 1.0f);
-    if (c.w() <= 0) return false;
-    px = {(c.x() / c.w() * 0.5f + 0.5f) * w, (0.5f - c.y() / c.w() * 0.5f) * h};
-    return px.x() > -50 && px.x() < w + 50 && px.y() > -50 && px.y() < h + 50;
+  static constexpr float kFovRad = 22.0f * static_cast<float>(M_PI) / 180.0f;
+  float Aspect() const { return static_cast<float>(opt.width) / opt.height; }
+  // Half the box, from the floor up.
+  Vector3f HalfBox() const {
+    Vector3f half = 0.5f * (box_hi - box_lo);
+    half.z() = std::max(half.z(), 0.5f * (box_hi.z() - axes.floor_z));
+    return half;
+  }
+
+  // Looking down with the track to the right, or from the right of the
+  // track (display -y) with z up. The box's footprint fills the frame but
+  // for bands kept for the text: the title, time and w rows above, the tick
+  // labels, axis name and note below, the cross axis' ticks and name on the
+  // left.
+  Camera OrthographicCamera(bool top) const {
+    const Vector3f c = 0.5f * (box_lo + box_hi);
+    const Vector3f half = HalfBox();
+    const float radius = half.norm();
+    const Vector3f target = top ? c : Vector3f(c.x(), c.y(), 0.5f * (axes.floor_z + box_hi.z()));
+    const Vector3f dir = top ? Vector3f(0, 0, 1) : Vector3f(0, -1, 0);  // from target to eye
+    const Vector3f up = top ? Vector3f(0, 1, 0) : Vector3f(0, 0, 1);
+    const float W = static_cast<float>(opt.width), H = static_cast<float>(opt.height);
+    float x0 = 0, x1 = W, y0 = 0, y1 = H;
+    if (opt.overlay) {
+      const float ls = style.LineHeight(false), ll = style.LineHeight(true), margin = style.margin_px;
+      y0 = margin + ll + 2 * ls;
+      y1 = H - margin - 2.6f * ls;
+      x0 = margin + 6 * ls;
+      x1 = W - margin;
+      if (x1 - x0 < 0.5f * W || y1 - y0 < 0.5f * H) x0 = 0, x1 = W, y0 = 0, y1 = H;  // too small for bands
+    }
+    const float fx = half.x(), fy = top ? half.y() : half.z();
+    const float px_per_unit = std::min((x1 - x0) / (2.08f * fx), (y1 - y0) / (2.08f * fy));
+    const float dist = 2 * radius + 1;
+    const float n = 0.01f * dist, f = dist + 3 * radius;
+    Matrix4f proj = Orthographic(1, 1, n, f);
+    proj(0, 0) = 2 * px_per_unit / W;
+    proj(0, 3) = (x0 + x1) / W - 1;
+    proj(1, 1) = 2 * px_per_unit / H;
+    proj(1, 3) = 1 - (y0 + y1) / H;
+    const Vector3f eye = target + dist * dir;
+    return {proj * LookAt(eye, target, up), eye, target};
+  }
+
+  // Behind, above and to the right of the formation, along the leader's
+  // heading, far enough back that every UAV at time t fits in the view: span
+  // is at least twice the largest slot offset, and more while the UAVs are
+  // spread wider than the target shape (early in a reconfiguration).
+  Camera ChaseCamera(double t, const std::vector<TrackSample>& now) const {
+    const float radius = HalfBox().norm();
+    const double h = DrawnHeading(now[run.leader_index()]);
+    const Vector3f fwd(static_cast<float>(std::cos(h)), static_cast<float>(std::sin(h)), 0);
+    std::vector<Vector3f> at;
+    Vector3f centre = Vector3f::Zero();
+    for (const TrackSample& su : now) {
+      at.push_back(DisplayAt(su.position_m, t));
+      centre += at.back();
+    }
+    centre /= static_cast<float>(at.size());
+    float spread = 0;
+    for (const auto& q : at) spread = std::max(spread, (q - centre).norm());
+    spread += static_cast<float>(run.length_m);
+    // The eye sits about 1.05 span from the target (the offsets below); at
+    // the chase camera's 48 deg field of view a sphere of radius R fits at a
+    // distance R / tan(24 deg), with 20 % to spare.
+    const float fit = 1.2f * spread / std::tan(kFovRad * 1.1f) / 1.05f;
+    const float span = std::max(static_cast<float>(2.0 * formation_radius * std::max(1.0, scale_mesh)), fit);
+    const Vector3f p = centre;  // the leader alone when it flies alone
+    const Vector3f target = p + 0.1f * span * fwd;
+    const Vector3f right(fwd.y(), -fwd.x(), 0);
+    const Vector3f eye = p - 0.85f * span * fwd + 0.32f * span * Vector3f::UnitZ() + 0.3f * span * right;
+    const Matrix4f proj = Perspective(kFovRad * 2.2f, Aspect(), 0.01f * span, 40.0f * span + 4 * radius);
+    return {proj * LookAt(eye, target, Vector3f::UnitZ()), eye, target};
+  }
+
+  // From the front right, 62 deg round and 32 deg up, as close as fits the
+  // box's corners in both directions of the frustum.
+  Camera AutoCamera() const {
+    const Vector3f c = 0.5f * (box_lo + box_hi);
+    const float radius = HalfBox().norm(), fov = kFovRad, aspect = Aspect();
+    const float az = -62.0f * static_cast<float>(M_PI) / 180, el = 32.0f * static_cast<float>(M_PI) / 180;
+    const Vector3f dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+    const Vector3f fwd = -dir;
+    const Vector3f right = fwd.cross(Vector3f::UnitZ()).normalized(), cam_up = right.cross(fwd);
+    float need = 0;
+    for (int i = 0; i < 8; ++i) {
+      const Vector3f corner((i & 1) ? box_hi.x() : box_lo.x(), (i & 2) ? box_hi.y() : box_lo.y(),
+                            (i & 4) ? box_hi.z() : axes.floor_z);
+      const Vector3f d = corner - c;
+      const float depth = d.dot(fwd);
+      need = std::max(need, std::abs(d.dot(right)) / (std::tan(fov / 2) * aspect) - depth);
+      need = std::max(need, std::abs(d.dot(cam_up)) / std::tan(fov / 2) - depth);
+    }
+    const float dist = need * 1.06f;
+    const Vector3f eye = c + dist * dir;
+    const Matrix4f proj = Perspective(fov, aspect, std::max(0.01f * dist, dist - 3 * radius), dist + 3 * radius);
+    return {proj * LookAt(eye, c, Vector3f::UnitZ()), eye, c};
   }
 
   // The mesh at a sample: posed along its drawn path (pose.hpp,
   // DrawnAttitude), so that in a stretched view the aircraft points where
   // its trail goes.
   Matrix4f Pose(const TrackSample& s, double t) const {
-    const Vector3f p = Display(Real(s.position_m, t));
-    const Eigen::Matrix3f R = DrawnAttitude(s.psi_rad, s.gamma_rad, s.alpha_rad, s.sigma_rad, cruise.heading_rad, k_stretch);
+    const Vector3f p = DisplayAt(s.position_m, t);
+    const Eigen::Matrix3f R =
+        DrawnAttitude(s.psi_rad, s.gamma_rad, s.alpha_rad, s.sigma_rad, cruise.heading_rad, axes.display.stretch);
     Matrix4f m = Matrix4f::Identity();
     m.block<3, 3>(0, 0) = R * static_cast<float>(scale_mesh);
     m.block<3, 1>(0, 3) = p;
@@ -628,6 +555,9 @@ struct FrameRenderer::Impl {
     Gl().Uniform4fv(program.Uniform("tint"), 1, c.data());
     Gl().Uniform1i(program.Uniform("unlit"), unlit ? 1 : 0);
   }
+
+  // One frame: grid, shadows and drop lines, aircraft, trails and rings,
+  // conflicts, overlay.
   void Draw(double t) {
     const GlApi& gl = Gl();
     fbo.Bind();
@@ -645,16 +575,23 @@ struct FrameRenderer::Impl {
     gl.Uniform3fv(program.Uniform("light_dir"), 1, light.data());
     gl.Uniform3fv(program.Uniform("eye"), 1, cam.eye.data());
 
-    // Grid and axes.
     SetModel(Matrix4f::Identity());
     SetTint(Vector4f(1, 1, 1, 1), true);
     static_lines.Draw(GL_LINES);
+    DrawShadowsAndDropLines(t, now);
+    DrawAircraft(t, now);
+    DrawTrailsAndRings(t, now);
+    DrawConflicts(cam, t, now);
+    if (opt.overlay) DrawOverlay(cam, t, now);
+  }
 
-    // Shadows on the floor and drop lines: the contact cue.
+  // Shadows on the floor and drop lines: the contact cue.
+  void DrawShadowsAndDropLines(double t, const std::vector<TrackSample>& now) {
+    const GlApi& gl = Gl();
     gl.DepthMask(GL_FALSE);
     Matrix4f flatten = Matrix4f::Identity();
     flatten(2, 2) = 0;
-    flatten(2, 3) = floor_z + 0.002f * (box_hi.z() - box_lo.z());
+    flatten(2, 3) = axes.floor_z + 0.002f * (box_hi.z() - box_lo.z());
     SetTint(Vector4f(palette.shadow.x(), palette.shadow.y(), palette.shadow.z(), palette.shadow_alpha), true);
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       SetModel(flatten * Pose(now[i], t));
@@ -662,88 +599,86 @@ struct FrameRenderer::Impl {
     }
     Geometry lg;
     for (size_t i = 0; i < run.uavs.size(); ++i) {
-      const Vector3f p = Display(Real(now[i].position_m, t));
+      const Vector3f p = DisplayAt(now[i].position_m, t);
       const Vector4f c(colors[i].x(), colors[i].y(), colors[i].z(), 0.35f);
       lg.Add(p, Vector3f::Zero(), c);
-      lg.Add(Vector3f(p.x(), p.y(), floor_z), Vector3f::Zero(), c);
+      lg.Add(Vector3f(p.x(), p.y(), axes.floor_z), Vector3f::Zero(), c);
     }
     lines.Upload(lg.v);
     SetModel(Matrix4f::Identity());
     SetTint(Vector4f(1, 1, 1, 1), true);
     lines.Draw(GL_LINES);
     gl.DepthMask(GL_TRUE);
+  }
 
-    // Aircraft.
+  void DrawAircraft(double t, const std::vector<TrackSample>& now) {
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       SetModel(Pose(now[i], t));
       const Vector3f c = colors[i];
       SetTint(Vector4f(0.2f + 0.8f * c.x(), 0.2f + 0.8f * c.y(), 0.2f + 0.8f * c.z(), 1.0f), false);
       mesh_buf.Draw(GL_TRIANGLES);
     }
+  }
 
-    // Trails and slot rings (lit tubes, translucent, drawn last).
-    Geometry tg;
+  // UAV i's trail up to t: at most about 160 points, fading with age.
+  void AddTrail(Geometry& g, size_t i, double t, const TrackSample& now) const {
     const double trail = opt.trail_s > 0 ? opt.trail_s : (t - run.t_begin_s);
+    const auto& s = run.uavs[i].samples;
+    std::vector<Vector3f> pts;
+    std::vector<Vector4f> cols;
+    const double t0 = t - trail;
+    const size_t stride = std::max<size_t>(1, s.size() / 160);
+    auto push = [&](const Vector3d& pos, double ts) {
+      const double age = std::clamp((t - ts) / std::max(trail, 1e-6), 0.0, 1.0);
+      const float a = static_cast<float>(0.95 - 0.8 * age);
+      pts.push_back(DisplayAt(pos, ts));
+      cols.emplace_back(colors[i].x(), colors[i].y(), colors[i].z(), a);
+    };
+    for (size_t k = 0; k < s.size() && s[k].t_s < t; k += stride) {
+      if (s[k].t_s >= t0) push(s[k].position_m, s[k].t_s);
+    }
+    push(now.position_m, t);
+    const float r = run.uavs[i].leader ? 1.5f * tube_radius : tube_radius;
+    Tube(g, pts, cols, r, false);
+  }
+
+  // The relative view's rings: each follower's slot around the leader.
+  void AddSlotRings(Geometry& g, double t, const std::vector<TrackSample>& now) const {
+    const int li = run.leader_index();
+    const Vector3d lp = ViewPoint(now[li].position_m, t);
+    const float ring_r = static_cast<float>(std::max(1.2 * scale_mesh * run.semi_span_m, 2.5));
     for (size_t i = 0; i < run.uavs.size(); ++i) {
-      const auto& s = run.uavs[i].samples;
-      std::vector<Vector3f> pts;
-      std::vector<Vector4f> cols;
-      const double t0 = t - trail;
-      // At most about 160 points per trail.
-      const size_t stride = std::max<size_t>(1, s.size() / 160);
-      auto push = [&](const Vector3d& pos, double ts) {
-        const double age = std::clamp((t - ts) / std::max(trail, 1e-6), 0.0, 1.0);
-        const float a = static_cast<float>(0.95 - 0.8 * age);
-        pts.push_back(Display(Real(pos, ts)));
-        cols.emplace_back(colors[i].x(), colors[i].y(), colors[i].z(), a);
-      };
-      for (size_t k = 0; k < s.size() && s[k].t_s < t; k += stride) {
-        if (s[k].t_s >= t0) push(s[k].position_m, s[k].t_s);
+      const int slot = run.uavs[i].slot;
+      if (run.uavs[i].leader || slot < 1 || slot > static_cast<int>(run.slots_m.size())) continue;
+      const Vector3f c = DisplayFromView(lp + run.slots_m[slot - 1]);
+      std::vector<Vector3f> ring;
+      std::vector<Vector4f> rc;
+      for (int k = 0; k < 40; ++k) {
+        const float a = 2.0f * static_cast<float>(M_PI) * k / 40;
+        ring.push_back(c + ring_r * Vector3f(std::cos(a), std::sin(a), 0));
+        rc.emplace_back(colors[i].x(), colors[i].y(), colors[i].z(), 0.9f);
       }
-      push(now[i].position_m, t);
-      const float r = run.uavs[i].leader ? 1.5f * tube_radius : tube_radius;
-      Tube(tg, pts, cols, r, false);
+      Tube(g, ring, rc, 0.6f * tube_radius, true);
     }
-    if (view == View::kRelative && !run.slots_m.empty()) {
-      const int li = run.leader_index();
-      const Vector3d lp = Real(now[li].position_m, t);
-      const float ring_r = static_cast<float>(std::max(1.2 * scale_mesh * run.semi_span_m, 2.5));
-      for (size_t i = 0; i < run.uavs.size(); ++i) {
-        const int slot = run.uavs[i].slot;
-        if (run.uavs[i].leader || slot < 1 || slot > static_cast<int>(run.slots_m.size())) continue;
-        const Vector3f c = Display(lp + run.slots_m[slot - 1]);
-        std::vector<Vector3f> ring;
-        std::vector<Vector4f> rc;
-        for (int k = 0; k < 40; ++k) {
-          const float a = 2.0f * static_cast<float>(M_PI) * k / 40;
-          ring.push_back(c + ring_r * Vector3f(std::cos(a), std::sin(a), 0));
-          rc.emplace_back(colors[i].x(), colors[i].y(), colors[i].z(), 0.9f);
-        }
-        Tube(tg, ring, rc, 0.6f * tube_radius, true);
-      }
-    }
+  }
+
+  // Trails and slot rings: lit tubes, translucent, drawn after the aircraft.
+  void DrawTrailsAndRings(double t, const std::vector<TrackSample>& now) {
+    Geometry tg;
+    for (size_t i = 0; i < run.uavs.size(); ++i) AddTrail(tg, i, t, now[i]);
+    if (view == View::kRelative && !run.slots_m.empty()) AddSlotRings(tg, t, now);
     dyn.Upload(tg.v, tg.idx);
+    const GlApi& gl = Gl();
     gl.DepthMask(GL_FALSE);
     SetModel(Matrix4f::Identity());
     SetTint(Vector4f(1, 1, 1, 1), false);
     dyn.Draw(GL_TRIANGLES);
     gl.DepthMask(GL_TRUE);
-
-    DrawConflicts(t, now);
-    if (opt.overlay) DrawOverlay(cam, t, now);
   }
-
-  // A pair closer than the conflict distance D, as drawn at one time.
-  struct Conflict {
-    size_t a, b;
-    double distance_m;
-    Vector3f middle;  // display
-  };
-  std::vector<Conflict> conflicts_now;
 
   // Pairs closer than D: a red segment between them (their distance is
   // written beside it in the overlay).
-  void DrawConflicts(double t, const std::vector<TrackSample>& now) {
+  void DrawConflicts(const Camera& cam, double t, const std::vector<TrackSample>& now) {
     conflicts_now.clear();
     Geometry g;
     const Vector4f red(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 0.95f);
@@ -751,9 +686,10 @@ struct FrameRenderer::Impl {
       for (size_t j = i + 1; j < now.size(); ++j) {
         const double d = (now[i].position_m - now[j].position_m).norm();
         if (!(d < run.conflict_distance_m)) continue;
-        const Vector3f pa = Display(Real(now[i].position_m, t)), pb = Display(Real(now[j].position_m, t));
+        const Vector3f pa = DisplayAt(now[i].position_m, t), pb = DisplayAt(now[j].position_m, t);
         Tube(g, {pa, pb}, {red, red}, 2.5f * tube_radius, false);
-        conflicts_now.push_back({i, j, d, 0.5f * (pa + pb)});
+        Eigen::Vector2f px;
+        if (ProjectToPixels(cam.view_proj, 0.5f * (pa + pb), opt.width, opt.height, px)) conflicts_now.push_back({px, d});
       }
     }
     if (g.v.empty()) return;
@@ -765,452 +701,35 @@ struct FrameRenderer::Impl {
     Gl().Enable(GL_DEPTH_TEST);
   }
 
-  // ---- Overlay ----------------------------------------------------------
-  // Every element is placed with the same rules (label_layout.hpp): inside
-  // the image and clear of everything placed before it, trying its
-  // candidate places and forms in order and left out when none fits. In
-  // order of importance: the time, the scale note, the title, w and the
-  // convergence line, the legend, the axis names, the tick labels. Texts
-  // that change with time get a box as wide as the run needs, so nothing
-  // moves between frames.
+  // ---- Overlay (what goes where: overlay_layout.hpp) ---------------------
 
-  float LineHeight(bool large) const { return static_cast<float>((large ? atlas_large : atlas_small).line_height); }
-  const GlyphAtlas& Atlas(bool large) const { return large ? atlas_large : atlas_small; }
-  Vector4f Ink() const { return {palette.ink.x(), palette.ink.y(), palette.ink.z(), 1.0f}; }
-  Vector4f Faint() const { return {palette.faint.x(), palette.faint.y(), palette.faint.z(), 1.0f}; }
-  float Pad() const { return 0.3f * LineHeight(false); }
-
-  static std::string TimeText(double t) {
-    char buf[48];
-    std::snprintf(buf, sizeof buf, "t = %6.2f s", t);
-    return buf;
-  }
-  static std::string WText(const Vector3d& w) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "w = [%.2f, %.2f, %.2f] m\xC2\xB2", w.x(), w.y(), w.z());
-    return buf;
-  }
-
-  // Places the first candidate that fits; returns its index or -1.
-  // Each candidate is (text, x, baseline y, align, large).
-  struct Candidate {
-    std::string text;
-    float x, y, align;
-    bool large;
-  };
-  int PlaceFirst(LabelLayout& layout, const std::vector<Candidate>& cands, PixelRect* box = nullptr) const {
-    for (size_t i = 0; i < cands.size(); ++i) {
-      const Candidate& c = cands[i];
-      const PixelRect r = TextRect(Atlas(c.large), c.text, c.x, c.y, c.align);
-      if (layout.TryPlace(r)) {
-        if (box) *box = r;
-        return static_cast<int>(i);
-      }
-    }
-    return -1;
-  }
-
-  void LayOutOverlay() {
-    const int W = opt.width, H = opt.height;
-    const float m = margin, lh = LineHeight(false);
-    LabelLayout layout(W, H, Pad());
+  void LayOutFixedOverlay() {
+    OverlayScene scene;
+    scene.view = view;
+    scene.cruise = cruise;
+    scene.stretch = axes.display.stretch;
+    scene.mesh_scale = scale_mesh;
+    scene.uav_colors = colors;
+    overlay = LayOutOverlay(run, scene, style, opt.width, opt.height);
     Geometry quads;
-    auto quad = [&](const PixelRect& r, const Vector4f& c) {
+    for (const OverlayQuad& q : overlay.quads) {
+      const PixelRect& r = q.box;
       for (const auto& p : {Vector3f(r.x0, r.y0, 0), Vector3f(r.x1, r.y0, 0), Vector3f(r.x1, r.y1, 0), Vector3f(r.x0, r.y0, 0),
                             Vector3f(r.x1, r.y1, 0), Vector3f(r.x0, r.y1, 0)}) {
-        quads.Add(p, Vector3f::Zero(), c);
-      }
-    };
-
-    // Time, top right: its box as wide as the run's widest time.
-    {
-      const std::string widest = TimeText(std::abs(run.t_end_s) >= std::abs(run.t_begin_s) ? run.t_end_s : run.t_begin_s);
-      PixelRect r;
-      const int k = PlaceFirst(layout, {{widest, W - m, m + atlas_large.ascender, 1.0f, true},
-                                        {widest, W - m, m + atlas_small.ascender, 1.0f, false}}, &r);
-      if (k >= 0) time_slot = {true, W - m, k == 0 ? m + atlas_large.ascender : m + atlas_small.ascender, k == 0};
-    }
-
-    // Scale note, bottom right, on a backing in the background colour (axes
-    // and grid lines pass there): one line, or one line per part, long or
-    // short forms; the frame's velocity is dropped last.
-    {
-      char buf[160];
-      std::vector<std::pair<std::string, std::string>> parts;  // long, short
-      if (view == View::kRelative) {
-        const Vector3d& v = run.relative_velocity_mps;
-        std::snprintf(buf, sizeof buf, "[%.2f, %.2f, %.2f] m/s", v.x(), v.y(), v.z());
-        parts.emplace_back(std::string("frame moves at ") + buf, std::string("frame at ") + buf);
-      }
-      if (!cruise.aligned) {
-        std::snprintf(buf, sizeof buf, "%.0f\xC2\xB0", cruise.heading_rad * 180 / M_PI);
-        parts.emplace_back(std::string("along-track: heading ") + buf, std::string("heading ") + buf);
-      }
-      if (k_stretch != 1.0) {
-        std::snprintf(buf, sizeof buf, "%s and z stretched \xC3\x97%g", cruise.name[1].c_str(), k_stretch);
-        std::string l = buf;
-        std::snprintf(buf, sizeof buf, "%s, z \xC3\x97%g", cruise.name[1].c_str(), k_stretch);
-        parts.emplace_back(l, buf);
-      }
-      std::snprintf(buf, sizeof buf, "\xC3\x97%g", scale_mesh);
-      parts.emplace_back(std::string("aircraft drawn ") + buf, std::string("aircraft ") + buf);
-      auto join = [&](bool shrt, size_t from) {
-        std::string s;
-        for (size_t i = from; i < parts.size(); ++i) s += (s.empty() ? "" : ";  ") + (shrt ? parts[i].second : parts[i].first);
-        return std::vector<std::string>{s};
-      };
-      auto stack = [&](bool shrt, size_t from) {
-        std::vector<std::string> v;
-        for (size_t i = from; i < parts.size(); ++i) v.push_back(shrt ? parts[i].second : parts[i].first);
-        return v;
-      };
-      const size_t essential = view == View::kRelative ? 1 : 0;  // the frame's velocity can go
-      const std::vector<std::vector<std::string>> forms{join(false, 0), join(true, 0), stack(false, 0), stack(true, 0),
-                                                        stack(true, essential)};
-      const float pitch = 1.05f * lh;
-      // The bottom line's baseline: the margin above the edge, or less where
-      // the margin is too thin for the descenders and the backing.
-      const float bottom = std::min(H - m, H - 3 - (lh - atlas_small.ascender));
-      for (const auto& lines : forms) {
-        // The lines are one block (checked against the rest, not each other).
-        std::vector<PixelRect> backs;
-        bool ok = true;
-        for (size_t i = 0; i < lines.size() && ok; ++i) {
-          // Bottom line first, upward.
-          const std::string& s = lines[lines.size() - 1 - i];
-          const float y = bottom - static_cast<float>(i) * pitch;
-          const PixelRect r = TextRect(atlas_small, s, W - m, y, 1.0f);
-          const PixelRect back{std::max(0.0f, r.x0 - 4), std::max(0.0f, r.y0 - 2), std::min<float>(W, r.x1 + 4),
-                               std::min<float>(H, r.y1 + 2)};
-          ok = layout.Fits(r) && layout.Fits(back);
-          backs.push_back(back);
-        }
-        if (!ok) continue;
-        for (const PixelRect& b : backs) layout.Reserve(b);
-        for (size_t i = 0; i < lines.size(); ++i) {
-          const float y = bottom - static_cast<float>(i) * pitch;
-          labels.push_back({OverlayKind::kNote, lines[lines.size() - 1 - i], W - m, y, 1.0f, false, Faint()});
-          quad(backs[i], Vector4f(opt.background.x(), opt.background.y(), opt.background.z(), 0.85f));
-        }
-        break;
+        quads.Add(p, Vector3f::Zero(), q.color);
       }
     }
-
-    // Title, top left: large, small, or the scene's name alone.
-    PixelRect title_box{m, m, m, m};
-    {
-      const std::string frame = view == View::kInertial ? "inertial frame" : "relative-motion frame";
-      const std::string full = run.scene + "  \xC2\xB7  " + frame;
-      const float yl = m + atlas_large.ascender;
-      const std::vector<Candidate> c{{full, m, yl, 0.0f, true}, {full, m, yl, 0.0f, false}, {run.scene, m, yl, 0.0f, false}};
-      const int k = PlaceFirst(layout, c, &title_box);
-      if (k >= 0) labels.push_back({OverlayKind::kTitle, c[k].text, m, yl, 0.0f, c[k].large, Ink()});
-    }
-
-    // w and the convergence line, right-aligned under the time; w as wide
-    // as the run's widest, the convergence line long or short.
-    float below = time_slot.shown ? time_slot.y - Atlas(time_slot.large).ascender + LineHeight(time_slot.large) : m;
-    if (!run.w_t_s.empty()) {
-      std::string widest;
-      int widest_px = -1;
-      for (const Vector3d& w : run.w_m2) {
-        std::string s = WText(w);
-        const int px = atlas_small.Measure(s);
-        if (px > widest_px) widest_px = px, widest = std::move(s);
-      }
-      const float y = below + Pad() + 1 + atlas_small.ascender;
-      if (PlaceFirst(layout, {{widest, W - m, y, 1.0f, false}}) == 0) {
-        w_slot = {true, W - m, y, false};
-        below = y - atlas_small.ascender + lh;
-      }
-    }
-
-    // The closest pair's distance, under w, as wide as the largest it
-    // reaches (red while it is below the conflict distance).
-    if (run.uavs.size() >= 2) {
-      double widest = 0;
-      for (size_t k = 0; k < run.uavs.front().samples.size(); ++k) {
-        std::vector<TrackSample> at;
-        for (const auto& u : run.uavs) at.push_back(u.samples[k]);
-        widest = std::max(widest, ClosestPair(at));
-      }
-      const float yc = below + Pad() + 1 + atlas_small.ascender;
-      if (PlaceFirst(layout, {{SeparationText(widest), W - m, yc, 1.0f, false}}) == 0) {
-        separation_slot = {true, W - m, yc, false};
-        below = yc - atlas_small.ascender + lh;
-      }
-    }
-    // The convergence line, once the run has converged.
-    if (!run.w_t_s.empty() && run.t_converged_s) {
-      char buf[160];
-      std::snprintf(buf, sizeof buf, "converged (max w <= %g m\xC2\xB2) at t = %.2f s", run.converged_w_m2, *run.t_converged_s);
-      const std::string full = buf;
-      std::snprintf(buf, sizeof buf, "converged at t = %.2f s", *run.t_converged_s);
-      const std::string shrt = buf;
-      const float yc = below + Pad() + 1 + atlas_small.ascender;
-      const int k = PlaceFirst(layout, {{full, W - m, yc, 1.0f, false}, {shrt, W - m, yc, 1.0f, false}});
-      if (k >= 0) {
-        converged_slot = {true, W - m, yc, false};
-        converged_text = k == 0 ? full : shrt;
-        below = yc - atlas_small.ascender + lh;
-      }
-    }
-    LayOutWind(layout);
-
-    // Legend, top left under the title: swatch, id, role/slot, the leader
-    // first. The rows are one block at a fixed pitch; a row that would touch
-    // something else moves down; the rows that do not fit are summed up in
-    // "... N UAVs in all".
-    {
-      const float top = std::max(title_box.y1, m + LineHeight(true)) + 10;
-      const float box = 0.8f * lh, pitch = 1.05f * lh;
-      const size_t all = legend_order.size();
-      for (size_t rows = std::min<size_t>(all, 24);; --rows) {
-        const bool more = rows < all;
-        std::vector<Label> placed;
-        std::vector<PixelRect> boxes, swatches;
-        std::vector<size_t> swatch_uav;
-        float y = top;
-        bool ok = true;
-        for (size_t r = 0; r < rows + (more ? 1 : 0) && ok; ++r) {
-          const bool summary = r == rows;
-          std::string text;
-          if (summary) {
-            text = "... " + std::to_string(all) + " UAVs in all";
-          } else {
-            const auto& u = run.uavs[legend_order[r]];
-            text = u.id + "  " + (u.leader ? std::string("leader") : "slot " + std::to_string(u.slot));
-          }
-          const float tx = summary ? m : m + box + 8;
-          // Rows are checked against what the legend must clear, not
-          // against each other (the pitch keeps them apart).
-          for (;; y += 0.5f * lh) {
-            const PixelRect sw{m, y + 0.15f * lh, m + box, y + 0.15f * lh + box};
-            const PixelRect tr = TextRect(atlas_small, text, tx, y + atlas_small.ascender, 0.0f);
-            if (tr.y1 > H) {
-              ok = false;
-              break;
-            }
-            if (layout.Fits(tr) && (summary || layout.Fits(sw))) {
-              boxes.push_back(tr);
-              if (!summary) {
-                boxes.push_back(sw);
-                swatches.push_back(sw);
-                swatch_uav.push_back(legend_order[r]);
-              }
-              placed.push_back({OverlayKind::kLegend, text, tx, y + atlas_small.ascender, 0.0f, false, summary ? Faint() : Ink()});
-              break;
-            }
-          }
-          y += pitch;
-        }
-        if (ok) {
-          for (const PixelRect& b : boxes) layout.Reserve(b);
-          for (size_t i = 0; i < swatches.size(); ++i) {
-            const Vector3f& c = colors[swatch_uav[i]];
-            quad(swatches[i], Vector4f(c.x(), c.y(), c.z(), 1.0f));
-            legend_swatches.push_back(swatches[i]);
-          }
-          labels.insert(labels.end(), placed.begin(), placed.end());
-          break;
-        }
-        if (rows == 0) break;
-      }
-    }
-
     overlay_quads.Upload(quads.v);
-    layout_base = layout;
     if (opt.camera != CameraPreset::kChase) {
-      const Camera cam = MakeCamera(run.t_end_s, SamplesAt(run.t_end_s));
-      LabelLayout l = layout_base;
-      LayOutAxes(l, cam, labels);
-    }
-  }
-
-  // The wind's box, bottom left (an arrow, then "wind 5.0 m/s"), when the
-  // run flew in any.
-  void LayOutWind(LabelLayout& layout) {
-    bool any = false;
-    double fastest = 0;
-    for (const auto& u : run.uavs) {
-      for (const auto& s : u.samples) any = any || !s.wind_mps.isZero(0.0), fastest = std::max(fastest, s.wind_mps.norm());
-    }
-    if (!run.has_wind || !any) return;
-    const float m = margin, lh = LineHeight(false);
-    const float y = opt.height - m - (lh - atlas_small.ascender);
-    const float arrow = 2.2f * lh;
-    const PixelRect text = TextRect(atlas_small, WindText(fastest), m + arrow, y, 0.0f);
-    const PixelRect box{m, std::min(text.y0, y - 1.6f * lh), text.x1, text.y1};
-    if (!layout.TryPlace(box)) return;
-    wind_slot = {true, m + arrow, y, false};
-    wind_arrow_center = {m + 0.5f * arrow, 0.5f * (text.y0 + text.y1)};
-  }
-
-  // Axis names and tick labels (real metres) along the three axes: ticks
-  // just outside each axis line on the side away from the box, the name
-  // further out in a gap between two ticks near the middle (the vertical
-  // axis' above its top), or beyond the axis' end. An axis seen end-on (the
-  // vertical from the top camera) is left out.
-  void LayOutAxes(LabelLayout& layout, const Camera& cam, std::vector<Label>& out) const {
-    const int W = opt.width, H = opt.height;
-    const float lh = LineHeight(false), gap = 0.35f * lh;
-    const Vector3d& lo = real_lo;
-    const Vector3d& hi = real_hi;
-    auto floor_point = [&](double s, double n) {
-      Vector3f p = DisplayTrack({s, n, 0});
-      p.z() = floor_z;
-      return p;
-    };
-    // Point on axis a at track value v.
-    auto at = [&](int a, double v) {
-      if (a == 0) return floor_point(v, lo.y());
-      if (a == 1) return floor_point(lo.x(), v);
-      Vector3f p = DisplayTrack({lo.x(), hi.y(), v});
-      return p;
-    };
-
-    const Vector3f ends[3][2] = {{floor_point(lo.x(), lo.y()), floor_point(hi.x(), lo.y())},
-                                 {floor_point(lo.x(), lo.y()), floor_point(lo.x(), hi.y())},
-                                 {floor_point(lo.x(), hi.y()), DisplayTrack({lo.x(), hi.y(), hi.z()})}};
-    // The labels go on the side away from the floor under the point looked at
-    // (the floor's centre but for the chase camera).
-    const Vector3f floor_centre(cam.target.x(), cam.target.y(), floor_z);
-    const std::string names[3] = {cruise.name[0] + " (m)", cruise.name[1] + " (m)", "z (m)"};
-    const double signs[3] = {cruise.sign[0], cruise.sign[1], 1.0};
-    auto support = [](float w, float h, const Eigen::Vector2f& n) { return 0.5f * (w * std::abs(n.x()) + h * std::abs(n.y())); };
-    struct AxisOnScreen {
-      bool ok = false;
-      Eigen::Vector2f s0, s1, d, n;
-      std::vector<std::pair<Eigen::Vector2f, std::string>> ticks;
-      float tick_support = 0;
-    };
-    // Pixel position of a point in front of the camera, on the image or not.
-    auto in_front = [&](const Vector3f& p, Eigen::Vector2f& px) {
-      const Vector4f c = cam.view_proj * Vector4f(p.x(), p.y(), p.z(), 1.0f);
-      if (c.w() <= 0) return false;
-      px = {(c.x() / c.w() * 0.5f + 0.5f) * W, (0.5f - c.y() / c.w() * 0.5f) * H};
-      return true;
-    };
-    AxisOnScreen axes[3];
-    for (int a = 0; a < 3; ++a) {
-      AxisOnScreen& ax = axes[a];
-      Eigen::Vector2f ref;
-      if (!in_front(floor_centre, ref)) continue;
-      // An end behind the camera (the chase camera inside the box): the
-      // axis is clipped to the part in front of it.
-      Vector3f e0 = ends[a][0], e1 = ends[a][1];
-      const float w0 = (cam.view_proj.row(3) * Vector4f(e0.x(), e0.y(), e0.z(), 1.0f))(0);
-      const float w1 = (cam.view_proj.row(3) * Vector4f(e1.x(), e1.y(), e1.z(), 1.0f))(0);
-      const float w_min = 0.05f * std::max(w0, w1);
-      if (w_min <= 0) continue;
-      if (w0 < w_min) e0 = e0 + (w_min - w0) / (w1 - w0) * (e1 - e0);
-      if (w1 < w_min) e1 = e1 + (w_min - w1) / (w0 - w1) * (e0 - e1);
-      if (!in_front(e0, ax.s0) || !in_front(e1, ax.s1)) continue;
-      if ((ax.s1 - ax.s0).norm() < 2 * lh) continue;  // seen end-on
-      ax.ok = true;
-      ax.d = (ax.s1 - ax.s0).normalized();
-      ax.n = Eigen::Vector2f(-ax.d.y(), ax.d.x());
-      // Floor axes: outward, away from the floor's centre. The vertical
-      // axis stands at the box's left corner (back left, or left from the
-      // side), often right above the floor's centre: its labels go left.
-      if (a == 2 ? ax.n.x() > 0 : ax.n.dot(0.5f * (ax.s0 + ax.s1) - ref) < 0) ax.n = -ax.n;
-      const double st = grid_step[a];
-      for (double v = std::ceil(lo[a] / st) * st; v <= hi[a] + 1e-9; v += st) {
-        Eigen::Vector2f px;
-        if (!Project(cam.view_proj, at(a, v), W, H, px)) continue;
-        std::string label = FormatTick(signs[a] * v, st);
-        ax.tick_support = std::max(ax.tick_support, support(static_cast<float>(atlas_small.Measure(label)), lh, ax.n));
-        ax.ticks.emplace_back(px, std::move(label));
-      }
-    }
-    // A text of width w centred at c: its baseline-left corner.
-    auto place = [&](LabelLayout& l, OverlayKind kind, const std::string& text, const Eigen::Vector2f& c) {
-      const float w = static_cast<float>(atlas_small.Measure(text));
-      const float x = c.x() - 0.5f * w, y = c.y() - 0.5f * lh + atlas_small.ascender;
-      if (!l.TryPlace(TextRect(atlas_small, text, x, y, 0.0f))) return false;
-      out.push_back({kind, text, x, y, 0.0f, false, kind == OverlayKind::kTick ? Faint() : Ink()});
-      return true;
-    };
-    for (int a = 0; a < 3; ++a) {
-      const AxisOnScreen& ax = axes[a];
-      if (!ax.ok) continue;
-      const float w = static_cast<float>(atlas_small.Measure(names[a]));
-      const float out_n = ax.tick_support + 3 * gap + support(w, lh, ax.n);
-      std::vector<Eigen::Vector2f> cands;
-      const Eigen::Vector2f beyond = ax.s1 + (gap + support(w, lh, ax.d)) * ax.d;
-      if (a == 2) cands.push_back(beyond);
-      // Gaps between ticks, nearest the middle first.
-      const double st = grid_step[a], mid = 0.5 * (lo[a] + hi[a]);
-      std::vector<double> gaps;
-      for (double v = (std::floor(lo[a] / st) + 0.5) * st; v <= hi[a]; v += st) {
-        if (v >= lo[a]) gaps.push_back(v);
-      }
-      if (gaps.empty()) gaps.push_back(mid);
-      std::stable_sort(gaps.begin(), gaps.end(), [&](double x, double y) { return std::abs(x - mid) < std::abs(y - mid); });
-      for (double v : gaps) {
-        Eigen::Vector2f px;
-        if (Project(cam.view_proj, at(a, v), W, H, px)) cands.push_back(px + out_n * ax.n);
-      }
-      if (a != 2) cands.push_back(beyond);
-      for (const auto& c : cands) {
-        if (place(layout, OverlayKind::kAxisName, names[a], c)) break;
-      }
-    }
-    for (int a = 0; a < 3; ++a) {
-      const AxisOnScreen& ax = axes[a];
-      if (!ax.ok) continue;
-      for (const auto& [px, label] : ax.ticks) {
-        const float w = static_cast<float>(atlas_small.Measure(label));
-        place(layout, OverlayKind::kTick, label, px + (gap + support(w, lh, ax.n)) * ax.n);
-      }
-    }
-  }
-
-  static std::string SeparationText(double d) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "closest pair %.2f m", d);
-    return buf;
-  }
-  static std::string WindText(double speed) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "wind %.1f m/s", speed);
-    return buf;
-  }
-  static double ClosestPair(const std::vector<TrackSample>& now) {
-    double best = std::numeric_limits<double>::infinity();
-    for (size_t i = 0; i < now.size(); ++i) {
-      for (size_t j = i + 1; j < now.size(); ++j) best = std::min(best, (now[i].position_m - now[j].position_m).norm());
-    }
-    return best;
-  }
-
-  // The distance of each conflict beside its segment, where it fits.
-  void DrawConflictLabels(const Camera& cam, const std::function<void(const Label&)>& draw) const {
-    LabelLayout l = layout_base;
-    const Vector4f red(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f);
-    for (const Conflict& c : conflicts_now) {
-      Eigen::Vector2f px;
-      if (!Project(cam.view_proj, c.middle, opt.width, opt.height, px)) continue;
-      char buf[48];
-      std::snprintf(buf, sizeof buf, "%.1f m", c.distance_m);
-      const float gap = Pad() + 4;
-      const std::vector<Candidate> cands{{buf, px.x() + gap, px.y() - gap, 0.0f, false},
-                                         {buf, px.x() - gap, px.y() - gap, 1.0f, false},
-                                         {buf, px.x() + gap, px.y() + gap + atlas_small.ascender, 0.0f, false},
-                                         {buf, px.x() - gap, px.y() + gap + atlas_small.ascender, 1.0f, false}};
-      const int k = PlaceFirst(l, cands);
-      if (k >= 0) draw({OverlayKind::kConflict, buf, cands[k].x, cands[k].y, cands[k].align, false, red});
+      // A camera that does not move: its axes are laid out once.
+      LabelLayout l = overlay.taken;
+      LayOutAxes(axes, MakeCamera(run.t_end_s, SamplesAt(run.t_end_s)), style, opt.width, opt.height, l, overlay.labels);
     }
   }
 
   // The mean wind over the UAVs as an arrow (its direction on the screen)
-  // and its speed, in the box reserved for it.
-  void DrawWind(const Camera& cam, double t, const std::vector<TrackSample>& now, const std::function<void(const Label&)>& draw) {
-    Vector3d w = Vector3d::Zero(), c = Vector3d::Zero();
-    for (const TrackSample& s : now) w += s.wind_mps / static_cast<double>(now.size()), c += s.position_m / static_cast<double>(now.size());
-    draw({OverlayKind::kWind, WindText(w.norm()), wind_slot.x, wind_slot.y, 0.0f, false, Ink()});
-    const double speed = w.norm();
-    if (speed < 1e-6) return;
+  // in the box reserved for it.
+  void BuildWindArrow(const Camera& cam, double t, const Vector3d& w, const Vector3d& centroid_m) {
     // The wind's horizontal direction as the camera shows it (a wind vane;
     // the vertical part, turbulence mostly, would point it at the sky): two
     // points of the scene 10 m apart along it, projected.
@@ -1218,18 +737,18 @@ struct FrameRenderer::Impl {
     const Vector3d along = horizontal.norm() > 1e-6 ? horizontal : w;
     Eigen::Vector2f p0, p1;
     const Vector3d step = 10.0 * along / along.norm();
-    if (!Project(cam.view_proj, Display(Real(c, t)), opt.width, opt.height, p0) ||
-        !Project(cam.view_proj, Display(Real(c, t) + step), opt.width, opt.height, p1) || (p1 - p0).norm() < 1e-3f) {
+    const Vector3d c = ViewPoint(centroid_m, t);
+    if (!ProjectToPixels(cam.view_proj, DisplayFromView(c), opt.width, opt.height, p0) ||
+        !ProjectToPixels(cam.view_proj, DisplayFromView(c + step), opt.width, opt.height, p1) || (p1 - p0).norm() < 1e-3f) {
       return;
     }
     const Eigen::Vector2f dir = (p1 - p0).normalized(), side(-dir.y(), dir.x());
-    const float lh = LineHeight(false), half = 0.9f * lh, width = 0.09f * lh;
-    const Eigen::Vector2f mid(wind_arrow_center.x(), wind_arrow_center.y());
+    const float lh = style.LineHeight(false), half = 0.9f * lh, width = 0.09f * lh;
+    const Eigen::Vector2f mid = overlay.wind_arrow_center_px;
     const Eigen::Vector2f tail = mid - half * dir, neck = mid + 0.35f * half * dir, tip = mid + half * dir;
     Geometry g;
-    const Vector4f ink = Ink();
     auto tri = [&](const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& d) {
-      for (const auto& q : {a, b, d}) g.Add(Vector3f(q.x(), q.y(), 0), Vector3f::Zero(), ink);
+      for (const auto& q : {a, b, d}) g.Add(Vector3f(q.x(), q.y(), 0), Vector3f::Zero(), style.ink);
     };
     tri(tail + width * side, tail - width * side, neck - width * side);
     tri(tail + width * side, neck - width * side, neck + width * side);
@@ -1237,36 +756,49 @@ struct FrameRenderer::Impl {
     wind_arrow.Upload(g.v);
   }
 
+  // The texts that change with time, in their slots.
+  void AddReadouts(const Camera& cam, double t, const std::vector<TrackSample>& now,
+                   const std::function<void(const OverlayLabel&)>& draw) {
+    const OverlayPlan& p = overlay;
+    if (p.time.shown) draw({OverlayKind::kTime, TimeText(t), p.time.x, p.time.y, 1.0f, p.time.large, style.ink});
+    if (p.w.shown) draw({OverlayKind::kW, WText(WAt(run, t)), p.w.x, p.w.y, 1.0f, false, style.ink});
+    if (p.converged.shown && t >= *run.t_converged_s) {
+      draw({OverlayKind::kConverged, p.converged_text, p.converged.x, p.converged.y, 1.0f, false, style.faint});
+    }
+    if (p.separation.shown && now.size() >= 2) {
+      const double d = ClosestPairDistance(now);
+      const Vector4f c = d < run.conflict_distance_m ? Vector4f(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f)
+                                                     : style.ink;
+      draw({OverlayKind::kSeparation, SeparationText(d), p.separation.x, p.separation.y, 1.0f, false, c});
+    }
+    wind_arrow.Upload({});
+    if (p.wind.shown) {
+      Vector3d w = Vector3d::Zero(), c = Vector3d::Zero();
+      for (const TrackSample& s : now) w += s.wind_mps / static_cast<double>(now.size()), c += s.position_m / static_cast<double>(now.size());
+      draw({OverlayKind::kWind, WindText(w.norm()), p.wind.x, p.wind.y, 0.0f, false, style.ink});
+      if (w.norm() >= 1e-6) BuildWindArrow(cam, t, w, c);
+    }
+  }
+
   void DrawOverlay(const Camera& cam, double t, const std::vector<TrackSample>& now) {
     const GlApi& gl = Gl();
     gl.Disable(GL_DEPTH_TEST);
     const int W = opt.width, H = opt.height;
     overlay_items.clear();
-    auto draw = [&](const Label& l) {
+    auto draw = [&](const OverlayLabel& l) {
       (l.large ? *text_large : *text_small).Add(l.text, l.x, l.y, l.color, l.align);
-      overlay_items.push_back({l.kind, l.text, TextRect(Atlas(l.large), l.text, l.x, l.y, l.align)});
+      overlay_items.push_back({l.kind, l.text, TextRect(style.Font(l.large), l.text, l.x, l.y, l.align)});
     };
-    for (const PixelRect& r : legend_swatches) overlay_items.push_back({OverlayKind::kSwatch, "", r});
-    for (const Label& l : labels) draw(l);
-    if (time_slot.shown) draw({OverlayKind::kTime, TimeText(t), time_slot.x, time_slot.y, 1.0f, time_slot.large, Ink()});
-    if (w_slot.shown) draw({OverlayKind::kW, WText(WAt(run, t)), w_slot.x, w_slot.y, 1.0f, false, Ink()});
-    if (converged_slot.shown && t >= *run.t_converged_s) {
-      draw({OverlayKind::kConverged, converged_text, converged_slot.x, converged_slot.y, 1.0f, false, Faint()});
-    }
-    if (separation_slot.shown && now.size() >= 2) {
-      const double d = ClosestPair(now);
-      const Vector4f c = d < run.conflict_distance_m ? Vector4f(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f) : Ink();
-      draw({OverlayKind::kSeparation, SeparationText(d), separation_slot.x, separation_slot.y, 1.0f, false, c});
-    }
-    wind_arrow.Upload({});
-    if (wind_slot.shown) DrawWind(cam, t, now, draw);
-    DrawConflictLabels(cam, draw);
+    for (const PixelRect& r : overlay.legend_swatches) overlay_items.push_back({OverlayKind::kSwatch, "", r});
+    for (const OverlayLabel& l : overlay.labels) draw(l);
+    AddReadouts(cam, t, now, draw);
+    for (const OverlayLabel& l : LayOutConflictLabels(conflicts_now, style, overlay.taken)) draw(l);
     if (opt.camera == CameraPreset::kChase) {
       // The chase camera moves: its axes are laid out anew in every frame.
-      LabelLayout l = layout_base;
-      std::vector<Label> axis_labels;
-      LayOutAxes(l, cam, axis_labels);
-      for (const Label& a : axis_labels) draw(a);
+      LabelLayout l = overlay.taken;
+      std::vector<OverlayLabel> axis_labels;
+      LayOutAxes(axes, cam, style, W, H, l, axis_labels);
+      for (const OverlayLabel& a : axis_labels) draw(a);
     }
 
     Matrix4f ortho = Matrix4f::Identity();
@@ -1291,7 +823,7 @@ FrameRenderer::FrameRenderer(const RunData& run, const MeshData& mesh, View view
 FrameRenderer::~FrameRenderer() = default;
 
 double FrameRenderer::mesh_scale() const { return impl_->scale_mesh; }
-double FrameRenderer::stretch() const { return impl_->k_stretch; }
+double FrameRenderer::stretch() const { return impl_->axes.display.stretch; }
 int FrameRenderer::msaa_samples() const { return impl_->fbo.samples(); }
 const std::vector<OverlayItem>& FrameRenderer::overlay_items() const { return impl_->overlay_items; }
 

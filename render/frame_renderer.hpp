@@ -3,11 +3,11 @@
 /// Draws one frame of a run: each UAV as the aircraft mesh posed by its
 /// heading psi, pitch attitude gamma + alpha and bank sigma (pose.hpp:
 /// positive sigma rolls the lift toward +y, the centre of the turn it
-/// causes), a
-/// fading trail tube, a ground shadow and drop line, a ground grid, axes with
-/// tick labels in metres, a legend, the time and the live w readout.
+/// causes), a fading trail tube, a ground shadow and drop line, a ground
+/// grid, axes with tick labels in metres, a red segment between a pair
+/// closer than the conflict distance, and the overlay (overlay_layout.hpp).
 ///
-/// Views, both drawn in the frame of the cruise direction (display x along
+/// Views, both drawn in track coordinates (view_frames.hpp: display x along
 /// the heading of the relative frame's velocity, y to its left, z up), so a
 /// flight in any direction is framed as one along +x:
 ///  - kInertial: the whole flight in the inertial frame. Cross-track and
@@ -21,16 +21,18 @@
 /// Cameras: auto and chase are perspective; top and side orthographic.
 /// The aircraft is drawn larger than life by a visibility scale, shown on the
 /// image: at true scale a 3 m aircraft over a 1.2 km flight is one pixel.
-/// The overlay's text is laid out by label_layout.hpp's rules: nothing
-/// overlaps or leaves the image.
+/// The overlay's text is laid out by overlay_layout.hpp with
+/// label_layout.hpp's rule: nothing overlaps other text or leaves the image.
 
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "image/rgb_image.hpp"
 #include "render/label_layout.hpp"
 #include "render/mesh.hpp"
-#include "image/rgb_image.hpp"
+#include "render/overlay_layout.hpp"
+#include "render/view_frames.hpp"
 #include "run/run_data.hpp"
 
 namespace uavform::render {
@@ -41,9 +43,6 @@ using run::LoadRunFolder;
 using run::RunData;
 using run::TrackSample;
 using run::UavTrack;
-
-enum class View { kInertial, kRelative };
-const char* ToString(View v);
 
 enum class CameraPreset { kAuto, kChase, kTop, kSide };
 CameraPreset ParseCamera(const std::string& s);  ///< auto|chase|top|side; throws otherwise
@@ -57,16 +56,6 @@ struct RenderOptions {
   double mesh_scale = 0;             ///< visibility scale; 0 = automatic (printed on the image)
   double stretch = 0;                ///< cross-track and vertical stretch, either view; 0 = automatic, 1 = true aspect
   bool overlay = true;               ///< legend, time, w, axes labels
-};
-
-/// One element of the overlay as drawn by the last Render(): a text or a
-/// legend swatch and the pixel box it covers (y down). For checks of the
-/// layout; the renderer itself does not read it back.
-enum class OverlayKind { kTitle, kTime, kW, kConverged, kLegend, kSwatch, kNote, kAxisName, kTick, kSeparation, kWind, kConflict };
-struct OverlayItem {
-  OverlayKind kind;
-  std::string text;  ///< empty for a swatch
-  PixelRect box;
 };
 
 /// Time spent per stage, accumulated over Render() calls (seconds).
