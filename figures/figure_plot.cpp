@@ -1,4 +1,5 @@
 #include "figures/figure_plot.hpp"
+#include "figures/plot_layout.hpp"
 #include "io/bad_input.hpp"
 
 #include "io/atomic_write.hpp"
@@ -23,8 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kAxisColor = 1;    // cmap0 index for axes and text
-constexpr int kFirstSeries = 16;  // cmap0 indices from here on are set per figure
 constexpr double kPlotLeft = 0.11;  // left edge of the plots, fraction of the page
 
 // PLplot's own messages never reach the user: it reports a failed
@@ -184,6 +183,10 @@ class PlotOutput {
 
 int Style(LineStyle s) { return s == LineStyle::kSolid ? 1 : (s == LineStyle::kDashed ? 3 : 2); }
 
+// PLplot width of a series' line (and of its legend sample).
+double SeriesLineWidth(bool vector) { return vector ? 1.0 : 2.0; }
+
+// The extent of the finite values added; empty (hi < lo) until one is.
 struct Range {
   double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
   void Add(double v) {
@@ -204,9 +207,121 @@ struct Range {
   }
 };
 
-double Y(const Panel& p, double v) { return p.log_y ? std::log10(std::max(v, 1e-12)) : v; }
-double X(const Panel& p, double v) { return p.log_x ? std::log10(std::max(v, 1e-300)) : v; }
+// The extent of a panel's plotted series x values.
+Range SeriesX(const Panel& p) {
+  Range r;
+  for (const auto& s : p.series) {
+    for (double x : s.x) {
+      if (!p.log_x || x > 0) r.Add(PlottedX(p, x));
+    }
+  }
+  return r;
+}
 
+// The extent of a panel's plotted series y values, their error bars and a
+// histogram's base.
+Range SeriesY(const Panel& p) {
+  Range r;
+  for (const auto& s : p.series) {
+    for (double y : s.y) {
+      if (!p.log_y || y > 0) r.Add(PlottedY(p, y));
+    }
+    for (const auto* band : {&s.y_lo, &s.y_hi}) {
+      for (double y : *band) {
+        if (!p.log_y || y > 0) r.Add(PlottedY(p, y));
+      }
+    }
+    if (s.histogram) r.Add(0.0);
+  }
+  return r;
+}
+
+// Extends y over the horizontal reference lines and x over the vertical ones.
+void AddRefLines(const Panel& p, Range& x, Range& y) {
+  for (const auto& r : p.refs) {
+    if (!r.vertical && (!p.log_y || r.value > 0)) y.Add(PlottedY(p, r.value));
+    // A vertical marker (the wing span on a histogram) is inside the window.
+    if (r.vertical && (!p.log_x || r.value > 0)) x.Add(PlottedX(p, r.value));
+  }
+}
+
+// The share of the x range added at each end. Markers and error bars at the
+// ends would sit on the frame, and so would a staircase's first and last
+// steps and a marker beyond the data: a little room.
+double XPadding(const Panel& p, bool marker_beyond_data) {
+  if (p.equal_aspect) return 0.03;
+  bool points = marker_beyond_data;
+  for (const auto& s : p.series) points = points || s.markers_only || s.markers || !s.y_lo.empty() || s.steps;
+  return points ? 0.04 : 0.0;
+}
+
+bool HasHistogram(const Panel& p) {
+  return std::any_of(p.series.begin(), p.series.end(), [](const Series& s) { return s.histogram; });
+}
+
+// A heat map's window: one unit per category, centred on it.
+PanelRanges HeatMapWindow(const HeatMap& h) {
+  return {{-0.5, static_cast<double>(h.x_ticks.size()) - 0.5},
+          {-0.5, static_cast<double>(h.y_ticks.size()) - 0.5}};
+}
+
+// The window of a panel of series (see ComputeRanges).
+PanelRanges SeriesWindow(const Panel& p) {
+  Range xr = SeriesX(p), yr = SeriesY(p);
+  const Range data_x = xr;
+  AddRefLines(p, xr, yr);
+  const bool marker_beyond_data = xr.lo < data_x.lo || xr.hi > data_x.hi;
+  if (p.y_range) {
+    yr.lo = std::max(yr.lo, PlottedY(p, p.y_range->first));
+    yr.hi = std::min(yr.hi, PlottedY(p, p.y_range->second));
+  }
+  xr.Pad(XPadding(p, marker_beyond_data));
+  yr.Pad(0.05);
+  if (p.y_fixed) yr = {PlottedY(p, p.y_fixed->first), PlottedY(p, p.y_fixed->second)};
+  // Histogram bars stand on the frame.
+  if (!p.log_y && !p.y_fixed && HasHistogram(p)) yr.lo = 0;
+  return {{xr.lo, xr.hi}, {yr.lo, yr.hi}};
+}
+
+}  // namespace
+
+int SeriesColorIndex(size_t n) {
+  return kFirstSeriesColor +
+         static_cast<int>(n % static_cast<size_t>(kLastSeriesColor - kFirstSeriesColor + 1));
+}
+
+double PlottedY(const Panel& p, double v) { return p.log_y ? std::log10(std::max(v, 1e-12)) : v; }
+double PlottedX(const Panel& p, double v) { return p.log_x ? std::log10(std::max(v, 1e-300)) : v; }
+
+std::vector<PanelRanges> ComputeRanges(const Figure& f) {
+  std::vector<PanelRanges> ranges;
+  for (const Panel& p : f.panels) {
+    ranges.push_back(p.heat_map ? HeatMapWindow(*p.heat_map) : SeriesWindow(p));
+  }
+  return ranges;
+}
+
+std::vector<LegendEntry> CollectLegend(const Figure& f, bool vector) {
+  std::vector<LegendEntry> legend;
+  if (!f.legend || f.panels.empty()) return legend;
+  const std::vector<Series>& series = f.panels[0].series;
+  for (size_t k = 0; k < series.size(); ++k) {
+    if (series[k].label.empty()) continue;
+    legend.push_back(
+        {series[k].label, true, SeriesColorIndex(k), series[k].style, SeriesLineWidth(vector)});
+  }
+  const std::vector<std::string> lines = LegendLines(f);
+  if (!lines.empty() && lines.size() < legend.size()) {
+    // Too many to tell apart: the first ones and how many there are.
+    legend.resize(lines.size() - 1);
+    legend.push_back({lines.back(), false, kAxisColor, LineStyle::kSolid, 1.0});
+  }
+  return legend;
+}
+
+namespace {
+
+constexpr int kRefLineColor = 15;  // cmap0 index for the reference line being drawn
 constexpr int kFillColor = 14;   // cmap0 index for a histogram's fill
 constexpr int kEmptyCellColor = 13;  // cmap0 index for heat-map cells without a value
 constexpr int kLightTextColor = 12;  // cmap0 index for text on dark heat-map cells
@@ -300,14 +415,23 @@ double TickLabelWidth_chars(double lo, double hi, bool log_axis) {
   return widest;
 }
 
+// A line through (xs, ys) in the current colour.
+void DrawLine(plstream& pls, const std::vector<PLFLT>& xs, const std::vector<PLFLT>& ys,
+              LineStyle style, bool vector) {
+  pls.lsty(Style(style));
+  pls.width(SeriesLineWidth(vector));
+  pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
+  pls.lsty(1);
+}
+
 // A histogram: bars filled lightly in the series' colour, then the outline.
 void DrawHistogram(plstream& pls, const Series& s, const std::vector<PLFLT>& edges, const Panel& p, bool vector, int color) {
   pls.scol0a(kFillColor, static_cast<int>(255 * s.color.x()), static_cast<int>(255 * s.color.y()),
              static_cast<int>(255 * s.color.z()), 0.3);
-  const double base = p.log_y ? Y(p, 1e-12) : 0.0;
+  const double base = p.log_y ? PlottedY(p, 1e-12) : 0.0;
   std::vector<PLFLT> ox, oy;
   for (size_t k = 0; k + 1 < edges.size() && k < s.y.size(); ++k) {
-    const double top = Y(p, s.y[k]);
+    const double top = PlottedY(p, s.y[k]);
     if (s.y[k] > 0) {
       PLFLT bx[4] = {edges[k], edges[k + 1], edges[k + 1], edges[k]}, by[4] = {base, base, top, top};
       pls.col0(kFillColor);
@@ -323,10 +447,7 @@ void DrawHistogram(plstream& pls, const Series& s, const std::vector<PLFLT>& edg
   ox.push_back(ox.back());
   oy.push_back(base);
   pls.col0(color);
-  pls.lsty(Style(s.style));
-  pls.width(vector ? 1.0 : 2.0);
-  pls.line(static_cast<PLINT>(ox.size()), ox.data(), oy.data());
-  pls.lsty(1);
+  DrawLine(pls, ox, oy, s.style, vector);
 }
 
 // A heat map in the current window ([-0.5, nx - 0.5] x [-0.5, ny - 0.5]):
@@ -393,216 +514,233 @@ void DrawHeatMap(plstream& pls, const HeatMap& h, bool vector, double char_scale
                0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values, values);
 }
 
+// Distance of the panels' y labels from their axes, in character heights:
+// one for all panels, so that the labels line up, clear of the widest tick
+// labels of any panel. The tick labels start 0.6 character heights from the
+// axis and take about 0.77 of one per character (DejaVu Sans digits,
+// measured on the PNGs); the label's own glyphs begin 0.4 before its
+// baseline distance, and 0.4 more keeps them apart.
+double YLabelOffset_chars(const Figure& f, const std::vector<PanelRanges>& ranges) {
+  double offset = 4.2;
+  for (size_t i = 0; i < f.panels.size(); ++i) {
+    const Panel& p = f.panels[i];
+    double widest = 0;
+    if (p.heat_map) {
+      size_t chars = 0;
+      for (const auto& t : p.heat_map->y_ticks) chars = std::max(chars, t.size());
+      widest = static_cast<double>(chars);
+    } else {
+      widest = TickLabelWidth_chars(ranges[i].y.lo, ranges[i].y.hi, p.log_y);
+    }
+    offset = std::max(offset, 1.8 + 0.77 * widest);
+  }
+  return offset;
+}
+
+// The page, in fractions of its width and height: the plots from left to
+// right (the right margin holds the legend or a colour bar), the panels
+// stacked from top down to bottom, gap apart, each panel_height high.
+struct PageLayout {
+  double left = kPlotLeft, right = 0.95, top = 0.91, bottom = 0.105, gap = 0.025;
+  double panel_height = 0;
+};
+
+PageLayout LayOutPage(const Figure& f) {
+  PageLayout l;
+  l.right = PlotRightEdge(f);
+  const size_t np = f.panels.size();
+  l.panel_height = (l.top - l.bottom - l.gap * (np - 1)) / np;
+  return l;
+}
+
+// Panel i's viewport on the page and its window w.
+void SetPanelWindow(plstream& pls, const PageLayout& l, size_t i, const Panel& p,
+                    const PanelRanges& w) {
+  const double y1 = l.top - i * (l.panel_height + l.gap), y0 = y1 - l.panel_height;
+  if (p.equal_aspect) {
+    pls.vpas(l.left, l.right, y0, y1, (w.y.hi - w.y.lo) / (w.x.hi - w.x.lo));
+  } else {
+    pls.vpor(l.left, l.right, y0, y1);
+  }
+  pls.wind(w.x.lo, w.x.hi, w.y.lo, w.y.hi);
+}
+
+// Panel i's frame: its axes (x numbered under the last panel only) or its
+// heat map, its y label, the x label under the last panel and the title
+// over the first.
+void DrawPanelFrame(plstream& pls, const Figure& f, size_t i, double y_label_disp, bool vector,
+                    double char_scale) {
+  const Panel& p = f.panels[i];
+  const bool last = i + 1 == f.panels.size();
+  pls.col0(kAxisColor);
+  pls.width(vector ? 0.6 : 1.0);
+  if (p.heat_map) {
+    DrawHeatMap(pls, *p.heat_map, vector, char_scale);
+  } else {
+    pls.box(last ? (p.log_x ? "bcnstl" : "bcnst") : (p.log_x ? "bcstl" : "bcst"), 0.0, 0, p.log_y ? "bcnstvl" : "bcnstv", 0.0, 0);
+  }
+  pls.mtex("l", y_label_disp, 0.5, 0.5, p.y_label.c_str());
+  if (last) pls.mtex("b", 3.1, 0.5, 0.5, (p.x_label.empty() ? f.x_label : p.x_label).c_str());
+  if (i == 0) pls.mtex("t", 1.2, 0.5, 0.5, f.title.c_str());
+}
+
+// A reference line across window w with its label; a horizontal one outside
+// the window is left out.
+void DrawRefLine(plstream& pls, const Panel& p, const RefLine& r, const PanelRanges& w,
+                 bool vector) {
+  const AxisRange &xr = w.x, &yr = w.y;
+  pls.scol0a(kRefLineColor, static_cast<int>(255 * r.color.x()),
+             static_cast<int>(255 * r.color.y()), static_cast<int>(255 * r.color.z()), 1.0);
+  pls.col0(kRefLineColor);
+  pls.lsty(Style(r.style));
+  pls.width(vector ? 0.8 : 1.5);
+  if (r.vertical) {
+    const double x = PlottedX(p, r.value);
+    pls.join(x, yr.lo, x, yr.hi);
+    if (!r.label.empty()) pls.ptex(x + 0.008 * (xr.hi - xr.lo), yr.hi - 0.07 * (yr.hi - yr.lo), 1, 0, 0.0, r.label.c_str());
+  } else if (!p.log_y || r.value > 0) {
+    const double y = PlottedY(p, r.value);
+    if (y < yr.lo || y > yr.hi) return;
+    pls.join(xr.lo, y, xr.hi, y);
+    // Label above the line in the lower half of the panel, below it in the upper half.
+    const double dy = (y > 0.5 * (yr.lo + yr.hi) ? -0.09 : 0.03) * (yr.hi - yr.lo);
+    if (!r.label.empty() && r.label_left) {
+      pls.ptex(xr.lo + 0.01 * (xr.hi - xr.lo), y + dy, 1, 0, 0.0, r.label.c_str());
+    } else if (!r.label.empty()) {
+      pls.ptex(xr.hi - 0.01 * (xr.hi - xr.lo), y + dy, 1, 0, 1.0, r.label.c_str());
+    }
+  }
+}
+
+// Values on a panel's plotted y or x axis.
+std::vector<PLFLT> ToPlottedY(const Panel& p, const std::vector<double>& v) {
+  std::vector<PLFLT> o(v.size());
+  std::transform(v.begin(), v.end(), o.begin(), [&](double y) { return PlottedY(p, y); });
+  return o;
+}
+std::vector<PLFLT> ToPlottedX(const Panel& p, const std::vector<double>& v) {
+  std::vector<PLFLT> o(v.size());
+  std::transform(v.begin(), v.end(), o.begin(), [&](double x) { return PlottedX(p, x); });
+  return o;
+}
+
+// A filled-circle symbol at each (xs, ys).
+void DrawMarkers(plstream& pls, const std::vector<PLFLT>& xs, const std::vector<PLFLT>& ys,
+                 double char_scale) {
+  pls.schr(0, char_scale);
+  pls.poin(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), 17);
+}
+
+// Error bars at xs from s.y_lo to s.y_hi, with end caps.
+void DrawErrorBars(plstream& pls, const Panel& p, const Series& s, const std::vector<PLFLT>& xs,
+                   bool vector) {
+  const std::vector<PLFLT> lo = ToPlottedY(p, s.y_lo), hi = ToPlottedY(p, s.y_hi);
+  pls.width(vector ? 0.8 : 1.5);
+  pls.smin(0, 1.6);  // the bars' end caps
+  pls.erry(static_cast<PLINT>(xs.size()), xs.data(), lo.data(), hi.data());
+  pls.smin(0, 1.0);
+}
+
+struct Path {
+  std::vector<PLFLT> x, y;
+};
+
+// A staircase through (xs, ys) from x_lo (at the first level) to x_hi (at
+// the last), as an ECDF holds beyond its data.
+Path StaircasePath(const std::vector<PLFLT>& xs, const std::vector<PLFLT>& ys, double x_lo,
+                   double x_hi) {
+  Path s;
+  if (!xs.empty()) s.x.push_back(x_lo), s.y.push_back(ys.front());
+  for (size_t k = 0; k < xs.size(); ++k) {
+    if (k > 0) s.x.push_back(xs[k]), s.y.push_back(ys[k - 1]);
+    s.x.push_back(xs[k]);
+    s.y.push_back(ys[k]);
+  }
+  if (!xs.empty()) s.x.push_back(x_hi), s.y.push_back(ys.back());
+  return s;
+}
+
+// Series s of panel p in cmap0 colour `color`, clipped to the window w by PLplot.
+void DrawSeries(plstream& pls, const Panel& p, const Series& s, const PanelRanges& w, int color,
+                bool vector, double char_scale) {
+  pls.scol0a(color, static_cast<int>(255 * s.color.x()), static_cast<int>(255 * s.color.y()),
+             static_cast<int>(255 * s.color.z()), 1.0);
+  pls.col0(color);
+  const std::vector<PLFLT> xs = ToPlottedX(p, s.x), ys = ToPlottedY(p, s.y);
+  if (s.histogram) {
+    DrawHistogram(pls, s, xs, p, vector, color);
+  } else if (s.steps) {
+    const Path stairs = StaircasePath(xs, ys, w.x.lo, w.x.hi);
+    DrawLine(pls, stairs.x, stairs.y, s.style, vector);
+  } else if (!s.y_lo.empty() || s.markers) {
+    if (!s.y_lo.empty()) DrawErrorBars(pls, p, s, xs, vector);
+    if (!s.markers_only) DrawLine(pls, xs, ys, s.style, vector);
+    DrawMarkers(pls, xs, ys, char_scale);
+  } else if (s.markers_only) {
+    DrawMarkers(pls, xs, ys, char_scale);
+  } else {
+    DrawLine(pls, xs, ys, s.style, vector);
+  }
+}
+
+// Panel i of f in its place l on the page, in window w: the frame, the
+// reference lines, then the series, coloured on from the series_before
+// series of the panels above it.
+void DrawPanel(plstream& pls, const Figure& f, size_t i, const PageLayout& l, const PanelRanges& w,
+               double y_label_disp, size_t series_before, bool vector, double char_scale) {
+  const Panel& p = f.panels[i];
+  SetPanelWindow(pls, l, i, p, w);
+  DrawPanelFrame(pls, f, i, y_label_disp, vector, char_scale);
+  for (const auto& r : p.refs) DrawRefLine(pls, p, r, w, vector);
+  pls.lsty(1);
+  for (size_t k = 0; k < p.series.size(); ++k) {
+    DrawSeries(pls, p, p.series[k], w, SeriesColorIndex(series_before + k), vector, char_scale);
+  }
+}
+
+// The legend outside the plots on the right: beside the single panel, or
+// centred beside the whole column of panels (a long legend is taller than
+// one panel).
+void DrawLegend(plstream& pls, const std::vector<LegendEntry>& legend, const PageLayout& l,
+                size_t panels, bool vector, double page_scale) {
+  if (panels > 1) pls.vpor(l.left, l.right, l.bottom, l.top);
+  std::vector<const char*> texts;
+  std::vector<PLINT> opts, lcolors, lstyles;
+  std::vector<PLFLT> lwidths;
+  for (const auto& e : legend) {
+    texts.push_back(e.text.c_str());
+    opts.push_back(e.sample_line ? PL_LEGEND_LINE : PL_LEGEND_NONE);
+    lcolors.push_back(e.color);
+    lstyles.push_back(Style(e.style));
+    lwidths.push_back(e.line_width);
+  }
+  const std::vector<PLINT> tcolors(legend.size(), kAxisColor);
+  PLFLT lw = 0, lh = 0;
+  pls.width(vector ? 0.5 : 1.0);
+  pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02,
+             0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(legend.size()), opts.data(), 0.8, 0.75 * page_scale, 1.8, 0.0,
+             tcolors.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, lcolors.data(), lstyles.data(),
+             lwidths.data(), nullptr, nullptr, nullptr, nullptr);
+}
+
 // char_scale: PLplot character size factor. PLplot sizes text in millimetres
 // of the device, so it is scaled with the page to keep the layout (margins,
 // legend, labels) the same at any size. pllegend() sizes its text from the
 // default character height, not the current one: its text scale takes
 // page_scale (the page against the 1500 x 1000 px, 540 x 360 pt layout).
 void Draw(plstream& pls, const Figure& f, bool vector, double char_scale, double page_scale) {
-  const size_t np = f.panels.size();
   pls.schr(0, char_scale);
-  // The page: left margin for labels, right margin for the legend.
-  const double left = kPlotLeft, right = PlotRightEdge(f), top = 0.91, bottom = 0.105, gap = 0.025;
-  const double h = (top - bottom - gap * (np - 1)) / np;
-  int color = kFirstSeries;
-  // Axis ranges first: the y labels of all panels share one distance from
-  // the axes, so that they line up.
-  std::vector<Range> xranges(np), yranges(np);
-  double y_label_disp = 4.2;
-  for (size_t i = 0; i < np; ++i) {
-    const Panel& p = f.panels[i];
-    Range& xr = xranges[i];
-    Range& yr = yranges[i];
-    for (const auto& s : p.series) {
-      for (double x : s.x) {
-        if (!p.log_x || x > 0) xr.Add(X(p, x));
-      }
-      for (double y : s.y) {
-        if (!p.log_y || y > 0) yr.Add(Y(p, y));
-      }
-      for (const auto* band : {&s.y_lo, &s.y_hi}) {
-        for (double y : *band) {
-          if (!p.log_y || y > 0) yr.Add(Y(p, y));
-        }
-      }
-      if (s.histogram) yr.Add(0.0);
-    }
-    const Range data_x = xr;
-    for (const auto& r : p.refs) {
-      if (!r.vertical && (!p.log_y || r.value > 0)) yr.Add(Y(p, r.value));
-      // A vertical marker (the wing span on a histogram) is inside the window.
-      if (r.vertical && (!p.log_x || r.value > 0)) xr.Add(X(p, r.value));
-    }
-    const bool marker_outside_data = xr.lo < data_x.lo || xr.hi > data_x.hi;
-    if (p.y_range) {
-      yr.lo = std::max(yr.lo, Y(p, p.y_range->first));
-      yr.hi = std::min(yr.hi, Y(p, p.y_range->second));
-    }
-    if (p.heat_map) {
-      xr = {-0.5, static_cast<double>(p.heat_map->x_ticks.size()) - 0.5};
-      yr = {-0.5, static_cast<double>(p.heat_map->y_ticks.size()) - 0.5};
-      size_t widest = 0;
-      for (const auto& t : p.heat_map->y_ticks) widest = std::max(widest, t.size());
-      y_label_disp = std::max(y_label_disp, 1.8 + 0.77 * static_cast<double>(widest));
-      continue;
-    }
-    // Markers and error bars at the ends would sit on the frame: a little room.
-    bool points = false;
-    // A staircase's first and last steps too, and a marker beyond the data.
-    points = points || marker_outside_data;
-    for (const auto& s : p.series) points = points || s.markers_only || s.markers || !s.y_lo.empty() || s.steps;
-    xr.Pad(p.equal_aspect ? 0.03 : (points ? 0.04 : 0.0));
-    yr.Pad(0.05);
-    if (p.y_fixed) yr = {Y(p, p.y_fixed->first), Y(p, p.y_fixed->second)};
-    // Histogram bars stand on the frame.
-    if (!p.log_y && !p.y_fixed && std::any_of(p.series.begin(), p.series.end(), [](const Series& s) { return s.histogram; })) yr.lo = 0;
-    // The y label clears the tick labels: they start 0.6 character heights
-    // from the axis and take about 0.77 of one per character (DejaVu Sans
-    // digits, measured on the PNGs); the label's own glyphs begin 0.4 before
-    // its baseline distance, and 0.4 more keeps them apart.
-    y_label_disp = std::max(y_label_disp, 1.8 + 0.77 * TickLabelWidth_chars(yr.lo, yr.hi, p.log_y));
+  const PageLayout layout = LayOutPage(f);
+  // Axis ranges first: the y labels of all panels share one distance from the axes.
+  const std::vector<PanelRanges> ranges = ComputeRanges(f);
+  const double y_label_disp = YLabelOffset_chars(f, ranges);
+  size_t series_before = 0;
+  for (size_t i = 0; i < f.panels.size(); ++i) {
+    DrawPanel(pls, f, i, layout, ranges[i], y_label_disp, series_before, vector, char_scale);
+    series_before += f.panels[i].series.size();
   }
-  // The legend: the first panel's labelled series.
-  struct LegendEntry {
-    std::string text;
-    PLINT opt, color, style;
-    PLFLT width;
-  };
-  std::vector<LegendEntry> legend;
-  for (size_t i = 0; i < np; ++i) {
-    const Panel& p = f.panels[i];
-    const Range& xr = xranges[i];
-    const Range& yr = yranges[i];
-    const double y1 = top - i * (h + gap), y0 = y1 - h;
-    if (p.equal_aspect) {
-      pls.vpas(left, right, y0, y1, (yr.hi - yr.lo) / (xr.hi - xr.lo));
-    } else {
-      pls.vpor(left, right, y0, y1);
-    }
-    pls.wind(xr.lo, xr.hi, yr.lo, yr.hi);
-    pls.col0(kAxisColor);
-    pls.width(vector ? 0.6 : 1.0);
-    const bool last = i + 1 == np;
-    if (p.heat_map) {
-      DrawHeatMap(pls, *p.heat_map, vector, char_scale);
-    } else {
-      pls.box(last ? (p.log_x ? "bcnstl" : "bcnst") : (p.log_x ? "bcstl" : "bcst"), 0.0, 0, p.log_y ? "bcnstvl" : "bcnstv", 0.0, 0);
-    }
-    pls.mtex("l", y_label_disp, 0.5, 0.5, p.y_label.c_str());
-    if (last) pls.mtex("b", 3.1, 0.5, 0.5, (p.x_label.empty() ? f.x_label : p.x_label).c_str());
-    if (i == 0) pls.mtex("t", 1.2, 0.5, 0.5, f.title.c_str());
-    // Reference lines.
-    for (const auto& r : p.refs) {
-      pls.scol0a(15, static_cast<int>(255 * r.color.x()), static_cast<int>(255 * r.color.y()),
-                 static_cast<int>(255 * r.color.z()), 1.0);
-      pls.col0(15);
-      pls.lsty(Style(r.style));
-      pls.width(vector ? 0.8 : 1.5);
-      if (r.vertical) {
-        const double x = X(p, r.value);
-        pls.join(x, yr.lo, x, yr.hi);
-        if (!r.label.empty()) pls.ptex(x + 0.008 * (xr.hi - xr.lo), yr.hi - 0.07 * (yr.hi - yr.lo), 1, 0, 0.0, r.label.c_str());
-      } else if (!p.log_y || r.value > 0) {
-        const double y = Y(p, r.value);
-        if (y < yr.lo || y > yr.hi) continue;
-        pls.join(xr.lo, y, xr.hi, y);
-        // Label above the line in the lower half of the panel, below it in the upper half.
-        const double dy = (y > 0.5 * (yr.lo + yr.hi) ? -0.09 : 0.03) * (yr.hi - yr.lo);
-        if (!r.label.empty() && r.label_left) {
-          pls.ptex(xr.lo + 0.01 * (xr.hi - xr.lo), y + dy, 1, 0, 0.0, r.label.c_str());
-        } else if (!r.label.empty()) {
-          pls.ptex(xr.hi - 0.01 * (xr.hi - xr.lo), y + dy, 1, 0, 1.0, r.label.c_str());
-        }
-      }
-    }
-    pls.lsty(1);
-    // Series, clipped to the window by PLplot.
-    for (const auto& s : p.series) {
-      if (color >= 255) color = kFirstSeries;
-      pls.scol0a(color, static_cast<int>(255 * s.color.x()), static_cast<int>(255 * s.color.y()),
-                 static_cast<int>(255 * s.color.z()), 1.0);
-      pls.col0(color);
-      std::vector<PLFLT> ys(s.y.size()), xs(s.x.size());
-      std::transform(s.y.begin(), s.y.end(), ys.begin(), [&](double v) { return Y(p, v); });
-      std::transform(s.x.begin(), s.x.end(), xs.begin(), [&](double v) { return X(p, v); });
-      if (s.histogram) {
-        DrawHistogram(pls, s, xs, p, vector, color);
-      } else if (s.steps) {
-        // A staircase from the left edge (at the first level) to the right
-        // edge (at the last), as an ECDF holds beyond its data.
-        std::vector<PLFLT> sx, sy;
-        if (!xs.empty()) sx.push_back(xr.lo), sy.push_back(ys.front());
-        for (size_t k = 0; k < xs.size(); ++k) {
-          if (k > 0) sx.push_back(xs[k]), sy.push_back(ys[k - 1]);
-          sx.push_back(xs[k]);
-          sy.push_back(ys[k]);
-        }
-        if (!xs.empty()) sx.push_back(xr.hi), sy.push_back(ys.back());
-        pls.lsty(Style(s.style));
-        pls.width(vector ? 1.0 : 2.0);
-        pls.line(static_cast<PLINT>(sx.size()), sx.data(), sy.data());
-        pls.lsty(1);
-      } else if (!s.y_lo.empty() || s.markers) {
-        if (!s.y_lo.empty()) {
-          std::vector<PLFLT> lo(s.y_lo.size()), hi(s.y_hi.size());
-          std::transform(s.y_lo.begin(), s.y_lo.end(), lo.begin(), [&](double v) { return Y(p, v); });
-          std::transform(s.y_hi.begin(), s.y_hi.end(), hi.begin(), [&](double v) { return Y(p, v); });
-          pls.width(vector ? 0.8 : 1.5);
-          pls.smin(0, 1.6);  // the bars' end caps
-          pls.erry(static_cast<PLINT>(xs.size()), xs.data(), lo.data(), hi.data());
-          pls.smin(0, 1.0);
-        }
-        if (!s.markers_only) {
-          pls.lsty(Style(s.style));
-          pls.width(vector ? 1.0 : 2.0);
-          pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
-          pls.lsty(1);
-        }
-        pls.schr(0, char_scale);
-        pls.poin(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), 17);
-      } else if (s.markers_only) {
-        pls.schr(0, char_scale);
-        pls.poin(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), 17);
-      } else {
-        pls.lsty(Style(s.style));
-        pls.width(vector ? 1.0 : 2.0);
-        pls.line(static_cast<PLINT>(xs.size()), xs.data(), ys.data());
-        pls.lsty(1);
-      }
-      if (i == 0 && !s.label.empty()) {  // panels share their series
-        legend.push_back({s.label, PL_LEGEND_LINE, color, Style(s.style), vector ? 1.0 : 2.0});
-      }
-      ++color;
-    }
-  }
-  const std::vector<std::string> lines = LegendLines(f);
-  if (!lines.empty() && lines.size() < legend.size()) {
-    // Too many to tell apart: the first ones and how many there are.
-    legend.resize(lines.size() - 1);
-    legend.push_back({lines.back(), PL_LEGEND_NONE, kAxisColor, 1, 1.0});
-  }
-  if (f.legend && !legend.empty()) {
-    // Beside the single panel, or centred beside the whole column of panels
-    // (a long legend is taller than one panel).
-    if (np > 1) pls.vpor(left, right, bottom, top);
-    std::vector<const char*> texts;
-    std::vector<PLINT> opts, lcolors, lstyles;
-    std::vector<PLFLT> lwidths;
-    for (const auto& e : legend) {
-      texts.push_back(e.text.c_str());
-      opts.push_back(e.opt);
-      lcolors.push_back(e.color);
-      lstyles.push_back(e.style);
-      lwidths.push_back(e.width);
-    }
-    const std::vector<PLINT> tcolors(legend.size(), kAxisColor);
-    PLFLT lw = 0, lh = 0;
-    pls.width(vector ? 0.5 : 1.0);
-    pls.legend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX, PL_POSITION_OUTSIDE | PL_POSITION_RIGHT, 0.02,
-               0.0, 0.08, 0, kAxisColor, 1, 0, 0, static_cast<PLINT>(legend.size()), opts.data(), 0.8, 0.75 * page_scale, 1.8, 0.0,
-               tcolors.data(), texts.data(), nullptr, nullptr, nullptr, nullptr, lcolors.data(), lstyles.data(),
-               lwidths.data(), nullptr, nullptr, nullptr, nullptr);
-  }
+  const std::vector<LegendEntry> legend = CollectLegend(f, vector);
+  if (!legend.empty()) DrawLegend(pls, legend, layout, f.panels.size(), vector, page_scale);
 }
 
 // Draws f in format fmt with PLplot onto file; returns what PLplot

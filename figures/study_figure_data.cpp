@@ -62,6 +62,99 @@ std::optional<double> MedianOf(std::vector<double> v, double p = 0.5) {
 
 bool Ran(const study::VariantRow& r) { return r.status != "invalid"; }
 
+// The study's settings from study.json (j, and st its "study").
+void ReadStudySummary(const json& j, const json& st, StudyFolderData& s) {
+  s.name = st.at("name").get<std::string>();
+  s.description = st.value("description", "");
+  s.source = st.value("source", "");
+  s.base = st.value("base", "");
+  s.base_source = st.value("base_source", "");
+  s.samples = st.at("samples").get<long>();
+  s.seed = st.at("seed").get<std::uint64_t>();
+  s.variants = st.at("variants").get<long>();
+  s.wing_span_m = j.at("aggregates").at("wing_span_m").get<double>();
+  s.kept = j.value("kept", std::vector<long>{});
+  s.common_draws = st.value("common_draws", false);
+}
+
+// The components (0, 1, 2) in which a grid key's 3-vector values differ
+// from its first value; none for scalar values.
+std::vector<int> VaryingComponents(const std::vector<std::vector<double>>& values) {
+  std::vector<int> varying;
+  if (values.empty() || values[0].size() != 3) return varying;
+  for (int c = 0; c < 3; ++c) {
+    for (const auto& v : values) {
+      if (v[c] != values[0][c]) {
+        varying.push_back(c);
+        break;
+      }
+    }
+  }
+  return varying;
+}
+
+// One entry of study.json's "grid": the key, its axis label and one label
+// per value (StudyGridAxis).
+StudyGridAxis ReadGridAxis(const json& g) {
+  StudyGridAxis a;
+  a.key = g.at("key").at("key").get<std::string>();
+  a.axis_label = a.key;
+  const auto values = g.at("values").get<std::vector<std::vector<double>>>();
+  const std::vector<int> varying = VaryingComponents(values);
+  bool uniform = true;  // every value sets its three components alike
+  for (const auto& v : values) uniform = uniform && v.size() == 3 && v[0] == v[1] && v[1] == v[2];
+  if (varying.size() == 1) a.axis_label = a.key + "[" + std::to_string(varying[0]) + "]";
+  // A string or boolean key: its values by name, its column their places.
+  const std::vector<std::string> names = g.value("labels", std::vector<std::string>{});
+  for (const auto& name : names) a.labels.push_back(name);
+  for (const auto& v : names.empty() ? values : std::vector<std::vector<double>>{}) {
+    if (v.size() == 1 || uniform) {
+      a.labels.push_back(G(v[0]));
+    } else if (varying.size() == 1) {
+      a.labels.push_back(G(v[varying[0]]));
+    } else {
+      a.labels.push_back("[" + G(v[0]) + ", " + G(v[1]) + ", " + G(v[2]) + "]");
+    }
+  }
+  return a;
+}
+
+// The keys that study.json's "random" (st) draws log-uniformly.
+std::set<std::string> LogUniformKeys(const json& st) {
+  std::set<std::string> keys;
+  for (const json& r : st.at("random")) {
+    if (r.at("distribution").get<std::string>() == "log_uniform") {
+      keys.insert(r.at("key").at("key").get<std::string>());
+    }
+  }
+  return keys;
+}
+
+// How each varied column of t was varied: a grid key's column takes a log
+// axis when its values are positive and a factor >= 10 apart, another
+// column when its key is drawn log-uniformly.
+std::vector<StudyColumn> DescribeColumns(const study::ResultsTable& t,
+                                         const std::set<std::string>& grid_keys,
+                                         const std::set<std::string>& log_keys) {
+  std::vector<StudyColumn> columns;
+  for (size_t c = 0; c < t.varied_columns.size(); ++c) {
+    StudyColumn col;
+    col.name = t.varied_columns[c];
+    col.key = KeyOfColumn(col.name);
+    col.grid = grid_keys.count(col.key) > 0;
+    if (col.grid) {
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const auto& row : t.rows) {
+        lo = std::min(lo, row.varied[c]), hi = std::max(hi, row.varied[c]);
+      }
+      col.log_scale = lo > 0 && hi >= 10 * lo;
+    } else {
+      col.log_scale = log_keys.count(col.key) > 0;
+    }
+    columns.push_back(col);
+  }
+  return columns;
+}
 }  // namespace
 
 std::string ColumnStem(const std::string& column) {
@@ -89,74 +182,18 @@ StudyFolderData LoadStudyFolderData(const fs::path& dir) {
     throw std::runtime_error(dir.string() + ": no study.json (the study is not merged yet: `uavform study merge " + dir.string() + "`)");
   }
   s.study_json = io::ReadWholeFile(sj);
-  json j;
   try {
-    j = json::parse(s.study_json);
+    const json j = json::parse(s.study_json);
     const json& st = j.at("study");
-    s.name = st.at("name").get<std::string>();
-    s.description = st.value("description", "");
-    s.source = st.value("source", "");
-    s.base = st.value("base", "");
-    s.base_source = st.value("base_source", "");
-    s.samples = st.at("samples").get<long>();
-    s.seed = st.at("seed").get<std::uint64_t>();
-    s.variants = st.at("variants").get<long>();
-    s.wing_span_m = j.at("aggregates").at("wing_span_m").get<double>();
-    s.kept = j.value("kept", std::vector<long>{});
-    s.common_draws = st.value("common_draws", false);
-    std::set<std::string> grid_keys, log_keys;
+    ReadStudySummary(j, st, s);
+    std::set<std::string> grid_keys;
     for (const json& g : st.at("grid")) {
-      StudyGridAxis a;
-      a.key = g.at("key").at("key").get<std::string>();
-      a.axis_label = a.key;
-      grid_keys.insert(a.key);
-      const auto values = g.at("values").get<std::vector<std::vector<double>>>();
-      std::vector<int> varying;
-      if (!values.empty() && values[0].size() == 3) {
-        for (int c = 0; c < 3; ++c) {
-          for (const auto& v : values) {
-            if (v[c] != values[0][c]) {
-              varying.push_back(c);
-              break;
-            }
-          }
-        }
-      }
-      bool uniform = true;  // every value sets its three components alike
-      for (const auto& v : values) uniform = uniform && v.size() == 3 && v[0] == v[1] && v[1] == v[2];
-      if (varying.size() == 1) a.axis_label = a.key + "[" + std::to_string(varying[0]) + "]";
-      // A string or boolean key: its values by name, its column their places.
-      const std::vector<std::string> names = g.value("labels", std::vector<std::string>{});
-      for (const auto& name : names) a.labels.push_back(name);
-      for (const auto& v : names.empty() ? values : std::vector<std::vector<double>>{}) {
-        if (v.size() == 1 || uniform) {
-          a.labels.push_back(G(v[0]));
-        } else if (varying.size() == 1) {
-          a.labels.push_back(G(v[varying[0]]));
-        } else {
-          a.labels.push_back("[" + G(v[0]) + ", " + G(v[1]) + ", " + G(v[2]) + "]");
-        }
-      }
-      s.grid.push_back(a);
+      s.grid.push_back(ReadGridAxis(g));
+      grid_keys.insert(s.grid.back().key);
     }
-    for (const json& r : st.at("random")) {
-      if (r.at("distribution").get<std::string>() == "log_uniform") log_keys.insert(r.at("key").at("key").get<std::string>());
-    }
+    const std::set<std::string> log_keys = LogUniformKeys(st);
     s.table = study::ReadResults(dir / "results.csv");
-    for (size_t c = 0; c < s.table.varied_columns.size(); ++c) {
-      StudyColumn col;
-      col.name = s.table.varied_columns[c];
-      col.key = KeyOfColumn(col.name);
-      col.grid = grid_keys.count(col.key) > 0;
-      if (col.grid) {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (const auto& row : s.table.rows) lo = std::min(lo, row.varied[c]), hi = std::max(hi, row.varied[c]);
-        col.log_scale = lo > 0 && hi >= 10 * lo;
-      } else {
-        col.log_scale = log_keys.count(col.key) > 0;
-      }
-      s.columns.push_back(col);
-    }
+    s.columns = DescribeColumns(s.table, grid_keys, log_keys);
   } catch (const json::exception& e) {
     throw std::runtime_error(sj.string() + ": not a study summary: " + e.what());
   }
@@ -356,127 +393,167 @@ Series HistogramSeries(const std::vector<double>& values, const std::string& lab
   return hs;
 }
 
-}  // namespace
+// What the variants that ran did, over the whole study.
+struct StudyTotals {
+  long ran = 0, converged = 0;
+  long below = 0;               // closest approach below the wing span
+  std::vector<double> tc, sep;  // t_converged_s of the converged; min_separation_m where known
+};
 
-std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
-  std::vector<Figure> figs;
-  const study::ResultsTable& t = s.table;
-  long ran = 0, converged = 0, below = 0;
-  std::vector<double> tc, sep;
-  for (const auto& r : t.rows) {
+StudyTotals Totals(const StudyFolderData& s) {
+  StudyTotals n;
+  for (const auto& r : s.table.rows) {
     if (!Ran(r)) continue;
-    ++ran;
-    if (r.converged && r.t_converged_s) ++converged, tc.push_back(*r.t_converged_s);
+    ++n.ran;
+    if (r.converged && r.t_converged_s) ++n.converged, n.tc.push_back(*r.t_converged_s);
     if (r.min_separation_m) {
-      sep.push_back(*r.min_separation_m);
-      below += *r.min_separation_m < s.wing_span_m;
+      n.sep.push_back(*r.min_separation_m);
+      n.below += *r.min_separation_m < s.wing_span_m;
     }
   }
-  const std::string of = std::to_string(ran) + " variants that ran";
-  const double share = ran ? 100.0 * converged / ran : 0.0;
+  return n;
+}
 
-  if (!tc.empty()) {
-    Figure f{"t_converged_ecdf", "Time to converge: empirical CDF over the " + of, "t_converged (s)", {}};
-    Panel p;
-    p.y_label = "converged by then (%)";
-    p.series.push_back(EcdfSeries(t));
-    p.refs.push_back({false, share, "converged in all: " + F("%.1f", share) + " %", {0.3f, 0.3f, 0.3f}, LineStyle::kDashed, true});
-    p.y_fixed = std::make_pair(0.0, 105.0);
-    f.panels.push_back(p);
-    f.legend = false;
-    figs.push_back(f);
+// A figure of one panel and no legend.
+Figure OnePanelFigure(const std::string& name, const std::string& title, const std::string& x_label,
+                      const Panel& p) {
+  Figure f{name, title, x_label, {}};
+  f.panels.push_back(p);
+  f.legend = false;
+  return f;
+}
 
-    Figure h{"t_converged_hist", "Time to converge (" + std::to_string(converged) + " of " + std::to_string(ran) + " converged)", "t_converged (s)", {}};
-    Panel hp;
-    hp.y_label = "variants";
-    hp.series.push_back(HistogramSeries(tc, "t_converged", kBlue));
-    h.panels.push_back(hp);
-    h.legend = false;
-    figs.push_back(h);
-  }
-  if (!sep.empty()) {
-    Figure f{"min_separation_hist",
-             "Closest approach per variant (" + std::to_string(below) + " of " + std::to_string(sep.size()) +
-                 " below the wing span)",
-             "minimum separation (m)", {}};
-    Panel p;
-    p.y_label = "variants";
-    p.series.push_back(HistogramSeries(sep, "min separation", kDark));
-    p.refs.push_back({true, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
-    f.panels.push_back(p);
-    f.legend = false;
-    figs.push_back(f);
-  }
-  if (!tc.empty()) {
-    Figure f{"min_separation_vs_t_converged",
-             "Closest approach against time to converge (" + std::to_string(converged) + " converged)",
-             "t_converged (s)", {}};
-    Panel p;
-    p.y_label = "minimum separation (m)";
-    Series sc;
-    sc.label = "variant";
-    sc.color = kBlue;
-    sc.markers_only = true;
-    for (const auto& r : t.rows) {
-      if (!Ran(r) || !r.converged || !r.t_converged_s || !r.min_separation_m) continue;
-      sc.x.push_back(*r.t_converged_s);
-      sc.y.push_back(*r.min_separation_m);
-    }
-    p.series.push_back(sc);
-    p.refs.push_back({false, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
-    f.panels.push_back(p);
-    f.legend = false;
-    figs.push_back(f);
-  }
+// t_converged_ecdf: the share converged by each time, the share in all marked.
+Figure EcdfFigure(const StudyFolderData& s, const StudyTotals& n) {
+  const std::string of = std::to_string(n.ran) + " variants that ran";
+  const double share = n.ran ? 100.0 * n.converged / n.ran : 0.0;
+  Panel p;
+  p.y_label = "converged by then (%)";
+  p.series.push_back(EcdfSeries(s.table));
+  p.refs.push_back({false, share, "converged in all: " + F("%.1f", share) + " %", {0.3f, 0.3f, 0.3f}, LineStyle::kDashed, true});
+  p.y_fixed = std::make_pair(0.0, 105.0);
+  return OnePanelFigure("t_converged_ecdf", "Time to converge: empirical CDF over the " + of,
+                        "t_converged (s)", p);
+}
 
-  // Heat maps over each pair of grid keys.
+// t_converged_hist: a histogram of the converged variants' times.
+Figure ConvergenceHistogramFigure(const StudyTotals& n) {
+  Panel p;
+  p.y_label = "variants";
+  p.series.push_back(HistogramSeries(n.tc, "t_converged", kBlue));
+  return OnePanelFigure("t_converged_hist",
+                        "Time to converge (" + std::to_string(n.converged) + " of " +
+                            std::to_string(n.ran) + " converged)",
+                        "t_converged (s)", p);
+}
+
+// min_separation_hist: a histogram of the closest approaches, the wing span marked.
+Figure SeparationHistogramFigure(const StudyFolderData& s, const StudyTotals& n) {
+  Panel p;
+  p.y_label = "variants";
+  p.series.push_back(HistogramSeries(n.sep, "min separation", kDark));
+  p.refs.push_back({true, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
+  return OnePanelFigure("min_separation_hist",
+                        "Closest approach per variant (" + std::to_string(n.below) + " of " +
+                            std::to_string(n.sep.size()) + " below the wing span)",
+                        "minimum separation (m)", p);
+}
+
+// min_separation_vs_t_converged: a point per converged variant, the wing span marked.
+Figure SeparationVsConvergenceFigure(const StudyFolderData& s, const StudyTotals& n) {
+  Panel p;
+  p.y_label = "minimum separation (m)";
+  Series sc;
+  sc.label = "variant";
+  sc.color = kBlue;
+  sc.markers_only = true;
+  for (const auto& r : s.table.rows) {
+    if (!Ran(r) || !r.converged || !r.t_converged_s || !r.min_separation_m) continue;
+    sc.x.push_back(*r.t_converged_s);
+    sc.y.push_back(*r.min_separation_m);
+  }
+  p.series.push_back(sc);
+  p.refs.push_back({false, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
+  return OnePanelFigure(
+      "min_separation_vs_t_converged",
+      "Closest approach against time to converge (" + std::to_string(n.converged) + " converged)",
+      "t_converged (s)", p);
+}
+
+// What a heat map shows of a cell: its value (none: drawn grey) and its text.
+std::optional<double> MedianTime(const HeatCell& c) { return c.t_median_s; }
+std::string MedianTimeText(const HeatCell& c) {
+  const std::string n = std::to_string(c.converged) + "/" + std::to_string(c.ran) + " conv.";
+  return (c.t_median_s ? F("%.1f s", *c.t_median_s) : std::string("none")) + "\n" + n;
+}
+std::optional<double> SaturationPercent(const HeatCell& c) {
+  return c.saturation_median ? std::optional<double>(100 * *c.saturation_median) : std::nullopt;
+}
+std::string SaturationText(const HeatCell& c) {
+  return c.saturation_median ? F("%.1f %%", 100 * *c.saturation_median) : std::string("-");
+}
+std::optional<double> SmallestSeparation(const HeatCell& c) { return c.min_separation_m; }
+std::string SmallestSeparationText(const HeatCell& c) {
+  return (c.min_separation_m ? F("%.2f m", *c.min_separation_m) : std::string("-")) + "\n" +
+         std::to_string(c.below_wing_span) + "/" + std::to_string(c.ran) + " below span";
+}
+
+// The heat maps drawn for each pair of grid keys, in order.
+struct HeatMapKind {
+  const char* stem;
+  const char* title;
+  const char* bar_label;
+  std::optional<double> (*value)(const HeatCell&);
+  std::string (*text)(const HeatCell&);
+};
+const HeatMapKind kHeatMaps[] = {
+    {"heat_t_converged", "Median time to converge", "median t_converged (s)", MedianTime,
+     MedianTimeText},
+    {"heat_saturation", "Median share of saturated input samples", "median input saturation (%)",
+     SaturationPercent, SaturationText},
+    {"heat_min_separation", "Smallest separation", "smallest separation (m)", SmallestSeparation,
+     SmallestSeparationText}};
+
+// A heat map of kind k over grid keys a (x) and b (y), from their cells.
+Figure HeatMapFigure(const StudyFolderData& s, size_t a, size_t b,
+                     const std::vector<HeatCell>& cells, const HeatMapKind& k) {
+  const std::string pair = ColumnStem(s.grid[a].axis_label) + "_x_" + ColumnStem(s.grid[b].axis_label);
+  const std::string over = s.grid.size() > 2 ? " (over the other grid keys)" : "";
+  Panel p;
+  p.y_label = s.grid[b].axis_label;
+  HeatMap h;
+  h.x_ticks = s.grid[a].labels;
+  h.y_ticks = s.grid[b].labels;
+  h.value_label = k.bar_label;
+  for (const HeatCell& cell : cells) {
+    const std::optional<double> v = k.value(cell);
+    h.values.push_back(v ? *v : std::numeric_limits<double>::quiet_NaN());
+    h.cell_text.push_back(k.text(cell));
+  }
+  p.heat_map = h;
+  return OnePanelFigure(std::string(k.stem) + "_" + pair, k.title + over, s.grid[a].axis_label, p);
+}
+
+// The heat maps over each pair of grid keys with two values or more each.
+void AddHeatMapFigures(const StudyFolderData& s, std::vector<Figure>& figs) {
   for (size_t a = 0; a < s.grid.size(); ++a) {
     for (size_t b = a + 1; b < s.grid.size(); ++b) {
       if (s.grid[a].labels.size() < 2 || s.grid[b].labels.size() < 2) continue;
       const std::vector<HeatCell> cells = HeatCells(s, a, b);
-      const std::string pair = ColumnStem(s.grid[a].axis_label) + "_x_" + ColumnStem(s.grid[b].axis_label);
-      const std::string over = s.grid.size() > 2 ? " (over the other grid keys)" : "";
-      auto heat = [&](const std::string& stem, const std::string& title, const std::string& bar_label, auto value, auto text) {
-        Figure f{stem + "_" + pair, title + over, s.grid[a].axis_label, {}};
-        Panel p;
-        p.y_label = s.grid[b].axis_label;
-        HeatMap h;
-        h.x_ticks = s.grid[a].labels;
-        h.y_ticks = s.grid[b].labels;
-        h.value_label = bar_label;
-        for (const HeatCell& cell : cells) {
-          const std::optional<double> v = value(cell);
-          h.values.push_back(v ? *v : std::numeric_limits<double>::quiet_NaN());
-          h.cell_text.push_back(text(cell));
-        }
-        p.heat_map = h;
-        f.panels.push_back(p);
-        f.legend = false;
-        figs.push_back(f);
-      };
-      heat("heat_t_converged", "Median time to converge", "median t_converged (s)",
-           [](const HeatCell& c) { return c.t_median_s; },
-           [](const HeatCell& c) {
-             const std::string n = std::to_string(c.converged) + "/" + std::to_string(c.ran) + " conv.";
-             return (c.t_median_s ? F("%.1f s", *c.t_median_s) : std::string("none")) + "\n" + n;
-           });
-      heat("heat_saturation", "Median share of saturated input samples", "median input saturation (%)",
-           [](const HeatCell& c) { return c.saturation_median ? std::optional<double>(100 * *c.saturation_median) : std::nullopt; },
-           [](const HeatCell& c) { return c.saturation_median ? F("%.1f %%", 100 * *c.saturation_median) : std::string("-"); });
-      heat("heat_min_separation", "Smallest separation", "smallest separation (m)",
-           [](const HeatCell& c) { return c.min_separation_m; },
-           [](const HeatCell& c) {
-             return (c.min_separation_m ? F("%.2f m", *c.min_separation_m) : std::string("-")) + "\n" +
-                    std::to_string(c.below_wing_span) + "/" + std::to_string(c.ran) + " below span";
-           });
+      for (const HeatMapKind& k : kHeatMaps) figs.push_back(HeatMapFigure(s, a, b, cells, k));
     }
   }
-  // Share converged and median t_converged against each varied column:
-  // grid keys, then the other keys, then per-UAV keys. A column not of the
-  // grid gets one series per grid point when there are 2 to kMaxGridSeries.
-  size_t grid_points = 1;
-  for (const auto& g : s.grid) grid_points *= g.labels.size();
-  const bool per_point = !s.grid.empty() && grid_points >= 2 && grid_points <= static_cast<size_t>(kMaxGridSeries);
+}
+
+// The number of grid points (1 without a grid).
+size_t GridPoints(const StudyFolderData& s) {
+  size_t n = 1;
+  for (const auto& g : s.grid) n *= g.labels.size();
+  return n;
+}
+
+// The columns in figure order: grid keys, then the other keys, then per-UAV keys.
+std::vector<size_t> ColumnFigureOrder(const StudyFolderData& s) {
   std::vector<size_t> order;
   for (int pass = 0; pass < 3; ++pass) {
     for (size_t c = 0; c < s.columns.size(); ++c) {
@@ -486,70 +563,121 @@ std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
       }
     }
   }
-  for (size_t c : order) {
-    const StudyColumn& col = s.columns[c];
-    // A component set together with an earlier one of its key (a scalar
-    // range or grid value on a 3-vector) would repeat that one's figure.
-    bool repeats = false;
-    for (size_t e = 0; e < c && !repeats; ++e) {
-      if (s.columns[e].key != col.key) continue;
-      repeats = std::all_of(t.rows.begin(), t.rows.end(), [&](const study::VariantRow& r) { return r.varied[e] == r.varied[c]; });
-    }
-    if (repeats) continue;
-    const bool per_value = PerValue(t, c, col.grid);
-    // The tables the series are drawn from: the whole study, or each grid point.
-    std::vector<std::pair<std::string, study::ResultsTable>> parts;
-    if (per_point && !col.grid) {
-      for (size_t g = 0; g < grid_points; ++g) {
-        study::ResultsTable part;
-        part.varied_columns = t.varied_columns;
-        for (const auto& r : t.rows) {
-          if (static_cast<size_t>(r.index / std::max(1L, s.samples)) == g) part.rows.push_back(r);
-        }
-        parts.push_back({GridPointLabel(s, g), std::move(part)});
-      }
-    } else {
-      parts.push_back({"", t});
-    }
-    Panel sp, tp;
-    sp.y_label = "converged (%)";
-    sp.log_x = tp.log_x = col.log_scale;
-    sp.y_fixed = std::make_pair(-3.0, 105.0);
-    tp.y_label = "median t_conv. (s)";
-    std::vector<std::vector<KeyBin>> binned;
-    size_t most_bins = 0;
-    for (const auto& part : parts) {
-      binned.push_back(BinByColumn(part.second, c, per_value));
-      if (binned.back().size() > most_bins) most_bins = binned.back().size();
-    }
-    for (size_t k = 0; k < parts.size(); ++k) {
-      const std::vector<KeyBin>& bins = binned[k];
-      const Eigen::Vector3f color = parts.size() == 1 ? kBlue : kTableau[k % 10];
-      Series share_s, med;
-      share_s.label = med.label = parts[k].first;
-      share_s.color = color;
-      med.color = parts.size() == 1 ? kOrange : color;
-      share_s.markers = med.markers = true;
-      for (const auto& b : bins) {
-        share_s.x.push_back(b.x);
-        share_s.y.push_back(100 * b.share);
-        share_s.y_lo.push_back(100 * b.share_lo);
-        share_s.y_hi.push_back(100 * b.share_hi);
-        if (!b.t_median_s) continue;
-        med.x.push_back(b.x);
-        med.y.push_back(*b.t_median_s);
-        med.y_lo.push_back(*b.t_q25_s);
-        med.y_hi.push_back(*b.t_q75_s);
-      }
-      sp.series.push_back(share_s);
-      tp.series.push_back(med);
-    }
-    if (most_bins < 2) continue;
-    const std::string how = per_value ? "per value" : (parts.size() > 1 ? "binned per grid point" : std::to_string(most_bins) + " equal-count bins");
-    Figure f{"by_" + ColumnStem(col.name), "Against " + col.name + " (" + how + ")", col.name, {sp, tp}};
-    f.legend = parts.size() > 1;
-    figs.push_back(f);
+  return order;
+}
+
+// Whether column c is set together with an earlier one of its key (a scalar
+// range or grid value on a 3-vector) in every row: its figure would repeat that one's.
+bool RepeatsEarlierColumn(const StudyFolderData& s, size_t c) {
+  const study::ResultsTable& t = s.table;
+  for (size_t e = 0; e < c; ++e) {
+    if (s.columns[e].key != s.columns[c].key) continue;
+    const auto alike = [&](const study::VariantRow& r) { return r.varied[e] == r.varied[c]; };
+    if (std::all_of(t.rows.begin(), t.rows.end(), alike)) return true;
   }
+  return false;
+}
+
+// The tables a column's series are drawn from: the whole study (unlabelled),
+// or with per_point each of the grid_points grid points, labelled by its values.
+std::vector<std::pair<std::string, study::ResultsTable>> SeriesTables(const StudyFolderData& s,
+                                                                      bool per_point,
+                                                                      size_t grid_points) {
+  const study::ResultsTable& t = s.table;
+  std::vector<std::pair<std::string, study::ResultsTable>> parts;
+  if (!per_point) {
+    parts.push_back({"", t});
+    return parts;
+  }
+  for (size_t g = 0; g < grid_points; ++g) {
+    study::ResultsTable part;
+    part.varied_columns = t.varied_columns;
+    for (const auto& r : t.rows) {
+      if (static_cast<size_t>(r.index / std::max(1L, s.samples)) == g) part.rows.push_back(r);
+    }
+    parts.push_back({GridPointLabel(s, g), std::move(part)});
+  }
+  return parts;
+}
+
+// The share converged (with its interval) of each bin into share, the median
+// t_converged (with its quartiles) of each bin with one into median.
+void ShareAndMedianSeries(const std::vector<KeyBin>& bins, Series& share, Series& median) {
+  for (const auto& b : bins) {
+    share.x.push_back(b.x);
+    share.y.push_back(100 * b.share);
+    share.y_lo.push_back(100 * b.share_lo);
+    share.y_hi.push_back(100 * b.share_hi);
+    if (!b.t_median_s) continue;
+    median.x.push_back(b.x);
+    median.y.push_back(*b.t_median_s);
+    median.y_lo.push_back(*b.t_q25_s);
+    median.y_hi.push_back(*b.t_q75_s);
+  }
+}
+
+// by_<column c>: the share converged and the median t_converged against the
+// column, a series per grid point with per_point; none when no series has
+// two points.
+std::optional<Figure> ColumnFigure(const StudyFolderData& s, size_t c, bool per_point,
+                                   size_t grid_points) {
+  const StudyColumn& col = s.columns[c];
+  const bool per_value = PerValue(s.table, c, col.grid);
+  const auto parts = SeriesTables(s, per_point && !col.grid, grid_points);
+  Panel sp, tp;
+  sp.y_label = "converged (%)";
+  sp.log_x = tp.log_x = col.log_scale;
+  sp.y_fixed = std::make_pair(-3.0, 105.0);
+  tp.y_label = "median t_conv. (s)";
+  std::vector<std::vector<KeyBin>> binned;
+  size_t most_bins = 0;
+  for (const auto& part : parts) {
+    binned.push_back(BinByColumn(part.second, c, per_value));
+    if (binned.back().size() > most_bins) most_bins = binned.back().size();
+  }
+  for (size_t k = 0; k < parts.size(); ++k) {
+    Series share, median;
+    share.label = median.label = parts[k].first;
+    share.color = parts.size() == 1 ? kBlue : kTableau[k % 10];
+    median.color = parts.size() == 1 ? kOrange : share.color;
+    share.markers = median.markers = true;
+    ShareAndMedianSeries(binned[k], share, median);
+    sp.series.push_back(share);
+    tp.series.push_back(median);
+  }
+  if (most_bins < 2) return std::nullopt;
+  const std::string how = per_value ? "per value" : (parts.size() > 1 ? "binned per grid point" : std::to_string(most_bins) + " equal-count bins");
+  Figure f{"by_" + ColumnStem(col.name), "Against " + col.name + " (" + how + ")", col.name, {sp, tp}};
+  f.legend = parts.size() > 1;
+  return f;
+}
+
+// Share converged and median t_converged against each varied column, in
+// ColumnFigureOrder. A column not of the grid gets one series per grid
+// point when there are 2 to kMaxGridSeries.
+void AddColumnFigures(const StudyFolderData& s, std::vector<Figure>& figs) {
+  const size_t grid_points = GridPoints(s);
+  const bool per_point = !s.grid.empty() && grid_points >= 2 && grid_points <= static_cast<size_t>(kMaxGridSeries);
+  for (size_t c : ColumnFigureOrder(s)) {
+    if (RepeatsEarlierColumn(s, c)) continue;
+    std::optional<Figure> f = ColumnFigure(s, c, per_point, grid_points);
+    if (f) figs.push_back(std::move(*f));
+  }
+}
+
+}  // namespace
+
+std::vector<Figure> BuildStudyFigures(const StudyFolderData& s) {
+  std::vector<Figure> figs;
+  const StudyTotals n = Totals(s);
+  if (!n.tc.empty()) {
+    figs.push_back(EcdfFigure(s, n));
+    figs.push_back(ConvergenceHistogramFigure(n));
+  }
+  if (!n.sep.empty()) figs.push_back(SeparationHistogramFigure(s, n));
+  if (!n.tc.empty()) figs.push_back(SeparationVsConvergenceFigure(s, n));
+  AddHeatMapFigures(s, figs);
+  AddColumnFigures(s, figs);
   return figs;
 }
 

@@ -321,22 +321,18 @@ StudyLists ReportLists(const study::ResultsTable& t) {
   return l;
 }
 
-void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& figure_files) {
-  const json j = json::parse(s.study_json);
-  const json& st = j["study"];
-  const Table varied = VariedTable(st), aggregates = AggregatesTable(j["aggregates"]);
-  size_t grid_shown = 0, grid_points = 0;
-  const Table grid = s.grid.empty() ? Table{} : GridTable(s, &grid_shown, &grid_points);
-  const StudyLists lists = ReportLists(s.table);
-  struct Section {
-    std::string title, intro;
-    Table table;
-    bool last_column_is_a_command = true;
-  };
-  std::vector<Section> variant_sections = {
-      {"Slowest or failed variants", "Stopped early first, then never converged, then the latest to converge.", VariantTable(s, lists.worst)},
-      {"Fastest variants", "The earliest to converge.", VariantTable(s, lists.best)},
-      {"Closest approaches", "The smallest distance between any two UAVs.", VariantTable(s, lists.closest)}};
+namespace {
+
+// A section of the report that lists variants (or pairs of them) in a table.
+struct Section {
+  std::string title, intro;
+  Table table;
+  bool last_column_is_a_command = true;
+};
+
+// The variants that started with two UAVs closer than the wing span: how
+// many, and the first kReportListed by index.
+Section StartsWithinWingSpanSection(const StudyFolderData& s) {
   std::vector<const study::VariantRow*> within;
   long within_count = 0;
   for (const auto& r : s.table.rows) {
@@ -344,49 +340,101 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
     ++within_count;
     if (within.size() < kReportListed) within.push_back(&r);
   }
-  variant_sections.push_back({"Starts closer than the wing span",
-                              std::to_string(within_count) + " variants started with two UAVs closer than the " +
-                                  Fmt("%.2f", s.wing_span_m) + " m wing span: their closest approach is at the start, whatever "
-                                  "the controller does. The first " + std::to_string(kReportListed) + " by index.",
-                              VariantTable(s, within)});
+  return {"Starts closer than the wing span",
+          std::to_string(within_count) + " variants started with two UAVs closer than the " +
+              Fmt("%.2f", s.wing_span_m) + " m wing span: their closest approach is at the start, whatever "
+              "the controller does. The first " + std::to_string(kReportListed) + " by index.",
+          VariantTable(s, within)};
+}
+
+// The report's sections of variants, in order: slowest or failed, fastest,
+// closest approaches, starts within the wing span, what the safety filter
+// cost (in a study that pairs its variants so) and the invalid variants (if any).
+std::vector<Section> VariantSections(const StudyFolderData& s) {
+  const StudyLists lists = ReportLists(s.table);
+  std::vector<Section> sections = {
+      {"Slowest or failed variants", "Stopped early first, then never converged, then the latest to converge.", VariantTable(s, lists.worst)},
+      {"Fastest variants", "The earliest to converge.", VariantTable(s, lists.best)},
+      {"Closest approaches", "The smallest distance between any two UAVs.", VariantTable(s, lists.closest)}};
+  sections.push_back(StartsWithinWingSpanSection(s));
   if (const auto cost = FilterCostTable(s)) {
-    variant_sections.push_back({"What the safety filter cost",
-                                "Pairs of variants with the same draw and grid values but safety.enabled: the convergence time with "
-                                "the filter less without it, over the pairs where both converged.",
-                                *cost, false});
+    sections.push_back({"What the safety filter cost",
+                        "Pairs of variants with the same draw and grid values but safety.enabled: the convergence time with "
+                        "the filter less without it, over the pairs where both converged.",
+                        *cost, false});
   }
   if (!lists.invalid.empty()) {
-    variant_sections.push_back({"Invalid variants",
-                                "Variants whose scene is not a valid scene (the reason is the scene reader's); they did not run. The first " +
-                                    std::to_string(kReportListed) + " by index (results.csv has them all).",
-                                VariantTable(s, lists.invalid)});
+    sections.push_back({"Invalid variants",
+                        "Variants whose scene is not a valid scene (the reason is the scene reader's); they did not run. The first " +
+                            std::to_string(kReportListed) + " by index (results.csv has them all).",
+                        VariantTable(s, lists.invalid)});
   }
+  return sections;
+}
+
+// The report's first line: the base scene, the variants and the seed (st: study.json's "study").
+std::string Overview(const StudyFolderData& s, const json& st) {
   const long grid_n = st.value("grid_points", 1L);
   const std::string base = s.base_source == s.base + " (built-in)" ? "the built-in scene `" + s.base + "`" : "`" + s.base_source + "`";
-  const std::string overview = "Base scene: " + base + "; " + std::to_string(s.variants) + " variants (" +
-                               std::to_string(grid_n) + (grid_n == 1 ? " grid point × " : " grid points × ") + std::to_string(s.samples) +
-                               (s.samples == 1 ? " sample), seed " : " samples), seed ") +
-                               std::to_string(s.seed) + ".";
+  return "Base scene: " + base + "; " + std::to_string(s.variants) + " variants (" +
+         std::to_string(grid_n) + (grid_n == 1 ? " grid point × " : " grid points × ") + std::to_string(s.samples) +
+         (s.samples == 1 ? " sample), seed " : " samples), seed ") +
+         std::to_string(s.seed) + ".";
+}
+
+// The commands that run the study again (when its file is known) and merge it.
+std::vector<std::string> ReproduceCommands(const StudyFolderData& s) {
   std::vector<std::string> reproduce;
   if (!s.source.empty()) reproduce.push_back(detail::ShellCommand({"uavform", "study", s.source, "--out", s.dir.string()}));
   reproduce.push_back(detail::ShellCommand({"uavform", "study", "merge", s.dir.string()}) + "    # figures and this report again");
-  const std::string grid_note = grid_shown < grid_points ? "The first " + std::to_string(grid_shown) + " of " +
-                                                               std::to_string(grid_points) + " grid points; every variant is in results.csv.\n\n"
-                                                         : "";
+  return reproduce;
+}
 
+// Everything the report says, for its Markdown and its HTML form.
+struct ReportContent {
+  std::string overview;
+  Table varied, aggregates, grid;
+  std::string grid_note;  // when the grid table does not list every point
+  std::vector<Section> sections;
+  std::vector<std::string> reproduce;
+};
+
+ReportContent ComposeReport(const StudyFolderData& s) {
+  const json j = json::parse(s.study_json);
+  const json& st = j["study"];
+  ReportContent c;
+  c.varied = VariedTable(st);
+  c.aggregates = AggregatesTable(j["aggregates"]);
+  size_t grid_shown = 0, grid_points = 0;
+  if (!s.grid.empty()) c.grid = GridTable(s, &grid_shown, &grid_points);
+  c.sections = VariantSections(s);
+  c.overview = Overview(s, st);
+  c.reproduce = ReproduceCommands(s);
+  if (grid_shown < grid_points) {
+    c.grid_note = "The first " + std::to_string(grid_shown) + " of " + std::to_string(grid_points) +
+                  " grid points; every variant is in results.csv.\n\n";
+  }
+  return c;
+}
+
+std::string ReportMarkdown(const StudyFolderData& s, const ReportContent& c,
+                           const std::vector<std::string>& figure_files) {
   std::ostringstream md;
   md << "# uavform study report: " << s.name << "\n\n";
   if (!s.description.empty()) md << s.description << "\n\n";
-  md << overview << " Results: `results.csv`; aggregates: `study.json`.\n\n";
-  md << "## What was varied\n\n" << varied.Markdown();
+  md << c.overview << " Results: `results.csv`; aggregates: `study.json`.\n\n";
+  md << "## What was varied\n\n" << c.varied.Markdown();
   md << "## Aggregates\n\nFrom study.json. Shares are of the variants that ran (not invalid); quantiles are linear between order "
         "statistics (type 7).\n\n"
-     << aggregates.Markdown();
-  if (!s.grid.empty()) md << "## Grid points\n\nOver the " << s.samples << " samples of each point.\n\n" << grid_note << grid.Markdown();
+     << c.aggregates.Markdown();
+  if (!s.grid.empty()) {
+    md << "## Grid points\n\nOver the " << s.samples << " samples of each point.\n\n"
+       << c.grid_note << c.grid.Markdown();
+  }
   md << "## Figures\n\n";
   if (figure_files.empty()) md << "None.\n\n";
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
-  for (const Section& sec : variant_sections) {
+  for (const Section& sec : c.sections) {
     Table t = sec.table;
     for (auto& row : t.rows) {
       if (sec.last_column_is_a_command) row.back() = MdCode(row.back());
@@ -394,32 +442,47 @@ void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& 
     md << "## " << sec.title << "\n\n" << sec.intro << "\n\n" << (t.rows.empty() ? std::string("None.\n\n") : t.Markdown());
   }
   md << "## Reproduce\n\n```sh\n";
-  for (const auto& r : reproduce) md << r << "\n";
+  for (const auto& r : c.reproduce) md << r << "\n";
   md << "```\n";
-  io::WriteFileAtomic(s.dir / "report.md", md.str(), "WriteStudyReport()");
+  return md.str();
+}
 
+std::string ReportHtml(const StudyFolderData& s, const ReportContent& c,
+                       const std::vector<std::string>& figure_files) {
   std::ostringstream h;
   h << detail::HtmlHead("uavform study: " + s.name);
   h << "<h1>uavform study report: " << Html(s.name) << "</h1>\n";
   if (!s.description.empty()) h << "<p>" << Html(s.description) << "</p>\n";
-  h << "<p>" << InlineHtml(overview) << " Results: <code>results.csv</code>; aggregates: <code>study.json</code>.</p>\n";
-  h << "<h2>What was varied</h2>\n" << varied.HtmlText();
+  h << "<p>" << InlineHtml(c.overview)
+    << " Results: <code>results.csv</code>; aggregates: <code>study.json</code>.</p>\n";
+  h << "<h2>What was varied</h2>\n" << c.varied.HtmlText();
   h << "<h2>Aggregates</h2>\n<p>From study.json. Shares are of the variants that ran (not invalid); quantiles are linear between "
        "order statistics (type 7).</p>\n"
-    << aggregates.HtmlText();
+    << c.aggregates.HtmlText();
   if (!s.grid.empty()) {
-    h << "<h2>Grid points</h2>\n<p>Over the " << s.samples << " samples of each point. " << Html(grid_note) << "</p>\n" << grid.HtmlText();
+    h << "<h2>Grid points</h2>\n<p>Over the " << s.samples << " samples of each point. "
+      << Html(c.grid_note) << "</p>\n"
+      << c.grid.HtmlText();
   }
   h << "<h2>Figures</h2>\n";
   if (figure_files.empty()) h << "<p>None.</p>\n";
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
-  for (const Section& sec : variant_sections) {
+  for (const Section& sec : c.sections) {
     h << "<h2>" << Html(sec.title) << "</h2>\n<p>" << Html(sec.intro) << "</p>\n" << (sec.table.rows.empty() ? "<p>None.</p>\n" : sec.table.HtmlText());
   }
   h << "<h2>Reproduce</h2>\n<pre>";
-  for (const auto& r : reproduce) h << Html(r) << "\n";
+  for (const auto& r : c.reproduce) h << Html(r) << "\n";
   h << "</pre>\n</html>\n";
-  io::WriteFileAtomic(s.dir / "report.html", h.str(), "WriteStudyReport()");
+  return h.str();
+}
+
+}  // namespace
+
+void WriteStudyReport(const StudyFolderData& s, const std::vector<std::string>& figure_files) {
+  const ReportContent c = ComposeReport(s);
+  io::WriteFileAtomic(s.dir / "report.md", ReportMarkdown(s, c, figure_files),
+                      "WriteStudyReport()");
+  io::WriteFileAtomic(s.dir / "report.html", ReportHtml(s, c, figure_files), "WriteStudyReport()");
 }
 
 StudyFiguresReport WriteStudyFigures(const fs::path& dir, const std::vector<Format>& formats, const PlotOptions& plot) {

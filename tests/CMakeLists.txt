@@ -77,7 +77,7 @@ target_link_libraries(uavform_verify_tests PRIVATE uavform_verify GTest::gtest_m
 gtest_discover_tests(uavform_verify_tests PROPERTIES LABELS "verify" DISCOVERY_TIMEOUT 60)
 add_subdirectory(fuzz)
 
-add_executable(uavform_figures_tests figures/figures_test.cpp figures/report_test.cpp figures/study_figures_test.cpp)
+add_executable(uavform_figures_tests figures/figure_plot_test.cpp figures/figures_test.cpp figures/report_test.cpp figures/study_figures_test.cpp)
 target_link_libraries(uavform_figures_tests PRIVATE uavform_figures uavform_study uavform_sim uavform_render GTest::gtest_main
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(uavform_figures_tests PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
