@@ -104,8 +104,11 @@ std::string Short(double v, int digits) {
 
 }  // namespace
 
-Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
+Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env, double gamma_rad) {
   RequirePositive("V_mps", V_mps);
+  if (!(std::abs(gamma_rad) < 0.5 * M_PI)) {
+    throw std::invalid_argument("SolveTrim(): gamma_rad must be finite and within (-90, 90) deg, got " + Short(gamma_rad, 6));
+  }
   RequirePositive("mass_kg", a.mass_kg);
   RequirePositive("wing_area_m2", a.wing_area_m2);
   RequireFinite("cl0", a.cl0);
@@ -121,8 +124,10 @@ Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
     msg << "SolveTrim(): the dynamic pressure or the weight at V = " << V_mps << " m/s overflows";
     throw std::invalid_argument(msg.str());
   }
-  // h(alpha) = L + D tan(alpha) - m g (the thrust T = D / cos(alpha) makes dV/dt = 0)
-  // and its derivative; L' = qS C_Lalpha, D' = qS 2 kappa C_L C_Lalpha.
+  // h(alpha) = L + (D + m g sin(gamma)) tan(alpha) - m g cos(gamma) (the thrust
+  // T = (D + m g sin(gamma)) / cos(alpha) makes dV/dt = 0) and its derivative;
+  // L' = qS C_Lalpha, D' = qS 2 kappa C_L C_Lalpha.
+  const double along_N = weight_N * std::sin(gamma_rad), normal_N = weight_N * std::cos(gamma_rad);
   struct Eval {
     double h, dh, lift, drag;
   };
@@ -130,8 +135,8 @@ Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
     const double cl = a.cl0 + a.cl_alpha_per_rad * alpha;
     const double lift = qS * cl, drag = qS * (a.cd0 + a.k_induced * cl * cl);
     const double t = std::tan(alpha), c = std::cos(alpha);
-    const double dh = qS * a.cl_alpha_per_rad * (1.0 + 2.0 * a.k_induced * cl * t) + drag / (c * c);
-    return Eval{lift + drag * t - weight_N, dh, lift, drag};
+    const double dh = qS * a.cl_alpha_per_rad * (1.0 + 2.0 * a.k_induced * cl * t) + (drag + along_N) / (c * c);
+    return Eval{lift + (drag + along_N) * t - normal_N, dh, lift, drag};
   };
   constexpr int kGrid = 240;  // 0.25 deg steps over [-30, 30] deg
   const double step = 2.0 * kTrimAlphaMax_rad / kGrid;
@@ -155,7 +160,10 @@ Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
     const double mid = 0.5 * (grid_alpha[i] + grid_alpha[i + 1]);
     if (best < 0 || std::abs(mid) < std::abs(0.5 * (grid_alpha[best] + grid_alpha[best + 1]))) best = i;
   }
-  const std::string range = "no level trim at V = " + Short(V_mps, 6) + " m/s with alpha in [" +
+  const std::string what = gamma_rad == 0.0 ? "no level trim at V = " + Short(V_mps, 6) + " m/s"
+                                            : "no trim at V = " + Short(V_mps, 6) + " m/s and gamma = " +
+                                                  Short(RadToDeg(gamma_rad), 4) + " deg";
+  const std::string range = what + " with alpha in [" +
                             Short(-RadToDeg(kTrimAlphaMax_rad), 6) + ", " + Short(RadToDeg(kTrimAlphaMax_rad), 6) +
                             "] deg: lift and the thrust's vertical part carry ";
   if (best < 0) {
@@ -165,9 +173,9 @@ Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
     for (int i = 1; i <= kGrid; ++i) {
       if (too_little ? grid_h[i] > grid_h[k] : grid_h[i] < grid_h[k]) k = i;
     }
-    const double ratio = (grid_h[k] + weight_N) / weight_N;
-    throw TrimError(range + (too_little ? "at most " : "at least ") + Short(ratio, 4) + " times the weight (" +
-                    Short(weight_N, 5) + " N), at alpha = " + Short(RadToDeg(grid_alpha[k]), 4) + " deg");
+    const double ratio = (grid_h[k] + normal_N) / normal_N;
+    throw TrimError(range + (too_little ? "at most " : "at least ") + Short(ratio, 4) + (gamma_rad == 0.0 ? " times the weight (" : " times the weight's part normal to the path (") +
+                    Short(normal_N, 5) + " N), at alpha = " + Short(RadToDeg(grid_alpha[k]), 4) + " deg");
   }
   // Newton on h, kept inside the bracket by bisection.
   double lo = grid_alpha[best], hi = grid_alpha[best + 1];
@@ -186,13 +194,17 @@ Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env) {
     alpha = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
   }
   const Eval e = eval(alpha);
-  const double thrust = e.drag / std::cos(alpha);
-  const double r1 = (thrust * std::cos(alpha) - e.drag) / m;
-  const double r2 = (thrust * std::sin(alpha) + e.lift - weight_N) / m;
+  const double thrust = (e.drag + along_N) / std::cos(alpha);
+  if (thrust < 0.0) {
+    throw TrimError(what + ": the descent needs a thrust of " + Short(thrust, 4) +
+                    " N (the path is steeper than the airframe's glide at this airspeed)");
+  }
+  const double r1 = (thrust * std::cos(alpha) - e.drag - along_N) / m;
+  const double r2 = (thrust * std::sin(alpha) + e.lift - normal_N) / m;
   t.residual = std::max(std::abs(r1), std::abs(r2));
   if (!(t.residual < 1e-9)) {
-    throw TrimError("no level trim at V = " + Short(V_mps, 6) + " m/s: the residual stayed at " + Short(t.residual, 3) +
-                    " m/s^2 near alpha = " + Short(RadToDeg(alpha), 4) + " deg");
+    throw TrimError(what + ": the residual stayed at " + Short(t.residual, 3) + " m/s^2 near alpha = " +
+                    Short(RadToDeg(alpha), 4) + " deg");
   }
   t.alpha_rad = alpha;
   t.thrust_N = thrust;

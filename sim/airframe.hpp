@@ -103,7 +103,8 @@ struct AirMotion {
 /// With W = 0 and dW/dt = 0 this is Dynamics() above.
 UavStateRate Dynamics(const UavState& s, const UavInput& u, const Airframe& a, const Environment& env, const AirMotion& air);
 
-/// Level, straight, unaccelerated cruise.
+/// Straight, unaccelerated flight along a path inclined by gamma to the air
+/// (level when gamma = 0).
 struct Trim {
   double V_mps = 0;
   double alpha_rad = 0;
@@ -118,7 +119,7 @@ struct Trim {
 /// negative thrust).
 inline constexpr double kTrimAlphaMax_rad = 0.5235987755982988;  // 30 deg
 
-/// No level trim exists in the model's alpha range. what() is
+/// No trim exists in the model's alpha range, or it needs negative thrust. what() is
 /// "SolveTrim(): " + reason(); reason() says which way it fails and by how much.
 class TrimError : public std::runtime_error {
  public:
@@ -129,15 +130,20 @@ class TrimError : public std::runtime_error {
   std::string reason_;
 };
 
-/// Solves dV/dt = 0 and dgamma/dt = 0 at gamma = sigma = 0 for (alpha, T)
-/// with |alpha| <= kTrimAlphaMax_rad. (4) gives T = D / cos(alpha), which
-/// leaves one equation from (5), h(alpha) = L + D tan(alpha) - m g = 0. Its
-/// roots are bracketed on a 0.25 deg grid; the one nearest alpha = 0 is
-/// refined by Newton's method with the analytic derivative, kept inside its
-/// bracket by bisection. T >= 0 follows (D >= 0, cos(alpha) > 0).
+/// Solves dV/dt = 0 and dgamma/dt = 0 at sigma = 0 and the given air-relative
+/// inclination gamma for (alpha, T) with |alpha| <= kTrimAlphaMax_rad. (4)
+/// gives T = (D + m g sin(gamma)) / cos(alpha), which leaves one equation
+/// from (5), h(alpha) = L + (D + m g sin(gamma)) tan(alpha) - m g cos(gamma)
+/// = 0. Its roots are bracketed on a 0.25 deg grid; the one nearest alpha = 0
+/// is refined by Newton's method with the analytic derivative, kept inside
+/// its bracket by bisection. Level flight (gamma = 0) has T >= 0; a descent
+/// steeper than the glide (D + m g sin(gamma) < 0) would need T < 0.
+/// A steady updraft W_z makes holding altitude a descent through the air,
+/// gamma = asin(-W_z / V).
 /// Throws std::invalid_argument for non-finite or non-physical input (naming
 /// the parameter) or overflowing forces, and TrimError if h has no root in
-/// the range (the wing carries too little or too much at every alpha).
-Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env);
+/// the range (the wing carries too little or too much at every alpha) or
+/// the thrust would be negative.
+Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env, double gamma_rad = 0.0);
 
 }  // namespace uavform

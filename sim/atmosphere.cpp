@@ -87,7 +87,7 @@ Eigen::Vector3d MeanWindGradient(const WindSpec& w, double z_m) {
 double HighAltitudeSigma_ftps(double height_ft, double w20_mps) {
   const double light = Table(kPoeLight_ftps, height_ft), moderate = Table(kPoeModerate_ftps, height_ft),
                severe = Table(kPoeSevere_ftps, height_ft);
-  if (w20_mps <= kW20Light_mps) return light;
+  if (w20_mps <= kW20Light_mps) return light * std::max(0.0, w20_mps) / kW20Light_mps;
   if (w20_mps <= kW20Moderate_mps) return light + (w20_mps - kW20Light_mps) / (kW20Moderate_mps - kW20Light_mps) * (moderate - light);
   if (w20_mps <= kW20Severe_mps) return moderate + (w20_mps - kW20Moderate_mps) / (kW20Severe_mps - kW20Moderate_mps) * (severe - moderate);
   return severe;

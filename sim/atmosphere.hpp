@@ -116,7 +116,9 @@ DrydenScales DrydenScalesAt(double height_m, double w20_mps);
 
 /// sigma of MIL-F-8785C Fig. 7 at height_ft for W20 (ft/s): the light,
 /// moderate and severe curves at W20 = 15, 30 and 45 kt, linear in W20
-/// between them (and clamped outside).
+/// between them, clamped to severe above 45 kt, and below 15 kt the light
+/// curve times W20 / 15 kt (proportional, as the low-altitude sigma_w =
+/// 0.1 W20 is, so that W20 = 0 is calm air at every height).
 double HighAltitudeSigma_ftps(double height_ft, double w20_mps);
 
 /// One exact step of the second-order filter's state for r = step / L.

@@ -232,12 +232,14 @@ ClosedLoopRun::ClosedLoopRun(const Scenario& s, SampleSink* sink, const Progress
 
   env_ = s.environment();
   // The cruise airspeed: what the formation's ground velocity needs in the
-  // mean wind at the scene's altitude. The trim is for it, and it
-  // normalises the speed error (55).
+  // mean wind at the scene's altitude. The trim is for it and for the
+  // path's inclination to the air (a descent in an updraft), and the
+  // airspeed normalises the speed error (55).
   const Eigen::Vector3d reference_wind =
       s.atmosphere.calm() ? Eigen::Vector3d::Zero() : MeanWind(s.atmosphere.wind, s.altitude_m);
-  cruise_speed_ = (s.cruise_velocity_mps - reference_wind).norm();
-  r_.trim = SolveTrim(cruise_speed_, s.airframe, env_);
+  const Eigen::Vector3d cruise_air_velocity = s.cruise_velocity_mps - reference_wind;
+  cruise_speed_ = cruise_air_velocity.norm();
+  r_.trim = SolveTrim(cruise_speed_, s.airframe, env_, std::asin(cruise_air_velocity.z() / cruise_speed_));
   trim_input_ = {r_.trim.thrust_N, r_.trim.alpha_rad, 0.0};
   weights_ = s.scaled_weights();
   tau_ = Eigen::Vector3d(s.lag.thrust_s, s.lag.alpha_s, s.lag.sigma_s);

@@ -528,6 +528,7 @@ void SceneReader::ReadGusts() {
   const toml::node* n = top_.Use("gust");
   if (!n) return;
   const toml::array* a = n->as_array();
+  if (a && a->empty()) return;  // gust = []: none
   if (!a || !a->is_array_of_tables()) top_.Fail("gust", LineOf(*n), "expected an array of tables [[gust]]");
   if (static_cast<int>(a->size()) > kMaxGusts) {
     top_.Fail("gust", LineOf(*n), "at most " + std::to_string(kMaxGusts) + " gusts, got " + std::to_string(a->size()));
@@ -546,9 +547,10 @@ void SceneReader::ReadGusts() {
   }
 }
 
-// The trim: a scene that cannot fly level at its cruise airspeed (the
-// cruise ground velocity less the mean wind at its altitude), or only
-// outside its input limits, cannot start.
+// The trim: a scene that cannot fly its cruise ground velocity in the mean
+// wind at its altitude (airspeed |V - W|, inclined to the air by
+// gamma = asin(-W_z / |V - W|)), or only outside its input limits, cannot
+// start. In a wind the wind is named first: it is what moved the trim.
 void SceneReader::CheckFlyable() {
   const Scenario& s = s_;
   const TableReader &air = air_, &flight = flight_, &ap = ap_, &sim = sim_, &wind = wind_;
@@ -568,10 +570,18 @@ void SceneReader::CheckFlyable() {
   }
   const Airframe& a = s.airframe;
   const double rho = IsaDensity_kgpm3(s.altitude_m);
+  const bool windy = !s.atmosphere.wind.steady_mps.isZero(0.0);
+  const double gamma_air = std::asin(std::clamp(air_velocity.z() / cruise_speed, -1.0, 1.0));
+  const std::string in_wind = !windy ? std::string()
+                                     : " (wind.steady_mps = " + Vec(s.atmosphere.wind.steady_mps) +
+                                           " m/s makes the air velocity " + Vec(air_velocity) + " m/s)";
   Trim trim;
   try {
-    trim = SolveTrim(cruise_speed, a, {rho, s.gravity_mps2});
+    trim = SolveTrim(cruise_speed, a, {rho, s.gravity_mps2}, gamma_air);
   } catch (const TrimError& e) {
+    if (windy) {
+      wind.FailAt("steady_mps", e.reason() + in_wind + "; a weaker wind or another cruise velocity may trim");
+    }
     FailAtFirstWritten(
         {{&air, "mass_kg"}, {&air, "wing_area_m2"}, {&flight, "cruise_velocity_mps"}, {&flight, "altitude_m"},
          {&flight, "gravity_mps2"}, {&air, "cl0"}, {&air, "cl_alpha_per_rad"}, {&air, "cd0"}, {&air, "k_induced"}},
@@ -582,8 +592,9 @@ void SceneReader::CheckFlyable() {
             " (" + Derived(rho, 5) + " kg/m^3), flight.gravity_mps2 = " + FormatNumber(s.gravity_mps2) + ")");
   }
   const InputLimits& l = s.limits;
-  const std::string needs = "the trim at V = " + Derived(cruise_speed, 6) + " m/s needs ";
-  const std::string fix = "; widen the limit, or change the airframe or the cruise speed";
+  const std::string needs = "the trim at V = " + Derived(cruise_speed, 6) + " m/s" + in_wind + " needs ";
+  const std::string fix = windy ? "; widen the limit, or change the wind, the airframe or the cruise velocity"
+                                : "; widen the limit, or change the airframe or the cruise speed";
   const std::string alpha = needs + "alpha = " + Derived(RadToDeg(trim.alpha_rad)) + " deg, ";
   const std::string thrust = needs + "a thrust of " + Derived(trim.thrust_N) + " N, ";
   if (trim.alpha_rad > l.alpha_max_rad) ap.FailAt("alpha_max_deg", alpha + "above alpha_max_deg = " + Derived(RadToDeg(l.alpha_max_rad), 6) + fix);
@@ -658,6 +669,14 @@ UavSpec SceneReader::ReadUav(TableReader& t, std::map<std::string, int>& first_l
     u.gamma_rad = DegToRad(gamma_deg);
   }
   if (t.Has("heading_deg")) u.psi_rad = DegToRad(t.Number("heading_deg", 0, kHeading_deg));
+  // Where the air has a ground (a [wind] table, or turbulence, which scales
+  // with the height above it), a UAV starts above it and its roughness.
+  const WindSpec& w = s.atmosphere.wind;
+  const bool ground = wind_.table() || s.atmosphere.turbulence.model != TurbulenceModel::kNone;
+  if (ground && !(u.position_m.z() > w.ground_altitude_m + w.z0_m)) {
+    t.FailAt("position_m", "z must be above wind.ground_altitude_m + z0_m = " + FormatNumber(w.ground_altitude_m) + " + " +
+                               FormatNumber(w.z0_m) + " m, got " + FormatNumber(u.position_m.z()));
+  }
   t.Finish();
   return u;
 }
@@ -767,11 +786,21 @@ void SceneReader::ReadSafety() {
     t.FailAt("sensing_radius_m", "must exceed min_distance_m = " + FormatNumber(f.min_distance_m) + ", got " +
                                      FormatNumber(f.sensing_radius_m));
   }
+  // The closest slots as written (a distance typed to the digits printed
+  // here is that distance).
   const SlotSpacing closest = ClosestSlots(s_.slots_m);
-  if (f.enabled && closest.b >= 0 && f.min_distance_m > closest.distance_m) {
+  if (f.enabled && closest.b >= 0 && f.min_distance_m > closest.distance_m * (1 + 1e-12)) {
     auto name = [](int slot) { return slot < 0 ? std::string("the leader's place") : "slot " + std::to_string(slot + 1); };
     t.FailAt("min_distance_m", "must not exceed the closest pair of slots, " + name(closest.a) + " and " + name(closest.b) +
-                                   " at " + Derived(closest.distance_m, 6) + " m, got " + FormatNumber(f.min_distance_m));
+                                   " at " + Derived(closest.distance_m, 12) + " m, got " + FormatNumber(f.min_distance_m));
+  }
+  // The filter keeps the airspeed above v_min + the margin: at the cruise
+  // airspeed that must hold, or every sample is infeasible.
+  const double cruise_airspeed = (s_.cruise_velocity_mps - MeanWind(s_.atmosphere.wind, s_.altitude_m)).norm();
+  if (f.enabled && !(s_.v_min_mps + f.stall_margin_mps < cruise_airspeed)) {
+    t.FailAt("stall_margin_mps", "simulation.v_min_mps + stall_margin_mps = " + FormatNumber(s_.v_min_mps) + " + " +
+                                     FormatNumber(f.stall_margin_mps) + " m/s must be below the cruise airspeed " +
+                                     Derived(cruise_airspeed, 6) + " m/s (the filter's speed floor would rule out cruise)");
   }
   t.Finish();
 }

@@ -147,7 +147,7 @@ std::optional<std::string> ValueProblem(const toml::table& base, const VariedKey
   // some variants may break.
   bool range = false;
   for (const char* own : {"must be in [", "must be in (", "must be finite", "must be positive", "must not be negative",
-                          "every component must", "must be \""}) {
+                          "every component must", "must be \"", "must be an integer >= "}) {
     range = range || p->reason.rfind(own, 0) == 0;
   }
   if (this_key && range) return p->Text();
@@ -183,10 +183,43 @@ void ReadLabel(const toml::node& e, GridAxis& axis, const std::string& where, co
   axis.labels.push_back(label);
 }
 
+// A [turbulence] or [safety] table turns its feature on. Varying one of its
+// keys in a base scene without the table would write the table into every
+// variant, and so switch the feature on unasked: the study must say so, by
+// writing the table into the base scene or by varying the switch itself.
+void CheckNoKeySwitchesAFeatureOn(const StudySpec& s, const toml::table& base, const Reader& r) {
+  std::set<std::string> varied;
+  std::vector<std::pair<const VariedKey*, std::string>> keys;
+  for (const GridAxis& g : s.grid) keys.emplace_back(&g.key, "grid." + g.key.key);
+  for (const RandomKey& k : s.random) keys.emplace_back(&k.key, "random." + k.key.key);
+  for (const auto& [k, where] : keys) varied.insert(k->key);
+  const struct {
+    const char* table;
+    const char* switch_key;
+    const char* feature;
+  } kSwitches[] = {{"turbulence", "turbulence.model", "Dryden turbulence"}, {"safety", "safety.enabled", "the safety filter"}};
+  for (const auto& [k, where] : keys) {
+    for (const auto& sw : kSwitches) {
+      const std::string prefix = std::string(sw.table) + ".";
+      if (k->key.rfind(prefix, 0) != 0 || k->key == sw.switch_key || base.contains(sw.table) || varied.count(sw.switch_key)) continue;
+      r.Fail(k->line, where,
+             "the base scene has no [" + std::string(sw.table) + "] table, so varying " + k->key + " would switch " + sw.feature +
+                 " on in every variant; write [" + sw.table + "] into the base scene (with " +
+                 (std::string(sw.table) == "turbulence" ? "model = \"none\"" : "enabled = false") +
+                 " to keep it off), or vary " + sw.switch_key + " too");
+    }
+  }
+}
+
 void ReadGrid(const toml::table& g, StudySpec& s, const toml::table& base, const Reader& r) {
   for (const auto& [k, node] : g) {
     const std::string key(k.str());
     const std::string where = "grid." + key;
+    if (const toml::table* t = node.as_table(); t && !t->empty()) {
+      // [grid] safety.enabled = [...] without quotes is a table safety.
+      r.Fail(LineOf(node), where, "a table, not a list of values: write a dotted scene key in quotes, \"" + key + "." +
+                                      std::string(t->begin()->first.str()) + "\" = [...]");
+    }
     GridAxis axis;
     axis.key = KeyOf(key, LineOf(node), base, r, where);
     const toml::array* a = node.as_array();
@@ -391,6 +424,7 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
   if (const toml::table* g = root["grid"].as_table()) ReadGrid(*g, s, base, r);
   if (const toml::table* c = root["cloud"].as_table()) ReadCloud(*c, s, r, LineOf(*c));
   if (const toml::table* t = root["random"].as_table()) ReadRandom(*t, s, base, base_scene, r);
+  CheckNoKeySwitchesAFeatureOn(s, base, r);
   // The count, without overflow.
   long double count = s.samples;
   for (const GridAxis& g : s.grid) count *= static_cast<long double>(g.values.size());

@@ -70,6 +70,38 @@ TEST(Airframe, TrimIsAnEquilibrium) {
   EXPECT_NEAR(t.thrust_N, 69.2, 0.2);
 }
 
+TEST(Airframe, TrimAlongAnInclinedPathIsAnEquilibriumOfThatPath) {
+  const Airframe a;
+  const Environment env{IsaDensity_kgpm3(500), 9.80665};
+  const double V = 30.6;
+  const Trim level = SolveTrim(V, a, env);
+  for (double gamma_deg : {-3.0, -1.0, 2.0, 5.0}) {
+    const double gamma = DegToRad(gamma_deg);
+    const Trim t = SolveTrim(V, a, env, gamma);
+    const UavStateRate r = Dynamics({0, 0, 500, V, gamma, 0}, {t.thrust_N, t.alpha_rad, 0.0}, a, env);
+    EXPECT_NEAR(r.dV_mps2, 0.0, 1e-9) << gamma_deg;
+    EXPECT_NEAR(r.dgamma_radps, 0.0, 1e-9) << gamma_deg;
+    // Near the level alpha, T cos(alpha) = D + m g sin(gamma): the thrust moves by about m g sin(gamma).
+    EXPECT_NEAR(t.thrust_N - level.thrust_N, a.mass_kg * env.gravity_mps2 * std::sin(gamma), 0.02 * level.thrust_N) << gamma_deg;
+  }
+}
+
+TEST(Airframe, ADescentSteeperThanTheGlideHasNoTrim) {
+  const Airframe a;
+  const Environment env{IsaDensity_kgpm3(500), 9.80665};
+  const Trim level = SolveTrim(30.6, a, env);
+  // The glide angle at this airspeed: sin(gamma_glide) = -D / (m g) at about the level alpha.
+  const double glide = std::asin(-level.thrust_N * std::cos(level.alpha_rad) / (a.mass_kg * env.gravity_mps2));
+  EXPECT_NO_THROW(SolveTrim(30.6, a, env, 0.9 * glide));
+  try {
+    SolveTrim(30.6, a, env, 1.2 * glide);
+    FAIL() << "a descent at 1.2 times the glide angle trimmed";
+  } catch (const TrimError& e) {
+    EXPECT_NE(e.reason().find("needs a thrust of -"), std::string::npos) << e.reason();
+    EXPECT_NE(e.reason().find("gamma = "), std::string::npos) << e.reason();
+  }
+}
+
 TEST(Airframe, TrimFailsClearlyWhenTheWingCannotCarryTheWeight) {
   Airframe a;
   a.mass_kg = 5000.0;

@@ -63,6 +63,20 @@ TEST(Atmosphere, DrydenScalesMatchTheMilSpecCheckValue) {
   }
 }
 
+TEST(Atmosphere, CalmAtTwentyFeetIsCalmAtEveryHeight) {
+  // Fig. 7's light curve at 3750 ft is 7.4 ft/s (at W20 = 15 kt); below 15 kt
+  // sigma is that times W20 / 15 kt, and 0.1 W20 below 1000 ft.
+  const double h_m = 3750 * 0.3048;
+  EXPECT_NEAR(DrydenScalesAt(h_m, kW20Light_mps).sigma_w_mps, 7.4 * 0.3048, 1e-12);
+  EXPECT_NEAR(DrydenScalesAt(h_m, 0.5 * kW20Light_mps).sigma_w_mps, 0.5 * 7.4 * 0.3048, 1e-12);
+  for (double height_m : {50.0, 500.0, h_m, 6000.0}) {
+    const DrydenScales calm = DrydenScalesAt(height_m, 0.0);
+    EXPECT_EQ(calm.sigma_u_mps, 0.0) << height_m;
+    EXPECT_EQ(calm.sigma_v_mps, 0.0) << height_m;
+    EXPECT_EQ(calm.sigma_w_mps, 0.0) << height_m;
+  }
+}
+
 TEST(Atmosphere, LogShearGivesTheTwentyFootWindAtTwentyFeet) {
   WindSpec w;
   w.steady_mps = {0, 5, 0};

@@ -1,5 +1,9 @@
 #include "sim/scene_file.hpp"
 
+#include <cmath>
+
+#include "sim/airframe.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -492,8 +496,46 @@ TEST(SceneFile, AirSafetyAndControllerKeysAreCheckedWithTheirRanges) {
       {"[controller]\nkind = \"mpc\"\n", "t.toml:16: controller.kind: must be \"sng\", \"pd_slot\" or \"consensus\", got \"mpc\""},
       {"[controller]\ngain_per_s = -0.2\n", "t.toml:16: controller.gain_per_s: must be in [1e-4, 100], got -0.2"},
       {"[controller]\nkind = \"pd_slot\"\ngain = 0.2\n", "t.toml:17: controller.gain: unknown key"},
+      // An updraft beyond the glide's sink rate (about 2.4 m/s at 30.45 m/s): holding altitude needs negative thrust.
+      {"[wind]\nsteady_mps = [0, 0, 3]\n",
+       "t.toml:16: wind.steady_mps: no trim at V = 30.5974 m/s and gamma = -5.627 deg: the descent needs a thrust of -13.55 N "
+       "(the path is steeper than the airframe's glide at this airspeed) (wind.steady_mps = [0, 0, 3] m/s makes the air "
+       "velocity [30.45, 0, -3] m/s); a weaker wind or another cruise velocity may trim"},
+      // A headwind that leaves too little airspeed to carry the weight names the wind.
+      {"[wind]\nsteady_mps = [20.4, 0, 0]\n",
+       "t.toml:16: wind.steady_mps: no level trim at V = 10.05 m/s with alpha in [-30, 30] deg: lift and the thrust's "
+       "vertical part carry at most 0.6142 times the weight (840.23 N), at alpha = 30 deg (wind.steady_mps = [20.4, 0, 0] m/s "
+       "makes the air velocity [10.05, 0, 0] m/s); a weaker wind or another cruise velocity may trim"},
+      {"[safety]\nstall_margin_mps = 25.0\n",
+       "t.toml:16: safety.stall_margin_mps: simulation.v_min_mps + stall_margin_mps = 10 + 25 m/s must be below the cruise "
+       "airspeed 30.45 m/s (the filter's speed floor would rule out cruise)"},
+      {"[wind]\nground_altitude_m = 499.8\n",
+       "t.toml:8: uav[0].position_m: z must be above wind.ground_altitude_m + z0_m = 499.8 + 0.6096 m, got 500"},
   };
   for (const auto& [table, error] : cases) EXPECT_EQ(ErrorOf(std::string(kBase) + table), error) << table;
+}
+
+TEST(SceneFile, AnUpdraftTrimsAlongTheDescentThatHoldsAltitude) {
+  // 1 m/s up at 30.45 m/s over the ground: the air velocity is [30.45, 0, -1].
+  const Scenario s = ParseScene(std::string(kBase) + "[wind]\nsteady_mps = [0, 0, 1]\n", "t.toml");
+  const double V = std::hypot(30.45, 1.0), gamma = std::asin(-1.0 / V);
+  const Environment env{IsaDensity_kgpm3(s.altitude_m), s.gravity_mps2};
+  const Trim t = SolveTrim(V, s.airframe, env, gamma);
+  const UavStateRate r = Dynamics({0, 0, 500, V, gamma, 0}, {t.thrust_N, t.alpha_rad, 0.0}, s.airframe, env);
+  EXPECT_NEAR(r.dV_mps2, 0.0, 1e-9);
+  EXPECT_NEAR(r.dgamma_radps, 0.0, 1e-9);
+  // m g sin(gamma) = 85.68 * 9.80665 * (-1 / 30.466) = -27.6 N off the level trim.
+  EXPECT_NEAR(t.thrust_N - SolveTrim(V, s.airframe, env).thrust_N, -27.6, 0.5);
+}
+
+TEST(SceneFile, NoGustsAndASafetyDistanceTypedToThePrintedDigitsAreAccepted) {
+  EXPECT_TRUE(ParseScene("gust = []\n" + std::string(kBase), "t.toml").atmosphere.gusts.empty());
+  // The leader's place and slot 1 are sqrt(125) = 11.18033988749895 m apart; the message prints 12 digits.
+  const std::string slots = Replace(kBase, "slots_m = [[10, 0, 0], [0, 10, 0]]", "slots_m = [[10, 5, 0], [-10, 5, 0]]");
+  EXPECT_NO_THROW(ParseScene(slots + "[safety]\nmin_distance_m = 11.1803398875\n", "t.toml"));
+  EXPECT_EQ(ErrorOf(slots + "[safety]\nmin_distance_m = 11.1804\n"),
+            "t.toml:16: safety.min_distance_m: must not exceed the closest pair of slots, the leader's place and slot 1 at "
+            "11.1803398875 m, got 11.1804");
 }
 
 TEST(SceneFile, AirSafetyAndControllerTablesAsTheIssueWritesThem) {

@@ -565,6 +565,35 @@ TEST(Study, WithoutCommonDrawsEachVariantDrawsItsOwn) {
   EXPECT_NE(SceneOf(m, 0).uavs[1].position_m, SceneOf(m, 2).uavs[1].position_m);
 }
 
+TEST(Study, VaryingAKeyOfAnAbsentTableMustNotSwitchItsFeatureOn) {
+  const fs::path d = FreshDir("switch_on");
+  std::ofstream(d / "tiny.toml") << kBase;  // no [turbulence], no [safety]
+  const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n[grid]\n";
+  auto error_of = [&](const std::string& body) -> std::string {
+    std::ofstream(d / "s.toml") << head + body;
+    try {
+      LoadStudyFile(d / "s.toml");
+      return "";
+    } catch (const StudyError& e) {
+      return e.what();
+    }
+  };
+  EXPECT_EQ(error_of("\"turbulence.seed\" = [1, 2]\n"),
+            (d / "s.toml").string() +
+                ":4: grid.turbulence.seed: the base scene has no [turbulence] table, so varying turbulence.seed would switch "
+                "Dryden turbulence on in every variant; write [turbulence] into the base scene (with model = \"none\" to keep "
+                "it off), or vary turbulence.model too");
+  EXPECT_EQ(error_of("\"safety.min_distance_m\" = [5.0, 6.0]\n"),
+            (d / "s.toml").string() +
+                ":4: grid.safety.min_distance_m: the base scene has no [safety] table, so varying safety.min_distance_m would "
+                "switch the safety filter on in every variant; write [safety] into the base scene (with enabled = false to "
+                "keep it off), or vary safety.enabled too");
+  // Varying the switch too, or a base scene with the table, is explicit.
+  EXPECT_EQ(error_of("\"safety.min_distance_m\" = [5.0, 6.0]\n\"safety.enabled\" = [false, true]\n"), "");
+  std::ofstream(d / "tiny.toml") << kBase << "[turbulence]\nmodel = \"none\"\n";
+  EXPECT_EQ(error_of("\"turbulence.seed\" = [1, 2]\n"), "");
+}
+
 TEST(Study, BadStringAndBooleanValuesNameTheValidOnes) {
   const fs::path d = FreshDir("categorical_bad");
   std::ofstream(d / "tiny.toml") << kBase;
@@ -576,6 +605,10 @@ TEST(Study, BadStringAndBooleanValuesNameTheValidOnes) {
       {"\"safety.enabled\" = [1]\n", "4: grid.safety.enabled: the key holds true or false, got an integer"},
       {"\"turbulence.intensity\" = [\"light\", 2.0]\n", "4: grid.turbulence.intensity: the key holds a string, got a floating-point number"},
       {"\"controller.kind\" = [\"sng\", \"sng\"]\n", "4: grid.controller.kind: the value sng is given twice"},
+      {"\"turbulence.seed\" = [1, -1]\n",
+       "4: grid.turbulence.seed: value -1 makes the base scene invalid: turbulence.seed: must be an integer >= 0, got -1"},
+      {"safety.enabled = [false, true]\n",
+       "4: grid.safety: a table, not a list of values: write a dotted scene key in quotes, \"safety.enabled\" = [...]"},
   };
   for (const auto& [body, error] : cases) {
     std::ofstream(d / "s.toml") << head + body;
