@@ -185,7 +185,8 @@ struct FrameRenderer::Impl {
   VertexBuffer static_lines{{3, 3, 4}};  // grid and axes
   VertexBuffer shadow_buf{{3, 3, 4}};  // the mesh's roughly horizontal triangles
   VertexBuffer overlay_quads{{3, 3, 4}};  // legend swatches and the note's backing, in pixels
-  VertexBuffer wind_arrow{{3, 3, 4}};  // per frame, in pixels
+  VertexBuffer frame_quads{{3, 3, 4}};  // per frame, in pixels: the wind arrow, the conflict labels' backings
+  Geometry frame_geometry;             // what frame_quads gets
   GlyphAtlas atlas_small, atlas_large;
   std::unique_ptr<TextRenderer> text_small, text_large;
   std::vector<Vector3f> colors;  // per UAV
@@ -729,7 +730,7 @@ struct FrameRenderer::Impl {
 
   // The mean wind over the UAVs as an arrow (its direction on the screen)
   // in the box reserved for it.
-  void BuildWindArrow(const Camera& cam, double t, const Vector3d& w, const Vector3d& centroid_m) {
+  void AddWindArrow(const Camera& cam, double t, const Vector3d& w, const Vector3d& centroid_m) {
     // The wind's horizontal direction as the camera shows it (a wind vane;
     // the vertical part, turbulence mostly, would point it at the sky): two
     // points of the scene 10 m apart along it, projected.
@@ -746,14 +747,24 @@ struct FrameRenderer::Impl {
     const float lh = style.LineHeight(false), half = 0.9f * lh, width = 0.09f * lh;
     const Eigen::Vector2f mid = overlay.wind_arrow_center_px;
     const Eigen::Vector2f tail = mid - half * dir, neck = mid + 0.35f * half * dir, tip = mid + half * dir;
-    Geometry g;
     auto tri = [&](const Eigen::Vector2f& a, const Eigen::Vector2f& b, const Eigen::Vector2f& d) {
-      for (const auto& q : {a, b, d}) g.Add(Vector3f(q.x(), q.y(), 0), Vector3f::Zero(), style.ink);
+      for (const auto& q : {a, b, d}) frame_geometry.Add(Vector3f(q.x(), q.y(), 0), Vector3f::Zero(), style.ink);
     };
     tri(tail + width * side, tail - width * side, neck - width * side);
     tri(tail + width * side, neck - width * side, neck + width * side);
     tri(neck + 3.5f * width * side, neck - 3.5f * width * side, tip);
-    wind_arrow.Upload(g.v);
+  }
+
+  // A conflict's distance on a backing in the background colour, so that it
+  // reads over the aircraft and trails it is drawn beside.
+  void AddConflictLabel(const OverlayLabel& l) {
+    const PixelRect r = TextRect(style.Font(l.large), l.text, l.x, l.y, l.align);
+    const Vector4f back(opt.background.x(), opt.background.y(), opt.background.z(), 0.8f);
+    const float x0 = r.x0 - 3, y0 = r.y0 - 1, x1 = r.x1 + 3, y1 = r.y1 + 1;
+    for (const auto& q : {Vector3f(x0, y0, 0), Vector3f(x1, y0, 0), Vector3f(x1, y1, 0), Vector3f(x0, y0, 0), Vector3f(x1, y1, 0),
+                          Vector3f(x0, y1, 0)}) {
+      frame_geometry.Add(q, Vector3f::Zero(), back);
+    }
   }
 
   // The texts that change with time, in their slots.
@@ -766,17 +777,17 @@ struct FrameRenderer::Impl {
       draw({OverlayKind::kConverged, p.converged_text, p.converged.x, p.converged.y, 1.0f, false, style.faint});
     }
     if (p.separation.shown && now.size() >= 2) {
-      const double d = ClosestPairDistance(now);
+      const ClosestPair pair = ClosestPairOf(now);
+      const double d = pair.distance_m;
       const Vector4f c = d < run.conflict_distance_m ? Vector4f(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f)
                                                      : style.ink;
-      draw({OverlayKind::kSeparation, SeparationText(d), p.separation.x, p.separation.y, 1.0f, false, c});
+      draw({OverlayKind::kSeparation, SeparationText(run, pair), p.separation.x, p.separation.y, 1.0f, false, c});
     }
-    wind_arrow.Upload({});
     if (p.wind.shown) {
       Vector3d w = Vector3d::Zero(), c = Vector3d::Zero();
       for (const TrackSample& s : now) w += s.wind_mps / static_cast<double>(now.size()), c += s.position_m / static_cast<double>(now.size());
       draw({OverlayKind::kWind, WindText(w.norm()), p.wind.x, p.wind.y, 0.0f, false, style.ink});
-      if (w.norm() >= 1e-6) BuildWindArrow(cam, t, w, c);
+      if (w.norm() >= 1e-6) AddWindArrow(cam, t, w, c);
     }
   }
 
@@ -791,8 +802,13 @@ struct FrameRenderer::Impl {
     };
     for (const PixelRect& r : overlay.legend_swatches) overlay_items.push_back({OverlayKind::kSwatch, "", r});
     for (const OverlayLabel& l : overlay.labels) draw(l);
+    frame_geometry.Clear();
     AddReadouts(cam, t, now, draw);
-    for (const OverlayLabel& l : LayOutConflictLabels(conflicts_now, style, overlay.taken)) draw(l);
+    for (const OverlayLabel& l : LayOutConflictLabels(conflicts_now, style, overlay.taken)) {
+      AddConflictLabel(l);
+      draw(l);
+    }
+    frame_quads.Upload(frame_geometry.v);
     if (opt.camera == CameraPreset::kChase) {
       // The chase camera moves: its axes are laid out anew in every frame.
       LabelLayout l = overlay.taken;
@@ -811,7 +827,7 @@ struct FrameRenderer::Impl {
     SetModel(Matrix4f::Identity());
     SetTint(Vector4f(1, 1, 1, 1), true);
     overlay_quads.Draw(GL_TRIANGLES);
-    wind_arrow.Draw(GL_TRIANGLES);
+    frame_quads.Draw(GL_TRIANGLES);
     text_small->Flush(W, H);
     text_large->Flush(W, H);
     gl.Enable(GL_DEPTH_TEST);

@@ -195,16 +195,19 @@ class OverlayLayouter {
     PlaceRow({widest}, plan_.w);
   }
 
-  // The closest pair's distance, as wide as the largest it reaches.
+  // The closest pair's distance and ids, as wide as the widest it reaches.
   void LayOutSeparation() {
     if (run_.uavs.size() < 2) return;
-    double widest = 0;
+    std::string widest;
+    int widest_px = -1;
     for (size_t k = 0; k < run_.uavs.front().samples.size(); ++k) {
       std::vector<run::TrackSample> at;
       for (const auto& u : run_.uavs) at.push_back(u.samples[k]);
-      widest = std::max(widest, ClosestPairDistance(at));
+      std::string s = SeparationText(run_, ClosestPairOf(at));
+      const int px = small_.Measure(s);
+      if (px > widest_px) widest_px = px, widest = std::move(s);
     }
-    PlaceRow({SeparationText(widest)}, plan_.separation);
+    PlaceRow({widest}, plan_.separation);
   }
 
   // The convergence line, long or short, once the run has converged.
@@ -472,7 +475,7 @@ std::vector<OverlayLabel> LayOutConflictLabels(const std::vector<ConflictOnScree
   const float ascender = static_cast<float>(style.Font(false).ascender);
   for (const ConflictOnScreen& c : conflicts) {
     char buf[48];
-    std::snprintf(buf, sizeof buf, "%.1f m", c.distance_m);
+    std::snprintf(buf, sizeof buf, "%.2f m", c.distance_m);  // as the closest-pair readout rounds
     const float gap = style.Pad() + 4;
     const Vector2f& px = c.middle_px;
     const std::vector<Candidate> cands{{buf, px.x() + gap, px.y() - gap, 0.0f, false},
@@ -497,10 +500,11 @@ std::string WText(const Vector3d& w_m2) {
   return buf;
 }
 
-std::string SeparationText(double d_m) {
+std::string SeparationText(const run::RunData& run, const ClosestPair& p) {
   char buf[64];
-  std::snprintf(buf, sizeof buf, "closest pair %.2f m", d_m);
-  return buf;
+  std::snprintf(buf, sizeof buf, "closest pair %.2f m", p.distance_m);
+  if (p.a < 0) return buf;
+  return buf + (" (" + run.uavs[p.a].id + ", " + run.uavs[p.b].id + ")");
 }
 
 std::string WindText(double speed_mps) {
@@ -509,12 +513,17 @@ std::string WindText(double speed_mps) {
   return buf;
 }
 
-double ClosestPairDistance(const std::vector<run::TrackSample>& now) {
-  double best = std::numeric_limits<double>::infinity();
+ClosestPair ClosestPairOf(const std::vector<run::TrackSample>& now) {
+  ClosestPair best{-1, -1, std::numeric_limits<double>::infinity()};
   for (size_t i = 0; i < now.size(); ++i) {
-    for (size_t j = i + 1; j < now.size(); ++j) best = std::min(best, (now[i].position_m - now[j].position_m).norm());
+    for (size_t j = i + 1; j < now.size(); ++j) {
+      const double d = (now[i].position_m - now[j].position_m).norm();
+      if (d < best.distance_m) best = {static_cast<int>(i), static_cast<int>(j), d};
+    }
   }
   return best;
 }
+
+double ClosestPairDistance(const std::vector<run::TrackSample>& now) { return ClosestPairOf(now).distance_m; }
 
 }  // namespace uavform::render

@@ -126,9 +126,16 @@ std::vector<OverlayLabel> LayOutConflictLabels(const std::vector<ConflictOnScree
 
 std::string TimeText(double t_s);                ///< "t =  12.34 s"
 std::string WText(const Eigen::Vector3d& w_m2);  ///< "w = [1.00, 2.00, 3.00] m²"
-std::string SeparationText(double d_m);          ///< "closest pair 5.12 m"
+/// The closest pair of samples: their indices and distance (m); a = b = -1
+/// and infinity for fewer than two.
+struct ClosestPair {
+  int a = -1, b = -1;
+  double distance_m = 0;
+};
+ClosestPair ClosestPairOf(const std::vector<run::TrackSample>& now);
+double ClosestPairDistance(const std::vector<run::TrackSample>& now);  ///< ClosestPairOf(now).distance_m
+/// "closest pair 5.12 m (s3, s5)", the ids of run.uavs[a] and [b].
+std::string SeparationText(const run::RunData& run, const ClosestPair& p);
 std::string WindText(double speed_mps);          ///< "wind 5.0 m/s"
-/// The smallest distance between two samples (m); infinity for fewer than two.
-double ClosestPairDistance(const std::vector<run::TrackSample>& now);
 
 }  // namespace uavform::render

@@ -523,9 +523,9 @@ TEST_F(FrameRendererTest, APairCloserThanTheConflictDistanceIsMarked) {
       if (i.kind == OverlayKind::kSeparation) closest = &i;
     }
     ASSERT_TRUE(label) << ToString(v);
-    EXPECT_EQ(label->text, "3.0 m");
+    EXPECT_EQ(label->text, "3.00 m");  // rounded as the closest-pair line is
     ASSERT_TRUE(closest) << ToString(v);
-    EXPECT_EQ(closest->text, "closest pair 3.00 m");
+    EXPECT_EQ(closest->text, "closest pair 3.00 m (L, f1)");
     // The segment's red (kConflictColor, 0.86 0.10 0.12), which no UAV wears.
     int red = 0;
     for (int y = 0; y < img.height; ++y) {

@@ -173,13 +173,18 @@ TEST(OverlayLayout, ASmallFrameKeepsTheTimeAndDropsLessImportantText) {
 TEST(OverlayLayout, ReadoutTextsHaveFixedFormats) {
   EXPECT_EQ(TimeText(3.14159), "t =   3.14 s");
   EXPECT_EQ(WText({1, 2.345, 300}), "w = [1.00, 2.35, 300.00] m\xC2\xB2");
-  EXPECT_EQ(SeparationText(5.126), "closest pair 5.13 m");
   EXPECT_EQ(WindText(4.96), "wind 5.0 m/s");
   std::vector<run::TrackSample> s(3);
   s[0].position_m = {0, 0, 0};
   s[1].position_m = {3, 4, 0};
   s[2].position_m = {0, 0, 12};
   EXPECT_DOUBLE_EQ(ClosestPairDistance(s), 5.0);
+  const ClosestPair p = ClosestPairOf(s);
+  EXPECT_EQ(p.a, 0);
+  EXPECT_EQ(p.b, 1);
+  test::HandRunExtras e;
+  const run::RunData run = HandRun("ids", e);
+  EXPECT_EQ(SeparationText(run, {1, 2, 5.126}), "closest pair 5.13 m (f1, f2)");
   EXPECT_TRUE(std::isinf(ClosestPairDistance({s[0]})));
 }
 
