@@ -235,14 +235,13 @@ int FrameCount(double t_begin_s, double t_end_s, double fps) {
   return static_cast<int>(std::floor((t_end_s - t_begin_s) * fps + 1e-9)) + 1;
 }
 
-RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, int)>& progress) {
-  if (!(job.fps > 0 && job.fps <= 240)) throw BadInput("fps must be in (0, 240]");
-  if (job.shard_count < 1 || job.shard_index < 0 || job.shard_index >= job.shard_count) {
-    throw BadInput("--shard K/N needs 0 <= K < N");
-  }
-  const auto wall0 = Clock::now();
-  const RunData run = LoadRunFolder(job.run_dir);
-  const int total = FrameCount(run.t_begin_s, run.t_end_s, job.fps);
+namespace {
+
+// The frames [a, b) this render draws, checked against the run's count.
+struct FrameRange {
+  int a = 0, b = 0;
+};
+FrameRange CheckJob(const RenderJob& job, int total) {
   if (job.first_frame && job.end_frame && *job.end_frame <= *job.first_frame) {
     throw BadInput("--frames A:B: need A < B, got " + std::to_string(*job.first_frame) + ":" +
                                 std::to_string(*job.end_frame));
@@ -258,35 +257,46 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
   if (job.video && !every_frame) {
     throw BadInput("--video needs every frame: drop --frames/--shard, or encode the merged frames with ffmpeg");
   }
-  // The backend first: a missing one is found before anything is written.
-  auto ctx = CreateGlContext(job.backend);
-  MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
-  NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
-  // Frames of the shipped mesh use its coarse level of detail unless the
-  // aircraft are drawn large (chase camera, big frames); stills use the full one.
-  const bool coarse_frames = job.mesh_path.empty() && job.options.camera != CameraPreset::kChase && job.options.width <= 1600;
-  MeshData coarse;
-  if (coarse_frames) {
-    coarse = LoadMesh(DefaultMeshPath(true));
-    NormalizeMesh(coarse, job.mesh_axes, run.length_m, run.cg_fraction);
+  return {a, b};
+}
+
+// The aircraft for stills (full detail) and for frames: the shipped mesh's
+// coarse level of detail unless the aircraft are drawn large (chase camera,
+// big frames).
+struct Meshes {
+  MeshData full, coarse;
+  bool coarse_frames = false;
+  const MeshData& frames() const { return coarse_frames ? coarse : full; }
+};
+Meshes LoadMeshes(const RenderJob& job, const RunData& run) {
+  Meshes m;
+  m.full = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
+  NormalizeMesh(m.full, job.mesh_axes, run.length_m, run.cg_fraction);
+  m.coarse_frames = job.mesh_path.empty() && job.options.camera != CameraPreset::kChase && job.options.width <= 1600;
+  if (m.coarse_frames) {
+    m.coarse = LoadMesh(DefaultMeshPath(true));
+    NormalizeMesh(m.coarse, job.mesh_axes, run.length_m, run.cg_fraction);
   }
-  const MeshData& frame_mesh = coarse_frames ? coarse : mesh;
-  MakeWritableDir(job.out_dir);
-  RenderReport report;
-  report.gl_description = ctx->Describe();
-  report.backend = ctx->backend();
-  // Every frame to draw, view by view.
-  struct Task {
-    View view;
-    int k;
-    fs::path png;
-  };
-  std::vector<Task> tasks;
+  return m;
+}
+
+// One frame to draw.
+struct FrameTask {
+  View view;
+  int k;
+  fs::path png;
+};
+
+// Every frame of [a, b) in this shard, view by view, but those --resume
+// keeps (counted in report.kept); each view's folder made and cleared of
+// frames beyond the run's count.
+std::vector<FrameTask> ListFrames(const RenderJob& job, int total, FrameRange range, RenderReport& report) {
+  std::vector<FrameTask> tasks;
   for (View view : job.views) {
     const fs::path frames_dir = job.out_dir / "frames" / ToString(view);
     MakeWritableDir(frames_dir);
     RemoveFramesFrom(frames_dir, total);
-    for (int k = a; k < b; ++k) {
+    for (int k = range.a; k < range.b; ++k) {
       if (k % job.shard_count != job.shard_index) continue;
       io::ThrowIfInterrupted();
       char name[32];
@@ -298,25 +308,39 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
       tasks.push_back({view, k, frames_dir / name});
     }
   }
-  const int todo = report.kept + static_cast<int>(tasks.size());
-  if (progress && report.kept > 0) progress(report.kept, todo);
-  PngWriterPool pool(job.encoder_threads, job.png);
-  // Drawing threads, each with its own context (this thread's is the
-  // first) and one renderer at a time, take the next task until none is
-  // left. llvmpipe's draw calls, vertex stage and scene binning run on the
-  // thread that issues them; a second such thread keeps both cores busy while
-  // the first waits for its rasteriser. Frames do not depend on which thread
-  // drew them (renders are bit-identical for any thread count).
-  std::atomic<size_t> next{0};
-  std::atomic<bool> failed{false};
-  std::mutex mu;  // guards done, the progress callback, report sums and error
-  int done = report.kept;  // frames kept or written
-  std::exception_ptr error;
-  auto draw = [&](bool make_context) {
+  return tasks;
+}
+
+// Drawing threads, each with its own context (the calling thread's is the
+// first) and one renderer at a time, take the next task until none is left.
+// llvmpipe's draw calls, vertex stage and scene binning run on the thread
+// that issues them; a second such thread keeps both cores busy while the
+// first waits for its rasteriser. Frames do not depend on which thread drew
+// them (renders are bit-identical for any thread count).
+class FrameDrawing {
+ public:
+  FrameDrawing(const RenderJob& job, const RunData& run, const MeshData& mesh, const std::vector<FrameTask>& tasks,
+               PngWriterPool& pool, RenderReport& report, const std::function<void(int, int)>& progress)
+      : job_(job), run_(run), mesh_(mesh), tasks_(tasks), pool_(pool), report_(report), progress_(progress),
+        done_(report.kept), todo_(report.kept + static_cast<int>(tasks.size())) {}
+
+  // Draws every task on `threads` threads; returns the frames written.
+  int Run(int threads) {
+    threads = std::clamp(threads, 1, std::max(1, todo_));
+    std::vector<std::thread> extra;
+    for (int t = 1; t < threads; ++t) extra.emplace_back(&FrameDrawing::Draw, this, true);
+    Draw(false);  // on this thread's context
+    for (auto& t : extra) t.join();
+    if (error_) std::rethrow_exception(error_);
+    return done_ - report_.kept;
+  }
+
+ private:
+  void Draw(bool make_context) {
     std::unique_ptr<GlContext> own;
     RenderTimings timings;
     try {
-      if (make_context) own = CreateGlContext(report.backend);
+      if (make_context) own = CreateGlContext(report_.backend);
       std::optional<FrameRenderer> renderer;
       View view = View::kInertial;
       auto add_timings = [&] {
@@ -324,60 +348,93 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
         timings.draw_s += renderer->timings().draw_s;
         timings.readback_s += renderer->timings().readback_s;
       };
-      for (size_t i; !failed && (i = next++) < tasks.size();) {
+      for (size_t i; !failed_ && (i = next_++) < tasks_.size();) {
         io::ThrowIfInterrupted();
-        const Task& task = tasks[i];
+        const FrameTask& task = tasks_[i];
         if (!renderer || view != task.view) {
           add_timings();
           view = task.view;
           renderer.reset();  // one framebuffer at a time
-          renderer.emplace(run, frame_mesh, view, job.options);
-          std::lock_guard<std::mutex> lock(mu);
-          report.msaa_samples = renderer->msaa_samples();
+          renderer.emplace(run_, mesh_, view, job_.options);
+          std::lock_guard<std::mutex> lock(mu_);
+          report_.msaa_samples = renderer->msaa_samples();
         }
         image::RgbImage img;
-        renderer->Render(run.t_begin_s + task.k / job.fps, img);
-        pool.Submit(task.png, std::move(img));
-        std::lock_guard<std::mutex> lock(mu);
-        ++done;
-        if (progress) progress(done, todo);
+        renderer->Render(run_.t_begin_s + task.k / job_.fps, img);
+        pool_.Submit(task.png, std::move(img));
+        std::lock_guard<std::mutex> lock(mu_);
+        ++done_;
+        if (progress_) progress_(done_, todo_);
       }
       add_timings();
     } catch (...) {
-      std::lock_guard<std::mutex> lock(mu);
-      if (!error) error = std::current_exception();
-      failed = true;
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!error_) error_ = std::current_exception();
+      failed_ = true;
     }
-    std::lock_guard<std::mutex> lock(mu);
-    report.draw_s += timings.draw_s;
-    report.readback_s += timings.readback_s;
-  };
-  {
-    const int threads = std::clamp(job.render_threads, 1, std::max(1, todo));
-    std::vector<std::thread> extra;
-    for (int t = 1; t < threads; ++t) extra.emplace_back(draw, true);
-    draw(false);  // on this thread's context
-    for (auto& t : extra) t.join();
+    std::lock_guard<std::mutex> lock(mu_);
+    report_.draw_s += timings.draw_s;
+    report_.readback_s += timings.readback_s;
   }
-  if (error) std::rethrow_exception(error);
-  report.frames = done - report.kept;
-  if (job.stills) {
-    for (View view : job.views) {
-      io::ThrowIfInterrupted();
-      RenderOptions still = job.options;
-      still.width = job.options.width * 3 / 2;
-      still.height = job.options.height * 3 / 2;
-      FrameRenderer sr(run, mesh, view, still);
-      image::RgbImage img;
-      sr.Render(run.t_end_s, img);
-      const fs::path path = job.out_dir / (std::string(ToString(view)) + ".png");
-      image::PngOptions best = job.png;
-      best.zlib_level = 6;
-      best.filter = image::PngFilter::kAdaptive;
-      image::WritePng(path, img, best);
-      report.stills.push_back(path);
-    }
+
+  const RenderJob& job_;
+  const RunData& run_;
+  const MeshData& mesh_;
+  const std::vector<FrameTask>& tasks_;
+  PngWriterPool& pool_;
+  RenderReport& report_;
+  const std::function<void(int, int)>& progress_;
+  std::atomic<size_t> next_{0};
+  std::atomic<bool> failed_{false};
+  std::mutex mu_;  // guards done_, the progress callback, report_'s sums and error_
+  int done_;       // frames kept or written
+  const int todo_;
+  std::exception_ptr error_;
+};
+
+// The final stills: each view at the end of the run, 1.5 times the frame
+// size, with the full mesh and the best PNG compression.
+void RenderFinalStills(const RenderJob& job, const RunData& run, const MeshData& mesh, RenderReport& report) {
+  for (View view : job.views) {
+    io::ThrowIfInterrupted();
+    RenderOptions still = job.options;
+    still.width = job.options.width * 3 / 2;
+    still.height = job.options.height * 3 / 2;
+    FrameRenderer sr(run, mesh, view, still);
+    image::RgbImage img;
+    sr.Render(run.t_end_s, img);
+    const fs::path path = job.out_dir / (std::string(ToString(view)) + ".png");
+    image::PngOptions best = job.png;
+    best.zlib_level = 6;
+    best.filter = image::PngFilter::kAdaptive;
+    image::WritePng(path, img, best);
+    report.stills.push_back(path);
   }
+}
+
+}  // namespace
+
+RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, int)>& progress) {
+  if (!(job.fps > 0 && job.fps <= 240)) throw BadInput("fps must be in (0, 240]");
+  if (job.shard_count < 1 || job.shard_index < 0 || job.shard_index >= job.shard_count) {
+    throw BadInput("--shard K/N needs 0 <= K < N");
+  }
+  const auto wall0 = Clock::now();
+  const RunData run = LoadRunFolder(job.run_dir);
+  const int total = FrameCount(run.t_begin_s, run.t_end_s, job.fps);
+  const FrameRange range = CheckJob(job, total);
+  // The backend first: a missing one is found before anything is written.
+  auto ctx = CreateGlContext(job.backend);
+  const Meshes meshes = LoadMeshes(job, run);
+  MakeWritableDir(job.out_dir);
+  RenderReport report;
+  report.gl_description = ctx->Describe();
+  report.backend = ctx->backend();
+  const std::vector<FrameTask> tasks = ListFrames(job, total, range, report);
+  if (progress && report.kept > 0) progress(report.kept, report.kept + static_cast<int>(tasks.size()));
+  PngWriterPool pool(job.encoder_threads, job.png);
+  report.frames = FrameDrawing(job, run, meshes.frames(), tasks, pool, report, progress).Run(job.render_threads);
+  if (job.stills) RenderFinalStills(job, run, meshes.full, report);
   pool.Close();
   pool.ThrowIfFailed();
   report.encode_s = pool.encode_s();

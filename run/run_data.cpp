@@ -213,58 +213,68 @@ int RunData::leader_index() const {
   return 0;
 }
 
-RunData LoadTrajectoryCsv(const fs::path& csv) {
-  LineReader in(csv);
-  const Header h = ReadHeader(in, csv);
-  const auto at = Locate(h, kTrajectoryColumns, kTrajectoryRequiredColumns, csv);
-  RunData run;
-  run.has_dv = AllOrNone(at, kTrajDvxRaw, kTrajDvzCmd, kTrajectoryColumns, csv);
-  run.has_wind = AllOrNone(at, kTrajWindX, kTrajWindZ, kTrajectoryColumns, csv);
-  run.has_safety = at[kTrajSafetyChange] >= 0;
-  const size_t ncols = h.names.size();
-  std::vector<std::string_view> raw(ncols);
-  std::array<std::string_view, kTrajectoryColumnCount> f{};
+namespace {
 
-  // Rows come in blocks of one time; the first block defines the UAVs.
-  std::unordered_map<std::string, int> index_of;
-  std::vector<char> seen;          // per UAV, in the current block
-  int in_block = 0;                // rows in the current block
-  bool first_block = true;
-  double block_t = 0;
-  size_t block_line = 0;
-  auto close_block = [&](size_t lineno) {
-    if (first_block) return;
-    if (in_block == static_cast<int>(run.uavs.size())) return;
-    for (size_t u = 0; u < run.uavs.size(); ++u) {
-      if (!seen[u]) {
-        Fail(csv, lineno, "uav", "UAV " + run.uavs[u].id + " has no row at t = " + FormatNumber(block_t) + " s (rows from line " +
-                                     std::to_string(block_line) + "; every time needs one row for every UAV)");
+// One row of trajectory.csv: the sample and whose it is.
+struct TrackRow {
+  TrackSample s;
+  std::string_view id;
+  bool leader = false;
+  int slot = 0;
+};
+
+// Reads trajectory.csv row by row. Rows come in blocks of one time; the first
+// block defines the UAVs, and every later block needs the same UAVs, roles
+// and slots, one row each.
+class TrajectoryReader {
+ public:
+  explicit TrajectoryReader(const fs::path& csv) : csv_(csv), in_(csv) {
+    const Header h = ReadHeader(in_, csv);
+    at_ = Locate(h, kTrajectoryColumns, kTrajectoryRequiredColumns, csv);
+    run_.has_dv = AllOrNone(at_, kTrajDvxRaw, kTrajDvzCmd, kTrajectoryColumns, csv);
+    run_.has_wind = AllOrNone(at_, kTrajWindX, kTrajWindZ, kTrajectoryColumns, csv);
+    run_.has_safety = at_[kTrajSafetyChange] >= 0;
+    ncols_ = h.names.size();
+    raw_.resize(ncols_);
+  }
+
+  RunData Read() {
+    std::string_view line;
+    while (in_.Next(line)) {
+      lineno_ = in_.line_number();
+      if (line.empty()) continue;
+      Fields(line, raw_, ncols_, csv_, lineno_, in_.last_line_unterminated());
+      std::array<std::string_view, kTrajectoryColumnCount> f{};
+      for (int c = 0; c < kTrajectoryColumnCount; ++c) {
+        if (at_[c] >= 0) f[c] = raw_[at_[c]];
       }
+      const TrackRow r = ParseRow(Row(csv_, lineno_, f.data()));
+      if (run_.uavs.empty() || r.s.t_s != block_t_) StartBlock(r.s.t_s);
+      const int u = first_block_ ? AddUav(r) : UavOf(r);
+      ++in_block_;
+      if (first_block_) first_block_bytes_ += line.size() + 1;
+      run_.uavs[u].samples.push_back(r.s);
     }
-  };
+    if (run_.uavs.empty()) Fail(csv_, lineno_, "row", "the file has a header but no samples");
+    CloseBlock();
+    Finish();
+    return std::move(run_);
+  }
 
-  std::string_view line;
-  size_t lineno = 1;
-  size_t first_block_bytes = 0;  // the first time's rows, newlines included
-  while (in.Next(line)) {
-    lineno = in.line_number();
-    if (line.empty()) continue;
-    Fields(line, raw, ncols, csv, lineno, in.last_line_unterminated());
-    for (int c = 0; c < kTrajectoryColumnCount; ++c) {
-      if (at[c] >= 0) f[c] = raw[at[c]];
-    }
-    const Row row(csv, lineno, f.data());
-    TrackSample s;
+ private:
+  TrackRow ParseRow(const Row& row) const {
+    TrackRow r;
+    TrackSample& s = r.s;
     s.t_s = row.Number(kTrajT, "t_s", -kMaxAbsTime_s, kMaxAbsTime_s);
-    const std::string_view id = Unquoted(row.Text(kTrajUav));
-    if (!IsUavId(id)) Fail(csv, lineno, "uav", Shown(id) + " is not a UAV id (" + kUavIdRule + ")");
+    r.id = Unquoted(row.Text(kTrajUav));
+    if (!IsUavId(r.id)) Fail(csv_, lineno_, "uav", Shown(r.id) + " is not a UAV id (" + kUavIdRule + ")");
     const std::string_view role = Unquoted(row.Text(kTrajRole));
-    if (role != "leader" && role != "follower") Fail(csv, lineno, "role", "expected leader or follower, got " + Shown(role));
-    const bool leader = role == "leader";
-    const int slot = static_cast<int>(row.Integer(kTrajSlot, "slot", 0, 1000000));
-    if (leader != (slot == 0)) {
-      Fail(csv, lineno, "slot", leader ? "the leader's slot is 0, got " + std::to_string(slot)
-                                       : "a follower's slot is 1 or more, got 0");
+    if (role != "leader" && role != "follower") Fail(csv_, lineno_, "role", "expected leader or follower, got " + Shown(role));
+    r.leader = role == "leader";
+    r.slot = static_cast<int>(row.Integer(kTrajSlot, "slot", 0, 1000000));
+    if (r.leader != (r.slot == 0)) {
+      Fail(csv_, lineno_, "slot", r.leader ? "the leader's slot is 0, got " + std::to_string(r.slot)
+                                           : "a follower's slot is 1 or more, got 0");
     }
     for (int a = 0; a < 3; ++a) {
       s.position_m[a] = row.Number(kTrajX + a, kTrajectoryColumns[kTrajX + a], -kMaxAbsPosition_m, kMaxAbsPosition_m);
@@ -275,98 +285,136 @@ RunData LoadTrajectoryCsv(const fs::path& csv) {
     s.thrust_N = row.Number(kTrajThrust, "thrust_N", -kMaxAbsThrust_N, kMaxAbsThrust_N);
     s.alpha_rad = row.Number(kTrajAlpha, "alpha_rad", -kMaxAbsAngle_rad, kMaxAbsAngle_rad);
     s.sigma_rad = row.Number(kTrajSigma, "sigma_rad", -kMaxAbsAngle_rad, kMaxAbsAngle_rad);
-    if (run.has_dv) {
+    if (run_.has_dv) {
       for (int a = 0; a < 3; ++a) {
         s.dv_raw_mps[a] = row.Number(kTrajDvxRaw + a, kTrajectoryColumns[kTrajDvxRaw + a], -kMaxAbsCommand_mps, kMaxAbsCommand_mps);
         s.dv_cmd_mps[a] = row.Number(kTrajDvxCmd + a, kTrajectoryColumns[kTrajDvxCmd + a], -kMaxAbsCommand_mps, kMaxAbsCommand_mps);
       }
     }
-    if (run.has_wind) {
+    if (run_.has_wind) {
       for (int a = 0; a < 3; ++a) s.wind_mps[a] = row.Number(kTrajWindX + a, kTrajectoryColumns[kTrajWindX + a], -kMaxSpeed_mps, kMaxSpeed_mps);
     }
-    if (run.has_safety) s.safety_change_mps = row.Number(kTrajSafetyChange, "safety_change_mps", 0, kMaxAbsCommand_mps);
+    if (run_.has_safety) s.safety_change_mps = row.Number(kTrajSafetyChange, "safety_change_mps", 0, kMaxAbsCommand_mps);
+    return r;
+  }
 
-    // Which block does the row belong to?
-    if (run.uavs.empty() || s.t_s != block_t) {
-      if (!run.uavs.empty() && s.t_s < block_t) {
-        Fail(csv, lineno, "t_s", "time goes backwards: " + FormatNumber(s.t_s) + " s after " + FormatNumber(block_t) + " s");
-      }
-      if (!run.uavs.empty() && first_block) {
-        first_block = false;
-        seen.assign(run.uavs.size(), 0);
-        in_block = static_cast<int>(run.uavs.size());
-        // Room for every time at once, estimated from the first block's
-        // length: no copying of samples as they grow. At most
-        // kMaxReservedBytes up front: blank lines or a sparse tail count in
-        // the file's size but hold no samples (beyond it, the vectors grow).
-        std::error_code ec;
-        const auto bytes = fs::file_size(csv, ec);
-        if (!ec && first_block_bytes > 0) {
-          constexpr size_t kMaxReservedBytes = size_t{64} << 20;
-          const size_t cap = kMaxReservedBytes / (run.uavs.size() * sizeof(TrackSample));
-          const size_t times = std::min<size_t>(static_cast<size_t>(bytes / first_block_bytes) + 2, cap);
-          for (UavTrack& t : run.uavs) t.samples.reserve(times);
-        }
-      }
-      close_block(lineno);
-      block_t = s.t_s;
-      block_line = lineno;
-      in_block = 0;
-      std::fill(seen.begin(), seen.end(), 0);
+  // A row at a new time: the block before must be complete.
+  void StartBlock(double t_s) {
+    if (!run_.uavs.empty() && t_s < block_t_) {
+      Fail(csv_, lineno_, "t_s", "time goes backwards: " + FormatNumber(t_s) + " s after " + FormatNumber(block_t_) + " s");
     }
+    if (!run_.uavs.empty() && first_block_) EndFirstBlock();
+    CloseBlock();
+    block_t_ = t_s;
+    block_line_ = lineno_;
+    in_block_ = 0;
+    std::fill(seen_.begin(), seen_.end(), 0);
+  }
+
+  // Room for every time at once, estimated from the first block's length:
+  // no copying of samples as they grow. At most kMaxReservedBytes up front:
+  // blank lines or a sparse tail count in the file's size but hold no
+  // samples (beyond it, the vectors grow).
+  void EndFirstBlock() {
+    first_block_ = false;
+    seen_.assign(run_.uavs.size(), 0);
+    in_block_ = static_cast<int>(run_.uavs.size());
+    std::error_code ec;
+    const auto bytes = fs::file_size(csv_, ec);
+    if (!ec && first_block_bytes_ > 0) {
+      constexpr size_t kMaxReservedBytes = size_t{64} << 20;
+      const size_t cap = kMaxReservedBytes / (run_.uavs.size() * sizeof(TrackSample));
+      const size_t times = std::min<size_t>(static_cast<size_t>(bytes / first_block_bytes_) + 2, cap);
+      for (UavTrack& t : run_.uavs) t.samples.reserve(times);
+    }
+  }
+
+  void CloseBlock() const {
+    if (first_block_ || in_block_ == static_cast<int>(run_.uavs.size())) return;
+    for (size_t u = 0; u < run_.uavs.size(); ++u) {
+      if (!seen_[u]) {
+        Fail(csv_, lineno_, "uav", "UAV " + run_.uavs[u].id + " has no row at t = " + FormatNumber(block_t_) +
+                                       " s (rows from line " + std::to_string(block_line_) +
+                                       "; every time needs one row for every UAV)");
+      }
+    }
+  }
+
+  // A UAV of the first block.
+  int AddUav(const TrackRow& r) {
+    const std::string key(r.id);
+    if (index_of_.count(key)) {
+      Fail(csv_, lineno_, "uav", "UAV " + key + " has two rows at t = " + FormatNumber(r.s.t_s) + " s (lines " +
+                                     std::to_string(block_line_ + index_of_[key]) + " and " + std::to_string(lineno_) + ")");
+    }
+    const int u = static_cast<int>(run_.uavs.size());
+    index_of_.emplace(key, u);
+    run_.uavs.push_back({key, r.leader, r.slot, {}});
+    return u;
+  }
+
+  // A row of a later block: a UAV of the first, once, in its role and slot.
+  int UavOf(const TrackRow& r) {
     int u;
-    if (first_block) {
-      const std::string key(id);
-      if (index_of.count(key)) {
-        Fail(csv, lineno, "uav", "UAV " + key + " has two rows at t = " + FormatNumber(s.t_s) + " s (lines " +
-                                     std::to_string(block_line + index_of[key]) + " and " + std::to_string(lineno) + ")");
-      }
-      u = static_cast<int>(run.uavs.size());
-      index_of.emplace(key, u);
-      run.uavs.push_back({key, leader, slot, {}});
+    // Writers keep the order of the first block: try that first.
+    if (in_block_ < static_cast<int>(run_.uavs.size()) && run_.uavs[in_block_].id == r.id) {
+      u = in_block_;
     } else {
-      // Writers keep the order of the first block: try that first.
-      if (in_block < static_cast<int>(run.uavs.size()) && run.uavs[in_block].id == id) {
-        u = in_block;
-      } else {
-        const auto it = index_of.find(std::string(id));
-        if (it == index_of.end()) {
-          Fail(csv, lineno, "uav", "UAV " + std::string(id) + " has no row at the first time t = " +
-                                       FormatNumber(run.uavs.front().samples.front().t_s) + " s (every time needs the same UAVs)");
-        }
-        u = it->second;
+      const auto it = index_of_.find(std::string(r.id));
+      if (it == index_of_.end()) {
+        Fail(csv_, lineno_, "uav", "UAV " + std::string(r.id) + " has no row at the first time t = " +
+                                       FormatNumber(run_.uavs.front().samples.front().t_s) +
+                                       " s (every time needs the same UAVs)");
       }
-      if (seen[u]) Fail(csv, lineno, "uav", "UAV " + std::string(id) + " has two rows at t = " + FormatNumber(s.t_s) + " s");
-      seen[u] = 1;
-      const UavTrack& t = run.uavs[u];
-      if (t.leader != leader || t.slot != slot) {
-        Fail(csv, lineno, leader != t.leader ? "role" : "slot",
-             "UAV " + t.id + " was " + (t.leader ? "the leader" : "a follower in slot " + std::to_string(t.slot)) +
-                 " in the rows before");
-      }
+      u = it->second;
     }
-    ++in_block;
-    if (first_block) first_block_bytes += line.size() + 1;
-    run.uavs[u].samples.push_back(s);
+    if (seen_[u]) Fail(csv_, lineno_, "uav", "UAV " + std::string(r.id) + " has two rows at t = " + FormatNumber(r.s.t_s) + " s");
+    seen_[u] = 1;
+    const UavTrack& t = run_.uavs[u];
+    if (t.leader != r.leader || t.slot != r.slot) {
+      Fail(csv_, lineno_, r.leader != t.leader ? "role" : "slot",
+           "UAV " + t.id + " was " + (t.leader ? "the leader" : "a follower in slot " + std::to_string(t.slot)) +
+               " in the rows before");
+    }
+    return u;
   }
-  if (run.uavs.empty()) Fail(csv, lineno, "row", "the file has a header but no samples");
-  close_block(lineno);
 
-  int leaders = 0;
-  for (const auto& t : run.uavs) leaders += t.leader;
-  if (leaders != 1) {
-    Fail(csv, 2, "role", leaders == 0 ? "no UAV is the leader (exactly one row per time must have role leader)"
-                                      : std::to_string(leaders) + " UAVs are leaders; a formation has one");
+  // One leader; the times; without summary.json the relative frame moves
+  // with the leader's initial velocity.
+  void Finish() {
+    int leaders = 0;
+    for (const auto& t : run_.uavs) leaders += t.leader;
+    if (leaders != 1) {
+      Fail(csv_, 2, "role", leaders == 0 ? "no UAV is the leader (exactly one row per time must have role leader)"
+                                         : std::to_string(leaders) + " UAVs are leaders; a formation has one");
+    }
+    run_.t_begin_s = run_.uavs.front().samples.front().t_s;
+    run_.t_end_s = run_.uavs.front().samples.back().t_s;
+    const TrackSample& l0 = run_.uavs[run_.leader_index()].samples.front();
+    run_.relative_velocity_mps = l0.V_mps * Eigen::Vector3d(std::cos(l0.gamma_rad) * std::cos(l0.psi_rad),
+                                                            std::cos(l0.gamma_rad) * std::sin(l0.psi_rad), 0.0);
+    run_.scene = csv_.parent_path().filename().string();
   }
-  run.t_begin_s = run.uavs.front().samples.front().t_s;
-  run.t_end_s = run.uavs.front().samples.back().t_s;
-  // Without summary.json: the relative frame moves with the leader's initial velocity.
-  const TrackSample& l0 = run.uavs[run.leader_index()].samples.front();
-  run.relative_velocity_mps = l0.V_mps * Eigen::Vector3d(std::cos(l0.gamma_rad) * std::cos(l0.psi_rad),
-                                                         std::cos(l0.gamma_rad) * std::sin(l0.psi_rad), 0.0);
-  run.scene = csv.parent_path().filename().string();
-  return run;
-}
+
+  const fs::path csv_;
+  LineReader in_;
+  std::array<int, kTrajectoryColumnCount> at_{};
+  size_t ncols_ = 0;
+  std::vector<std::string_view> raw_;
+  RunData run_;
+  std::unordered_map<std::string, int> index_of_;
+  std::vector<char> seen_;  // per UAV, in the current block
+  int in_block_ = 0;        // rows in the current block
+  bool first_block_ = true;
+  double block_t_ = 0;
+  size_t block_line_ = 0;
+  size_t lineno_ = 1;
+  size_t first_block_bytes_ = 0;  // the first time's rows, newlines included
+};
+
+}  // namespace
+
+RunData LoadTrajectoryCsv(const fs::path& csv) { return TrajectoryReader(csv).Read(); }
 
 RunData LoadRunFolder(const fs::path& dir) {
   RunData run = LoadTrajectoryCsv(dir / kTrajectoryFile);
