@@ -181,6 +181,125 @@ StudySpec LoadStudyFolder(const fs::path& dir) {
   return StudyFromResolvedJson(io::ReadWholeFile(p), p.string());
 }
 
+namespace {
+
+// This shard's files: with --resume, the variants already in results.csv or
+// the shard (whose torn last lines go); otherwise what an earlier run of the
+// shard left is removed, and the merged results with it (stale until the
+// next merge).
+std::set<long> PrepareShard(const StudyRunOptions& o, const VariantMaker& maker, const fs::path& shard_csv,
+                            const fs::path& timings_csv) {
+  std::error_code ec;
+  std::set<long> done;
+  if (!o.resume) {
+    for (const fs::path& p : {shard_csv, timings_csv}) fs::remove(p, ec);
+    for (const char* f : {"results.csv", "study.json", "timings.csv"}) fs::remove(o.out_dir / f, ec);
+    return done;
+  }
+  for (const fs::path& p : {o.out_dir / "results.csv", shard_csv}) {
+    // An empty shard is one whose header was never written (the disk was
+    // full when it was created): it holds no rows.
+    if (!fs::exists(p, ec) || (fs::is_regular_file(p, ec) && fs::file_size(p, ec) == 0)) continue;
+    const study::ResultsTable t = study::ReadResults(p, true);
+    if (t.varied_columns != maker.columns()) {
+      throw StudyError(p.string() + ": its columns are not this study's; it cannot be resumed (remove it, or use another --out)");
+    }
+    for (const auto& r : t.rows) done.insert(r.index);
+  }
+  if (fs::exists(shard_csv, ec)) DropTornTail(shard_csv);
+  if (fs::exists(timings_csv, ec)) DropTornTail(timings_csv);
+  return done;
+}
+
+// The shard's variants on `jobs` threads, each row appended to the shard's
+// CSV as it finishes; a stop request (o.should_stop) ends the work at the
+// next control sample of every thread.
+class ShardWorkers {
+ public:
+  ShardWorkers(const StudyRunOptions& o, const VariantMaker& maker, const std::vector<long>& todo, AppendFile& rows,
+               AppendFile& times, StudyRunReport& rep)
+      : o_(o), maker_(maker), todo_(todo), rows_(rows), times_(times), rep_(rep), finished_(rep.skipped) {}
+
+  void Run(int jobs) {
+    std::vector<std::thread> pool;
+    for (int j = 0; j < jobs && static_cast<size_t>(j) < todo_.size(); ++j) pool.emplace_back(&ShardWorkers::Work, this);
+    for (auto& t : pool) t.join();
+    rows_.Sync();
+    times_.Sync();
+    if (failure_) std::rethrow_exception(failure_);
+    if (stop_.load() && o_.stop_error) std::rethrow_exception(o_.stop_error());
+    rep_.simulate_s = simulate_s_;
+    rep_.make_s = make_s_;
+    rep_.write_s = write_s_;
+  }
+
+ private:
+  struct Stopped {};
+
+  void Work() {
+    std::string line;
+    for (;;) {
+      if (stop_.load()) return;
+      if (o_.should_stop && o_.should_stop()) {
+        stop_.store(true);
+        return;
+      }
+      const size_t k = next_.fetch_add(1);
+      if (k >= todo_.size()) return;
+      try {
+        RunOne(todo_[k], line);
+      } catch (const Stopped&) {
+        stop_.store(true);
+        return;
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mu_);
+        if (!failure_) failure_ = std::current_exception();
+        stop_.store(true);
+        return;
+      }
+    }
+  }
+
+  void RunOne(long index, std::string& line) {
+    const auto tm = Clock::now();
+    const Variant v = maker_.Make(index);
+    const double t_make = Since(tm);
+    const auto ts = Clock::now();
+    const study::VariantRow row = RunVariant(v.index, v.varied, v.scene_toml, v.problem, [&](double) {
+      if (o_.should_stop && o_.should_stop()) throw Stopped{};
+    });
+    const double t_sim = Since(ts);
+    line.clear();
+    study::AppendResultRow(line, row);
+    char wall[run::kMaxDoubleChars];
+    const std::string timing = std::to_string(v.index) + "," + std::string(wall, run::FormatDouble(wall, t_make + t_sim)) + "\n";
+    const auto tw = Clock::now();
+    std::lock_guard<std::mutex> lock(mu_);
+    rows_.Write(line);
+    times_.Write(timing);
+    write_s_ += Since(tw);
+    make_s_ += t_make;
+    simulate_s_ += t_sim;
+    ++finished_;
+    ++rep_.ran;
+    if (o_.progress) o_.progress(finished_, rep_.in_shard);
+  }
+
+  const StudyRunOptions& o_;
+  const VariantMaker& maker_;
+  const std::vector<long>& todo_;
+  AppendFile &rows_, &times_;
+  StudyRunReport& rep_;
+  std::atomic<size_t> next_{0};
+  std::atomic<bool> stop_{false};
+  std::mutex mu_;  // guards the files, the sums, the report and failure_
+  std::exception_ptr failure_;
+  long finished_;
+  double simulate_s_ = 0, make_s_ = 0, write_s_ = 0;
+};
+
+}  // namespace
+
 StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
   const auto t0 = Clock::now();
   if (o.shard_count < 1 || o.shard_index < 0 || o.shard_index >= o.shard_count) {
@@ -188,38 +307,14 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
   }
   const VariantMaker maker(spec);
   ClaimFolder(o.out_dir, spec);
-  const std::string hash = StudyHash(spec);
   const std::string shard = ShardName(o.shard_index, o.shard_count);
   const fs::path shard_csv = o.out_dir / "shards" / (shard + ".csv");
   const fs::path timings_csv = o.out_dir / "shards" / (shard + ".timings.csv");
-  const std::string header = study::ResultsHeader(maker.columns());
-  std::error_code ec;
-
-  std::set<long> done;
-  if (o.resume) {
-    for (const fs::path& p : {o.out_dir / "results.csv", shard_csv}) {
-      // An empty shard is one whose header was never written (the disk was
-      // full when it was created): it holds no rows.
-      if (!fs::exists(p, ec) || (fs::is_regular_file(p, ec) && fs::file_size(p, ec) == 0)) continue;
-      const study::ResultsTable t = study::ReadResults(p, true);
-      if (t.varied_columns != maker.columns()) {
-        throw StudyError(p.string() + ": its columns are not this study's; it cannot be resumed (remove it, or use another --out)");
-      }
-      for (const auto& r : t.rows) done.insert(r.index);
-    }
-    if (fs::exists(shard_csv, ec)) DropTornTail(shard_csv);
-    if (fs::exists(timings_csv, ec)) DropTornTail(timings_csv);
-  } else {
-    // A fresh run: what an earlier run of this shard left is replaced, and
-    // the merged results are stale until the next merge.
-    for (const fs::path& p : {shard_csv, timings_csv}) fs::remove(p, ec);
-    for (const char* f : {"results.csv", "study.json", "timings.csv"}) fs::remove(o.out_dir / f, ec);
-  }
+  const std::set<long> done = PrepareShard(o, maker, shard_csv, timings_csv);
   const long keep = o.keep.value_or(spec.keep);
   io::WriteFileAtomic(o.out_dir / "shards" / (shard + ".json"),
-                      nlohmann::json{{"study_hash", hash}, {"shard", o.shard_index}, {"of", o.shard_count}, {"keep", keep}}.dump(2) + "\n",
+                      nlohmann::json{{"study_hash", StudyHash(spec)}, {"shard", o.shard_index}, {"of", o.shard_count}, {"keep", keep}}.dump(2) + "\n",
                       "RunStudy()");
-
   std::vector<long> todo;
   StudyRunReport rep;
   rep.shard_csv = shard_csv;
@@ -231,70 +326,9 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
       todo.push_back(i);
     }
   }
-
-  AppendFile rows(shard_csv, header), times(timings_csv, "index,wall_s\n");
-  std::atomic<size_t> next{0};
-  std::atomic<bool> stop{false};
-  std::mutex mu;
-  std::exception_ptr failure;
-  long finished = rep.skipped;
-  double simulate_s = 0, make_s = 0, write_s = 0;
+  AppendFile rows(shard_csv, study::ResultsHeader(maker.columns())), times(timings_csv, "index,wall_s\n");
   const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
-  struct Stopped {};
-  auto worker = [&] {
-    std::string line;
-    for (;;) {
-      if (stop.load()) return;
-      if (o.should_stop && o.should_stop()) {
-        stop.store(true);
-        return;
-      }
-      const size_t k = next.fetch_add(1);
-      if (k >= todo.size()) return;
-      try {
-        const auto tm = Clock::now();
-        const Variant v = maker.Make(todo[k]);
-        const double t_make = Since(tm);
-        const auto ts = Clock::now();
-        const study::VariantRow row = RunVariant(v.index, v.varied, v.scene_toml, v.problem, [&](double) {
-          if (o.should_stop && o.should_stop()) throw Stopped{};
-        });
-        const double t_sim = Since(ts);
-        line.clear();
-        study::AppendResultRow(line, row);
-        char wall[run::kMaxDoubleChars];
-        const std::string timing = std::to_string(v.index) + "," + std::string(wall, run::FormatDouble(wall, t_make + t_sim)) + "\n";
-        const auto tw = Clock::now();
-        std::lock_guard<std::mutex> lock(mu);
-        rows.Write(line);
-        times.Write(timing);
-        write_s += Since(tw);
-        make_s += t_make;
-        simulate_s += t_sim;
-        ++finished;
-        ++rep.ran;
-        if (o.progress) o.progress(finished, rep.in_shard);
-      } catch (const Stopped&) {
-        stop.store(true);
-        return;
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mu);
-        if (!failure) failure = std::current_exception();
-        stop.store(true);
-        return;
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int j = 0; j < jobs && static_cast<size_t>(j) < todo.size(); ++j) pool.emplace_back(worker);
-  for (auto& t : pool) t.join();
-  rows.Sync();
-  times.Sync();
-  if (failure) std::rethrow_exception(failure);
-  if (stop.load() && o.stop_error) std::rethrow_exception(o.stop_error());
-  rep.simulate_s = simulate_s;
-  rep.make_s = make_s;
-  rep.write_s = write_s;
+  ShardWorkers(o, maker, todo, rows, times, rep).Run(jobs);
   if (o.shard_count == 1) {
     MergeOptions m;
     m.keep = keep;
@@ -319,18 +353,19 @@ std::vector<long> SelectKept(const study::ResultsTable& t, long keep) {
   return out;
 }
 
-MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
-  const StudySpec spec = LoadStudyFolder(dir);
-  const std::string hash = StudyHash(spec);
-  const VariantMaker maker(spec);
-  std::error_code ec;
-  // The previous merge (study.json, results.csv, runs/) stays as it was
-  // until this one is complete: the new kept runs are made in a staging
-  // folder, and everything is replaced only after they all are.
-  // Every shard file of this study, whatever the sharding that made it.
+namespace {
+
+// What the shards of a study folder hold, whatever the sharding that made
+// them: every row (by index), every timing line, and the largest keep.
+struct ShardContents {
   std::map<long, study::VariantRow> rows;
   std::map<long, std::string> timings;
   long keep = 0;
+};
+
+// The shard descriptions (shards/*.json), in name order.
+std::vector<fs::path> ShardDescriptions(const fs::path& dir) {
+  std::error_code ec;
   std::vector<fs::path> metas;
   if (fs::is_directory(dir / "shards", ec)) {
     for (const auto& e : fs::directory_iterator(dir / "shards")) {
@@ -339,7 +374,55 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
     }
   }
   std::sort(metas.begin(), metas.end());
-  for (const fs::path& meta : metas) {
+  return metas;
+}
+
+// One shard's rows: each must be a variant of this study with its varied
+// values, and a variant in two shards must have the same result in both.
+void ReadShardRows(const fs::path& csv, const StudySpec& spec, const VariantMaker& maker, ShardContents& out) {
+  const study::ResultsTable t = study::ReadResults(csv, true);
+  if (t.varied_columns != maker.columns()) throw StudyError(csv.string() + ": its columns are not this study's");
+  for (size_t k = 0; k < t.rows.size(); ++k) {
+    const study::VariantRow& r = t.rows[k];
+    const std::string at = csv.string() + ":" + std::to_string(k + 2) + ": index: ";
+    if (r.index >= spec.variant_count()) {
+      throw StudyError(at + "variant " + std::to_string(r.index) + " is not in the study (it has " +
+                       std::to_string(spec.variant_count()) + ")");
+    }
+    const Variant v = maker.Make(r.index);
+    if (v.varied.size() != r.varied.size() ||
+        !std::equal(v.varied.begin(), v.varied.end(), r.varied.begin(),
+                    [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; })) {
+      throw StudyError(at + "variant " + std::to_string(r.index) + "'s varied values are not this study's (a shard of another study?)");
+    }
+    const auto [it, fresh] = out.rows.emplace(r.index, r);
+    if (!fresh) {
+      std::string a, b;
+      study::AppendResultRow(a, it->second);
+      study::AppendResultRow(b, r);
+      if (a != b) throw StudyError(at + "variant " + std::to_string(r.index) + " has two different results in the shards");
+    }
+  }
+}
+
+// One shard's timing lines, by index (a torn last line is left out).
+void ReadShardTimings(const fs::path& tcsv, ShardContents& out) {
+  run::LineReader in(tcsv);
+  std::string_view line;
+  in.Next(line);
+  while (in.Next(line)) {
+    if (in.last_line_unterminated()) break;
+    const size_t c = line.find(',');
+    if (c == std::string_view::npos) continue;
+    if (const auto idx = run::ParseInt(line.substr(0, c))) out.timings.emplace(static_cast<long>(*idx), std::string(line));
+  }
+}
+
+ShardContents ReadShards(const fs::path& dir, const StudySpec& spec, const VariantMaker& maker) {
+  const std::string hash = StudyHash(spec);
+  ShardContents out;
+  std::error_code ec;
+  for (const fs::path& meta : ShardDescriptions(dir)) {
     nlohmann::json j;
     try {
       j = nlohmann::json::parse(io::ReadWholeFile(meta));
@@ -350,90 +433,54 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
       throw StudyError(meta.string() + ": the shard belongs to another study (hash " + j.value("study_hash", "?") + ", this study's is " +
                        hash + ")");
     }
-    keep = std::max<long>(keep, j.value("keep", 0L));
+    out.keep = std::max<long>(out.keep, j.value("keep", 0L));
     const fs::path csv = meta.parent_path() / (meta.stem().string() + ".csv");
     if (!fs::exists(csv, ec)) continue;
-    const study::ResultsTable t = study::ReadResults(csv, true);
-    if (t.varied_columns != maker.columns()) throw StudyError(csv.string() + ": its columns are not this study's");
-    for (size_t k = 0; k < t.rows.size(); ++k) {
-      const study::VariantRow& r = t.rows[k];
-      const std::string at = csv.string() + ":" + std::to_string(k + 2) + ": index: ";
-      if (r.index >= spec.variant_count()) {
-        throw StudyError(at + "variant " + std::to_string(r.index) + " is not in the study (it has " +
-                         std::to_string(spec.variant_count()) + ")");
-      }
-      // The row must be of this study: its varied values are the variant's.
-      const Variant v = maker.Make(r.index);
-      if (v.varied.size() != r.varied.size() ||
-          !std::equal(v.varied.begin(), v.varied.end(), r.varied.begin(),
-                      [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; })) {
-        throw StudyError(at + "variant " + std::to_string(r.index) + "'s varied values are not this study's (a shard of another study?)");
-      }
-      const auto [it, fresh] = rows.emplace(r.index, r);
-      if (!fresh) {
-        std::string a, b;
-        study::AppendResultRow(a, it->second);
-        study::AppendResultRow(b, r);
-        if (a != b) throw StudyError(at + "variant " + std::to_string(r.index) + " has two different results in the shards");
-      }
-    }
+    ReadShardRows(csv, spec, maker, out);
     const fs::path tcsv = meta.parent_path() / (meta.stem().string() + ".timings.csv");
-    if (fs::exists(tcsv, ec)) {
-      run::LineReader in(tcsv);
-      std::string_view line;
-      in.Next(line);
-      while (in.Next(line)) {
-        if (in.last_line_unterminated()) break;
-        const size_t c = line.find(',');
-        if (c == std::string_view::npos) continue;
-        if (const auto idx = run::ParseInt(line.substr(0, c))) timings.emplace(static_cast<long>(*idx), std::string(line));
-      }
-    }
+    if (fs::exists(tcsv, ec)) ReadShardTimings(tcsv, out);
   }
-  // All there?
+  return out;
+}
+
+void RequireEveryVariant(const fs::path& dir, const StudySpec& spec, const ShardContents& shards) {
   std::vector<long> missing;
   for (long i = 0; i < spec.variant_count(); ++i) {
-    if (!rows.count(i)) missing.push_back(i);
+    if (!shards.rows.count(i)) missing.push_back(i);
   }
-  if (!missing.empty()) {
-    std::string list;
-    for (size_t k = 0; k < missing.size() && k < 20; ++k) list += (k ? ", " : "") + std::to_string(missing[k]);
-    if (missing.size() > 20) list += ", ...";
-    throw StudyError(dir.string() + ": " + std::to_string(missing.size()) + " of " + std::to_string(spec.variant_count()) +
-                     " variants have no result yet: " + list + " (run the missing shards, or `uavform study ... --resume`)");
-  }
-  MergeReport rep;
-  rep.variants = spec.variant_count();
-  rep.table.varied_columns = maker.columns();
-  for (auto& [i, r] : rows) rep.table.rows.push_back(std::move(r));
-  const Scenario base = ParseScene(spec.base_text, spec.base_source);
-  rep.aggregates = Aggregate(rep.table, 2 * base.airframe.semi_span_m);
+  if (missing.empty()) return;
+  std::string list;
+  for (size_t k = 0; k < missing.size() && k < 20; ++k) list += (k ? ", " : "") + std::to_string(missing[k]);
+  if (missing.size() > 20) list += ", ...";
+  throw StudyError(dir.string() + ": " + std::to_string(missing.size()) + " of " + std::to_string(spec.variant_count()) +
+                   " variants have no result yet: " + list + " (run the missing shards, or `uavform study ... --resume`)");
+}
 
-  // Kept run folders, simulated again (a variant is a pure function of the
-  // study and its index, so they are the runs the rows describe).
-  const long n_keep = o.keep.value_or(keep);
-  rep.kept = SelectKept(rep.table, n_keep);
-  io::StagingFolder staging(dir / "runs", "MergeStudy()");
-  for (long i : rep.kept) {
+// Kept run folders, simulated again into the staging folder (a variant is a
+// pure function of the study and its index, so they are the runs the rows
+// describe). An interruption (io/interrupt.hpp) stops the run at its next
+// control sample; its writer removes what it had written, the staging
+// folder the rest.
+void SimulateKeptRuns(const fs::path& dir, const VariantMaker& maker, const std::vector<long>& kept,
+                      const io::StagingFolder& staging) {
+  for (long i : kept) {
     const Variant v = maker.Make(i);
     const fs::path run_dir = staging.path() / std::to_string(i);
     // The kept run's summary names the folder it ends up in.
     const fs::path final_dir = dir / "runs" / std::to_string(i);
     const Scenario s = ParseScene(v.scene_toml, (final_dir / "scene.toml").string());
-    // An interruption (io/interrupt.hpp) stops the run at its next control
-    // sample; its writer removes what it had written, the staging folder the rest.
     SimulateToFolder(run_dir, s, [](double) { io::ThrowIfInterrupted(); },
                      {"uavform", "simulate", (final_dir / "scene.toml").string(), "--out", final_dir.string()});
     io::WriteFileAtomic(run_dir / "scene.toml", v.scene_toml, "MergeStudy()");
   }
   io::ThrowIfInterrupted();
+}
 
-  std::string timing_text = "index,wall_s\n";
-  for (const auto& [i, line] : timings) timing_text += line + "\n";
-
+// study.json: the resolved study, its hash, the aggregates and the kept runs.
+std::string StudyJson(const StudySpec& spec, const MergeReport& rep) {
   nlohmann::json j;
   j["study"] = nlohmann::json::parse(ResolvedStudyJson(spec));
-  j["study_hash"] = hash;
+  j["study_hash"] = StudyHash(spec);
   const StudyAggregates& a = rep.aggregates;
   auto quantiles = [](const std::optional<Quantiles>& q) {
     if (!q) return nlohmann::json(nullptr);
@@ -452,8 +499,18 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
                      {"below_wing_span_from_outside", a.below_wing_span_from_outside},
                      {"statuses", a.statuses}};
   j["kept"] = rep.kept;
-  // Every new file complete (synced, under a temporary name) before
-  // anything of the previous merge is replaced: a full disk here leaves it.
+  return j.dump(2) + "\n";
+}
+
+// Every new file complete (synced, under a temporary name) before anything
+// of the previous merge is replaced: a full disk here leaves it. From the
+// removal of the old study.json until the new one is in place the folder is
+// not a merged study: runs/, timings.csv, results.csv, then study.json,
+// whose presence marks a merged study.
+void CommitMerge(const fs::path& dir, const ShardContents& shards, const MergeReport& rep, const std::string& study_json,
+                 io::StagingFolder& staging) {
+  std::string timing_text = "index,wall_s\n";
+  for (const auto& [i, line] : shards.timings) timing_text += line + "\n";
   io::StreamingFile timings_file(dir / "timings.csv", "MergeStudy()");
   timings_file.Append(timing_text);
   timings_file.Finish();
@@ -461,12 +518,10 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   study::WriteResults(results_file, rep.table);
   results_file.Finish();
   io::StreamingFile study_file(dir / "study.json", "MergeStudy()");
-  study_file.Append(j.dump(2) + "\n");
+  study_file.Append(study_json);
   study_file.Finish();
   io::ThrowIfInterrupted();
-  // From here until study.json is in place the folder is not a merged
-  // study: runs/, timings.csv, results.csv, then study.json, whose presence
-  // marks a merged study.
+  std::error_code ec;
   fs::remove(dir / "study.json", ec);
   if (ec) throw std::runtime_error("MergeStudy(): cannot remove the old " + (dir / "study.json").string() + ": " + ec.message());
   if (rep.kept.empty()) {
@@ -477,6 +532,28 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   timings_file.Commit();
   results_file.Commit();
   study_file.Commit();
+}
+
+}  // namespace
+
+// The previous merge (study.json, results.csv, runs/) stays as it was until
+// this one is complete: the new kept runs are made in a staging folder, and
+// everything is replaced only after they all are.
+MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
+  const StudySpec spec = LoadStudyFolder(dir);
+  const VariantMaker maker(spec);
+  ShardContents shards = ReadShards(dir, spec, maker);
+  RequireEveryVariant(dir, spec, shards);
+  MergeReport rep;
+  rep.variants = spec.variant_count();
+  rep.table.varied_columns = maker.columns();
+  for (auto& [i, r] : shards.rows) rep.table.rows.push_back(std::move(r));
+  const Scenario base = ParseScene(spec.base_text, spec.base_source);
+  rep.aggregates = Aggregate(rep.table, 2 * base.airframe.semi_span_m);
+  rep.kept = SelectKept(rep.table, o.keep.value_or(shards.keep));
+  io::StagingFolder staging(dir / "runs", "MergeStudy()");
+  SimulateKeptRuns(dir, maker, rep.kept, staging);
+  CommitMerge(dir, shards, rep, StudyJson(spec, rep), staging);
   return rep;
 }
 
