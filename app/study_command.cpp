@@ -66,25 +66,127 @@ void WriteFigures(const fs::path& dir) {
               f.wall_s, dir.string().c_str(), dir.string().c_str());
 }
 
+struct StudyArgs {
+  std::string study;
+  std::optional<std::string> out, shard;
+  int jobs = 0;
+  bool resume = false;
+  std::optional<long> keep;
+  std::string merge_dir;
+  std::optional<long> merge_keep;
+  std::string scene_dir;
+  std::string scene_index_text;
+  std::optional<std::string> scene_out;
+  std::string slurm_study;
+  std::optional<std::string> slurm_out;
+  SlurmArgs slurm;
+};
+
+// `study --keep 1 merge DIR`: CLI11 gives --keep to `study` and runs `study
+// merge` without it. Say so instead of ignoring it.
+void RefuseOptionsBeforeSubcommand(const CLI::App* study, const std::vector<const CLI::App*>& subs) {
+  for (const CLI::App* sub : subs) {
+    if (!sub->parsed()) continue;
+    for (const char* name : {"STUDY", "--out", "--jobs", "--shard", "--resume", "--keep"}) {
+      if (study->get_option(name)->count() == 0) continue;
+      throw BadInput(std::string(name) + " comes before `" + sub->get_name() + "`, where it belongs to `study` itself; " +
+                     "give the options of `study " + sub->get_name() + "` after it (see uavform study " + sub->get_name() +
+                     " --help)");
+    }
+  }
+}
+
+int MergeCommand(const StudyArgs& a) {
+  study::MergeOptions m;
+  m.keep = a.merge_keep;
+  m.command_line = CommandLine();
+  const study::MergeReport r = study::MergeStudy(a.merge_dir, m);
+  PrintAggregates(r.aggregates, a.merge_dir);
+  WriteFigures(a.merge_dir);
+  return 0;
+}
+
+int SceneCommand(const StudyArgs& a) {
+  const study::StudySpec spec = study::LoadStudyFolder(a.scene_dir);
+  const std::string& t = a.scene_index_text;
+  long index = -1;
+  const auto parsed = std::from_chars(t.data(), t.data() + t.size(), index);
+  if (t.empty() || parsed.ec != std::errc() || parsed.ptr != t.data() + t.size() || index < 0 || index >= spec.variant_count()) {
+    throw BadInput("INDEX: the study has variants 0 to " + std::to_string(spec.variant_count() - 1) + ", not \"" + t + "\"");
+  }
+  const study::VariantMaker maker(spec);
+  const study::Variant v = maker.Make(index);
+  if (a.scene_out) {
+    io::WriteFileAtomic(*a.scene_out, v.scene_toml, "study scene");
+  } else {
+    std::fwrite(v.scene_toml.data(), 1, v.scene_toml.size(), stdout);
+  }
+  if (!v.problem.empty()) std::fprintf(stderr, "uavform: variant %ld is not a scene: %s\n", v.index, v.problem.c_str());
+  return 0;
+}
+
+// The run's options from the arguments; SIGINT and SIGTERM stop the study
+// at the next control sample of every running variant; the rows already
+// appended stay whole, and --resume goes on from them.
+study::StudyRunOptions RunOptions(const StudyArgs& a, const study::StudySpec& spec) {
+  study::StudyRunOptions o;
+  if (a.shard) std::tie(o.shard_index, o.shard_count) = ParseShard(*a.shard);
+  o.out_dir = a.out ? fs::path(*a.out) : fs::path("out") / spec.name;
+  o.jobs = a.jobs;
+  o.resume = a.resume;
+  o.keep = a.keep;
+  o.command_line = CommandLine();
+  o.should_stop = [] { return io::InterruptSignal() != 0; };
+  o.stop_error = [] { return std::make_exception_ptr(io::Interrupted(io::InterruptSignal())); };
+  return o;
+}
+
+study::StudyRunReport RunWithProgress(const study::StudySpec& spec, study::StudyRunOptions& o) {
+  ProgressBar bar("study " + spec.name, 1.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  long first = -1;
+  o.progress = [&](long done, long total) {
+    if (first < 0) first = done - 1;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double rate = el > 0 ? (done - first) / el : 0;
+    char note[128];
+    std::snprintf(note, sizeof note, "%ld/%ld variants, %.1f/s, %.0f s left", done, total, rate,
+                  rate > 0 ? (total - done) / rate : 0.0);
+    bar.Update(total ? static_cast<double>(done) / total : 1.0, note);
+  };
+  return study::RunStudy(spec, o);
+}
+
+int RunCommand(const StudyArgs& a) {
+  if (a.study.empty()) throw BadInput("study: give a study file, or one of: merge, scene, slurm");
+  if (a.shard) ParseShard(*a.shard);  // a bad --shard before the study is read
+  const study::StudySpec spec = study::LoadStudyFile(a.study);  // StudyError before anything is written
+  study::StudyRunOptions o = RunOptions(a, spec);
+  const long in_shard = (spec.variant_count() - o.shard_index + o.shard_count - 1) / o.shard_count;
+  const long jobs = std::min<long>(o.jobs > 0 ? o.jobs : static_cast<long>(std::thread::hardware_concurrency()),
+                                   std::max(1L, in_shard));
+  std::printf("uavform study %s: %s (%s x %s), shard %d/%d, %s\n", spec.name.c_str(),
+              Count(spec.variant_count(), "variant", "variants").c_str(), Count(spec.grid_points(), "grid point", "grid points").c_str(),
+              Count(spec.samples, "sample", "samples").c_str(), o.shard_index, o.shard_count,
+              Count(jobs, "thread", "threads").c_str());
+  const study::StudyRunReport rep = RunWithProgress(spec, o);
+  std::printf("  ran          %ld variants in %.1f s (%.1f variants/s; %ld already done); thread time: simulate %.1f s, "
+              "make %.2f s, write %.2f s\n",
+              rep.ran, rep.wall_s, rep.wall_s > 0 ? rep.ran / rep.wall_s : 0.0, rep.skipped, rep.simulate_s, rep.make_s, rep.write_s);
+  if (rep.merge) {
+    PrintAggregates(rep.merge->aggregates, o.out_dir);
+    WriteFigures(o.out_dir);
+  } else {
+    std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),
+                o.out_dir.string().c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 Command AddStudyCommand(CLI::App& app) {
-  struct Args {
-    std::string study;
-    std::optional<std::string> out, shard;
-    int jobs = 0;
-    bool resume = false;
-    std::optional<long> keep;
-    std::string merge_dir;
-    std::optional<long> merge_keep;
-    std::string scene_dir;
-    std::string scene_index_text;
-    std::optional<std::string> scene_out;
-    std::string slurm_study;
-    std::optional<std::string> slurm_out;
-    SlurmArgs slurm;
-  };
-  auto a = std::make_shared<Args>();
+  auto a = std::make_shared<StudyArgs>();
   CLI::App* c = app.add_subcommand("study", "Run a study: many variants of a scene (grid, random draws, clouds) on every "
                                             "core, or one shard of it; see docs/studies.md");
   c->add_option("STUDY", a->study, "study file (TOML)");
@@ -110,17 +212,7 @@ Command AddStudyCommand(CLI::App& app) {
   c->require_subcommand(0, 1);
 
   return {c, [a, c, merge, scene, slurm] {
-            // `study --keep 1 merge DIR`: CLI11 gives --keep to `study` and
-            // runs `study merge` without it. Say so instead of ignoring it.
-            for (const CLI::App* sub : {merge, scene, slurm}) {
-              if (!sub->parsed()) continue;
-              for (const char* name : {"STUDY", "--out", "--jobs", "--shard", "--resume", "--keep"}) {
-                if (c->get_option(name)->count() == 0) continue;
-                throw BadInput(std::string(name) + " comes before `" + sub->get_name() + "`, where it belongs to `study` itself; " +
-                               "give the options of `study " + sub->get_name() + "` after it (see uavform study " +
-                               sub->get_name() + " --help)");
-              }
-            }
+            RefuseOptionsBeforeSubcommand(c, {merge, scene, slurm});
             // An empty folder name would be the current folder.
             for (const auto* o : {&a->out, &a->scene_out, &a->slurm_out}) {
               if (*o && (*o)->empty()) throw BadInput("--out: the output folder must not be empty");
@@ -131,84 +223,9 @@ Command AddStudyCommand(CLI::App& app) {
               const fs::path dir = a->slurm_out ? fs::path(*a->slurm_out) : fs::path("out") / spec.name;
               return StudyOnSlurm(a->slurm_study, spec, dir, a->slurm);
             }
-            if (merge->parsed()) {
-              study::MergeOptions m;
-              m.keep = a->merge_keep;
-              m.command_line = CommandLine();
-              const study::MergeReport r = study::MergeStudy(a->merge_dir, m);
-              PrintAggregates(r.aggregates, a->merge_dir);
-              WriteFigures(a->merge_dir);
-              return 0;
-            }
-            if (scene->parsed()) {
-              const study::StudySpec spec = study::LoadStudyFolder(a->scene_dir);
-              const std::string& t = a->scene_index_text;
-              long index = -1;
-              const auto parsed = std::from_chars(t.data(), t.data() + t.size(), index);
-              if (t.empty() || parsed.ec != std::errc() || parsed.ptr != t.data() + t.size() || index < 0 ||
-                  index >= spec.variant_count()) {
-                throw BadInput("INDEX: the study has variants 0 to " + std::to_string(spec.variant_count() - 1) + ", not \"" + t + "\"");
-              }
-              const study::VariantMaker maker(spec);
-              const study::Variant v = maker.Make(index);
-              if (a->scene_out) {
-                io::WriteFileAtomic(*a->scene_out, v.scene_toml, "study scene");
-              } else {
-                std::fwrite(v.scene_toml.data(), 1, v.scene_toml.size(), stdout);
-              }
-              if (!v.problem.empty()) std::fprintf(stderr, "uavform: variant %ld is not a scene: %s\n", v.index, v.problem.c_str());
-              return 0;
-            }
-            if (a->study.empty()) throw BadInput("study: give a study file, or one of: merge, scene, slurm");
-            study::StudyRunOptions o;
-            if (a->shard) std::tie(o.shard_index, o.shard_count) = ParseShard(*a->shard);
-            const study::StudySpec spec = study::LoadStudyFile(a->study);  // StudyError before anything is written
-            o.out_dir = a->out ? fs::path(*a->out) : fs::path("out") / spec.name;
-            o.jobs = a->jobs;
-            o.resume = a->resume;
-            o.keep = a->keep;
-            o.command_line = CommandLine();
-            // SIGINT and SIGTERM stop the study at the next control sample of
-            // every running variant; the rows already appended stay whole,
-            // and --resume goes on from them.
-            o.should_stop = [] { return io::InterruptSignal() != 0; };
-            o.stop_error = [] { return std::make_exception_ptr(io::Interrupted(io::InterruptSignal())); };
-            const long in_shard = (spec.variant_count() - o.shard_index + o.shard_count - 1) / o.shard_count;
-            const long jobs = std::min<long>(o.jobs > 0 ? o.jobs : static_cast<long>(std::thread::hardware_concurrency()),
-                                             std::max(1L, in_shard));
-            std::printf("uavform study %s: %s (%s x %s), shard %d/%d, %s\n", spec.name.c_str(),
-                        Count(spec.variant_count(), "variant", "variants").c_str(),
-                        Count(spec.grid_points(), "grid point", "grid points").c_str(),
-                        Count(spec.samples, "sample", "samples").c_str(), o.shard_index, o.shard_count,
-                        Count(jobs, "thread", "threads").c_str());
-            study::StudyRunReport rep;
-            {
-              ProgressBar bar("study " + spec.name, 1.0);
-              const auto t0 = std::chrono::steady_clock::now();
-              long first = -1;
-              o.progress = [&](long done, long total) {
-                if (first < 0) first = done - 1;
-                const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-                const double rate = el > 0 ? (done - first) / el : 0;
-                char note[128];
-                std::snprintf(note, sizeof note, "%ld/%ld variants, %.1f/s, %.0f s left", done, total, rate,
-                              rate > 0 ? (total - done) / rate : 0.0);
-                bar.Update(total ? static_cast<double>(done) / total : 1.0, note);
-              };
-              rep = study::RunStudy(spec, o);
-            }
-            std::printf("  ran          %ld variants in %.1f s (%.1f variants/s; %ld already done); thread time: simulate %.1f s, "
-                        "make %.2f s, write %.2f s\n",
-                        rep.ran, rep.wall_s, rep.wall_s > 0 ? rep.ran / rep.wall_s : 0.0, rep.skipped, rep.simulate_s, rep.make_s,
-                        rep.write_s);
-            if (rep.merge) {
-              PrintAggregates(rep.merge->aggregates, o.out_dir);
-              WriteFigures(o.out_dir);
-            } else {
-              std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),
-                          o.out_dir.string().c_str());
-            }
-            return 0;
+            if (merge->parsed()) return MergeCommand(*a);
+            if (scene->parsed()) return SceneCommand(*a);
+            return RunCommand(*a);
           }};
 }
 
