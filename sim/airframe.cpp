@@ -104,7 +104,9 @@ std::string Short(double v, int digits) {
 
 }  // namespace
 
-Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env, double gamma_rad) {
+namespace {
+
+void CheckTrimInput(double V_mps, const Airframe& a, const Environment& env, double gamma_rad) {
   RequirePositive("V_mps", V_mps);
   if (!(std::abs(gamma_rad) < 0.5 * M_PI)) {
     throw std::invalid_argument("SolveTrim(): gamma_rad must be finite and within (-90, 90) deg, got " + Short(gamma_rad, 6));
@@ -117,42 +119,75 @@ Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env, double g
   RequireNonNegative("k_induced", a.k_induced);
   RequirePositive("density_kgpm3", env.density_kgpm3);
   RequirePositive("gravity_mps2", env.gravity_mps2);
-  const double m = a.mass_kg, weight_N = m * env.gravity_mps2;
-  const double qS = 0.5 * env.density_kgpm3 * V_mps * V_mps * a.wing_area_m2;
-  if (!std::isfinite(qS) || !std::isfinite(weight_N)) {
-    std::ostringstream msg;
-    msg << "SolveTrim(): the dynamic pressure or the weight at V = " << V_mps << " m/s overflows";
-    throw std::invalid_argument(msg.str());
-  }
-  // h(alpha) = L + (D + m g sin(gamma)) tan(alpha) - m g cos(gamma) (the thrust
-  // T = (D + m g sin(gamma)) / cos(alpha) makes dV/dt = 0) and its derivative;
-  // L' = qS C_Lalpha, D' = qS 2 kappa C_L C_Lalpha.
-  const double along_N = weight_N * std::sin(gamma_rad), normal_N = weight_N * std::cos(gamma_rad);
+}
+
+// h(alpha) = L + (D + m g sin(gamma)) tan(alpha) - m g cos(gamma) (the thrust
+// T = (D + m g sin(gamma)) / cos(alpha) makes dV/dt = 0) and its derivative;
+// L' = qS C_Lalpha, D' = qS 2 kappa C_L C_Lalpha.
+class TrimEquation {
+ public:
   struct Eval {
     double h, dh, lift, drag;
   };
-  auto eval = [&](double alpha) {
-    const double cl = a.cl0 + a.cl_alpha_per_rad * alpha;
-    const double lift = qS * cl, drag = qS * (a.cd0 + a.k_induced * cl * cl);
+
+  TrimEquation(double V_mps, const Airframe& a, const Environment& env, double gamma_rad)
+      : V_(V_mps), gamma_(gamma_rad), a_(a), weight_N_(a.mass_kg * env.gravity_mps2),
+        qS_(0.5 * env.density_kgpm3 * V_mps * V_mps * a.wing_area_m2) {
+    if (!std::isfinite(qS_) || !std::isfinite(weight_N_)) {
+      std::ostringstream msg;
+      msg << "SolveTrim(): the dynamic pressure or the weight at V = " << V_mps << " m/s overflows";
+      throw std::invalid_argument(msg.str());
+    }
+    along_N_ = weight_N_ * std::sin(gamma_rad);
+    normal_N_ = weight_N_ * std::cos(gamma_rad);
+  }
+
+  Eval operator()(double alpha) const {
+    const double cl = a_.cl0 + a_.cl_alpha_per_rad * alpha;
+    const double lift = qS_ * cl, drag = qS_ * (a_.cd0 + a_.k_induced * cl * cl);
     const double t = std::tan(alpha), c = std::cos(alpha);
-    const double dh = qS * a.cl_alpha_per_rad * (1.0 + 2.0 * a.k_induced * cl * t) + (drag + along_N) / (c * c);
-    return Eval{lift + (drag + along_N) * t - normal_N, dh, lift, drag};
-  };
+    const double dh = qS_ * a_.cl_alpha_per_rad * (1.0 + 2.0 * a_.k_induced * cl * t) + (drag + along_N_) / (c * c);
+    return Eval{lift + (drag + along_N_) * t - normal_N_, dh, lift, drag};
+  }
+
+  // "no level trim at V = ..." or "no trim at V = ... and gamma = ...".
+  std::string What() const {
+    return gamma_ == 0.0 ? "no level trim at V = " + Short(V_, 6) + " m/s"
+                         : "no trim at V = " + Short(V_, 6) + " m/s and gamma = " + Short(RadToDeg(gamma_), 4) + " deg";
+  }
+  double V() const { return V_; }
+  double weight_N() const { return weight_N_; }
+  double along_N() const { return along_N_; }
+  double normal_N() const { return normal_N_; }
+  bool level() const { return gamma_ == 0.0; }
+
+ private:
+  double V_, gamma_;
+  const Airframe& a_;
+  double weight_N_, qS_, along_N_ = 0, normal_N_ = 0;
+};
+
+// h on a 0.25 deg grid over [-30, 30] deg and the bracket [alpha_best,
+// alpha_best+1] with a sign change whose root lies nearest alpha = 0; a
+// TrimError saying by how much h misses when it has one sign throughout.
+struct TrimBracket {
+  double lo, hi, h_lo, h_hi;
+};
+TrimBracket BracketTrim(const TrimEquation& eq) {
   constexpr int kGrid = 240;  // 0.25 deg steps over [-30, 30] deg
   const double step = 2.0 * kTrimAlphaMax_rad / kGrid;
   std::vector<double> grid_alpha(kGrid + 1), grid_h(kGrid + 1);
   for (int i = 0; i <= kGrid; ++i) {
     grid_alpha[i] = i == kGrid ? kTrimAlphaMax_rad : -kTrimAlphaMax_rad + i * step;
-    const Eval e = eval(grid_alpha[i]);
+    const TrimEquation::Eval e = eq(grid_alpha[i]);
     if (!std::isfinite(e.lift) || !std::isfinite(e.drag) || !std::isfinite(e.h)) {
       std::ostringstream msg;
-      msg << "SolveTrim(): the aerodynamic forces at V = " << V_mps << " m/s overflow (lift or drag is not finite at alpha = "
+      msg << "SolveTrim(): the aerodynamic forces at V = " << eq.V() << " m/s overflow (lift or drag is not finite at alpha = "
           << Short(RadToDeg(grid_alpha[i]), 6) << " deg)";
       throw std::invalid_argument(msg.str());
     }
     grid_h[i] = e.h;
   }
-  // The bracket [lo, hi] with a sign change whose root lies nearest alpha = 0.
   int best = -1;
   for (int i = 0; i < kGrid; ++i) {
     const bool change = (grid_h[i] <= 0.0 && grid_h[i + 1] >= 0.0) || (grid_h[i] >= 0.0 && grid_h[i + 1] <= 0.0);
@@ -160,50 +195,54 @@ Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env, double g
     const double mid = 0.5 * (grid_alpha[i] + grid_alpha[i + 1]);
     if (best < 0 || std::abs(mid) < std::abs(0.5 * (grid_alpha[best] + grid_alpha[best + 1]))) best = i;
   }
-  const std::string what = gamma_rad == 0.0 ? "no level trim at V = " + Short(V_mps, 6) + " m/s"
-                                            : "no trim at V = " + Short(V_mps, 6) + " m/s and gamma = " +
-                                                  Short(RadToDeg(gamma_rad), 4) + " deg";
-  const std::string range = what + " with alpha in [" +
-                            Short(-RadToDeg(kTrimAlphaMax_rad), 6) + ", " + Short(RadToDeg(kTrimAlphaMax_rad), 6) +
-                            "] deg: lift and the thrust's vertical part carry ";
-  if (best < 0) {
-    // h has one sign over the whole range: say by how much it misses.
-    const bool too_little = grid_h[0] < 0.0;
-    int k = 0;
-    for (int i = 1; i <= kGrid; ++i) {
-      if (too_little ? grid_h[i] > grid_h[k] : grid_h[i] < grid_h[k]) k = i;
-    }
-    const double ratio = (grid_h[k] + normal_N) / normal_N;
-    throw TrimError(range + (too_little ? "at most " : "at least ") + Short(ratio, 4) + (gamma_rad == 0.0 ? " times the weight (" : " times the weight's part normal to the path (") +
-                    Short(normal_N, 5) + " N), at alpha = " + Short(RadToDeg(grid_alpha[k]), 4) + " deg");
+  if (best >= 0) return {grid_alpha[best], grid_alpha[best + 1], grid_h[best], grid_h[best + 1]};
+  // h has one sign over the whole range: say by how much it misses.
+  const std::string range = eq.What() + " with alpha in [" + Short(-RadToDeg(kTrimAlphaMax_rad), 6) + ", " +
+                            Short(RadToDeg(kTrimAlphaMax_rad), 6) + "] deg: lift and the thrust's vertical part carry ";
+  const bool too_little = grid_h[0] < 0.0;
+  int k = 0;
+  for (int i = 1; i <= kGrid; ++i) {
+    if (too_little ? grid_h[i] > grid_h[k] : grid_h[i] < grid_h[k]) k = i;
   }
+  const double ratio = (grid_h[k] + eq.normal_N()) / eq.normal_N();
+  throw TrimError(range + (too_little ? "at most " : "at least ") + Short(ratio, 4) +
+                  (eq.level() ? " times the weight (" : " times the weight's part normal to the path (") +
+                  Short(eq.normal_N(), 5) + " N), at alpha = " + Short(RadToDeg(grid_alpha[k]), 4) + " deg");
+}
+
+}  // namespace
+
+Trim SolveTrim(double V_mps, const Airframe& a, const Environment& env, double gamma_rad) {
+  CheckTrimInput(V_mps, a, env, gamma_rad);
+  const TrimEquation eq(V_mps, a, env, gamma_rad);
+  const TrimBracket br = BracketTrim(eq);
   // Newton on h, kept inside the bracket by bisection.
-  double lo = grid_alpha[best], hi = grid_alpha[best + 1];
-  const bool rising = grid_h[best] <= 0.0;  // h(lo) <= 0 <= h(hi), or the reverse
-  double alpha = grid_h[best] == 0.0 ? lo : grid_h[best + 1] == 0.0 ? hi : 0.5 * (lo + hi);
+  double lo = br.lo, hi = br.hi;
+  const bool rising = br.h_lo <= 0.0;  // h(lo) <= 0 <= h(hi), or the reverse
+  double alpha = br.h_lo == 0.0 ? lo : br.h_hi == 0.0 ? hi : 0.5 * (lo + hi);
   Trim t;
   t.V_mps = V_mps;
   constexpr int kMaxIterations = 100;
-  const double h_tol = 1e-15 * weight_N;
+  const double h_tol = 1e-15 * eq.weight_N();
   for (int it = 1; it <= kMaxIterations; ++it) {
     t.iterations = it;
-    const Eval e = eval(alpha);
+    const TrimEquation::Eval e = eq(alpha);
     if (std::abs(e.h) <= h_tol || hi - lo <= 1e-16) break;
     if ((e.h < 0.0) == rising) lo = alpha; else hi = alpha;
     const double newton = alpha - e.h / e.dh;
     alpha = (newton > lo && newton < hi) ? newton : 0.5 * (lo + hi);
   }
-  const Eval e = eval(alpha);
-  const double thrust = (e.drag + along_N) / std::cos(alpha);
+  const TrimEquation::Eval e = eq(alpha);
+  const double thrust = (e.drag + eq.along_N()) / std::cos(alpha);
   if (thrust < 0.0) {
-    throw TrimError(what + ": the descent needs a thrust of " + Short(thrust, 4) +
+    throw TrimError(eq.What() + ": the descent needs a thrust of " + Short(thrust, 4) +
                     " N (the path is steeper than the airframe's glide at this airspeed)");
   }
-  const double r1 = (thrust * std::cos(alpha) - e.drag - along_N) / m;
-  const double r2 = (thrust * std::sin(alpha) + e.lift - normal_N) / m;
+  const double r1 = (thrust * std::cos(alpha) - e.drag - eq.along_N()) / a.mass_kg;
+  const double r2 = (thrust * std::sin(alpha) + e.lift - eq.normal_N()) / a.mass_kg;
   t.residual = std::max(std::abs(r1), std::abs(r2));
   if (!(t.residual < 1e-9)) {
-    throw TrimError(what + ": the residual stayed at " + Short(t.residual, 3) + " m/s^2 near alpha = " +
+    throw TrimError(eq.What() + ": the residual stayed at " + Short(t.residual, 3) + " m/s^2 near alpha = " +
                     Short(RadToDeg(alpha), 4) + " deg");
   }
   t.alpha_rad = alpha;
