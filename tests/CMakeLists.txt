@@ -17,6 +17,15 @@ add_executable(uavform_sim_tests
   sim/safety_filter_test.cpp
   sim/small_qp_test.cpp
   sim/sng_test.cpp
+)
+target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io GTest::gtest_main
+                      nlohmann_json::nlohmann_json SUNDIALS::nvecserial_shared)
+target_compile_definitions(uavform_sim_tests PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT 60)
+
+# app/: the command line as a user runs it (the real binary), the exit
+# statuses, and the layering rules of the source tree.
+add_executable(uavform_app_tests
   app/cli_test.cpp
   app/run_folder_cli_test.cpp
   app/study_cli_test.cpp
@@ -24,18 +33,22 @@ add_executable(uavform_sim_tests
   app/exit_status_test.cpp
   ${PROJECT_SOURCE_DIR}/app/exit_status.cpp
   app/slurm_cli_test.cpp
-  io/atomic_write_test.cpp
-  io/read_file_test.cpp
-  io/subprocess_test.cpp
-  slurm/batch_script_test.cpp
 )
-target_link_libraries(uavform_sim_tests PRIVATE uavform_sim uavform_run uavform_io uavform_slurm GTest::gtest_main
-                      nlohmann_json::nlohmann_json SUNDIALS::nvecserial_shared)
-target_compile_definitions(uavform_sim_tests PRIVATE
+target_link_libraries(uavform_app_tests PRIVATE uavform_sim uavform_run uavform_io uavform_slurm GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
+target_compile_definitions(uavform_app_tests PRIVATE
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   UAVFORM_EXE="$<TARGET_FILE:uavform>")
-add_dependencies(uavform_sim_tests uavform)
-gtest_discover_tests(uavform_sim_tests PROPERTIES LABELS "sim" DISCOVERY_TIMEOUT 60)
+add_dependencies(uavform_app_tests uavform)
+gtest_discover_tests(uavform_app_tests PROPERTIES LABELS "app" DISCOVERY_TIMEOUT 60)
+
+add_executable(uavform_io_tests io/atomic_write_test.cpp io/read_file_test.cpp io/subprocess_test.cpp)
+target_link_libraries(uavform_io_tests PRIVATE uavform_io GTest::gtest_main)
+gtest_discover_tests(uavform_io_tests PROPERTIES LABELS "io" DISCOVERY_TIMEOUT 60)
+
+add_executable(uavform_slurm_script_tests slurm/batch_script_test.cpp)
+target_link_libraries(uavform_slurm_script_tests PRIVATE uavform_slurm uavform_io GTest::gtest_main)
+gtest_discover_tests(uavform_slurm_script_tests PROPERTIES LABELS "slurm" DISCOVERY_TIMEOUT 60)
 
 # The real binary interrupted by signals and writing to full disks (mounts a
 # small tmpfs as root; skipped with the reason elsewhere). Renders, so "gl".
