@@ -58,9 +58,13 @@ target_compile_definitions(uavform_robustness_tests PRIVATE UAVFORM_EXE="$<TARGE
 add_dependencies(uavform_robustness_tests uavform)
 gtest_discover_tests(uavform_robustness_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
 
-add_executable(uavform_run_tests run/run_data_test.cpp run/run_summary_test.cpp run/run_writer_test.cpp)
+add_executable(uavform_run_tests run/line_reader_test.cpp run/run_data_test.cpp run/run_summary_test.cpp run/run_writer_test.cpp)
 target_link_libraries(uavform_run_tests PRIVATE uavform_run GTest::gtest_main nlohmann_json::nlohmann_json)
 gtest_discover_tests(uavform_run_tests PROPERTIES LABELS "run" DISCOVERY_TIMEOUT 60)
+
+add_executable(uavform_stats_tests stats/statistics_test.cpp)
+target_link_libraries(uavform_stats_tests PRIVATE uavform_stats GTest::gtest_main)
+gtest_discover_tests(uavform_stats_tests PROPERTIES LABELS "stats" DISCOVERY_TIMEOUT 60)
 
 add_executable(uavform_study_tests study/study_test.cpp)
 target_link_libraries(uavform_study_tests PRIVATE uavform_study uavform_run GTest::gtest_main)
