@@ -118,26 +118,24 @@ void AppendResultRow(std::string& out, const VariantRow& r) {
     out += ',';
     AppendOptional(out, *v);
   }
-  out += ',';
-  AppendText(out, r.leader);
-  out += ',';
-  AppendOptional(out, r.pi_iterations_mean);
-  out += ',';
-  AppendOptional(out, r.pi_iterations_max);
-  out += ',';
-  AppendOptional(out, r.pi_unconverged_calls);
-  out += ',';
-  AppendText(out, r.message);
-  out += ',';
-  AppendText(out, r.min_separation_uav_a);
-  out += ',';
-  AppendText(out, r.min_separation_uav_b);
-  out += ',';
-  AppendOptional(out, r.start_separation_m);
-  out += ',';
-  AppendOptional(out, r.safety_active_fraction);
-  out += ',';
-  AppendOptional(out, r.safety_infeasible_samples);
+  const auto text = [&out](const std::string& s) {
+    out += ',';
+    AppendText(out, s);
+  };
+  const auto optional = [&out](const auto& v) {
+    out += ',';
+    AppendOptional(out, v);
+  };
+  text(r.leader);
+  optional(r.pi_iterations_mean);
+  optional(r.pi_iterations_max);
+  optional(r.pi_unconverged_calls);
+  text(r.message);
+  text(r.min_separation_uav_a);
+  text(r.min_separation_uav_b);
+  optional(r.start_separation_m);
+  optional(r.safety_active_fraction);
+  optional(r.safety_infeasible_samples);
   out += '\n';
 }
 

@@ -100,12 +100,17 @@ std::vector<Box> Boxes(const OverlayPlan& p, const OverlayStyle& style, const ru
   return boxes;
 }
 
-TEST(OverlayLayout, EveryTextAndSwatchIsInsideAndThePadApart) {
+// A run with every readout: w, convergence at 1.5 s, a 5 m/s wind.
+test::HandRunExtras EveryReadout() {
   test::HandRunExtras e;
   e.t_converged_s = 1.5;
   e.w_csv = true;
   e.wind_mps = Eigen::Vector3d(0, 5, 0);
-  const run::RunData run = HandRun("plan", e);
+  return e;
+}
+
+TEST(OverlayLayout, EveryTextAndSwatchIsInsideAndThePadApart) {
+  const run::RunData run = HandRun("plan", EveryReadout());
   const Fonts fonts;
   for (const auto& [w, h] : {std::pair{1280, 720}, {640, 360}, {320, 180}}) {
     const OverlayStyle style = fonts.Style(0.02f * h);
@@ -127,11 +132,7 @@ TEST(OverlayLayout, EveryTextAndSwatchIsInsideAndThePadApart) {
 }
 
 TEST(OverlayLayout, TheLargeFrameShowsEverythingAndTheLeaderHeadsTheLegend) {
-  test::HandRunExtras e;
-  e.t_converged_s = 1.5;
-  e.w_csv = true;
-  e.wind_mps = Eigen::Vector3d(0, 5, 0);
-  const run::RunData run = HandRun("all", e);
+  const run::RunData run = HandRun("all", EveryReadout());
   const Fonts fonts;
   OverlayScene scene;
   scene.uav_colors = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}};
