@@ -200,9 +200,9 @@ void AddSeparation(const RunData& run, std::vector<Figure>& figs) {
   }
 }
 
-// Algorithm 1 iterations per call.
+// Algorithm 1 iterations per call (a baseline's run has none: a flat 0).
 void AddPiIterations(const RunData& run, std::vector<Figure>& figs) {
-  if (!run.pi_iterations.empty()) {
+  if (!run.pi_iterations.empty() && CallsAlgorithm1(run)) {
     Figure f{"pi_iterations", "Algorithm 1 iterations per call", "t (s)", {}};
     Panel p;
     p.y_label = "iterations";
@@ -229,7 +229,8 @@ void AddVelocityTracking(const RunData& run, std::vector<Figure>& figs) {
     for (int a = 0; a < 3; ++a) {
       Panel p;
       p.y_label = std::string("#gDV#d") + kAxisNames[a] + "#u (m/s)";
-      Series raw{"Algorithm 1 (raw)", {0.6f, 0.6f, 0.65f}, LineStyle::kDotted, false, {}, {}};
+      const std::string controller = CallsAlgorithm1(run) ? "Algorithm 1" : run.summary->controller_kind.value_or("controller");
+      Series raw{controller + " (raw)", {0.6f, 0.6f, 0.65f}, LineStyle::kDotted, false, {}, {}};
       Series cmd{"after the limiter", {0.839f, 0.153f, 0.157f}, LineStyle::kDashed, false, {}, {}};
       Series got{"achieved", {0.13f, 0.13f, 0.15f}, LineStyle::kSolid, false, {}, {}};
       for (const auto& s : track.samples) {
@@ -353,6 +354,12 @@ std::vector<ConflictEvent> ConflictEvents(const RunData& run) {
   }
   std::stable_sort(events.begin(), events.end(), [](const ConflictEvent& x, const ConflictEvent& y) { return x.start_s < y.start_s; });
   return events;
+}
+
+bool CallsAlgorithm1(const RunData& run) {
+  if (!run.summary) return true;
+  const run::RunSummary& s = *run.summary;
+  return s.sng_calls.value_or(1) != 0 && s.controller_kind.value_or("sng") == "sng";
 }
 
 std::vector<Figure> BuildFigures(const RunData& run) {

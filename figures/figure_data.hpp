@@ -11,8 +11,8 @@
 ///   fig08_leader_inputs    leader's T, alpha, sigma with limits and trim
 ///   fig09_followers_thrust, fig10_followers_alpha, fig11_followers_bank
 ///   separation             minimum distance between any two UAVs, minimum marked
-///   pi_iterations          Algorithm 1 iterations per call
-///   velocity_tracking      leader's dV: Algorithm 1 (raw), after the limiter, achieved
+///   pi_iterations          Algorithm 1 iterations per call (runs whose controller called it)
+///   velocity_tracking      leader's dV: the controller's (raw), after the limiter, achieved
 ///   top_view               paths in the relative frame, starts, slots, assignment lines
 ///   wind                   the air's velocity at each UAV (runs in wind, turbulence or gusts)
 ///   safety                 the safety filter's change of each command, and the separation against D (runs with the filter)
@@ -77,6 +77,11 @@ struct Panel {
   std::optional<std::pair<double, double>> y_fixed;
   /// A heat map instead of series (the axes are its categories).
   std::optional<HeatMap> heat_map;
+  /// A categorical x axis: category k sits at x = k and is named x_ticks[k]
+  /// under the last panel, one tick each, instead of numbers. Empty: numbers.
+  std::vector<std::string> x_ticks{};
+  /// Text drawn in the middle of the panel (why it shows nothing, say). Empty: none.
+  std::string note{};
 };
 
 struct Figure {
@@ -95,8 +100,15 @@ struct RunLimits {
 };
 RunLimits ReadLimits(const run::RunData& run);
 
+/// Whether the run's controller called Algorithm 1: not when summary.json
+/// records sng_calls = 0 or a controller other than "sng" (a baseline); a
+/// run folder that records neither is taken to have called it.
+bool CallsAlgorithm1(const run::RunData& run);
+
 /// Every figure this run supports (those needing w.csv or the dV columns are
-/// left out when the files lack them).
+/// left out when the files lack them, pi_iterations when the run did not
+/// call Algorithm 1). velocity_tracking's raw series is "Algorithm 1 (raw)",
+/// or "<controller kind> (raw)" for a baseline.
 std::vector<Figure> BuildFigures(const run::RunData& run);
 
 /// Overlays run b on run a: b's series are dashed and labelled "(B)", a's "(A)".

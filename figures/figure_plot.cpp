@@ -24,8 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kPlotLeft = 0.11;  // left edge of the plots, fraction of the page
-
 // PLplot's own messages never reach the user: it reports a failed
 // operation through plabort() and a fatal error through plexit(), and both
 // print to stderr unless handlers are installed. plabort() calls the abort
@@ -194,10 +192,12 @@ struct Range {
     lo = std::min(lo, v);
     hi = std::max(hi, v);
   }
+  bool Empty() const { return !(hi >= lo); }
   void Pad(double frac) {
-    if (!(hi >= lo)) lo = 0, hi = 1;
-    if (hi - lo < 1e-12) {
-      const double d = std::max(1e-3, std::abs(hi) * 0.1);
+    if (Empty()) lo = 0, hi = 1;
+    // A constant (up to rounding) gets a window of its own size, at least [v - 1, v + 1].
+    if (hi - lo < 1e-9 * std::max({1.0, std::abs(lo), std::abs(hi)})) {
+      const double d = std::max(1.0, std::abs(hi) * 0.1);
       lo -= d;
       hi += d;
     }
@@ -265,11 +265,18 @@ PanelRanges HeatMapWindow(const HeatMap& h) {
           {-0.5, static_cast<double>(h.y_ticks.size()) - 0.5}};
 }
 
-// The window of a panel of series (see ComputeRanges).
-PanelRanges SeriesWindow(const Panel& p) {
+// The window of a panel of series (see ComputeRanges), and whether its x
+// window is its own (from an x value or categories) rather than the default.
+struct SeriesPanelWindow {
+  PanelRanges window;
+  bool has_x = false;
+};
+
+SeriesPanelWindow SeriesWindow(const Panel& p) {
   Range xr = SeriesX(p), yr = SeriesY(p);
   const Range data_x = xr;
   AddRefLines(p, xr, yr);
+  const bool has_x = !xr.Empty() || !p.x_ticks.empty();
   const bool marker_beyond_data = xr.lo < data_x.lo || xr.hi > data_x.hi;
   if (p.y_range) {
     yr.lo = std::max(yr.lo, PlottedY(p, p.y_range->first));
@@ -280,7 +287,9 @@ PanelRanges SeriesWindow(const Panel& p) {
   if (p.y_fixed) yr = {PlottedY(p, p.y_fixed->first), PlottedY(p, p.y_fixed->second)};
   // Histogram bars stand on the frame.
   if (!p.log_y && !p.y_fixed && HasHistogram(p)) yr.lo = 0;
-  return {{xr.lo, xr.hi}, {yr.lo, yr.hi}};
+  // One unit per category, centred on it.
+  if (!p.x_ticks.empty()) xr = {-0.5, static_cast<double>(p.x_ticks.size()) - 0.5};
+  return {{{xr.lo, xr.hi}, {yr.lo, yr.hi}}, has_x};
 }
 
 }  // namespace
@@ -295,8 +304,18 @@ double PlottedX(const Panel& p, double v) { return p.log_x ? std::log10(std::max
 
 std::vector<PanelRanges> ComputeRanges(const Figure& f) {
   std::vector<PanelRanges> ranges;
+  Range shared_x;  // the union of the x windows of the panels of series that have one
   for (const Panel& p : f.panels) {
-    ranges.push_back(p.heat_map ? HeatMapWindow(*p.heat_map) : SeriesWindow(p));
+    if (p.heat_map) {
+      ranges.push_back(HeatMapWindow(*p.heat_map));
+      continue;
+    }
+    const SeriesPanelWindow w = SeriesWindow(p);
+    if (w.has_x) shared_x.Add(w.window.x.lo), shared_x.Add(w.window.x.hi);
+    ranges.push_back(w.window);
+  }
+  for (size_t i = 0; i < f.panels.size(); ++i) {
+    if (!f.panels[i].heat_map && !shared_x.Empty()) ranges[i].x = {shared_x.lo, shared_x.hi};
   }
   return ranges;
 }
@@ -317,6 +336,58 @@ std::vector<LegendEntry> CollectLegend(const Figure& f, bool vector) {
     legend.push_back({lines.back(), false, kAxisColor, LineStyle::kSolid, 1.0});
   }
   return legend;
+}
+
+// PLplot picks its own step, which this approximates: the error is a
+// character at most.
+double TickLabelWidth_chars(double lo, double hi, bool log_axis) {
+  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return 3.0;
+  if (log_axis) {
+    const double e = std::max(std::abs(std::floor(lo)), std::abs(std::ceil(hi)));
+    const bool negative = std::floor(lo) < 0;
+    return 2.0 + 0.7 * ((e >= 10 ? 2.0 : 1.0) + (negative ? 1.0 : 0.0));
+  }
+  const double raw = (hi - lo) / 6.0;
+  const double p10 = std::pow(10.0, std::floor(std::log10(raw)));
+  const double step = raw / p10 < 1.5 ? p10 : (raw / p10 < 3.5 ? 2 * p10 : (raw / p10 < 7.5 ? 5 * p10 : 10 * p10));
+  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  double widest = 0;
+  for (double v : {std::ceil(lo / step) * step, std::floor(hi / step) * step}) {
+    char b[64];
+    std::snprintf(b, sizeof b, "%.*f", decimals, v == 0.0 ? 0.0 : v);
+    widest = std::max(widest, static_cast<double>(std::strlen(b)));
+  }
+  return widest;
+}
+
+// The tick labels start 0.6 character heights from the axis and take about
+// 0.77 of one per character (DejaVu Sans digits, measured on the PNGs); the
+// label's own glyphs begin 0.4 before its baseline distance, and 0.4 more
+// keeps them apart.
+double YLabelOffset_chars(const Figure& f, const std::vector<PanelRanges>& ranges) {
+  double offset = 4.2;
+  for (size_t i = 0; i < f.panels.size(); ++i) {
+    const Panel& p = f.panels[i];
+    double widest = 0;
+    if (p.heat_map) {
+      size_t chars = 0;
+      for (const auto& t : p.heat_map->y_ticks) chars = std::max(chars, t.size());
+      widest = static_cast<double>(chars);
+    } else {
+      widest = TickLabelWidth_chars(ranges[i].y.lo, ranges[i].y.hi, p.log_y);
+    }
+    offset = std::max(offset, 1.8 + 0.77 * widest);
+  }
+  return offset;
+}
+
+// A label's glyphs reach about half a character height beyond its
+// reference point (PLplot's is at half the height of a capital); brackets
+// reach 0.59 (measured on the 1500 x 1000 PNGs: "x (m)" at 4.88 character
+// heights ends 5.47 from the axis), and 0.1 more is spare.
+double PlotLeftEdge(double y_label_offset_chars, double char_height_frac) {
+  const double far_side = (y_label_offset_chars + 0.7) * char_height_frac;
+  return std::max(kPlotLeft, far_side + 0.01);
 }
 
 namespace {
@@ -372,14 +443,14 @@ double VisibleWidth_chars(const std::string& label) {
 // The legend's last line when it cannot list every series.
 std::string LegendNote(size_t series) { return "... " + std::to_string(series) + " series in all"; }
 
-// Right edge of the plots (fraction of the page) that leaves room for the
-// legend outside them, ending at 0.975 of the page. Measured on the
-// 1500 x 1000 PNGs with the right edge at 0.60, 0.72 and 0.85: the legend's
-// box ends 0.1 w + 0.050 + 0.0087 n to the right of the plots, where w is the
-// plots' width (PLplot sizes the line samples and offsets in viewport units)
-// and n the width of the longest label (VisibleWidth_chars). The SVGs and
-// PDFs agree to 0.01.
-double PlotRightEdge(const Figure& f) {
+// Right edge of the plots (fraction of the page), whose left edge is at
+// left, that leaves room for the legend outside them, ending at 0.975 of
+// the page. Measured on the 1500 x 1000 PNGs with the right edge at 0.60,
+// 0.72 and 0.85: the legend's box ends 0.1 w + 0.050 + 0.0087 n to the
+// right of the plots, where w is the plots' width (PLplot sizes the line
+// samples and offsets in viewport units) and n the width of the longest
+// label (VisibleWidth_chars). The SVGs and PDFs agree to 0.01.
+double PlotRightEdge(const Figure& f, double left) {
   for (const auto& p : f.panels) {
     if (p.heat_map) return kHeatMapRight;
   }
@@ -387,32 +458,8 @@ double PlotRightEdge(const Figure& f) {
   double widest = 0;
   for (const auto& l : lines) widest = std::max(widest, VisibleWidth_chars(l));
   if (lines.empty()) return 0.95;
-  // right + 0.1 (right - kPlotLeft) + 0.050 + 0.0087 n = 0.975
-  return std::clamp((0.975 + 0.1 * kPlotLeft - 0.050 - 0.0087 * widest) / 1.1, 0.6, 0.95);
-}
-
-// Characters in the widest y tick label PLplot prints for [lo, hi]: on a
-// log axis "10" and an exponent, on a linear one the multiples of a 1-2-5
-// step of about a sixth of the range, to that step's decimals (PLplot picks
-// its own step, which this approximates; the error is a character at most).
-double TickLabelWidth_chars(double lo, double hi, bool log_axis) {
-  if (!(hi > lo) || !std::isfinite(lo) || !std::isfinite(hi)) return 3.0;
-  if (log_axis) {
-    const double e = std::max(std::abs(std::floor(lo)), std::abs(std::ceil(hi)));
-    const bool negative = std::floor(lo) < 0;
-    return 2.0 + 0.7 * ((e >= 10 ? 2.0 : 1.0) + (negative ? 1.0 : 0.0));
-  }
-  const double raw = (hi - lo) / 6.0;
-  const double p10 = std::pow(10.0, std::floor(std::log10(raw)));
-  const double step = raw / p10 < 1.5 ? p10 : (raw / p10 < 3.5 ? 2 * p10 : (raw / p10 < 7.5 ? 5 * p10 : 10 * p10));
-  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-  double widest = 0;
-  for (double v : {std::ceil(lo / step) * step, std::floor(hi / step) * step}) {
-    char b[64];
-    std::snprintf(b, sizeof b, "%.*f", decimals, v == 0.0 ? 0.0 : v);
-    widest = std::max(widest, static_cast<double>(std::strlen(b)));
-  }
-  return widest;
+  // right + 0.1 (right - left) + 0.050 + 0.0087 n = 0.975
+  return std::clamp((0.975 + 0.1 * left - 0.050 - 0.0087 * widest) / 1.1, 0.6, 0.95);
 }
 
 // A line through (xs, ys) in the current colour.
@@ -514,29 +561,6 @@ void DrawHeatMap(plstream& pls, const HeatMap& h, bool vector, double char_scale
                0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values, values);
 }
 
-// Distance of the panels' y labels from their axes, in character heights:
-// one for all panels, so that the labels line up, clear of the widest tick
-// labels of any panel. The tick labels start 0.6 character heights from the
-// axis and take about 0.77 of one per character (DejaVu Sans digits,
-// measured on the PNGs); the label's own glyphs begin 0.4 before its
-// baseline distance, and 0.4 more keeps them apart.
-double YLabelOffset_chars(const Figure& f, const std::vector<PanelRanges>& ranges) {
-  double offset = 4.2;
-  for (size_t i = 0; i < f.panels.size(); ++i) {
-    const Panel& p = f.panels[i];
-    double widest = 0;
-    if (p.heat_map) {
-      size_t chars = 0;
-      for (const auto& t : p.heat_map->y_ticks) chars = std::max(chars, t.size());
-      widest = static_cast<double>(chars);
-    } else {
-      widest = TickLabelWidth_chars(ranges[i].y.lo, ranges[i].y.hi, p.log_y);
-    }
-    offset = std::max(offset, 1.8 + 0.77 * widest);
-  }
-  return offset;
-}
-
 // The page, in fractions of its width and height: the plots from left to
 // right (the right margin holds the legend or a colour bar), the panels
 // stacked from top down to bottom, gap apart, each panel_height high.
@@ -545,9 +569,11 @@ struct PageLayout {
   double panel_height = 0;
 };
 
-PageLayout LayOutPage(const Figure& f) {
+// The layout of f with the plots' left edge at left.
+PageLayout LayOutPage(const Figure& f, double left) {
   PageLayout l;
-  l.right = PlotRightEdge(f);
+  l.left = left;
+  l.right = PlotRightEdge(f, l.left);
   const size_t np = f.panels.size();
   l.panel_height = (l.top - l.bottom - l.gap * (np - 1)) / np;
   return l;
@@ -565,11 +591,29 @@ void SetPanelWindow(plstream& pls, const PageLayout& l, size_t i, const Panel& p
   pls.wind(w.x.lo, w.x.hi, w.y.lo, w.y.hi);
 }
 
-// Panel i's frame: its axes (x numbered under the last panel only) or its
-// heat map, its y label, the x label under the last panel and the title
-// over the first.
-void DrawPanelFrame(plstream& pls, const Figure& f, size_t i, double y_label_disp, bool vector,
-                    double char_scale) {
+// A panel's axes in window w: the x axis numbered (under the last panel
+// only) or, when categorical, one tick per category with its name; linear
+// axes in fixed point ("f"), never with a "(x10^k)" multiplier, which
+// PLplot would put over the panel above.
+void DrawAxes(plstream& pls, const Panel& p, const PanelRanges& w, bool last) {
+  const char* y_opt = p.log_y ? "bcnstvl" : "bcnstvf";
+  if (!p.x_ticks.empty()) {
+    pls.box("bct", 1.0, 1, y_opt, 0.0, 0);
+    const size_t n = p.x_ticks.size();
+    for (size_t k = 0; last && k < n; ++k) {
+      const double at = (static_cast<double>(k) - w.x.lo) / (w.x.hi - w.x.lo);
+      pls.mtex("b", 1.4, at, 0.5, p.x_ticks[k].c_str());
+    }
+    return;
+  }
+  const char* x_opt = last ? (p.log_x ? "bcnstl" : "bcnstf") : (p.log_x ? "bcstl" : "bcst");
+  pls.box(x_opt, 0.0, 0, y_opt, 0.0, 0);
+}
+
+// Panel i's frame in window w: its axes or its heat map, its note, its y
+// label, the x label under the last panel and the title over the first.
+void DrawPanelFrame(plstream& pls, const Figure& f, size_t i, const PanelRanges& w,
+                    double y_label_disp, bool vector, double char_scale) {
   const Panel& p = f.panels[i];
   const bool last = i + 1 == f.panels.size();
   pls.col0(kAxisColor);
@@ -577,7 +621,10 @@ void DrawPanelFrame(plstream& pls, const Figure& f, size_t i, double y_label_dis
   if (p.heat_map) {
     DrawHeatMap(pls, *p.heat_map, vector, char_scale);
   } else {
-    pls.box(last ? (p.log_x ? "bcnstl" : "bcnst") : (p.log_x ? "bcstl" : "bcst"), 0.0, 0, p.log_y ? "bcnstvl" : "bcnstv", 0.0, 0);
+    DrawAxes(pls, p, w, last);
+  }
+  if (!p.note.empty()) {
+    pls.ptex(0.5 * (w.x.lo + w.x.hi), 0.5 * (w.y.lo + w.y.hi), 1, 0, 0.5, p.note.c_str());
   }
   pls.mtex("l", y_label_disp, 0.5, 0.5, p.y_label.c_str());
   if (last) pls.mtex("b", 3.1, 0.5, 0.5, (p.x_label.empty() ? f.x_label : p.x_label).c_str());
@@ -690,7 +737,7 @@ void DrawPanel(plstream& pls, const Figure& f, size_t i, const PageLayout& l, co
                double y_label_disp, size_t series_before, bool vector, double char_scale) {
   const Panel& p = f.panels[i];
   SetPanelWindow(pls, l, i, p, w);
-  DrawPanelFrame(pls, f, i, y_label_disp, vector, char_scale);
+  DrawPanelFrame(pls, f, i, w, y_label_disp, vector, char_scale);
   for (const auto& r : p.refs) DrawRefLine(pls, p, r, w, vector);
   pls.lsty(1);
   for (size_t k = 0; k < p.series.size(); ++k) {
@@ -730,10 +777,14 @@ void DrawLegend(plstream& pls, const std::vector<LegendEntry>& legend, const Pag
 // page_scale (the page against the 1500 x 1000 px, 540 x 360 pt layout).
 void Draw(plstream& pls, const Figure& f, bool vector, double char_scale, double page_scale) {
   pls.schr(0, char_scale);
-  const PageLayout layout = LayOutPage(f);
-  // Axis ranges first: the y labels of all panels share one distance from the axes.
+  // Axis ranges first: the y labels of all panels share one distance from
+  // the axes, and the plots' left edge leaves room for them.
   const std::vector<PanelRanges> ranges = ComputeRanges(f);
   const double y_label_disp = YLabelOffset_chars(f, ranges);
+  PLFLT default_mm = 0, char_mm = 0, page_x0_mm = 0, page_x1_mm = 0, page_y0_mm = 0, page_y1_mm = 0;
+  pls.gchr(default_mm, char_mm);
+  pls.gspa(page_x0_mm, page_x1_mm, page_y0_mm, page_y1_mm);
+  const PageLayout layout = LayOutPage(f, PlotLeftEdge(y_label_disp, char_mm / (page_x1_mm - page_x0_mm)));
   size_t series_before = 0;
   for (size_t i = 0; i < f.panels.size(); ++i) {
     DrawPanel(pls, f, i, layout, ranges[i], y_label_disp, series_before, vector, char_scale);

@@ -4,6 +4,7 @@
 #include "figures/report_text.hpp"
 #include "io/atomic_write.hpp"
 
+#include <algorithm>
 #include <array>
 #include <optional>
 #include <cmath>
@@ -58,6 +59,114 @@ std::string StatusText(const run::RunSummary& s) {
   std::string st = Shown(s.status);
   if (!s.status_message.value_or("").empty()) st += " (" + *s.status_message + ")";
   return st;
+}
+
+// A setting the paper does not have (it flies its game in calm air with no
+// filter): its name, the paper's value and this run's, for people.
+struct NewerSetting {
+  std::string key, paper, run;
+};
+
+constexpr const char* kPaperController = "the game (sng)";
+
+// "Dryden, W20 = 23.15 m/s (severe), per_uav field, seed 1".
+std::string TurbulenceText(const run::AtmosphereSummary& a) {
+  if (*a.turbulence_model == "none") return "none";
+  std::string o = *a.turbulence_model == "dryden" ? "Dryden" : *a.turbulence_model;
+  if (a.turbulence_w20_mps) {
+    o += ", W20 = " + Fmt("%.2f", *a.turbulence_w20_mps) + " m/s";
+    // MIL-F-8785C's light, moderate and severe: W20 = 15, 30 and 45 kt.
+    const char* names[3] = {"light", "moderate", "severe"};
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(*a.turbulence_w20_mps - 15.0 * (k + 1) * 1852.0 / 3600.0) < 0.005) o += std::string(" (") + names[k] + ")";
+    }
+  }
+  if (a.turbulence_field) o += ", " + *a.turbulence_field + " field";
+  if (a.turbulence_seed) o += ", seed " + std::to_string(*a.turbulence_seed);
+  return o;
+}
+
+// The gusts: "at 5 s, 100 m, [0, 3, 0] m/s", the first three, and how many in all.
+std::string GustsText(const run::AtmosphereSummary& a) {
+  const std::vector<double>& start = *a.gust_start_s;
+  if (start.empty()) return "none";
+  const size_t shown = std::min<size_t>(start.size(), 3);
+  std::string o;
+  for (size_t k = 0; k < shown; ++k) {
+    o += (k ? "; " : "") + std::string("at ") + Fmt("%g", start[k]) + " s";
+    if (a.gust_length_m && k < a.gust_length_m->size()) o += ", " + Fmt("%g", (*a.gust_length_m)[k]) + " m";
+    if (a.gust_amplitude_mps && k < a.gust_amplitude_mps->size()) o += ", " + Shown((*a.gust_amplitude_mps)[k]) + " m/s";
+  }
+  if (start.size() > shown) o += "; " + std::to_string(start.size()) + " gusts in all";
+  return o;
+}
+
+// "on: D = 7 m, sensing radius 60 m, ..." or "none".
+std::string SafetyText(const run::SafetySummary& f) {
+  if (!*f.enabled) return "none";
+  std::string o = "on";
+  auto add = [&](const char* name, const std::optional<double>& v, const char* unit) {
+    if (v) o += std::string(o == "on" ? ": " : ", ") + name + Fmt("%g", *v) + unit;
+  };
+  add("D = ", f.min_distance_m, " m");
+  add("sensing radius ", f.sensing_radius_m, " m");
+  add("α1 = ", f.alpha1_per_s, " 1/s");
+  add("α2 = ", f.alpha2_per_s, " 1/s");
+  add("τv = ", f.tau_v_s, " s");
+  add("leader share ", f.leader_share, "");
+  add("stall margin ", f.stall_margin_mps, " m/s");
+  return o;
+}
+
+// The controller, the air and the safety filter as summary.json records
+// them (a run folder written before they could be set has none of them).
+std::vector<NewerSetting> NewerSettings(const run::RunSummary& s) {
+  std::vector<NewerSetting> out;
+  if (s.controller_kind) {
+    const std::string& k = *s.controller_kind;
+    const std::string gain = s.controller_gain_per_s ? ", k = " + Fmt("%g", *s.controller_gain_per_s) + " 1/s" : "";
+    out.push_back({"controller", kPaperController, k == "sng" ? kPaperController : k + gain});
+  }
+  const run::AtmosphereSummary& a = s.atmosphere;
+  if (a.wind_steady_mps) {
+    const bool log = a.wind_shear.value_or("none") == "log";
+    std::string w = a.wind_steady_mps->isZero(0.0) ? "calm" : Shown(a.wind_steady_mps) + " m/s";
+    if (log && w != "calm") w += " at 6.096 m above the ground, log shear (z0 = " + Shown(a.wind_z0_m) + " m)";
+    out.push_back({"wind", "calm", w});
+  }
+  if (a.turbulence_model) out.push_back({"turbulence", "none", TurbulenceText(a)});
+  if (a.gust_start_s) out.push_back({"gusts", "none", GustsText(a)});
+  if (s.safety.enabled) out.push_back({"safety filter", "none", SafetyText(s.safety)});
+  return out;
+}
+
+// The newer settings that differ from the paper's game in calm air with no filter.
+std::vector<std::array<std::string, 3>> NewerDeviations(const run::RunSummary& s) {
+  std::vector<std::array<std::string, 3>> out;
+  for (const NewerSetting& n : NewerSettings(s)) {
+    if (n.paper != n.run) out.push_back({n.key, n.paper, n.run});
+  }
+  return out;
+}
+
+// What the paper's numbers are not comparable with in this run, for people
+// ("" when it flew the game in calm air with no filter): the controller
+// first, then the air and the filter.
+std::string PaperComparisonNote(const run::RunSummary& s) {
+  std::string note;
+  std::vector<std::string> other;
+  for (const auto& d : NewerDeviations(s)) {
+    if (d[0] == "controller") {
+      note = "The paper's numbers are for its Stackelberg–Nash game (Algorithm 1); this run flew the " + *s.controller_kind +
+             " baseline, so the differences below are between two controllers, not a check of the reproduction.";
+    } else {
+      other.push_back(d[0] == "wind" ? "a steady wind" : d[0] == "safety filter" ? "the safety filter on" : d[0]);
+    }
+  }
+  if (other.empty()) return note;
+  std::string had;
+  for (size_t k = 0; k < other.size(); ++k) had += (k == 0 ? "" : k + 1 == other.size() ? " and " : ", ") + other[k];
+  return note + (note.empty() ? "" : " ") + "The paper's numbers are in calm air without a safety filter; this run had " + had + ".";
 }
 
 // The paper's settings against this run's, where they differ.
@@ -167,6 +276,18 @@ std::vector<SettingDifference> SettingsDiff(const run::RunSummary& sa, const run
     const run::SettingEntry *a = find(ga, k), *b = find(gb, k);
     if (!a || !b || a->exact != b->exact) out.push_back({k, a ? a->shown : "(not set)", b ? b->shown : "(not set)"});
   }
+  // Then the controller, the air and the filter, in NewerSettings' order.
+  const std::vector<NewerSetting> na = NewerSettings(sa), nb = NewerSettings(sb);
+  for (const char* k : {"controller", "wind", "turbulence", "gusts", "safety filter"}) {
+    auto shown = [&](const std::vector<NewerSetting>& n) {
+      for (const auto& e : n) {
+        if (e.key == k) return e.run;
+      }
+      return std::string("(not set)");
+    };
+    const std::string a = shown(na), b = shown(nb);
+    if (a != b) out.push_back({k, a, b});
+  }
   return out;
 }
 
@@ -174,7 +295,9 @@ std::vector<SettingDifference> SettingsDiff(const run::RunSummary& sa, const run
 struct RunReportParts {
   std::string scene, description, status, status_message, reproduce;
   std::optional<double> t_stop_s, wall_time_s;
-  std::vector<std::array<std::string, 3>> deviations;
+  std::vector<std::array<std::string, 3>> deviations;  // of the paper's settings
+  std::vector<std::array<std::string, 3>> newer;       // controller, air and filter
+  std::string paper_note;                              // what the paper's numbers are not comparable with
   std::vector<ReportRow> rows;
   double conflict_distance_m = 0;
   std::vector<ConflictEvent> conflicts;
@@ -202,8 +325,49 @@ std::vector<std::array<std::string, 4>> ConflictRows(const RunReportParts& p) {
 RunReportParts PartsOf(const run::RunData& run) {
   const run::RunSummary s = SummaryOf(run);
   return {s.scene.value_or(run.scene), s.description.value_or(""), Shown(s.status), s.status_message.value_or(""),
-          ReproduceCommand(s), s.t_stop_s, s.wall_time_s, Deviations(s), RowsAgainstPaper(s, run), run.conflict_distance_m,
-          ConflictEvents(run)};
+          ReproduceCommand(s), s.t_stop_s, s.wall_time_s, Deviations(s), NewerDeviations(s), PaperComparisonNote(s),
+          RowsAgainstPaper(s, run), run.conflict_distance_m, ConflictEvents(run)};
+}
+
+constexpr const char* kNewerSettingsWhy =
+    "The paper flies its game (Algorithm 1) in calm air with no safety filter; docs/scene-format.md describes the "
+    "baseline controllers, the air and the filter.";
+
+// "Settings that differ from the paper": the paper's settings, then the controller, the air and the filter.
+std::string SettingsMarkdown(const RunReportParts& p) {
+  std::ostringstream md;
+  md << "## Settings that differ from the paper\n\n";
+  if (p.deviations.empty() && p.newer.empty()) {
+    md << "None of the compared settings differ.\n\n";
+    return md.str();
+  }
+  md << "| setting | paper | this run |\n|---|---|---|\n";
+  for (const auto* rows : {&p.deviations, &p.newer}) {
+    for (const auto& d : *rows) md << "| " << d[0] << " | " << d[1] << " | " << d[2] << " |\n";
+  }
+  if (!p.deviations.empty()) {
+    md << "\nWhy: docs/paper-comparison.md. In short, the printed weights ask for velocity changes of about 1 km/s, "
+          "the printed thrust gain is weaker than the drag slope, and the paper's PD needs a realisation of its "
+          "derivative (first-order actuators here).\n\n";
+  }
+  if (!p.newer.empty()) md << (p.deviations.empty() ? "\n" : "") << kNewerSettingsWhy << "\n\n";
+  return md.str();
+}
+
+std::string SettingsHtml(const RunReportParts& p) {
+  std::ostringstream h;
+  h << "<h2>Settings that differ from the paper</h2>\n";
+  if (p.deviations.empty() && p.newer.empty()) {
+    h << "<p>None of the compared settings differ.</p>\n";
+    return h.str();
+  }
+  h << "<table><tr><th>setting</th><th>paper</th><th>this run</th></tr>\n";
+  for (const auto* rows : {&p.deviations, &p.newer}) {
+    for (const auto& d : *rows) h << "<tr><td>" << Html(d[0]) << "</td><td>" << Html(d[1]) << "</td><td>" << Html(d[2]) << "</td></tr>\n";
+  }
+  h << "</table>\n";
+  if (!p.newer.empty()) h << "<p>" << Html(kNewerSettingsWhy) << "</p>\n";
+  return h.str();
 }
 
 std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::string>& figure_files,
@@ -215,17 +379,9 @@ std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::strin
   if (p.t_stop_s) md << "; simulated to " << Fmt("%.2f", *p.t_stop_s) << " s";
   if (p.wall_time_s) md << " in " << Fmt("%.2f", *p.wall_time_s) << " s";
   md << ".\n\n";
-  md << "## Settings that differ from the paper\n\n";
-  if (p.deviations.empty()) {
-    md << "None of the compared settings differ.\n\n";
-  } else {
-    md << "| setting | paper | this run |\n|---|---|---|\n";
-    for (const auto& d : p.deviations) md << "| " << d[0] << " | " << d[1] << " | " << d[2] << " |\n";
-    md << "\nWhy: docs/paper-comparison.md. In short, the printed weights ask for velocity changes of about 1 km/s, "
-          "the printed thrust gain is weaker than the drag slope, and the paper's PD needs a realisation of its "
-          "derivative (first-order actuators here).\n\n";
-  }
+  md << SettingsMarkdown(p);
   md << "## This run against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
+  if (!p.paper_note.empty()) md << "**Note:** " << p.paper_note << "\n\n";
   md << "| quantity | paper | this run | difference |\n|---|---|---|---|\n";
   for (const auto& r : p.rows) md << "| " << r.quantity << " | " << r.paper << " | " << r.run << " | " << r.difference << " |\n";
   md << "\n## Conflict events\n\n" << ConflictsIntro(p) << "\n\n";
@@ -253,15 +409,9 @@ std::string ReportHtml(const RunReportParts& p, const std::vector<std::string>& 
   h << HtmlHead("uavform: " + p.scene);
   h << "<h1>uavform run report: " << Html(p.scene) << "</h1>\n<p>" << Html(p.description) << "</p>\n";
   h << "<p>Status: <b>" << Html(p.status) << "</b> " << Html(p.status_message) << "</p>\n";
-  h << "<h2>Settings that differ from the paper</h2>\n";
-  if (p.deviations.empty()) {
-    h << "<p>None of the compared settings differ.</p>\n";
-  } else {
-    h << "<table><tr><th>setting</th><th>paper</th><th>this run</th></tr>\n";
-    for (const auto& d : p.deviations) h << "<tr><td>" << Html(d[0]) << "</td><td>" << Html(d[1]) << "</td><td>" << Html(d[2]) << "</td></tr>\n";
-    h << "</table>\n";
-  }
+  h << SettingsHtml(p);
   h << "<h2>This run against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
+  if (!p.paper_note.empty()) h << "<p><b>Note:</b> " << Html(p.paper_note) << "</p>\n";
   h << "<table><tr><th>quantity</th><th>paper</th><th>this run</th><th>difference</th></tr>\n";
   for (const auto& r : p.rows) {
     h << "<tr><td>" << Html(r.quantity) << "</td><td>" << Html(r.paper) << "</td><td>" << Html(r.run) << "</td><td>"

@@ -2,9 +2,13 @@
 /// @file report.hpp
 /// The run report: OUT/report.md and a self-contained OUT/report.html (no
 /// server; images referenced relatively) with the scene, its deviations from
-/// the paper's settings, a table of this run against the paper's printed
-/// results (Zhu & Wu, Drones 2025, 9(6), 439, Section 5), the figures and
-/// the command that reproduces the run.
+/// the paper's settings (the paper's keys of summary.json "settings", then
+/// the controller when not the game, a steady wind, turbulence, gusts and
+/// the safety filter when on), a table of this run against the paper's
+/// printed results (Zhu & Wu, Drones 2025, 9(6), 439, Section 5) with a note
+/// when this run flew a baseline or other air or the filter (the paper's
+/// numbers are the game's in calm air), the figures and the command that
+/// reproduces the run.
 
 #include <filesystem>
 #include <string>
@@ -35,7 +39,9 @@ struct SettingDifference {
   std::string key, a, b;
 };
 /// Every key of summary.json's "settings" whose value differs between a and
-/// b, or that only one of them has, in key order.
+/// b, or that only one of them has, in key order; then the controller, the
+/// wind, the turbulence, the gusts and the safety filter (as the run report
+/// shows them, "(not set)" when not recorded) where they differ.
 std::vector<SettingDifference> DifferingSettings(const run::RunData& a, const run::RunData& b);
 
 /// Writes compare.md and compare.html into dir: the settings that differ

@@ -106,6 +106,7 @@ StudyGridAxis ReadGridAxis(const json& g) {
   if (varying.size() == 1) a.axis_label = a.key + "[" + std::to_string(varying[0]) + "]";
   // A string or boolean key: its values by name, its column their places.
   const std::vector<std::string> names = g.value("labels", std::vector<std::string>{});
+  a.categorical = !names.empty();
   for (const auto& name : names) a.labels.push_back(name);
   for (const auto& v : names.empty() ? values : std::vector<std::vector<double>>{}) {
     if (v.size() == 1 || uniform) {
@@ -616,6 +617,18 @@ void ShareAndMedianSeries(const std::vector<KeyBin>& bins, Series& share, Series
   }
 }
 
+// The names of a categorical grid column's values (its x axis), or none.
+std::vector<std::string> CategoryNames(const StudyFolderData& s, const StudyColumn& col) {
+  for (const StudyGridAxis& g : s.grid) {
+    if (col.grid && g.key == col.key && g.categorical) return g.labels;
+  }
+  return {};
+}
+
+bool NoPoints(const Panel& p) {
+  return std::all_of(p.series.begin(), p.series.end(), [](const Series& x) { return x.x.empty(); });
+}
+
 // by_<column c>: the share converged and the median t_converged against the
 // column, a series per grid point with per_point; none when no series has
 // two points.
@@ -646,6 +659,8 @@ std::optional<Figure> ColumnFigure(const StudyFolderData& s, size_t c, bool per_
     tp.series.push_back(median);
   }
   if (most_bins < 2) return std::nullopt;
+  sp.x_ticks = tp.x_ticks = CategoryNames(s, col);
+  if (NoPoints(tp)) tp.note = "no variant converged";
   const std::string how = per_value ? "per value" : (parts.size() > 1 ? "binned per grid point" : std::to_string(most_bins) + " equal-count bins");
   Figure f{"by_" + ColumnStem(col.name), "Against " + col.name + " (" + how + ")", col.name, {sp, tp}};
   f.legend = parts.size() > 1;

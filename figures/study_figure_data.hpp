@@ -46,7 +46,10 @@ inline constexpr int kMaxGridSeries = 6;
 struct StudyGridAxis {
   std::string key;                 ///< dotted path
   std::string axis_label;          ///< key, or key[c] when one component of a 3-vector varies
-  std::vector<std::string> labels; ///< one per value, in grid order ("%g", or [x, y, z])
+  std::vector<std::string> labels; ///< one per value, in grid order ("%g", or [x, y, z]; a categorical key's names)
+  /// A string or boolean key (study.json gives its "labels"): its results
+  /// column holds the place of the value, 0 to labels.size() - 1.
+  bool categorical = false;
 };
 
 /// How one results.csv column was varied.
@@ -135,7 +138,9 @@ std::string ColumnStem(const std::string& column);
 ///                                             (and is not equal to an earlier component of its key in every row):
 ///                                             grid columns, the other columns, then per-UAV columns; a
 ///                                             column not of the grid gets one series per grid point when
-///                                             the grid has 2 to kMaxGridSeries points
+///                                             the grid has 2 to kMaxGridSeries points; a categorical grid
+///                                             key's x axis names its values (Panel::x_ticks); the median
+///                                             panel notes "no variant converged" when it has no point
 std::vector<Figure> BuildStudyFigures(const StudyFolderData& s);
 
 }  // namespace uavform::figures

@@ -72,11 +72,19 @@ std::string ListOf(const json& a, const std::string& unit = "") {
   return o + unit;
 }
 
+std::string Joined(const std::vector<std::string>& names) {
+  std::string o;
+  for (const auto& n : names) o += (o.empty() ? "" : ", ") + n;
+  return o;
+}
+
 // What was varied, one row per key, from study.json's resolved study.
 Table VariedTable(const json& st) {
   Table t{{"key", "varied as"}, {}};
   for (const json& g : st["grid"]) {
-    t.rows.push_back({g["key"]["key"].get<std::string>(), "grid: " + ListOf(g["values"])});
+    // A string or boolean key by its names, not by the places its column holds.
+    const std::string values = g.contains("labels") ? Joined(g["labels"].get<std::vector<std::string>>()) : ListOf(g["values"]);
+    t.rows.push_back({g["key"]["key"].get<std::string>(), "grid: " + values});
   }
   for (const json& r : st["random"]) {
     const std::string d = r["distribution"].get<std::string>();

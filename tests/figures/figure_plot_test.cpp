@@ -1,6 +1,7 @@
 // The plot layout (figures/plot_layout.hpp) without PLplot: each panel's
-// window from ComputeRanges and the legend from CollectLegend, against
-// windows and legends worked out by hand from the rules the header states.
+// window from ComputeRanges, the y labels' distance and the plots' left
+// edge, and the legend from CollectLegend, against values worked out by
+// hand from the rules the header states.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -96,8 +97,8 @@ TEST(ComputeRanges, LogXTakesLog10AndLeavesOutZero) {
   p.log_x = true;
   const PanelRanges r = RangesOf(p);
   EXPECT_TRUE(IsRange(r.x, 0, 3));
-  // y all 1: widened by max(1e-3, 0.1) to [0.9, 1.1], then 0.05 of 0.2 each side.
-  EXPECT_TRUE(IsRange(r.y, 0.89, 1.11));
+  // y all 1: widened by max(1, 0.1) to [0, 2], then 0.05 of 2 each side.
+  EXPECT_TRUE(IsRange(r.y, -0.1, 2.1));
 }
 
 TEST(ComputeRanges, NonFiniteValuesAreLeftOut) {
@@ -114,13 +115,28 @@ TEST(ComputeRanges, EmptyPanelsGetTheUnitWindow) {
   }
 }
 
-TEST(ComputeRanges, ConstantValuesAreWidened) {
-  // [5, 5] widened by 0.1 * 5 to [4.5, 5.5], then 0.05 of 1 each side.
-  EXPECT_TRUE(IsRange(RangesOf(WithSeries(Line({0, 1}, {5, 5}))).y, 4.45, 5.55));
-  // [0, 0] widened by the least, 1e-3, then 0.05 of 2e-3 each side.
-  EXPECT_TRUE(IsRange(RangesOf(WithSeries(Line({0, 1}, {0, 0}))).y, -1.1e-3, 1.1e-3));
-  // A single x, unpadded: [2, 2] widened by 0.2.
-  EXPECT_TRUE(IsRange(RangesOf(WithSeries(Line({2}, {1}))).x, 1.8, 2.2));
+TEST(ComputeRanges, ConstantValuesAreWidenedByAtLeastOne) {
+  // [5, 5] widened by max(1, 0.5) to [4, 6], then 0.05 of 2 each side.
+  EXPECT_TRUE(IsRange(RangesOf(WithSeries(Line({0, 1}, {5, 5}))).y, 3.9, 6.1));
+  // [0, 0] widened to [-1, 1] (not to a thousandth, which PLplot labels "x10^-3"), then 0.1 each side.
+  EXPECT_TRUE(IsRange(RangesOf(WithSeries(Line({0, 1}, {0, 0}))).y, -1.1, 1.1));
+  // [40, 40] widened by 0.1 * 40 = 4 to [36, 44], then 0.4 each side.
+  EXPECT_TRUE(IsRange(RangesOf(WithSeries(Line({0, 1}, {40, 40}))).y, 35.6, 44.4));
+  // A single x, unpadded: [2, 2] widened by 1.
+  EXPECT_TRUE(IsRange(RangesOf(WithSeries(Line({2}, {1}))).x, 1, 3));
+}
+
+TEST(ComputeRanges, ValuesEqualUpToRoundingAreAConstant) {
+  // -495.8 and -495.8 + 1e-11 (a leader's x in the relative frame under a
+  // baseline) are 2e-14 of their size apart, below 1e-9: widened by 49.58
+  // to [-545.38, -446.22], then 0.05 of 99.16 (4.958) each side.
+  const PanelRanges r = RangesOf(WithSeries(Line({0, 1}, {-495.8, -495.8 + 1e-11})));
+  EXPECT_NEAR(r.y.lo, -550.338, 1e-9);
+  EXPECT_NEAR(r.y.hi, -441.262, 1e-9);
+  // 1000 and 1000 + 2e-6 are 2e-9 of their size apart: a range, padded by 1e-7 each side.
+  const PanelRanges v = RangesOf(WithSeries(Line({0, 1}, {1000, 1000 + 2e-6})));
+  EXPECT_NEAR(v.y.lo, 1000 - 1e-7, 1e-10);
+  EXPECT_NEAR(v.y.hi, 1000 + 2.1e-6, 1e-10);
 }
 
 TEST(ComputeRanges, HistogramStandsOnZero) {
@@ -176,6 +192,81 @@ TEST(ComputeRanges, HeatMapWindowIsOneUnitPerCategory) {
   const PanelRanges r = RangesOf(p);
   EXPECT_TRUE(IsRange(r.x, -0.5, 2.5));
   EXPECT_TRUE(IsRange(r.y, -0.5, 1.5));
+}
+
+TEST(ComputeRanges, PanelsShareTheUnionOfTheirXWindows) {
+  Series dots = Line({2, 8}, {1, 2});
+  dots.markers = true;
+  Figure f;
+  f.panels.push_back(WithSeries(Line({0, 10}, {0, 1})));  // x [0, 10], no room added
+  f.panels.push_back(WithSeries(dots));                   // x [2, 8] + 0.04 of 6: [1.76, 8.24]
+  f.panels.push_back(Panel{});                            // no x value: not in the union
+  std::vector<PanelRanges> r = ComputeRanges(f);
+  ASSERT_EQ(r.size(), 3u);
+  for (const PanelRanges& w : r) EXPECT_TRUE(IsRange(w.x, 0, 10));
+  EXPECT_TRUE(IsRange(r[2].y, -0.05, 1.05));  // y stays each panel's own
+  // A vertical line beyond a panel's data widens every panel: [1.76, 8.24]
+  // and [0, 20] + 0.04 of 20 each side.
+  f.panels[0] = Panel{};
+  f.panels[2] = WithSeries(Line({0, 10}, {0, 1}));
+  f.panels[2].refs.push_back({true, 20.0, "end"});
+  r = ComputeRanges(f);
+  for (const PanelRanges& w : r) EXPECT_TRUE(IsRange(w.x, -0.8, 20.8));
+  // Panels without any x value keep the unit window.
+  Figure empty;
+  empty.panels.resize(2);
+  for (const PanelRanges& w : ComputeRanges(empty)) EXPECT_TRUE(IsRange(w.x, 0, 1));
+}
+
+TEST(ComputeRanges, CategoricalXIsOneUnitPerCategoryInEveryPanel) {
+  Series share = Line({0, 1, 2}, {10, 50, 90});
+  share.markers = true;
+  Panel top = WithSeries(share);
+  top.x_ticks = {"sng", "pd_slot", "consensus"};
+  Panel bottom;  // no median at all: the note's panel
+  bottom.x_ticks = top.x_ticks;
+  Figure f;
+  f.panels = {top, bottom};
+  const std::vector<PanelRanges> r = ComputeRanges(f);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_TRUE(IsRange(r[0].x, -0.5, 2.5));
+  EXPECT_TRUE(IsRange(r[1].x, -0.5, 2.5));
+  // A heat map beside them keeps its own window.
+  Panel heat;
+  heat.heat_map = HeatMap{{"a", "b"}, {"c"}, {1, 2}, {}, ""};
+  f.panels.push_back(heat);
+  EXPECT_TRUE(IsRange(ComputeRanges(f)[2].x, -0.5, 1.5));
+}
+
+TEST(TickLabelWidth, IsTheWidestFixedPointLabel) {
+  // [-1.1e-3, 1.1e-3]: step 5e-4, four decimals: "-0.0010".
+  EXPECT_EQ(TickLabelWidth_chars(-1.1e-3, 1.1e-3, false), 7.0);
+  // [-1.1, 1.1]: step 0.5: "-1.0".
+  EXPECT_EQ(TickLabelWidth_chars(-1.1, 1.1, false), 4.0);
+  // [0, 50000]: step 10000, no decimals: "50000", not "5" and a multiplier.
+  EXPECT_EQ(TickLabelWidth_chars(0, 50000, false), 5.0);
+  // A log axis over 10^-1.2 to 10^3.2: "10", a one-digit exponent and its sign at 0.7.
+  EXPECT_NEAR(TickLabelWidth_chars(-1.2, 3.2, true), 3.4, 1e-12);
+  EXPECT_EQ(TickLabelWidth_chars(1, 1, false), 3.0);
+}
+
+TEST(YLabelOffset, ClearsTheWidestTickLabelOfAnyPanel) {
+  Figure f;
+  f.panels.resize(2);
+  // 4.2 at the least; "-1.0" (4 characters) asks 1.8 + 0.77 * 4 = 4.88.
+  EXPECT_NEAR(YLabelOffset_chars(f, {{{0, 1}, {0, 1}}, {{0, 1}, {0, 1}}}), 4.2, 1e-12);
+  EXPECT_NEAR(YLabelOffset_chars(f, {{{0, 1}, {0, 1}}, {{0, 1}, {-1.1, 1.1}}}), 4.88, 1e-12);
+  // A heat map's categories: "consensus", 9 characters: 1.8 + 6.93.
+  f.panels[0].heat_map = HeatMap{{"a"}, {"sng", "consensus"}, {1, 2}, {}, ""};
+  EXPECT_NEAR(YLabelOffset_chars(f, {{{0, 1}, {0, 1}}, {{0, 1}, {0, 1}}}), 8.73, 1e-12);
+}
+
+TEST(PlotLeftEdge, MovesRightOnlyWhenTheYLabelWouldLeaveThePage) {
+  // A 1500 px page with 26.25 px characters: 0.0175 of its width.
+  // 4.88 + 0.7 = 5.58 characters and 0.01: 0.10765, inside kPlotLeft = 0.11.
+  EXPECT_DOUBLE_EQ(PlotLeftEdge(4.88, 0.0175), 0.11);
+  // 8.73 + 0.7 = 9.43 characters: 0.165025 + 0.01.
+  EXPECT_NEAR(PlotLeftEdge(8.73, 0.0175), 0.175025, 1e-12);
 }
 
 TEST(ComputeRanges, OneWindowPerPanelInOrder) {

@@ -15,6 +15,7 @@
 
 #include "figures/figure_data.hpp"
 #include "figures/figures_job.hpp"
+#include "figures/plot_layout.hpp"
 #include "figures/report.hpp"
 #include "image/png_io.hpp"
 #include "run/run_data.hpp"
@@ -426,6 +427,99 @@ TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
   const auto e = DifferingSettings(a, empty);
   ASSERT_EQ(e.size(), 3u);
   EXPECT_EQ(e[0].b, "(not set)");
+}
+
+TEST(Figures, DifferingSettingsListsTheControllerTheAirAndTheFilter) {
+  const run::RunData a = WithSummary({}, R"({"controller": {"kind": "pd_slot", "gain_per_s": 0.5},
+      "atmosphere": {"wind_steady_mps": [0, 10, 0], "turbulence_model": "none", "gust_start_s": []},
+      "safety": {"enabled": false}})");
+  const run::RunData b = WithSummary({}, R"({"controller": {"kind": "sng", "gain_per_s": 0.2},
+      "atmosphere": {"wind_steady_mps": [0, 0, 0], "turbulence_model": "none", "gust_start_s": []},
+      "safety": {"enabled": true, "min_distance_m": 7}})");
+  const auto d = DifferingSettings(a, b);
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_EQ(d[0].key, "controller");
+  EXPECT_EQ(d[0].a, "pd_slot, k = 0.5 1/s");
+  EXPECT_EQ(d[0].b, "the game (sng)");
+  EXPECT_EQ(d[1].key, "wind");
+  EXPECT_EQ(d[1].a, "[0, 10, 0] m/s");
+  EXPECT_EQ(d[1].b, "calm");
+  EXPECT_EQ(d[2].key, "safety filter");
+  EXPECT_EQ(d[2].a, "none");
+  EXPECT_EQ(d[2].b, "on: D = 7 m");
+  // A run folder that records none of them (written before they could be set).
+  const auto e = DifferingSettings(a, WithSummary({}, "{}"));
+  ASSERT_EQ(e.size(), 5u);
+  for (const auto& x : e) EXPECT_EQ(x.b, "(not set)") << x.key;
+  EXPECT_EQ(e[2].key, "turbulence");
+  EXPECT_EQ(e[2].a, "none");
+  EXPECT_EQ(e[3].key, "gusts");
+  EXPECT_EQ(e[3].a, "none");
+}
+
+TEST(Figures, Algorithm1IsCalledOnlyByTheGame) {
+  EXPECT_TRUE(CallsAlgorithm1(run::RunData{}));  // no summary.json: taken to have
+  EXPECT_TRUE(CallsAlgorithm1(WithSummary({}, "{}")));
+  EXPECT_TRUE(CallsAlgorithm1(WithSummary({}, R"({"sng_calls": 3001, "controller": {"kind": "sng"}})")));
+  EXPECT_FALSE(CallsAlgorithm1(WithSummary({}, R"({"sng_calls": 0})")));
+  EXPECT_FALSE(CallsAlgorithm1(WithSummary({}, R"({"controller": {"kind": "consensus"}})")));
+}
+
+// A figure of three stacked panels whose data are constants: 0, 10 and a
+// value that rounding alone moves (-495.8 + 1e-11), as a baseline's leader
+// or a steady wind draws them; y labels as given.
+Figure ConstantPanels(const std::string& y_label) {
+  Figure f;
+  f.name = y_label.empty() ? "unlabelled" : "labelled";
+  f.title = "t";
+  f.x_label = "t (s)";
+  f.legend = false;
+  for (double v : {0.0, 10.0, -495.8}) {
+    Panel p;
+    p.y_label = y_label;
+    Series s;
+    s.x = {0, 30, 60};
+    s.y = {v, v, v == -495.8 ? v + 1e-11 : v};
+    p.series.push_back(s);
+    f.panels.push_back(p);
+  }
+  return f;
+}
+
+// Pixels darker than 128 in red in [x0, x1) x [y0, y1).
+size_t InkIn(const image::RgbImage& img, int x0, int x1, int y0, int y1) {
+  size_t n = 0;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) n += img.rgb[(static_cast<size_t>(y) * img.width + x) * 3] < 128;
+  }
+  return n;
+}
+
+TEST(Figures, ConstantPanelsKeepTheirYLabelsOnThePageAndNoScaleMultiplier) {
+  const fs::path dir = fs::temp_directory_path() / ("uavform_fig_constant_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  PlotFigure(ConstantPanels("W#dx#u (m/s)"), dir, {Format::kPng});
+  PlotFigure(ConstantPanels(""), dir, {Format::kPng});
+  const image::RgbImage with = image::ReadPng(dir / "labelled.png"), without = image::ReadPng(dir / "unlabelled.png");
+  ASSERT_EQ(with.width, 1500);
+  const int w = with.width, h = with.height, left = static_cast<int>(kPlotLeft * w);
+  // Nothing in the outermost 1 % on the left (a label cut by the page's edge).
+  EXPECT_EQ(InkIn(with, 0, w / 100, 0, h), 0u);
+  // The labels are drawn on the page: left of the plots, the two images differ.
+  size_t differ = 0;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < left; ++x) {
+      const size_t i = (static_cast<size_t>(y) * w + x) * 3;
+      differ += with.rgb[i] != without.rgb[i];
+    }
+  }
+  EXPECT_GT(differ, 500u) << "the y labels are off the page";
+  // No "(x10^k)" over the top panel's axis (PLplot put it at 4 to 9 % of the
+  // height): left of the plots and above the top tick label, which reaches
+  // up to the plots' top at 9 %, there is only background.
+  EXPECT_EQ(InkIn(with, 0, left, 0, h * 8 / 100), 0u);
+  if (!getenv("UAVFORM_KEEP_TEST_OUTPUT")) fs::remove_all(dir);
 }
 
 TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {

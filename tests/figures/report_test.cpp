@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "figures/figure_data.hpp"
 #include "figures/figures_job.hpp"
 #include "run/run_data.hpp"
 #include "sim/run_output.hpp"
@@ -23,6 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::uavform::test::Slurp;
 using ::uavform::test::FreshDir;
+using ::uavform::test::TempDir;
 
 Scenario Paper(double t_end_s) {
   Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
@@ -153,6 +155,82 @@ TEST(Report, ARunFolderWithoutSummaryKeysGetsAReportRegression) {
               std::string::npos);
   }
   fs::remove_all(dir);
+}
+
+// The paper's scene with TOML tables appended (the newer settings), flown
+// for t_end_s into dir/run; returns its run folder.
+fs::path SimulatePaperWith(const fs::path& dir, const std::string& tables, double t_end_s) {
+  const std::string paper = std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml";
+  std::ofstream(dir / "scene.toml") << Slurp(paper) << "\n" << tables;
+  Scenario s = LoadSceneFile(dir / "scene.toml");
+  s.t_end_s = t_end_s;
+  SimulateToFolder(dir / "run", s);
+  return dir / "run";
+}
+
+std::string ReportOf(const fs::path& run_dir) {
+  FiguresJob job;
+  job.run_dir = job.out_dir = run_dir;
+  job.formats = {Format::kSvg};
+  RunFiguresJob(job);
+  return Slurp(run_dir / "report.md");
+}
+
+TEST(Report, ABaselineRunIsNotComparedWithThePaperAsTheGame) {
+  const TempDir dir("baseline");
+  const fs::path run_dir = SimulatePaperWith(dir, "[controller]\nkind = \"pd_slot\"\n", 4.0);
+  const std::string md = ReportOf(run_dir);
+  // The controller (gain_per_s defaults to 0.2 1/s) among the settings that differ.
+  EXPECT_NE(md.find("| controller | the game (sng) | pd_slot, k = 0.2 1/s |"), std::string::npos) << md;
+  const std::string note = "**Note:** The paper's numbers are for its Stackelberg–Nash game (Algorithm 1); this run flew the "
+                           "pd_slot baseline, so the differences below are between two controllers";
+  const size_t against = md.find("## This run against the paper");
+  ASSERT_NE(against, std::string::npos);
+  EXPECT_EQ(md.find(note), md.find("**Note:**", against)) << md;
+  EXPECT_LT(md.find(note), md.find("| quantity | paper | this run | difference |")) << "the note comes before the numbers";
+  EXPECT_NE(Slurp(run_dir / "report.html").find("<p><b>Note:</b> The paper's numbers are for its"), std::string::npos);
+  // Algorithm 1 never ran: no flat figure of its iterations, and no mention of it.
+  EXPECT_FALSE(fs::exists(run_dir / "figures" / "pi_iterations.svg"));
+  EXPECT_EQ(md.find("pi_iterations"), std::string::npos) << md;
+  EXPECT_NE(md.find("![figures/velocity_tracking.svg](figures/velocity_tracking.svg)"), std::string::npos);
+  // The raw command is the baseline's, not Algorithm 1's.
+  bool drawn = false;
+  for (const Figure& f : BuildFigures(run::LoadRunFolder(run_dir))) {
+    if (f.name != "velocity_tracking") continue;
+    drawn = true;
+    EXPECT_EQ(f.panels[0].series[0].label, "pd_slot (raw)");
+  }
+  EXPECT_TRUE(drawn);
+}
+
+TEST(Report, TheAirAndTheSafetyFilterAreSettingsThatDifferFromThePaper) {
+  const TempDir dir("air");
+  const fs::path run_dir = SimulatePaperWith(dir,
+                                             "[wind]\nsteady_mps = [0, 10, 0]\n[turbulence]\nintensity = \"severe\"\nfield = \"per_uav\"\n"
+                                             "[safety]\n[[gust]]\nstart_s = 5.0\nlength_m = 100.0\namplitude_mps = [0, 3, 0]\n",
+                                             2.0);
+  const std::string md = ReportOf(run_dir);
+  // docs/scene-format.md: severe is W20 = 45 kt = 23.15 m/s; the filter's defaults.
+  for (const char* row : {"| wind | calm | [0, 10, 0] m/s |",
+                          "| turbulence | none | Dryden, W20 = 23.15 m/s (severe), per_uav field, seed 1 |",
+                          "| gusts | none | at 5 s, 100 m, [0, 3, 0] m/s |",
+                          "| safety filter | none | on: D = 7 m, sensing radius 60 m, α1 = 2 1/s, α2 = 2 1/s, τv = 1 s, "
+                          "leader share 0.1, stall margin 2 m/s |"}) {
+    EXPECT_NE(md.find(row), std::string::npos) << row << "\n" << md;
+  }
+  EXPECT_EQ(md.find("| controller |"), std::string::npos) << "the game is the paper's";
+  EXPECT_NE(md.find("**Note:** The paper's numbers are in calm air without a safety filter; this run had a steady wind, "
+                    "turbulence, gusts and the safety filter on."),
+            std::string::npos)
+      << md;
+  EXPECT_TRUE(fs::exists(run_dir / "figures" / "pi_iterations.svg")) << "the game calls Algorithm 1";
+  // The paper's own setting: none of these rows, no note.
+  const TempDir paper("calm");
+  SimulateToFolder(paper, Paper(1.0));
+  const std::string calm = ReportOf(paper);
+  for (const char* key : {"| controller |", "| wind |", "| turbulence |", "| gusts |", "| safety filter |", "**Note:**"}) {
+    EXPECT_EQ(calm.find(key), std::string::npos) << key;
+  }
 }
 
 }  // namespace

@@ -18,6 +18,7 @@
 #include <set>
 #include <sstream>
 
+#include "figures/plot_layout.hpp"
 #include "figures/study_figure_data.hpp"
 #include "image/png_io.hpp"
 #include "study/results_table.hpp"
@@ -486,6 +487,75 @@ TEST(StudyFigures, OtherKeysGetOneSeriesPerGridPoint) {
     }
     CheckByFigure(f, g, EqualCountBins(part, "cloud.n_uav"), "cloud.n_uav", true);
   }
+  fs::remove_all(d);
+}
+
+// A 3 x 2 grid over a string and a boolean key, 4 samples a point, that
+// never converged: results.csv holds the places of the values, study.json
+// their names.
+fs::path CategoricalStudy() {
+  const fs::path d = FreshDir("categorical");
+  study::ResultsTable t;
+  t.varied_columns = {"controller.kind", "safety.enabled"};
+  for (long i = 0; i < 24; ++i) {
+    const long g = i / 4;
+    study::VariantRow r = MakeRow(i, {static_cast<double>(g / 2), static_cast<double>(g % 2)});
+    r.status = "completed";
+    r.message.clear();
+    r.converged = false;
+    r.t_converged_s.reset();
+    t.rows.push_back(r);
+  }
+  study::WriteResults(d / "results.csv", t);
+  const json grid = json::array({{{"key", {{"key", "controller.kind"}, {"kind", "string"}, {"per_uav", false}}},
+                                  {"labels", {"sng", "pd_slot", "consensus"}}, {"values", {{0.0}, {1.0}, {2.0}}}},
+                                 {{"key", {{"key", "safety.enabled"}, {"kind", "boolean"}, {"per_uav", false}}},
+                                  {"labels", {"false", "true"}}, {"values", {{0.0}, {1.0}}}}});
+  std::ofstream(d / "study.json") << StudyJson("cat", 4, 24, grid, json::array(), {}).dump(2);
+  return d;
+}
+
+TEST(StudyFigures, CategoricalGridKeysAreDrawnByNameOneTickEach) {
+  const fs::path d = CategoricalStudy();
+  const StudyFolderData s = LoadStudyFolderData(d);
+  ASSERT_EQ(s.grid.size(), 2u);
+  EXPECT_TRUE(s.grid[0].categorical);
+  const auto figs = BuildStudyFigures(s);
+  const Figure& kind = Find(figs, "by_controller.kind");
+  ASSERT_EQ(kind.panels.size(), 2u);
+  for (const Panel& p : kind.panels) EXPECT_EQ(p.x_ticks, (std::vector<std::string>{"sng", "pd_slot", "consensus"}));
+  // The points sit at the places 0, 1, 2, and both panels span one unit per
+  // category, the empty median panel too.
+  EXPECT_EQ(kind.panels[0].series[0].x, (std::vector<double>{0, 1, 2}));
+  for (const PanelRanges& r : ComputeRanges(kind)) {
+    EXPECT_DOUBLE_EQ(r.x.lo, -0.5);
+    EXPECT_DOUBLE_EQ(r.x.hi, 2.5);
+  }
+  const Figure& safety = Find(figs, "by_safety.enabled");
+  EXPECT_EQ(safety.panels[1].x_ticks, (std::vector<std::string>{"false", "true"}));
+  // Nothing converged: the median panel says so.
+  EXPECT_TRUE(kind.panels[1].series[0].x.empty());
+  EXPECT_EQ(kind.panels[1].note, "no variant converged");
+  EXPECT_EQ(kind.panels[0].note, "");
+  // The report names the values too.
+  WriteStudyReport(s, {});
+  const std::string md = Slurp(d / "report.md");
+  EXPECT_NE(md.find("| controller.kind | grid: sng, pd_slot, consensus |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| safety.enabled | grid: false, true |"), std::string::npos) << md;
+  fs::remove_all(d);
+}
+
+TEST(StudyFigures, NumericGridKeysKeepNumbersAndAMedianPanelWithPointsHasNoNote) {
+  const fs::path d = GridStudy();
+  const StudyFolderData s = LoadStudyFolderData(d);
+  EXPECT_FALSE(s.grid[0].categorical);
+  const Figure& f = Find(BuildStudyFigures(s), "by_limiter.dv_max_mps");
+  for (const Panel& p : f.panels) {
+    EXPECT_TRUE(p.x_ticks.empty());
+    EXPECT_EQ(p.note, "");
+  }
+  WriteStudyReport(s, {});
+  EXPECT_NE(Slurp(d / "report.md").find("| limiter.dv_max_mps | grid: 2, 3, 5 |"), std::string::npos);
   fs::remove_all(d);
 }
 
