@@ -179,16 +179,22 @@ void AddInputs(const RunData& run, std::vector<Figure>& figs) {
   }
 }
 
+// The smallest distance between any two UAVs against time, as one series.
+Series MinSeparation(const RunData& run) {
+  Series s;
+  s.label = "min over pairs";
+  s.color = {0.2f, 0.2f, 0.25f};
+  SeparationSeries(run, s.x, s.y);
+  return s;
+}
+
 // The smallest distance between any two UAVs, its minimum marked.
 void AddSeparation(const RunData& run, std::vector<Figure>& figs) {
   if (run.uavs.size() >= 2) {
     Figure f{"separation", "Smallest distance between any two UAVs", "t (s)", {}};
     Panel p;
     p.y_label = "separation (m)";
-    Series s;
-    s.label = "min over pairs";
-    s.color = {0.2f, 0.2f, 0.25f};
-    SeparationSeries(run, s.x, s.y);
+    const Series s = MinSeparation(run);
     const size_t k = std::min_element(s.y.begin(), s.y.end()) - s.y.begin();
     char buf[64];
     std::snprintf(buf, sizeof buf, "min %.2f m at t = %.2f s", s.y[k], s.x[k]);
@@ -315,11 +321,7 @@ void AddSafety(const RunData& run, std::vector<Figure>& figs) {
   f.panels.push_back(change);
   Panel sep;
   sep.y_label = "separation (m)";
-  Series s;
-  s.label = "min over pairs";
-  s.color = {0.2f, 0.2f, 0.25f};
-  SeparationSeries(run, s.x, s.y);
-  sep.series.push_back(s);
+  sep.series.push_back(MinSeparation(run));
   char buf[64];
   std::snprintf(buf, sizeof buf, "D = %g m", run.conflict_distance_m);
   sep.refs.push_back({false, run.conflict_distance_m, buf, {0.75f, 0.2f, 0.2f}, LineStyle::kDashed});
