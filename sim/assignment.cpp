@@ -83,10 +83,12 @@ struct MapSearch {
   std::vector<int> map, best_map;
   std::vector<char> used;
   double best = std::numeric_limits<double>::infinity();
+  long evaluated = 0;  // complete mappings reached
 
   void Visit(int i, double partial) {
     if (partial >= best) return;
     if (i == nf) {
+      ++evaluated;
       if (partial < best) {
         best = partial;
         best_map = map;
@@ -164,6 +166,7 @@ Assignment SolveAssignmentExhaustive(const std::vector<Eigen::Vector3d>& positio
     const int nf = static_cast<int>(follower_uav.size());
     MapSearch search{cost, nf, m, std::vector<int>(nf), {}, std::vector<char>(m, 0), best.cost_m};
     search.Visit(0, 0.0);
+    best.cases_evaluated += search.evaluated;
     if (search.best < best.cost_m) {
       best.cost_m = search.best;
       best.leader = k;

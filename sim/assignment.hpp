@@ -36,6 +36,10 @@ struct Assignment {
   int leader = -1;                 ///< index into the UAV list
   std::vector<int> slot_of_uav;    ///< per UAV: -1 for the leader, else slot index 0..M-1
   double cost_m = 0;               ///< total displacement R
+  /// The work of SolveAssignmentExhaustive: complete leader and mapping
+  /// choices it evaluated (at most ExhaustiveAssignmentCases; fewer where a
+  /// partial sum already exceeds the best). 0 from the other solvers.
+  long cases_evaluated = 0;
 };
 
 /// R for a given leader and mapping. Throws if the mapping is inconsistent.

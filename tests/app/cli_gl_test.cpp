@@ -22,8 +22,9 @@ std::string Bytes(const fs::path& p) {
 
 constexpr const char* kTinyRender = " --view relative --size 160x90 --fps 2 --no-stills";
 
-// Issue 12 item 2: `render SCENE` exited 0 although the simulation ended in
-// envelope_exit (the README says 3, and `run` did it).
+// `render SCENE` of a simulation that ends in envelope_exit exits 3 (the
+// README's status for a run that stopped early, as `run` gives), and the
+// frames of what was simulated are rendered.
 TEST(CliRender, RenderOfARunThatStoppedEarlyExitsThree) {
   const fs::path dir = FreshDir("render_stopped");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 5.0\nv_min_mps = 30.0");
@@ -34,10 +35,11 @@ TEST(CliRender, RenderOfARunThatStoppedEarlyExitsThree) {
   fs::remove_all(dir);
 }
 
-// Frames drawn on two threads, each with its own OSMesa context, crashed
-// inside Mesa 22.3's llvmpipe (SIGSEGV in 29 of 30 such renders; the test
-// suite's smaller runs passed). Two renders of the paper run must finish.
-TEST(CliRender, RenderOfThePaperRunCrashedInsideMesaRegression) {
+// Renders of the paper run finish, every frame written, twice in a row. The
+// full run matters: frames drawn on two threads, each with its own OSMesa
+// context, crash inside Mesa 22.3's llvmpipe (SIGSEGV in 29 of 30 such
+// renders), while the test suite's smaller runs pass.
+TEST(CliRender, RendersOfThePaperRunFinishWithEveryFrame) {
   const fs::path dir = FreshDir("paper_small");
   ASSERT_EQ(Exec("simulate --out " + (dir / "run").string()).status, 0);
   for (int i = 0; i < 2; ++i) {
@@ -51,9 +53,9 @@ TEST(CliRender, RenderOfThePaperRunCrashedInsideMesaRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 12 item 14: airframe.cg_fraction was accepted and ignored (frames
-// with 0.05 and 0.95 were byte-identical). It is the mesh's pivot now.
-TEST(CliRender, CgFractionIsAcceptedAndIgnoredRegression) {
+// airframe.cg_fraction is the mesh's pivot: frames with 0.05 and 0.95
+// differ.
+TEST(CliRender, CgFractionChangesTheRenderedAircraft) {
   const fs::path dir = FreshDir("cg");
   std::string frames[2];
   const char* cg[2] = {"0.05", "0.95"};

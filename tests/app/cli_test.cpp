@@ -7,7 +7,10 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_util.hpp"
+#include "sim/assignment.hpp"
 
 namespace {
 
@@ -39,9 +42,9 @@ TEST(Cli, BadSceneExitsWithStatus2OneLineAndWritesNothing) {
   fs::remove_all(dir);
 }
 
-// A user's review: --out "" simulated the scene, then exited 1 ("cannot
-// create output folder : Invalid argument").
-TEST(Cli, AnEmptyOutFolderIsABadOptionRegression) {
+// An empty --out is a bad option (exit 2, one line naming it) for every
+// command that writes a folder, not a failure to create the folder "".
+TEST(Cli, AnEmptyOutFolderIsABadOption) {
   for (const char* cmd : {"simulate", "figures", "render"}) {
     const CliResult r = Exec(std::string(cmd) + " " + UAVFORM_SOURCE_DIR + "/scenes/paper_hexagon.toml --out ''");
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
@@ -49,9 +52,10 @@ TEST(Cli, AnEmptyOutFolderIsABadOptionRegression) {
   }
 }
 
-// CLI11 checks required arguments first: `figures -x` said "TARGET is
-// required", not that -x is no option of figures.
-TEST(Cli, AnUnknownOptionIsNamedEvenWithoutTheRequiredArgumentRegression) {
+// An unknown option is named even when a required argument is missing as
+// well: CLI11 checks required arguments first, and "TARGET is required"
+// alone would hide that -x is no option of figures.
+TEST(Cli, AnUnknownOptionIsNamedEvenWithoutTheRequiredArgument) {
   const struct {
     const char* args;
     const char* err;
@@ -60,7 +64,7 @@ TEST(Cli, AnUnknownOptionIsNamedEvenWithoutTheRequiredArgumentRegression) {
       {"render --frobnicate", "uavform: error: The following argument was not expected: --frobnicate (see uavform --help)\n"},
       {"study merge --keep 3 -q", "uavform: error: The following argument was not expected: -q (see uavform --help)\n"},
       {"figures", "uavform: error: TARGET is required (see uavform --help)\n"},
-      // A review: `uavform bogus` said only "A subcommand is required".
+      // An unknown command is named, with the list of the commands.
       {"bogus x", "uavform: error: unknown command \"bogus\" (the commands are simulate, render, run, figures, compare, "
                   "snapshot, study) (see uavform --help)\n"},
       {"", "uavform: error: A subcommand is required (see uavform --help)\n"},
@@ -145,6 +149,7 @@ namespace {
 
 using uavform::test::FreshDir;
 using uavform::test::Replace;
+using uavform::test::Slurp;
 using uavform::test::SceneB;
 
 std::string ReadText(const fs::path& p) {
@@ -154,11 +159,12 @@ std::string ReadText(const fs::path& p) {
   return ss.str();
 }
 
-// The issue 9 reproductions, through the binary: exit 2, one line naming the
-// file, the line and the key, and no output folder (before: SIGSEGV, or exit 1
-// with NaN in the message).
-TEST(Cli, Issue9ReproductionsAreSceneErrorsRegression) {
-  const fs::path dir = FreshDir("issue9");
+// Scene values outside their ranges (a slot offset or a position of 1e308,
+// cd0 = 1e308, cl0 = 16), through the binary: exit 2, one line naming the
+// file, the line and the key, and no output folder. Let through, such values
+// would crash the simulator or stop it with NaN in the message.
+TEST(Cli, OutOfRangeSceneValuesAreSceneErrors) {
+  const fs::path dir = FreshDir("scene_ranges");
   struct Case {
     const char* scene;
     const char* from;
@@ -187,9 +193,9 @@ TEST(Cli, Issue9ReproductionsAreSceneErrorsRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 12 item 7: name = ".." wrote trajectory.csv, w.csv and summary.json
-// into the working folder (out/.. is the working folder).
-TEST(Cli, NameDotDotWritesOutsideOutRegression) {
+// name = ".." is a scene error, and nothing is written: out/.. is the
+// working folder, where trajectory.csv, w.csv and summary.json must not land.
+TEST(Cli, NameDotDotIsRefusedBeforeAnythingIsWritten) {
   const fs::path dir = FreshDir("dotdot");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "name = \"rot_0\"", "name = \"..\"");
   const CliResult r = Exec("simulate b.toml", dir);
@@ -201,8 +207,9 @@ TEST(Cli, NameDotDotWritesOutsideOutRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 12 item 8: an unflyable scene exited 1 with "alpha = 360.922 deg".
-TEST(Cli, UnflyableSceneExitedOneWithASpuriousRootRegression) {
+// A scene that cannot fly level is a scene error (exit 2) naming the key and
+// the alpha range searched, with no root outside that range in the message.
+TEST(Cli, AnUnflyableSceneIsASceneError) {
   const fs::path dir = FreshDir("unflyable");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "[flight]\n", "[airframe]\nmass_kg = 5000.0\n[flight]\n");
   const CliResult r = Exec("simulate " + (dir / "b.toml").string() + " --out " + (dir / "o").string());
@@ -215,9 +222,10 @@ TEST(Cli, UnflyableSceneExitedOneWithASpuriousRootRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 12 item 1: two UAVs and 13 slots took 72.9 s to assign exhaustively
-// (13! permutations for 26 cases).
-TEST(Cli, ExhaustiveAssignmentGrowsWithTheSlotsFactorialRegression) {
+// Two UAVs and 13 slots are 26 cases for the exhaustive assignment (one
+// follower into 13 slots, for each leader; assignment_test counts the
+// work): the command runs it and finds the Hungarian method's optimum.
+TEST(Cli, ExhaustiveAssignmentOfTwoUavsToThirteenSlotsFindsTheOptimum) {
   const fs::path dir = FreshDir("slots13");
   std::string slots = "slots_m = [";
   for (int i = 0; i < 13; ++i) slots += (i ? ", [" : "[") + std::to_string(-10 - 5 * i) + ".0, 10.0, 0.0]";
@@ -226,18 +234,20 @@ TEST(Cli, ExhaustiveAssignmentGrowsWithTheSlotsFactorialRegression) {
                       "[formation]\n" + slots +
                       "[[uav]]\nid = \"a\"\nposition_m = [0.0, 0.0, 500.0]\n[[uav]]\nid = \"b\"\nposition_m = [-10.0, 5.0, 500.0]\n";
   std::ofstream(dir / "s.toml") << scene;
-  const auto t0 = std::chrono::steady_clock::now();
   const CliResult r = Exec("simulate " + (dir / "s.toml").string() + " --out " + (dir / "o").string());
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("(exhaustive solver)"), std::string::npos) << r.out;
-  EXPECT_LT(wall_s, 10.0);
+  std::vector<Eigen::Vector3d> slot_offsets;
+  for (int i = 0; i < 13; ++i) slot_offsets.emplace_back(-10 - 5 * i, 10, 0);
+  const double optimum = uavform::SolveAssignmentPolynomial({{0, 0, 500}, {-10, 5, 500}}, slot_offsets).cost_m;
+  const nlohmann::json summary = nlohmann::json::parse(Slurp(dir / "o" / "summary.json"));
+  EXPECT_NEAR(summary.at("assignment_cost_m").get<double>(), optimum, 1e-9);
   fs::remove_all(dir);
 }
 
-// Issue 12 item 10: these options were checked only after the scene was
-// simulated, leaving o/{trajectory.csv,w.csv,summary.json} behind.
-TEST(Cli, OptionsCheckedOnlyAfterTheSceneIsSimulatedRegression) {
+// Render options are checked before the scene is simulated: a bad one exits
+// 2 and leaves no o/{trajectory.csv,w.csv,summary.json} behind.
+TEST(Cli, RenderOptionsAreCheckedBeforeTheSceneIsSimulated) {
   const fs::path dir = FreshDir("late_options");
   std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
   const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
@@ -286,9 +296,10 @@ TEST(Cli, OptionsCheckedOnlyAfterTheSceneIsSimulatedRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 12 item 11: negative numbers and trailing garbage were accepted
-// (--frames -5:2 rendered 0-1, 3:-1 to the end, :0 nothing with exit 0).
-TEST(Cli, NegativeNumbersAndTrailingGarbageAcceptedRegression) {
+// Frame ranges, sizes and shards are whole numbers in their range, with no
+// sign and nothing after them: --frames -5:2, 3:-1 or :0 are bad options,
+// not frames 0-1, the frames to the end, or no frame with exit 0.
+TEST(Cli, NegativeNumbersAndTrailingGarbageAreRefused) {
   const fs::path dir = FreshDir("strict");
   std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
   const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
@@ -318,10 +329,10 @@ TEST(Cli, NegativeNumbersAndTrailingGarbageAcceptedRegression) {
   fs::remove_all(dir);
 }
 
-// Numbers CLI11 passed through its range checks: NaN compares false with
-// every bound, and infinity passed "non-negative". --fps nan failed only after
-// the simulation; --trail nan and --stretch nan rendered.
-TEST(Cli, NonFiniteNumbersPassedTheRangeChecksRegression) {
+// Numbers outside their range are bad options before anything is simulated,
+// NaN and infinity included: NaN compares false with every bound, and
+// infinity is "non-negative", so CLI11's range checks alone let both through.
+TEST(Cli, NonFiniteAndOutOfRangeNumbersAreRefused) {
   const fs::path dir = FreshDir("nonfinite");
   std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
   const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";

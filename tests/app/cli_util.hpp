@@ -21,8 +21,8 @@ struct CliResult {
 };
 
 /// The binary under test: the one built with the tests, or $UAVFORM_TEST_EXE
-/// (to run the CLI tests against another build, e.g. to see a regression
-/// test fail on the code before its fix).
+/// (to run the CLI tests against another build, e.g. to see which of them
+/// an older version fails).
 inline std::string Exe() {
   const char* e = std::getenv("UAVFORM_TEST_EXE");
   return e && *e ? e : UAVFORM_EXE;
@@ -67,7 +67,7 @@ inline int RunScript(const std::filesystem::path& script, const std::string& env
   return WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
 }
 
-/// The review's base scene B (issue 12): three UAVs, two slots, 20 s.
+/// Base scene B: three UAVs, two slots, 20 s.
 inline std::string SceneB(const std::string& extra_simulation = "", const std::string& extra_flight = "") {
   return "name = \"rot_0\"\n[simulation]\nt_end_s = 20.0\n" + extra_simulation +
          "[flight]\ncruise_velocity_mps = [30.45, 0.0, 0.0]\nrelative_origin_m = [0.0, 0.0, 0.0]\n" + extra_flight +

@@ -71,10 +71,9 @@ TEST(CompareCli, MatchingFoldersExitZero) {
   fs::remove_all(f.root);
 }
 
-// Regression: given two folders, compare tried to read the first as a PNG
-// and said "ReadPng(DIR): libpng: Read Error".
-TEST(CompareCli, TwoFoldersAreComparedInsteadOfLibpngReadError) {
-  const Folders f = Make("cmp_regression");
+// Two folders are compared as folders, not read as PNG files.
+TEST(CompareCli, TwoFoldersAreComparedAsFolders) {
+  const Folders f = Make("cmp_two_folders");
   const CliResult r = Exec("compare " + f.b.string() + " " + f.b.string());
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(r.status, 0);
@@ -149,9 +148,11 @@ TEST(CompareCli, FoldersWithoutImagesAreBadInput) {
   fs::remove_all(root);
 }
 
-// --report overwrote any folder's index.html (and removed files named like
-// its images), and a report inside A was compared as images next time.
-TEST(CompareCli, ReportIntoAnotherFolderIsRefusedRegression) {
+// --report writes only into a new or empty folder, or one holding an
+// earlier report: never over another folder's index.html (or files named
+// like its images), and never inside a compared folder, whose images the
+// next compare would read.
+TEST(CompareCli, ReportIntoAnotherFolderIsRefused) {
   const Folders f = Make("cmp_report_guard");
   const fs::path site = f.root / "mysite";
   fs::create_directories(site);
@@ -169,7 +170,8 @@ TEST(CompareCli, ReportIntoAnotherFolderIsRefusedRegression) {
   const fs::path rep = f.root / "rep";
   EXPECT_EQ(Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + rep.string()).status, 1);
   EXPECT_EQ(Exec("compare " + f.a.string() + " " + f.b.string() + " --report " + rep.string()).status, 1);
-  // A review: a FIFO as the folder's index.html blocked compare in open().
+  // A FIFO as the folder's index.html is refused unread (opened, it would
+  // block compare in open()).
   const fs::path piped = f.root / "piped";
   fs::create_directories(piped);
   CliResult p;

@@ -178,9 +178,9 @@ TEST_F(DiskFull, ReportFailsAfterTheFigures) {
   EXPECT_FALSE(fs::exists(out / "report.md"));
 }
 
-// A merge on a full disk used to remove study.json and the old runs/ first
-// and then fail while making the new kept runs, losing the previous merge.
-TEST_F(DiskFull, StudyMergeKeepsThePreviousMergeRegression) {
+// A merge that runs out of space while making the new kept runs leaves the
+// previous merge whole, study.json and the old runs/ included.
+TEST_F(DiskFull, StudyMergeKeepsThePreviousMerge) {
   std::ofstream(dir_ / "b.toml") << SceneB();
   std::ofstream(dir_ / "s.toml") << "name = \"full\"\nbase = \"b.toml\"\nsamples = 8\nseed = 3\n[random]\n"
                                     "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";
@@ -213,10 +213,10 @@ TEST_F(DiskFull, StudyMergeKeepsThePreviousMergeRegression) {
   for (const auto& [f, text] : before) EXPECT_TRUE(after.count(f) && after[f] == text) << f << " changed or is gone";
 }
 
-// A review: with no kept runs, a merge on a full disk removed study.json and
-// then failed writing results.csv. Every new file is now complete before
-// anything of the previous merge is replaced.
-TEST_F(DiskFull, StudyMergeOnAFullDiskKeepsStudyJsonRegression) {
+// With no kept runs, a merge that runs out of space while writing its
+// tables keeps study.json, results.csv and timings.csv: every new file is
+// complete before anything of the previous merge is replaced.
+TEST_F(DiskFull, StudyMergeOnAFullDiskKeepsStudyJson) {
   std::ofstream(dir_ / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir_ / "s.toml") << "name = \"fullmerge\"\nbase = \"b.toml\"\nsamples = 40\nseed = 3\n[random]\n"
                                     "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";

@@ -255,10 +255,10 @@ std::map<std::string, std::string> Contents(const fs::path& dir) {
   return files;
 }
 
-// A merge made the kept runs straight into runs/ after removing study.json
-// and the old runs/: interrupted (or out of space) while simulating them,
-// it lost the previous merge. The previous merge now stays whole.
-TEST_P(Interrupt, StudyMergeKeepsThePreviousMergeRegression) {
+// A merge interrupted while it simulates the kept runs leaves the previous
+// merge whole: study.json, the tables and runs/ as they were. The new kept
+// runs are made beside the old ones and replace them only when complete.
+TEST_P(Interrupt, StudyMergeKeepsThePreviousMerge) {
   const int sig = GetParam();
   const fs::path dir = FreshDir("int_merge_" + std::to_string(sig));
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 400.0");

@@ -1,5 +1,5 @@
-// The run folder as the command line writes it: regression tests for the
-// review's defects (issue 12) that show only in the real binary.
+// The run folder as the command line writes it: the properties that show
+// only in the real binary.
 
 #include <gtest/gtest.h>
 
@@ -23,8 +23,9 @@ std::string LastLine(const fs::path& p) {
   return last;
 }
 
-// Issue 12 item 2: `figures SCENE` exited 0 although the simulation ended in
-// envelope_exit (README: 3). `render SCENE` is checked in the gl tests.
+// `figures SCENE` of a simulation that ends in envelope_exit exits 3
+// (README), with the figures of what was simulated. `render SCENE` is
+// checked in the gl tests.
 TEST(CliRunFolder, FiguresOfARunThatStoppedEarlyExitsThree) {
   const fs::path dir = FreshDir("stopped");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 5.0\nv_min_mps = 30.0");
@@ -37,9 +38,11 @@ TEST(CliRunFolder, FiguresOfARunThatStoppedEarlyExitsThree) {
   fs::remove_all(dir);
 }
 
-// Issue 12 item 5: a failed write (here: JSON refused the file name's bytes)
-// left the new CSVs beside the old summary.json. File names are data now.
-TEST(CliRunFolder, AFailedWriteLeavesAFolderThatLooksCompleteRegression) {
+// A scene file name that is not UTF-8 is written into summary.json escaped,
+// and the folder is the new run's, every file. A failed write (JSON refusing
+// the file name's bytes) must not leave new CSVs beside an old summary.json:
+// the folder would look complete.
+TEST(CliRunFolder, ANonUtf8SceneFileNameGivesAWholeRunFolder) {
   const fs::path dir = FreshDir("utf8");
   const fs::path o = dir / "o";
   std::ofstream(dir / "b.toml") << SceneB();
@@ -57,9 +60,10 @@ TEST(CliRunFolder, AFailedWriteLeavesAFolderThatLooksCompleteRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 12 item 13: the whole run was held in memory (8 GB for 1e5 s of B;
-// bad_alloc at output_rate_hz = 1e4). Samples are streamed to disk now.
-TEST(CliRunFolder, MemoryGrowsWithTheRunRegression) {
+// Samples are streamed to disk, so memory does not grow with the run: held
+// in memory, 1e5 s of scene B would take 8 GB, and output_rate_hz = 1e4
+// would not fit.
+TEST(CliRunFolder, MemoryStaysFixedWhateverTheRunLength) {
   const fs::path dir = FreshDir("memory");
   // 100 s at 1 kHz: 300 000 trajectory rows, about 90 MB of CSV.
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 100.0\noutput_rate_hz = 1000.0");
@@ -82,11 +86,11 @@ TEST(CliRunFolder, MemoryGrowsWithTheRunRegression) {
   fs::remove_all(dir);
 }
 
-// A review found that four simulates into one --out at once could leave a
-// folder that looks complete (summary.json present, every exit status 0)
-// with one run's trajectory.csv and another's w.csv and summary.json (6 of
-// 60 rounds). Commits now take the folder's lock in turn.
-TEST(CliRunFolder, RunsCommittingIntoOneFolderAtOnceMixedTheirFilesRegression) {
+// Four simulates into one --out at once leave the files of one run: commits
+// take the folder's lock in turn. Without it a folder can look complete
+// (summary.json present, every exit status 0) with one run's trajectory.csv
+// and another's w.csv and summary.json (6 in 60 rounds).
+TEST(CliRunFolder, ConcurrentRunsIntoOneFolderLeaveTheFilesOfOneRun) {
   const fs::path dir = FreshDir("concurrent");
   constexpr int kVariants = 4;
   std::vector<std::string> traj(kVariants), w(kVariants);

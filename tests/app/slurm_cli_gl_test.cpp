@@ -30,7 +30,7 @@ TEST(CliRenderSlurm, ScriptsRunByBashGiveTheFramesAndStillsOfALocalRender) {
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   ASSERT_EQ(Exec("simulate " + (dir / "b.toml").string() + " --out " + (dir / "run").string()).status, 0);
   const std::string opts = " --size 160x96 --fps 5 --mesh-forward=+x --camera top";  // 11 frames per view
-  const fs::path out = dir / "o ut";  // a space (a quote in it breaks the popen-based ffmpeg call this branch still has)
+  const fs::path out = dir / "o ut";  // a space, which the scripts must carry intact
   const CliResult r = Exec("render " + (dir / "run").string() + " --out " + Quote(out.string()) + opts +
                            " --video --slurm --tasks 3");
   ASSERT_EQ(r.status, 0) << r.err;

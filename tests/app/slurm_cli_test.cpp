@@ -127,9 +127,9 @@ TEST(CliSlurm, BadSlurmOptionsExitTwoWithOneLineAndWriteNothing) {
   fs::remove_all(dir);
 }
 
-// --sbatch-arg takes one value each time: `--sbatch-arg=--time=1 STUDY`
-// took STUDY as a second value and failed with "STUDY is required".
-TEST(CliSlurm, SbatchArgBeforeTheStudyFileTakesOneValueRegression) {
+// --sbatch-arg takes one value each time, so in `--sbatch-arg --mem=1G STUDY`
+// STUDY is the study file, not a second value.
+TEST(CliSlurm, SbatchArgBeforeTheStudyFileTakesOneValue) {
   const fs::path dir = FreshDir("slurm_argorder");
   const std::string study = WriteStudy(dir).string();
   const CliResult r =

@@ -190,9 +190,10 @@ TEST_F(SnapshotCli, BadTimesAndOptionsAreBadInput) {
   EXPECT_TRUE(Contains(r.out, "  snapshot     8 images at t = 0, 20, 40, 60 s, 320x180")) << r.out;
 }
 
-// A snapshot.json left in the output folder listed "../../precious.txt": the
-// next snapshot removed it, and any other file the list named.
-TEST_F(SnapshotCli, AListedImageOutsideTheFolderIsNeverRemovedRegression) {
+// A snapshot.json left in the output folder may list any path, such as
+// "../../precious.txt": the next snapshot removes only images of its own
+// folder, never a file outside it.
+TEST_F(SnapshotCli, AListedImageOutsideTheFolderIsNeverRemoved) {
   const fs::path base = root_ / "base";
   ASSERT_EQ(Snap(base, "--update --at 0").status, 0);
   ASSERT_EQ(Snap(base, "--at 0").status, 0);
@@ -207,9 +208,9 @@ TEST_F(SnapshotCli, AListedImageOutsideTheFolderIsNeverRemovedRegression) {
   EXPECT_TRUE(fs::exists(root_ / "precious.txt"));
 }
 
-// --update --report wrote the report after removing the baseline's images
-// it shows: "cannot copy ...: No such file or directory", exit 1.
-TEST_F(SnapshotCli, UpdateWithAReportAfterImagesAreRemovedRegression) {
+// --update --report both writes the report, which shows the baseline's
+// images the update removes, and removes them (exit 0).
+TEST_F(SnapshotCli, UpdateWithAReportShowsTheImagesItRemoves) {
   const fs::path base = root_ / "base";
   ASSERT_EQ(Snap(base, "--update --view inertial").status, 0);
   const CliResult r = Snap(base, "--update --view inertial --at 0 --report " + (root_ / "rep").string());
@@ -219,9 +220,10 @@ TEST_F(SnapshotCli, UpdateWithAReportAfterImagesAreRemovedRegression) {
   EXPECT_FALSE(fs::exists(base / "inertial" / "t_30.png"));
 }
 
-// --at nan, inf or 1e300 said "--at -9223372036854.775808: outside the run";
-// "" was taken as 0 and "1,,2" dropped the empty entry.
-TEST_F(SnapshotCli, BadAtValuesAreNamedAsGivenRegression) {
+// A bad --at value is named as given: nan and inf are not times, "" is not
+// 0, "1,,2" has an empty entry, and 1e300 is outside the run (not a number
+// wrapped to -9223372036854.775808).
+TEST_F(SnapshotCli, BadAtValuesAreNamedAsGiven) {
   const fs::path base = root_ / "base";
   ASSERT_EQ(Snap(base, "--update --at 0").status, 0);
   for (const std::string at : {"nan", "inf", "", "1,,2", "0,1,", "3s"}) {

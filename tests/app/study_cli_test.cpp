@@ -83,10 +83,11 @@ TEST(CliStudy, ABadStudyExitsTwoWithFileLineKeyAndWritesNothing) {
   fs::remove_all(dir);
 }
 
-// A review: `study STUDY --out ''` wrote the study into the current folder
-// and deleted its figures/ and runs/; so did --out of any folder holding
-// no study. Both are refused now, and nothing of the folder is touched.
-TEST(CliStudy, AnEmptyOrForeignOutFolderIsRefusedRegression) {
+// An empty --out, and an --out folder that holds no study but has files a
+// study would replace (figures/, runs/), are refused, and nothing of the
+// folder is touched. Taken as the current folder, '' would lose its figures/
+// and runs/.
+TEST(CliStudy, AnEmptyOrForeignOutFolderIsRefused) {
   const fs::path dir = FreshDir("study_foreign");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;
@@ -125,9 +126,10 @@ TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
   fs::remove_all(dir);
 }
 
-// A review: `study --keep 1 merge DIR` merged without --keep (CLI11 gives
-// the option to `study` itself), and `study s.toml merge DIR` ignored s.toml.
-TEST(CliStudy, OptionsOfStudyBeforeASubcommandAreRefusedRegression) {
+// Options and STUDY given before a subcommand are refused, naming where
+// they belong: CLI11 gives them to `study` itself, so `study --keep 1 merge
+// DIR` would merge without --keep, and `study s.toml merge DIR` ignore s.toml.
+TEST(CliStudy, OptionsOfStudyBeforeASubcommandAreRefused) {
   const fs::path dir = FreshDir("study_parent_options");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;
@@ -153,10 +155,11 @@ TEST(CliStudy, OptionsOfStudyBeforeASubcommandAreRefusedRegression) {
   fs::remove_all(dir);
 }
 
-// A FIFO in place of a study folder's file blocked `study merge` and
-// `study --resume` in open(), deaf to SIGTERM; a FIFO as study.resolved.json
-// was "no study.resolved.json". Each is now refused unread, as bad input.
-TEST(CliStudy, AFifoInAStudyFolderIsRefusedInsteadOfBlockingRegression) {
+// A FIFO in place of a study folder's file is refused unread, as bad input
+// naming it, by `study merge` and `study --resume`: opened, it would block
+// them in open(), deaf to SIGTERM. A FIFO as study.resolved.json is named as
+// such, not as a missing file.
+TEST(CliStudy, AFifoInAStudyFolderIsRefusedInsteadOfBlocking) {
   const fs::path dir = FreshDir("study_fifo");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;

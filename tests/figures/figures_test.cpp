@@ -214,11 +214,10 @@ TEST_F(PaperFigures, ReportNumbersMatchSummaryAndARecomputation) {
   EXPECT_EQ(by.at("assignment").run, by.at("assignment").paper);  // pinned
 }
 
-// Found by fuzzing (tests/fuzz/regressions/run_folder/): every summary.json
-// key is optional for the reader, but the report read some with json's
-// unchecked operator[] (undefined behaviour for an absent key; in the
-// release build "type must be number, but is null", exit 1, no key named).
-TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSoRegression) {
+// Every summary.json key is optional for the reader (an input of
+// tests/fuzz/regressions/run_folder/ drops some): the report says which
+// rows it cannot fill instead of reading an absent key.
+TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSo) {
   const std::map<std::string, std::string> row_of_key = {
       {"leader", "leader"},
       {"assignment", "assignment"},

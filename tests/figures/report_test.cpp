@@ -1,4 +1,4 @@
-// figures/report.*: regression tests for the report defects found in review (issue 13).
+// figures/report.*: what the run report says against what the run folder holds.
 
 #include "figures/report.hpp"
 
@@ -38,9 +38,9 @@ std::map<std::string, ReportRow> Rows(const fs::path& dir) {
   return by;
 }
 
-// Issue 13 item 11: with converged_w_m2 = 0.25 the row "time to max w ≤ 1 m²"
-// showed the time to 0.25 m² beside the paper's time to 1 m².
-TEST(Report, MislabelsTheConvergenceThresholdRegression) {
+// With converged_w_m2 = 0.25 the convergence row names 0.25 m², the
+// threshold its time is for, not the paper's 1 m².
+TEST(Report, LabelsTheConvergenceThresholdItsTimeIsFor) {
   const fs::path dir = FreshDir("threshold");
   Scenario s = Paper(42.0);
   s.converged_w_m2 = 0.25;
@@ -58,10 +58,10 @@ TEST(Report, MislabelsTheConvergenceThresholdRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 13 item 12: the separation figure paired samples by index, so UAVs on
-// different time grids gave wrong times (s1 thinned to 25 Hz: 16.96 s for
-// the true 8.48 s). Such a run folder is now refused with its line.
-TEST(Report, SeparationPairsSamplesByIndexRegression) {
+// Pairing samples by index would give UAVs on different time grids wrong
+// times (s1 thinned to 25 Hz: 16.96 s for the true 8.48 s): such a run
+// folder is refused with its line.
+TEST(Report, ARunFolderWithUavsOnDifferentTimesIsRefused) {
   const fs::path dir = FreshDir("thinned");
   SimulateToFolder(dir, Paper(2.0));
   std::ifstream in(dir / "trajectory.csv");
@@ -90,9 +90,9 @@ TEST(Report, SeparationPairsSamplesByIndexRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 13 item 13: "Reproduce" printed `uavform run <scene>` without the
-// options, and `uavform run ` with a trailing blank for the built-in scene.
-TEST(Report, ReproduceCommandDoesNotReproduceTheRunRegression) {
+// "Reproduce" gives the command with its options, and `uavform run` without
+// a trailing blank for the built-in scene.
+TEST(Report, TheReproduceCommandReproducesTheRun) {
   const fs::path dir = FreshDir("reproduce");
   SimulateToFolder(dir, Paper(1.0), {}, {"/opt/bin/uavform", "run", "scenes/x.toml", "--out", "my run", "--size", "640x360", "--trail", "it's"});
   FiguresJob job;
@@ -111,9 +111,9 @@ TEST(Report, ReproduceCommandDoesNotReproduceTheRunRegression) {
   fs::remove_all(dir);
 }
 
-// Issue 13 items 14 and 15: stills went missing when figures --out was not
-// the run folder, and the videos were never shown.
-TEST(Report, StillsAndVideosAreFoundInTheRunFolderRegression) {
+// The stills and videos are found in the run folder when figures --out is
+// elsewhere, and shown.
+TEST(Report, StillsAndVideosAreFoundInTheRunFolder) {
   const fs::path root = FreshDir("stills");
   const fs::path run_dir = root / "run", out = root / "elsewhere";
   SimulateToFolder(run_dir, Paper(1.0));
@@ -131,10 +131,9 @@ TEST(Report, StillsAndVideosAreFoundInTheRunFolderRegression) {
   fs::remove_all(root);
 }
 
-// figures on a run folder whose summary.json lacks keys said
-// "[json.exception.type_error.302] type must be number, but is number" (exit
-// 1), and refused a folder without summary.json although it is optional.
-TEST(Report, ARunFolderWithoutSummaryKeysGetsAReportRegression) {
+// A summary.json without some keys, or none at all (it is optional), still
+// gets a report, not a JSON type error.
+TEST(Report, ARunFolderWithoutSummaryKeysGetsAReport) {
   const fs::path dir = FreshDir("nokeys");
   SimulateToFolder(dir, Paper(1.0));
   FiguresJob job;

@@ -768,7 +768,7 @@ TEST_F(RealStudy, ReportNumbersAreStudyJsonsAndAgreeWithARecomputation) {
   }
 }
 
-// Regression: a study without a grid said "1 grid points".
+// One grid point is singular ("1 grid point").
 TEST(StudyReport, OneGridPointIsSingular) {
   const fs::path d = RandomStudy();
   WriteStudyReport(LoadStudyFolderData(d), {});
@@ -781,9 +781,8 @@ TEST(StudyReport, OneGridPointIsSingular) {
   fs::remove_all(g);
 }
 
-// Regression: a study whose every variant made an invalid scene reported
-// "0 of the 0 that ran: 0.0 % (Wilson 95 %: 0.0 % to 100.0 %)" and listed
-// no variant at all, so the reason was only in results.csv.
+// A study whose every variant made an invalid scene says that none ran and
+// lists the invalid ones with their reason (not "0 of the 0 that ran").
 TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
   const fs::path d = FreshDir("none_ran");
   study::ResultsTable t;

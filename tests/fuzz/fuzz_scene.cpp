@@ -7,7 +7,7 @@
 //
 // Promised: ParseScene throws SceneError and nothing else. Past the parser,
 // PlanTasks, SolveTrim and SolveSng may still refuse a scene with a
-// std::exception (the issue #9 ranges make those scene errors); with
+// std::exception (the scene ranges make those scene errors); with
 // UAVFORM_FUZZ_STRICT=1 in the environment such a refusal, and a non-finite
 // Algorithm 1 command, are findings too (to list what the ranges miss).
 

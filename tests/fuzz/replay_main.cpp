@@ -1,6 +1,6 @@
-// Runs a fuzz harness over files, without libFuzzer: the regression inputs
-// (tests/fuzz/regressions/HARNESS/) and the seeds in the normal test suite,
-// any file or folder given on the command line by hand. Exit 0 when every
+// Runs a fuzz harness over files, without libFuzzer: in the normal test
+// suite the saved findings (tests/fuzz/regressions/HARNESS/) and the seeds,
+// by hand any file or folder given on the command line. Exit 0 when every
 // input was handled (a finding aborts, as under libFuzzer).
 
 #include <algorithm>

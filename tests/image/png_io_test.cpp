@@ -120,7 +120,7 @@ TEST(PngIo, WhatIsWrittenReadsBackPixelForPixel) {
   fs::remove_all(d);
 }
 
-TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
+TEST(PngIo, ACutShortFileSaysWhereItEnds) {
   const fs::path d = FreshDir("cut");
   WritePng(d / "a.png", Pattern());
   const std::string whole = Slurp(d / "a.png");
@@ -134,25 +134,27 @@ TEST(PngIo, ACutShortFileSaysWhereItEndsRegression) {
   std::ofstream(d / "text.png", std::ios::binary) << "this is a text file, not an image\n";
   EXPECT_EQ(ErrorOf(d / "text.png"), "ReadPng(" + (d / "text.png").string() + "): libpng: Not a PNG file");
   EXPECT_EQ(ErrorOf(d), "ReadPng(" + d.string() + "): cannot read: it is a folder, not a file");
-  // A FIFO blocked `compare` in fopen, deaf to SIGINT and SIGTERM.
+  // A FIFO is refused unread: opened, it would block `compare` in fopen,
+  // deaf to SIGINT and SIGTERM.
   ASSERT_EQ(::mkfifo((d / "fifo.png").c_str(), 0644), 0);
   EXPECT_EQ(ErrorOf(d / "fifo.png"), "ReadPng(" + (d / "fifo.png").string() + "): cannot read: it is not a regular file (a FIFO, socket or device)");
   EXPECT_EQ(ErrorOf(d / "none.png"), "ReadPng(" + (d / "none.png").string() + "): cannot open: No such file or directory");
   fs::remove_all(d);
 }
 
-// Fuzzing found 87 bytes declaring a 1.9 GB chunk: libpng allocated it
-// before reading, past the fuzzer's 2 GB limit. Such a chunk is now skipped
-// unread, and the image is at most what the file can decompress to.
-TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
+// A file gets no more memory than it can describe: a chunk declaring more
+// bytes than the file has (87 bytes can declare 1.9 GB, which libpng would
+// allocate before reading, past the fuzzer's 2 GB limit) is skipped unread,
+// and the image is at most what the file can decompress to.
+TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribe) {
   const fs::path d = FreshDir("limits");
   // A text chunk declaring 2^31 - 1 bytes, in a file of 52 bytes.
   std::ofstream(d / "chunk.png", std::ios::binary)
       << kSignature + Ihdr(16, 16, 8, 2) + Chunk("tEXt", "Comment", 0x7fffffffu);
   // It is skipped unread (no ancillary chunk but tRNS is kept), so the read
   // stops where the file does. (The address-space cap cannot tell this from
-  // the previous code, whose 2 GB malloc failed there; the fuzz stage's
-  // replay under its 2 GB malloc limit can.)
+  // a reader whose 2 GB malloc fails there; the fuzz stage's replay under
+  // its 2 GB malloc limit can.)
   ReadWithOneGiB(d / "chunk.png", "ReadPng(" + (d / "chunk.png").string() +
                                      "): the file ends after 52 bytes, before the PNG does (cut short, or not a PNG file)");
 
@@ -178,11 +180,11 @@ TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribeRegression) {
   fs::remove_all(d);
 }
 
-// A user's review: a file declaring 18000 x 18000 RGB pixels with data for
-// 10 rows, padded to 1 MB so that its size allows the image, took 972 MB
-// (the whole image, zero-filled) before "Not enough image data". Memory now
-// follows the rows that decode; padding after IEND does not count.
-TEST(PngIo, MemoryFollowsTheRowsThatDecodeRegression) {
+// Memory follows the rows that decode: a file declaring 18000 x 18000 RGB
+// pixels with data for 10 rows, padded to 1 MB so that its size allows the
+// image, is "Not enough image data" within 200 MB, not after 972 MB of
+// zero-filled image. Padding after IEND does not count.
+TEST(PngIo, MemoryFollowsTheRowsThatDecode) {
   const fs::path d = FreshDir("rows_decode");
   const uint32_t side = 18000;
   std::string ten_rows;
@@ -194,7 +196,7 @@ TEST(PngIo, MemoryFollowsTheRowsThatDecodeRegression) {
   ReadWithin(d / "short.png", "ReadPng(" + (d / "short.png").string() + "): libpng: Not enough image data", 200ULL << 20);
   // Interlaced, every pass writes into every row, so the image is allocated
   // whole: the bound is what its IDAT chunks hold, not the padded file's size
-  // (the previous code took 972 MB here too).
+  // (which would allow the 972 MB image).
   std::string interlaced = kSignature + Ihdr(side, side, 8, 2, 1) + Chunk("IDAT", Deflate(ten_rows)) + Chunk("IEND", "");
   const std::string idat_bytes = std::to_string(Deflate(ten_rows).size());
   interlaced.resize(1 << 20, '\0');
@@ -202,9 +204,9 @@ TEST(PngIo, MemoryFollowsTheRowsThatDecodeRegression) {
   ReadWithin(d / "interlaced.png", "ReadPng(" + (d / "interlaced.png").string() + "): declares 18000 x 18000 pixels, more than its " +
                                        idat_bytes + " bytes of image data can hold (cut short, or not a PNG file)",
              200ULL << 20);
-  // A review of the IDAT bound: 58 bytes whose last IDAT declares 2^31 - 1
-  // bytes took 1 GiB as an interlaced 18918 x 18918 image. An IDAT cut short
-  // counts the bytes the file has.
+  // An IDAT cut short counts the bytes the file has, not the ones it
+  // declares: 58 bytes whose last IDAT declares 2^31 - 1 bytes would
+  // otherwise allow 1 GiB as an interlaced 18918 x 18918 image.
   std::string lying = kSignature + Ihdr(18918, 18918, 8, 2, 1);
   lying += std::string{0x7f, '\xff', '\xff', '\xff'} + "IDAT" + std::string(17, 'x');
   std::ofstream(d / "lying.png", std::ios::binary) << lying;
@@ -215,10 +217,10 @@ TEST(PngIo, MemoryFollowsTheRowsThatDecodeRegression) {
   fs::remove_all(d);
 }
 
-// A user's review: 300 zTXt chunks of 7.9 MB of text each, in a 2.3 MB file,
-// took 2.34 GB and 22.7 s; a 67 MB tEXt chunk before the image was refused
-// as "invalid chunk type". Text chunks are skipped unread now.
-TEST(PngIo, TextChunksAreSkippedUnreadRegression) {
+// Text chunks are skipped unread: 40 zTXt chunks of 8 MB of text each
+// (320 MB, compressed into a small file) are read within 100 MB, and a 70 MB
+// tEXt chunk before the image is no "invalid chunk type".
+TEST(PngIo, TextChunksAreSkippedUnread) {
   const fs::path d = FreshDir("text");
   WritePng(d / "a.png", Pattern());
   const std::string whole = Slurp(d / "a.png");
@@ -235,9 +237,9 @@ TEST(PngIo, TextChunksAreSkippedUnreadRegression) {
   fs::remove_all(d);
 }
 
-// A user's review: ReadPng stopped after the last row, so a wrong IEND
-// CRC, or a file cut just before IEND, compared as a good image.
-TEST(PngIo, TheChunksAfterTheImageAreCheckedRegression) {
+// ReadPng reads on after the last row: a wrong IEND CRC, or a file cut just
+// before IEND, is refused, not compared as a good image.
+TEST(PngIo, TheChunksAfterTheImageAreChecked) {
   const fs::path d = FreshDir("after_image");
   WritePng(d / "a.png", Pattern());
   std::string whole = Slurp(d / "a.png");

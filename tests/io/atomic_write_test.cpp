@@ -44,9 +44,10 @@ TEST(AtomicWrite, TemporarySitsBesideTheFileAndKeepsItsExtension) {
   fs::remove_all(d);
 }
 
-// Issue 12 item 15: every writer used the fixed name .STEM.tmp.EXT, so two
-// writers of one file shared one temporary and could leave a mix of both.
-TEST(AtomicWrite, WritersCanCollideRegression) {
+// Two writers of one file at once leave one writer's bytes, whole, and no
+// temporary: each writes its own temporary (with one fixed name such as
+// .STEM.tmp.EXT they would share it and could leave a mix of both).
+TEST(AtomicWrite, TwoWritersOfOneFileLeaveOneWholeFile) {
   const fs::path d = FreshDir("collide");
   const std::string a(3 << 20, 'a'), b(2 << 20, 'b');
   std::thread ta([&] {
@@ -114,10 +115,11 @@ TEST(AtomicWrite, AMissingFolderIsAnErrorNamingTheFile) {
   fs::remove_all(d.parent_path().parent_path());
 }
 
-// A review: the commit's rename replaced whatever was at the path, so
-// `study scene DIR 1 --out /dev/full` (as root) turned the device into a
-// text file, and a symbolic link became a file beside its target.
-TEST(AtomicWrite, OnlyARegularFileIsReplacedRegression) {
+// Only a regular file is replaced: a symbolic link, a folder, a FIFO or a
+// device at the path is refused and left as it is. A rename over whatever is
+// there would turn /dev/full (`study scene DIR 1 --out /dev/full` as root)
+// into a text file, and a symbolic link into a file beside its target.
+TEST(AtomicWrite, OnlyARegularFileIsReplaced) {
   const fs::path d = FreshDir("special");
   std::ofstream(d / "target.txt") << "the target";
   fs::create_symlink(d / "target.txt", d / "link.txt");
@@ -137,7 +139,7 @@ TEST(AtomicWrite, OnlyARegularFileIsReplacedRegression) {
   EXPECT_EQ(Slurp(d / "target.txt"), "the target");
   EXPECT_TRUE(fs::is_fifo(d / "fifo.txt"));
   EXPECT_EQ(EntriesIn(d), 4);  // no temporary left
-  // A regular file is replaced as before.
+  // A regular file is replaced.
   WriteFileAtomic(d / "target.txt", "replaced", "StudyScene()");
   EXPECT_EQ(Slurp(d / "target.txt"), "replaced");
   fs::remove_all(d);

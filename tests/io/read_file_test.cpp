@@ -38,8 +38,9 @@ TEST(ReadFile, AFileIsReadWholeAndAFileLinkIsAFile) {
   fs::remove_all(d);
 }
 
-// A FIFO as study.json blocked `study merge` and `figures` in open().
-TEST(ReadFile, WhatIsNotAFileIsRefusedBeforeOpeningRegression) {
+// A FIFO, a folder or a device is refused before it is opened: a FIFO as
+// study.json would block `study merge` and `figures` in open().
+TEST(ReadFile, WhatIsNotAFileIsRefusedBeforeOpening) {
   const fs::path d = FreshDir("read_not_a_file");
   ASSERT_EQ(::mkfifo((d / "fifo.json").c_str(), 0600), 0);
   fs::create_directories(d / "folder.json");

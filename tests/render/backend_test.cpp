@@ -129,8 +129,7 @@ TEST(GlBackends, MissingBackendIsOneLineNamingTheLibraryAndThePackageWithExit1) 
   EXPECT_EQ(r.err, "uavform: error: no OpenGL backend starts: " + osmesa + "; " + egl + "\n");
   EXPECT_FALSE(fs::exists(dir / "out")) << "nothing is written when no backend starts";
   // A scene target (render, run, snapshot): the backend is started before the
-  // scene is simulated into the output folder (a user's review found the run
-  // folder written, then exit 1).
+  // scene is simulated into the output folder, so nothing is written.
   const fs::path scene = fs::path(UAVFORM_SOURCE_DIR) / "scenes" / "paper_hexagon.toml";
   for (const std::vector<std::string>& cmd :
        {std::vector<std::string>{"render", scene.string(), "--out", (dir / "scene_out").string(), "--size", "64x64"},

@@ -1,4 +1,4 @@
-// The scenes of issue 13 whose cruise is not along +x (tests/render/scenes/:
+// Scenes whose cruise is not along +x (tests/render/scenes/:
 // vee_nine flying west and north), simulated and rendered at 1280 x 720 as
 // a user would see them. Label: gl.
 #include <gtest/gtest.h>
@@ -17,11 +17,10 @@
 namespace uavform::render {
 namespace {
 
-// Frame 900 at 30 fps of vee_north had stretch 1 (nine trails in one thin
-// line), "x (m)" cut at the bottom edge and "y (m)" on the trails. Each
-// scene's inertial view must be stretched across its track, and in both
-// views the three axis names must be drawn inside the image, clear of every
-// other text.
+// Frame 900 at 30 fps (t = 30 s) of each scene: its inertial view must be
+// stretched across its track (at stretch 1, vee_north's nine trails are one
+// thin line), and in both views the three axis names must be drawn inside
+// the image, clear of every other text.
 TEST(CruiseScenes, VeeWestAndNorthAreFramedAlongTrackWithTheirAxesNamed) {
   auto ctx = CreateGlContext(Backend::kOsmesa);
   MeshData mesh = LoadMesh(DefaultMeshPath(true));

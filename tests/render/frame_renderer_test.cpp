@@ -1,6 +1,6 @@
 // FrameRenderer: the views, cameras, overlay layout and colours, checked on
 // the pixels (and on the overlay's boxes) of renders of hand-made runs.
-// One regression test per defect of issue 13 (items 2 to 10). Label: gl.
+// Label: gl.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -126,10 +126,10 @@ class FrameRendererTest : public ::testing::Test {
 GlContext* FrameRendererTest::ctx_ = nullptr;
 MeshData* FrameRendererTest::mesh_ = nullptr;
 
-// Issue 13.2: the automatic stretch assumed a flight along x; a cruise along
-// y got stretch 1 and a thin line of trails. The inertial view is drawn in
-// the frame of the cruise direction, so a flight turned by any angle (with
-// its frame velocity) gives the same picture and the same stretch.
+// The inertial view is drawn in the frame of the cruise direction, so a
+// flight turned by any angle (with its frame velocity) gives the same
+// picture and the same stretch: a cruise along y is stretched across its
+// track like one along x, not drawn at stretch 1 as a thin line of trails.
 TEST_F(FrameRendererTest, InertialViewOfACruiseAlongYIsStretchedAlongTrack) {
   const Eigen::Vector3d v_frame(600, 0, 0);
   RenderOptions o = Options(480, 270);
@@ -151,10 +151,11 @@ TEST_F(FrameRendererTest, InertialViewOfACruiseAlongYIsStretchedAlongTrack) {
   }
 }
 
-// Issue 13.3: the relative view's chase camera looked along +x whatever the
-// heading (vee_north from the side, vee_west from the front). With the frame
-// at rest the relative view is the inertial one, whose chase camera follows
-// the leader's heading; and a turned flight gives the same picture.
+// The relative view's chase camera looks along the leader's heading, not
+// along +x whatever the heading (which would show vee_north from the side,
+// vee_west from the front). With the frame at rest the relative view is the
+// inertial one, whose chase camera follows the leader's heading; and a
+// turned flight gives the same picture.
 TEST_F(FrameRendererTest, RelativeChaseCameraLooksAlongTheLeadersHeading) {
   RenderOptions o = Options(480, 270);
   o.overlay = false;
@@ -177,10 +178,10 @@ TEST_F(FrameRendererTest, RelativeChaseCameraLooksAlongTheLeadersHeading) {
   }
 }
 
-// Issue 13.4: only tick labels were laid out; the title ran into the time,
-// the converged line sat on legend rows, axis names and the note were cut off
-// at some sizes. Every overlay element must lie inside the image, clear of
-// every other, and cover drawn text.
+// Every overlay element is laid out, not only the tick labels: at every
+// size each must lie inside the image, clear of every other (the title
+// clear of the time, the converged line of the legend rows, axis names and
+// the note not cut off), and cover drawn text.
 struct LayoutCase {
   int width, height;
   View view;
@@ -255,8 +256,8 @@ INSTANTIATE_TEST_SUITE_P(
                       LayoutCase{3840, 2160, View::kRelative, CameraPreset::kAuto}),
     [](const ::testing::TestParamInfo<LayoutCase>& i) { return Name(i.param); });
 
-// Issue 13.4: the font size followed the height alone, so a 500 x 900
-// portrait frame got bigger text than a 1280 x 720 one.
+// The font size follows both dimensions: following the height alone, a
+// 500 x 900 portrait frame would get bigger text than a 1280 x 720 one.
 TEST_F(FrameRendererTest, OverlayFontFollowsBothDimensions) {
   const RunData run = MakeRun("font", Trio(), TrioSlots());
   auto time_height = [&](int w, int h) {
@@ -272,9 +273,8 @@ TEST_F(FrameRendererTest, OverlayFontFollowsBothDimensions) {
   EXPECT_LE(portrait, landscape);
 }
 
-// Issue 13.5: --msaa 1, 2, 4 and 16 gave byte-identical PNGs. One sample must
-// draw hard edges: along a grid line every pixel is the line's colour or the
-// background, with no blend of the two.
+// --msaa 1 is one sample, which draws hard edges: along a grid line every
+// pixel is the line's colour or the background, with no blend of the two.
 TEST_F(FrameRendererTest, MsaaOneIsSingleSample) {
   const RunData run = MakeRun("msaa", Trio(), TrioSlots());
   RenderOptions o = Options(320, 180);
@@ -308,7 +308,7 @@ TEST_F(FrameRendererTest, MsaaOneIsSingleSample) {
   EXPECT_GT(blends(b), 50);
 }
 
-// Issue 13.6: --stretch stretched the relative view without saying so.
+// A stretched relative view says so on the image.
 TEST_F(FrameRendererTest, RelativeViewStretchIsShownOnTheImage) {
   const RunData run = MakeRun("stretch", Trio(), TrioSlots());
   RenderOptions o = Options(640, 360);
@@ -322,10 +322,10 @@ TEST_F(FrameRendererTest, RelativeViewStretchIsShownOnTheImage) {
   EXPECT_TRUE(said) << "the note must say that the view is stretched x3";
 }
 
-// Issue 13.7: in a stretched view the trail was stretched but the aircraft
-// kept its true attitude: a 20 deg descent drawn x3 plunges at 47.5 deg while
-// the aircraft sat at 20 deg. Seen from the side, the aircraft must be turned
-// against a level one by the drawn path's angle, atan(3 tan 20 deg).
+// In a stretched view the aircraft is posed along its drawn, stretched path,
+// like its trail: a 20 deg descent drawn x3 plunges at 47.5 deg, and the
+// aircraft with it. Seen from the side, the aircraft must be turned against
+// a level one by the drawn path's angle, atan(3 tan 20 deg).
 TEST_F(FrameRendererTest, StretchedViewPosesTheAircraftAlongItsDrawnPath) {
   const double k = 3;
   // Angle (deg, positive nose down) of the long axis of the aircraft's
@@ -388,10 +388,10 @@ TEST_F(FrameRendererTest, StretchedViewPosesTheAircraftAlongItsDrawnPath) {
   EXPECT_NEAR(descending - level, expected_deg, kAttitudeToleranceDeg);
 }
 
-// Issue 13.8: --camera top was a perspective view, so aircraft high above
-// the grid sat outward of their grid coordinates. From an orthographic top
-// view, a UAV's on-screen position does not depend on its altitude and lies
-// on the grid lines through its x and y.
+// --camera top is orthographic: a UAV's on-screen position does not depend
+// on its altitude and lies on the grid lines through its x and y. (In a
+// perspective view, aircraft high above the grid sit outward of their grid
+// coordinates.)
 TEST_F(FrameRendererTest, TopCameraIsOrthographic) {
   auto run_with = [&](double z_a) {
     // B and C fix the box; A (blue, the first follower) is at x = y = 100 m.
@@ -444,8 +444,8 @@ TEST_F(FrameRendererTest, TopCameraIsOrthographic) {
   EXPECT_NEAR(h.y, nearest_grid_line(high, h.y, false), kPositionTolerancePx);
 }
 
-// Issue 13.9: the legend listed the first 24 UAVs of trajectory.csv, so
-// swarm_64's leader u62 was never explained. The leader comes first.
+// The legend, which has room for 24 UAVs, lists the leader first: in the
+// order of trajectory.csv, swarm_64's leader u62 would not be among them.
 TEST_F(FrameRendererTest, LegendListsTheLeaderFirst) {
   std::vector<HandUav> u;
   for (int i = 0; i < 30; ++i) {
@@ -468,9 +468,9 @@ TEST_F(FrameRendererTest, LegendListsTheLeaderFirst) {
   EXPECT_LT(RelativeLuminance(c), 0.05) << "swatch " << c.r << "," << c.g << "," << c.b << " is not the near-black leader";
 }
 
-// Issue 13.10: on a dark --background the dark text and the near-black
-// leader vanished. Text must keep WCAG AA contrast (4.5:1) with the
-// background and the leader's swatch 3:1.
+// On a dark --background the overlay and the leader stay readable: text
+// must keep WCAG AA contrast (4.5:1) with the background and the leader's
+// swatch 3:1 (dark text and a near-black leader would vanish).
 TEST_F(FrameRendererTest, DarkBackgroundKeepsOverlayAndLeaderReadable) {
   HandRunExtras extras;
   extras.w_csv = true;

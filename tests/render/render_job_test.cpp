@@ -176,9 +176,8 @@ TEST(RenderJob, ResumeKeepsCompleteFramesAndRendersTheRest) {
   // Without --resume every frame is drawn again.
   j.resume = false;
   EXPECT_EQ(RunRenderJob(j).frames, 11);
-  // A FIFO in place of a frame is bad input (BadInput: exit 2)
-  // and stays a FIFO; a user's review found it reported as a failure to
-  // write (exit 1).
+  // A FIFO in place of a frame is bad input (BadInput: exit 2), not a
+  // failure to write (exit 1), and stays a FIFO.
   fs::remove(frame(4));
   ASSERT_EQ(::mkfifo(frame(4).c_str(), 0600), 0);
   j.resume = true;
@@ -255,9 +254,9 @@ TEST(RenderJob, FramesAreBitIdenticalForAnyThreadCountAndBothBackends) {
   fs::remove_all(dir);
 }
 
-TEST(RenderJob, VideoEncodesStaleFramesFromAnEarlierRender) {
-  // Issue 13 item 1: 2 s at 10 fps leaves frames 0..20; the same run again at
-  // 5 fps with --video must encode its own 11 frames, not 21.
+TEST(RenderJob, AVideoEncodesOnlyThisRendersFrames) {
+  // 2 s at 10 fps leaves frames 0..20; the same run again at 5 fps with
+  // --video must encode its own 11 frames, not 21.
   const auto dir = test::TempDir("stale");
   RenderJob j = SmallJob(dir);
   j.views = {View::kInertial};
@@ -299,10 +298,10 @@ TEST(RenderJob, ShardsOfAShorterRunIntoAFolderOfALongerOneLeaveOnlyItsFrames) {
   fs::remove_all(dir);
 }
 
-TEST(RenderJob, VideoEncodingGoesThroughAShellWithUnescapedPaths) {
-  // Issue 12 item 9: ffmpeg was started through popen with the paths in
-  // single quotes. An output folder with quotes, blanks, $() and a leading
-  // dash must be a plain folder name to ffmpeg, and run nothing.
+TEST(RenderJob, FfmpegTakesPathsWithQuotesAndBlanksAsTheyAre) {
+  // ffmpeg is started without a shell: an output folder with quotes, blanks,
+  // $() and a leading dash must be a plain folder name to ffmpeg, and run
+  // nothing.
   const auto dir = test::TempDir("shell");
   const RenderJob j = SmallJob(dir / "run");
   const std::string name = "-q'x \"y\" $(touch pwned) `touch pwned2` z%d";

@@ -138,7 +138,7 @@ TEST_F(Snapshot, AutomaticScaleShrinksForDenseFormations) {
 TEST_F(Snapshot, ChaseCameraKeepsEveryUavInView) {
   // Followers 40 m either side of the leader, outside their slots 16 m away
   // (a reconfiguration's start): the chase camera must back off until both
-  // are in the picture (framing the slots alone left both out). Followers
+  // are in the picture (framing the slots alone would leave both out). Followers
   // are blue and orange.
   const auto dir = test::TempDir("chase");
   test::WriteHandRun(dir,

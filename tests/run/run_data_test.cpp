@@ -76,7 +76,7 @@ TEST(RunData, BadTrajectoriesNameTheFileLineAndColumn) {
       {kHeader + row0 + "0.1,a,leader,0,3,0", csv + ":3: row: expected 13 fields, got 6 (truncated file?)"},
       {kHeader + row0 + "0.1,a,leader,0,nan,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: the value nan is not finite"},
       {kHeader + row0 + "0.1,a,leader,0,abc,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: \"abc\" is not a number"},
-      // Issue 9: an absurd value is refused before it reaches a plot or the GL pipeline.
+      // An absurd value is refused before it reaches a plot or the GL pipeline.
       {kHeader + row0 + "0.1,a,leader,0,1e308,0,500,30,0,0,70,0.09,0\n", csv + ":3: x_m: 1e308 is outside [-1e8, 1e8]"},
       {kHeader + row0 + "0.1,a,leader,0,0,0,500,-1,0,0,70,0.09,0\n", csv + ":3: V_mps: -1 is outside [0, 1e5]"},
       {kHeader + row0 + "0.1,a,pilot,0,0,0,500,30,0,0,70,0.09,0\n", csv + ":3: role: expected leader or follower, got \"pilot\""},
@@ -94,7 +94,8 @@ TEST(RunData, BadTrajectoriesNameTheFileLineAndColumn) {
   EXPECT_EQ(ErrorOf(dir), csv + ": cannot read: No such file or directory");
 }
 
-// Issue 9: two rows for one UAV at one time (and none for another) were accepted.
+// Every time has exactly one row for every UAV: two rows for one UAV at one
+// time (and none for another) are refused.
 TEST(RunData, EveryTimeNeedsOneRowForEveryUav) {
   const auto dir = test::FreshDir("blocks");
   const std::string csv = (dir / "trajectory.csv").string();
@@ -122,13 +123,11 @@ TEST(RunData, EveryTimeNeedsOneRowForEveryUav) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 9: a summary.json with a wrong type said only "type must be string, but is number".
-// Regression: the samples were reserved from the file's size over the
-// first time's rows, and blank lines count in the size but hold nothing:
-// 300 MB of them after three valid rows made `figures` fail with a bare
-// std::bad_alloc under a 1 GB address-space limit. The reservation is
-// capped; blank lines still read as nothing.
-TEST(RunData, BlankLinesAndAnEndlessLineRegression) {
+// Blank lines read as nothing, however many: they count in the file's size
+// but hold no samples, so the samples reserved from the size are capped (300
+// MB of blank lines after three valid rows would otherwise be a bare
+// std::bad_alloc under a 1 GB address-space limit).
+TEST(RunData, BlankLinesReadAsNothingAndAnEndlessLineIsRefused) {
   const auto dir = test::FreshDir("blank");
   const std::string rows = TwoUavRows();
   const size_t second = rows.find("1,a,");
@@ -165,14 +164,15 @@ TEST(RunData, BadSummariesNameTheKeyAndLine) {
       {"[1, 2]", js + ":1: summary: expected a JSON object, got an array"},
       {"{\n\"scene\": \"x\",\n\"leader\" \"a\"}",
        js + ":3: summary: JSON syntax error while parsing object separator - unexpected string literal; expected ':'"},
-      // Found by fuzzing: nlohmann_json's out_of_range escaped as exit 1.
+      // A number beyond a double is bad input (exit 2) naming the line, not
+      // nlohmann_json's out_of_range (exit 1).
       {"{\n\"scene\": \"x\",\n\"t_end_s\": 5001e308}", js + ":3: summary: the number 5001e308 is outside the range of a double"},
-      // A key twice in one object was read as its last value.
+      // A key twice in one object is refused, not read as its last value.
       {"{\n\"scene\": \"x\",\n\"t_end_s\": 5,\n\"t_end_s\": 6}",
        js + ":4: t_end_s: the key appears twice in one object (lines 3 and 4); give it once"},
       {"{\"relative_frame\": {\"origin_m\": [0, 0, 0],\n  \"origin_m\": [1, 1, 1]}}",
        js + ":2: origin_m: the key appears twice in one object (lines 1 and 2); give it once"},
-      // The same key in an earlier object does not count (a review: lines 37 and 105 for a twice-given settings.integrator).
+      // The same key in an earlier object does not count: the lines named are those of the twice-given settings.integrator.
       {"{\"relative_frame\": {\"integrator\": 1},\n\"settings\": {\n\"integrator\": \"cvode\",\n\"integrator\": \"arkode\"}}",
        js + ":4: integrator: the key appears twice in one object (lines 3 and 4); give it once"},
   };
@@ -212,9 +212,9 @@ TEST(RunData, AFolderGivenAsAFileIsNamedAsSuch) {
   std::filesystem::remove_all(dir);
 }
 
-// A user's review: `figures` on a FIFO in place of w.csv blocked in open()
-// and ignored the first SIGTERM.
-TEST(RunData, AFifoIsRefusedInsteadOfBlockingRegression) {
+// A FIFO in place of w.csv or summary.json is refused unread: opened, it
+// would block `figures` in open(), deaf to the first SIGTERM.
+TEST(RunData, AFifoIsRefusedInsteadOfBlocking) {
   const auto dir = test::FreshDir("fifo");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   ASSERT_EQ(mkfifo((dir / "w.csv").c_str(), 0600), 0);
@@ -225,10 +225,11 @@ TEST(RunData, AFifoIsRefusedInsteadOfBlockingRegression) {
   std::filesystem::remove_all(dir);
 }
 
-// A user's review: a non-UTF-8 id passed the reader and failed PLplot half
-// way through `figures`; far-apart UAVs made raw commands beyond 1e12 m/s,
-// written by `simulate` and refused by this reader.
-TEST(RunData, IdsMustBeUtf8AndRawCommandsAnyFiniteNumberRegression) {
+// Ids must be UTF-8 (a non-UTF-8 id would fail PLplot half way through
+// `figures`), and raw commands may be any finite number: far-apart UAVs make
+// raw commands beyond 1e12 m/s, which `simulate` writes and this reader must
+// accept.
+TEST(RunData, IdsMustBeUtf8AndRawCommandsAnyFiniteNumber) {
   const auto dir = test::FreshDir("idutf8");
   std::string rows = TwoUavRows();
   for (size_t at; (at = rows.find(",b,")) != std::string::npos;) rows.replace(at, 3, ",\xff\xfe,");
@@ -247,8 +248,8 @@ TEST(RunData, IdsMustBeUtf8AndRawCommandsAnyFiniteNumberRegression) {
   std::filesystem::remove_all(dir);
 }
 
-// A review found summary.json values accepted that contradict the run.
-TEST(RunData, SummaryMustAgreeWithTheTrajectoryRegression) {
+// summary.json values that contradict the run are refused, naming the key.
+TEST(RunData, SummaryMustAgreeWithTheTrajectory) {
   const auto dir = test::FreshDir("agree");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   const std::string js = (dir / "summary.json").string();
@@ -269,9 +270,9 @@ TEST(RunData, SummaryMustAgreeWithTheTrajectoryRegression) {
   std::filesystem::remove_all(dir);
 }
 
-// Files from spreadsheets and other programs: a UTF-8 byte-order mark, and
-// CSV quotes around text fields, were refused with confusing messages.
-TEST(RunData, ByteOrderMarkAndQuotedTextAreReadRegression) {
+// Files from spreadsheets and other programs are read: a UTF-8 byte-order
+// mark, and CSV quotes around text fields.
+TEST(RunData, ByteOrderMarkAndQuotedTextAreRead) {
   const auto dir = test::FreshDir("bom");
   Write(dir / "trajectory.csv", "\xEF\xBB\xBF" + kHeader +
                                     "0,\"a\",\"leader\",0,0,0,500,30,0,0,70,0.09,0\n0,\"b\",follower,1,-10,10,500,30,0,0.1,70,0.09,0.2\n");

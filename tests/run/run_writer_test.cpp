@@ -20,8 +20,8 @@ namespace {
 
 bool SameBits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-// A run with awkward values: large coordinates (issue 12: %.10g quantised
-// x to about 1 mm at 1e6 m), tiny and negative values, many digits.
+// A run with awkward values: large coordinates (10 significant digits would
+// quantise x to about 1 mm at 1e6 m), tiny and negative values, many digits.
 RunData AwkwardRun(int n_times) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -91,9 +91,10 @@ TEST(RunWriter, WhatIsWrittenReadsBackBitForBit) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 12 item 12: %.10g lost precision (a 1e6 m shift changed w_x in the
-// fourth digit, a 1e5 s run quantised x to about 1 mm).
-TEST(RunWriter, CsvLosesPrecisionRegression) {
+// Every double is written in its shortest text that reads back to the same
+// bits. %.10g would not do: a 1e6 m shift would change w_x in the fourth
+// digit, and a 1e5 s run would quantise x to about 1 mm.
+TEST(RunWriter, EveryDoubleIsWrittenShortestAndReadsBackBitForBit) {
   for (double v : {1e6 + 0.123456789012345, 100000.00000000001, 0.1 + 0.2, 1e-310, -123456.789012345678, 2.0 / 3.0}) {
     char buf[kMaxDoubleChars];
     const std::string_view text(buf, static_cast<size_t>(FormatDouble(buf, v) - buf));

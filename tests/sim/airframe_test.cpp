@@ -114,10 +114,10 @@ TEST(Airframe, TrimFailsClearlyWhenTheWingCannotCarryTheWeight) {
   }
 }
 
-// Issue 12 item 8: with mass_kg = 5000 Newton wandered to alpha = 360.9 deg
-// (alpha + 2 pi) and reported that as the would-be trim. The search stays in
-// the model's alpha range and says why there is no trim there.
-TEST(Airframe, TrimWanderedToAlphaPlus2PiRegression) {
+// The trim search stays in the model's alpha range [-30, 30] deg and says
+// why there is no trim there: with mass_kg = 5000 an unbounded Newton search
+// would wander to alpha + 2 pi = 360.9 deg and report that as the trim.
+TEST(Airframe, TrimStaysWithinThirtyDegrees) {
   Airframe a;
   a.mass_kg = 5000.0;
   const Environment env{1.1673, kStandardGravity_mps2};
@@ -138,9 +138,9 @@ TEST(Airframe, TrimWanderedToAlphaPlus2PiRegression) {
   }
 }
 
-// Issue 9: cl0 = 16 gave a "trim" at alpha = -163 deg and T = -69.9 N. Too
-// much lift everywhere in range is no trim either.
-TEST(Airframe, TrimWithTooMuchLiftFoundAMinus163DegreeRootRegression) {
+// Too much lift everywhere in range is no trim either: with cl0 = 16 the
+// only root is a "trim" at alpha = -163 deg and T = -69.9 N.
+TEST(Airframe, TooMuchLiftEverywhereInRangeIsNoTrim) {
   Airframe a;
   a.cl0 = 16.0;
   const Environment env{1.1673, kStandardGravity_mps2};
@@ -153,9 +153,9 @@ TEST(Airframe, TrimWithTooMuchLiftFoundAMinus163DegreeRootRegression) {
   }
 }
 
-// Issue 9 item 2: non-finite or overflowing input is a clear error that names
-// the parameter; no NaN reaches the message.
-TEST(Airframe, TrimOfNonFiniteOrOverflowingInputIsAClearErrorRegression) {
+// Non-finite or overflowing input is a clear error that names the
+// parameter; no NaN reaches the message.
+TEST(Airframe, TrimOfNonFiniteOrOverflowingInputIsAClearError) {
   const Environment env{1.1673, kStandardGravity_mps2};
   auto message = [&](double V, const Airframe& a, const Environment& e) -> std::string {
     try {

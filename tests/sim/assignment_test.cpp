@@ -123,17 +123,22 @@ TEST(Assignment, AutoSolverGoesPolynomialWhenTheCountIsLarge) {
   EXPECT_EQ(plan(2, 1000), "exhaustive");  // 2000 choices
 }
 
-// Issue 12 item 1: the exhaustive search permuted all M slots, so two UAVs
-// with 12 slots took 4.9 s (M! / (M - N + 1)! = 12 useful cases out of 12!
-// permutations). It now enumerates the injective maps of the followers only.
-TEST(Assignment, ExhaustiveGrowsWithTheSlotCountFactorialRegression) {
+// The exhaustive search enumerates the injective maps of the followers only:
+// N M! / (M - N + 1)! cases, for two UAVs and 12 slots 2 * 12 = 24 (all 12
+// slots permuted would be 2 * 12! = 958 million). Its work is counted.
+TEST(Assignment, ExhaustiveVisitsOnlyTheInjectiveMapsOfTheFollowers) {
   std::mt19937 rng(12);
   const auto pos = RandomPoints(rng, 2, 40.0);
   const auto slots = RandomPoints(rng, 12, 30.0);
-  const auto t0 = std::chrono::steady_clock::now();
   const Assignment e = SolveAssignmentExhaustive(pos, slots);
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(wall_s, 0.5) << "24 cases took " << wall_s << " s";
+  EXPECT_EQ(ExhaustiveAssignmentCases(2, 12), 24.0);
+  EXPECT_GE(e.cases_evaluated, 1);
+  EXPECT_LE(e.cases_evaluated, 24);
+  // Three UAVs and 5 slots: 3 * 5 * 4 = 60 cases at most.
+  const Assignment f = SolveAssignmentExhaustive(RandomPoints(rng, 3, 40.0), RandomPoints(rng, 5, 30.0));
+  EXPECT_EQ(ExhaustiveAssignmentCases(3, 5), 60.0);
+  EXPECT_LE(f.cases_evaluated, 60);
+  EXPECT_GE(f.cases_evaluated, 3);  // at least one complete mapping per leader
   EXPECT_NEAR(e.cost_m, SolveAssignmentPolynomial(pos, slots).cost_m, kCostTol);
   // With many more slots than followers both solvers still agree.
   for (int rep = 0; rep < 20; ++rep) {
@@ -144,10 +149,10 @@ TEST(Assignment, ExhaustiveGrowsWithTheSlotCountFactorialRegression) {
   }
 }
 
-// Issue 9: a slot offset of [30, 1e308, 0] made every cost infinite, no
-// mapping was ever kept, and the simulator read slot_of_uav of leader -1
-// (SIGSEGV). Non-finite and overflowing input is a clear error in every solver.
-TEST(Assignment, OverflowingSlotOffsetCrashedRegression) {
+// Non-finite and overflowing input is a clear error in every solver. A slot
+// offset of [30, 1e308, 0] makes every cost infinite: no mapping would ever
+// be kept, and the simulator would read slot_of_uav of leader -1.
+TEST(Assignment, NonFiniteOrOverflowingInputIsAClearErrorInEverySolver) {
   auto pos = test::PaperPositions();
   auto slots = test::PaperSlots();
   slots[0] = {30.0, 1e308, 0.0};

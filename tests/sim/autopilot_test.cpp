@@ -60,10 +60,10 @@ TEST(Autopilot, DerivativeTermOpposesTheRate) {
   EXPECT_NEAR(out.command.alpha_rad, 0.09 - g.kd[1] * 0.1, 1e-15);
 }
 
-// Issue 9 item 2: a NaN state gave a NaN command (std::clamp passes NaN
-// through), which the actuators then integrated. A channel whose PD value is
-// not a number is held at the trim input, clipped to the limits.
-TEST(Autopilot, NonFiniteStateGaveANaNCommandRegression) {
+// A channel whose PD value is not a number is held at the trim input,
+// clipped to the limits: std::clamp passes NaN through, and the actuators
+// would integrate a NaN command.
+TEST(Autopilot, AnUndefinedChannelHoldsTheTrimInput) {
   const UavInput trim{69.0, 0.09, 0.0};
   const AutopilotGains g;
   const InputLimits lim;

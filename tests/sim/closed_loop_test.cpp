@@ -330,7 +330,7 @@ TEST(ClosedLoop, ConvergenceTimeIsRecordedButTheRunContinues) {
   EXPECT_GT(rec.w_m2[k - 1].maxCoeff(), s.converged_w_m2);
 }
 
-// The review's scene B (issue 12): three UAVs into two slots.
+// Scene B: three UAVs into two slots.
 Scenario SceneB() {
   return ParseScene(R"(name = "rot_0"
 [simulation]
@@ -353,9 +353,9 @@ position_m = [-15.0, -25.0, 505.0]
                     "B.toml");
 }
 
-// Issue 12 item 3: with t_end_s = 1.01 and 30/7 Hz rates the run ended at
-// 1.0 s and said "completed".
-TEST(ClosedLoop, RunStopsShortOfTEndRegression) {
+// The run reaches t_end_s even when it is no multiple of the rates: with
+// t_end_s = 1.01 and 30/7 Hz rates the last sample is at 1.01 s, not 1.0 s.
+TEST(ClosedLoop, TheRunReachesTEnd) {
   Scenario s = SceneB();
   s.t_end_s = 1.01;
   s.control_rate_hz = 30.0;
@@ -373,9 +373,9 @@ TEST(ClosedLoop, RunStopsShortOfTEndRegression) {
   EXPECT_EQ(r.output_samples, 9);
 }
 
-// Issue 12 item 4: a run that leaves the envelope at t = 0 reported
-// w(0) = [0, 0, 0] and pi_converged = 1 although Algorithm 1 never ran.
-TEST(ClosedLoop, EnvelopeExitAtTZeroReportsW0Regression) {
+// A run that leaves the envelope at t = 0 reports the true w(0), and no
+// Algorithm 1 call (pi_converged = 0, no iterations), since none ran.
+TEST(ClosedLoop, EnvelopeExitAtTZeroReportsW0) {
   Scenario s = SceneB();
   s.uavs[1].speed_mps = 9.0;  // below v_min_mps = 10 from the start
   SampleRecorder rec;

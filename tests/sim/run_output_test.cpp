@@ -78,9 +78,10 @@ TEST(RunOutput, UnwritableFolderIsAClearError) {
   fs::remove(file);
 }
 
-// Issue 12 item 12: with %.10g, scene B moved by 1e6 m gave w_x = 0.000720
-// recomputed from trajectory.csv against 0.000736 in w.csv.
-TEST(RunOutput, CsvLosesPrecisionRegression) {
+// trajectory.csv holds every double exactly: w recomputed from its positions
+// agrees with w.csv far from the origin too. With 10 significant digits,
+// scene B moved by 1e6 m would give w_x = 0.000720 against 0.000736.
+TEST(RunOutput, CsvRoundTripsEveryDouble) {
   Scenario s = test::PaperScene();
   s.t_end_s = 40.0;
   s.relative_origin_m += Eigen::Vector3d(1e6, -1e6, 0);

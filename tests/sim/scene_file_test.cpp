@@ -99,10 +99,10 @@ TEST(SceneFile, DuplicateIds) {
             "t.toml:13: uav[2].id: duplicate id \"a\" (first used on line 7)");
 }
 
-// A user's review: an id with a control character, a non-UTF-8 byte or
-// more than 64 bytes was accepted here and refused by the run-folder reader
-// (or by the writer, after the simulation).
-TEST(SceneFile, UavIdsTheRunFolderCannotHoldRegression) {
+// A UAV id is what the run folder can hold: an id with a control character,
+// a comma, a non-UTF-8 byte or more than 64 bytes is a scene error here, not
+// a run folder the reader refuses (or a writer failure after the simulation).
+TEST(SceneFile, UavIdsAreOnlyWhatTheRunFolderCanHold) {
   const std::string rule = "must be 1 to 64 bytes of UTF-8 without control characters, commas or quotes";
   EXPECT_EQ(ErrorOf(Replace(kBase, "id = \"c\"", "id = \"b\\tc\"")), "t.toml:13: uav[2].id: " + rule);
   EXPECT_EQ(ErrorOf(Replace(kBase, "id = \"c\"", "id = \"" + std::string(65, 'x') + "\"")), "t.toml:13: uav[2].id: " + rule);
@@ -123,9 +123,10 @@ TEST(SceneFile, UnreadableFile) {
   }
 }
 
-// A user's review: a FIFO given as the scene blocked `simulate` in open(),
-// deaf to SIGTERM, and /dev/zero was read until memory ran out.
-TEST(SceneFile, AFifoOrDeviceIsRefusedUnreadRegression) {
+// A FIFO, a device or a folder given as the scene is refused unread: a FIFO
+// would block `simulate` in open(), deaf to SIGTERM, and /dev/zero would be
+// read until memory ran out.
+TEST(SceneFile, AFifoOrDeviceIsRefusedUnread) {
   const std::string not_a_file = ": cannot read scene file: it is not a regular file (a FIFO, socket or device)";
   const fs::path d = ::uavform::test::FreshDir("scene_fifo");
   std::vector<fs::path> paths = {"/dev/zero", "/dev/null", d / "fifo.toml"};
@@ -219,16 +220,18 @@ std::string ErrorOfShipped(const std::string& scene, const std::string& from, co
   return ErrorOf(e.text, scene);
 }
 
-// Issue 9: one slot offset of 1e308 crashed the simulator (SIGSEGV).
-TEST(SceneFile, SlotOffsetOf1e308CrashedTheSimulatorRegression) {
+// A slot offset of 1e308 is a scene error naming its line: every assignment
+// cost would overflow, and the simulator crash.
+TEST(SceneFile, ASlotOffsetOf1e308IsRefused) {
   int line = 0;
   const std::string e = ErrorOfShipped("paper_hexagon.toml", "[ 30.0,   0.0, 0.0]", "[30.0, 1e308, 0.0]", &line);
   EXPECT_EQ(line, 86);
   EXPECT_EQ(e, "paper_hexagon.toml:86: formation.slots_m[0][1]: must be in [-1e6, 1e6], got 1e308");
 }
 
-// Issue 9: a UAV at y = -1e308 crashed the simulator too.
-TEST(SceneFile, PositionOf1e308CrashedTheSimulatorRegression) {
+// A UAV at y = -1e308 is a scene error naming its line (the simulator would
+// crash on it too).
+TEST(SceneFile, APositionOfMinus1e308IsRefused) {
   int line = 0;
   const std::string e =
       ErrorOfShipped("echelon_climb.toml", "position_m = [8.60, 16.93, 514.76]", "position_m = [8.60, -1e308, 514.76]", &line);
@@ -236,25 +239,27 @@ TEST(SceneFile, PositionOf1e308CrashedTheSimulatorRegression) {
   EXPECT_EQ(e, "echelon_climb.toml:35: uav[0].position_m[1]: must be in [-1e6, 1e6], got -1e308");
 }
 
-// Issue 9: cd0 = 1e308 was a run-time failure with NaN in its message.
-TEST(SceneFile, DragCoefficientOf1e308GaveANaNTrimRegression) {
+// cd0 = 1e308 is a scene error naming its line, not a failure at run time
+// with NaN in its message.
+TEST(SceneFile, ADragCoefficientOf1e308IsRefused) {
   int line = 0;
   const std::string e = ErrorOfShipped("paper_hexagon.toml", "cd0 = 0.0102", "cd0 = 1e308", &line);
   EXPECT_EQ(line, 36);
   EXPECT_EQ(e, "paper_hexagon.toml:36: airframe.cd0: must be in [0, 1], got 1e308");
 }
 
-// Issue 9: cl0 = 16 was a run-time failure after a "trim" at alpha = -163 deg.
-TEST(SceneFile, LiftCoefficientOf16GaveAMinus163DegreeTrimRegression) {
+// cl0 = 16 is a scene error naming its line, not a failure at run time
+// after a "trim" at alpha = -163 deg.
+TEST(SceneFile, ALiftCoefficientOf16IsRefused) {
   int line = 0;
   const std::string e = ErrorOfShipped("paper_literal.toml", "cl0 = 0.1211", "cl0 = 16", &line);
   EXPECT_EQ(line, 27);
   EXPECT_EQ(e, "paper_literal.toml:27: airframe.cl0: must be in [-1, 2], got 16");
 }
 
-// Issue 12 item 6: integers were cut to 32 bits before the range check, so
-// 2^32 + 1 iterations ran as 1 and slot 2^32 + 2 pinned slot 2.
-TEST(SceneFile, IntegersAreTruncatedTo32BitsRegression) {
+// Integers are range-checked at their full 64 bits: cut to 32 bits first,
+// 2^32 + 1 iterations would run as 1 and slot 2^32 + 2 would pin slot 2.
+TEST(SceneFile, IntegersAreRangeCheckedAtFullWidth) {
   EXPECT_EQ(ErrorOf(std::string(kBase) + "[game]\nmax_iterations = 4294967297\n"),
             "t.toml:16: game.max_iterations: must be in [1, 1000000], got 4294967297");
   EXPECT_EQ(ErrorOf(std::string(kBase) + "[game]\nmax_iterations = -9223372036854775808\n"),
@@ -263,9 +268,9 @@ TEST(SceneFile, IntegersAreTruncatedTo32BitsRegression) {
             "t.toml:18: assignment.slots.b: slot must be in 1..2, got 4294967298");
 }
 
-// Issue 12 item 7: name = ".." wrote the run folder's files into the working
-// folder (out/..). The name is one plain path component.
-TEST(SceneFile, NameDotDotWritesOutsideOutRegression) {
+// The name is one plain path component: name = ".." would put the run
+// folder's files into the working folder (out/..).
+TEST(SceneFile, TheNameIsOnePlainFolderName) {
   const std::string rule =
       "must be a plain folder name for out/<name>/ (not \".\" or \"..\", no \"/\" or \"\\\", no control characters, "
       "no leading \"-\", at most 255 bytes), got ";
@@ -286,11 +291,12 @@ TEST(SceneFile, NameDotDotWritesOutsideOutRegression) {
   EXPECT_EQ(ParseScene(unnamed, "dir/my_scene.toml").name, "my_scene");
 }
 
-// Issue 12 item 8: a scene that cannot fly level (mass_kg = 5000) was a
-// run-time failure (exit 1) with "alpha = 360.922 deg" and no file, line or key.
+// A scene that cannot fly level (mass_kg = 5000) is a scene error naming the
+// file, line and key, the alpha range searched and every number the trim
+// depends on.
 // The share of the weight the wing can carry at 30 deg, by hand with the ISA
 // density at 500 m (1.16727 kg/m^3): 0.09662.
-TEST(SceneFile, UnflyableSceneIsARunTimeFailureRegression) {
+TEST(SceneFile, AnUnflyableSceneIsASceneError) {
   EXPECT_EQ(ErrorOf(Replace(kBase, "mass_kg = 85.68", "mass_kg = 5000")),
             "t.toml:3: airframe.mass_kg: no level trim at V = 30.45 m/s with alpha in [-30, 30] deg: lift and the "
             "thrust's vertical part carry at most 0.09662 times the weight (49033 N), at alpha = 30 deg (airframe.mass_kg = "
@@ -299,9 +305,9 @@ TEST(SceneFile, UnflyableSceneIsARunTimeFailureRegression) {
             "(1.1673 kg/m^3), flight.gravity_mps2 = 9.80665)");
 }
 
-// Issue 12 item 4: v_min_mps at or above the cruise speed stops every run at
-// t = 0; it is a scene error now.
-TEST(SceneFile, VMinAtOrAboveTheCruiseSpeedRegression) {
+// v_min_mps must be below the cruise speed: at or above it, every run would
+// stop at t = 0.
+TEST(SceneFile, VMinMustBeBelowTheCruiseSpeed) {
   EXPECT_EQ(ErrorOf(std::string(kBase) + "[simulation]\nv_min_mps = 31.0\n"),
             "t.toml:16: simulation.v_min_mps: must be below the cruise speed |flight.cruise_velocity_mps| = 30.45 m/s "
             "(the run would stop at t = 0), got 31");
@@ -538,7 +544,7 @@ TEST(SceneFile, NoGustsAndASafetyDistanceTypedToThePrintedDigitsAreAccepted) {
             "11.1803398875 m, got 11.1804");
 }
 
-TEST(SceneFile, AirSafetyAndControllerTablesAsTheIssueWritesThem) {
+TEST(SceneFile, AirSafetyAndControllerTablesAsDocumented) {
   const Scenario s = ParseScene(std::string(kBase) + R"([wind]
 steady_mps = [0.0, 5.0, 0.0]
 shear = "log"

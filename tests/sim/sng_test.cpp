@@ -214,10 +214,10 @@ std::string SngError(const FormationDeviation& f, const GameWeights& g, const Sn
   return "(no std::invalid_argument)";
 }
 
-// Issue 9 item 2: Algorithm 1 took NaN for "at rest" (w > 0 is false for
-// NaN) and reported such a call as converged with zero commands. Non-finite
-// input and bad settings are a clear error.
-TEST(Sng, NonFiniteInputWasTakenForAnAxisAtRestRegression) {
+// Non-finite input and bad settings are a clear error naming the value.
+// Checked first, because w > 0 is false for NaN: Algorithm 1 would take a NaN
+// axis for one at rest and report the call converged with zero commands.
+TEST(Sng, NonFiniteInputAndBadSettingsAreAClearError) {
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   const FormationDeviation good = ComputeFormationDeviation(Eigen::Vector3d::Zero(), {Eigen::Vector3d(-4, -4, -4)},
                                                     {Eigen::Vector3d::Zero()});
@@ -251,11 +251,11 @@ TEST(Sng, NonFiniteInputWasTakenForAnAxisAtRestRegression) {
   EXPECT_EQ(SngError(good, GameWeights{}, s), "SolveSng(): max_iterations must be at least 1, got 0");
 }
 
-// Issue 9 item 2: finite input whose products overflow. With B = 1e200 the
-// first policy's sum B dV was infinite, the axis was called degenerate and
-// "converged", and dw/dt and the HJB residual came back infinite or NaN.
-// Such an axis is diverged now: zero command, and every number finite.
-TEST(Sng, OverflowingInputReturnedInfiniteRatesRegression) {
+// Finite input whose products overflow (with B = 1e200 the first policy's
+// sum B dV is infinite) gives finite numbers: such an axis is diverged, with
+// zero command, not degenerate and "converged" with an infinite or NaN dw/dt
+// and HJB residual.
+TEST(Sng, OverflowingInputGivesFiniteNumbers) {
   for (double scale : {1e100, 1e160, 1e200, 1e300}) {
     FormationDeviation f;
     f.w_m2 = Eigen::Vector3d::Constant(scale);

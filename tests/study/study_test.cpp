@@ -198,9 +198,10 @@ TEST(Study, AStoppedRunResumesToTheSameResults) {
   fs::remove_all(d);
 }
 
-// A user's review: a full disk when the shard was created left it empty (no
-// header), and every --resume after (as Slurm tasks run) refused it.
-TEST(Study, AnEmptyShardFromAFullDiskResumesRegression) {
+// An empty shard (no header), as a full disk leaves it when the shard is
+// created, is resumed from the start: refused, it would stop every later
+// --resume (as Slurm tasks run).
+TEST(Study, AnEmptyShardFromAFullDiskResumes) {
   const fs::path d = FreshDir("emptyshard");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
@@ -308,10 +309,10 @@ TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
   fs::remove_all(d);
 }
 
-// A review merged shards that disagreed (a row edited in one of two shard
+// A merge refuses shards that disagree (a row edited in one of two shard
 // files covering the same variant) and rows copied from another study's
-// shard, both with exit 0.
-TEST(Study, MergeRefusesConflictingOrForeignRowsRegression) {
+// shard.
+TEST(Study, MergeRefusesConflictingOrForeignRows) {
   const fs::path d = FreshDir("foreign");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
@@ -353,10 +354,10 @@ TEST(Study, MergeRefusesConflictingOrForeignRowsRegression) {
   fs::remove_all(d);
 }
 
-// A cloud scaled c and d by the base scene's N c d, before the grid set c
-// and d: a study of c, d and formation size got K = 1 - N c d <= 0 (invalid
-// variants) where the cloud should have scaled the varied c and d.
-TEST(Study, CloudScalesTheBaseCAndDNotTheVariedOnesRegression) {
+// A cloud scales c and d by N c d of the varied c and d, after the grid has
+// set them: scaled by the base scene's c and d, a study of c, d and
+// formation size would get K = 1 - N c d <= 0 (invalid variants).
+TEST(Study, CloudScalesTheVariedCAndD) {
   const fs::path d = FreshDir("cloud_cd");
   const StudySpec s = Study(d, "name = \"cd\"\nbase = \"tiny.toml\"\nsamples = 3\n[grid]\n\"game.c\" = [0.01, 0.2]\n"
                                "\"game.d\" = [0.1, 0.4]\n[cloud]\nn_uav = 20\n");
@@ -399,7 +400,7 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
       {head + "[random]\n\"game.weight_scale\" = { normal = [1.0] }\n", "4: random.game.weight_scale.normal: expected [mean, sd]"},
       {head + "[random]\n\"game.weight_scale\" = { jitter_normal_m = [1.0, 1.0, 1.0] }\n",
        "4: random.game.weight_scale.jitter_normal_m: a scalar key takes one sd"},
-      // A user's review: sd 1e308 drew -inf, written into the shard and refused by merge.
+      // An sd that can draw -inf (1e308) is refused here, not written into a shard that merge refuses.
       {head + "[random]\n\"uav.position_m\" = { jitter_normal_m = 1e308 }\n",
        "4: random.uav.position_m.jitter_normal_m: must be at most 1e12, got 1e308"},
       {head + "[random]\n\"game.weight_scale\" = { normal = [1.0, 1e300] }\n",
@@ -445,10 +446,10 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
   fs::remove_all(d);
 }
 
-// A user's review: a FIFO given as the study file (or as its base scene)
-// blocked in open(), deaf to SIGTERM, and /dev/zero was read until memory
-// ran out. Neither is opened now.
-TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnreadRegression) {
+// A study file or base scene that is not a file is refused unread: a FIFO
+// would block in open(), deaf to SIGTERM, and /dev/zero would be read until
+// memory ran out.
+TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnread) {
   const fs::path d = FreshDir("not_a_file");
   const std::string not_a_file = "it is not a regular file (a FIFO, socket or device)";
   for (const char* device : {"/dev/zero", "/dev/null"}) {
@@ -481,7 +482,7 @@ TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnreadRegression) {
   fs::remove_all(d);
 }
 
-TEST(Study, TheMinimumStudyOfTheIssueWorksAsWritten) {
+TEST(Study, TheDocumentedExampleStudyReadsAsCommented) {
   const fs::path d = FreshDir("minimum");
   std::ofstream(d / "s.toml") << R"(name = "paper_robustness"          # output folder out/<name>/ by default
 description = "..."

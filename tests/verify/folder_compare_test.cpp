@@ -160,8 +160,9 @@ TEST(FolderCompare, UnreadableImageOrFolderNamesTheFile) {
   fs::remove_all(root);
 }
 
-// A user's review: B/d.png being a folder was reported as "missing in B".
-TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefusedRegression) {
+// A PNG name that is not a file (B/d.png a folder) is read and refused,
+// named as what it is, not reported as "missing in B".
+TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefused) {
   const fs::path root = ::uavform::test::FreshDir("not_a_file");
   test::Put(root / "A/d.png", FlatImage(8, 8, {1, 1, 1}));
   fs::create_directories(root / "B/d.png");
@@ -176,9 +177,9 @@ TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefusedRegression) {
   // A FIFO named like an image is listed, so that reading it says what it is.
   ASSERT_EQ(::mkfifo((root / "B/f.png").c_str(), 0600), 0);
   EXPECT_EQ(ListPngFiles(root / "B"), (std::vector<std::string>{"f.png"}));
-  // A review: a link to a PNG elsewhere was listed under its target's path
-  // ("extra ../store/shot.png", "missing x.png"), and a link to a sibling
-  // twice. Links are listed under their own names.
+  // Links are listed under their own names: a link to a PNG elsewhere is not
+  // its target's path ("extra ../store/shot.png", "missing x.png"), and a
+  // link to a sibling is listed once.
   test::Put(root / "store/shot.png", FlatImage(8, 8, {1, 1, 1}));
   test::Put(root / "L/a.png", FlatImage(8, 8, {1, 1, 1}));
   fs::create_symlink("../store/shot.png", root / "L/x.png");

@@ -51,9 +51,9 @@ TEST(SnapshotManifest, RejectsOtherFilesWithTheirName) {
   EXPECT_THROW(ParseManifest("{\"format\": \"uavform snapshot 1\"}", "x"), ManifestError);  // keys missing
 }
 
-// A review: a FIFO as a baseline's snapshot.json blocked `snapshot` in
-// open(), and /dev/zero was read until memory ran out.
-TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnreadRegression) {
+// A snapshot.json that is not a file is refused unread: a FIFO would block
+// `snapshot` in open(), and /dev/zero would be read until memory ran out.
+TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnread) {
   const fs::path d = ::uavform::test::FreshDir("manifest_fifo");
   ::uavform::test::FifoThatUnblocks fifo(d / "snapshot.json");
   ASSERT_TRUE(fifo.ok());
@@ -65,8 +65,8 @@ TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnreadRegression) {
       EXPECT_EQ(std::string(e.what()), p.string() + ": cannot read: it is not a regular file (a FIFO, socket or device)");
     }
   }
-  // A review: a 1 GiB sparse snapshot.json took 2.1 GB and 17 s before its
-  // JSON parse error. A manifest is a few kB.
+  // A manifest is a few kB: one over 16 MiB is refused by its size, before
+  // it is read (a 1 GiB sparse file would take 2.1 GB and 17 s to parse).
   { std::ofstream(d / "big.json") << "{"; }
   fs::resize_file(d / "big.json", 1ULL << 30);
   try {
@@ -136,7 +136,7 @@ TEST(SnapshotManifest, FileHashIsFnv1a64) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(SnapshotManifest, OnlySnapshotImageNamesAreListedRegression) {
+TEST(SnapshotManifest, OnlySnapshotImageNamesAreListed) {
   EXPECT_TRUE(IsSnapshotImageName("inertial/t_0.png"));
   EXPECT_TRUE(IsSnapshotImageName("relative/t_30.500000.png"));
   EXPECT_FALSE(IsSnapshotImageName("../../precious.txt"));
