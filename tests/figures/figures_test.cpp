@@ -22,9 +22,12 @@
 #include "sim/closed_loop.hpp"
 #include "sim/run_output.hpp"
 #include "sim/scene_file.hpp"
+#include "../test_files.hpp"
 
 namespace uavform::figures {
 namespace {
+
+using ::uavform::test::Slurp;
 
 // A copy of run with summary.json's text replaced (read as the reader reads it).
 run::RunData WithSummary(const run::RunData& run, const std::string& summary_text) {
@@ -92,12 +95,37 @@ fs::path* PaperFigures::dir_ = nullptr;
 run::RunData* PaperFigures::run_ = nullptr;
 std::vector<Figure>* PaperFigures::figs_ = nullptr;
 
-TEST_F(PaperFigures, EveryPromisedFigureIsBuilt) {
-  for (const char* n : {"fig03_w", "fig06_leader_position", "fig07_followers_position", "fig08_leader_inputs",
-                        "fig09_followers_thrust", "fig10_followers_alpha", "fig11_followers_bank", "separation",
-                        "pi_iterations", "velocity_tracking", "top_view"}) {
-    EXPECT_NO_THROW(Fig(n)) << n;
+TEST_F(PaperFigures, EveryPromisedFigureIsBuiltWithItsPanelsAndSeries) {
+  // name, panels, series in the first panel (0: not fixed): the paper's
+  // seven UAVs are one leader and six followers; w has its three axes in one
+  // panel (Fig. 3), positions and the leader's inputs a panel per axis or
+  // input (Figs. 6-8).
+  const struct {
+    const char* name;
+    size_t panels, series;
+  } kFigures[] = {{"fig03_w", 1, 3},           {"fig06_leader_position", 3, 1}, {"fig07_followers_position", 3, 6},
+                  {"fig08_leader_inputs", 3, 1}, {"fig09_followers_thrust", 1, 6}, {"fig10_followers_alpha", 1, 6},
+                  {"fig11_followers_bank", 1, 6}, {"separation", 1, 1},           {"top_view", 1, 0}};
+  const size_t samples = run_->uavs.front().samples.size();
+  for (const auto& want : kFigures) {
+    const Figure* f = nullptr;
+    ASSERT_NO_THROW(f = &Fig(want.name)) << want.name;
+    EXPECT_FALSE(f->title.empty()) << want.name;
+    ASSERT_EQ(f->panels.size(), want.panels) << want.name;
+    if (want.series > 0) EXPECT_EQ(f->panels.front().series.size(), want.series) << want.name;
+    for (const Panel& p : f->panels) {
+      EXPECT_FALSE(p.y_label.empty()) << want.name;
+      for (const Series& s : p.series) {
+        EXPECT_EQ(s.x.size(), s.y.size()) << want.name << " " << s.label;
+        EXPECT_GT(s.x.size(), 0u) << want.name << " " << s.label;
+      }
+    }
   }
+  // Trajectory figures have one point per sample; w has one per w.csv row.
+  EXPECT_EQ(Fig("fig06_leader_position").panels[0].series[0].x.size(), samples);
+  EXPECT_EQ(Fig("fig03_w").panels[0].series[0].x.size(), run_->w_t_s.size());
+  EXPECT_GE(Fig("top_view").panels[0].series.size(), run_->uavs.size());  // a track per UAV, and the slots
+  for (const char* n : {"pi_iterations", "velocity_tracking"}) EXPECT_NO_THROW(Fig(n)) << n;
 }
 
 TEST_F(PaperFigures, WSeriesAreTheColumnsOfWCsv) {
@@ -251,7 +279,13 @@ TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSo) {
     EXPECT_TRUE(found) << row;
     fs::remove_all(out);
     fs::create_directories(out);
-    EXPECT_NO_THROW(WriteReport(r, out, {}, {})) << key;
+    ASSERT_NO_THROW(WriteReport(r, out, {}, {})) << key;
+    // The report has the row, and says what it lacks where a value is missing.
+    const std::string md = Slurp(out / "report.md");
+    EXPECT_NE(md.find(row), std::string::npos) << key;
+    if (key != "optimal_assignment_cost_m" && key != "min_separation_t_s") {
+      EXPECT_NE(md.find("not recorded"), std::string::npos) << key;
+    }
   }
   // The settings the report compares with the paper's, absent one at a time.
   for (const char* key : {"q_leader", "weight_scale", "tolerance", "limiter", "dv_max_mps", "kp", "actuator_tau_s"}) {
@@ -261,8 +295,13 @@ TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSo) {
     const run::RunData r = WithSummary(*run_, j.dump(2));
     fs::remove_all(out);
     fs::create_directories(out);
-    EXPECT_NO_THROW(WriteReport(r, out, {}, {})) << "settings." << key;
-    EXPECT_NO_THROW(DifferingSettings(r, *run_)) << "settings." << key;
+    ASSERT_NO_THROW(WriteReport(r, out, {}, {})) << "settings." << key;
+    // Against the complete summary the one difference is that key, unset here.
+    const std::vector<SettingDifference> d = DifferingSettings(r, *run_);
+    ASSERT_EQ(d.size(), 1u) << "settings." << key;
+    EXPECT_NE(d[0].key.find(key), std::string::npos) << d[0].key;
+    EXPECT_EQ(d[0].a, "(not set)") << key;
+    EXPECT_NE(d[0].b, "(not set)") << key;
   }
   fs::remove_all(out);
 }
