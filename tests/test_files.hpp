@@ -8,6 +8,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,26 +17,36 @@
 
 namespace uavform::test {
 
+namespace detail {
 /// An empty folder under the temporary directory, named after the test and
 /// this process (ctest runs each test in a process of its own).
-inline std::filesystem::path FreshDir(const std::string& name) {
+inline std::filesystem::path MakeEmptyFolder(const std::string& name) {
   const auto d = std::filesystem::temp_directory_path() / ("uavform_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d;
 }
+}  // namespace detail
 
-/// A fresh folder (FreshDir) that is removed with everything in it when
-/// the test ends, however it ends (a failed ASSERT returns early).
+/// A fresh empty folder under the temporary directory, named after `name`
+/// and this process (ctest runs each test in a process of its own), that is
+/// removed with everything in it when the test ends, however it ends (a
+/// failed ASSERT returns early). The one way tests make a temporary folder.
+/// Movable (so that a helper can return one, or a struct holding one); the
+/// moved-from object removes nothing. With UAVFORM_KEEP_TEST_OUTPUT set in
+/// the environment the folder is kept, to look at what a test wrote.
 class TempDir {
  public:
-  explicit TempDir(const std::string& name) : path_(FreshDir(name)) {}
+  explicit TempDir(const std::string& name) : path_(detail::MakeEmptyFolder(name)) {}
   ~TempDir() {
+    if (path_.empty() || std::getenv("UAVFORM_KEEP_TEST_OUTPUT")) return;
     std::error_code ec;
     std::filesystem::remove_all(path_, ec);
   }
   TempDir(const TempDir&) = delete;
   TempDir& operator=(const TempDir&) = delete;
+  TempDir(TempDir&& other) noexcept : path_(std::move(other.path_)) { other.path_.clear(); }
+  TempDir& operator=(TempDir&&) = delete;
   const std::filesystem::path& path() const { return path_; }
   operator const std::filesystem::path&() const { return path_; }
   std::filesystem::path operator/(const std::filesystem::path& p) const { return path_ / p; }

@@ -26,13 +26,12 @@ constexpr const char* kTinyRender = " --view relative --size 160x90 --fps 2 --no
 // README's status for a run that stopped early, as `run` gives), and the
 // frames of what was simulated are rendered.
 TEST(CliRender, RenderOfARunThatStoppedEarlyExitsThree) {
-  const fs::path dir = FreshDir("render_stopped");
+  const TempDir dir("render_stopped");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 5.0\nv_min_mps = 30.0");
   const CliResult r = Exec("render " + (dir / "b.toml").string() + " --out " + (dir / "o").string() + kTinyRender);
   EXPECT_EQ(r.status, 3) << r.err;
   EXPECT_NE(r.err.find("simulation stopped early: UAV "), std::string::npos) << r.err;
   EXPECT_TRUE(fs::exists(dir / "o" / "frames" / "relative" / "frame_000000.png"));
-  fs::remove_all(dir);
 }
 
 // Renders of the paper run finish, every frame written, twice in a row. The
@@ -40,7 +39,7 @@ TEST(CliRender, RenderOfARunThatStoppedEarlyExitsThree) {
 // context, crash inside Mesa 22.3's llvmpipe (SIGSEGV in 29 of 30 such
 // renders), while the test suite's smaller runs pass.
 TEST(CliRender, RendersOfThePaperRunFinishWithEveryFrame) {
-  const fs::path dir = FreshDir("paper_small");
+  const TempDir dir("paper_small");
   ASSERT_EQ(Exec("simulate --out " + (dir / "run").string()).status, 0);
   for (int i = 0; i < 2; ++i) {
     const CliResult r = Exec("render " + (dir / "run").string() + " --out " + (dir / "o").string() +
@@ -50,13 +49,12 @@ TEST(CliRender, RendersOfThePaperRunFinishWithEveryFrame) {
   int frames = 0;
   for (const auto& e : fs::directory_iterator(dir / "o" / "frames" / "inertial")) frames += e.path().extension() == ".png";
   EXPECT_EQ(frames, 121);  // 60 s at 2 fps, both ends
-  fs::remove_all(dir);
 }
 
 // airframe.cg_fraction is the mesh's pivot: frames with 0.05 and 0.95
 // differ.
 TEST(CliRender, CgFractionChangesTheRenderedAircraft) {
-  const fs::path dir = FreshDir("cg");
+  const TempDir dir("cg");
   std::string frames[2];
   const char* cg[2] = {"0.05", "0.95"};
   for (int k = 0; k < 2; ++k) {
@@ -70,7 +68,6 @@ TEST(CliRender, CgFractionChangesTheRenderedAircraft) {
     ASSERT_FALSE(frames[k].empty());
   }
   EXPECT_TRUE(frames[0] != frames[1]) << "frames with cg_fraction 0.05 and 0.95 are byte-identical";
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -15,6 +15,7 @@ namespace {
 
 using uavform::test::CliResult;
 using uavform::test::Exec;
+using uavform::test::TempDir;
 namespace fs = std::filesystem;
 
 TEST(Cli, VersionAndHelp) {
@@ -27,9 +28,7 @@ TEST(Cli, VersionAndHelp) {
 }
 
 TEST(Cli, BadSceneExitsWithStatus2OneLineAndWritesNothing) {
-  const fs::path dir = fs::temp_directory_path() / "uavform_cli_bad";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const TempDir dir("cli_bad");
   const fs::path scene = dir / "bad.toml";
   std::ofstream(scene) << "[airframe]\nmass_kg = -1\n[formation]\nslots_m = [[1,0,0]]\n"
                           "[[uav]]\nid = \"a\"\nposition_m = [0,0,0]\n[[uav]]\nid = \"b\"\nposition_m = [1,0,0]\n";
@@ -38,7 +37,6 @@ TEST(Cli, BadSceneExitsWithStatus2OneLineAndWritesNothing) {
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "uavform: error: " + scene.string() + ":2: airframe.mass_kg: must be in [0.001, 1e6], got -1\n");
   EXPECT_FALSE(fs::exists(out));
-  fs::remove_all(dir);
 }
 
 // An empty --out is a bad option (exit 2, one line naming it) for every
@@ -76,30 +74,31 @@ TEST(Cli, AnUnknownOptionIsNamedEvenWithoutTheRequiredArgument) {
 }
 
 TEST(Cli, SimulateWritesTheRunFolder) {
-  const fs::path out = fs::temp_directory_path() / "uavform_cli_run";
-  fs::remove_all(out);
+  const TempDir tmp("cli_run");
+  const fs::path out = tmp / "out";
   const CliResult r = Exec("simulate " + std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml --out " + out.string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("leader s4"), std::string::npos) << r.out;
   for (const char* f : {"trajectory.csv", "w.csv", "summary.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
-  fs::remove_all(out);
 }
 
 }  // namespace
 
 namespace {
 
+using uavform::test::TempDir;
+
 TEST(Cli, CompareExitsZeroForAMatchAndOneForADifference) {
   const std::string golden = std::string(UAVFORM_SOURCE_DIR) + "/tests/render/golden/";
   const CliResult same = Exec("compare " + golden + "inertial_auto.png " + golden + "inertial_auto.png");
   EXPECT_EQ(same.status, 0) << same.err;
   EXPECT_NE(same.out.find("bit-identical"), std::string::npos) << same.out;
-  const fs::path diff = fs::temp_directory_path() / ("uavform_cli_diff_" + std::to_string(getpid()) + ".png");
+  const TempDir tmp("cli_diff");
+  const fs::path diff = tmp / "diff.png";
   const CliResult other = Exec("compare " + golden + "inertial_auto.png " + golden + "relative_slots.png --diff " + diff.string());
   EXPECT_EQ(other.status, 1);
   EXPECT_NE(other.out.find("MISMATCH"), std::string::npos) << other.out;
   EXPECT_TRUE(fs::exists(diff));
-  fs::remove(diff);
   // A missing image is bad input, not a difference.
   const CliResult missing = Exec("compare " + golden + "inertial_auto.png /nonexistent/b.png");
   EXPECT_EQ(missing.status, 2);
@@ -107,8 +106,8 @@ TEST(Cli, CompareExitsZeroForAMatchAndOneForADifference) {
 }
 
 TEST(Cli, BadBackgroundColourIsAnErrorBeforeAnythingIsRendered) {
-  const fs::path out = fs::temp_directory_path() / ("uavform_cli_bg_" + std::to_string(getpid()));
-  fs::remove_all(out);
+  const TempDir tmp("cli_bg");
+  const fs::path out = tmp / "out";
   for (const char* bg : {"#12345g", "#zzzzzz", "123456", "#1234567"}) {
     const CliResult r = Exec("render --out " + out.string() + " --background '" + bg + "' " +
                              std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
@@ -119,8 +118,8 @@ TEST(Cli, BadBackgroundColourIsAnErrorBeforeAnythingIsRendered) {
 }
 
 TEST(Cli, FiguresOptionsAreCheckedBeforeTheSceneIsSimulated) {
-  const fs::path out = fs::temp_directory_path() / ("uavform_cli_fig_" + std::to_string(getpid()));
-  fs::remove_all(out);
+  const TempDir tmp("cli_fig");
+  const fs::path out = tmp / "out";
   const std::string scene = std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml";
   const CliResult gif = Exec("figures " + scene + " --format png,gif --out " + out.string());
   EXPECT_EQ(gif.status, 2);
@@ -132,21 +131,19 @@ TEST(Cli, FiguresOptionsAreCheckedBeforeTheSceneIsSimulated) {
 }
 
 TEST(Cli, RenderAndFiguresRefuseAFolderWithoutATrajectory) {
-  const fs::path dir = fs::temp_directory_path() / ("uavform_cli_empty_" + std::to_string(getpid()));
-  fs::create_directories(dir);
+  const TempDir dir("cli_empty");
   for (const char* cmd : {"render ", "figures "}) {
     const CliResult r = Exec(std::string(cmd) + dir.string());
     EXPECT_EQ(r.status, 2) << cmd;
     EXPECT_EQ(r.err, "uavform: error: " + dir.string() + " is a folder without trajectory.csv\n") << cmd;
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace
 
 namespace {
 
-using uavform::test::FreshDir;
+using uavform::test::TempDir;
 using uavform::test::Replace;
 using uavform::test::Slurp;
 using uavform::test::SceneB;
@@ -163,7 +160,7 @@ std::string ReadText(const fs::path& p) {
 // file, the line and the key, and no output folder. Let through, such values
 // would crash the simulator or stop it with NaN in the message.
 TEST(Cli, OutOfRangeSceneValuesAreSceneErrors) {
-  const fs::path dir = FreshDir("scene_ranges");
+  const TempDir dir("scene_ranges");
   struct Case {
     const char* scene;
     const char* from;
@@ -189,13 +186,12 @@ TEST(Cli, OutOfRangeSceneValuesAreSceneErrors) {
     EXPECT_EQ(r.err, "uavform: error: " + scene.string() + ":" + c.expected + "\n");
     EXPECT_FALSE(fs::exists(out)) << c.to;
   }
-  fs::remove_all(dir);
 }
 
 // name = ".." is a scene error, and nothing is written: out/.. is the
 // working folder, where trajectory.csv, w.csv and summary.json must not land.
 TEST(Cli, NameDotDotIsRefusedBeforeAnythingIsWritten) {
-  const fs::path dir = FreshDir("dotdot");
+  const TempDir dir("dotdot");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "name = \"rot_0\"", "name = \"..\"");
   const CliResult r = Exec("simulate b.toml", dir);
   EXPECT_EQ(r.status, 2);
@@ -203,13 +199,12 @@ TEST(Cli, NameDotDotIsRefusedBeforeAnythingIsWritten) {
                    "no \"/\" or \"\\\", no control characters, no leading \"-\", at most 255 bytes), got \"..\"\n");
   EXPECT_FALSE(fs::exists(dir / "trajectory.csv"));
   EXPECT_FALSE(fs::exists(dir / "out"));
-  fs::remove_all(dir);
 }
 
 // A scene that cannot fly level is a scene error (exit 2) naming the key and
 // the alpha range searched, with no root outside that range in the message.
 TEST(Cli, AnUnflyableSceneIsASceneError) {
-  const fs::path dir = FreshDir("unflyable");
+  const TempDir dir("unflyable");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "[flight]\n", "[airframe]\nmass_kg = 5000.0\n[flight]\n");
   const CliResult r = Exec("simulate " + (dir / "b.toml").string() + " --out " + (dir / "o").string());
   EXPECT_EQ(r.status, 2);
@@ -218,14 +213,13 @@ TEST(Cli, AnUnflyableSceneIsASceneError) {
             0u) << r.err;
   EXPECT_EQ(r.err.find("360"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "o"));
-  fs::remove_all(dir);
 }
 
 // Two UAVs and 13 slots are 26 cases for the exhaustive assignment (one
 // follower into 13 slots, for each leader; assignment_test counts the
 // work): the command runs it and finds the Hungarian method's optimum.
 TEST(Cli, ExhaustiveAssignmentOfTwoUavsToThirteenSlotsFindsTheOptimum) {
-  const fs::path dir = FreshDir("slots13");
+  const TempDir dir("slots13");
   std::string slots = "slots_m = [";
   for (int i = 0; i < 13; ++i) slots += (i ? ", [" : "[") + std::to_string(-10 - 5 * i) + ".0, 10.0, 0.0]";
   slots += "]\n";
@@ -241,13 +235,12 @@ TEST(Cli, ExhaustiveAssignmentOfTwoUavsToThirteenSlotsFindsTheOptimum) {
   const double optimum = uavform::SolveAssignmentPolynomial({{0, 0, 500}, {-10, 5, 500}}, slot_offsets).cost_m;
   const nlohmann::json summary = nlohmann::json::parse(Slurp(dir / "o" / "summary.json"));
   EXPECT_NEAR(summary.at("assignment_cost_m").get<double>(), optimum, 1e-9);
-  fs::remove_all(dir);
 }
 
 // Render options are checked before the scene is simulated: a bad one exits
 // 2 and leaves no o/{trajectory.csv,w.csv,summary.json} behind.
 TEST(Cli, RenderOptionsAreCheckedBeforeTheSceneIsSimulated) {
-  const fs::path dir = FreshDir("late_options");
+  const TempDir dir("late_options");
   std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
   const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
   const std::pair<std::string, std::string> cases[] = {
@@ -292,14 +285,13 @@ TEST(Cli, RenderOptionsAreCheckedBeforeTheSceneIsSimulated) {
   EXPECT_EQ(run.status, 2);
   EXPECT_EQ(run.err, "uavform: error: --size: --video (H.264, 4:2:0) needs an even width and height, got 321x180\n");
   EXPECT_FALSE(fs::exists(dir / "o"));
-  fs::remove_all(dir);
 }
 
 // Frame ranges, sizes and shards are whole numbers in their range, with no
 // sign and nothing after them: --frames -5:2, 3:-1 or :0 are bad options,
 // not frames 0-1, the frames to the end, or no frame with exit 0.
 TEST(Cli, NegativeNumbersAndTrailingGarbageAreRefused) {
-  const fs::path dir = FreshDir("strict");
+  const TempDir dir("strict");
   std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
   const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
   const std::string frames = "--frames: expected A:B, whole numbers 0 <= A < B (either may be empty), got ";
@@ -325,14 +317,13 @@ TEST(Cli, NegativeNumbersAndTrailingGarbageAreRefused) {
     EXPECT_FALSE(fs::exists(dir / "o")) << option;
     fs::remove_all(dir / "o");
   }
-  fs::remove_all(dir);
 }
 
 // Numbers outside their range are bad options before anything is simulated,
 // NaN and infinity included: NaN compares false with every bound, and
 // infinity is "non-negative", so CLI11's range checks alone let both through.
 TEST(Cli, NonFiniteAndOutOfRangeNumbersAreRefused) {
-  const fs::path dir = FreshDir("nonfinite");
+  const TempDir dir("nonfinite");
   std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 1.0");
   const std::string base = "render " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --no-stills ";
   const std::pair<std::string, std::string> cases[] = {
@@ -351,7 +342,6 @@ TEST(Cli, NonFiniteAndOutOfRangeNumbersAreRefused) {
     EXPECT_FALSE(fs::exists(dir / "o")) << option;
     fs::remove_all(dir / "o");
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

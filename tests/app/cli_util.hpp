@@ -33,9 +33,8 @@ inline std::string Exe() {
 inline CliResult Exec(const std::string& args, const std::filesystem::path& cwd = {}) {
   // CTest runs tests in parallel processes: give each call its own files.
   static int calls = 0;
-  const std::string tag = std::to_string(getpid()) + "_" + std::to_string(calls++);
-  const std::filesystem::path dir = std::filesystem::temp_directory_path();
-  const std::filesystem::path out = dir / ("uavform_cli_out_" + tag + ".txt"), err = dir / ("uavform_cli_err_" + tag + ".txt");
+  const TempDir dir("cli_exec_" + std::to_string(calls++));
+  const std::filesystem::path out = dir / "out.txt", err = dir / "err.txt";
   const std::string cd = cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ";
   const std::string cmd = cd + Exe() + " " + args + " > " + out.string() + " 2> " + err.string();
   const int raw = std::system(cmd.c_str());
@@ -45,10 +44,7 @@ inline CliResult Exec(const std::string& args, const std::filesystem::path& cwd 
     s << f.rdbuf();
     return s.str();
   };
-  CliResult r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
-  std::filesystem::remove(out);
-  std::filesystem::remove(err);
-  return r;
+  return CliResult{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
 }
 
 /// s quoted for /bin/sh: inside single quotes, each ' as '\''.

@@ -21,13 +21,12 @@ using verify::test::Put;
 // A: same.png, differ.png, missing.png, sub/deep.png; B: same.png,
 // differ.png (a 10 x 10 magenta block on the 64 x 48 teal), extra.png, sub/deep.png.
 struct Folders {
-  fs::path root, a, b;
+  explicit Folders(const std::string& name) : root(name), a(root / "A"), b(root / "B") {}
+  TempDir root;
+  fs::path a, b;
 };
 Folders Make(const std::string& name) {
-  Folders f;
-  f.root = FreshDir(name);
-  f.a = f.root / "A";
-  f.b = f.root / "B";
+  Folders f(name);
   const image::RgbImage teal = FlatImage(64, 48, {0, 160, 160});
   image::RgbImage changed = teal;
   FillRect(changed, 5, 5, 10, 10, {255, 0, 255});
@@ -60,7 +59,6 @@ TEST(CompareCli, FoldersWithMissingExtraDifferingAndMatchingImages) {
   EXPECT_EQ(loose.out, "extra    extra.png: in " + B + ", not in " + A + "\n"
                        "missing  missing.png: in " + A + ", not in " + B + "\n"
                        "5 images: 3 matching (2 bit-identical), 0 differing, 1 missing, 1 extra\n");
-  fs::remove_all(f.root);
 }
 
 TEST(CompareCli, MatchingFoldersExitZero) {
@@ -68,7 +66,6 @@ TEST(CompareCli, MatchingFoldersExitZero) {
   const CliResult r = Exec("compare " + f.a.string() + " " + f.a.string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.out, "4 images: 4 matching (4 bit-identical), 0 differing, 0 missing, 0 extra\n");
-  fs::remove_all(f.root);
 }
 
 // Two folders are compared as folders, not read as PNG files.
@@ -78,7 +75,6 @@ TEST(CompareCli, TwoFoldersAreComparedAsFolders) {
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(r.status, 0);
   EXPECT_EQ(r.out, "4 images: 4 matching (4 bit-identical), 0 differing, 0 missing, 0 extra\n");
-  fs::remove_all(f.root);
 }
 
 TEST(CompareCli, ReportAndJunitFiles) {
@@ -101,7 +97,6 @@ TEST(CompareCli, ReportAndJunitFiles) {
   EXPECT_EQ(Select(xml.get(), "//testcase").size(), 5u);
   EXPECT_EQ(Select(xml.get(), "//testcase/failure").size(), 3u);
   EXPECT_EQ(Attr(Select(xml.get(), "/testsuites/testsuite")[0], "name"), f.a.string());
-  fs::remove_all(f.root);
 }
 
 TEST(CompareCli, AFolderWhereAFileIsExpectedIsNamedAsSuch) {
@@ -123,7 +118,6 @@ TEST(CompareCli, AFolderWhereAFileIsExpectedIsNamedAsSuch) {
   EXPECT_EQ(r.err, "uavform: error: --report and --junit need two folders; for two files use --diff\n");
   EXPECT_FALSE(fs::exists(f.root / "rep"));
   EXPECT_FALSE(fs::exists(f.root / "d.png"));
-  fs::remove_all(f.root);
 }
 
 TEST(CompareCli, UnreadableImageInAFolderIsBadInputAndWritesNothing) {
@@ -134,18 +128,16 @@ TEST(CompareCli, UnreadableImageInAFolderIsBadInputAndWritesNothing) {
   EXPECT_EQ(r.err, "uavform: error: ReadPng(" + (f.b / "sub/deep.png").string() + "): libpng: Not a PNG file\n");
   EXPECT_EQ(r.out, "");
   EXPECT_FALSE(fs::exists(f.root / "rep"));
-  fs::remove_all(f.root);
 }
 
 TEST(CompareCli, FoldersWithoutImagesAreBadInput) {
-  const fs::path root = FreshDir("cmp_empty");
+  const TempDir root("cmp_empty");
   fs::create_directories(root / "A");
   fs::create_directories(root / "B");
   const CliResult r = Exec("compare " + (root / "A").string() + " " + (root / "B").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "uavform: error: compare: no PNG files in A (" + (root / "A").string() + ") or B (" +
                        (root / "B").string() + ")\n");
-  fs::remove_all(root);
 }
 
 // --report writes only into a new or empty folder, or one holding an

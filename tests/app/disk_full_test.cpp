@@ -60,8 +60,6 @@ void ExpectEveryPngDecodes(const fs::path& dir) {
 
 class DiskFull : public ::testing::Test {
  protected:
-  void SetUp() override { dir_ = FreshDir(std::string("full_") + ::testing::UnitTest::GetInstance()->current_test_info()->name()); }
-  void TearDown() override { fs::remove_all(dir_); }
   // A finished run folder of scene B (t_end_s) in an ordinary folder.
   fs::path Run(const std::string& name, double t_end_s) {
     const fs::path run = dir_ / name;
@@ -69,7 +67,7 @@ class DiskFull : public ::testing::Test {
     EXPECT_EQ(r.status, 0) << r.err;
     return run;
   }
-  fs::path dir_;
+  const TempDir dir_{std::string("full_") + ::testing::UnitTest::GetInstance()->current_test_info()->name()};
 };
 
 TEST_F(DiskFull, TrajectoryCsvFailsWholeAndLeavesNoFolder) {

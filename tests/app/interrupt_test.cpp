@@ -66,7 +66,7 @@ class Interrupt : public ::testing::TestWithParam<int> {};
 
 TEST_P(Interrupt, SimulateRemovesItsTemporariesAndLeavesNoFolder) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_sim_" + std::to_string(sig));
+  const TempDir dir("int_sim_" + std::to_string(sig));
   const fs::path scene = WriteScene(dir, 5000.0), out = dir / "out";
   Child c({"simulate", scene.string(), "--out", out.string()});
   ASSERT_TRUE(c.started());
@@ -84,12 +84,11 @@ TEST_P(Interrupt, SimulateRemovesItsTemporariesAndLeavesNoFolder) {
   EXPECT_EQ(c.Stderr(), kInterrupted);
   EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
   EXPECT_FALSE(fs::exists(out)) << "the folder the run created is left behind";
-  fs::remove_all(dir);
 }
 
 TEST_P(Interrupt, SimulateOverAnEarlierRunLeavesItUnchanged) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_sim_over_" + std::to_string(sig));
+  const TempDir dir("int_sim_over_" + std::to_string(sig));
   const fs::path out = dir / "out";
   ASSERT_EQ(Exec("simulate " + WriteScene(dir, 2.0).string() + " --out " + out.string()).status, 0);
   const std::string traj = Slurp(out / "trajectory.csv"), w = Slurp(out / "w.csv"), summary = Slurp(out / "summary.json");
@@ -103,12 +102,11 @@ TEST_P(Interrupt, SimulateOverAnEarlierRunLeavesItUnchanged) {
   EXPECT_TRUE(Slurp(out / "trajectory.csv") == traj);
   EXPECT_TRUE(Slurp(out / "w.csv") == w);
   EXPECT_TRUE(Slurp(out / "summary.json") == summary);
-  fs::remove_all(dir);
 }
 
 TEST_P(Interrupt, RenderKeepsWholeFramesAndNoTemporaries) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_render_" + std::to_string(sig));
+  const TempDir dir("int_render_" + std::to_string(sig));
   const fs::path run = MakeRunFolder(dir, 20.0), out = dir / "render";
   // 4 801 frames per view: far more than are drawn before the signal.
   Child c({"render", run.string(), "--out", out.string(), "--size", "160x90", "--fps", "240"});
@@ -120,7 +118,6 @@ TEST_P(Interrupt, RenderKeepsWholeFramesAndNoTemporaries) {
   EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
   ExpectEveryPngDecodes(out, 20);
   EXPECT_FALSE(fs::exists(out / "inertial.png")) << "a still of a render that was stopped";
-  fs::remove_all(dir);
 }
 
 // A stand-in for ffmpeg that records its pid and waits, so that the signal
@@ -138,7 +135,7 @@ fs::path FakeFfmpeg(const fs::path& dir) {
 
 TEST_P(Interrupt, VideoStopsFfmpegAndRemovesTheUnfinishedVideo) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_video_" + std::to_string(sig));
+  const TempDir dir("int_video_" + std::to_string(sig));
   const fs::path run = MakeRunFolder(dir, 1.0), out = dir / "render";
   const fs::path bin = FakeFfmpeg(dir);
   const char* path = std::getenv("PATH");
@@ -158,12 +155,11 @@ TEST_P(Interrupt, VideoStopsFfmpegAndRemovesTheUnfinishedVideo) {
   EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
   EXPECT_FALSE(fs::exists(out / "inertial.mp4"));
   ExpectEveryPngDecodes(out / "frames", 31);
-  fs::remove_all(dir);
 }
 
 TEST_P(Interrupt, FiguresKeepWholeFilesAndWriteNoReport) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_figures_" + std::to_string(sig));
+  const TempDir dir("int_figures_" + std::to_string(sig));
   const fs::path run = MakeRunFolder(dir, 600.0), out = dir / "figs";
   Child c({"figures", run.string(), "--out", out.string(), "--format", "png"});
   ASSERT_TRUE(WaitFor([&] { return !FilesUnder(out, ".png").empty() || !c.Running(); }));
@@ -174,12 +170,11 @@ TEST_P(Interrupt, FiguresKeepWholeFilesAndWriteNoReport) {
   EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
   ExpectEveryPngDecodes(out, 1);
   EXPECT_FALSE(fs::exists(out / "report.md"));
-  fs::remove_all(dir);
 }
 
 TEST_P(Interrupt, RunKeepsTheFinishedRunFolderAndWholeFrames) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_run_" + std::to_string(sig));
+  const TempDir dir("int_run_" + std::to_string(sig));
   const fs::path out = dir / "out";
   Child c({"run", WriteScene(dir, 20.0).string(), "--out", out.string(), "--size", "160x90", "--fps", "240"});
   ASSERT_TRUE(WaitFor([&] { return FilesUnder(out / "frames", ".png").size() >= 10 || !c.Running(); }));
@@ -192,7 +187,6 @@ TEST_P(Interrupt, RunKeepsTheFinishedRunFolderAndWholeFrames) {
   for (const char* f : {"trajectory.csv", "w.csv", "summary.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
   ExpectEveryPngDecodes(out / "frames", 10);
   EXPECT_FALSE(fs::exists(out / "inertial.mp4"));
-  fs::remove_all(dir);
 }
 
 // The lines of a CSV file, checking that each is whole: it ends with a
@@ -215,7 +209,7 @@ std::vector<std::string> WholeLines(const fs::path& csv) {
 
 TEST_P(Interrupt, StudyKeepsWholeRowsAndResumesFromThem) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_study_" + std::to_string(sig));
+  const TempDir dir("int_study_" + std::to_string(sig));
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 5.0");
   std::ofstream(dir / "s.toml") << "name = \"int\"\nbase = \"b.toml\"\nsamples = 400\nseed = 5\n[random]\n"
                                    "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";
@@ -243,7 +237,6 @@ TEST_P(Interrupt, StudyKeepsWholeRowsAndResumesFromThem) {
   for (size_t i = 1; i < lines.size(); ++i) indices.insert(lines[i].substr(0, lines[i].find(',')));
   EXPECT_EQ(lines.size(), 401u);
   EXPECT_EQ(indices.size(), 400u);
-  fs::remove_all(dir);
 }
 
 // Every file under dir (relative path -> bytes), hidden temporaries included.
@@ -260,7 +253,7 @@ std::map<std::string, std::string> Contents(const fs::path& dir) {
 // runs are made beside the old ones and replace them only when complete.
 TEST_P(Interrupt, StudyMergeKeepsThePreviousMerge) {
   const int sig = GetParam();
-  const fs::path dir = FreshDir("int_merge_" + std::to_string(sig));
+  const TempDir dir("int_merge_" + std::to_string(sig));
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 400.0");
   std::ofstream(dir / "s.toml") << "name = \"merge\"\nbase = \"b.toml\"\nsamples = 8\nseed = 5\n[random]\n"
                                    "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n";
@@ -302,7 +295,6 @@ TEST_P(Interrupt, StudyMergeKeepsThePreviousMerge) {
     ++kept;
   }
   EXPECT_EQ(kept, 8u);
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Signals, Interrupt, ::testing::Values(SIGINT, SIGTERM),

@@ -32,11 +32,8 @@ namespace uavform::test {
 class Child {
  public:
   /// env: extra NAME=VALUE entries (they win over the inherited ones).
-  explicit Child(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
-    static int n = 0;
-    const std::string tag = std::to_string(getpid()) + "_" + std::to_string(n++);
-    out_ = std::filesystem::temp_directory_path() / ("uavform_child_out_" + tag);
-    err_ = std::filesystem::temp_directory_path() / ("uavform_child_err_" + tag);
+  explicit Child(const std::vector<std::string>& args, const std::vector<std::string>& env = {})
+      : files_(NextFolderName()), out_(files_ / "stdout"), err_(files_ / "stderr") {
     std::vector<std::string> all = {Exe()};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -76,9 +73,6 @@ class Child {
       ::kill(pid_, SIGKILL);
       Wait();
     }
-    std::error_code ignored;
-    std::filesystem::remove(out_, ignored);
-    std::filesystem::remove(err_, ignored);
   }
   Child(const Child&) = delete;
   Child& operator=(const Child&) = delete;
@@ -112,8 +106,15 @@ class Child {
   std::string Stderr() const { return Slurp(err_); }
 
  private:
+  // A folder of each child's own for its stdout and stderr files.
+  static std::string NextFolderName() {
+    static int n = 0;
+    return "child_" + std::to_string(n++);
+  }
+
   pid_t pid_ = -1;
   std::optional<int> status_;
+  TempDir files_;
   std::filesystem::path out_, err_;
 };
 
@@ -167,10 +168,9 @@ inline uintmax_t PagesBytesUnder(const std::filesystem::path& dir) {
 /// not allowed (not root, no CAP_SYS_ADMIN, a restricted container).
 class SmallTmpfs {
  public:
-  SmallTmpfs(const std::string& name, uintmax_t bytes) {
-    dir_ = FreshDir("tmpfs_" + name);
+  SmallTmpfs(const std::string& name, uintmax_t bytes) : dir_("tmpfs_" + name) {
     const std::string opts = "size=" + std::to_string(bytes) + ",mode=0755";
-    if (::mount("tmpfs", dir_.c_str(), "tmpfs", MS_NOSUID | MS_NODEV, opts.c_str()) == 0) {
+    if (::mount("tmpfs", dir_.path().c_str(), "tmpfs", MS_NOSUID | MS_NODEV, opts.c_str()) == 0) {
       mounted_ = true;
     } else {
       why_ = "cannot mount a tmpfs on " + dir_.string() + " (" + std::strerror(errno) +
@@ -178,19 +178,17 @@ class SmallTmpfs {
     }
   }
   ~SmallTmpfs() {
-    if (mounted_) ::umount2(dir_.c_str(), MNT_DETACH);
-    std::error_code ignored;
-    std::filesystem::remove_all(dir_, ignored);
+    if (mounted_) ::umount2(dir_.path().c_str(), MNT_DETACH);  // then dir_ removes the folder
   }
   SmallTmpfs(const SmallTmpfs&) = delete;
   SmallTmpfs& operator=(const SmallTmpfs&) = delete;
 
   bool mounted() const { return mounted_; }
   const std::string& why() const { return why_; }
-  const std::filesystem::path& dir() const { return dir_; }
+  const std::filesystem::path& dir() const { return dir_.path(); }
 
  private:
-  std::filesystem::path dir_;
+  TempDir dir_;
   bool mounted_ = false;
   std::string why_;
 };

@@ -27,7 +27,7 @@ std::string LastLine(const fs::path& p) {
 // (README), with the figures of what was simulated. `render SCENE` is
 // checked in the gl tests.
 TEST(CliRunFolder, FiguresOfARunThatStoppedEarlyExitsThree) {
-  const fs::path dir = FreshDir("stopped");
+  const TempDir dir("stopped");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 5.0\nv_min_mps = 30.0");
   const CliResult r = Exec("figures " + (dir / "b.toml").string() + " --out " + (dir / "o").string() + " --format png");
   EXPECT_EQ(r.status, 3) << r.err;
@@ -35,7 +35,6 @@ TEST(CliRunFolder, FiguresOfARunThatStoppedEarlyExitsThree) {
   EXPECT_TRUE(fs::exists(dir / "o" / "figures" / "fig03_w.png"));  // the figures of what was simulated
   const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "o" / "summary.json"));
   EXPECT_EQ(j["status"], "envelope_exit");
-  fs::remove_all(dir);
 }
 
 // A scene file name that is not UTF-8 is written into summary.json escaped,
@@ -43,7 +42,7 @@ TEST(CliRunFolder, FiguresOfARunThatStoppedEarlyExitsThree) {
 // the file name's bytes) must not leave new CSVs beside an old summary.json:
 // the folder would look complete.
 TEST(CliRunFolder, ANonUtf8SceneFileNameGivesAWholeRunFolder) {
-  const fs::path dir = FreshDir("utf8");
+  const TempDir dir("utf8");
   const fs::path o = dir / "o";
   std::ofstream(dir / "b.toml") << SceneB();
   ASSERT_EQ(Exec("simulate " + (dir / "b.toml").string() + " --out " + o.string()).status, 0);
@@ -57,14 +56,13 @@ TEST(CliRunFolder, ANonUtf8SceneFileNameGivesAWholeRunFolder) {
   // Every file of the folder is of the same (second) run.
   EXPECT_EQ(LastLine(o / "trajectory.csv").rfind("3,c,", 0), 0u) << LastLine(o / "trajectory.csv");
   EXPECT_EQ(LastLine(o / "w.csv").rfind("3,", 0), 0u) << LastLine(o / "w.csv");
-  fs::remove_all(dir);
 }
 
 // Samples are streamed to disk, so memory does not grow with the run: held
 // in memory, 1e5 s of scene B would take 8 GB, and output_rate_hz = 1e4
 // would not fit.
 TEST(CliRunFolder, MemoryStaysFixedWhateverTheRunLength) {
-  const fs::path dir = FreshDir("memory");
+  const TempDir dir("memory");
   // 100 s at 1 kHz: 300 000 trajectory rows, about 90 MB of CSV.
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 100.0\noutput_rate_hz = 1000.0");
   std::ofstream(dir / "short.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 0.1\noutput_rate_hz = 1000.0");
@@ -83,7 +81,6 @@ TEST(CliRunFolder, MemoryStaysFixedWhateverTheRunLength) {
   EXPECT_LT(peak_bytes - base_bytes, 8'000'000L)
       << "peak " << peak_bytes / 1e6 << " MB against " << base_bytes / 1e6 << " MB for a 0.1 s run; " << csv_bytes / 1e6
       << " MB of CSV";
-  fs::remove_all(dir);
 }
 
 // Four simulates into one --out at once leave the files of one run: commits
@@ -91,7 +88,7 @@ TEST(CliRunFolder, MemoryStaysFixedWhateverTheRunLength) {
 // (summary.json present, every exit status 0) with one run's trajectory.csv
 // and another's w.csv and summary.json (6 in 60 rounds).
 TEST(CliRunFolder, ConcurrentRunsIntoOneFolderLeaveTheFilesOfOneRun) {
-  const fs::path dir = FreshDir("concurrent");
+  const TempDir dir("concurrent");
   constexpr int kVariants = 4;
   std::vector<std::string> traj(kVariants), w(kVariants);
   for (int v = 0; v < kVariants; ++v) {
@@ -119,7 +116,6 @@ TEST(CliRunFolder, ConcurrentRunsIntoOneFolderLeaveTheFilesOfOneRun) {
     EXPECT_EQ(summary.value("scene", ""), "v" + std::to_string(v)) << "round " << round << ": summary.json is another run's";
     if (HasFailure()) break;
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ std::map<std::string, std::string> Files(const fs::path& dir) {
 }
 
 TEST(CliRenderSlurm, ScriptsRunByBashGiveTheFramesAndStillsOfALocalRender) {
-  const fs::path dir = FreshDir("render_slurm");
+  const TempDir dir("render_slurm");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   ASSERT_EQ(Exec("simulate " + (dir / "b.toml").string() + " --out " + (dir / "run").string()).status, 0);
   const std::string opts = " --size 160x96 --fps 5 --mesh-forward=+x --camera top";  // 11 frames per view
@@ -59,7 +59,6 @@ TEST(CliRenderSlurm, ScriptsRunByBashGiveTheFramesAndStillsOfALocalRender) {
   }
   EXPECT_GT(fs::file_size(out / "inertial.mp4"), 1000u);
   EXPECT_GT(fs::file_size(out / "relative.mp4"), 1000u);
-  fs::remove_all(dir);
 }
 
 }  // namespace

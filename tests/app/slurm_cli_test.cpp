@@ -39,7 +39,7 @@ fs::path WriteStudy(const fs::path& dir) {
 }
 
 TEST(CliSlurm, StudyScriptsRunByBashGiveTheLocalResultsByteForByte) {
-  const fs::path dir = FreshDir("slurm_study");
+  const TempDir dir("slurm_study");
   const fs::path study = WriteStudy(dir);
   // A folder name with a space, quotes, a '%' and a '$': the scripts must carry it intact.
   const fs::path out = dir / "st u'd\"y %A $HOME";
@@ -77,11 +77,10 @@ TEST(CliSlurm, StudyScriptsRunByBashGiveTheLocalResultsByteForByte) {
   ASSERT_EQ(RunScript(array, "SLURM_ARRAY_TASK_ID=1", log), 0) << Slurp(log);
   EXPECT_NE(Slurp(log).find("0 variants in"), std::string::npos) << Slurp(log);
   EXPECT_EQ(Slurp(out / "shards" / "1-of-4.csv"), shard);
-  fs::remove_all(dir);
 }
 
 TEST(CliSlurm, ABadStudyExitsTwoLikeStudyAndWritesNothing) {
-  const fs::path dir = FreshDir("slurm_bad");
+  const TempDir dir("slurm_bad");
   std::ofstream(dir / "b.toml") << SceneB();
   std::ofstream(dir / "s.toml") << "name = \"x\"\nbase = \"b.toml\"\n[grid]\n\"limiter.dv_max_mps\" = [0.0]\n";
   const std::string s = (dir / "s.toml").string(), o = (dir / "o").string();
@@ -93,11 +92,10 @@ TEST(CliSlurm, ABadStudyExitsTwoLikeStudyAndWritesNothing) {
                            ":4: grid.limiter.dv_max_mps: value 0 makes the base scene invalid: limiter.dv_max_mps: must be "
                            "in [0.001, 300], got 0\n");
   EXPECT_FALSE(fs::exists(dir / "o"));
-  fs::remove_all(dir);
 }
 
 TEST(CliSlurm, BadSlurmOptionsExitTwoWithOneLineAndWriteNothing) {
-  const fs::path dir = FreshDir("slurm_opts");
+  const TempDir dir("slurm_opts");
   const std::string study = WriteStudy(dir).string(), out = " --out " + (dir / "o").string();
   struct Case {
     std::string args, err;
@@ -124,13 +122,12 @@ TEST(CliSlurm, BadSlurmOptionsExitTwoWithOneLineAndWriteNothing) {
             "uavform: error: --sbatch-arg: \"--time=1; rm -rf x\" holds a newline or another control character; give one "
             "sbatch option per --sbatch-arg\n");
   EXPECT_FALSE(fs::exists(dir / "o"));
-  fs::remove_all(dir);
 }
 
 // --sbatch-arg takes one value each time, so in `--sbatch-arg --mem=1G STUDY`
 // STUDY is the study file, not a second value.
 TEST(CliSlurm, SbatchArgBeforeTheStudyFileTakesOneValue) {
-  const fs::path dir = FreshDir("slurm_argorder");
+  const TempDir dir("slurm_argorder");
   const std::string study = WriteStudy(dir).string();
   const CliResult r =
       Exec("study slurm --sbatch-arg=--time=1 --sbatch-arg --mem=1G " + study + " --out " + (dir / "o").string() + " --tasks 2");
@@ -139,11 +136,10 @@ TEST(CliSlurm, SbatchArgBeforeTheStudyFileTakesOneValue) {
   ASSERT_GE(lines.size(), 2u);
   EXPECT_EQ(lines[lines.size() - 2], "--time=1");
   EXPECT_EQ(lines.back(), "--mem=1G");
-  fs::remove_all(dir);
 }
 
 TEST(CliSlurm, SubmitWithoutSbatchIsOneLineExitOneAndWritesNothing) {
-  const fs::path dir = FreshDir("slurm_nosbatch");
+  const TempDir dir("slurm_nosbatch");
   const std::string study = WriteStudy(dir).string();
   const char* old = std::getenv("PATH");
   const std::string saved = old ? old : "";
@@ -153,11 +149,10 @@ TEST(CliSlurm, SubmitWithoutSbatchIsOneLineExitOneAndWritesNothing) {
   EXPECT_EQ(r.status, 1);
   EXPECT_EQ(r.err, "uavform: error: --submit needs sbatch, which is not on PATH (Slurm's client; Debian package slurm-client)\n");
   EXPECT_FALSE(fs::exists(dir / "o"));
-  fs::remove_all(dir);
 }
 
 TEST(CliSlurm, AFolderOfAnotherStudyIsRefused) {
-  const fs::path dir = FreshDir("slurm_other");
+  const TempDir dir("slurm_other");
   const std::string study = WriteStudy(dir).string(), o = (dir / "o").string();
   ASSERT_EQ(Exec("study " + study + " --out " + o + " --shard 0/6").status, 0);
   std::ofstream(dir / "t.toml") << Replace(kStudy, "seed = 11", "seed = 12");
@@ -165,11 +160,10 @@ TEST(CliSlurm, AFolderOfAnotherStudyIsRefused) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find(o + ": holds another study (slurm_cli, hash "), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "o" / "slurm"));
-  fs::remove_all(dir);
 }
 
 TEST(CliSlurm, RenderSlurmOptionsAreCheckedBeforeAnythingIsSimulated) {
-  const fs::path dir = FreshDir("slurm_render_opts");
+  const TempDir dir("slurm_render_opts");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   const std::string scene = (dir / "b.toml").string(), out = " --out " + (dir / "o").string();
   struct Case {
@@ -196,7 +190,6 @@ TEST(CliSlurm, RenderSlurmOptionsAreCheckedBeforeAnythingIsSimulated) {
   EXPECT_EQ(video.status, 2);
   EXPECT_EQ(video.err, "uavform: error: --video needs every frame: drop --frames A:B (or make it 0:) and --shard\n");
   EXPECT_FALSE(fs::exists(dir / "o" / "slurm"));
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -24,18 +24,16 @@ const std::vector<std::string> kImages = {"inertial/t_0.png",  "inertial/t_30.pn
 class SnapshotCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    root_ = FreshDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-    run_ = root_ / "run";
     const CliResult sim = Exec("simulate " + std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml --out " + run_.string());
     ASSERT_EQ(sim.status, 0) << sim.err;
   }
-  void TearDown() override { fs::remove_all(root_); }
   // `uavform snapshot RUN --baseline DIR --size 320x180 --out root/OUT ARGS`
   CliResult Snap(const fs::path& baseline, const std::string& args = "", const std::string& out = "out") {
     return Exec("snapshot " + run_.string() + " --baseline " + baseline.string() + " --size 320x180 --out " +
                 (root_ / out).string() + " " + args);
   }
-  fs::path root_, run_;
+  const TempDir root_{::testing::UnitTest::GetInstance()->current_test_info()->name()};
+  const fs::path run_ = root_ / "run";
 };
 
 TEST_F(SnapshotCli, MissingBaselineExitsTwoSayingToRunWithUpdate) {

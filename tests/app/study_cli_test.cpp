@@ -28,7 +28,7 @@ const std::string kStudy =
     "\"uav.position_m\" = { jitter_normal_m = [5.0, 5.0, 2.0] }\n\"game.weight_scale\" = { log_uniform = [0.05, 0.5] }\n";
 
 TEST(CliStudy, ASceneOfAVariantReproducesItsRowBitForBit) {
-  const fs::path dir = FreshDir("study_scene");
+  const TempDir dir("study_scene");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 10.0");
   std::ofstream(dir / "s.toml") << kStudy;
   const CliResult r = Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --jobs 2");
@@ -61,11 +61,10 @@ TEST(CliStudy, ASceneOfAVariantReproducesItsRowBitForBit) {
   EXPECT_EQ(std::stod(field("assignment_cost_m")), j["assignment_cost_m"].get<double>());
   EXPECT_EQ(field("leader"), j["leader"].get<std::string>());
   EXPECT_EQ(field("status"), j["status"].get<std::string>());
-  fs::remove_all(dir);
 }
 
 TEST(CliStudy, ABadStudyExitsTwoWithFileLineKeyAndWritesNothing) {
-  const fs::path dir = FreshDir("study_bad");
+  const TempDir dir("study_bad");
   std::ofstream(dir / "b.toml") << SceneB();
   std::ofstream(dir / "s.toml") << "name = \"x\"\nbase = \"b.toml\"\n[grid]\n\"limiter.dv_max_mps\" = [0.0]\n";
   const CliResult r = Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string());
@@ -80,7 +79,6 @@ TEST(CliStudy, ABadStudyExitsTwoWithFileLineKeyAndWritesNothing) {
   EXPECT_EQ(merge.status, 2);
   EXPECT_EQ(merge.err, "uavform: error: " + (dir / "nothing").string() +
                            ": not a study folder (no study.resolved.json; run `uavform study` into it first)\n");
-  fs::remove_all(dir);
 }
 
 // An empty --out, and an --out folder that holds no study but has files a
@@ -88,7 +86,7 @@ TEST(CliStudy, ABadStudyExitsTwoWithFileLineKeyAndWritesNothing) {
 // folder is touched. Taken as the current folder, '' would lose its figures/
 // and runs/.
 TEST(CliStudy, AnEmptyOrForeignOutFolderIsRefused) {
-  const fs::path dir = FreshDir("study_foreign");
+  const TempDir dir("study_foreign");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;
   fs::create_directories(dir / "mine" / "figures");
@@ -107,11 +105,10 @@ TEST(CliStudy, AnEmptyOrForeignOutFolderIsRefused) {
                        "empty or new folder with --out\n");
   EXPECT_EQ(Slurp(dir / "mine" / "figures" / "paper_fig.txt"), "my figure");
   EXPECT_FALSE(fs::exists(dir / "mine" / "shards"));
-  fs::remove_all(dir);
 }
 
 TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
-  const fs::path dir = FreshDir("study_merge");
+  const TempDir dir("study_merge");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;
   ASSERT_EQ(Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 0/2").status, 0);
@@ -123,14 +120,13 @@ TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
   EXPECT_EQ(Exec("study merge " + (dir / "o").string()).status, 0);
   EXPECT_TRUE(fs::exists(dir / "o" / "results.csv"));
   EXPECT_TRUE(fs::exists(dir / "o" / "study.json"));
-  fs::remove_all(dir);
 }
 
 // Options and STUDY given before a subcommand are refused, naming where
 // they belong: CLI11 gives them to `study` itself, so `study --keep 1 merge
 // DIR` would merge without --keep, and `study s.toml merge DIR` ignore s.toml.
 TEST(CliStudy, OptionsOfStudyBeforeASubcommandAreRefused) {
-  const fs::path dir = FreshDir("study_parent_options");
+  const TempDir dir("study_parent_options");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;
   ASSERT_EQ(Exec("study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 0/1").status, 0);
@@ -152,7 +148,6 @@ TEST(CliStudy, OptionsOfStudyBeforeASubcommandAreRefused) {
   }
   EXPECT_EQ(Slurp(dir / "o" / "study.json"), before) << "nothing was merged";
   EXPECT_EQ(Exec("study merge " + o + " --keep 1").status, 0);
-  fs::remove_all(dir);
 }
 
 // A FIFO in place of a study folder's file is refused unread, as bad input
@@ -160,7 +155,7 @@ TEST(CliStudy, OptionsOfStudyBeforeASubcommandAreRefused) {
 // them in open(), deaf to SIGTERM. A FIFO as study.resolved.json is named as
 // such, not as a missing file.
 TEST(CliStudy, AFifoInAStudyFolderIsRefusedInsteadOfBlocking) {
-  const fs::path dir = FreshDir("study_fifo");
+  const TempDir dir("study_fifo");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 2.0");
   std::ofstream(dir / "s.toml") << kStudy;
   const std::string run = "study " + (dir / "s.toml").string() + " --out " + (dir / "o").string() + " --shard 0/1";
@@ -188,7 +183,6 @@ TEST(CliStudy, AFifoInAStudyFolderIsRefusedInsteadOfBlocking) {
     fs::remove(dir / "o" / c.file);
     fs::copy_file(kept, dir / "o" / c.file);
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

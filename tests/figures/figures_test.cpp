@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -28,6 +29,7 @@ namespace uavform::figures {
 namespace {
 
 using ::uavform::test::Slurp;
+using ::uavform::test::TempDir;
 
 // A copy of run with summary.json's text replaced (read as the reader reads it).
 run::RunData WithSummary(const run::RunData& run, const std::string& summary_text) {
@@ -69,8 +71,8 @@ Csv ReadCsv(const fs::path& p) {
 class PaperFigures : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / ("uavform_figures_test_" + std::to_string(::getpid())));
-    fs::remove_all(*dir_);
+    tmp_ = std::make_unique<TempDir>("figures_paper");
+    dir_ = new fs::path(*tmp_ / "run");
     Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/paper_hexagon.toml");
     s.t_end_s = 42.0;
     SimulateToFolder(*dir_, s);
@@ -80,17 +82,19 @@ class PaperFigures : public ::testing::Test {
   static void TearDownTestSuite() {
     delete figs_;
     delete run_;
-    fs::remove_all(*dir_);
     delete dir_;
+    tmp_.reset();
   }
   static const Figure& Fig(const std::string& name) {
     for (const auto& f : *figs_) if (f.name == name) return f;
     throw std::runtime_error("no figure " + name);
   }
+  static std::unique_ptr<TempDir> tmp_;  // holds the run folder dir_
   static fs::path* dir_;
   static run::RunData* run_;
   static std::vector<Figure>* figs_;
 };
+std::unique_ptr<TempDir> PaperFigures::tmp_;
 fs::path* PaperFigures::dir_ = nullptr;
 run::RunData* PaperFigures::run_ = nullptr;
 std::vector<Figure>* PaperFigures::figs_ = nullptr;
@@ -303,7 +307,7 @@ TEST_F(PaperFigures, ReportOfASummaryWithoutSomeKeysSaysSo) {
     EXPECT_EQ(d[0].a, "(not set)") << key;
     EXPECT_NE(d[0].b, "(not set)") << key;
   }
-  fs::remove_all(out);
+  fs::remove_all(out);  // a subfolder of the suite's run folder
 }
 
 TEST_F(PaperFigures, FilesAreValidNonBlankImagesOfTheRequestedSize) {
@@ -534,9 +538,7 @@ size_t InkIn(const image::RgbImage& img, int x0, int x1, int y0, int y1) {
 }
 
 TEST(Figures, ConstantPanelsKeepTheirYLabelsOnThePageAndNoScaleMultiplier) {
-  const fs::path dir = fs::temp_directory_path() / ("uavform_fig_constant_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const TempDir dir("fig_constant");
   PlotFigure(ConstantPanels("W#dx#u (m/s)"), dir, {Format::kPng});
   PlotFigure(ConstantPanels(""), dir, {Format::kPng});
   const image::RgbImage with = image::ReadPng(dir / "labelled.png"), without = image::ReadPng(dir / "unlabelled.png");
@@ -557,13 +559,10 @@ TEST(Figures, ConstantPanelsKeepTheirYLabelsOnThePageAndNoScaleMultiplier) {
   // height): left of the plots and above the top tick label, which reaches
   // up to the plots' top at 9 %, there is only background.
   EXPECT_EQ(InkIn(with, 0, left, 0, h * 8 / 100), 0u);
-  if (!getenv("UAVFORM_KEEP_TEST_OUTPUT")) fs::remove_all(dir);
 }
 
 TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {
-  const fs::path dir = fs::temp_directory_path() / ("uavform_figures_bad_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const TempDir dir("figures_bad");
   std::ofstream(dir / "trajectory.csv") << "t_s,uav,role,slot,x_m\n0,a,leader,0,1\n";
   FiguresJob job;
   job.run_dir = dir;
@@ -576,7 +575,6 @@ TEST(Figures, BadRunFolderNamesTheFileAndWritesNothing) {
   }
   EXPECT_FALSE(fs::exists(dir / "figures"));
   EXPECT_FALSE(fs::exists(dir / "report.md"));
-  fs::remove_all(dir);
 }
 
 }  // namespace
@@ -605,9 +603,7 @@ Figure FigurePlplotRefuses() {
 }
 
 TEST(Figures, PlplotFailureIsOneLineAndPlplotPrintsNothing) {
-  const fs::path dir = fs::temp_directory_path() / ("uavform_fig_plplot_" + std::to_string(getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const TempDir dir("fig_plplot");
   ::testing::internal::CaptureStderr();
   std::string message;
   try {
@@ -620,7 +616,6 @@ TEST(Figures, PlplotFailureIsOneLineAndPlplotPrintsNothing) {
   EXPECT_EQ(message, "PlotFigure(refused): PLplot could not draw " + (dir / "refused.png").string() + ": plsvpa: Invalid limits");
   EXPECT_EQ(message.find('\n'), std::string::npos) << message;
   EXPECT_TRUE(fs::is_empty(dir)) << "a figure PLplot refused was written";
-  fs::remove_all(dir);
 }
 
 }  // namespace
@@ -658,6 +653,27 @@ TEST(Figures, ConflictEventsAreTheSpansBelowD) {
   EXPECT_NEAR(e[0].closest_t_s, 5.0, 1e-9);
   r.conflict_distance_m = 0.5;
   EXPECT_TRUE(ConflictEvents(r).empty());
+}
+
+// The report's closest distance of a conflict is rounded down to the
+// centimetre: a pass at 2.9995 m with D = 3 m reads 2.99, not 3.00.
+TEST(Figures, AConflictsClosestDistanceIsNeverShownAsD) {
+  run::RunData r;
+  r.conflict_distance_m = 3.0;
+  r.uavs = {{"a", true, 0, {}}, {"b", false, 1, {}}};
+  for (int k = 0; k <= 100; ++k) {
+    run::TrackSample s;
+    s.t_s = 0.1 * k;
+    s.position_m = {2 * (s.t_s - 5), 0, 500};
+    r.uavs[0].samples.push_back(s);
+    s.position_m = {0, 2.9995, 500};
+    r.uavs[1].samples.push_back(s);
+  }
+  r.t_end_s = 10;
+  const test::TempDir dir("conflict_rounding");
+  WriteReport(r, dir, {}, {});
+  const std::string md = Slurp(dir / "report.md");
+  EXPECT_NE(md.find("| a, b | 5.00 | 5.00 | 2.99 at t = 5.00 s |"), std::string::npos) << md;
 }
 
 }  // namespace

@@ -23,7 +23,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::uavform::test::Slurp;
-using ::uavform::test::FreshDir;
 using ::uavform::test::TempDir;
 
 Scenario Paper(double t_end_s) {
@@ -41,7 +40,7 @@ std::map<std::string, ReportRow> Rows(const fs::path& dir) {
 // With converged_w_m2 = 0.25 the convergence row names 0.25 m², the
 // threshold its time is for, not the paper's 1 m².
 TEST(Report, LabelsTheConvergenceThresholdItsTimeIsFor) {
-  const fs::path dir = FreshDir("threshold");
+  const TempDir dir("threshold");
   Scenario s = Paper(42.0);
   s.converged_w_m2 = 0.25;
   const SimulationResult r = SimulateToFolder(dir, s);
@@ -55,14 +54,13 @@ TEST(Report, LabelsTheConvergenceThresholdItsTimeIsFor) {
   std::snprintf(buf, sizeof buf, "%.2f", *r.t_converged_s);
   EXPECT_EQ(by.at("time to max w ≤ 0.25 m² (s), this scene's ς2").run, buf);
   EXPECT_EQ(by.at("time to max w ≤ 0.25 m² (s), this scene's ς2").paper, "not printed");
-  fs::remove_all(dir);
 }
 
 // Pairing samples by index would give UAVs on different time grids wrong
 // times (s1 thinned to 25 Hz: 16.96 s for the true 8.48 s): such a run
 // folder is refused with its line.
 TEST(Report, ARunFolderWithUavsOnDifferentTimesIsRefused) {
-  const fs::path dir = FreshDir("thinned");
+  const TempDir dir("thinned");
   SimulateToFolder(dir, Paper(2.0));
   std::ifstream in(dir / "trajectory.csv");
   std::string line, kept;
@@ -87,13 +85,12 @@ TEST(Report, ARunFolderWithUavsOnDifferentTimesIsRefused) {
     EXPECT_EQ(std::string(e.what()), (dir / "trajectory.csv").string() + ":15: uav: UAV s1 has no row at t = 0.02 s (rows from "
                                      "line 9; every time needs one row for every UAV)");
   }
-  fs::remove_all(dir);
 }
 
 // "Reproduce" gives the command with its options, and `uavform run` without
 // a trailing blank for the built-in scene.
 TEST(Report, TheReproduceCommandReproducesTheRun) {
-  const fs::path dir = FreshDir("reproduce");
+  const TempDir dir("reproduce");
   SimulateToFolder(dir, Paper(1.0), {}, {"/opt/bin/uavform", "run", "scenes/x.toml", "--out", "my run", "--size", "640x360", "--trail", "it's"});
   FiguresJob job;
   job.run_dir = job.out_dir = dir;
@@ -108,13 +105,12 @@ TEST(Report, TheReproduceCommandReproducesTheRun) {
   std::ofstream(dir / "summary.json") << j.dump();
   RunFiguresJob(job);
   EXPECT_NE(Slurp(dir / "report.md").find("```sh\nuavform run\n```"), std::string::npos);
-  fs::remove_all(dir);
 }
 
 // The stills and videos are found in the run folder when figures --out is
 // elsewhere, and shown.
 TEST(Report, StillsAndVideosAreFoundInTheRunFolder) {
-  const fs::path root = FreshDir("stills");
+  const TempDir root("stills");
   const fs::path run_dir = root / "run", out = root / "elsewhere";
   SimulateToFolder(run_dir, Paper(1.0));
   for (const char* f : {"inertial.png", "relative.png", "inertial.mp4", "relative.mp4"}) std::ofstream(run_dir / f) << "x";
@@ -128,13 +124,12 @@ TEST(Report, StillsAndVideosAreFoundInTheRunFolder) {
   EXPECT_NE(md.find("- [../run/relative.mp4](../run/relative.mp4)"), std::string::npos) << md;
   EXPECT_NE(html.find("<img src=\"../run/relative.png\""), std::string::npos) << html;
   EXPECT_NE(html.find("<video controls preload=metadata width=960 src=\"../run/inertial.mp4\"></video>"), std::string::npos) << html;
-  fs::remove_all(root);
 }
 
 // A summary.json without some keys, or none at all (it is optional), still
 // gets a report, not a JSON type error.
 TEST(Report, ARunFolderWithoutSummaryKeysGetsAReport) {
-  const fs::path dir = FreshDir("nokeys");
+  const TempDir dir("nokeys");
   SimulateToFolder(dir, Paper(1.0));
   FiguresJob job;
   job.run_dir = job.out_dir = dir;
@@ -153,7 +148,6 @@ TEST(Report, ARunFolderWithoutSummaryKeysGetsAReport) {
     EXPECT_NE(Slurp(dir / "report.md").find("| assignment cost (m) | not printed (147.36 for its mapping) | not recorded | – |"),
               std::string::npos);
   }
-  fs::remove_all(dir);
 }
 
 // The paper's scene with TOML tables appended (the newer settings), flown

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
@@ -30,7 +31,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::uavform::test::Slurp;
-using ::uavform::test::FreshDir;
+using ::uavform::test::TempDir;
 using nlohmann::json;
 
 constexpr double kTol = 1e-12;
@@ -174,8 +175,8 @@ json StudyJson(const std::string& name, long samples, long variants, const json&
 
 // 120 variants, random keys only: a log-uniform scalar, an integer with
 // many ties and a column with six values.
-fs::path RandomStudy() {
-  const fs::path d = FreshDir("random");
+TempDir RandomStudy() {
+  TempDir d("random");
   study::ResultsTable t;
   t.varied_columns = {"game.weight_scale", "game.max_iterations", "autopilot.kd[0]"};
   for (long i = 0; i < 120; ++i) {
@@ -194,8 +195,8 @@ fs::path RandomStudy() {
 }
 
 // A 3 x 2 grid, 8 samples per point, and a per-UAV jitter of two UAVs.
-fs::path GridStudy() {
-  const fs::path d = FreshDir("grid");
+TempDir GridStudy() {
+  TempDir d("grid");
   study::ResultsTable t;
   t.varied_columns = {"limiter.dv_max_mps", "game.weight_scale", "uav[a].position_m[0]", "uav[b].position_m[0]"};
   const double dv[3] = {2, 3, 5}, ws[2] = {0.01, 1.0};
@@ -218,7 +219,7 @@ fs::path GridStudy() {
 // --- Series against the recomputation ------------------------------------
 
 TEST(StudyFigures, EcdfStepsAreTheSortedTimesOverTheVariantsThatRan) {
-  const fs::path d = RandomStudy();
+  const TempDir d = RandomStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   const Csv csv = ReadCsv(d / "results.csv");
   long ran = 0;
@@ -243,7 +244,6 @@ TEST(StudyFigures, EcdfStepsAreTheSortedTimesOverTheVariantsThatRan) {
   for (size_t k = 0; k < y.size(); ++k) EXPECT_NEAR(e.y[k], y[k], kTol) << k;
   // It ends at the share converged, which the dashed line marks.
   EXPECT_NEAR(f.panels[0].refs[0].value, 100.0 * t.size() / ran, kTol);
-  fs::remove_all(d);
 }
 
 // Counts in [edges[k], edges[k + 1]) and the properties the bins promise.
@@ -279,7 +279,7 @@ void CheckHistogram(const Series& h, const std::vector<double>& values) {
 }
 
 TEST(StudyFigures, HistogramCountsAreTheValuesInEachBin) {
-  const fs::path d = RandomStudy();
+  const TempDir d = RandomStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   const Csv csv = ReadCsv(d / "results.csv");
   std::vector<double> t, sep;
@@ -306,11 +306,10 @@ TEST(StudyFigures, HistogramCountsAreTheValuesInEachBin) {
   ASSERT_EQ(one.counts, std::vector<long>{1});
   EXPECT_LE(one.edges[0], 27.96);
   EXPECT_GT(one.edges[1], 27.96);
-  fs::remove_all(d);
 }
 
 TEST(StudyFigures, ScatterIsEveryConvergedVariant) {
-  const fs::path d = RandomStudy();
+  const TempDir d = RandomStudy();
   const Csv csv = ReadCsv(d / "results.csv");
   std::vector<std::pair<double, double>> want, got;
   for (const Row& r : csv.rows) {
@@ -320,7 +319,6 @@ TEST(StudyFigures, ScatterIsEveryConvergedVariant) {
   const Series& sc = Find(figs, "min_separation_vs_t_converged").panels[0].series[0];
   for (size_t k = 0; k < sc.x.size(); ++k) got.push_back({sc.x[k], sc.y[k]});
   EXPECT_EQ(got, want);
-  fs::remove_all(d);
 }
 
 // Equal-count bins, recomputed: the variants that ran sorted by the value,
@@ -387,7 +385,7 @@ void CheckByFigure(const Figure& f, size_t series, const std::vector<Bin>& bins,
 }
 
 TEST(StudyFigures, RandomKeysAreBinnedByEqualCountsWithTiesKeptTogether) {
-  const fs::path d = RandomStudy();
+  const TempDir d = RandomStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   const Csv csv = ReadCsv(d / "results.csv");
   const auto figs = BuildStudyFigures(s);
@@ -404,11 +402,10 @@ TEST(StudyFigures, RandomKeysAreBinnedByEqualCountsWithTiesKeptTogether) {
   // Six values: one point per value.
   CheckByFigure(Find(figs, "by_autopilot.kd_0"), 0, PerValueBins(csv, "autopilot.kd[0]"), "autopilot.kd[0]", false);
   EXPECT_NE(Find(figs, "by_autopilot.kd_0").title.find("per value"), std::string::npos);
-  fs::remove_all(d);
 }
 
 TEST(StudyFigures, GridKeysArePerValueAndHeatMapsRecomputeEachCell) {
-  const fs::path d = GridStudy();
+  const TempDir d = GridStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   const Csv csv = ReadCsv(d / "results.csv");
   const auto figs = BuildStudyFigures(s);
@@ -450,12 +447,11 @@ TEST(StudyFigures, GridKeysArePerValueAndHeatMapsRecomputeEachCell) {
       EXPECT_NE(hm.panels[0].heat_map->cell_text[c].find(std::to_string(below) + "/" + std::to_string(ran) + " below"), std::string::npos);
     }
   }
-  fs::remove_all(d);
 }
 
 TEST(StudyFigures, OtherKeysGetOneSeriesPerGridPoint) {
   // A 2-point grid with 60 draws each: the random key is binned per point.
-  const fs::path d = FreshDir("per_point");
+  const TempDir d("per_point");
   study::ResultsTable t;
   t.varied_columns = {"game.d[0]", "game.d[1]", "game.d[2]", "cloud.n_uav"};
   for (long i = 0; i < 120; ++i) {
@@ -487,14 +483,13 @@ TEST(StudyFigures, OtherKeysGetOneSeriesPerGridPoint) {
     }
     CheckByFigure(f, g, EqualCountBins(part, "cloud.n_uav"), "cloud.n_uav", true);
   }
-  fs::remove_all(d);
 }
 
 // A 3 x 2 grid over a string and a boolean key, 4 samples a point, that
 // never converged: results.csv holds the places of the values, study.json
 // their names.
-fs::path CategoricalStudy() {
-  const fs::path d = FreshDir("categorical");
+TempDir CategoricalStudy() {
+  TempDir d("categorical");
   study::ResultsTable t;
   t.varied_columns = {"controller.kind", "safety.enabled"};
   for (long i = 0; i < 24; ++i) {
@@ -516,7 +511,7 @@ fs::path CategoricalStudy() {
 }
 
 TEST(StudyFigures, CategoricalGridKeysAreDrawnByNameOneTickEach) {
-  const fs::path d = CategoricalStudy();
+  const TempDir d = CategoricalStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   ASSERT_EQ(s.grid.size(), 2u);
   EXPECT_TRUE(s.grid[0].categorical);
@@ -542,11 +537,10 @@ TEST(StudyFigures, CategoricalGridKeysAreDrawnByNameOneTickEach) {
   const std::string md = Slurp(d / "report.md");
   EXPECT_NE(md.find("| controller.kind | grid: sng, pd_slot, consensus |"), std::string::npos) << md;
   EXPECT_NE(md.find("| safety.enabled | grid: false, true |"), std::string::npos) << md;
-  fs::remove_all(d);
 }
 
 TEST(StudyFigures, NumericGridKeysKeepNumbersAndAMedianPanelWithPointsHasNoNote) {
-  const fs::path d = GridStudy();
+  const TempDir d = GridStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   EXPECT_FALSE(s.grid[0].categorical);
   const Figure& f = Find(BuildStudyFigures(s), "by_limiter.dv_max_mps");
@@ -556,13 +550,12 @@ TEST(StudyFigures, NumericGridKeysKeepNumbersAndAMedianPanelWithPointsHasNoNote)
   }
   WriteStudyReport(s, {});
   EXPECT_NE(Slurp(d / "report.md").find("| limiter.dv_max_mps | grid: 2, 3, 5 |"), std::string::npos);
-  fs::remove_all(d);
 }
 
 // --- The report ------------------------------------------------------------
 
 TEST(StudyReport, ListsAreTheSlowestFastestAndClosestWithTheirCommands) {
-  const fs::path d = GridStudy();
+  const TempDir d = GridStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   const Csv csv = ReadCsv(d / "results.csv");
   // Worst: stopped early, then never converged, then the latest; ties by index.
@@ -614,14 +607,13 @@ TEST(StudyReport, ListsAreTheSlowestFastestAndClosestWithTheirCommands) {
   EXPECT_NE(md.find("`uavform render " + (d / "runs" / "31").string() + "`"), std::string::npos);
   // Grid point dv = 3, ws = 1 (variants 24-31): 8 ran, 26 and 31 did not converge.
   EXPECT_NE(md.find("\n| 3 | 1 | 8 | 6 | "), std::string::npos) << md;
-  fs::remove_all(d);
 }
 
 // A real study through study/, then its figures and report.
 class RealStudy : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(FreshDir("real"));
+    dir_ = std::make_unique<TempDir>("real");
     std::ofstream(*dir_ / "tiny.toml") << R"(name = "tiny"
 [simulation]
 t_end_s = 5.0
@@ -658,14 +650,13 @@ position_m = [-15.0, -25.0, 505.0]
     report_ = new StudyFiguresReport(WriteStudyFigures(*dir_ / "out", {Format::kPng, Format::kSvg}, small));
   }
   static void TearDownTestSuite() {
-    if (!getenv("UAVFORM_KEEP_TEST_OUTPUT")) fs::remove_all(*dir_);
-    delete dir_;
+    dir_.reset();
     delete report_;
   }
-  static fs::path* dir_;
+  static std::unique_ptr<TempDir> dir_;
   static StudyFiguresReport* report_;
 };
-fs::path* RealStudy::dir_ = nullptr;
+std::unique_ptr<TempDir> RealStudy::dir_;
 StudyFiguresReport* RealStudy::report_ = nullptr;
 
 TEST_F(RealStudy, FigureFilesAreValidAndNotBlank) {
@@ -770,21 +761,19 @@ TEST_F(RealStudy, ReportNumbersAreStudyJsonsAndAgreeWithARecomputation) {
 
 // One grid point is singular ("1 grid point").
 TEST(StudyReport, OneGridPointIsSingular) {
-  const fs::path d = RandomStudy();
+  const TempDir d = RandomStudy();
   WriteStudyReport(LoadStudyFolderData(d), {});
   const std::string md = Slurp(d / "report.md");
   EXPECT_NE(md.find("; 120 variants (1 grid point × 120 samples), seed 9."), std::string::npos) << md.substr(0, 400);
-  const fs::path g = GridStudy();
+  const TempDir g = GridStudy();
   WriteStudyReport(LoadStudyFolderData(g), {});
   EXPECT_NE(Slurp(g / "report.md").find("; 48 variants (6 grid points × 8 samples), seed 9."), std::string::npos);
-  fs::remove_all(d);
-  fs::remove_all(g);
 }
 
 // A study whose every variant made an invalid scene says that none ran and
 // lists the invalid ones with their reason (not "0 of the 0 that ran").
 TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
-  const fs::path d = FreshDir("none_ran");
+  const TempDir d("none_ran");
   study::ResultsTable t;
   t.varied_columns = {"airframe.cd0"};
   for (long i = 0; i < 7; ++i) {
@@ -822,18 +811,16 @@ TEST(StudyReport, AStudyWhereNoVariantRanSaysSoAndListsTheInvalidOnes) {
               listed)
         << i << "\n" << section;
   }
-  fs::remove_all(d);
 }
 
 TEST(StudyFigures, AFolderThatIsNotMergedSaysSo) {
-  const fs::path d = FreshDir("unmerged");
+  const TempDir d("unmerged");
   try {
     LoadStudyFolderData(d);
     ADD_FAILURE() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()), d.string() + ": no study.json (the study is not merged yet: `uavform study merge " + d.string() + "`)");
   }
-  fs::remove_all(d);
 }
 
 }  // namespace

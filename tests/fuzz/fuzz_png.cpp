@@ -22,8 +22,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// This process's input file, under the fastest temporary directory there is,
+// removed at exit. The path is never destroyed: the exit handler is
+// registered while it is being made, so a static path would be destroyed
+// before the handler runs, which then would remove nothing.
 const fs::path& File() {
-  static const fs::path file = [] {
+  static const fs::path& file = *new fs::path([] {
     std::error_code ec;
     const fs::path base = fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path();
     const fs::path f = base / ("uavform_fuzz_png_" + std::to_string(::getpid()) + ".png");
@@ -32,7 +36,7 @@ const fs::path& File() {
       fs::remove(File(), ignored);
     });
     return f;
-  }();
+  }());
   return file;
 }
 

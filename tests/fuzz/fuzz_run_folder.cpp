@@ -31,9 +31,12 @@ namespace {
 namespace fs = std::filesystem;
 using namespace uavform;
 
-// This process's folder, under the fastest temporary directory there is.
+// This process's folder, under the fastest temporary directory there is,
+// removed at exit. The path is never destroyed: the exit handler is
+// registered while it is being made, so a static path would be destroyed
+// before the handler runs, which then would remove nothing.
 const fs::path& Folder() {
-  static const fs::path dir = [] {
+  static const fs::path& dir = *new fs::path([] {
     std::error_code ec;
     const fs::path base = fs::is_directory("/dev/shm", ec) ? fs::path("/dev/shm") : fs::temp_directory_path();
     const fs::path d = base / ("uavform_fuzz_run_" + std::to_string(::getpid()));
@@ -43,7 +46,7 @@ const fs::path& Folder() {
       fs::remove_all(Folder(), ignored);
     });
     return d;
-  }();
+  }());
   return dir;
 }
 

@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::uavform::test::Slurp;
-using ::uavform::test::FreshDir;
+using ::uavform::test::TempDir;
 
 // A 7 x 5 image whose every byte is a function of its place.
 RgbImage Pattern() {
@@ -110,18 +110,17 @@ std::string Deflate(const std::string& bytes) {
 }
 
 TEST(PngIo, WhatIsWrittenReadsBackPixelForPixel) {
-  const fs::path d = FreshDir("roundtrip");
+  const TempDir d("roundtrip");
   const RgbImage img = Pattern();
   WritePng(d / "a.png", img);
   const RgbImage back = ReadPng(d / "a.png");
   EXPECT_EQ(back.width, img.width);
   EXPECT_EQ(back.height, img.height);
   EXPECT_EQ(back.rgb, img.rgb);
-  fs::remove_all(d);
 }
 
 TEST(PngIo, ACutShortFileSaysWhereItEnds) {
-  const fs::path d = FreshDir("cut");
+  const TempDir d("cut");
   WritePng(d / "a.png", Pattern());
   const std::string whole = Slurp(d / "a.png");
   const size_t keep = whole.size() - 20;  // inside the image data or the end chunk
@@ -139,7 +138,6 @@ TEST(PngIo, ACutShortFileSaysWhereItEnds) {
   ASSERT_EQ(::mkfifo((d / "fifo.png").c_str(), 0644), 0);
   EXPECT_EQ(ErrorOf(d / "fifo.png"), "ReadPng(" + (d / "fifo.png").string() + "): cannot read: it is not a regular file (a FIFO, socket or device)");
   EXPECT_EQ(ErrorOf(d / "none.png"), "ReadPng(" + (d / "none.png").string() + "): cannot open: No such file or directory");
-  fs::remove_all(d);
 }
 
 // A file gets no more memory than it can describe: a chunk declaring more
@@ -147,7 +145,7 @@ TEST(PngIo, ACutShortFileSaysWhereItEnds) {
 // allocate before reading, past the fuzzer's 2 GB limit) is skipped unread,
 // and the image is at most what the file can decompress to.
 TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribe) {
-  const fs::path d = FreshDir("limits");
+  const TempDir d("limits");
   // A text chunk declaring 2^31 - 1 bytes, in a file of 52 bytes.
   std::ofstream(d / "chunk.png", std::ios::binary)
       << kSignature + Ihdr(16, 16, 8, 2) + Chunk("tEXt", "Comment", 0x7fffffffu);
@@ -177,7 +175,6 @@ TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribe) {
   // Within the limits, the same reader still reads a small image.
   WritePng(d / "a.png", Pattern());
   ReadWithOneGiB(d / "a.png", "(no error)");
-  fs::remove_all(d);
 }
 
 // Memory follows the rows that decode: a file declaring 18000 x 18000 RGB
@@ -185,7 +182,7 @@ TEST(PngIo, AFileIsNotTrustedForMoreMemoryThanItCanDescribe) {
 // image, is "Not enough image data" within 200 MB, not after 972 MB of
 // zero-filled image. Padding after IEND does not count.
 TEST(PngIo, MemoryFollowsTheRowsThatDecode) {
-  const fs::path d = FreshDir("rows_decode");
+  const TempDir d("rows_decode");
   const uint32_t side = 18000;
   std::string ten_rows;
   for (int y = 0; y < 10; ++y) ten_rows += '\0' + std::string(side * 3, '\x7f');  // filter 0, then grey pixels
@@ -214,14 +211,13 @@ TEST(PngIo, MemoryFollowsTheRowsThatDecode) {
                                   "): declares 18918 x 18918 pixels, more than its 17 bytes of image data can hold (cut "
                                   "short, or not a PNG file)",
              200ULL << 20);
-  fs::remove_all(d);
 }
 
 // Text chunks are skipped unread: 40 zTXt chunks of 8 MB of text each
 // (320 MB, compressed into a small file) are read within 100 MB, and a 70 MB
 // tEXt chunk before the image is no "invalid chunk type".
 TEST(PngIo, TextChunksAreSkippedUnread) {
-  const fs::path d = FreshDir("text");
+  const TempDir d("text");
   WritePng(d / "a.png", Pattern());
   const std::string whole = Slurp(d / "a.png");
   const size_t after_ihdr = 8 + 25;
@@ -234,13 +230,12 @@ TEST(PngIo, TextChunksAreSkippedUnread) {
   const std::string big_text = Chunk("tEXt", "Comment" + std::string(1, '\0') + std::string(70'000'000, 't'));
   std::ofstream(d / "text.png", std::ios::binary) << whole.substr(0, after_ihdr) + big_text + whole.substr(after_ihdr);
   EXPECT_EQ(ReadPng(d / "text.png").rgb, Pattern().rgb);
-  fs::remove_all(d);
 }
 
 // ReadPng reads on after the last row: a wrong IEND CRC, or a file cut just
 // before IEND, is refused, not compared as a good image.
 TEST(PngIo, TheChunksAfterTheImageAreChecked) {
-  const fs::path d = FreshDir("after_image");
+  const TempDir d("after_image");
   WritePng(d / "a.png", Pattern());
   std::string whole = Slurp(d / "a.png");
   whole.back() = static_cast<char>(whole.back() ^ 0x55);
@@ -250,7 +245,6 @@ TEST(PngIo, TheChunksAfterTheImageAreChecked) {
   std::ofstream(d / "no_iend.png", std::ios::binary) << whole.substr(0, keep);
   EXPECT_EQ(ErrorOf(d / "no_iend.png"), "ReadPng(" + (d / "no_iend.png").string() + "): the file ends after " +
                                             std::to_string(keep) + " bytes, before the PNG does (cut short, or not a PNG file)");
-  fs::remove_all(d);
 }
 
 }  // namespace

@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::uavform::test::Slurp;
-using ::uavform::test::FreshDir;
+using ::uavform::test::TempDir;
 
 int EntriesIn(const fs::path& d) {
   int n = 0;
@@ -27,7 +27,7 @@ int EntriesIn(const fs::path& d) {
 }
 
 TEST(AtomicWrite, TemporarySitsBesideTheFileAndKeepsItsExtension) {
-  const fs::path d = FreshDir("names");
+  const TempDir d("names");
   const fs::path a = CreateTemporaryBeside(d / "inertial.mp4", "test"), b = CreateTemporaryBeside(d / "inertial.mp4", "test");
   EXPECT_EQ(a.parent_path(), d);
   EXPECT_NE(a, b);  // unique
@@ -41,14 +41,13 @@ TEST(AtomicWrite, TemporarySitsBesideTheFileAndKeepsItsExtension) {
   EXPECT_FALSE(IsTemporaryName(".hidden"));
   EXPECT_EQ(fs::status(a).permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
-  fs::remove_all(d);
 }
 
 // Two writers of one file at once leave one writer's bytes, whole, and no
 // temporary: each writes its own temporary (with one fixed name such as
 // .STEM.tmp.EXT they would share it and could leave a mix of both).
 TEST(AtomicWrite, TwoWritersOfOneFileLeaveOneWholeFile) {
-  const fs::path d = FreshDir("collide");
+  const TempDir d("collide");
   const std::string a(3 << 20, 'a'), b(2 << 20, 'b');
   std::thread ta([&] {
     for (int i = 0; i < 8; ++i) WriteFileAtomic(d / "still.png", a);
@@ -61,21 +60,19 @@ TEST(AtomicWrite, TwoWritersOfOneFileLeaveOneWholeFile) {
   const std::string got = Slurp(d / "still.png");
   EXPECT_TRUE(got == a || got == b) << "a mix of two writers: " << got.size() << " bytes";
   EXPECT_EQ(EntriesIn(d), 1);
-  fs::remove_all(d);
 }
 
 TEST(AtomicWrite, WritesTheTextAndLeavesNoTemporary) {
-  const fs::path d = FreshDir("text");
+  const TempDir d("text");
   WriteFileAtomic(d / "a.csv", "t_s,x\n0,1\n");
   EXPECT_EQ(Slurp(d / "a.csv"), "t_s,x\n0,1\n");
   WriteFileAtomic(d / "a.csv", "replaced");
   EXPECT_EQ(Slurp(d / "a.csv"), "replaced");
   EXPECT_EQ(EntriesIn(d), 1);
-  fs::remove_all(d);
 }
 
 TEST(AtomicWrite, AFailingWriterLeavesTheOldFileAndNoTemporary) {
-  const fs::path d = FreshDir("fail");
+  const TempDir d("fail");
   WriteFileAtomic(d / "f.png", "old");
   EXPECT_THROW(WriteAtomically(d / "f.png", "test",
                                [](const fs::path& tmp) {
@@ -85,11 +82,10 @@ TEST(AtomicWrite, AFailingWriterLeavesTheOldFileAndNoTemporary) {
                std::runtime_error);
   EXPECT_EQ(Slurp(d / "f.png"), "old");
   EXPECT_EQ(EntriesIn(d), 1);
-  fs::remove_all(d);
 }
 
 TEST(AtomicWrite, AWriterThatWritesNothingIsAnErrorNamingTheCaller) {
-  const fs::path d = FreshDir("nothing");
+  const TempDir d("nothing");
   try {
     WriteAtomically(d / "g.svg", "PlotFigure(g)", [](const fs::path&) {});
     FAIL() << "no exception";
@@ -99,11 +95,11 @@ TEST(AtomicWrite, AWriterThatWritesNothingIsAnErrorNamingTheCaller) {
     EXPECT_EQ(m.substr(m.size() - 8), ".tmp.svg") << m;
   }
   EXPECT_EQ(EntriesIn(d), 0);
-  fs::remove_all(d);
 }
 
 TEST(AtomicWrite, AMissingFolderIsAnErrorNamingTheFile) {
-  const fs::path d = FreshDir("missing") / "no" / "such";
+  const TempDir tmp("missing");
+  const fs::path d = tmp / "no" / "such";
   try {
     WriteFileAtomic(d / "w.csv", "x", "WriteRunOutputs()");
     FAIL() << "no exception";
@@ -112,7 +108,6 @@ TEST(AtomicWrite, AMissingFolderIsAnErrorNamingTheFile) {
     // The file asked for, not its temporary name.
     EXPECT_EQ(m, "WriteRunOutputs(): cannot write " + (d / "w.csv").string() + ": the folder " + d.string() + " does not exist");
   }
-  fs::remove_all(d.parent_path().parent_path());
 }
 
 // Only a regular file is replaced: a symbolic link, a folder, a FIFO or a
@@ -120,7 +115,7 @@ TEST(AtomicWrite, AMissingFolderIsAnErrorNamingTheFile) {
 // there would turn /dev/full (`study scene DIR 1 --out /dev/full` as root)
 // into a text file, and a symbolic link into a file beside its target.
 TEST(AtomicWrite, OnlyARegularFileIsReplaced) {
-  const fs::path d = FreshDir("special");
+  const TempDir d("special");
   std::ofstream(d / "target.txt") << "the target";
   fs::create_symlink(d / "target.txt", d / "link.txt");
   fs::create_directory(d / "folder.txt");
@@ -142,7 +137,6 @@ TEST(AtomicWrite, OnlyARegularFileIsReplaced) {
   // A regular file is replaced.
   WriteFileAtomic(d / "target.txt", "replaced", "StudyScene()");
   EXPECT_EQ(Slurp(d / "target.txt"), "replaced");
-  fs::remove_all(d);
 }
 
 }  // namespace

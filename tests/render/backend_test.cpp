@@ -50,7 +50,7 @@ test::ExecResult ExecUavform(std::vector<std::string> args, const std::vector<st
 }
 
 RgbImage RenderSnapshot(Backend backend, Backend* used) {
-  const auto dir = test::TempDir("backend_snapshot");
+  const test::TempDir dir("backend_snapshot");
   test::WriteHandRun(dir, {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.52},
                            {"f", false, 1, {-15, 15, 497}, {30, 0, 2.6}, 0.087, 0.0, 0.09, 0.0}},
                      {{-10, 12, 0}});
@@ -65,7 +65,6 @@ RgbImage RenderSnapshot(Backend backend, Backend* used) {
   *used = ctx->backend();
   RgbImage img;
   FrameRenderer(run, mesh, View::kRelative, o).Render(1.5, img);
-  fs::remove_all(dir);
   return img;
 }
 
@@ -103,7 +102,7 @@ TEST(GlBackends, AutoFallsBackToEglWhenOsmesaIsHiddenWithTheSamePixels) {
 }
 
 TEST(GlBackends, MissingBackendIsOneLineNamingTheLibraryAndThePackageWithExit1) {
-  const auto dir = test::TempDir("missing_backend");
+  const test::TempDir dir("missing_backend");
   test::WriteHandRun(dir, {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0}});
   const std::vector<std::string> render{"render", dir.string(), "--out", (dir / "out").string(), "--no-stills",
                                         "--size", "64x64"};
@@ -145,7 +144,6 @@ TEST(GlBackends, MissingBackendIsOneLineNamingTheLibraryAndThePackageWithExit1) 
   r = ExecUavform(with({"--frames", "0:1"}), {hide_osmesa}, dir);
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find(" via egl;"), std::string::npos) << r.out;
-  fs::remove_all(dir);
 }
 
 // The shared objects a run of uavform loaded (LD_DEBUG=files: the loader
@@ -165,7 +163,7 @@ std::string LoadedObjects(const std::vector<std::string>& args, const fs::path& 
 }
 
 TEST(Startup, CommandsThatDrawNothingDoNotMapMesaOrLlvm) {
-  const auto dir = test::TempDir("startup");
+  const test::TempDir dir("startup");
   const std::string golden = std::string(UAVFORM_SOURCE_DIR) + "/tests/render/golden/inertial_auto.png";
   const fs::path run = dir / "run";
   // A study of two variants of a 2 s paper scene.
@@ -206,7 +204,6 @@ TEST(Startup, CommandsThatDrawNothingDoNotMapMesaOrLlvm) {
   EXPECT_EQ(status, 0);
   EXPECT_NE(objects.find("libLLVM"), std::string::npos);
   EXPECT_NE(objects.find("libOSMesa"), std::string::npos);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -28,7 +28,7 @@ TEST(CruiseScenes, VeeWestAndNorthAreFramedAlongTrackWithTheirAxesNamed) {
   for (const char* name : {"vee_west", "vee_north"}) {
     SCOPED_TRACE(name);
     const Scenario s = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/tests/render/scenes/" + name + ".toml");
-    const auto dir = test::TempDir(name);
+    const test::TempDir dir(name);
     SimulateToFolder(dir, s);
     const RunData run = LoadRunFolder(dir);
     for (View view : {View::kInertial, View::kRelative}) {
@@ -52,7 +52,6 @@ TEST(CruiseScenes, VeeWestAndNorthAreFramedAlongTrackWithTheirAxesNamed) {
       }
       EXPECT_EQ(names, (std::set<std::string>{"x (m)", "y (m)", "z (m)"}));
     }
-    std::filesystem::remove_all(dir);
   }
 }
 

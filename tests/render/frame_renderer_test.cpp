@@ -99,11 +99,9 @@ class FrameRendererTest : public ::testing::Test {
   }
   static RunData MakeRun(const std::string& name, const std::vector<HandUav>& uavs,
                          const std::vector<Eigen::Vector3d>& slots = {}, const HandRunExtras& extras = {}) {
-    const fs::path dir = test::TempDir(name);
+    const test::TempDir dir(name);
     test::WriteHandRun(dir, uavs, slots, extras);
-    RunData run = LoadRunFolder(dir);
-    fs::remove_all(dir);
-    return run;
+    return LoadRunFolder(dir);
   }
   static RenderOptions Options(int w, int h) {
     RenderOptions o;

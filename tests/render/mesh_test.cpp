@@ -35,7 +35,7 @@ TEST(Mesh, CoarseLevelOfDetailHasTheSameDimensions) {
 }
 
 TEST(Mesh, ObjAndPlyWrittenHereLoadAndNormalise) {
-  const auto dir = test::TempDir("mesh");
+  const test::TempDir dir("mesh");
   // A unit tetrahedron-ish wedge 2 m long along +z ("nose" at +z), up +y.
   std::ofstream(dir / "w.obj") << "v 0 0 2\nv 0.5 0 0\nv -0.5 0 0\nv 0 0.4 0\n"
                                   "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n";
@@ -51,11 +51,10 @@ TEST(Mesh, ObjAndPlyWrittenHereLoadAndNormalise) {
     // File +y (up) became body +z; the file's +x became body -y... (left = up x forward).
     EXPECT_NEAR(m.max.z() - m.min.z(), 0.4 * 3.048 / 2, kDimTol) << f;
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Mesh, BadFilesGiveAssimpsMessage) {
-  const auto dir = test::TempDir("badmesh");
+  const test::TempDir dir("badmesh");
   std::ofstream(dir / "corrupt.glb") << "glTF this is not a binary glTF";
   std::ofstream(dir / "empty.obj") << "# nothing here\n";
   auto error_of = [](const std::filesystem::path& p) {
@@ -73,7 +72,6 @@ TEST(Mesh, BadFilesGiveAssimpsMessage) {
   EXPECT_EQ(corrupt.rfind("LoadMesh(): failed to open", 0), 0u) << corrupt;
   const std::string empty = error_of(dir / "empty.obj");
   EXPECT_NE(empty.find("LoadMesh()"), std::string::npos) << empty;
-  std::filesystem::remove_all(dir);
 }
 
 TEST(Mesh, AxesMustBeTwoDistinctSignedAxes) {

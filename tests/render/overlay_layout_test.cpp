@@ -22,7 +22,7 @@ std::vector<test::HandUav> Three() {
 }
 
 run::RunData HandRun(const std::string& name, const test::HandRunExtras& extras, const std::vector<test::HandUav>& uavs = Three()) {
-  const auto dir = test::TempDir(name);
+  const test::TempDir dir(name);
   test::WriteHandRun(dir, uavs, {{-10, 10, 0}, {-10, -10, 0}}, extras);
   return run::LoadRunFolder(dir);
 }

@@ -31,7 +31,7 @@ RenderJob SmallJob(const fs::path& dir) {
 }
 
 TEST(RenderJob, WritesEveryFrameAndTheStillsWithNoTemporaryFilesLeft) {
-  const auto dir = test::TempDir("job");
+  const test::TempDir dir("job");
   const RenderJob j = SmallJob(dir);
   const RenderReport r = RunRenderJob(j);
   EXPECT_EQ(FrameCount(0.0, 2.0, 5.0), 11);
@@ -49,11 +49,10 @@ TEST(RenderJob, WritesEveryFrameAndTheStillsWithNoTemporaryFilesLeft) {
   for (const auto& e : fs::recursive_directory_iterator(j.out_dir)) {
     EXPECT_NE(e.path().filename().string()[0], '.') << e.path();
   }
-  fs::remove_all(dir);
 }
 
 TEST(RenderJob, ShardsPartitionTheFrames) {
-  const auto dir = test::TempDir("shard");
+  const test::TempDir dir("shard");
   RenderJob j = SmallJob(dir);
   j.views = {View::kInertial};
   j.stills = false;
@@ -72,11 +71,10 @@ TEST(RenderJob, ShardsPartitionTheFrames) {
   j.first_frame = 4;
   j.end_frame = 6;
   EXPECT_EQ(RunRenderJob(j).frames, 2);
-  fs::remove_all(dir);
 }
 
 TEST(RenderJob, ClearErrors) {
-  const auto dir = test::TempDir("joberr");
+  const test::TempDir dir("joberr");
   RenderJob j = SmallJob(dir);
   j.views = {View::kInertial};
   j.stills = false;
@@ -125,7 +123,6 @@ TEST(RenderJob, ClearErrors) {
     EXPECT_NE(std::string(e.what()).find("ffmpeg"), std::string::npos) << e.what();
   }
   setenv("PATH", old_path.c_str(), 1);
-  fs::remove_all(dir);
 }
 
 std::string FileBytes(const fs::path& p) {
@@ -137,7 +134,7 @@ std::string FileBytes(const fs::path& p) {
 // file, not rewritten), and a missing frame, a torn one, one of another size
 // and a non-PNG are rendered again, to the bytes of an uninterrupted render.
 TEST(RenderJob, ResumeKeepsCompleteFramesAndRendersTheRest) {
-  const auto dir = test::TempDir("resume");
+  const test::TempDir dir("resume");
   RenderJob j = SmallJob(dir);
   j.views = {View::kInertial};
   j.stills = false;
@@ -190,11 +187,10 @@ TEST(RenderJob, ResumeKeepsCompleteFramesAndRendersTheRest) {
     ADD_FAILURE() << "not BadInput: " << e.what();
   }
   EXPECT_TRUE(fs::is_fifo(frame(4)));
-  fs::remove_all(dir);
 }
 
 TEST(RenderJob, EncodesAnH264Video) {
-  const auto dir = test::TempDir("video");
+  const test::TempDir dir("video");
   RenderJob j = SmallJob(dir);
   j.views = {View::kRelative};
   j.stills = false;
@@ -202,7 +198,6 @@ TEST(RenderJob, EncodesAnH264Video) {
   const RenderReport r = RunRenderJob(j);
   ASSERT_EQ(r.videos.size(), 1u);
   EXPECT_GT(fs::file_size(r.videos[0]), 1000u);
-  fs::remove_all(dir);
 }
 
 int CountFrameFiles(const fs::path& dir) {
@@ -221,7 +216,7 @@ int VideoFrames(const fs::path& mp4) {
 }
 
 TEST(RenderJob, FramesAreBitIdenticalForAnyThreadCountAndBothBackends) {
-  const auto dir = test::TempDir("threads");
+  const test::TempDir dir("threads");
   RenderJob j = SmallJob(dir);
   j.stills = false;
   struct Config {
@@ -251,13 +246,12 @@ TEST(RenderJob, FramesAreBitIdenticalForAnyThreadCountAndBothBackends) {
     }
   }
   EXPECT_EQ(compared, 22);
-  fs::remove_all(dir);
 }
 
 TEST(RenderJob, AVideoEncodesOnlyThisRendersFrames) {
   // 2 s at 10 fps leaves frames 0..20; the same run again at 5 fps with
   // --video must encode its own 11 frames, not 21.
-  const auto dir = test::TempDir("stale");
+  const test::TempDir dir("stale");
   RenderJob j = SmallJob(dir);
   j.views = {View::kInertial};
   j.stills = false;
@@ -270,11 +264,10 @@ TEST(RenderJob, AVideoEncodesOnlyThisRendersFrames) {
   EXPECT_EQ(CountFrameFiles(j.out_dir / "frames" / "inertial"), 11) << "frames 11..20 are not this run's";
   ASSERT_EQ(r.videos.size(), 1u);
   EXPECT_EQ(VideoFrames(r.videos[0]), 11);
-  fs::remove_all(dir);
 }
 
 TEST(RenderJob, ShardsOfAShorterRunIntoAFolderOfALongerOneLeaveOnlyItsFrames) {
-  const auto dir = test::TempDir("stale_shards");
+  const test::TempDir dir("stale_shards");
   RenderJob j = SmallJob(dir);
   j.views = {View::kInertial};
   j.stills = false;
@@ -295,14 +288,13 @@ TEST(RenderJob, ShardsOfAShorterRunIntoAFolderOfALongerOneLeaveOnlyItsFrames) {
   j.out_dir = dir / "single";
   RunRenderJob(j);
   EXPECT_TRUE(CompareImages(a, ReadPng(j.out_dir / "frames" / "inertial" / "frame_000010.png")).identical);
-  fs::remove_all(dir);
 }
 
 TEST(RenderJob, FfmpegTakesPathsWithQuotesAndBlanksAsTheyAre) {
   // ffmpeg is started without a shell: an output folder with quotes, blanks,
   // $() and a leading dash must be a plain folder name to ffmpeg, and run
   // nothing.
-  const auto dir = test::TempDir("shell");
+  const test::TempDir dir("shell");
   const RenderJob j = SmallJob(dir / "run");
   const std::string name = "-q'x \"y\" $(touch pwned) `touch pwned2` z%d";
   const test::ExecResult r =
@@ -321,7 +313,6 @@ TEST(RenderJob, FfmpegTakesPathsWithQuotesAndBlanksAsTheyAre) {
       EXPECT_EQ(VideoFrames(mp4), 11);
     }
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

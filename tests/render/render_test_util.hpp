@@ -16,6 +16,7 @@
 #include "verify/image_compare.hpp"
 #include "verify/snapshot_manifest.hpp"
 #include "image/png_io.hpp"
+#include "../test_files.hpp"
 
 namespace uavform::render {
 
@@ -36,12 +37,8 @@ namespace uavform::render::test {
 
 namespace fs = std::filesystem;
 
-inline fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("uavform_render_test_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+/// A fresh folder removed when the test ends (the one helper of all tests).
+using ::uavform::test::TempDir;
 
 struct HandUav {
   std::string id;

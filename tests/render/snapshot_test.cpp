@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <memory>
 
 #include "render/frame_renderer.hpp"
 #include "render/gl_context.hpp"
@@ -26,7 +27,7 @@ class Snapshot : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     ctx_ = CreateGlContext(Backend::kOsmesa).release();
-    dir_ = new std::filesystem::path(test::TempDir("snapshot"));
+    dir_ = std::make_unique<test::TempDir>("snapshot");
     test::WriteHandRun(*dir_, Uavs(), Slots());
     run_ = new RunData(LoadRunFolder(*dir_));
     mesh_ = new MeshData(LoadMesh(DefaultMeshPath()));
@@ -35,8 +36,7 @@ class Snapshot : public ::testing::Test {
   static void TearDownTestSuite() {
     delete mesh_;
     delete run_;
-    std::filesystem::remove_all(*dir_);
-    delete dir_;
+    dir_.reset();
     delete ctx_;
   }
   static RenderOptions Small() {
@@ -54,12 +54,12 @@ class Snapshot : public ::testing::Test {
     return img;
   }
   static GlContext* ctx_;
-  static std::filesystem::path* dir_;
+  static std::unique_ptr<test::TempDir> dir_;
   static RunData* run_;
   static MeshData* mesh_;
 };
 GlContext* Snapshot::ctx_ = nullptr;
-std::filesystem::path* Snapshot::dir_ = nullptr;
+std::unique_ptr<test::TempDir> Snapshot::dir_;
 RunData* Snapshot::run_ = nullptr;
 MeshData* Snapshot::mesh_ = nullptr;
 
@@ -70,7 +70,7 @@ TEST_F(Snapshot, RelativeWithSlots) { test::ExpectMatchesGolden("relative_slots"
 TEST_F(Snapshot, BankedAircraftFromBehind) {
   // One aircraft banked +30 deg, seen from behind: its left (+y) wing, on the
   // left of the image, must be the low one, the lift tilted toward +y.
-  const auto dir = test::TempDir("bank");
+  const test::TempDir dir("bank");
   test::WriteHandRun(dir, {{"B", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.52}});
   const RunData run = LoadRunFolder(dir);
   RenderOptions o = Small();
@@ -81,7 +81,6 @@ TEST_F(Snapshot, BankedAircraftFromBehind) {
   RgbImage img;
   r.Render(2.0, img);
   test::ExpectMatchesGolden("bank_from_behind", img);
-  std::filesystem::remove_all(dir);
 }
 
 TEST_F(Snapshot, TopCameraMidTrail) {
@@ -120,13 +119,12 @@ TEST_F(Snapshot, AutomaticScaleShrinksForDenseFormations) {
   double scale[2] = {0, 0};
   const double spacing[2] = {300.0, 10.0};
   for (int k = 0; k < 2; ++k) {
-    const auto dir = test::TempDir("dense" + std::to_string(k));
+    const test::TempDir dir("dense" + std::to_string(k));
     test::WriteHandRun(dir, grid(spacing[k]));
     const RunData run = LoadRunFolder(dir);
     RenderOptions o = Small();
     o.mesh_scale = 0;
     scale[k] = FrameRenderer(run, *mesh_, View::kInertial, o).mesh_scale();
-    std::filesystem::remove_all(dir);
   }
   RecordProperty("scale_sparse", std::to_string(scale[0]));
   RecordProperty("scale_dense", std::to_string(scale[1]));
@@ -140,7 +138,7 @@ TEST_F(Snapshot, ChaseCameraKeepsEveryUavInView) {
   // (a reconfiguration's start): the chase camera must back off until both
   // are in the picture (framing the slots alone would leave both out). Followers
   // are blue and orange.
-  const auto dir = test::TempDir("chase");
+  const test::TempDir dir("chase");
   test::WriteHandRun(dir,
                      {{"L", true, 0, {0, 0, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0},
                       {"f1", false, 1, {0, 40, 500}, {30, 0, 0}, 0.0, 0.0, 0.09, 0.0},
@@ -167,11 +165,10 @@ TEST_F(Snapshot, ChaseCameraKeepsEveryUavInView) {
   RecordProperty("orange_pixels", std::to_string(orange));
   EXPECT_GT(blue, 20);
   EXPECT_GT(orange, 20);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(GlBackends, OsmesaAndEglRenderTheSameSnapshot) {
-  const auto dir = test::TempDir("backends");
+  const test::TempDir dir("backends");
   test::WriteHandRun(dir, Uavs(), Slots());
   const RunData run = LoadRunFolder(dir);
   MeshData mesh = LoadMesh(DefaultMeshPath());
@@ -193,7 +190,6 @@ TEST(GlBackends, OsmesaAndEglRenderTheSameSnapshot) {
   std::printf("osmesa: %s\negl:    %s\nosmesa vs egl: %s\n", describe[0].c_str(), describe[1].c_str(), c.Describe().c_str());
   RecordProperty("bit_identical", c.identical ? "yes" : "no");
   EXPECT_TRUE(c.match) << c.Describe();
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

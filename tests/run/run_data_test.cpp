@@ -34,7 +34,7 @@ std::string TwoUavRows() {
 }
 
 TEST(RunData, ReadsAHandWrittenRunAndInterpolates) {
-  const auto dir = test::FreshDir("read");
+  const test::TempDir dir("read");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   Write(dir / "summary.json", R"({"scene": "hand", "slots_m": [[-10, 10, 0]], "airframe": {"cg_fraction": 0.3}})");
   const RunData r = LoadRunFolder(dir);
@@ -49,7 +49,6 @@ TEST(RunData, ReadsAHandWrittenRunAndInterpolates) {
   const TrackSample s = SampleAt(r.uavs[1], 0.25);
   EXPECT_NEAR(s.position_m.x(), -10 + 30 * 0.25, 1e-12);
   EXPECT_NEAR(s.position_m.y(), 10 + 3 * 0.25, 1e-12);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RunData, HeadingInterpolatesAcrossTheWrap) {
@@ -63,7 +62,7 @@ TEST(RunData, HeadingInterpolatesAcrossTheWrap) {
 }
 
 TEST(RunData, BadTrajectoriesNameTheFileLineAndColumn) {
-  const auto dir = test::FreshDir("badtraj");
+  const test::TempDir dir("badtraj");
   const std::string csv = (dir / "trajectory.csv").string();
   const std::string row0 = "0,a,leader,0,0,0,500,30,0,0,70,0.09,0\n";
   struct Case {
@@ -97,7 +96,7 @@ TEST(RunData, BadTrajectoriesNameTheFileLineAndColumn) {
 // Every time has exactly one row for every UAV: two rows for one UAV at one
 // time (and none for another) are refused.
 TEST(RunData, EveryTimeNeedsOneRowForEveryUav) {
-  const auto dir = test::FreshDir("blocks");
+  const test::TempDir dir("blocks");
   const std::string csv = (dir / "trajectory.csv").string();
   const std::string a0 = "0,a,leader,0,0,0,500,30,0,0,70,0.09,0\n", b0 = "0,b,follower,1,-10,10,500,30,0,0,70,0.09,0\n";
   const std::string a1 = "1,a,leader,0,30,0,500,30,0,0,70,0.09,0\n", b1 = "1,b,follower,1,20,10,500,30,0,0,70,0.09,0\n";
@@ -120,7 +119,6 @@ TEST(RunData, EveryTimeNeedsOneRowForEveryUav) {
   // Rows of one time in any order are fine.
   Write(dir / "trajectory.csv", kHeader + a0 + b0 + b1 + a1);
   EXPECT_EQ(ErrorOf(dir), "(no error)");
-  std::filesystem::remove_all(dir);
 }
 
 // Blank lines read as nothing, however many: they count in the file's size
@@ -128,7 +126,7 @@ TEST(RunData, EveryTimeNeedsOneRowForEveryUav) {
 // MB of blank lines after three valid rows would otherwise be a bare
 // std::bad_alloc under a 1 GB address-space limit).
 TEST(RunData, BlankLinesReadAsNothingAndAnEndlessLineIsRefused) {
-  const auto dir = test::FreshDir("blank");
+  const test::TempDir dir("blank");
   const std::string rows = TwoUavRows();
   const size_t second = rows.find("1,a,");
   Write(dir / "trajectory.csv", kHeader + rows.substr(0, second) + std::string(4 << 20, '\n') + rows.substr(second));
@@ -141,11 +139,10 @@ TEST(RunData, BlankLinesReadAsNothingAndAnEndlessLineIsRefused) {
   Write(dir / "trajectory.csv", kHeader + rows + std::string(17 << 20, '\0'));
   EXPECT_EQ(ErrorOf(dir), (dir / "trajectory.csv").string() +
                               ":6: line: longer than 16 MiB without a newline (not a CSV of uavform's)");
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RunData, BadSummariesNameTheKeyAndLine) {
-  const auto dir = test::FreshDir("badsummary");
+  const test::TempDir dir("badsummary");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   const std::string js = (dir / "summary.json").string();
   struct Case {
@@ -180,11 +177,10 @@ TEST(RunData, BadSummariesNameTheKeyAndLine) {
     Write(dir / "summary.json", c.text);
     EXPECT_EQ(ErrorOf(dir), c.error) << c.text;
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RunData, BadWFilesNameTheFileLineAndColumn) {
-  const auto dir = test::FreshDir("badw");
+  const test::TempDir dir("badw");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   const std::string w = (dir / "w.csv").string();
   struct Case {
@@ -202,27 +198,24 @@ TEST(RunData, BadWFilesNameTheFileLineAndColumn) {
     Write(dir / "w.csv", c.text);
     EXPECT_EQ(ErrorOf(dir), c.error) << c.text;
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RunData, AFolderGivenAsAFileIsNamedAsSuch) {
-  const auto dir = test::FreshDir("folderfile");
+  const test::TempDir dir("folderfile");
   std::filesystem::create_directories(dir / "trajectory.csv");
   EXPECT_EQ(ErrorOf(dir), (dir / "trajectory.csv").string() + ": cannot read: it is a folder, not a file");
-  std::filesystem::remove_all(dir);
 }
 
 // A FIFO in place of w.csv or summary.json is refused unread: opened, it
 // would block `figures` in open(), deaf to the first SIGTERM.
 TEST(RunData, AFifoIsRefusedInsteadOfBlocking) {
-  const auto dir = test::FreshDir("fifo");
+  const test::TempDir dir("fifo");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   ASSERT_EQ(mkfifo((dir / "w.csv").c_str(), 0600), 0);
   EXPECT_EQ(ErrorOf(dir), (dir / "w.csv").string() + ": cannot read: it is not a regular file (a FIFO, socket or device)");
   std::filesystem::remove(dir / "w.csv");
   ASSERT_EQ(mkfifo((dir / "summary.json").c_str(), 0600), 0);
   EXPECT_EQ(ErrorOf(dir), (dir / "summary.json").string() + ": cannot read: it is not a regular file (a FIFO, socket or device)");
-  std::filesystem::remove_all(dir);
 }
 
 // Ids must be UTF-8 (a non-UTF-8 id would fail PLplot half way through
@@ -230,7 +223,7 @@ TEST(RunData, AFifoIsRefusedInsteadOfBlocking) {
 // raw commands beyond 1e12 m/s, which `simulate` writes and this reader must
 // accept.
 TEST(RunData, IdsMustBeUtf8AndRawCommandsAnyFiniteNumber) {
-  const auto dir = test::FreshDir("idutf8");
+  const test::TempDir dir("idutf8");
   std::string rows = TwoUavRows();
   for (size_t at; (at = rows.find(",b,")) != std::string::npos;) rows.replace(at, 3, ",\xff\xfe,");
   Write(dir / "trajectory.csv", kHeader + rows);
@@ -245,12 +238,11 @@ TEST(RunData, IdsMustBeUtf8AndRawCommandsAnyFiniteNumber) {
   }
   Write(dir / "trajectory.csv", header + big);
   EXPECT_EQ(ErrorOf(dir), "(no error)");
-  std::filesystem::remove_all(dir);
 }
 
 // summary.json values that contradict the run are refused, naming the key.
 TEST(RunData, SummaryMustAgreeWithTheTrajectory) {
-  const auto dir = test::FreshDir("agree");
+  const test::TempDir dir("agree");
   Write(dir / "trajectory.csv", kHeader + TwoUavRows());
   const std::string js = (dir / "summary.json").string();
   struct Case {
@@ -267,13 +259,12 @@ TEST(RunData, SummaryMustAgreeWithTheTrajectory) {
     Write(dir / "summary.json", c.text);
     EXPECT_EQ(ErrorOf(dir), c.error) << c.text;
   }
-  std::filesystem::remove_all(dir);
 }
 
 // Files from spreadsheets and other programs are read: a UTF-8 byte-order
 // mark, and CSV quotes around text fields.
 TEST(RunData, ByteOrderMarkAndQuotedTextAreRead) {
-  const auto dir = test::FreshDir("bom");
+  const test::TempDir dir("bom");
   Write(dir / "trajectory.csv", "\xEF\xBB\xBF" + kHeader +
                                     "0,\"a\",\"leader\",0,0,0,500,30,0,0,70,0.09,0\n0,\"b\",follower,1,-10,10,500,30,0,0.1,70,0.09,0.2\n");
   const RunData r = LoadRunFolder(dir);
@@ -281,7 +272,6 @@ TEST(RunData, ByteOrderMarkAndQuotedTextAreRead) {
   EXPECT_EQ(r.uavs[0].id, "a");
   EXPECT_TRUE(r.uavs[0].leader);
   EXPECT_EQ(r.uavs[1].id, "b");
-  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

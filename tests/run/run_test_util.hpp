@@ -1,5 +1,5 @@
 #pragma once
-// Helpers for the run-folder tests: fresh folders and small files.
+// Helpers for the run-folder tests: fresh folders (TempDir) and small files.
 
 #include <unistd.h>
 
@@ -13,7 +13,7 @@
 namespace uavform::run::test {
 
 namespace fs = std::filesystem;
-using ::uavform::test::FreshDir;
+using ::uavform::test::TempDir;
 using ::uavform::test::Slurp;
 
 inline void Write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }

@@ -55,7 +55,7 @@ RunData AwkwardRun(int n_times) {
 }
 
 TEST(RunWriter, WhatIsWrittenReadsBackBitForBit) {
-  const auto dir = test::FreshDir("roundtrip");
+  const test::TempDir dir("roundtrip");
   const RunData in = AwkwardRun(200);
   WriteRunFolder(dir, in, "{\"scene\": \"roundtrip\"}\n");
   const RunData out = LoadRunFolder(dir);
@@ -88,7 +88,6 @@ TEST(RunWriter, WhatIsWrittenReadsBackBitForBit) {
     ASSERT_TRUE(SameBits(out.pi_hjb_residual[k], in.pi_hjb_residual[k]));
   }
   EXPECT_EQ(test::TemporariesIn(dir), 0);
-  std::filesystem::remove_all(dir);
 }
 
 // Every double is written in its shortest text that reads back to the same
@@ -109,7 +108,7 @@ TEST(RunWriter, EveryDoubleIsWrittenShortestAndReadsBackBitForBit) {
 }
 
 TEST(RunWriter, AnAbandonedWriterLeavesTheFolderAsItWas) {
-  const auto dir = test::FreshDir("abandon");
+  const test::TempDir dir("abandon");
   const RunData old = AwkwardRun(3);
   WriteRunFolder(dir, old, "{\"scene\": \"old\"}\n");
   const std::string before = test::Slurp(dir / "trajectory.csv");
@@ -122,11 +121,10 @@ TEST(RunWriter, AnAbandonedWriterLeavesTheFolderAsItWas) {
   EXPECT_EQ(test::TemporariesIn(dir), 0);
   EXPECT_EQ(test::Slurp(dir / "trajectory.csv"), before);
   EXPECT_EQ(test::Slurp(dir / "summary.json"), "{\"scene\": \"old\"}\n");
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RunWriter, ACommittedFolderReplacesTheOldOneWhole) {
-  const auto dir = test::FreshDir("replace");
+  const test::TempDir dir("replace");
   WriteRunFolder(dir, AwkwardRun(50), "{\"scene\": \"old\"}\n");
   WriteRunFolder(dir, AwkwardRun(2), "{\"scene\": \"new\"}\n");
   const RunData r = LoadRunFolder(dir);
@@ -134,11 +132,10 @@ TEST(RunWriter, ACommittedFolderReplacesTheOldOneWhole) {
   EXPECT_EQ(r.uavs.front().samples.size(), 2u);
   EXPECT_EQ(r.w_m2.size(), 2u);
   EXPECT_EQ(test::TemporariesIn(dir), 0);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RunWriter, TheHeaderIsTheSchema) {
-  const auto dir = test::FreshDir("header");
+  const test::TempDir dir("header");
   WriteRunFolder(dir, AwkwardRun(1), "{}\n");
   const std::string t = test::Slurp(dir / "trajectory.csv");
   EXPECT_EQ(t.substr(0, t.find('\n')),
@@ -147,14 +144,13 @@ TEST(RunWriter, TheHeaderIsTheSchema) {
             "safety_change_mps");
   const std::string w = test::Slurp(dir / "w.csv");
   EXPECT_EQ(w.substr(0, w.find('\n')), "t_s,wx_m2,wy_m2,wz_m2,pi_iterations,pi_converged,pi_delta_chi,pi_hjb_residual");
-  std::filesystem::remove_all(dir);
 }
 
 // The writer formats batches on several threads and writes them in order:
 // a long run (many batches) is the same bytes as the rows formatted one
 // after another here, with std::to_chars and printf-free code of its own.
 TEST(RunWriter, BatchesFormattedOnSeveralThreadsAreWrittenInOrder) {
-  const auto dir = test::FreshDir("ordered");
+  const test::TempDir dir("ordered");
   const int times = static_cast<int>(RunFolderWriter::kBatchTimes * RunFolderWriter::kBatchesInFlight * 5 + 17);
   const RunData run = AwkwardRun(times);
   const auto num = [](double v) {
@@ -188,7 +184,6 @@ TEST(RunWriter, BatchesFormattedOnSeveralThreadsAreWrittenInOrder) {
                              << std::mismatch(got.begin(), got.end(), traj.begin()).first - got.begin();
     ASSERT_EQ(test::Slurp(dir / "w.csv"), w) << "repeat " << repeat;
   }
-  std::filesystem::remove_all(dir);
 }
 
 TEST(RunWriter, InvalidUtf8BecomesEscapedText) {

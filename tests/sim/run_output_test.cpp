@@ -11,6 +11,7 @@
 #include "run/schema.hpp"
 #include "sim/formation.hpp"
 #include "test_util.hpp"
+#include "../test_files.hpp"
 
 #include <unistd.h>
 
@@ -18,12 +19,13 @@ namespace uavform {
 namespace {
 
 namespace fs = std::filesystem;
+using ::uavform::test::TempDir;
 
 TEST(RunOutput, WritesTheDocumentedSchema) {
   Scenario s = test::PaperScene();
   s.t_end_s = 2.0;
-  const fs::path dir = fs::temp_directory_path() / ("uavform_run_output_test_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const TempDir tmp("run_output");
+  const fs::path dir = tmp / "run";
   SimulateToFolder(dir, s);
 
   std::ifstream traj(dir / "trajectory.csv");
@@ -61,13 +63,13 @@ TEST(RunOutput, WritesTheDocumentedSchema) {
   EXPECT_EQ(j["relative_frame"]["origin_m"][0], 500.0);
   // No temporary file is left behind.
   for (const auto& e : fs::directory_iterator(dir)) EXPECT_NE(e.path().filename().string()[0], '.');
-  fs::remove_all(dir);
 }
 
 TEST(RunOutput, UnwritableFolderIsAClearError) {
   Scenario s = test::PaperScene();
   s.t_end_s = 0.1;
-  const fs::path file = fs::temp_directory_path() / ("uavform_not_a_dir_" + std::to_string(::getpid()));
+  const TempDir tmp("not_a_dir");
+  const fs::path file = tmp / "file";
   std::ofstream(file) << "x";
   try {
     SimulateToFolder(file / "sub", s);
@@ -75,7 +77,6 @@ TEST(RunOutput, UnwritableFolderIsAClearError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("cannot create output folder"), std::string::npos) << e.what();
   }
-  fs::remove(file);
 }
 
 // trajectory.csv holds every double exactly: w recomputed from its positions
@@ -86,8 +87,8 @@ TEST(RunOutput, CsvRoundTripsEveryDouble) {
   s.t_end_s = 40.0;
   s.relative_origin_m += Eigen::Vector3d(1e6, -1e6, 0);
   for (UavSpec& u : s.uavs) u.position_m += Eigen::Vector3d(1e6, -1e6, 0);
-  const fs::path dir = fs::temp_directory_path() / ("uavform_run_output_far_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
+  const TempDir tmp("run_output_far");
+  const fs::path dir = tmp / "run";
   const SimulationResult r = SimulateToFolder(dir, s);
   const run::RunData run = run::LoadRunFolder(dir);
   // w recomputed from the positions in the file (eq. (13)) against w.csv, at
@@ -105,7 +106,6 @@ TEST(RunOutput, CsvRoundTripsEveryDouble) {
     EXPECT_NEAR(fe.w_m2[a], run.w_m2[k][a], 1e-12 * 1e6 * 1e3) << "axis " << a;  // round-off of 1e6-m differences only
     EXPECT_DOUBLE_EQ(run.w_m2[k][a], (*r.w_final_m2)[a]);
   }
-  fs::remove_all(dir);
 }
 
 }  // namespace

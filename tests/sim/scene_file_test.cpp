@@ -112,8 +112,8 @@ TEST(SceneFile, UavIdsAreOnlyWhatTheRunFolderCanHold) {
 }
 
 TEST(SceneFile, UnreadableFile) {
-  const fs::path missing = fs::temp_directory_path() / "uavform_no_such_scene.toml";
-  fs::remove(missing);
+  const ::uavform::test::TempDir d("no_such_scene");
+  const fs::path missing = d / "missing.toml";
   try {
     LoadSceneFile(missing);
     FAIL();
@@ -128,7 +128,7 @@ TEST(SceneFile, UnreadableFile) {
 // read until memory ran out.
 TEST(SceneFile, AFifoOrDeviceIsRefusedUnread) {
   const std::string not_a_file = ": cannot read scene file: it is not a regular file (a FIFO, socket or device)";
-  const fs::path d = ::uavform::test::FreshDir("scene_fifo");
+  const ::uavform::test::TempDir d("scene_fifo");
   std::vector<fs::path> paths = {"/dev/zero", "/dev/null", d / "fifo.toml"};
   ::uavform::test::FifoThatUnblocks fifo(d / "fifo.toml");
   ASSERT_TRUE(fifo.ok());
@@ -147,7 +147,6 @@ TEST(SceneFile, AFifoOrDeviceIsRefusedUnread) {
   } catch (const BadInput& e) {
     EXPECT_EQ(std::string(e.what()), (d / "folder.toml").string() + ": cannot read scene file: it is a folder, not a file");
   }
-  fs::remove_all(d);
 }
 
 TEST(SceneFile, SyntaxErrorNamesTheLine) {

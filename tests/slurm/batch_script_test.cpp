@@ -19,7 +19,7 @@ namespace uavform::slurm {
 namespace {
 
 namespace fs = std::filesystem;
-using ::uavform::test::FreshDir;
+using ::uavform::test::TempDir;
 using ::uavform::test::Slurp;
 
 // What bash makes of the text `printf %s WORD`.
@@ -31,12 +31,11 @@ std::string BashPrints(const fs::path& dir, const std::string& word) {
 }
 
 TEST(BatchScript, ShellQuoteIsOneBashWordForAnyText) {
-  const fs::path dir = FreshDir("quote");
+  const TempDir dir("quote");
   for (const std::string s : {"plain", "two words", "it's", "'", "''", "\"double\"", "$HOME `date` $(id) \\n *?[a]",
                               "tab\there", "-starts-with-dash", "%A_%a", ""}) {
     EXPECT_EQ(BashPrints(dir, ShellQuote(s)), s) << ShellQuote(s);
   }
-  fs::remove_all(dir);
 }
 
 BatchScript Sample() {
@@ -116,15 +115,14 @@ fs::path FakeSbatch(const fs::path& dir, const std::string& out, int status) {
 }
 
 TEST(BatchScript, SubmitPassesParsableAndTheArgumentsAndReturnsTheJobId) {
-  const fs::path dir = FreshDir("submit");
+  const TempDir dir("submit");
   const fs::path sbatch = FakeSbatch(dir, "sbatch: warning: something\\n1234;cluster\\n", 0);
   EXPECT_EQ(Submit(sbatch, "/x y/a.sbatch", {"--dependency=afterok:99"}), "1234");
   EXPECT_EQ(Slurp(dir / "args"), "--parsable\n--dependency=afterok:99\n/x y/a.sbatch\n");
-  fs::remove_all(dir);
 }
 
 TEST(BatchScript, AFailedSubmissionIsOneLineWithSbatchsOwnWords) {
-  const fs::path dir = FreshDir("submitfail");
+  const TempDir dir("submitfail");
   const fs::path sbatch = FakeSbatch(dir, "sbatch: error: Batch job submission failed: Invalid partition name specified\\n", 1);
   try {
     Submit(sbatch, "/a.sbatch");
@@ -136,11 +134,10 @@ TEST(BatchScript, AFailedSubmissionIsOneLineWithSbatchsOwnWords) {
   // Exit 0 but no job id is a failure too.
   const fs::path quiet = FakeSbatch(dir, "", 0);
   EXPECT_THROW(Submit(quiet, "/a.sbatch"), std::runtime_error);
-  fs::remove_all(dir);
 }
 
 TEST(BatchScript, FindSbatchLooksOnPath) {
-  const fs::path dir = FreshDir("find");
+  const TempDir dir("find");
   FakeSbatch(dir, "1\\n", 0);
   const char* old = std::getenv("PATH");
   const std::string saved = old ? old : "";
@@ -149,7 +146,6 @@ TEST(BatchScript, FindSbatchLooksOnPath) {
   setenv("PATH", "/nonexistent", 1);
   EXPECT_EQ(FindSbatch(), fs::path());
   setenv("PATH", saved.c_str(), 1);
-  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -127,7 +127,7 @@ const std::string kBase = Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 10.0");
 
 TEST(SlurmCluster, StudyOfSixtyFourVariantsInFourTasksMatchesLocalRunsByteForByte) {
   REQUIRE_CLUSTER();
-  const fs::path dir = FreshDir("slurm_cluster_study");
+  const TempDir dir("slurm_cluster_study");
   std::ofstream(dir / "b.toml") << kBase;
   std::ofstream(dir / "s.toml") << "name = \"cluster64\"\nbase = \"b.toml\"\nsamples = 16\nseed = 7\n"
                                    "[grid]\n\"limiter.dv_max_mps\" = [2.0, 3.0, 4.0, 5.0]\n[random]\n"
@@ -159,12 +159,11 @@ TEST(SlurmCluster, StudyOfSixtyFourVariantsInFourTasksMatchesLocalRunsByteForByt
   }
   EXPECT_NE(Slurp(out / "slurm" / ("merge-" + merge + ".out")).find("variants     64 (64 ran"), std::string::npos)
       << Logs(out / "slurm");
-  fs::remove_all(dir);
 }
 
 TEST(SlurmCluster, RenderInThreeTasksGivesTheFramesOfALocalRender) {
   REQUIRE_CLUSTER();
-  const fs::path dir = FreshDir("slurm_cluster_render");
+  const TempDir dir("slurm_cluster_render");
   std::ofstream(dir / "b.toml") << Replace(SceneB(), "t_end_s = 20.0", "t_end_s = 3.0");
   ASSERT_EQ(Exec("simulate " + (dir / "b.toml").string() + " --out " + (dir / "run").string()).status, 0);
   const std::string opts = " --size 160x96 --fps 5";  // 16 frames per view
@@ -188,7 +187,6 @@ TEST(SlurmCluster, RenderInThreeTasksGivesTheFramesOfALocalRender) {
   }
   EXPECT_GT(fs::file_size(out / "inertial.mp4"), 1000u);
   EXPECT_GT(fs::file_size(out / "relative.mp4"), 1000u);
-  fs::remove_all(dir);
 }
 
 }  // namespace

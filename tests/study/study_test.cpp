@@ -26,7 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using ::uavform::test::Slurp;
-using ::uavform::test::FreshDir;
+using ::uavform::test::TempDir;
 
 // Three UAVs into two slots, 4 s: a variant takes a few milliseconds.
 const char* kBase = R"(name = "tiny"
@@ -72,7 +72,7 @@ seed = 7
 )";
 
 TEST(Study, AVariantIsAFunctionOfTheStudyAndItsIndex) {
-  const fs::path d = FreshDir("variant");
+  const TempDir d("variant");
   const StudySpec s = Study(d, kStudy);
   ASSERT_EQ(s.variant_count(), 12);
   const VariantMaker m1(s), m2(s);
@@ -100,7 +100,7 @@ TEST(Study, AVariantIsAFunctionOfTheStudyAndItsIndex) {
   EXPECT_NE(v.varied[5], 0.0);
   EXPECT_NE(v.varied[5] - 0.0, v.varied[8] - (-10.0));
   // The same index with another key added: the other keys' draws do not move.
-  const fs::path d2 = FreshDir("variant2");
+  const TempDir d2("variant2");
   const StudySpec s2 = Study(d2, kStudy + "\"autopilot.thrust_max_N\" = { uniform = [350.0, 450.0] }\n");
   const VariantMaker m3(s2);
   const Variant w = m3.Make(7);
@@ -114,8 +114,6 @@ TEST(Study, AVariantIsAFunctionOfTheStudyAndItsIndex) {
   for (const char* col : {"game.weight_scale", "autopilot.actuator_tau_s[0]", "uav[b].position_m[1]"}) {
     EXPECT_EQ(at(m3, w, col), at(m1, v, col)) << col;
   }
-  fs::remove_all(d);
-  fs::remove_all(d2);
 }
 
 TEST(Study, DrawsAreUniformAndNormal) {
@@ -137,7 +135,7 @@ TEST(Study, DrawsAreUniformAndNormal) {
 }
 
 TEST(Study, ResultsAreTheSameBytesWhateverTheThreadsAndShards) {
-  const fs::path d = FreshDir("bytes");
+  const TempDir d("bytes");
   const StudySpec s = Study(d, kStudy);
   auto run = [&](const std::string& name, int jobs, int k, int n) {
     StudyRunOptions o;
@@ -163,11 +161,10 @@ TEST(Study, ResultsAreTheSameBytesWhateverTheThreadsAndShards) {
   const study::ResultsTable t = study::ReadResults(d / "j1" / "results.csv");
   ASSERT_EQ(t.rows.size(), 12u);
   for (size_t i = 0; i < t.rows.size(); ++i) EXPECT_EQ(t.rows[i].index, static_cast<long>(i));
-  fs::remove_all(d);
 }
 
 TEST(Study, AStoppedRunResumesToTheSameResults) {
-  const fs::path d = FreshDir("resume");
+  const TempDir d("resume");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "ref";
@@ -195,14 +192,13 @@ TEST(Study, AStoppedRunResumesToTheSameResults) {
   EXPECT_EQ(rep.skipped, static_cast<long>(partial.rows.size()));
   EXPECT_EQ(rep.ran, 12 - rep.skipped);
   EXPECT_EQ(Slurp(d / "stopped" / "results.csv"), Slurp(d / "ref" / "results.csv"));
-  fs::remove_all(d);
 }
 
 // An empty shard (no header), as a full disk leaves it when the shard is
 // created, is resumed from the start: refused, it would stop every later
 // --resume (as Slurm tasks run).
 TEST(Study, AnEmptyShardFromAFullDiskResumes) {
-  const fs::path d = FreshDir("emptyshard");
+  const TempDir d("emptyshard");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "ref";
@@ -216,11 +212,10 @@ TEST(Study, AnEmptyShardFromAFullDiskResumes) {
   const StudyRunReport rep = RunStudy(s, resume);
   EXPECT_EQ(rep.skipped, 0);
   EXPECT_EQ(Slurp(d / "empty" / "results.csv"), Slurp(d / "ref" / "results.csv"));
-  fs::remove_all(d);
 }
 
 TEST(Study, MergeNamesTheMissingVariantsAndRefusesAnotherStudy) {
-  const fs::path d = FreshDir("merge");
+  const TempDir d("merge");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "m";
@@ -238,7 +233,6 @@ TEST(Study, MergeNamesTheMissingVariantsAndRefusesAnotherStudy) {
   const StudySpec other = Study(d, std::string(kStudy).replace(kStudy.find("seed = 7"), 8, "seed = 8"));
   o.shard_index = 0;
   EXPECT_THROW(RunStudy(other, o), StudyError);
-  fs::remove_all(d);
 }
 
 TEST(Study, AggregatesMatchAHandComputation) {
@@ -283,7 +277,7 @@ TEST(Study, AggregatesMatchAHandComputation) {
 }
 
 TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
-  const fs::path d = FreshDir("invalid");
+  const TempDir d("invalid");
   // d up to 1.2: K = 1 - 2 * 0.2 * d <= 0 from d = 2.5 on; pick [0.4, 3.0].
   const StudySpec s = Study(d, "name = \"k\"\nbase = \"tiny.toml\"\nsamples = 8\n[random]\n\"game.d\" = { uniform = [0.4, 3.0] }\n");
   StudyRunOptions o;
@@ -306,14 +300,13 @@ TEST(Study, AVariantThatMakesAnInvalidSceneIsRecordedNotAnError) {
   const std::string csv = Slurp(d / "k" / "results.csv");
   EXPECT_NE(csv.find(",invalid,,,"), std::string::npos) << csv;
   EXPECT_EQ(csv.find(",invalid,0,"), std::string::npos) << csv;
-  fs::remove_all(d);
 }
 
 // A merge refuses shards that disagree (a row edited in one of two shard
 // files covering the same variant) and rows copied from another study's
 // shard.
 TEST(Study, MergeRefusesConflictingOrForeignRows) {
-  const fs::path d = FreshDir("foreign");
+  const TempDir d("foreign");
   const StudySpec s = Study(d, kStudy);
   StudyRunOptions o;
   o.out_dir = d / "m";
@@ -351,14 +344,13 @@ TEST(Study, MergeRefusesConflictingOrForeignRows) {
   } catch (const StudyError& e) {
     EXPECT_NE(std::string(e.what()).find("varied values are not this study's"), std::string::npos) << e.what();
   }
-  fs::remove_all(d);
 }
 
 // A cloud scales c and d by N c d of the varied c and d, after the grid has
 // set them: scaled by the base scene's c and d, a study of c, d and
 // formation size would get K = 1 - N c d <= 0 (invalid variants).
 TEST(Study, CloudScalesTheVariedCAndD) {
-  const fs::path d = FreshDir("cloud_cd");
+  const TempDir d("cloud_cd");
   const StudySpec s = Study(d, "name = \"cd\"\nbase = \"tiny.toml\"\nsamples = 3\n[grid]\n\"game.c\" = [0.01, 0.2]\n"
                                "\"game.d\" = [0.1, 0.4]\n[cloud]\nn_uav = 20\n");
   const VariantMaker m(s);
@@ -376,7 +368,6 @@ TEST(Study, CloudScalesTheVariedCAndD) {
     EXPECT_NEAR(sc.weights.d.x(), want * dd, kTol) << "variant " << i;
     EXPECT_LE(n_followers * sc.weights.c.x() * sc.weights.d.x(), 0.5 + kTol) << "variant " << i;
   }
-  fs::remove_all(d);
 }
 
 struct BadStudy {
@@ -384,7 +375,7 @@ struct BadStudy {
 };
 
 TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
-  const fs::path d = FreshDir("bad");
+  const TempDir d("bad");
   std::ofstream(d / "tiny.toml") << kBase;
   const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n";
   const BadStudy cases[] = {
@@ -443,14 +434,13 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
     EXPECT_EQ(std::string(e.what()).rfind((d / "s.toml").string() + ":2: base: the base scene is invalid: " + (d / "bad_base.toml").string() + ":", 0), 0u)
         << e.what();
   }
-  fs::remove_all(d);
 }
 
 // A study file or base scene that is not a file is refused unread: a FIFO
 // would block in open(), deaf to SIGTERM, and /dev/zero would be read until
 // memory ran out.
 TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnread) {
-  const fs::path d = FreshDir("not_a_file");
+  const TempDir d("not_a_file");
   const std::string not_a_file = "it is not a regular file (a FIFO, socket or device)";
   for (const char* device : {"/dev/zero", "/dev/null"}) {
     try {
@@ -479,11 +469,10 @@ TEST(Study, AStudyOrBaseSceneThatIsNotAFileIsRefusedUnread) {
   } catch (const StudyError& e) {
     EXPECT_EQ(std::string(e.what()), (d / "s.toml").string() + ":2: base: cannot read " + (d / "base.toml").string() + ": " + not_a_file);
   }
-  fs::remove_all(d);
 }
 
 TEST(Study, TheDocumentedExampleStudyReadsAsCommented) {
-  const fs::path d = FreshDir("minimum");
+  const TempDir d("minimum");
   std::ofstream(d / "s.toml") << R"(name = "paper_robustness"          # output folder out/<name>/ by default
 description = "..."
 base = "paper_hexagon"             # a built-in scene name, or a path relative to this file
@@ -503,7 +492,6 @@ seed = 1
   EXPECT_EQ(s.base_source, "paper_hexagon (built-in)");
   const Variant v = VariantMaker(s).Make(2999);
   EXPECT_DOUBLE_EQ(v.varied[0], 5.0);
-  fs::remove_all(d);
 }
 
 }  // namespace
@@ -518,7 +506,7 @@ Scenario SceneOf(const VariantMaker& m, long index) {
 }
 
 TEST(Study, StringAndBooleanKeysAreVariedOnAGridByName) {
-  const fs::path d = FreshDir("categorical");
+  const TempDir d("categorical");
   std::ofstream(d / "tiny.toml") << std::string(kBase) + "[turbulence]\nintensity = \"light\"\n";
   std::ofstream(d / "s.toml") << R"(name = "c"
 base = "tiny.toml"
@@ -557,7 +545,7 @@ common_draws = true
 }
 
 TEST(Study, WithoutCommonDrawsEachVariantDrawsItsOwn) {
-  const fs::path d = FreshDir("own_draws");
+  const TempDir d("own_draws");
   std::ofstream(d / "tiny.toml") << kBase;
   std::ofstream(d / "s.toml") << "name = \"o\"\nbase = \"tiny.toml\"\nsamples = 2\nseed = 5\n[grid]\n"
                                  "\"safety.enabled\" = [false, true]\n[random]\n\"uav.position_m\" = { jitter_normal_m = 4.0 }\n";
@@ -567,7 +555,7 @@ TEST(Study, WithoutCommonDrawsEachVariantDrawsItsOwn) {
 }
 
 TEST(Study, VaryingAKeyOfAnAbsentTableMustNotSwitchItsFeatureOn) {
-  const fs::path d = FreshDir("switch_on");
+  const TempDir d("switch_on");
   std::ofstream(d / "tiny.toml") << kBase;  // no [turbulence], no [safety]
   const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n[grid]\n";
   auto error_of = [&](const std::string& body) -> std::string {
@@ -596,7 +584,7 @@ TEST(Study, VaryingAKeyOfAnAbsentTableMustNotSwitchItsFeatureOn) {
 }
 
 TEST(Study, BadStringAndBooleanValuesNameTheValidOnes) {
-  const fs::path d = FreshDir("categorical_bad");
+  const TempDir d("categorical_bad");
   std::ofstream(d / "tiny.toml") << kBase;
   const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n[grid]\n";
   const std::vector<std::pair<std::string, std::string>> cases = {

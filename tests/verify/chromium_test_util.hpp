@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "../test_files.hpp"
+
 namespace uavform::test {
 
 /// The chromium binary, or "" when it is not installed.
@@ -27,9 +29,7 @@ inline std::string ChromiumPath() {
 /// the run independent of anything outside the page. Killed after 90 s.
 inline std::string RunChromium(const std::filesystem::path& page, const std::string& action, int* status = nullptr) {
   static int calls = 0;
-  const auto tmp = std::filesystem::temp_directory_path() /
-                   ("uavform_chromium_" + std::to_string(getpid()) + "_" + std::to_string(calls++));
-  std::filesystem::create_directories(tmp);
+  const TempDir tmp("chromium_" + std::to_string(calls++));
   const std::string cmd = "timeout 90 " + ChromiumPath() +
                           " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
                           " --disable-background-networking --disable-component-update --disable-sync"
@@ -41,7 +41,6 @@ inline std::string RunChromium(const std::filesystem::path& page, const std::str
   std::ifstream f(tmp / "out");
   std::stringstream s;
   s << f.rdbuf();
-  std::filesystem::remove_all(tmp);
   return s.str();
 }
 

@@ -22,12 +22,14 @@ using test::Rgb;
 // A: same.png, differ.png, missing.png, sub/deep.png, .hidden.png, notes.txt
 // B: same.png, differ.png, extra.png,   sub/deep.png, .git/x.png
 // differ.png: B has a 10 x 10 magenta block on A's 64 x 48 teal.
+// The folders are under root, removed with the Folders.
 struct Folders {
+  explicit Folders(const std::string& name) : root(name), a(root / "A"), b(root / "B") {}
+  ::uavform::test::TempDir root;
   fs::path a, b;
 };
 Folders MakeFolders(const std::string& name) {
-  const fs::path root = ::uavform::test::FreshDir(name);
-  Folders f{root / "A", root / "B"};
+  Folders f(name);
   const RgbImage teal = FlatImage(64, 48, {0, 160, 160});
   RgbImage changed = teal;
   test::FillRect(changed, 5, 5, 10, 10, {255, 0, 255});
@@ -52,7 +54,6 @@ TEST(FolderCompare, ListsPngFilesRecursivelySkippingHiddenNames) {
   const Folders f = MakeFolders("list");
   EXPECT_EQ(ListPngFiles(f.a), (std::vector<std::string>{"differ.png", "missing.png", "same.png", "sub/deep.png"}));
   EXPECT_EQ(ListPngFiles(f.b), (std::vector<std::string>{"differ.png", "extra.png", "same.png", "sub/deep.png"}));
-  fs::remove_all(f.a.parent_path());
 }
 
 TEST(FolderCompare, MissingExtraDifferingAndMatchingWithCountsAndMessages) {
@@ -81,11 +82,10 @@ TEST(FolderCompare, MissingExtraDifferingAndMatchingWithCountsAndMessages) {
             (std::vector<std::string>{
                 "differs  differ.png: 96.7448 % of pixels within tolerance, mean |diff| 5.534, max |diff| 255",
                 "extra    extra.png: in B, not in A", "missing  missing.png: in A, not in B"}));
-  fs::remove_all(f.a.parent_path());
 }
 
 TEST(FolderCompare, AllMatchingIsOk) {
-  const fs::path root = ::uavform::test::FreshDir("allmatch");
+  const ::uavform::test::TempDir root("allmatch");
   test::Put(root / "A/x.png", FlatImage(8, 8, {10, 10, 10}));
   test::Put(root / "B/x.png", FlatImage(8, 8, {12, 10, 10}));  // within 3 levels, mean 2/3 > 0.5: fails
   test::Put(root / "A/y.png", FlatImage(8, 8, {10, 10, 10}));
@@ -98,21 +98,19 @@ TEST(FolderCompare, AllMatchingIsOk) {
   EXPECT_TRUE(c.ok());
   EXPECT_EQ(c.Summary(), "2 images: 2 matching (1 bit-identical), 0 differing, 0 missing, 0 extra");
   EXPECT_TRUE(c.FailureLines("A", "B").empty());
-  fs::remove_all(root);
 }
 
 TEST(FolderCompare, ImagesOfAnotherSizeDifferAndSaySo) {
-  const fs::path root = ::uavform::test::FreshDir("size");
+  const ::uavform::test::TempDir root("size");
   test::Put(root / "A/x.png", FlatImage(64, 48, {10, 10, 10}));
   test::Put(root / "B/x.png", FlatImage(32, 24, {10, 10, 10}));
   const FolderComparison c = CompareFolders(root / "A", root / "B", {}, 1);
   EXPECT_EQ(c.differing, 1);
   EXPECT_EQ(c.FailureLines("A", "B"), (std::vector<std::string>{"differs  x.png: 64x48 in A, 32x24 in B"}));
-  fs::remove_all(root);
 }
 
 TEST(FolderCompare, ResultDoesNotDependOnTheNumberOfThreads) {
-  const fs::path root = ::uavform::test::FreshDir("jobs");
+  const ::uavform::test::TempDir root("jobs");
   for (int i = 0; i < 23; ++i) {
     const std::string n = "img_" + std::to_string(i) + ".png";
     test::Put(root / "A" / n, FlatImage(16, 16, {uint8_t(i), 0, 0}));
@@ -125,11 +123,10 @@ TEST(FolderCompare, ResultDoesNotDependOnTheNumberOfThreads) {
     EXPECT_EQ(many.FailureLines("A", "B"), one.FailureLines("A", "B")) << jobs;
   }
   EXPECT_EQ(one.differing, 8);  // i = 0, 3, ..., 21
-  fs::remove_all(root);
 }
 
 TEST(FolderCompare, UnreadableImageOrFolderNamesTheFile) {
-  const fs::path root = ::uavform::test::FreshDir("unreadable");
+  const ::uavform::test::TempDir root("unreadable");
   test::Put(root / "A/a.png", FlatImage(8, 8, {1, 1, 1}));
   test::Put(root / "B/a.png", FlatImage(8, 8, {1, 1, 1}));
   for (const char* n : {"b.png", "c.png"}) {
@@ -157,13 +154,12 @@ TEST(FolderCompare, UnreadableImageOrFolderNamesTheFile) {
   } catch (const ImageReadError& e) {
     EXPECT_EQ(std::string(e.what()), (root / "nowhere").string() + ": no such folder");
   }
-  fs::remove_all(root);
 }
 
 // A PNG name that is not a file (B/d.png a folder) is read and refused,
 // named as what it is, not reported as "missing in B".
 TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefused) {
-  const fs::path root = ::uavform::test::FreshDir("not_a_file");
+  const ::uavform::test::TempDir root("not_a_file");
   test::Put(root / "A/d.png", FlatImage(8, 8, {1, 1, 1}));
   fs::create_directories(root / "B/d.png");
   for (const auto& [a, b] : {std::pair{"A", "B"}, std::pair{"B", "A"}}) {
@@ -190,7 +186,6 @@ TEST(FolderCompare, APngNameThatIsNotAFileIsReadAndRefused) {
   test::Put(root / "D/shots.png/a.png", FlatImage(8, 8, {1, 1, 1}));
   EXPECT_EQ(CompareFolders(root / "C", root / "D", {}, 1).Summary(),
             "1 image: 1 matching (1 bit-identical), 0 differing, 0 missing, 0 extra");
-  fs::remove_all(root);
 }
 
 }  // namespace

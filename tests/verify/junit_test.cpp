@@ -67,7 +67,6 @@ TEST(Junit, FileParsesWithOneCasePerImageAndTheFailures) {
   const ut::XmlDoc bare = ut::ParseXml(JunitXml(c.cmp, Text(), "s", std::nullopt));
   ASSERT_TRUE(bare);
   EXPECT_TRUE(ut::Select(bare.get(), "//system-out").empty());
-  fs::remove_all(c.root);
 }
 
 }  // namespace

@@ -22,16 +22,15 @@ inline const std::string kOddName = "odd & <b>\"name\".png";
 // Failing rows in path order: 1 differ.png (B has a 100 x 75 magenta block on
 // A's teal), 2 extra.png (orange, B only), 3 missing.png (blue, A only),
 // 4 the odd name (green, B only); same.png (yellow) matches.
+// The folders are under root, removed with the Case.
 struct Case {
-  fs::path root, a, b, report;
+  explicit Case(const std::string& name) : root(name), a(root / "A"), b(root / "B"), report(root / "report") {}
+  ::uavform::test::TempDir root;
+  fs::path a, b, report;
   FolderComparison cmp;
 };
 inline Case MakeCase(const std::string& name) {
-  Case c;
-  c.root = ::uavform::test::FreshDir(name);
-  c.a = c.root / "A";
-  c.b = c.root / "B";
-  c.report = c.root / "report";
+  Case c(name);
   RgbImage changed = FlatImage(kW, kH, kTeal);
   FillRect(changed, 50, 40, 100, 75, kMagenta);
   Put(c.a / "differ.png", FlatImage(kW, kH, kTeal));

@@ -54,7 +54,7 @@ TEST(SnapshotManifest, RejectsOtherFilesWithTheirName) {
 // A snapshot.json that is not a file is refused unread: a FIFO would block
 // `snapshot` in open(), and /dev/zero would be read until memory ran out.
 TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnread) {
-  const fs::path d = ::uavform::test::FreshDir("manifest_fifo");
+  const ::uavform::test::TempDir d("manifest_fifo");
   ::uavform::test::FifoThatUnblocks fifo(d / "snapshot.json");
   ASSERT_TRUE(fifo.ok());
   for (const fs::path& p : {d / "snapshot.json", fs::path("/dev/zero")}) {
@@ -75,7 +75,6 @@ TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnread) {
   } catch (const ManifestError& e) {
     EXPECT_EQ(std::string(e.what()), (d / "big.json").string() + ": 1073741824 bytes, more than the 16 MiB of any snapshot manifest");
   }
-  fs::remove_all(d);
 }
 
 TEST(SnapshotManifest, NotesSayWhatDiffers) {
@@ -125,7 +124,7 @@ TEST(SnapshotManifest, MesaAndLlvmVersionsComeFromTheGlString) {
 
 TEST(SnapshotManifest, FileHashIsFnv1a64) {
   // Reference values of the FNV-1a 64-bit test suite (Fowler, Noll, Vo).
-  const auto dir = ::uavform::test::FreshDir("fnv");
+  const ::uavform::test::TempDir dir("fnv");
   std::ofstream(dir / "empty").close();
   std::ofstream(dir / "a") << "a";
   std::ofstream(dir / "foobar") << "foobar";
@@ -133,7 +132,6 @@ TEST(SnapshotManifest, FileHashIsFnv1a64) {
   EXPECT_EQ(FileFnv1a64(dir / "a"), "af63dc4c8601ec8c");
   EXPECT_EQ(FileFnv1a64(dir / "foobar"), "85944171f73967e8");
   EXPECT_THROW(FileFnv1a64(dir / "none"), std::runtime_error);
-  std::filesystem::remove_all(dir);
 }
 
 TEST(SnapshotManifest, OnlySnapshotImageNamesAreListed) {

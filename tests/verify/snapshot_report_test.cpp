@@ -112,11 +112,10 @@ TEST(SnapshotReport, HtmlReportInChromiumShowsTheThreeImagesOfEachFailingRow) {
   EXPECT_GE(CountNear(s, kBlue), area * 9 / 10);
   EXPECT_GE(CountNear(s, kGreen), area * 9 / 10);
   EXPECT_EQ(CountNear(s, kYellow), 0u) << "a passing image is shown";
-  fs::remove_all(c.root);
 }
 
 TEST(SnapshotReport, AllMatchingReportHasNoTable) {
-  const fs::path root = ::uavform::test::FreshDir("html_ok");
+  const ::uavform::test::TempDir root("html_ok");
   test::Put(root / "A/x.png", FlatImage(8, 8, kYellow));
   test::Put(root / "B/x.png", FlatImage(8, 8, kYellow));
   const FolderComparison c = CompareFolders(root / "A", root / "B", {}, 1);
@@ -126,7 +125,6 @@ TEST(SnapshotReport, AllMatchingReportHasNoTable) {
   const auto summary = ut::Select(doc.get(), "//p[@class='summary pass']");
   ASSERT_EQ(summary.size(), 1u);
   EXPECT_EQ(ut::Text(summary[0]), "the image matches: 1 image: 1 matching (1 bit-identical), 0 differing, 0 missing, 0 extra");
-  fs::remove_all(root);
 }
 
 }  // namespace
