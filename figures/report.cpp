@@ -312,12 +312,16 @@ std::string ConflictsIntro(const RunReportParts& p) {
          " m (the safety filter's distance)" +
          (p.conflicts.size() > kConflictsListed ? "; the first " + std::to_string(kConflictsListed) + " by start" : "") + ".";
 }
+// A distance below D to the centimetre, rounded down: 6.9995 m is "6.99",
+// never "7.00" in a table of distances below 7 m.
+std::string CentimetresBelow(double d_m) { return Fmt("%.2f", std::floor(d_m * 100.0) / 100.0); }
+
 std::vector<std::array<std::string, 4>> ConflictRows(const RunReportParts& p) {
   std::vector<std::array<std::string, 4>> rows;
   for (size_t i = 0; i < p.conflicts.size() && i < kConflictsListed; ++i) {
     const ConflictEvent& c = p.conflicts[i];
     rows.push_back({c.a + ", " + c.b, Fmt("%.2f", c.start_s), Fmt("%.2f", c.end_s),
-                    Fmt("%.2f", c.closest_m) + " at t = " + Fmt("%.2f", c.closest_t_s) + " s"});
+                    CentimetresBelow(c.closest_m) + " at t = " + Fmt("%.2f", c.closest_t_s) + " s"});
   }
   return rows;
 }
