@@ -450,20 +450,19 @@ TEST(Figures, LegendListsEverySeriesOrSaysHowManyItLeavesOut) {
   EXPECT_TRUE(LegendLines(none).empty());
 }
 
+// Differences as (key, a, b) rows, for comparing whole lists.
+using DiffRows = std::vector<std::array<std::string, 3>>;
+DiffRows Rows(const std::vector<SettingDifference>& d) {
+  DiffRows rows;
+  for (const SettingDifference& x : d) rows.push_back({x.key, x.a, x.b});
+  return rows;
+}
+
 TEST(Figures, DifferingSettingsListsExactlyTheChangedKeys) {
   const run::RunData a = WithSummary({}, R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "tanh", "kp": [1, 2, 3]}})");
   const run::RunData b = WithSummary({}, R"({"settings": {"c": [0.2, 0.2, 0.2], "limiter": "none", "weight_scale": 1}})");
-  const auto d = DifferingSettings(a, b);
-  ASSERT_EQ(d.size(), 3u);
-  EXPECT_EQ(d[0].key, "kp");
-  EXPECT_EQ(d[0].b, "(not set)");
-  EXPECT_EQ(d[0].a, "[1, 2, 3]");
-  EXPECT_EQ(d[1].key, "limiter");
-  EXPECT_EQ(d[1].a, "tanh");
-  EXPECT_EQ(d[1].b, "none");
-  EXPECT_EQ(d[2].key, "weight_scale");
-  EXPECT_EQ(d[2].a, "(not set)");
-  EXPECT_EQ(d[2].b, "1");
+  EXPECT_EQ(Rows(DifferingSettings(a, b)),
+            (DiffRows{{"kp", "[1, 2, 3]", "(not set)"}, {"limiter", "tanh", "none"}, {"weight_scale", "(not set)", "1"}}));
   // A run without summary.json has no settings: every key of the other differs.
   run::RunData empty;
   const auto e = DifferingSettings(a, empty);
@@ -478,17 +477,9 @@ TEST(Figures, DifferingSettingsListsTheControllerTheAirAndTheFilter) {
   const run::RunData b = WithSummary({}, R"({"controller": {"kind": "sng", "gain_per_s": 0.2},
       "atmosphere": {"wind_steady_mps": [0, 0, 0], "turbulence_model": "none", "gust_start_s": []},
       "safety": {"enabled": true, "min_distance_m": 7}})");
-  const auto d = DifferingSettings(a, b);
-  ASSERT_EQ(d.size(), 3u);
-  EXPECT_EQ(d[0].key, "controller");
-  EXPECT_EQ(d[0].a, "pd_slot, k = 0.5 1/s");
-  EXPECT_EQ(d[0].b, "the game (sng)");
-  EXPECT_EQ(d[1].key, "wind");
-  EXPECT_EQ(d[1].a, "[0, 10, 0] m/s");
-  EXPECT_EQ(d[1].b, "calm");
-  EXPECT_EQ(d[2].key, "safety filter");
-  EXPECT_EQ(d[2].a, "none");
-  EXPECT_EQ(d[2].b, "on: D = 7 m");
+  EXPECT_EQ(Rows(DifferingSettings(a, b)), (DiffRows{{"controller", "pd_slot, k = 0.5 1/s", "the game (sng)"},
+                                                    {"wind", "[0, 10, 0] m/s", "calm"},
+                                                    {"safety filter", "none", "on: D = 7 m"}}));
   // A run folder that records none of them (written before they could be set).
   const auto e = DifferingSettings(a, WithSummary({}, "{}"));
   ASSERT_EQ(e.size(), 5u);
