@@ -457,7 +457,8 @@ void CheckAgainstTrajectory(const RunSummary& s, const std::string& text, const 
   }
   for (const auto& [key, map] : {std::pair{"assignment", &s.assignment}, std::pair{"optimal_assignment", &s.optimal_assignment}}) {
     if (!*map) continue;
-    for (const auto& [id, slot] : **map) {
+    for (const auto& entry : **map) {
+      const std::string& id = entry.first;
       const bool known = std::any_of(roles.begin(), roles.end(), [&](const UavRole& r) { return r.id == id; });
       if (!known) Fail(file, LineOfKey(text, key), key, "UAV " + id + " is not in trajectory.csv");
     }
