@@ -26,6 +26,29 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
+# The version: the project's, plus the commit when built from a git checkout
+# (0.1.0+g515c859; ".dirty" when the tree had uncommitted changes at
+# configure time). `uavform --version` prints it and the package carries it.
+# A commit reconfigures (the dependency on git's HEAD log), so it stays current.
+set(UAVFORM_VERSION ${PROJECT_VERSION})
+find_package(Git QUIET)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty=.dirty --abbrev=7
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} OUTPUT_VARIABLE UAVFORM_GIT_DESCRIBE
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE UAVFORM_GIT_RC)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} OUTPUT_VARIABLE UAVFORM_GIT_DIR
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(UAVFORM_GIT_RC EQUAL 0 AND UAVFORM_GIT_DESCRIBE)
+    # Debian versions allow no "-" before the revision: v0.1.0-3-gabc -> v0.1.0.3.gabc.
+    string(REPLACE "-" "." UAVFORM_GIT_DESCRIBE "${UAVFORM_GIT_DESCRIBE}")
+    set(UAVFORM_VERSION "${PROJECT_VERSION}+g${UAVFORM_GIT_DESCRIBE}")
+    if(EXISTS ${UAVFORM_GIT_DIR}/logs/HEAD)
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${UAVFORM_GIT_DIR}/logs/HEAD)
+    endif()
+  endif()
+endif()
+
 # The built-in default scene is scenes/paper_hexagon.toml, compiled in.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/scenes/paper_hexagon.toml UAVFORM_PAPER_SCENE)
 configure_file(cmake/builtin_scene.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scene.cpp @ONLY)
@@ -42,9 +65,14 @@ foreach(f ${UAVFORM_SCENE_FILES})
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${f})
 endforeach()
 configure_file(cmake/builtin_scenes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_scenes.cpp @ONLY)
+# The shipped aircraft meshes, compiled in: a lone binary renders.
+include(cmake/embed_bytes.cmake)
+uavform_embed_bytes(UAVFORM_MESH_FULL_BYTES ${CMAKE_CURRENT_SOURCE_DIR}/assets/cessna172_0p35.glb)
+uavform_embed_bytes(UAVFORM_MESH_COARSE_BYTES ${CMAKE_CURRENT_SOURCE_DIR}/assets/cessna172_0p35_lod1.glb)
+configure_file(cmake/shipped_meshes.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/shipped_meshes.cpp @ONLY)
 
 # --- io/: writing files atomically, shared by sim/, render/ and figures/ ---
-add_library(uavform_io STATIC io/atomic_write.cpp io/bad_input.cpp io/interrupt.cpp io/read_file.cpp io/subprocess.cpp)
+add_library(uavform_io STATIC io/atomic_write.cpp io/bad_input.cpp io/data_files.cpp io/interrupt.cpp io/read_file.cpp io/subprocess.cpp)
 target_include_directories(uavform_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # --- run/: the run folder (trajectory.csv, w.csv, summary.json): its schema,
@@ -150,10 +178,10 @@ add_library(uavform_render STATIC
   render/shared_library.cpp
   render/text.cpp
   render/view_frames.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/shipped_meshes.cpp
 )
 target_include_directories(uavform_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(uavform_render SYSTEM PRIVATE ${OSMESA_INCLUDE_DIRS} ${EGL_INCLUDE_DIRS})
-target_compile_definitions(uavform_render PRIVATE UAVFORM_ASSET_DIR="${CMAKE_CURRENT_SOURCE_DIR}/assets")
 target_link_libraries(uavform_render
   PUBLIC Eigen3::Eigen uavform_run uavform_image
   PRIVATE uavform_io ${CMAKE_DL_LIBS} assimp::assimp Freetype::Freetype
@@ -197,6 +225,8 @@ add_executable(uavform
 )
 target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_verify uavform_image uavform_figures uavform_slurm uavform_io
                       CLI11::CLI11)
+
+include(cmake/install.cmake)
 
 if(UAVFORM_BUILD_TESTS)
   enable_testing()

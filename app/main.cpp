@@ -56,7 +56,8 @@ int Finish(const app::ExitStatus& s) {
 
 int main(int argc, char** argv) {
   CLI::App app{"uavform: leader-follower formation reconfiguration of fixed-wing UAVs under the multiplayer "
-               "Stackelberg-Nash game of Zhu & Wu (Drones 2025, 9(6), 439), simulated with SUNDIALS CVODE."};
+               "Stackelberg-Nash game of Zhu & Wu (Drones 2025, 9(6), 439), simulated with SUNDIALS CVODE or ARKODE.",
+               "uavform"};  // the name in usage lines, whatever path it was run by
   app::SetCommandLine(argc, argv);
   app.set_version_flag("--version", std::string("uavform ") + kUavformVersion);
   app.require_subcommand(1);

@@ -75,7 +75,8 @@ void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help) {
   c->add_option("--view", a.view, "inertial, relative or both")->check(CLI::IsMember({"inertial", "relative", "both"}))->capture_default_str();
   c->add_option("--size", a.size, size_help)->capture_default_str();
   c->add_option("--backend", a.backend, "OpenGL backend: auto (osmesa if present, else egl), osmesa or egl")->check(CLI::IsMember({"auto", "osmesa", "egl"}))->capture_default_str();
-  c->add_option("--mesh", a.mesh, "aircraft mesh, any format assimp reads (default: assets/cessna172_0p35.glb)");
+  c->add_option("--mesh", a.mesh, "aircraft mesh, any format assimp reads (default: the shipped Cessna 172, "
+                                  "assets/cessna172_0p35.glb, compiled in)");
   c->add_option("--mesh-forward", a.mesh_forward, "the mesh file's nose axis: +x -x +y -y +z -z")->capture_default_str();
   c->add_option("--mesh-up", a.mesh_up, "the mesh file's up axis, at right angles to --mesh-forward")->capture_default_str();
   c->add_option("--camera", a.camera, "auto, chase, top or side")->check(CLI::IsMember({"auto", "chase", "top", "side"}))->capture_default_str();

@@ -144,15 +144,14 @@ verify::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::Rende
   m.size = std::to_string(job.options.width) + "x" + std::to_string(job.options.height);
   for (render::View v : job.views) m.views.push_back(render::ToString(v));
   m.times_s = times;
-  const fs::path mesh = job.mesh_path.empty() ? render::DefaultMeshPath() : job.mesh_path;
   m.options = {{"camera", a.render.camera},
                {"msaa", std::to_string(a.render.msaa)},
                {"trail_s", FormatNumber(a.render.trail_s)},
                {"background", a.render.background},
                {"mesh_scale", FormatNumber(a.render.mesh_scale)},
                {"stretch", FormatNumber(a.render.stretch)},
-               {"mesh", (job.mesh_path.empty() ? "(shipped) " : "") + mesh.filename().string()},
-               {"mesh_fnv1a64", HashOrWhy(mesh)},
+               {"mesh", job.mesh_path.empty() ? "(shipped) " + render::ShippedMeshName() : job.mesh_path.filename().string()},
+               {"mesh_fnv1a64", job.mesh_path.empty() ? verify::Fnv1a64(render::ShippedMeshBytes()) : HashOrWhy(job.mesh_path)},
                {"mesh_forward", a.render.mesh_forward},
                {"mesh_up", a.render.mesh_up}};
   m.scene = run.scene;

@@ -9,6 +9,7 @@
 #include "app/progress.hpp"
 #include "app/slurm_jobs.hpp"
 #include "figures/study_report.hpp"
+#include "io/data_files.hpp"
 #include "io/interrupt.hpp"
 #include "study/study_runner.hpp"
 #include "study/variants.hpp"
@@ -21,6 +22,32 @@ namespace {
 
 // "1 variant", "2 variants".
 std::string Count(long n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
+
+// The study file of the STUDY argument: the file itself when it exists, or
+// the shipped study of that name (`uavform study paper_robustness`, from any
+// folder: io/data_files.hpp says where it is looked for).
+bool NamesAShippedStudy(const std::string& arg) {
+  std::error_code ec;
+  return !fs::exists(arg, ec) && arg.find('/') == std::string::npos && !fs::path(arg).has_extension();
+}
+
+fs::path StudyFileOf(const std::string& arg) {
+  if (!NamesAShippedStudy(arg)) return arg;
+  try {
+    return io::FindDataFile(fs::path("studies") / (arg + ".toml"), "shipped study");
+  } catch (const BadInput& e) {
+    throw BadInput("study \"" + arg + "\": no such file, and " + e.what());
+  }
+}
+
+// The study of the STUDY argument. A shipped study keeps its name as its
+// source (study.resolved.json, the report's command to run it again), so
+// its outputs are the same wherever uavform is installed.
+study::StudySpec LoadStudyArg(const std::string& arg) {
+  study::StudySpec spec = study::LoadStudyFile(StudyFileOf(arg));  // StudyError before anything is written
+  if (NamesAShippedStudy(arg)) spec.source = arg;
+  return spec;
+}
 
 std::pair<int, int> ParseShard(const std::string& s) {
   const size_t slash = s.find('/');
@@ -160,7 +187,7 @@ study::StudyRunReport RunWithProgress(const study::StudySpec& spec, study::Study
 int RunCommand(const StudyArgs& a) {
   if (a.study.empty()) throw BadInput("study: give a study file, or one of: merge, scene, slurm");
   if (a.shard) ParseShard(*a.shard);  // a bad --shard before the study is read
-  const study::StudySpec spec = study::LoadStudyFile(a.study);  // StudyError before anything is written
+  const study::StudySpec spec = LoadStudyArg(a.study);
   study::StudyRunOptions o = RunOptions(a, spec);
   const long in_shard = (spec.variant_count() - o.shard_index + o.shard_count - 1) / o.shard_count;
   const long jobs = std::min<long>(o.jobs > 0 ? o.jobs : static_cast<long>(std::thread::hardware_concurrency()),
@@ -189,7 +216,7 @@ Command AddStudyCommand(CLI::App& app) {
   auto a = std::make_shared<StudyArgs>();
   CLI::App* c = app.add_subcommand("study", "Run a study: many variants of a scene (grid, random draws, clouds) on every "
                                             "core, or one shard of it; see docs/studies.md");
-  c->add_option("STUDY", a->study, "study file (TOML)");
+  c->add_option("STUDY", a->study, "study file (TOML), or the name of a shipped study (paper_robustness, ...)");
   c->add_option("--out", a->out, "study folder. Default: out/<study name>/");
   c->add_option("--jobs", a->jobs, "threads; 0 = every core")->check(CLI::Range(0, 1024))->capture_default_str();
   c->add_option("--shard", a->shard, "run only the variants with index = K (mod N), into DIR/shards/K-of-N.csv; "
@@ -206,7 +233,7 @@ Command AddStudyCommand(CLI::App& app) {
   scene->add_option("--out", a->scene_out, "write it here instead of standard output");
   CLI::App* slurm = c->add_subcommand("slurm", "Write Slurm scripts for the study (a job array of shards, then the merge); "
                                                 "--submit submits them; see docs/studies.md");
-  slurm->add_option("STUDY", a->slurm_study, "study file (TOML)")->required();
+  slurm->add_option("STUDY", a->slurm_study, "study file (TOML), or the name of a shipped study")->required();
   slurm->add_option("--out", a->slurm_out, "study folder, on a file system every node sees. Default: out/<study name>/");
   AddSlurmOptions(slurm, a->slurm);
   c->require_subcommand(0, 1);
@@ -219,9 +246,10 @@ Command AddStudyCommand(CLI::App& app) {
             }
             if (merge->parsed() && a->merge_dir.empty()) throw BadInput("study merge: DIR must not be empty");
             if (slurm->parsed()) {
-              const study::StudySpec spec = study::LoadStudyFile(a->slurm_study);  // StudyError before anything is written
+              const fs::path file = StudyFileOf(a->slurm_study);
+              const study::StudySpec spec = LoadStudyArg(a->slurm_study);
               const fs::path dir = a->slurm_out ? fs::path(*a->slurm_out) : fs::path("out") / spec.name;
-              return StudyOnSlurm(a->slurm_study, spec, dir, a->slurm);
+              return StudyOnSlurm(file, spec, dir, a->slurm);
             }
             if (merge->parsed()) return MergeCommand(*a);
             if (scene->parsed()) return SceneCommand(*a);

@@ -43,7 +43,7 @@ void BM_RenderFrame(benchmark::State& state) {
   const render::View view = state.range(0) == 0 ? render::View::kInertial : render::View::kRelative;
   auto ctx = render::CreateGlContext(render::Backend::kOsmesa);
   const run::RunData run = run::LoadRunFolder(PaperRun());
-  render::MeshData mesh = render::LoadMesh(render::DefaultMeshPath());
+  render::MeshData mesh = render::LoadShippedMesh();
   render::NormalizeMesh(mesh, {}, run.length_m, 0.37);
   render::FrameRenderer r(run, mesh, view, render::RenderOptions{});
   image::RgbImage img;
@@ -61,7 +61,7 @@ BENCHMARK(BM_RenderFrame)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 void BM_EncodePng(benchmark::State& state) {
   auto ctx = render::CreateGlContext(render::Backend::kOsmesa);
   const run::RunData run = run::LoadRunFolder(PaperRun());
-  render::MeshData mesh = render::LoadMesh(render::DefaultMeshPath());
+  render::MeshData mesh = render::LoadShippedMesh();
   render::NormalizeMesh(mesh, {}, run.length_m, 0.37);
   render::FrameRenderer r(run, mesh, render::View::kInertial, render::RenderOptions{});
   image::RgbImage img;

@@ -47,25 +47,39 @@ void Collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& parent
   for (unsigned c = 0; c < node->mNumChildren; ++c) Collect(scene, node->mChildren[c], m, out);
 }
 
-}  // namespace
+constexpr unsigned kImportSteps =
+    aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType;
 
-MeshData LoadMesh(const std::filesystem::path& path) {
-  Assimp::Importer importer;  // owns the scene
-  const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_GenSmoothNormals | aiProcess_JoinIdenticalVertices |
-                         aiProcess_SortByPType);
+// The triangles of an imported scene; `name` says which file in errors.
+MeshData MeshOf(const Assimp::Importer& importer, const aiScene* scene, const std::string& name) {
   if (!scene || !scene->mRootNode) {
-    throw BadInput("LoadMesh(): failed to open " + path.string() + ": " + importer.GetErrorString());
+    throw BadInput("LoadMesh(): failed to open " + name + ": " + importer.GetErrorString());
   }
   MeshData out;
   Collect(scene, scene->mRootNode, aiMatrix4x4(), out);
-  if (out.indices.empty()) throw BadInput("LoadMesh(): " + path.string() + " has no triangles");
+  if (out.indices.empty()) throw BadInput("LoadMesh(): " + name + " has no triangles");
   out.min = out.max = out.positions[0];
   for (const auto& p : out.positions) {
     out.min = out.min.cwiseMin(p);
     out.max = out.max.cwiseMax(p);
   }
   return out;
+}
+
+}  // namespace
+
+MeshData LoadMesh(const std::filesystem::path& path) {
+  Assimp::Importer importer;  // owns the scene
+  return MeshOf(importer, importer.ReadFile(path.string(), kImportSteps), path.string());
+}
+
+std::string ShippedMeshName(bool coarse) { return coarse ? "cessna172_0p35_lod1.glb" : "cessna172_0p35.glb"; }
+
+MeshData LoadShippedMesh(bool coarse) {
+  const std::span<const unsigned char> bytes = ShippedMeshBytes(coarse);
+  Assimp::Importer importer;  // owns the scene
+  return MeshOf(importer, importer.ReadFileFromMemory(bytes.data(), bytes.size(), kImportSteps, "glb"),
+                "(shipped) " + ShippedMeshName(coarse));
 }
 
 void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double cg_fraction) {
@@ -91,12 +105,6 @@ void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double
   for (auto& p : mesh.positions) p = (p - origin) * scale;
   mesh.min = (lo - origin) * scale;
   mesh.max = (hi - origin) * scale;
-}
-
-std::filesystem::path DefaultMeshPath(bool coarse) {
-  const char* name = coarse ? "cessna172_0p35_lod1.glb" : "cessna172_0p35.glb";
-  if (const char* dir = std::getenv("UAVFORM_ASSET_DIR")) return std::filesystem::path(dir) / name;
-  return std::filesystem::path(UAVFORM_ASSET_DIR) / name;
 }
 
 }  // namespace uavform::render

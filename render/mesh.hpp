@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -38,9 +39,16 @@ MeshData LoadMesh(const std::filesystem::path& path);
 /// mesh with no extent along its forward axis.
 void NormalizeMesh(MeshData& mesh, const MeshAxes& axes, double length_m, double cg_fraction);
 
-/// The mesh shipped in assets/: the path compiled in, overridable with
-/// UAVFORM_ASSET_DIR. coarse: its 1 060-triangle level of detail (3 372 in
-/// the full one), for aircraft that cover few pixels.
-std::filesystem::path DefaultMeshPath(bool coarse = false);
+/// The mesh shipped in assets/ (cessna172_0p35.glb), compiled into the
+/// binary so that it renders without the source tree: the file's bytes.
+/// coarse: its 1 060-triangle level of detail (cessna172_0p35_lod1.glb;
+/// 3 372 triangles in the full one), for aircraft that cover few pixels.
+std::span<const unsigned char> ShippedMeshBytes(bool coarse = false);
+
+/// The file name the shipped mesh has in assets/.
+std::string ShippedMeshName(bool coarse = false);
+
+/// LoadMesh() of the shipped mesh, from the bytes compiled in.
+MeshData LoadShippedMesh(bool coarse = false);
 
 }  // namespace uavform::render

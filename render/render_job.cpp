@@ -270,11 +270,11 @@ struct Meshes {
 };
 Meshes LoadMeshes(const RenderJob& job, const RunData& run) {
   Meshes m;
-  m.full = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
+  m.full = job.mesh_path.empty() ? LoadShippedMesh() : LoadMesh(job.mesh_path);
   NormalizeMesh(m.full, job.mesh_axes, run.length_m, run.cg_fraction);
   m.coarse_frames = job.mesh_path.empty() && job.options.camera != CameraPreset::kChase && job.options.width <= 1600;
   if (m.coarse_frames) {
-    m.coarse = LoadMesh(DefaultMeshPath(true));
+    m.coarse = LoadShippedMesh(true);
     NormalizeMesh(m.coarse, job.mesh_axes, run.length_m, run.cg_fraction);
   }
   return m;
@@ -452,7 +452,7 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int, in
 
 RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std::vector<StillRequest>& stills) {
   const auto wall0 = Clock::now();
-  MeshData mesh = LoadMesh(job.mesh_path.empty() ? DefaultMeshPath() : job.mesh_path);
+  MeshData mesh = job.mesh_path.empty() ? LoadShippedMesh() : LoadMesh(job.mesh_path);
   NormalizeMesh(mesh, job.mesh_axes, run.length_m, run.cg_fraction);
   auto ctx = CreateGlContext(job.backend);  // a missing backend stops here, before a folder is made
   for (const StillRequest& s : stills) MakeWritableDir(s.path.parent_path().empty() ? "." : s.path.parent_path());

@@ -6,6 +6,8 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
+  # the man page (help2man) and the Debian package (CPack runs file and dpkg-shlibdeps)
+  help2man file
   libeigen3-dev libsundials-dev
   libtomlplusplus-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev

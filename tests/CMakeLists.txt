@@ -42,8 +42,9 @@ target_compile_definitions(uavform_app_tests PRIVATE
 add_dependencies(uavform_app_tests uavform)
 gtest_discover_tests(uavform_app_tests PROPERTIES LABELS "app" DISCOVERY_TIMEOUT 60)
 
-add_executable(uavform_io_tests io/atomic_write_test.cpp io/read_file_test.cpp io/subprocess_test.cpp)
+add_executable(uavform_io_tests io/atomic_write_test.cpp io/data_files_test.cpp io/read_file_test.cpp io/subprocess_test.cpp)
 target_link_libraries(uavform_io_tests PRIVATE uavform_io GTest::gtest_main)
+target_compile_definitions(uavform_io_tests PRIVATE UAVFORM_TEST_BINARY_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 gtest_discover_tests(uavform_io_tests PROPERTIES LABELS "io" DISCOVERY_TIMEOUT 60)
 
 add_executable(uavform_slurm_script_tests slurm/batch_script_test.cpp)
@@ -134,3 +135,9 @@ add_test(NAME slurm_cluster_stop COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/slur
 set_tests_properties(slurm_cluster_stop PROPERTIES FIXTURES_CLEANUP slurm_cluster LABELS slurm TIMEOUT 60)
 gtest_discover_tests(uavform_slurm_tests PROPERTIES LABELS slurm FIXTURES_REQUIRED slurm_cluster TIMEOUT 300
                      DISCOVERY_TIMEOUT 60)
+
+# --- install/: `cmake --install` and the bash completion (cmake/install.cmake) ---
+add_test(NAME install_relocated COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(install_relocated PROPERTIES LABELS install TIMEOUT 300)
+add_test(NAME install_bash_completion COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/completion_test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(install_bash_completion PROPERTIES LABELS install TIMEOUT 120)

@@ -64,18 +64,33 @@ std::string FormatSnapshotTime(double t_s) {
   return s;
 }
 
-std::string FileFnv1a64(const fs::path& file) {
-  std::ifstream f(file, std::ios::binary);
-  if (!f) throw std::runtime_error("FileFnv1a64(" + file.string() + "): cannot open");
-  uint64_t h = 0xcbf29ce484222325ull;  // the FNV-1a 64-bit offset basis
-  char buf[1 << 16];
-  while (f) {
-    f.read(buf, sizeof buf);
-    for (std::streamsize i = 0; i < f.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
-  }
+namespace {
+constexpr uint64_t kFnvOffsetBasis = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
+constexpr uint64_t kFnvPrime = 1099511628211ull;
+
+std::string Hex16(uint64_t h) {
   char out[20];
   std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
   return out;
+}
+}  // namespace
+
+std::string Fnv1a64(std::span<const unsigned char> bytes) {
+  uint64_t h = kFnvOffsetBasis;
+  for (unsigned char b : bytes) h = (h ^ b) * kFnvPrime;
+  return Hex16(h);
+}
+
+std::string FileFnv1a64(const fs::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  if (!f) throw std::runtime_error("FileFnv1a64(" + file.string() + "): cannot open");
+  uint64_t h = kFnvOffsetBasis;
+  char buf[1 << 16];
+  while (f) {
+    f.read(buf, sizeof buf);
+    for (std::streamsize i = 0; i < f.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * kFnvPrime;
+  }
+  return Hex16(h);
 }
 
 std::pair<std::string, std::string> MesaAndLlvmVersions(const std::string& gl) {

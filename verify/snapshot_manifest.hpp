@@ -11,6 +11,7 @@
 /// GL-free; the JSON goes through nlohmann_json.
 
 #include <filesystem>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -83,6 +84,9 @@ std::pair<std::string, std::string> MesaAndLlvmVersions(const std::string& gl_de
 /// different font, mesh or trajectory; not a security hash). Throws
 /// std::runtime_error when the file cannot be read.
 std::string FileFnv1a64(const std::filesystem::path& file);
+
+/// The same hash of bytes in memory (the shipped mesh, compiled in).
+std::string Fnv1a64(std::span<const unsigned char> bytes);
 
 /// A time as it appears in an image name: rounded to the microsecond,
 /// without trailing zeros: 0 -> "0", 30.5 -> "30.5", 0.1 + 0.2 -> "0.3", -1.25 -> "-1.25".

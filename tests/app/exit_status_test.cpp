@@ -71,7 +71,8 @@ TEST(ExitStatus, NoOtherFileOfTheCliChoosesExitTwo) {
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(std::filesystem::path(UAVFORM_SOURCE_DIR) / "app")) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("exit_status", 0) == 0) continue;
+    const std::string ext = e.path().extension().string();
+    if (name.rfind("exit_status", 0) == 0 || !e.is_regular_file() || (ext != ".cpp" && ext != ".hpp")) continue;
     std::ifstream in(e.path());
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     ++files;

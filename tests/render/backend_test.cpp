@@ -55,7 +55,7 @@ RgbImage RenderSnapshot(Backend backend, Backend* used) {
                            {"f", false, 1, {-15, 15, 497}, {30, 0, 2.6}, 0.087, 0.0, 0.09, 0.0}},
                      {{-10, 12, 0}});
   const RunData run = LoadRunFolder(dir);
-  MeshData mesh = LoadMesh(DefaultMeshPath());
+  MeshData mesh = LoadShippedMesh();
   NormalizeMesh(mesh, {}, 3.048, 0.37);
   RenderOptions o;
   o.width = 320;

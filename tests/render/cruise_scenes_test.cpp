@@ -23,7 +23,7 @@ namespace {
 // the image, clear of every other text.
 TEST(CruiseScenes, VeeWestAndNorthAreFramedAlongTrackWithTheirAxesNamed) {
   auto ctx = CreateGlContext(Backend::kOsmesa);
-  MeshData mesh = LoadMesh(DefaultMeshPath(true));
+  MeshData mesh = LoadShippedMesh(true);
   NormalizeMesh(mesh, {}, 3.048, 0.37);
   for (const char* name : {"vee_west", "vee_north"}) {
     SCOPED_TRACE(name);

@@ -90,7 +90,7 @@ class FrameRendererTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     ctx_ = CreateGlContext(Backend::kOsmesa).release();
-    mesh_ = new MeshData(LoadMesh(DefaultMeshPath()));
+    mesh_ = new MeshData(LoadShippedMesh());
     NormalizeMesh(*mesh_, {}, 3.048, 0.37);
   }
   static void TearDownTestSuite() {

@@ -13,7 +13,7 @@ namespace {
 constexpr double kDimTol = 1e-4;  // m
 
 TEST(Mesh, ShippedMeshLoadsWithThePaperDimensions) {
-  MeshData m = LoadMesh(DefaultMeshPath());
+  MeshData m = LoadShippedMesh();
   EXPECT_GT(m.indices.size(), 3000u);
   EXPECT_EQ(m.positions.size(), m.normals.size());
   NormalizeMesh(m, {}, 3.048, 0.37);
@@ -24,8 +24,28 @@ TEST(Mesh, ShippedMeshLoadsWithThePaperDimensions) {
   for (const auto& n : m.normals) ASSERT_NEAR(n.norm(), 1.0f, 1e-3f);
 }
 
+// The bytes compiled in are the committed files of assets/, and reading them
+// from memory gives what assimp reads from the file.
+TEST(Mesh, ShippedMeshIsTheCommittedAssetCompiledIn) {
+  for (const bool coarse : {false, true}) {
+    const std::filesystem::path file = std::filesystem::path(UAVFORM_SOURCE_DIR) / "assets" / ShippedMeshName(coarse);
+    std::ifstream in(file, std::ios::binary);
+    ASSERT_TRUE(in) << file;
+    const std::vector<char> committed((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::span<const unsigned char> compiled = ShippedMeshBytes(coarse);
+    ASSERT_EQ(compiled.size(), committed.size()) << file;
+    EXPECT_TRUE(std::equal(compiled.begin(), compiled.end(), committed.begin(),
+                           [](unsigned char a, char b) { return a == static_cast<unsigned char>(b); }))
+        << file;
+    const MeshData from_memory = LoadShippedMesh(coarse), from_file = LoadMesh(file);
+    ASSERT_EQ(from_memory.indices, from_file.indices);
+    ASSERT_EQ(from_memory.positions.size(), from_file.positions.size());
+    for (size_t i = 0; i < from_file.positions.size(); ++i) ASSERT_EQ(from_memory.positions[i], from_file.positions[i]);
+  }
+}
+
 TEST(Mesh, CoarseLevelOfDetailHasTheSameDimensions) {
-  MeshData full = LoadMesh(DefaultMeshPath()), coarse = LoadMesh(DefaultMeshPath(true));
+  MeshData full = LoadShippedMesh(), coarse = LoadShippedMesh(true);
   EXPECT_LT(coarse.indices.size() * 3, full.indices.size());
   NormalizeMesh(full, {}, 3.048, 0.37);
   NormalizeMesh(coarse, {}, 3.048, 0.37);
@@ -75,7 +95,7 @@ TEST(Mesh, BadFilesGiveAssimpsMessage) {
 }
 
 TEST(Mesh, AxesMustBeTwoDistinctSignedAxes) {
-  MeshData m = LoadMesh(DefaultMeshPath());
+  MeshData m = LoadShippedMesh();
   EXPECT_THROW(NormalizeMesh(m, {"+x", "-x"}, 3.0, 0.37), BadInput);
   EXPECT_THROW(NormalizeMesh(m, {"forward", "+z"}, 3.0, 0.37), BadInput);
 }

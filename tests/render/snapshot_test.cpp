@@ -30,7 +30,7 @@ class Snapshot : public ::testing::Test {
     dir_ = std::make_unique<test::TempDir>("snapshot");
     test::WriteHandRun(*dir_, Uavs(), Slots());
     run_ = new RunData(LoadRunFolder(*dir_));
-    mesh_ = new MeshData(LoadMesh(DefaultMeshPath()));
+    mesh_ = new MeshData(LoadShippedMesh());
     NormalizeMesh(*mesh_, {}, 3.048, 0.37);
   }
   static void TearDownTestSuite() {
@@ -171,7 +171,7 @@ TEST(GlBackends, OsmesaAndEglRenderTheSameSnapshot) {
   const test::TempDir dir("backends");
   test::WriteHandRun(dir, Uavs(), Slots());
   const RunData run = LoadRunFolder(dir);
-  MeshData mesh = LoadMesh(DefaultMeshPath());
+  MeshData mesh = LoadShippedMesh();
   NormalizeMesh(mesh, {}, 3.048, 0.37);
   RenderOptions o;
   o.width = 320;
