@@ -26,23 +26,26 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-restrict)
 endif()
 
-# The version: the project's, plus the commit when built from a git checkout
-# (0.1.0+g515c859; ".dirty" when the tree had uncommitted changes at
-# configure time). `uavform --version` prints it and the package carries it.
-# A commit reconfigures (the dependency on git's HEAD log), so it stays current.
+# The version: the project's, plus, when built from a git checkout, the
+# number of commits and the commit (0.1.0+git412.g515c859; ".dirty" when the
+# tree had uncommitted changes at configure time). The count makes versions
+# of later commits sort later (dpkg --compare-versions), as upgrades must;
+# git describe's hash alone would not. `uavform --version` prints it and the
+# package carries it. A commit reconfigures (the dependency on git's HEAD
+# log), so it stays current.
 set(UAVFORM_VERSION ${PROJECT_VERSION})
 find_package(Git QUIET)
 if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty=.dirty --abbrev=7
-                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} OUTPUT_VARIABLE UAVFORM_GIT_DESCRIBE
-                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE UAVFORM_GIT_RC)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-list --count HEAD WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
+                  OUTPUT_VARIABLE UAVFORM_GIT_COUNT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE UAVFORM_GIT_RC)
+  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --abbrev=7 --exclude=* --dirty=.dirty
+                  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} OUTPUT_VARIABLE UAVFORM_GIT_HASH
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
   execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --absolute-git-dir
                   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} OUTPUT_VARIABLE UAVFORM_GIT_DIR
                   OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(UAVFORM_GIT_RC EQUAL 0 AND UAVFORM_GIT_DESCRIBE)
-    # Debian versions allow no "-" before the revision: v0.1.0-3-gabc -> v0.1.0.3.gabc.
-    string(REPLACE "-" "." UAVFORM_GIT_DESCRIBE "${UAVFORM_GIT_DESCRIBE}")
-    set(UAVFORM_VERSION "${PROJECT_VERSION}+g${UAVFORM_GIT_DESCRIBE}")
+  if(UAVFORM_GIT_RC EQUAL 0 AND UAVFORM_GIT_COUNT MATCHES "^[0-9]+$" AND UAVFORM_GIT_HASH MATCHES "^[0-9a-f]+(\\.dirty)?$")
+    set(UAVFORM_VERSION "${PROJECT_VERSION}+git${UAVFORM_GIT_COUNT}.g${UAVFORM_GIT_HASH}")
     if(EXISTS ${UAVFORM_GIT_DIR}/logs/HEAD)
       set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${UAVFORM_GIT_DIR}/logs/HEAD)
     endif()

@@ -95,7 +95,11 @@ void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full) {
     c->add_option("--shard", a.shard, "render every N-th frame starting at K (K/N, 0 <= K < N), for splitting a render across jobs");
     c->add_flag("--resume", a.resume, "keep the frames already written and readable (a PNG of the frame size); render the others");
   }
-  c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg); needs every frame and an even --size");
+  if (full) {
+    c->add_flag("--video", a.video, "also encode OUT/<view>.mp4 (H.264, ffmpeg); needs every frame and an even --size");
+  } else {
+    c->add_flag("--no-video", a.no_video, "skip the videos OUT/<view>.mp4 (they need ffmpeg and an even --size)");
+  }
   c->add_flag("--no-stills", a.no_stills, "skip the final stills");
   c->add_option("--threads", a.threads, "PNG encoder threads")->check(CLI::Range(1, 64))->capture_default_str();
   c->add_option("--png-level", a.zlib_level, "zlib level of frames, 0-9")->check(CLI::Range(0, 9))->capture_default_str();
@@ -116,7 +120,12 @@ render::RenderJob MakeJob(const RenderArgs& a) {
   }
   const int w = *size->first, h = *size->second;
   if (a.video && (w % 2 != 0 || h % 2 != 0)) {
-    throw BadInput("--size: --video (H.264, 4:2:0) needs an even width and height, got " + a.size);
+    throw BadInput(a.video_by_default
+                       ? "--size: the videos (H.264, 4:2:0) need an even width and height, got " + a.size + " (or give --no-video)"
+                       : "--size: --video (H.264, 4:2:0) needs an even width and height, got " + a.size);
+  }
+  if (a.video && render::FfmpegPath().empty()) {
+    throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg)");
   }
   j.options.width = w;
   j.options.height = h;
@@ -251,12 +260,17 @@ Command AddRunCommand(CLI::App& app) {
     std::optional<std::string> scene, out;
   };
   auto a = std::make_shared<Args>();
-  a->render.video = true;
   CLI::App* c = app.add_subcommand("run", "The main job: simulate a scene, render both views with videos and stills");
   c->add_option("SCENE", a->scene, "scene file. Default: the built-in paper scenario");
   c->add_option("--out", a->out, "output folder. Default: out/<scene name>/");
   AddRenderOptions(c, a->render, false);
   return {c, [a] {
+            a->render.video = !a->render.no_video;
+            a->render.video_by_default = true;
+            if (a->render.video && render::FfmpegPath().empty()) {
+              throw std::runtime_error("run encodes the videos with ffmpeg, which is not on PATH (Debian package: "
+                                       "ffmpeg); install it, or give --no-video");
+            }
             render::RenderJob job = MakeJob(a->render);
             const figures::FiguresJob fjob = MakeFiguresJob("png,svg", std::nullopt);
             ProbeBackend(job);

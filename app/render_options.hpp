@@ -20,6 +20,8 @@ struct RenderArgs {
   double fps = 30;
   std::optional<std::string> frames, shard;
   bool video = false;
+  bool no_video = false;  ///< run's --no-video (run encodes the videos unless told not to)
+  bool video_by_default = false;  ///< run: the videos were not asked for with --video (messages say so)
   bool resume = false;
   std::string backend = "auto";
   std::optional<std::string> mesh;
@@ -38,15 +40,16 @@ struct RenderArgs {
 /// --mesh-up, --camera, --msaa, --trail, --background, --mesh-scale, --stretch.
 void AddDrawOptions(CLI::App* c, RenderArgs& a, const std::string& size_help);
 
-/// The drawing options and --fps, --video, --no-stills, --threads,
-/// --png-level; with full (render) also --frames, --shard and --resume.
+/// The drawing options and --fps, --no-stills, --threads, --png-level; with
+/// full (render) also --video, --frames, --shard and --resume, without it
+/// (run, which always encodes the videos) --no-video.
 void AddRenderOptions(CLI::App* c, RenderArgs& a, bool full);
 
 /// Checks the options and turns them into a job (exit 2 through BadInput for
 /// a bad value, naming the option); the caller sets the run and output
 /// folders. Everything that does not need the run is checked here, before a
 /// scene is simulated: --size, --frames and --shard as whole strings of
-/// digits, --video with every frame and an even size, the mesh axes, and the
+/// digits, --video with every frame, an even size and ffmpeg on PATH, the mesh axes, and the
 /// --mesh file, which is read (a file assimp cannot read is LoadMesh's
 /// run-time error).
 render::RenderJob MakeJob(const RenderArgs& a);

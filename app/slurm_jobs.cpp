@@ -128,10 +128,11 @@ void CheckSlurmOptions(const SlurmArgs& a) {
   }
 }
 
-int StudyOnSlurm(const fs::path& study_file, const study::StudySpec& spec, const fs::path& dir_given, const SlurmArgs& a) {
+int StudyOnSlurm(const fs::path& study_file, bool shipped, const study::StudySpec& spec, const fs::path& dir_given,
+                 const SlurmArgs& a) {
   CheckSlurmOptions(a);
   const int n = Tasks(a, spec.variant_count(), "variants");
-  const fs::path dir = Absolute(dir_given), study = Absolute(study_file);
+  const fs::path dir = Absolute(dir_given), study = shipped ? study_file : Absolute(study_file);
   std::error_code ec;
   if (fs::exists(dir / "study.resolved.json", ec)) {
     const study::StudySpec old = study::LoadStudyFolder(dir);

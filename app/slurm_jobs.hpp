@@ -40,8 +40,10 @@ void CheckSlurmOptions(const SlurmArgs& a);
 /// Writes DIR/slurm/array.sbatch (task K: `uavform study STUDY --out DIR
 /// --shard K/N --resume`) and DIR/slurm/merge.sbatch (`uavform study merge
 /// DIR`), and submits them with --submit. Refuses (StudyError) a DIR that
-/// holds another study. Returns the exit code.
-int StudyOnSlurm(const std::filesystem::path& study_file, const study::StudySpec& spec, const std::filesystem::path& dir,
+/// holds another study. STUDY is the absolute study_file, or, when
+/// `shipped`, the shipped study's name as given (each node's binary finds it
+/// beside itself). Returns the exit code.
+int StudyOnSlurm(const std::filesystem::path& study_file, bool shipped, const study::StudySpec& spec, const std::filesystem::path& dir,
                  const SlurmArgs& a);
 
 /// Writes OUT/slurm/render-array.sbatch (task K: the render of frames

@@ -26,12 +26,29 @@ std::string Count(long n, const char* one, const char* many) { return std::to_st
 // The study file of the STUDY argument: the file itself when it exists, or
 // the shipped study of that name (`uavform study paper_robustness`, from any
 // folder: io/data_files.hpp says where it is looked for).
+// Only a file shadows a shipped study: a folder of that name in the current
+// folder (often the study's own output, out of `--out NAME`) does not.
 bool NamesAShippedStudy(const std::string& arg) {
   std::error_code ec;
-  return !fs::exists(arg, ec) && arg.find('/') == std::string::npos && !fs::path(arg).has_extension();
+  return !arg.empty() && !fs::is_regular_file(arg, ec) && arg.find('/') == std::string::npos &&
+         !fs::path(arg).has_extension() && arg != "." && arg != "..";
+}
+
+bool ShippedStudyExists(const std::string& file_name) {
+  for (const fs::path& dir : io::DataDirs()) {
+    std::error_code ec;
+    if (fs::is_regular_file(dir / "studies" / file_name, ec)) return true;
+  }
+  return false;
 }
 
 fs::path StudyFileOf(const std::string& arg) {
+  std::error_code ec;
+  const fs::path p(arg);
+  if (!fs::exists(p, ec) && p.extension() == ".toml" && !p.has_parent_path() && ShippedStudyExists(arg)) {
+    // `uavform study paper_robustness.toml` from another folder: say the name.
+    throw BadInput(arg + ": no such file; the shipped study of that name is run as `uavform study " + p.stem().string() + "`");
+  }
   if (!NamesAShippedStudy(arg)) return arg;
   try {
     return io::FindDataFile(fs::path("studies") / (arg + ".toml"), "shipped study");
@@ -249,7 +266,10 @@ Command AddStudyCommand(CLI::App& app) {
               const fs::path file = StudyFileOf(a->slurm_study);
               const study::StudySpec spec = LoadStudyArg(a->slurm_study);
               const fs::path dir = a->slurm_out ? fs::path(*a->slurm_out) : fs::path("out") / spec.name;
-              return StudyOnSlurm(file, spec, dir, a->slurm);
+              // The jobs run a shipped study by its name too: the binary finds it
+              // beside itself on every node, and each shard records the name.
+              const bool shipped = NamesAShippedStudy(a->slurm_study);
+              return StudyOnSlurm(shipped ? fs::path(a->slurm_study) : file, shipped, spec, dir, a->slurm);
             }
             if (merge->parsed()) return MergeCommand(*a);
             if (scene->parsed()) return SceneCommand(*a);

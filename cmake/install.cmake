@@ -8,6 +8,9 @@
 #   share/man/man1/uavform.1.gz              from `uavform --help` (help2man)
 #   share/bash-completion/completions/uavform
 include(GNUInstallDirs)
+# Folders readable by everyone, whatever the umask of the one installing.
+set(CMAKE_INSTALL_DEFAULT_DIRECTORY_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ
+                                                WORLD_EXECUTE)
 
 # The build tree's own share/uavform: links to the source tree's data, so the
 # binary of a build finds its studies as an installed one does.
@@ -34,7 +37,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/man
   COMMAND ${CMAKE_COMMAND} -DUAVFORM=$<TARGET_FILE:uavform> -DOUT=${CMAKE_BINARY_DIR}/man/commands.h2m
           -P ${CMAKE_SOURCE_DIR}/cmake/man_commands.cmake
-  COMMAND ${HELP2MAN} --no-info --section=1 --source=uavform
+  COMMAND ${HELP2MAN} --no-info --section=1
           "--name=formation reconfiguration of fixed-wing UAVs: simulate, render, study"
           --include=${CMAKE_BINARY_DIR}/man/commands.h2m --include=${CMAKE_SOURCE_DIR}/app/man_extra.h2m
           --output=${UAVFORM_MAN} $<TARGET_FILE:uavform>
@@ -44,6 +47,30 @@ add_custom_command(
   VERBATIM)
 add_custom_target(uavform_man ALL DEPENDS ${UAVFORM_MAN}.gz)
 install(FILES ${UAVFORM_MAN}.gz DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# CMake gives the default folder permissions above only to the folders it
+# installs, not to the parents it creates on the way (bin/, share/, ...):
+# under umask 077 those would be private. Open every folder of ours, and,
+# in a staging folder (DESTDIR: CPack), the prefix itself (./usr/ of the
+# package); an install into an existing prefix leaves the prefix as it is.
+set(UAVFORM_INSTALLED_DIRS ${CMAKE_INSTALL_BINDIR} ${CMAKE_INSTALL_DATAROOTDIR} ${CMAKE_INSTALL_DATADIR}/uavform
+    ${CMAKE_INSTALL_DATADIR}/uavform/assets ${CMAKE_INSTALL_DOCDIR}/.. ${CMAKE_INSTALL_DOCDIR} ${CMAKE_INSTALL_MANDIR}
+    ${CMAKE_INSTALL_MANDIR}/man1 ${CMAKE_INSTALL_DATADIR}/bash-completion ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
+install(CODE "
+  set(dirs ${UAVFORM_INSTALLED_DIRS})
+  if(NOT \"\$ENV{DESTDIR}\" STREQUAL \"\")
+    list(APPEND dirs .)
+  endif()
+  foreach(d \${dirs})
+    if(IS_ABSOLUTE \"\${d}\")
+      set(p \"\$ENV{DESTDIR}\${d}\")
+    else()
+      set(p \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/\${d}\")
+    endif()
+    if(IS_DIRECTORY \"\${p}\")
+      file(CHMOD \"\${p}\" PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+    endif()
+  endforeach()")
 
 # The Debian package: uavform_<version>_amd64.deb. Depends are what the
 # binary links (dpkg-shlibdeps), the font it draws with and PLplot's cairo

@@ -30,17 +30,24 @@ std::vector<fs::path> DataDirs() {
   const fs::path exe_dir = ExecutableDir();
   if (!exe_dir.empty()) {
     dirs.push_back((exe_dir / ".." / "share" / "uavform").lexically_normal());
-    dirs.push_back(exe_dir / "share" / "uavform");
+    std::error_code ec;
+    if (fs::exists(exe_dir / "CMakeCache.txt", ec)) dirs.push_back(exe_dir / "share" / "uavform");
   }
   return dirs;
 }
 
 fs::path FindDataFile(const fs::path& relative, std::string_view what) {
-  std::string looked = DataDirVariable() ? "" : "$UAVFORM_DATA_DIR (not set)";
+  std::string looked;
+  const char* variable = DataDirVariable();
+  if (!variable) looked = "$UAVFORM_DATA_DIR (not set)";
   for (const fs::path& dir : DataDirs()) {
     std::error_code ec;
     if (fs::exists(dir / relative, ec)) return dir / relative;
-    looked += (looked.empty() ? "" : ", ") + dir.string();
+    std::string place = fs::absolute(dir, ec).lexically_normal().string();
+    if (variable && dir == fs::path(variable)) {
+      place = "$UAVFORM_DATA_DIR=" + place + (fs::is_directory(dir, ec) ? "" : " (not a folder)");
+    }
+    looked += (looked.empty() ? "" : ", ") + place;
   }
   throw BadInput("no " + std::string(what) + " " + relative.string() + ": looked in " + looked);
 }

@@ -8,8 +8,9 @@
 ///  2. `<exe>/../share/uavform`, where `cmake --install` and the Debian
 ///     package put them (`<exe>` is the running binary's folder, from
 ///     /proc/self/exe, so a moved prefix still works);
-///  3. `<exe>/share/uavform`, which CMake links to the source tree in every
-///     build folder, so the binary of a build runs from there.
+///  3. `<exe>/share/uavform` when `<exe>` is a build folder (it holds
+///     CMakeCache.txt): CMake links it to the source tree, so the binary of
+///     a build runs from there.
 ///
 /// The shipped scenes and the aircraft mesh are also compiled in
 /// (sim/builtin_scenes.hpp, render/mesh.hpp): a lone binary simulates and
@@ -25,8 +26,9 @@ namespace uavform::io {
 std::vector<std::filesystem::path> DataDirs();
 
 /// The first `<place>/relative` that exists. Throws BadInput (exit 2), one
-/// line naming every place looked in: "no WHAT RELATIVE: looked in
-/// $UAVFORM_DATA_DIR (not set), /opt/x/share/uavform, /opt/x/bin/share/uavform".
+/// line naming every place looked in, absolute: "no WHAT RELATIVE: looked
+/// in $UAVFORM_DATA_DIR (not set), /opt/x/share/uavform"; a variable that
+/// names no folder says so ("$UAVFORM_DATA_DIR=/x/y (not a folder)").
 std::filesystem::path FindDataFile(const std::filesystem::path& relative, std::string_view what);
 
 }  // namespace uavform::io

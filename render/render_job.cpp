@@ -124,6 +124,8 @@ void MakeWritableDir(const fs::path& dir) {
   if (access(dir.c_str(), W_OK) != 0) throw std::runtime_error("output folder " + dir.string() + " is not writable");
 }
 
+}  // namespace
+
 std::string FfmpegPath() {
   const char* path = std::getenv("PATH");
   std::string p = path ? path : "/usr/bin:/bin";
@@ -137,6 +139,8 @@ std::string FfmpegPath() {
   }
   return {};
 }
+
+namespace {
 
 std::string FormatFps(double fps) {
   char b[32];
@@ -163,7 +167,7 @@ std::string FramePattern(const fs::path& frames_dir) {
 void EncodeVideo(const fs::path& frames_dir, int frames, double fps, const fs::path& mp4) {
   const std::string ffmpeg = FfmpegPath();
   if (ffmpeg.empty()) {
-    throw std::runtime_error("--video needs ffmpeg, which is not on PATH (Debian package: ffmpeg; scripts/setup.sh installs it)");
+    throw std::runtime_error("encoding the videos needs ffmpeg, which is not on PATH (Debian package: ffmpeg)");
   }
   const std::string who = "EncodeVideo(" + mp4.string() + ")";
   io::WriteAtomically(mp4, who, [&](const fs::path& tmp) {

@@ -65,6 +65,10 @@ RenderReport RunRenderJob(const RenderJob& job, const std::function<void(int don
 /// Number of frames at fps for a run from t_begin to t_end.
 int FrameCount(double t_begin_s, double t_end_s, double fps);
 
+/// The ffmpeg that encodes the videos: the first on PATH (/usr/bin:/bin when
+/// PATH is unset); empty when there is none.
+std::string FfmpegPath();
+
 /// One image of a set of stills: the state at t_s in view, written to path.
 struct StillRequest {
   View view = View::kInertial;

@@ -5,7 +5,7 @@
 # Install it with: apt-get install ./build/package/uavform_*.deb
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
+bash scripts/setup.sh run
 cmake --preset release > /dev/null
 cmake --build --preset release --target uavform uavform_man
 mkdir -p build/package

@@ -2,6 +2,12 @@
 # Installs the Debian 12 packages uavform builds, tests and runs with.
 # Idempotent: packages already present are skipped, and apt is not touched when
 # nothing is missing. Needs root (or sudo) only when something must be installed.
+#
+# Usage: scripts/setup.sh [run]
+#   (none)  everything: building, running, testing and fuzzing
+#   run     what building (CMake configures the tests too), running and
+#           packaging need, without the tools only tests and fuzzing use
+#           (Chromium, a Slurm cluster, clang): scripts/run.sh, scripts/package.sh
 set -euo pipefail
 
 PACKAGES=(
@@ -15,13 +21,25 @@ PACKAGES=(
   libassimp-dev libfreetype-dev fonts-dejavu-core
   ffmpeg
   libplplot-dev plplot-driver-cairo
-  # tests only: libxml2 reads the JUnit and HTML reports back; headless Chromium opens the HTML report
-  libxml2-dev chromium
+  # the tests' libxml2 reads the JUnit and HTML reports back (CMake looks for it with the tests)
+  libxml2-dev
+)
+TEST_TOOLS=(
+  # tests only: headless Chromium opens the HTML report
+  chromium
   # tests only: a single-node Slurm cluster (scripts/slurm-cluster.sh)
   slurmctld slurmd slurm-client munge
   # fuzzing only (scripts/fuzz.sh): clang with libFuzzer and the sanitizer runtimes, llvm-symbolizer
   clang libclang-rt-14-dev llvm-14
 )
+case "${1:-}" in
+  "") PACKAGES+=("${TEST_TOOLS[@]}") ;;
+  run) ;;
+  *)
+    echo "setup: unknown mode \"$1\" (give nothing, or run)" >&2
+    exit 2
+    ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do

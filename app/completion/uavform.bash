@@ -22,9 +22,28 @@ _uavform_help_words() {
   esac
 }
 
+# The shipped studies' names: studies/*.toml where the binary looks for
+# them (io/data_files.hpp): $UAVFORM_DATA_DIR, beside the binary, the build tree.
+_uavform_studies() {
+  local exe dir f
+  exe=$(readlink -f "$(type -P "$_uavform_bin" 2> /dev/null || echo "$_uavform_bin")" 2> /dev/null) || return 0
+  for dir in ${UAVFORM_DATA_DIR:+"$UAVFORM_DATA_DIR"} "${exe%/*}/../share/uavform" "${exe%/*}/share/uavform"; do
+    for f in "$dir"/studies/*.toml; do
+      [[ -f $f ]] && f=${f##*/} && echo "${f%.toml}"
+    done
+  done
+}
+
 _uavform() {
   local cur=${COMP_WORDS[COMP_CWORD]} prev=
   ((COMP_CWORD > 0)) && prev=${COMP_WORDS[COMP_CWORD - 1]}
+  # --view=r: bash splits it at the "=" (COMP_WORDBREAKS) into --view, =, r.
+  if [[ $prev == "=" ]] && ((COMP_CWORD > 1)); then
+    prev=${COMP_WORDS[COMP_CWORD - 2]}
+  elif [[ $cur == "=" ]]; then
+    prev=${COMP_WORDS[COMP_CWORD - 1]}
+    cur=
+  fi
   local _uavform_bin=${COMP_WORDS[0]}
   _uavform_bin=${_uavform_bin/#\~/$HOME}
   local path=() subs w i
@@ -47,9 +66,13 @@ _uavform() {
   fi
   if [[ $cur == -* ]]; then
     mapfile -t COMPREPLY < <(compgen -W "$(_uavform_help_words options "${path[@]}")" -- "$cur" || true)
+  elif ((${#path[@]} == 0)); then
+    mapfile -t COMPREPLY < <(compgen -W "$subs" -- "$cur" || true)  # only a command comes first
   else
-    # A subcommand, or a file: scenes, run folders, studies.
-    mapfile -t COMPREPLY < <(compgen -W "$subs" -- "$cur" || true; compgen -f -- "$cur" || true)
+    # A subcommand, a shipped study's name, or a file: scenes, run folders, studies.
+    local names=
+    [[ ${path[*]} == study || ${path[*]} == "study slurm" ]] && names=$(_uavform_studies)
+    mapfile -t COMPREPLY < <(compgen -W "$subs $names" -- "$cur" || true; compgen -f -- "$cur" || true)
   fi
   return 0
 }

@@ -283,8 +283,22 @@ TEST(Cli, RenderOptionsAreCheckedBeforeTheSceneIsSimulated) {
   // `run` always encodes videos: an odd size is refused before it simulates.
   const CliResult run = Exec("run " + (dir / "short.toml").string() + " --out " + (dir / "o").string() + " --size 321x180");
   EXPECT_EQ(run.status, 2);
-  EXPECT_EQ(run.err, "uavform: error: --size: --video (H.264, 4:2:0) needs an even width and height, got 321x180\n");
+  EXPECT_EQ(run.err,
+            "uavform: error: --size: the videos (H.264, 4:2:0) need an even width and height, got 321x180 (or give --no-video)\n");
   EXPECT_FALSE(fs::exists(dir / "o"));
+  // Without ffmpeg, `run` stops before it simulates, naming the package and
+  // --no-video; with --no-video it runs to the end.
+  const CliResult no_ffmpeg = Exec("run " + (dir / "short.toml").string() + " --out " + (dir / "o").string(), {}, "PATH=/nonexistent");
+  EXPECT_EQ(no_ffmpeg.status, 1);
+  EXPECT_EQ(no_ffmpeg.err,
+            "uavform: error: run encodes the videos with ffmpeg, which is not on PATH (Debian package: ffmpeg); install it, "
+            "or give --no-video\n");
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  const CliResult no_video = Exec("run " + (dir / "short.toml").string() + " --out " + (dir / "o").string() +
+                                      " --no-video --size 161x90 --fps 1", {}, "PATH=/nonexistent");
+  EXPECT_EQ(no_video.status, 0) << no_video.err;
+  EXPECT_TRUE(fs::exists(dir / "o" / "inertial.png"));
+  EXPECT_FALSE(fs::exists(dir / "o" / "inertial.mp4"));
 }
 
 // Frame ranges, sizes and shards are whole numbers in their range, with no

@@ -29,14 +29,15 @@ inline std::string Exe() {
 }
 
 /// Runs `uavform ARGS` through /bin/sh (ARGS is shell text: quote as needed),
-/// in the folder cwd if one is given.
-inline CliResult Exec(const std::string& args, const std::filesystem::path& cwd = {}) {
+/// in the folder cwd if one is given, with the environment assignments
+/// `env` ("PATH=/x") before it.
+inline CliResult Exec(const std::string& args, const std::filesystem::path& cwd = {}, const std::string& env = {}) {
   // CTest runs tests in parallel processes: give each call its own files.
   static int calls = 0;
   const TempDir dir("cli_exec_" + std::to_string(calls++));
   const std::filesystem::path out = dir / "out.txt", err = dir / "err.txt";
   const std::string cd = cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ";
-  const std::string cmd = cd + Exe() + " " + args + " > " + out.string() + " 2> " + err.string();
+  const std::string cmd = cd + env + (env.empty() ? "" : " ") + Exe() + " " + args + " > " + out.string() + " 2> " + err.string();
   const int raw = std::system(cmd.c_str());
   auto slurp = [](const std::filesystem::path& p) {
     std::ifstream f(p);

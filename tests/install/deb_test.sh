@@ -8,7 +8,9 @@ fail() {
   echo "deb_test: FAIL: $*" >&2
   exit 1
 }
-deb=$(bash scripts/package.sh | tail -1)
+# Built under a private umask, as some admins have: the package's folders
+# must still be readable by everyone.
+deb=$(umask 077 && bash scripts/package.sh | tail -1)
 [ -f "$deb" ] || fail "scripts/package.sh made no package ($deb)"
 echo "deb_test: $deb ($(du -k "$deb" | cut -f1) kB)"
 
@@ -30,6 +32,8 @@ for p in libosmesa6 libegl1 ffmpeg; do
 done
 [[ $info == *"Section: science"* ]] || fail "no Section in: $info"
 
+private=$(dpkg-deb --contents "$deb" | awk '$1 ~ /^d/ && $1 != "drwxr-xr-x" {print $1, $6}')
+[ -z "$private" ] || fail "folders of the package others cannot read: $private"
 contents=$(dpkg-deb --contents "$deb" | awk '{print $6}')
 for f in ./usr/bin/uavform ./usr/share/man/man1/uavform.1.gz ./usr/share/bash-completion/completions/uavform \
   ./usr/share/uavform/studies/paper_robustness.toml ./usr/share/uavform/scenes/paper_hexagon.toml \

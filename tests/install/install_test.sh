@@ -21,7 +21,10 @@ fail() {
   exit 1
 }
 
-cmake --install "$build" --prefix "$work/prefix" > "$work/install.log" || fail "cmake --install: $(tail -3 "$work/install.log")"
+# Under a private umask, as some admins have: the folders must still be
+# readable by everyone.
+(umask 077 && cmake --install "$build" --prefix "$work/prefix" > "$work/install.log") ||
+  fail "cmake --install: $(tail -3 "$work/install.log")"
 cp -a "$work/prefix" "$work/moved"
 rm -rf "$work/prefix"
 root=$work/moved
@@ -34,6 +37,8 @@ for f in bin/uavform share/man/man1/uavform.1.gz share/bash-completion/completio
 done
 extra=$(cd "$root" && find . -type f | grep -v -E '^\./(bin/uavform|share/(uavform|doc/uavform)/.*|share/man/man1/uavform\.1\.gz|share/bash-completion/completions/uavform)$' || true)
 [ -z "$extra" ] || fail "installed files that are not uavform's: $extra"
+private=$(find "$root" -mindepth 1 -type d ! -perm -755)
+[ -z "$private" ] || fail "installed under umask 077, folders others cannot read: $private"
 zcat "$root/share/man/man1/uavform.1.gz" | grep -q '^\.SS "uavform study merge"' || fail "the man page has no section for study merge"
 
 if strings -a "$bin" | grep -F -e "$src" -e "$build" > "$work/paths.txt"; then
@@ -81,6 +86,13 @@ run_both run run --size 160x90 --fps 0.5
 grep -q '^  video ' "$work/run.installed.log" || fail "uavform run wrote no video: $(cat "$work/run.installed.log")"
 run_both study study paper_robustness --shard 0/200 --jobs 1 --out st
 [ -s "$work/installed/study/st/shards/0-of-200.csv" ] || fail "the study by name wrote no shard"
+# A study's folder named as the study (--out NAME) does not hide the shipped
+# study from the next shard run in the same place.
+for k in 0 1; do
+  (cd "$work/installed/study" && hidden env -i PATH="$root/bin:/usr/bin:/bin" uavform study paper_robustness \
+    --shard $k/400 --jobs 1 --out paper_robustness > "$work/shadow.log" 2>&1) ||
+    fail "shard $k/400 into --out paper_robustness: $(tail -2 "$work/shadow.log")"
+done
 
 # A name that is not shipped: one line, naming every place looked in.
 set +e
@@ -90,7 +102,7 @@ set -e
 [ "$code" -eq 2 ] || fail "study no_such_study: exit $code, expected 2 ($msg)"
 [ "$(printf '%s\n' "$msg" | wc -l)" -eq 1 ] || fail "study no_such_study: more than one line: $msg"
 case $msg in
-  *"\$UAVFORM_DATA_DIR (not set)"*"$root/share/uavform"*"$root/bin/share/uavform"*) ;;
+  *"\$UAVFORM_DATA_DIR (not set), $root/share/uavform") ;;
   *) fail "study no_such_study does not name every place it looked: $msg" ;;
 esac
 # UAVFORM_DATA_DIR comes first.

@@ -34,22 +34,24 @@ class DataFiles : public ::testing::Test {
   std::optional<std::string> saved_;
 };
 
-TEST_F(DataFiles, BesideTheBinaryThenTheBuildTree) {
+// This test's binary is in build/tests/, not a build folder's top (no
+// CMakeCache.txt there): only the place beside it applies.
+TEST_F(DataFiles, BesideTheBinaryAndTheBuildTreeOnlyInABuildFolder) {
   const fs::path bin = TestBinaryDir();
+  ASSERT_FALSE(fs::exists(bin / "CMakeCache.txt"));
   const std::vector<fs::path> dirs = DataDirs();
-  ASSERT_EQ(dirs.size(), 2u);
+  ASSERT_EQ(dirs.size(), 1u);
   EXPECT_EQ(dirs[0], (bin.parent_path() / "share" / "uavform").lexically_normal());
-  EXPECT_EQ(dirs[1], bin / "share" / "uavform");
 }
 
 TEST_F(DataFiles, TheVariableComesFirstAndAnEmptyOneIsUnset) {
   const TempDir dir("data_files");
   setenv("UAVFORM_DATA_DIR", dir.path().c_str(), 1);
   std::vector<fs::path> dirs = DataDirs();
-  ASSERT_EQ(dirs.size(), 3u);
+  ASSERT_EQ(dirs.size(), 2u);
   EXPECT_EQ(dirs[0], dir.path());
   setenv("UAVFORM_DATA_DIR", "", 1);
-  EXPECT_EQ(DataDirs().size(), 2u);
+  EXPECT_EQ(DataDirs().size(), 1u);
 }
 
 TEST_F(DataFiles, TheFirstPlaceThatHasTheFileWins) {
@@ -67,8 +69,7 @@ TEST_F(DataFiles, AMissingFileIsOneLineNamingEveryPlace) {
     FAIL() << "found studies/none.toml";
   } catch (const BadInput& e) {
     EXPECT_EQ(std::string(e.what()), "no shipped study studies/none.toml: looked in $UAVFORM_DATA_DIR (not set), " +
-                                         (bin.parent_path() / "share" / "uavform").string() + ", " +
-                                         (bin / "share" / "uavform").string());
+                                         (bin.parent_path() / "share" / "uavform").string());
   }
   const TempDir dir("data_files");
   setenv("UAVFORM_DATA_DIR", dir.path().c_str(), 1);
@@ -76,7 +77,17 @@ TEST_F(DataFiles, AMissingFileIsOneLineNamingEveryPlace) {
     FindDataFile("studies/none.toml", "shipped study");
     FAIL() << "found studies/none.toml";
   } catch (const BadInput& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("no shipped study studies/none.toml: looked in " + dir.path().string() + ", ", 0), 0u)
+    EXPECT_EQ(std::string(e.what()).rfind("no shipped study studies/none.toml: looked in $UAVFORM_DATA_DIR=" +
+                                              dir.path().string() + ", ", 0), 0u)
+        << e.what();
+  }
+  setenv("UAVFORM_DATA_DIR", (dir / "none").c_str(), 1);
+  try {
+    FindDataFile("studies/none.toml", "shipped study");
+    FAIL() << "found studies/none.toml";
+  } catch (const BadInput& e) {
+    EXPECT_NE(std::string(e.what()).find("$UAVFORM_DATA_DIR=" + (dir / "none").string() + " (not a folder), "),
+              std::string::npos)
         << e.what();
   }
 }
