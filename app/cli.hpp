@@ -40,7 +40,9 @@ struct Command {
 void SetCommandLine(int argc, char** argv);
 const std::vector<std::string>& CommandLine();
 
-/// The built-in paper scene when scene is empty, else the file. Throws SceneError.
+/// The built-in paper scene when scene is empty; else the file, or, when no
+/// file has that name and it has no '/' or extension, the shipped scene of
+/// that name (compiled in: paper_hexagon, vee_nine, ...). Throws SceneError.
 Scenario LoadScenario(const std::optional<std::string>& scene);
 
 /// Simulates and writes the run folder; returns the exit code (0 or
@@ -58,6 +60,11 @@ int ToRunFolder(const std::string& target, const std::optional<std::string>& out
 /// The exit code of a command that simulated first and then succeeded: the
 /// simulation's own code (kExitStoppedEarly when it stopped early).
 inline int Combine(int simulate_code, int command_code) { return command_code != 0 ? command_code : simulate_code; }
+
+/// A number option's check, where CLI::Range would let NaN (which compares
+/// false with every bound) and infinities through: finite and in [lo, hi];
+/// hi = the largest double reads ">= lo" in the message.
+CLI::Validator FiniteIn(double lo, double hi);
 
 Command AddSimulateCommand(CLI::App& app);
 Command AddRenderCommand(CLI::App& app);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <thread>
 
 #include "app/cli.hpp"
@@ -24,10 +25,10 @@ void AddToleranceOptions(CLI::App* c, verify::CompareTolerance& tol) {
       ->check(CLI::Range(0, 255))
       ->capture_default_str();
   c->add_option("--min-pass", tol.min_pass_fraction, "fraction of pixels that must pass")
-      ->check(CLI::Range(0.0, 1.0))
+      ->check(FiniteIn(0.0, 1.0))
       ->capture_default_str();
   c->add_option("--max-mean", tol.max_mean_abs_diff, "largest mean absolute channel difference")
-      ->check(CLI::NonNegativeNumber)
+      ->check(FiniteIn(0.0, std::numeric_limits<double>::max()))
       ->capture_default_str();
 }
 

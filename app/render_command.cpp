@@ -21,10 +21,7 @@
 namespace fs = std::filesystem;
 
 namespace uavform::app {
-namespace {
 
-// A number CLI11 would let through its range checks although it is NaN (which
-// compares false with every bound) or infinite: finite, in [lo, hi].
 CLI::Validator FiniteIn(double lo, double hi) {
   return CLI::Validator(
       [lo, hi](std::string& text) -> std::string {
@@ -41,6 +38,9 @@ CLI::Validator FiniteIn(double lo, double hi) {
       },
       "FINITE");
 }
+
+namespace {
+
 const CLI::Validator kFiniteNonNegative = FiniteIn(0.0, std::numeric_limits<double>::max());
 
 // A whole number 0..INT_MAX written as decimal digits only (no sign, no

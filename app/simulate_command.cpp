@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "app/cli.hpp"
+#include "sim/builtin_scenes.hpp"
 #include "app/progress.hpp"
 #include "io/interrupt.hpp"
 #include "sim/closed_loop.hpp"
@@ -96,6 +97,11 @@ const std::vector<std::string>& CommandLine() { return CommandLineStore(); }
 
 Scenario LoadScenario(const std::optional<std::string>& scene) {
   if (!scene) return ParseScene(BuiltinPaperScene(), "paper_hexagon.toml (built-in)");
+  // A shipped scene by name (`uavform run vee_nine`), unless a file has that name.
+  std::error_code ec;
+  if (!fs::is_regular_file(*scene, ec) && scene->find('/') == std::string::npos && !fs::path(*scene).has_extension()) {
+    if (const auto text = BuiltinScene(*scene)) return ParseScene(*text, *scene + ".toml (built-in)");
+  }
   return LoadSceneFile(*scene);
 }
 

@@ -27,6 +27,13 @@ constexpr double kPaperW0[3] = {323.02, 357.29, 1162.68};
 constexpr double kPaperW40[3] = {0.682, 0.738, 0.762};
 constexpr double kPaperTConverged = 33.54;
 constexpr double kPaperTrimAlphaDeg = 7.681, kPaperTrimThrustN = 240.4;
+// Section 5's starts (m) and the hexagon's slots d_i (m) relative to the leader.
+const std::pair<const char*, Eigen::Vector3d> kPaperStarts[7] = {
+    {"s1", {38.38, 21.82, 512.38}}, {"s2", {25.56, 17.20, 493.64}}, {"s3", {29.06, 7.90, 484.28}},
+    {"s4", {4.22, 19.70, 509.82}},  {"s5", {-16.00, 4.92, 486.92}}, {"s6", {-5.12, 38.98, 532.92}},
+    {"s7", {-4.04, -10.42, 528.44}}};
+const Eigen::Vector3d kPaperSlots[6] = {{30, 0, 0}, {20, 20, 0}, {-20, -20, 0}, {-30, 0, 0}, {-20, 20, 0}, {20, -20, 0}};
+constexpr double kSameScenarioTolM = 1e-3;
 
 std::string Vec3(const double* v, const char* f = "%.2f") {
   return "[" + Fmt(f, v[0]) + ", " + Fmt(f, v[1]) + ", " + Fmt(f, v[2]) + "]";
@@ -301,6 +308,7 @@ struct RunReportParts {
   std::vector<ReportRow> rows;
   double conflict_distance_m = 0;
   std::vector<ConflictEvent> conflicts;
+  bool paper_scenario = true;  // IsPaperScenario: compared with the paper; else its own numbers alone
 };
 
 constexpr size_t kConflictsListed = 50;
@@ -330,7 +338,7 @@ RunReportParts PartsOf(const run::RunData& run) {
   const run::RunSummary s = SummaryOf(run);
   return {s.scene.value_or(run.scene), s.description.value_or(""), Shown(s.status), s.status_message.value_or(""),
           ReproduceCommand(s), s.t_stop_s, s.wall_time_s, Deviations(s), NewerDeviations(s), PaperComparisonNote(s),
-          RowsAgainstPaper(s, run), run.conflict_distance_m, ConflictEvents(run)};
+          RowsAgainstPaper(s, run), run.conflict_distance_m, ConflictEvents(run), IsPaperScenario(run)};
 }
 
 constexpr const char* kNewerSettingsWhy =
@@ -374,6 +382,33 @@ std::string SettingsHtml(const RunReportParts& p) {
   return h.str();
 }
 
+// A run of another scenario: its controller, air and filter where they are
+// not the defaults, then its numbers, with no column of the paper's.
+std::string OwnNumbersMarkdown(const RunReportParts& p) {
+  std::ostringstream md;
+  if (!p.newer.empty()) {
+    md << "## Controller, air and safety filter\n\n| setting | this run |\n|---|---|\n";
+    for (const auto& d : p.newer) md << "| " << d[0] << " | " << d[2] << " |\n";
+    md << "\n";
+  }
+  md << "## This run\n\n| quantity | this run |\n|---|---|\n";
+  for (const auto& r : p.rows) md << "| " << r.quantity << " | " << r.run << " |\n";
+  return md.str();
+}
+
+std::string OwnNumbersHtml(const RunReportParts& p) {
+  std::ostringstream h;
+  if (!p.newer.empty()) {
+    h << "<h2>Controller, air and safety filter</h2>\n<table><tr><th>setting</th><th>this run</th></tr>\n";
+    for (const auto& d : p.newer) h << "<tr><td>" << Html(d[0]) << "</td><td>" << Html(d[2]) << "</td></tr>\n";
+    h << "</table>\n";
+  }
+  h << "<h2>This run</h2>\n<table><tr><th>quantity</th><th>this run</th></tr>\n";
+  for (const auto& r : p.rows) h << "<tr><td>" << Html(r.quantity) << "</td><td>" << Html(r.run) << "</td></tr>\n";
+  h << "</table>\n";
+  return h.str();
+}
+
 std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::string>& figure_files,
                            const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
   std::ostringstream md;
@@ -383,11 +418,15 @@ std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::strin
   if (p.t_stop_s) md << "; simulated to " << Fmt("%.2f", *p.t_stop_s) << " s";
   if (p.wall_time_s) md << " in " << Fmt("%.2f", *p.wall_time_s) << " s";
   md << ".\n\n";
-  md << SettingsMarkdown(p);
-  md << "## This run against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
-  if (!p.paper_note.empty()) md << "**Note:** " << p.paper_note << "\n\n";
-  md << "| quantity | paper | this run | difference |\n|---|---|---|---|\n";
-  for (const auto& r : p.rows) md << "| " << r.quantity << " | " << r.paper << " | " << r.run << " | " << r.difference << " |\n";
+  if (p.paper_scenario) {
+    md << SettingsMarkdown(p);
+    md << "## This run against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
+    if (!p.paper_note.empty()) md << "**Note:** " << p.paper_note << "\n\n";
+    md << "| quantity | paper | this run | difference |\n|---|---|---|---|\n";
+    for (const auto& r : p.rows) md << "| " << r.quantity << " | " << r.paper << " | " << r.run << " | " << r.difference << " |\n";
+  } else {
+    md << OwnNumbersMarkdown(p);
+  }
   md << "\n## Conflict events\n\n" << ConflictsIntro(p) << "\n\n";
   if (!p.conflicts.empty()) {
     md << "| pair | from t (s) | to t (s) | closest (m) |\n|---|---|---|---|\n";
@@ -413,15 +452,19 @@ std::string ReportHtml(const RunReportParts& p, const std::vector<std::string>& 
   h << HtmlHead("uavform: " + p.scene);
   h << "<h1>uavform run report: " << Html(p.scene) << "</h1>\n<p>" << Html(p.description) << "</p>\n";
   h << "<p>Status: <b>" << Html(p.status) << "</b> " << Html(p.status_message) << "</p>\n";
-  h << SettingsHtml(p);
-  h << "<h2>This run against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
-  if (!p.paper_note.empty()) h << "<p><b>Note:</b> " << Html(p.paper_note) << "</p>\n";
-  h << "<table><tr><th>quantity</th><th>paper</th><th>this run</th><th>difference</th></tr>\n";
-  for (const auto& r : p.rows) {
-    h << "<tr><td>" << Html(r.quantity) << "</td><td>" << Html(r.paper) << "</td><td>" << Html(r.run) << "</td><td>"
-      << Html(r.difference) << "</td></tr>\n";
+  if (p.paper_scenario) {
+    h << SettingsHtml(p);
+    h << "<h2>This run against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
+    if (!p.paper_note.empty()) h << "<p><b>Note:</b> " << Html(p.paper_note) << "</p>\n";
+    h << "<table><tr><th>quantity</th><th>paper</th><th>this run</th><th>difference</th></tr>\n";
+    for (const auto& r : p.rows) {
+      h << "<tr><td>" << Html(r.quantity) << "</td><td>" << Html(r.paper) << "</td><td>" << Html(r.run) << "</td><td>"
+        << Html(r.difference) << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  } else {
+    h << OwnNumbersHtml(p);
   }
-  h << "</table>\n";
   h << "<h2>Conflict events</h2>\n<p>" << Html(ConflictsIntro(p)) << "</p>\n";
   if (!p.conflicts.empty()) {
     h << "<table><tr><th>pair</th><th>from t (s)</th><th>to t (s)</th><th>closest (m)</th></tr>\n";
@@ -453,6 +496,7 @@ struct ComparisonParts {
   std::string a_dir, b_dir, out_dir;
   std::vector<SettingDifference> diff;
   std::vector<ReportRow> ra, rb;
+  bool both_paper = true;  // both flew the paper's scenario: its numbers are a column
 };
 
 std::string ComparisonMarkdown(const ComparisonParts& p, const std::vector<std::string>& figure_files) {
@@ -468,10 +512,15 @@ std::string ComparisonMarkdown(const ComparisonParts& p, const std::vector<std::
     for (const auto& d : p.diff) md << "| " << d.key << " | " << d.a << " | " << d.b << " |\n";
     md << "\n";
   }
-  md << "## Both runs against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
-  md << "| quantity | paper | A | B |\n|---|---|---|---|\n";
+  if (p.both_paper) {
+    md << "## Both runs against the paper\n\nPaper: Zhu & Wu, Drones 2025, 9(6), 439, Section 5.\n\n";
+    md << "| quantity | paper | A | B |\n|---|---|---|---|\n";
+  } else {
+    md << "## Both runs\n\n| quantity | A | B |\n|---|---|---|\n";
+  }
   for (size_t i = 0; i < p.ra.size() && i < p.rb.size(); ++i) {
-    md << "| " << p.ra[i].quantity << " | " << p.ra[i].paper << " | " << p.ra[i].run << " | " << p.rb[i].run << " |\n";
+    md << "| " << p.ra[i].quantity << (p.both_paper ? " | " + p.ra[i].paper : "") << " | " << p.ra[i].run << " | "
+       << p.rb[i].run << " |\n";
   }
   md << "\n## Figures\n\n";
   for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
@@ -496,11 +545,15 @@ std::string ComparisonHtml(const ComparisonParts& p, const std::vector<std::stri
     for (const auto& d : p.diff) h << "<tr><td>" << Html(d.key) << "</td><td>" << Html(d.a) << "</td><td>" << Html(d.b) << "</td></tr>\n";
     h << "</table>\n";
   }
-  h << "<h2>Both runs against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
-  h << "<table><tr><th>quantity</th><th>paper</th><th>A</th><th>B</th></tr>\n";
+  if (p.both_paper) {
+    h << "<h2>Both runs against the paper</h2>\n<p>Paper: Zhu &amp; Wu, Drones 2025, 9(6), 439, Section 5.</p>\n";
+    h << "<table><tr><th>quantity</th><th>paper</th><th>A</th><th>B</th></tr>\n";
+  } else {
+    h << "<h2>Both runs</h2>\n<table><tr><th>quantity</th><th>A</th><th>B</th></tr>\n";
+  }
   for (size_t i = 0; i < p.ra.size() && i < p.rb.size(); ++i) {
-    h << "<tr><td>" << Html(p.ra[i].quantity) << "</td><td>" << Html(p.ra[i].paper) << "</td><td>" << Html(p.ra[i].run)
-      << "</td><td>" << Html(p.rb[i].run) << "</td></tr>\n";
+    h << "<tr><td>" << Html(p.ra[i].quantity) << "</td>" << (p.both_paper ? "<td>" + Html(p.ra[i].paper) + "</td>" : "")
+      << "<td>" << Html(p.ra[i].run) << "</td><td>" << Html(p.rb[i].run) << "</td></tr>\n";
   }
   h << "</table>\n<h2>Figures</h2>\n";
   for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
@@ -512,6 +565,22 @@ std::string ComparisonHtml(const ComparisonParts& p, const std::vector<std::stri
 }  // namespace
 
 std::vector<ReportRow> CompareWithPaper(const run::RunData& run) { return RowsAgainstPaper(SummaryOf(run), run); }
+
+bool IsPaperScenario(const run::RunData& run) {
+  // A run folder written before summary.json recorded the slots is judged
+  // by its UAVs and starts.
+  if (run.uavs.size() != 7 || (!run.slots_m.empty() && run.slots_m.size() != 6)) return false;
+  for (const auto& [id, start] : kPaperStarts) {
+    const auto u = std::find_if(run.uavs.begin(), run.uavs.end(), [&](const run::UavTrack& t) { return t.id == id; });
+    if (u == run.uavs.end() || u->samples.empty() || (u->samples.front().position_m - start).norm() > kSameScenarioTolM) {
+      return false;
+    }
+  }
+  for (size_t k = 0; k < run.slots_m.size(); ++k) {
+    if ((run.slots_m[k] - kPaperSlots[k]).norm() > kSameScenarioTolM) return false;
+  }
+  return true;
+}
 
 void WriteReport(const run::RunData& run, const fs::path& dir, const std::vector<std::string>& figure_files,
                  const std::vector<std::string>& stills, const std::vector<std::string>& videos) {
@@ -529,7 +598,8 @@ void WriteComparisonReport(const run::RunData& a, const fs::path& a_dir, const r
   const run::RunSummary sa = SummaryOf(a), sb = SummaryOf(b);
   const ComparisonParts p{sa.scene.value_or(a.scene), sb.scene.value_or(b.scene), sa.description.value_or(""),
                           sb.description.value_or(""), StatusText(sa), StatusText(sb), a_dir.string(), b_dir.string(),
-                          dir.string(), SettingsDiff(sa, sb), RowsAgainstPaper(sa, a), RowsAgainstPaper(sb, b)};
+                          dir.string(), SettingsDiff(sa, sb), RowsAgainstPaper(sa, a), RowsAgainstPaper(sb, b),
+                          IsPaperScenario(a) && IsPaperScenario(b)};
   io::WriteFileAtomic(dir / "compare.md", ComparisonMarkdown(p, figure_files), "WriteComparisonReport()");
   io::WriteFileAtomic(dir / "compare.html", ComparisonHtml(p, figure_files), "WriteComparisonReport()");
 }

@@ -8,7 +8,8 @@
 /// printed results (Zhu & Wu, Drones 2025, 9(6), 439, Section 5) with a note
 /// when this run flew a baseline or other air or the filter (the paper's
 /// numbers are the game's in calm air), the figures and the command that
-/// reproduces the run.
+/// reproduces the run. A run of another scenario (IsPaperScenario) gets its
+/// own numbers and its controller, air and filter, without the paper's.
 
 #include <filesystem>
 #include <string>
@@ -25,6 +26,13 @@ struct ReportRow {
 
 /// The comparison rows, from summary.json and w.csv (w at 40 s).
 std::vector<ReportRow> CompareWithPaper(const run::RunData& run);
+
+/// Whether the run flew the paper's scenario, whatever its settings: the
+/// seven UAVs s1..s7 starting where Section 5 starts them and the six slots
+/// of its hexagon (summary.json slots_m, when recorded), each within 1 mm. Only such a run
+/// is compared with the paper's numbers (a report of any other scene gives
+/// its own numbers alone, and `figures --compare` sets two runs side by side).
+bool IsPaperScenario(const run::RunData& run);
 
 /// Writes report.md and report.html into dir. figure_files are paths
 /// relative to dir (e.g. "figures/fig03_w.png"); stills and videos (shown
@@ -46,8 +54,8 @@ std::vector<SettingDifference> DifferingSettings(const run::RunData& a, const ru
 
 /// Writes compare.md and compare.html into dir: the settings that differ
 /// between runs A and B, both runs against the paper's printed results side
-/// by side (the rows of CompareWithPaper), and the overlaid figures. Both runs
-/// need summary.json.
+/// by side (the rows of CompareWithPaper; without the paper's column unless
+/// both flew its scenario), and the overlaid figures. Both runs need summary.json.
 void WriteComparisonReport(const run::RunData& a, const std::filesystem::path& a_dir, const run::RunData& b,
                            const std::filesystem::path& b_dir, const std::filesystem::path& dir,
                            const std::vector<std::string>& figure_files);

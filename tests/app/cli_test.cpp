@@ -82,6 +82,25 @@ TEST(Cli, SimulateWritesTheRunFolder) {
   for (const char* f : {"trajectory.csv", "w.csv", "summary.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
 }
 
+// A shipped scene by name, from a folder without it, is the scene file of
+// scenes/: the same trajectory, byte for byte; a file of that name comes first.
+TEST(Cli, AShippedSceneByName) {
+  const TempDir tmp("cli_scene_name");
+  const CliResult by_name = Exec("simulate vee_nine --out by_name", tmp.path());
+  ASSERT_EQ(by_name.status, 0) << by_name.err;
+  const CliResult by_file =
+      Exec("simulate " + std::string(UAVFORM_SOURCE_DIR) + "/scenes/vee_nine.toml --out by_file", tmp.path());
+  ASSERT_EQ(by_file.status, 0) << by_file.err;
+  EXPECT_EQ(uavform::test::Slurp(tmp / "by_name" / "trajectory.csv"), uavform::test::Slurp(tmp / "by_file" / "trajectory.csv"));
+  std::ofstream(tmp / "vee_nine") << "name = 1\n";
+  const CliResult file_first = Exec("simulate vee_nine --out x", tmp.path());
+  EXPECT_EQ(file_first.status, 2);
+  EXPECT_EQ(file_first.err.rfind("uavform: error: vee_nine:1:", 0), 0u) << file_first.err;
+  const CliResult unknown = Exec("simulate no_such_scene --out x", tmp.path());
+  EXPECT_EQ(unknown.status, 2);
+  EXPECT_NE(unknown.err.find("no_such_scene"), std::string::npos) << unknown.err;
+}
+
 }  // namespace
 
 namespace {

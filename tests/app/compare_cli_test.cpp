@@ -61,6 +61,32 @@ TEST(CompareCli, FoldersWithMissingExtraDifferingAndMatchingImages) {
                        "5 images: 3 matching (2 bit-identical), 0 differing, 1 missing, 1 extra\n");
 }
 
+// A threshold that is not a finite number in its range is bad input for
+// compare and snapshot alike: exit 2, one line naming the option, never a
+// MISMATCH (NaN compares false with everything) or a 300-digit bound.
+TEST(CompareCli, NonFiniteThresholdsAreBadInput) {
+  const Folders f = Make("cmp_nan");
+  const std::string A = f.a.string();
+  const struct {
+    const char* option;
+    const char* value;
+    const char* range;
+  } cases[] = {{"--min-pass", "nan", "in [0, 1]"},  {"--min-pass", "inf", "in [0, 1]"},
+               {"--min-pass", "-inf", "in [0, 1]"}, {"--max-mean", "nan", ">= 0"},
+               {"--max-mean", "inf", ">= 0"},       {"--max-mean", "-nan", ">= 0"}};
+  for (const auto& c : cases) {
+    const std::string want = std::string("uavform: error: ") + c.option + ": must be a finite number " + c.range + ", got " +
+                             c.value + " (see uavform --help)\n";
+    const CliResult cmp = Exec("compare " + A + "/same.png " + A + "/same.png " + c.option + " " + c.value);
+    EXPECT_EQ(cmp.status, 2) << c.option << " " << c.value << ": " << cmp.out;
+    EXPECT_EQ(cmp.err, want);
+    EXPECT_EQ(cmp.out, "");
+    const CliResult snap = Exec("snapshot " + A + " --baseline " + A + " " + c.option + " " + c.value);
+    EXPECT_EQ(snap.status, 2) << c.option << " " << c.value << ": " << snap.out;
+    EXPECT_EQ(snap.err, want);
+  }
+}
+
 TEST(CompareCli, MatchingFoldersExitZero) {
   const Folders f = Make("cmp_match");
   const CliResult r = Exec("compare " + f.a.string() + " " + f.a.string());

@@ -226,5 +226,46 @@ TEST(Report, TheAirAndTheSafetyFilterAreSettingsThatDifferFromThePaper) {
   }
 }
 
+// Only the paper's scenario (its seven UAVs, starts and slots, whatever the
+// settings) is compared with the paper's Section 5: echelon_climb, and the
+// paper's scene with one start moved by 1 m, get their own numbers alone.
+TEST(Report, OnlyThePapersScenarioIsComparedWithThePaper) {
+  const TempDir dir("scenario");
+  fs::create_directories(dir / "p");
+  const fs::path paper_run = SimulatePaperWith(dir / "p", "[wind]\nsteady_mps = [0.0, 3.0, 0.0]\n", 1.0);
+  EXPECT_TRUE(IsPaperScenario(run::LoadRunFolder(paper_run)));
+  const std::string paper_md = ReportOf(paper_run);
+  EXPECT_NE(paper_md.find("## This run against the paper"), std::string::npos);
+  EXPECT_NE(paper_md.find("## Settings that differ from the paper"), std::string::npos);
+
+  Scenario moved = Paper(1.0);
+  moved.uavs[2].position_m.x() += 1.0;
+  SimulateToFolder(dir / "moved", moved);
+  Scenario echelon = LoadSceneFile(std::string(UAVFORM_SOURCE_DIR) + "/scenes/echelon_climb.toml");
+  echelon.t_end_s = 1.0;
+  SimulateToFolder(dir / "echelon", echelon);
+  for (const char* name : {"moved", "echelon"}) {
+    EXPECT_FALSE(IsPaperScenario(run::LoadRunFolder(dir / name))) << name;
+    const std::string md = ReportOf(dir / name), html = Slurp(dir / name / "report.html");
+    for (const std::string& text : {md, html}) {
+      EXPECT_EQ(text.find("against the paper"), std::string::npos) << name;
+      EXPECT_EQ(text.find("differ from the paper"), std::string::npos) << name;
+    }
+    EXPECT_NE(md.find("## This run\n"), std::string::npos) << name << "\n" << md;
+    EXPECT_NE(md.find("| quantity | this run |"), std::string::npos) << name;
+    EXPECT_EQ(md.find("| quantity | paper |"), std::string::npos) << name;
+  }
+  // Two runs side by side: the paper's column only when both flew its scenario.
+  const run::RunData p = run::LoadRunFolder(paper_run), m = run::LoadRunFolder(dir / "moved");
+  fs::create_directories(dir / "pp");
+  fs::create_directories(dir / "pm");
+  WriteComparisonReport(p, paper_run, p, paper_run, dir / "pp", {});
+  WriteComparisonReport(p, paper_run, m, dir / "moved", dir / "pm", {});
+  EXPECT_NE(Slurp(dir / "pp" / "compare.md").find("## Both runs against the paper"), std::string::npos);
+  const std::string pm = Slurp(dir / "pm" / "compare.md");
+  EXPECT_EQ(pm.find("against the paper"), std::string::npos) << pm;
+  EXPECT_NE(pm.find("## Both runs\n\n| quantity | A | B |"), std::string::npos) << pm;
+}
+
 }  // namespace
 }  // namespace uavform::figures
