@@ -239,8 +239,9 @@ Command AddStudyCommand(CLI::App& app) {
   c->add_option("--shard", a->shard, "run only the variants with index = K (mod N), into DIR/shards/K-of-N.csv; "
                                      "combine with `study merge`");
   c->add_flag("--resume", a->resume, "skip variants already in results.csv or the shard file (after a kill or a time limit)");
-  c->add_option("--keep", a->keep, "also write run folders DIR/runs/<index>/ of the N slowest-to-converge or failed and "
-                                   "the N fastest variants")->check(CLI::Range(0L, 10000L));
+  c->add_option("--keep", a->keep, "also write run folders DIR/runs/<index>/ of N variants of each ranking of the study's "
+                                   "keep_by (default: the N slowest or failed, the N fastest, the N closest approaches)")
+      ->check(CLI::Range(0L, 10000L));
   CLI::App* merge = c->add_subcommand("merge", "Combine every shard of a study folder into results.csv and study.json");
   merge->add_option("DIR", a->merge_dir, "study folder")->required();
   merge->add_option("--keep", a->merge_keep, "as for study (default: what the shards were run with)")->check(CLI::Range(0L, 10000L));

@@ -315,13 +315,7 @@ StudyLists ReportLists(const study::ResultsTable& t) {
   const auto slow = study::SlowestFirst(t), fast = study::FastestFirst(t);
   l.worst.assign(slow.begin(), slow.begin() + std::min<size_t>(slow.size(), kReportListed));
   l.best.assign(fast.begin(), fast.begin() + std::min<size_t>(fast.size(), kReportListed));
-  std::vector<const study::VariantRow*> sep;
-  for (const auto& r : t.rows) {
-    if (r.status != "invalid" && r.min_separation_m) sep.push_back(&r);
-  }
-  std::stable_sort(sep.begin(), sep.end(), [](auto* a, auto* b) {
-    return std::make_pair(*a->min_separation_m, a->index) < std::make_pair(*b->min_separation_m, b->index);
-  });
+  const auto sep = study::ClosestFirst(t);
   l.closest.assign(sep.begin(), sep.begin() + std::min<size_t>(sep.size(), kReportListed));
   for (const auto& r : t.rows) {
     if (r.status == "invalid" && l.invalid.size() < kReportListed) l.invalid.push_back(&r);
@@ -361,7 +355,10 @@ Section StartsWithinWingSpanSection(const StudyFolderData& s) {
 std::vector<Section> VariantSections(const StudyFolderData& s) {
   const StudyLists lists = ReportLists(s.table);
   std::vector<Section> sections = {
-      {"Slowest or failed variants", "Stopped early first, then never converged, then the latest to converge.", VariantTable(s, lists.worst)},
+      {"Slowest or failed variants",
+       "Stopped early first, then never converged (each by how far they ended: the largest w_final_max first), then the "
+       "latest to converge.",
+       VariantTable(s, lists.worst)},
       {"Fastest variants", "The earliest to converge.", VariantTable(s, lists.best)},
       {"Closest approaches", "The smallest distance between any two UAVs.", VariantTable(s, lists.closest)}};
   sections.push_back(StartsWithinWingSpanSection(s));

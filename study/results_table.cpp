@@ -1,6 +1,7 @@
 #include "study/results_table.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <tuple>
 
@@ -241,12 +242,38 @@ std::vector<const VariantRow*> SlowestFirst(const ResultsTable& t) {
   for (const auto& r : t.rows) {
     if (r.status != "invalid") ran.push_back(&r);
   }
+  // Within the stopped-early and the never-converged, the farthest from the
+  // formation at the end first (a missing w_final_max counts as the farthest).
   auto slowness = [](const VariantRow* r) {
     const int failed = r->status != "completed" ? 2 : (!r->converged ? 1 : 0);
-    return std::make_tuple(failed, r->t_converged_s.value_or(0.0), -r->index);
+    const double how_slow = failed ? r->w_final_max_m2.value_or(std::numeric_limits<double>::infinity())
+                                   : r->t_converged_s.value_or(0.0);
+    return std::make_tuple(failed, how_slow, -r->index);
   };
   std::stable_sort(ran.begin(), ran.end(), [&](auto* a, auto* b) { return slowness(a) > slowness(b); });
   return ran;
+}
+
+std::vector<const VariantRow*> LargestFinalWFirst(const ResultsTable& t) {
+  std::vector<const VariantRow*> ran;
+  for (const auto& r : t.rows) {
+    if (r.status != "invalid" && r.w_final_max_m2) ran.push_back(&r);
+  }
+  std::stable_sort(ran.begin(), ran.end(), [](auto* a, auto* b) {
+    return std::make_pair(-*a->w_final_max_m2, a->index) < std::make_pair(-*b->w_final_max_m2, b->index);
+  });
+  return ran;
+}
+
+std::vector<const VariantRow*> ClosestFirst(const ResultsTable& t) {
+  std::vector<const VariantRow*> sep;
+  for (const auto& r : t.rows) {
+    if (r.status != "invalid" && r.min_separation_m) sep.push_back(&r);
+  }
+  std::stable_sort(sep.begin(), sep.end(), [](auto* a, auto* b) {
+    return std::make_pair(*a->min_separation_m, a->index) < std::make_pair(*b->min_separation_m, b->index);
+  });
+  return sep;
 }
 
 std::vector<const VariantRow*> FastestFirst(const ResultsTable& t) {

@@ -82,10 +82,16 @@ void WriteResults(io::StreamingFile& f, const ResultsTable& table);
 
 /// The variants that ran (status other than invalid), slowest first: those
 /// that stopped early (envelope exit, integrator failure), then those that
-/// completed without converging, then the converged by t_converged_s, latest
-/// first; ties by index, lowest first. (`--keep` and the study report.)
+/// completed without converging, each of the two by how far they ended
+/// (w_final_max_m2, the largest first; missing counts as the largest), then
+/// the converged by t_converged_s, latest first; ties by index, lowest
+/// first. (`--keep` and the study report.)
 std::vector<const VariantRow*> SlowestFirst(const ResultsTable& table);
 /// The variants that completed and converged, fastest first; ties by index.
 std::vector<const VariantRow*> FastestFirst(const ResultsTable& table);
+/// The variants that ran, by w_final_max_m2, the largest first; ties by index.
+std::vector<const VariantRow*> LargestFinalWFirst(const ResultsTable& table);
+/// The variants that ran, by min_separation_m, the smallest first; ties by index.
+std::vector<const VariantRow*> ClosestFirst(const ResultsTable& table);
 
 }  // namespace uavform::study

@@ -340,15 +340,25 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
   return rep;
 }
 
-std::vector<long> SelectKept(const study::ResultsTable& t, long keep) {
-  const std::vector<const study::VariantRow*> slow = study::SlowestFirst(t), fast = study::FastestFirst(t);
+std::vector<long> SelectKept(const study::ResultsTable& t, long keep, const std::vector<std::string>& keep_by) {
   std::vector<long> out;
   std::set<long> seen;
-  for (long k = 0; k < keep && k < static_cast<long>(slow.size()); ++k) {
-    if (seen.insert(slow[k]->index).second) out.push_back(slow[k]->index);
-  }
-  for (long k = 0; k < keep && k < static_cast<long>(fast.size()); ++k) {
-    if (seen.insert(fast[k]->index).second) out.push_back(fast[k]->index);
+  auto take = [&](const std::vector<const study::VariantRow*>& ranked) {
+    for (long k = 0; k < keep && k < static_cast<long>(ranked.size()); ++k) {
+      if (seen.insert(ranked[k]->index).second) out.push_back(ranked[k]->index);
+    }
+  };
+  for (const std::string& by : keep_by) {
+    if (by == "t_converged") {
+      take(study::SlowestFirst(t));
+      take(study::FastestFirst(t));
+    } else if (by == "w_final") {
+      take(study::LargestFinalWFirst(t));
+    } else if (by == "min_separation") {
+      take(study::ClosestFirst(t));
+    } else {
+      throw std::logic_error("SelectKept(): unknown keep_by \"" + by + "\"");
+    }
   }
   return out;
 }
@@ -550,7 +560,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   for (auto& [i, r] : shards.rows) rep.table.rows.push_back(std::move(r));
   const Scenario base = ParseScene(spec.base_text, spec.base_source);
   rep.aggregates = Aggregate(rep.table, 2 * base.airframe.semi_span_m);
-  rep.kept = SelectKept(rep.table, o.keep.value_or(shards.keep));
+  rep.kept = SelectKept(rep.table, o.keep.value_or(shards.keep), spec.keep_by);
   io::StagingFolder staging(dir / "runs", "MergeStudy()");
   SimulateKeptRuns(dir, maker, rep.kept, staging);
   CommitMerge(dir, shards, rep, StudyJson(spec, rep), staging);

@@ -83,8 +83,10 @@ StudySpec LoadStudyFolder(const std::filesystem::path& dir);
 study::VariantRow RunVariant(long index, const std::vector<double>& varied, const std::string& scene_toml,
                            const std::string& problem, const std::function<void(double)>& progress = {});
 
-/// The kept variants: the `keep` slowest to converge (failed and never
-/// converged first) and the `keep` fastest, in that order, without repeats.
-std::vector<long> SelectKept(const study::ResultsTable& table, long keep);
+/// The kept variants, `keep` of each ranking that keep_by names, in its
+/// order, without repeats: "t_converged" the slowest to converge (failed and
+/// never converged first, SlowestFirst) and the fastest; "w_final" the
+/// largest final w; "min_separation" the closest approaches.
+std::vector<long> SelectKept(const study::ResultsTable& table, long keep, const std::vector<std::string>& keep_by);
 
 }  // namespace uavform::study

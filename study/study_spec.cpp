@@ -85,6 +85,25 @@ class Reader {
   std::string file_;
 };
 
+constexpr const char* kKeepByChoices = "t_converged, w_final, min_separation";
+
+// keep_by = ["t_converged", "min_separation"]: what `keep` saves, each once.
+std::vector<std::string> KeepBy(const Reader& r, const toml::node& node) {
+  const toml::array* a = node.as_array();
+  if (!a) r.Fail(LineOf(node), "keep_by", std::string("expected an array of ") + kKeepByChoices + ", got " + TypeName(node));
+  if (a->empty()) r.Fail(LineOf(node), "keep_by", std::string("give at least one of ") + kKeepByChoices);
+  std::vector<std::string> out;
+  for (const toml::node& e : *a) {
+    const std::string v = r.String(e, "keep_by");
+    if (v != "t_converged" && v != "w_final" && v != "min_separation") {
+      r.Fail(LineOf(e), "keep_by", "\"" + v + "\" is not one of " + kKeepByChoices);
+    }
+    if (std::find(out.begin(), out.end(), v) != out.end()) r.Fail(LineOf(e), "keep_by", "\"" + v + "\" is listed twice");
+    out.push_back(v);
+  }
+  return out;
+}
+
 // Same rule as a scene's name: one plain path component.
 std::optional<std::string> NameProblem(const std::string& name) {
   if (name.empty()) return "must not be empty";
@@ -384,12 +403,13 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
   s.source = source;
   s.name = fs::path(source).stem().string();
   int base_line = 1;
-  static const std::set<std::string> kKeys = {"name",   "description", "base", "samples", "seed",
-                                              "keep",   "common_draws", "grid", "random",  "cloud"};
+  static const std::set<std::string> kKeys = {"name", "description",  "base", "samples", "seed", "keep",
+                                              "keep_by", "common_draws", "grid", "random", "cloud"};
   for (const auto& [k, node] : root) {
     const std::string key(k.str());
     if (!kKeys.count(key)) {
-      r.Fail(LineOf(node), key, "unknown key (name, description, base, samples, seed, keep, common_draws, [grid], [random], [cloud])");
+      r.Fail(LineOf(node), key,
+             "unknown key (name, description, base, samples, seed, keep, keep_by, common_draws, [grid], [random], [cloud])");
     }
     if (key == "common_draws") {
       if (!node.is_boolean()) r.Fail(LineOf(node), key, std::string("expected true or false, got ") + TypeName(node));
@@ -404,6 +424,7 @@ StudySpec ParseStudy(std::string_view text, const std::string& source, const fs:
     if (key == "samples") s.samples = static_cast<long>(r.Integer(node, key, 1, 10'000'000));
     if (key == "seed") s.seed = static_cast<std::uint64_t>(r.Integer(node, key, 0, INT64_MAX));
     if (key == "keep") s.keep = static_cast<long>(r.Integer(node, key, 0, 10'000));
+    if (key == "keep_by") s.keep_by = KeepBy(r, node);
     if ((key == "grid" || key == "random" || key == "cloud") && !node.is_table()) {
       r.Fail(LineOf(node), key, std::string("expected a table [") + key + "], got " + TypeName(node));
     }
@@ -490,6 +511,7 @@ std::string ResolvedStudyJson(const StudySpec& s) {
   j["samples"] = s.samples;
   j["seed"] = s.seed;
   j["keep"] = s.keep;
+  j["keep_by"] = s.keep_by;
   j["grid_points"] = s.grid_points();
   j["variants"] = s.variant_count();
   j["grid"] = nlohmann::json::array();
@@ -531,6 +553,7 @@ StudySpec StudyFromResolvedJson(const std::string& text, const std::string& sour
     s.samples = j.at("samples");
     s.seed = j.at("seed");
     s.keep = j.at("keep");
+    if (j.contains("keep_by")) s.keep_by = j.at("keep_by").get<std::vector<std::string>>();
     for (const auto& g : j.at("grid")) {
       s.grid.push_back({KeyFrom(g.at("key")), g.at("values").get<std::vector<std::vector<double>>>(),
                         g.value("labels", std::vector<std::string>{})});
@@ -569,7 +592,7 @@ std::string StudyHash(const StudySpec& s) {
   // What makes the variants: not where the files were, the file's line
   // numbers, or how many run folders to keep.
   nlohmann::json j = nlohmann::json::parse(ResolvedStudyJson(s));
-  for (const char* k : {"source", "base", "base_source", "keep"}) j.erase(k);
+  for (const char* k : {"source", "base", "base_source", "keep", "keep_by"}) j.erase(k);
   for (auto& g : j["grid"]) g["key"].erase("line");
   for (auto& r : j["random"]) r["key"].erase("line");
   if (!j["cloud"].is_null()) j["cloud"].erase("line");

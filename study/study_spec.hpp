@@ -86,7 +86,11 @@ struct StudySpec {
   std::string base_text;    ///< the base scene's TOML text
   long samples = 1;
   std::uint64_t seed = 0;
-  long keep = 0;            ///< run folders for the keep slowest/failed and keep fastest variants
+  long keep = 0;            ///< run folders of `keep` variants of each ranking of keep_by
+  /// What `keep` saves (SelectKept): "t_converged" (the slowest or failed and
+  /// the fastest), "w_final" (the largest final w), "min_separation" (the
+  /// closest approaches); not part of the study's hash.
+  std::vector<std::string> keep_by = {"t_converged", "min_separation"};
   /// Draw the random values (and the turbulence's seed) of sample d alike at
   /// every grid point, so that the grid's settings are compared on the same
   /// starts and the same air; by default every variant draws its own.

@@ -370,6 +370,47 @@ TEST(Study, CloudScalesTheVariedCAndD) {
   }
 }
 
+// A row of a hand-made results table.
+VariantRow Row(long index, const std::string& status, bool converged, std::optional<double> t_s, double w_final_m2,
+               double min_separation_m) {
+  VariantRow r;
+  r.index = index;
+  r.status = status;
+  r.converged = converged;
+  r.t_converged_s = t_s;
+  r.w_final_max_m2 = w_final_m2;
+  r.min_separation_m = min_separation_m;
+  return r;
+}
+
+std::vector<long> Indices(const std::vector<const VariantRow*>& rows) {
+  std::vector<long> out;
+  for (const VariantRow* r : rows) out.push_back(r->index);
+  return out;
+}
+
+// Failures rank by how far they ended (w_final_max, the largest first), not
+// by index: a study where variants 0-4 failed near the goal and 5 and 6 far
+// from it lists 5 and 6 first.
+TEST(Study, TheSlowestListRanksFailuresByHowFarTheyEnded) {
+  ResultsTable t;
+  t.rows = {Row(0, "envelope_exit", false, std::nullopt, 2.4, 9.0),  Row(1, "envelope_exit", false, std::nullopt, 24.7, 9.0),
+            Row(2, "completed", false, std::nullopt, 12.0, 0.5),      Row(3, "completed", true, 30.0, 0.5, 8.0),
+            Row(4, "completed", true, 20.0, 0.4, 0.097),              Row(5, "envelope_exit", false, std::nullopt, 945.0, 9.0),
+            Row(6, "completed", false, std::nullopt, 716.0, 6.0),     Row(7, "invalid", false, std::nullopt, 0.0, 0.0),
+            Row(8, "completed", true, 30.0, 0.5, 0.10)};
+  t.rows[7].w_final_max_m2.reset();
+  t.rows[7].min_separation_m.reset();
+  EXPECT_EQ(Indices(SlowestFirst(t)), (std::vector<long>{5, 1, 0, 6, 2, 3, 8, 4}));
+  EXPECT_EQ(Indices(FastestFirst(t)), (std::vector<long>{4, 3, 8}));
+  // keep = 1: the slowest and the fastest, then the largest final w and the closest approach, without repeats.
+  EXPECT_EQ(SelectKept(t, 1, {"t_converged"}), (std::vector<long>{5, 4}));
+  EXPECT_EQ(SelectKept(t, 1, {"t_converged", "min_separation"}), (std::vector<long>{5, 4}));  // 4 is also the closest
+  EXPECT_EQ(SelectKept(t, 2, {"t_converged", "min_separation"}), (std::vector<long>{5, 1, 4, 3, 8}));
+  EXPECT_EQ(SelectKept(t, 2, {"min_separation", "w_final"}), (std::vector<long>{4, 8, 5, 6}));
+  EXPECT_EQ(SelectKept(t, 0, {"t_converged", "w_final", "min_separation"}), std::vector<long>{});
+}
+
 struct BadStudy {
   std::string body, error;  // error after "FILE:"
 };
@@ -379,7 +420,11 @@ TEST(Study, BadStudyFilesNameTheFileLineAndKey) {
   std::ofstream(d / "tiny.toml") << kBase;
   const std::string head = "name = \"b\"\nbase = \"tiny.toml\"\n";
   const BadStudy cases[] = {
-      {head + "sample = 3\n", "3: sample: unknown key (name, description, base, samples, seed, keep, common_draws, [grid], [random], [cloud])"},
+      {head + "sample = 3\n", "3: sample: unknown key (name, description, base, samples, seed, keep, keep_by, common_draws, [grid], [random], [cloud])"},
+      {head + "keep_by = \"t_converged\"\n", "3: keep_by: expected an array of t_converged, w_final, min_separation, got a string"},
+      {head + "keep_by = []\n", "3: keep_by: give at least one of t_converged, w_final, min_separation"},
+      {head + "keep_by = [\"fastest\"]\n", "3: keep_by: \"fastest\" is not one of t_converged, w_final, min_separation"},
+      {head + "keep_by = [\"w_final\", \"w_final\"]\n", "3: keep_by: \"w_final\" is listed twice"},
       {head + "[random]\n\"limiter.dv_max_mpz\" = { uniform = [1.0, 2.0] }\n", "4: random.limiter.dv_max_mpz: \"limiter.dv_max_mpz\" is not a scene key"},
       {head + "[random]\n\"limitr.dv_max_mps\" = { uniform = [1.0, 2.0] }\n", "4: random.limitr.dv_max_mps: \"limitr.dv_max_mps\" is not a scene key"},
       {head + "[grid]\n\"limiter.dv_max_mps\" = [2.0, -1.0]\n",
