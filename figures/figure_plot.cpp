@@ -15,6 +15,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -825,6 +828,35 @@ std::string DrawWithPlplot(const Figure& f, Format fmt, const PlotOptions& opt, 
   return {};
 }
 
+// cairo writes the clock's time as the PDF's /CreationDate (D:YYYYMMDDHHMMSSZ):
+// overwritten in place with SOURCE_DATE_EPOCH (the reproducible-builds
+// convention), or the epoch when unset, in as many bytes, so that the
+// cross-reference offsets stay right and a figure is the same bytes run to run.
+void StampPdfCreationDate(const fs::path& pdf, const std::string& who) {
+  std::fstream f(pdf, std::ios::in | std::ios::out | std::ios::binary);
+  if (!f) throw std::runtime_error(who + ": cannot reopen " + pdf.string());
+  const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string key = "/CreationDate (D:";
+  const size_t at = text.find(key);
+  if (at == std::string::npos || at + key.size() + 14 > text.size()) return;  // no date to make reproducible
+  long long epoch = 0;
+  if (const char* e = std::getenv("SOURCE_DATE_EPOCH"); e && *e) {
+    char* end = nullptr;
+    epoch = std::strtoll(e, &end, 10);
+    if (*end != '\0' || epoch < 0) throw BadInput("SOURCE_DATE_EPOCH: expected whole seconds since 1970, got \"" + std::string(e) + "\"");
+  }
+  const std::time_t t = static_cast<std::time_t>(epoch);
+  std::tm utc{};
+  gmtime_r(&t, &utc);
+  char date[16];
+  std::strftime(date, sizeof date, "%Y%m%d%H%M%S", &utc);
+  f.clear();
+  f.seekp(static_cast<std::streamoff>(at + key.size()));
+  f.write(date, 14);
+  f.flush();
+  if (!f) throw std::runtime_error(who + ": cannot write the date into " + pdf.string());
+}
+
 }  // namespace
 
 std::vector<std::string> LegendLines(const Figure& f) {
@@ -864,6 +896,7 @@ std::vector<fs::path> PlotFigure(const Figure& f, const fs::path& dir, const std
       const std::string complaint = DrawWithPlplot(f, fmt, opt, out.file());
       out.Finish();  // a full disk first: it is the cause of anything else
       if (!complaint.empty()) throw std::runtime_error(who + ": PLplot could not draw " + path.string() + ": " + complaint);
+      if (fmt == Format::kPdf) StampPdfCreationDate(tmp, who);
       std::error_code ec;
       if (!fs::exists(tmp, ec) || fs::file_size(tmp, ec) == 0) {
         throw std::runtime_error(who + ": PLplot wrote nothing to " + path.string());

@@ -26,9 +26,10 @@ FiguresReport RunFiguresJob(const FiguresJob& job) {
   fs::create_directories(fig_dir, ec);
   if (ec) throw std::runtime_error("cannot create output folder " + fig_dir.string() + ": " + ec.message());
   FiguresReport rep;
-  // The report shows the PNGs when they were drawn, else the SVGs (a PDF cannot be an <img>).
+  // The report shows the PNGs when they were drawn, else the SVGs, else it
+  // links the PDFs (a PDF cannot be an <img>).
   auto drawn = [&](Format f) { return std::find(job.formats.begin(), job.formats.end(), f) != job.formats.end(); };
-  const std::string shown = drawn(Format::kPng) ? ".png" : (drawn(Format::kSvg) ? ".svg" : "");
+  const std::string shown = drawn(Format::kPng) ? ".png" : drawn(Format::kSvg) ? ".svg" : ".pdf";
   std::vector<std::string> rel;
   for (const Figure& f : figs) {
     io::ThrowIfInterrupted();

@@ -382,6 +382,22 @@ std::string SettingsHtml(const RunReportParts& p) {
   return h.str();
 }
 
+// A figure in the report: an image, or a link to a PDF (which cannot be an <img>).
+bool IsPdf(const std::string& file) { return fs::path(file).extension() == ".pdf"; }
+std::string FigureMarkdown(const std::string& f) {
+  return IsPdf(f) ? "- [" + f + "](" + f + ")\n" : "![" + f + "](" + f + ")\n\n";
+}
+std::string FigureHtml(const std::string& f) {
+  return IsPdf(f) ? "<p><a href=\"" + Html(f) + "\">" + Html(f) + "</a></p>\n"
+                  : "<img src=\"" + Html(f) + "\" alt=\"" + Html(f) + "\">\n";
+}
+
+// A video's still (inertial.mp4: inertial.png beside it), its poster; "" when there is none.
+std::string PosterOf(const std::string& video, const std::vector<std::string>& stills) {
+  const std::string still = fs::path(video).replace_extension(".png").generic_string();
+  return std::find(stills.begin(), stills.end(), still) != stills.end() ? still : "";
+}
+
 // A run of another scenario: its controller, air and filter where they are
 // not the defaults, then its numbers, with no column of the paper's.
 std::string OwnNumbersMarkdown(const RunReportParts& p) {
@@ -441,8 +457,8 @@ std::string ReportMarkdown(const RunReportParts& p, const std::vector<std::strin
     for (const auto& v : videos) md << "- [" << v << "](" << v << ")\n";
   }
   md << "\n## Figures\n\n";
-  for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
-  md << "## Reproduce\n\n```sh\n" << p.reproduce << "\n```\n";
+  for (const auto& f : figure_files) md << FigureMarkdown(f);
+  md << "\n## Reproduce\n\n```sh\n" << p.reproduce << "\n```\n";
   return md.str();
 }
 
@@ -480,12 +496,14 @@ std::string ReportHtml(const RunReportParts& p, const std::vector<std::string>& 
   if (!videos.empty()) {
     h << "<h2>Videos</h2>\n";
     for (const auto& v : videos) {
-      h << "<figure><video controls preload=metadata width=960 src=\"" << Html(v) << "\"></video><figcaption><a href=\""
-        << Html(v) << "\">" << Html(v) << "</a></figcaption></figure>\n";
+      const std::string poster = PosterOf(v, stills);
+      h << "<figure><video controls preload=metadata width=960 "
+        << (poster.empty() ? "" : "poster=\"" + Html(poster) + "\" ") << "src=\"" << Html(v)
+        << "\"></video><figcaption><a href=\"" << Html(v) << "\">" << Html(v) << "</a></figcaption></figure>\n";
     }
   }
   h << "<h2>Figures</h2>\n";
-  for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
+  for (const auto& f : figure_files) h << FigureHtml(f);
   h << "<h2>Reproduce</h2>\n<pre>" << Html(p.reproduce) << "</pre>\n</html>\n";
   return h.str();
 }
@@ -523,7 +541,7 @@ std::string ComparisonMarkdown(const ComparisonParts& p, const std::vector<std::
        << p.rb[i].run << " |\n";
   }
   md << "\n## Figures\n\n";
-  for (const auto& f : figure_files) md << "![" << f << "](" << f << ")\n\n";
+  for (const auto& f : figure_files) md << FigureMarkdown(f);
   md << "## Reproduce\n\n```sh\nuavform figures " << p.a_dir << " --compare " << p.b_dir << " --out " << p.out_dir
      << "\n```\n";
   return md.str();
@@ -556,7 +574,7 @@ std::string ComparisonHtml(const ComparisonParts& p, const std::vector<std::stri
       << "<td>" << Html(p.ra[i].run) << "</td><td>" << Html(p.rb[i].run) << "</td></tr>\n";
   }
   h << "</table>\n<h2>Figures</h2>\n";
-  for (const auto& f : figure_files) h << "<img src=\"" << Html(f) << "\" alt=\"" << Html(f) << "\">\n";
+  for (const auto& f : figure_files) h << FigureHtml(f);
   h << "<h2>Reproduce</h2>\n<pre>uavform figures " << Html(p.a_dir) << " --compare " << Html(p.b_dir) << " --out "
     << Html(p.out_dir) << "</pre>\n</html>\n";
   return h.str();

@@ -13,6 +13,9 @@
 
 #include "figures/figure_plot.hpp"
 #include "figures/plot_layout.hpp"
+#include "../test_files.hpp"
+
+#include <unistd.h>
 
 namespace uavform::figures {
 namespace {
@@ -365,6 +368,30 @@ TEST(CollectLegend, MoreEndWithTheirCount) {
   EXPECT_EQ(l[13].color, kAxisColor);
   EXPECT_EQ(l[13].style, LineStyle::kSolid);
   EXPECT_EQ(l[13].line_width, 1.0);
+}
+
+// A PDF's /CreationDate is SOURCE_DATE_EPOCH when set (1700000000 is
+// 2023-11-14 22:13:20 UTC), else the epoch: the same figure gives the same
+// bytes run to run, as the PNGs and SVGs do.
+TEST(PlotFigure, PdfsAreTheSameBytesRunToRun) {
+  const test::TempDir dir("pdf_date");
+  Figure f;
+  f.name = "line";
+  f.panels.push_back(WithSeries(Line({0, 1, 2}, {1, 3, 2})));
+  auto pdf_text = [&] {
+    PlotFigure(f, dir.path(), {Format::kPdf});
+    return test::Slurp(dir / "line.pdf");
+  };
+  unsetenv("SOURCE_DATE_EPOCH");
+  const std::string first = pdf_text();
+  EXPECT_NE(first.find("/CreationDate (D:19700101000000Z)"), std::string::npos);
+  sleep(1);  // a date from the clock would differ by now
+  EXPECT_EQ(pdf_text(), first);
+  setenv("SOURCE_DATE_EPOCH", "1700000000", 1);
+  const std::string stamped = pdf_text();
+  unsetenv("SOURCE_DATE_EPOCH");
+  EXPECT_NE(stamped.find("/CreationDate (D:20231114221320Z)"), std::string::npos);
+  EXPECT_EQ(stamped.size(), first.size()) << "the date keeps its length: the cross-reference offsets stay right";
 }
 
 }  // namespace

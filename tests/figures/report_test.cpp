@@ -123,7 +123,30 @@ TEST(Report, StillsAndVideosAreFoundInTheRunFolder) {
   EXPECT_NE(md.find("![../run/inertial.png](../run/inertial.png)"), std::string::npos) << md;
   EXPECT_NE(md.find("- [../run/relative.mp4](../run/relative.mp4)"), std::string::npos) << md;
   EXPECT_NE(html.find("<img src=\"../run/relative.png\""), std::string::npos) << html;
-  EXPECT_NE(html.find("<video controls preload=metadata width=960 src=\"../run/inertial.mp4\"></video>"), std::string::npos) << html;
+  // Each video's still is its poster: a printed or screenshotted report shows the flight.
+  EXPECT_NE(html.find("<video controls preload=metadata width=960 poster=\"../run/inertial.png\" src=\"../run/inertial.mp4\">"
+                      "</video>"),
+            std::string::npos)
+      << html;
+  EXPECT_NE(html.find("poster=\"../run/relative.png\" src=\"../run/relative.mp4\""), std::string::npos) << html;
+}
+
+// figures --format pdf: the report links every PDF (a PDF cannot be an <img>);
+// with PNGs drawn too it shows the PNGs.
+TEST(Report, PdfFiguresAreLinkedFromTheReport) {
+  const TempDir dir("pdf");
+  SimulateToFolder(dir, Paper(1.0));
+  FiguresJob job;
+  job.run_dir = job.out_dir = dir;
+  job.formats = {Format::kPdf};
+  RunFiguresJob(job);
+  const std::string md = Slurp(dir / "report.md"), html = Slurp(dir / "report.html");
+  EXPECT_NE(md.find("- [figures/fig03_w.pdf](figures/fig03_w.pdf)"), std::string::npos) << md;
+  EXPECT_NE(html.find("<a href=\"figures/fig03_w.pdf\">figures/fig03_w.pdf</a>"), std::string::npos) << html;
+  EXPECT_EQ(html.find("<img src=\"figures/fig03_w.pdf\""), std::string::npos);
+  job.formats = {Format::kPdf, Format::kPng};
+  RunFiguresJob(job);
+  EXPECT_NE(Slurp(dir / "report.html").find("<img src=\"figures/fig03_w.png\""), std::string::npos);
 }
 
 // A summary.json without some keys, or none at all (it is optional), still
