@@ -4,9 +4,16 @@
 /// text (ink), tick labels and notes (faint), grid lines, axis lines, and
 /// the shadows' tint and opacity. On a light background these are dark
 /// greys; on a dark one (image::IsDarkBackground) light greys at about the
-/// same contrast, and the shadows darker.
+/// same contrast, and the shadows darker. Text (ink and faint) keeps WCAG
+/// AA contrast, at least 4.5:1, on any background: where the greys above
+/// would fall short (a mid-grey like #808080), ink goes to the grey of
+/// 7:1 or as far as black or white allow, faint to the grey of 4.6:1
+/// (a margin for the 8-bit levels drawn).
 
 #include <Eigen/Core>
+
+#include <algorithm>
+#include <cmath>
 
 #include "image/palette.hpp"
 
@@ -21,17 +28,44 @@ struct OverlayColors {
   float shadow_alpha = 0.22f;
 };
 
+/// WCAG 2 contrast ratio of two sRGB colours: (L1 + 0.05) / (L2 + 0.05), L1 the lighter.
+inline double ContrastRatio(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  const double la = image::RelativeLuminance(a), lb = image::RelativeLuminance(b);
+  return (std::max(la, lb) + 0.05) / (std::min(la, lb) + 0.05);
+}
+
+/// `preferred` when it has `ratio` against the background, else the neutral
+/// grey on the same side (darker on a light background) with that ratio,
+/// or black or white when even they fall short.
+inline Eigen::Vector3f TextColorWithContrast(const Eigen::Vector3f& preferred, const Eigen::Vector3f& background,
+                                             double ratio) {
+  if (ContrastRatio(preferred, background) >= ratio) return preferred;
+  const bool dark_text = !image::IsDarkBackground(background);
+  const double lb = image::RelativeLuminance(background);
+  const double target = dark_text ? (lb + 0.05) / ratio - 0.05 : ratio * (lb + 0.05) - 0.05;  // luminance wanted
+  if (dark_text ? target <= 0.0 : target >= 1.0) return Eigen::Vector3f::Constant(dark_text ? 0.0f : 1.0f);
+  // The sRGB level of that luminance, rounded away from the background.
+  const double v = target <= 0.0031308 ? 12.92 * target : 1.055 * std::pow(target, 1.0 / 2.4) - 0.055;
+  const double level = dark_text ? std::floor(v * 255.0) / 255.0 : std::ceil(v * 255.0) / 255.0;
+  return Eigen::Vector3f::Constant(static_cast<float>(level));
+}
+
 inline OverlayColors OverlayColorsOn(const Eigen::Vector3f& background) {
+  OverlayColors c;
   if (!image::IsDarkBackground(background)) {
-    return {{0.12f, 0.12f, 0.14f}, {0.35f, 0.36f, 0.40f}, {0.80f, 0.82f, 0.86f}, {0.35f, 0.36f, 0.40f}, {0.1f, 0.1f, 0.12f}, 0.22f};
+    c = {{0.12f, 0.12f, 0.14f}, {0.35f, 0.36f, 0.40f}, {0.80f, 0.82f, 0.86f}, {0.35f, 0.36f, 0.40f}, {0.1f, 0.1f, 0.12f}, 0.22f};
+  } else {
+    const Eigen::Vector3f white = Eigen::Vector3f::Ones();
+    c = {{0.94f, 0.94f, 0.96f},
+         {0.74f, 0.76f, 0.80f},
+         background + 0.25f * (white - background),
+         background + 0.55f * (white - background),
+         {0.0f, 0.0f, 0.0f},
+         0.35f};
   }
-  const Eigen::Vector3f white = Eigen::Vector3f::Ones();
-  return {{0.94f, 0.94f, 0.96f},
-          {0.74f, 0.76f, 0.80f},
-          background + 0.25f * (white - background),
-          background + 0.55f * (white - background),
-          {0.0f, 0.0f, 0.0f},
-          0.35f};
+  c.ink = TextColorWithContrast(c.ink, background, 7.0);
+  c.faint = TextColorWithContrast(c.faint, background, 4.6);
+  return c;
 }
 
 }  // namespace uavform::render

@@ -5,7 +5,7 @@ target_link_libraries(uavform_render_test_util PUBLIC uavform_render uavform_ver
 target_compile_definitions(uavform_render_test_util PUBLIC
   UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" UAVFORM_BINARY_DIR="${PROJECT_BINARY_DIR}")
 
-add_executable(uavform_render_tests label_layout_test.cpp mesh_test.cpp overlay_layout_test.cpp pose_test.cpp)
+add_executable(uavform_render_tests label_layout_test.cpp mesh_test.cpp overlay_colors_test.cpp overlay_layout_test.cpp pose_test.cpp)
 target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main)
 gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
 
