@@ -2,12 +2,17 @@
 #include "io/bad_input.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
+#include <map>
+#include <mutex>
 #include <random>
+#include <set>
 #include <stdexcept>
 #include <vector>
 
@@ -23,12 +28,84 @@ std::string Why(int err) { return std::strerror(err); }
   throw std::runtime_error(std::string(who) + ": " + what);
 }
 
+// The temporaries this process is writing, each with an open descriptor
+// holding flock(LOCK_EX): the kernel drops the lock when the process ends,
+// however it ends (kill -9 too), which is how a later process tells a dead
+// writer's temporary from a live one's.
+struct HeldTemporaries {
+  std::mutex mu;
+  std::map<std::string, int> fds;
+  std::set<std::string> swept;  // folders already cleared of stale temporaries
+};
+HeldTemporaries& Held() {
+  static HeldTemporaries h;
+  return h;
+}
+
+void Hold(const fs::path& p, int fd) {
+  ::flock(fd, LOCK_EX | LOCK_NB);  // a fresh file: nobody else holds it
+  std::lock_guard<std::mutex> lock(Held().mu);
+  Held().fds[p.string()] = fd;
+}
+
+void Release(const fs::path& p) {
+  std::lock_guard<std::mutex> lock(Held().mu);
+  const auto it = Held().fds.find(p.string());
+  if (it == Held().fds.end()) return;
+  ::close(it->second);
+  Held().fds.erase(it);
+}
+
+bool HeldHere(const fs::path& p) {
+  std::lock_guard<std::mutex> lock(Held().mu);
+  return Held().fds.count(p.string()) > 0;
+}
+
 void RemoveQuietly(const fs::path& p) {
   std::error_code ignored;
   fs::remove(p, ignored);
+  Release(p);
 }
 
+// Once per folder and process: the first temporary made in a folder clears
+// it of the stale ones (io::RemoveStaleTemporaries).
+void SweepOnce(const fs::path& dir) {
+  {
+    std::lock_guard<std::mutex> lock(Held().mu);
+    if (!Held().swept.insert(dir.string()).second) return;
+  }
+  RemoveStaleTemporaries(dir);
+}
+
+fs::path FolderOf(const fs::path& path) { return path.parent_path().empty() ? fs::path(".") : path.parent_path(); }
+
 }  // namespace
+
+int RemoveStaleTemporaries(const fs::path& dir, std::chrono::seconds min_age) {
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec);
+  if (ec) return 0;
+  int removed = 0;
+  const auto now = fs::file_time_type::clock::now();
+  for (const fs::directory_entry& e : it) {
+    const fs::path p = e.path();
+    if (!IsTemporaryName(p.filename().string()) || HeldHere(p)) continue;
+    const fs::file_status st = fs::symlink_status(p, ec);
+    if (ec || !(fs::is_regular_file(st) || fs::is_directory(st))) continue;
+    // Young ones are left: a writer locks its temporary a moment after making it.
+    const auto mtime = fs::last_write_time(p, ec);
+    if (ec || now - mtime < min_age) continue;
+    const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW | (fs::is_directory(st) ? O_DIRECTORY : 0));
+    if (fd < 0) continue;
+    const bool dead = ::flock(fd, LOCK_EX | LOCK_NB) == 0;  // a live writer holds it
+    if (dead) {
+      fs::remove_all(p, ec);
+      removed += !ec;
+    }
+    ::close(fd);
+  }
+  return removed;
+}
 
 fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
   // The rename that commits the file would replace whatever is at path: a
@@ -47,6 +124,7 @@ fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
   const std::string text = pattern.string();
   std::vector<char> name(text.begin(), text.end());
   name.push_back('\0');
+  SweepOnce(FolderOf(path));
   const int fd = ::mkstemps(name.data(), static_cast<int>(suffix.size()));
   if (fd < 0) {
     const int err = errno;
@@ -57,7 +135,7 @@ fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
   }
   // mkstemps makes the file 0600; outputs are ordinary readable files.
   ::fchmod(fd, 0644);
-  ::close(fd);
+  Hold(fs::path(name.data()), fd);  // until it is committed or removed
   return fs::path(name.data());
 }
 
@@ -90,6 +168,7 @@ void RenameSynced(const fs::path& tmp, const fs::path& path, std::string_view wh
     RemoveQuietly(tmp);
     Throw(who, "cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
   }
+  Release(tmp);
   const fs::path dir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
   SyncPath(dir, who);
 }
@@ -111,15 +190,19 @@ fs::path UniqueFolderBeside(const fs::path& destination) {
 
 StagingFolder::StagingFolder(const fs::path& destination, std::string who)
     : destination_(destination), who_(std::move(who)) {
+  SweepOnce(FolderOf(destination_));
   for (;;) {
     path_ = UniqueFolderBeside(destination_);
     std::error_code ec;
-    if (fs::create_directory(path_, ec)) return;
+    if (fs::create_directory(path_, ec)) break;
     if (ec) Throw(who_, "cannot create the folder " + path_.string() + ": " + ec.message());
   }
+  const int fd = ::open(path_.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd >= 0) Hold(path_, fd);
 }
 
 StagingFolder::~StagingFolder() {
+  Release(path_);
   if (done_) return;
   std::error_code ignored;
   fs::remove_all(path_, ignored);

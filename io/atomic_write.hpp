@@ -13,9 +13,15 @@
 ///    under the final name.
 ///  - std::filesystem::rename is atomic within one file system (POSIX
 ///    rename(2)), and the temporary sits in the same folder.
+///  - A writer holds flock(LOCK_EX) on its temporary (file or staging
+///    folder) until it commits or removes it. A process killed with SIGKILL
+///    leaves its temporary, unlocked: the next uavform that makes a
+///    temporary in that folder removes it (RemoveStaleTemporaries), and
+///    never one that a live writer holds.
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <functional>
@@ -33,6 +39,13 @@ std::filesystem::path CreateTemporaryBeside(const std::filesystem::path& path, s
 
 /// True for a name CreateTemporaryBeside makes (".STEM.XXXXXX.tmp[.EXT]").
 bool IsTemporaryName(const std::string& filename);
+
+/// Removes the temporaries of dead writers in dir (files and staging folders
+/// named as IsTemporaryName says): those no process holds locked and that
+/// were last written at least min_age ago (a writer locks its temporary a
+/// moment after making it). Returns how many it removed. CreateTemporaryBeside
+/// and StagingFolder call it for their folder, once per folder and process.
+int RemoveStaleTemporaries(const std::filesystem::path& dir, std::chrono::seconds min_age = std::chrono::seconds(10));
 
 /// A folder filled under a unique temporary name beside its destination
 /// (DIR/.STEM.XXXXXX.tmp) and put in place by Replace(): until then an

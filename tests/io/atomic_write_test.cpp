@@ -5,10 +5,14 @@
 #include "../test_files.hpp"
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
+#include <vector>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -137,6 +141,86 @@ TEST(AtomicWrite, OnlyARegularFileIsReplaced) {
   // A regular file is replaced.
   WriteFileAtomic(d / "target.txt", "replaced", "StudyScene()");
   EXPECT_EQ(Slurp(d / "target.txt"), "replaced");
+}
+
+// The temporaries in dir, by name.
+std::vector<std::string> Temporaries(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (IsTemporaryName(e.path().filename().string())) out.push_back(e.path().filename().string());
+  }
+  return out;
+}
+
+void MakeOld(const fs::path& p) { fs::last_write_time(p, fs::file_time_type::clock::now() - std::chrono::hours(1)); }
+
+// A writer killed with SIGKILL leaves its temporary (a file, or a staging
+// folder with files in it); the next temporary made in that folder removes
+// it. A live writer's temporary, a young one and this process's own stay.
+TEST(StaleTemporaries, ADeadWritersAreRemovedALiveWritersKept) {
+  const TempDir dir("stale");
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t dead = fork();
+  if (dead == 0) {
+    CreateTemporaryBeside(dir / "trajectory.csv", "test");
+    StagingFolder staged(dir / "runs", "test");
+    std::ofstream(staged.path() / "trajectory.csv") << "t_s\n";
+    _exit(0);  // no destructor runs: as after kill -9
+  }
+  const pid_t live = fork();
+  if (live == 0) {
+    CreateTemporaryBeside(dir / "w.csv", "test");
+    char c = 'r';
+    if (write(ready[1], &c, 1) != 1) _exit(1);
+    pause();
+    _exit(0);
+  }
+  // However the test ends, the paused writer goes with it.
+  struct Reaper {
+    pid_t pid;
+    ~Reaper() {
+      if (pid > 0 && kill(pid, SIGKILL) == 0) waitpid(pid, nullptr, 0);
+    }
+  } reaper{live};
+  int status = 0;
+  ASSERT_EQ(waitpid(dead, &status, 0), dead);
+  char c = 0;
+  ASSERT_EQ(read(ready[0], &c, 1), 1);
+  ASSERT_EQ(Temporaries(dir).size(), 3u);
+  const fs::path own = CreateTemporaryBeside(dir / "summary.json", "test");
+  EXPECT_EQ(RemoveStaleTemporaries(dir), 0) << "all young";
+  for (const std::string& t : Temporaries(dir)) MakeOld(dir / t);
+  EXPECT_EQ(RemoveStaleTemporaries(dir), 2) << "the dead writer's file and folder";
+  std::vector<std::string> left = Temporaries(dir);
+  std::sort(left.begin(), left.end());
+  ASSERT_EQ(left.size(), 2u);
+  EXPECT_EQ(left[0].rfind(".summary.", 0), 0u) << "this process's own";
+  EXPECT_EQ(left[1].rfind(".w.", 0), 0u) << "the live writer's";
+  kill(live, SIGKILL);
+  ASSERT_EQ(waitpid(live, &status, 0), live);
+  reaper.pid = -1;  // reaped
+  EXPECT_EQ(RemoveStaleTemporaries(dir), 1) << "dead now";
+  fs::remove(own);
+  close(ready[0]);
+  close(ready[1]);
+}
+
+// The sweep comes with the next write into the folder, by itself.
+TEST(StaleTemporaries, TheNextWriteIntoTheFolderSweepsIt) {
+  const TempDir dir("stale_next");
+  const pid_t dead = fork();
+  if (dead == 0) {
+    CreateTemporaryBeside(dir / "results.csv", "test");
+    _exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(dead, &status, 0), dead);
+  ASSERT_EQ(Temporaries(dir).size(), 1u);
+  MakeOld(dir / Temporaries(dir)[0]);
+  WriteFileAtomic(dir / "study.json", "{}\n", "test");
+  EXPECT_TRUE(Temporaries(dir).empty());
+  EXPECT_EQ(Slurp(dir / "study.json"), "{}\n");
 }
 
 }  // namespace
