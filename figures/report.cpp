@@ -588,9 +588,11 @@ bool IsPaperScenario(const run::RunData& run) {
   // A run folder written before summary.json recorded the slots is judged
   // by its UAVs and starts.
   if (run.uavs.size() != 7 || (!run.slots_m.empty() && run.slots_m.size() != 6)) return false;
-  for (const auto& [id, start] : kPaperStarts) {
+  for (const auto& paper_uav : kPaperStarts) {
+    const std::string id = paper_uav.first;
     const auto u = std::find_if(run.uavs.begin(), run.uavs.end(), [&](const run::UavTrack& t) { return t.id == id; });
-    if (u == run.uavs.end() || u->samples.empty() || (u->samples.front().position_m - start).norm() > kSameScenarioTolM) {
+    if (u == run.uavs.end() || u->samples.empty() ||
+        (u->samples.front().position_m - paper_uav.second).norm() > kSameScenarioTolM) {
       return false;
     }
   }
