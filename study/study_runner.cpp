@@ -185,15 +185,15 @@ namespace {
 
 // This shard's files: with --resume, the variants already in results.csv or
 // the shard (whose torn last lines go); otherwise what an earlier run of the
-// shard left is removed, and the merged results with it (stale until the
-// next merge).
+// shard left is removed. A previous merge (results.csv, study.json,
+// timings.csv, runs/) of this study stays as it was until the next merge
+// replaces it, staged: a run stopped part-way leaves it whole.
 std::set<long> PrepareShard(const StudyRunOptions& o, const VariantMaker& maker, const fs::path& shard_csv,
                             const fs::path& timings_csv) {
   std::error_code ec;
   std::set<long> done;
   if (!o.resume) {
     for (const fs::path& p : {shard_csv, timings_csv}) fs::remove(p, ec);
-    for (const char* f : {"results.csv", "study.json", "timings.csv"}) fs::remove(o.out_dir / f, ec);
     return done;
   }
   for (const fs::path& p : {o.out_dir / "results.csv", shard_csv}) {

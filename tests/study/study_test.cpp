@@ -194,6 +194,31 @@ TEST(Study, AStoppedRunResumesToTheSameResults) {
   EXPECT_EQ(Slurp(d / "stopped" / "results.csv"), Slurp(d / "ref" / "results.csv"));
 }
 
+// A fresh run into a merged folder of the same study leaves the merge as it
+// was until its own merge replaces it: stopped part-way, the folder still
+// holds the whole previous results, study.json and timings.csv.
+TEST(Study, AFreshRunKeepsThePreviousMergeUntilItsOwn) {
+  const TempDir d("fresh_over_merged");
+  const StudySpec s = Study(d, kStudy);
+  StudyRunOptions o;
+  o.out_dir = d / "out";
+  o.jobs = 1;
+  RunStudy(s, o);
+  const std::string results = Slurp(d / "out" / "results.csv"), study_json = Slurp(d / "out" / "study.json");
+  ASSERT_FALSE(results.empty());
+  StudyRunOptions stop = o;
+  std::atomic<long> finished{0};
+  stop.progress = [&](long done, long) { finished = done; };
+  stop.should_stop = [&] { return finished.load() >= 3; };
+  stop.stop_error = [] { return std::make_exception_ptr(std::runtime_error("interrupted")); };
+  EXPECT_THROW(RunStudy(s, stop), std::runtime_error);
+  EXPECT_EQ(Slurp(d / "out" / "results.csv"), results);
+  EXPECT_EQ(Slurp(d / "out" / "study.json"), study_json);
+  EXPECT_TRUE(fs::exists(d / "out" / "timings.csv"));
+  RunStudy(s, o);  // and a run to the end merges over it
+  EXPECT_EQ(Slurp(d / "out" / "results.csv"), results);
+}
+
 // An empty shard (no header), as a full disk leaves it when the shard is
 // created, is resumed from the start: refused, it would stop every later
 // --resume (as Slurm tasks run).
