@@ -23,20 +23,25 @@ namespace fs = std::filesystem;
 namespace uavform::app {
 
 CLI::Validator FiniteIn(double lo, double hi) {
+  char range[64];
+  if (hi == std::numeric_limits<double>::max()) {
+    std::snprintf(range, sizeof range, ">= %g", lo);
+  } else {
+    std::snprintf(range, sizeof range, "in [%g, %g]", lo, hi);
+  }
+  const std::string in = range;
   return CLI::Validator(
-      [lo, hi](std::string& text) -> std::string {
+      [lo, hi, in](std::string& text) -> std::string {
+        // A decimal number, whole text, no sign but '-', no space, no hex;
+        // one that underflows or overflows (1e-400, 1e400) is out of range too.
         double v = 0;
-        const bool parsed = CLI::detail::lexical_cast(text, v);
+        const char* first = text.data();
+        const auto [end, ec] = std::from_chars(first, first + text.size(), v, std::chars_format::general);
+        const bool parsed = ec == std::errc() && end == first + text.size() && !text.empty();
         if (parsed && std::isfinite(v) && v >= lo && v <= hi) return {};
-        char range[64];
-        if (hi == std::numeric_limits<double>::max()) {
-          std::snprintf(range, sizeof range, ">= %g", lo);
-        } else {
-          std::snprintf(range, sizeof range, "in [%g, %g]", lo, hi);
-        }
-        return std::string("must be a finite number ") + range + ", got " + text;
+        return "must be a finite number " + in + ", got " + text;
       },
-      "FINITE");
+      in);
 }
 
 namespace {

@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
+#include <mutex>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -841,9 +843,13 @@ void StampPdfCreationDate(const fs::path& pdf, const std::string& who) {
   if (at == std::string::npos || at + key.size() + 14 > text.size()) return;  // no date to make reproducible
   long long epoch = 0;
   if (const char* e = std::getenv("SOURCE_DATE_EPOCH"); e && *e) {
-    char* end = nullptr;
-    epoch = std::strtoll(e, &end, 10);
-    if (*end != '\0' || epoch < 0) throw BadInput("SOURCE_DATE_EPOCH: expected whole seconds since 1970, got \"" + std::string(e) + "\"");
+    // Digits only, up to 9999-12-31 23:59:59 UTC (the PDF date's four-digit year).
+    const std::string_view text(e);
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), epoch);
+    if (ec != std::errc() || end != text.data() + text.size() || text[0] == '-' || epoch > 253402300799LL) {
+      throw BadInput("SOURCE_DATE_EPOCH: expected whole seconds since 1970 up to 253402300799 (9999-12-31), got \"" +
+                     std::string(e) + "\"");
+    }
   }
   const std::time_t t = static_cast<std::time_t>(epoch);
   std::tm utc{};
@@ -884,6 +890,14 @@ const char* Extension(Format f) { return f == Format::kPng ? "png" : (f == Forma
 
 std::vector<fs::path> PlotFigure(const Figure& f, const fs::path& dir, const std::vector<Format>& formats,
                                  const PlotOptions& opt) {
+  // cairo writes the PDF's date with the local time zone's offset after it
+  // ("+09'00" in Tokyo, "Z" in UTC), which changes the file's length: the
+  // figures are drawn in UTC, whatever TZ says, so that they are the same
+  // bytes everywhere. uavform prints no local time anywhere else.
+  if (const char* tz = std::getenv("TZ"); !tz || std::string_view(tz) != "UTC0") {
+    setenv("TZ", "UTC0", 1);
+    tzset();
+  }
   plsexit(ThrowOnPlplotExit);
   plsabort(RecordPlplotAbort);
   std::vector<fs::path> written;

@@ -517,6 +517,26 @@ struct ComparisonParts {
   bool both_paper = true;  // both flew the paper's scenario: its numbers are a column
 };
 
+// The two runs' rows matched by quantity (a scene with its own ς2 has a row
+// the other may not): A's order, then B's own; "–" where a run has none.
+std::vector<std::array<std::string, 4>> SideBySide(const ComparisonParts& p) {
+  std::vector<std::array<std::string, 4>> out;
+  auto find = [](const std::vector<ReportRow>& rows, const std::string& q) -> const ReportRow* {
+    for (const ReportRow& r : rows) {
+      if (r.quantity == q) return &r;
+    }
+    return nullptr;
+  };
+  for (const ReportRow& a : p.ra) {
+    const ReportRow* b = find(p.rb, a.quantity);
+    out.push_back({a.quantity, a.paper, a.run, b ? b->run : "–"});
+  }
+  for (const ReportRow& b : p.rb) {
+    if (!find(p.ra, b.quantity)) out.push_back({b.quantity, b.paper, "–", b.run});
+  }
+  return out;
+}
+
 std::string ComparisonMarkdown(const ComparisonParts& p, const std::vector<std::string>& figure_files) {
   std::ostringstream md;
   md << "# uavform comparison: " << p.name_a << " (A) and " << p.name_b << " (B)\n\n";
@@ -536,9 +556,8 @@ std::string ComparisonMarkdown(const ComparisonParts& p, const std::vector<std::
   } else {
     md << "## Both runs\n\n| quantity | A | B |\n|---|---|---|\n";
   }
-  for (size_t i = 0; i < p.ra.size() && i < p.rb.size(); ++i) {
-    md << "| " << p.ra[i].quantity << (p.both_paper ? " | " + p.ra[i].paper : "") << " | " << p.ra[i].run << " | "
-       << p.rb[i].run << " |\n";
+  for (const auto& [q, paper, a, b] : SideBySide(p)) {
+    md << "| " << q << (p.both_paper ? " | " + paper : "") << " | " << a << " | " << b << " |\n";
   }
   md << "\n## Figures\n\n";
   for (const auto& f : figure_files) md << FigureMarkdown(f);
@@ -569,9 +588,9 @@ std::string ComparisonHtml(const ComparisonParts& p, const std::vector<std::stri
   } else {
     h << "<h2>Both runs</h2>\n<table><tr><th>quantity</th><th>A</th><th>B</th></tr>\n";
   }
-  for (size_t i = 0; i < p.ra.size() && i < p.rb.size(); ++i) {
-    h << "<tr><td>" << Html(p.ra[i].quantity) << "</td>" << (p.both_paper ? "<td>" + Html(p.ra[i].paper) + "</td>" : "")
-      << "<td>" << Html(p.ra[i].run) << "</td><td>" << Html(p.rb[i].run) << "</td></tr>\n";
+  for (const auto& [q, paper, a, b] : SideBySide(p)) {
+    h << "<tr><td>" << Html(q) << "</td>" << (p.both_paper ? "<td>" + Html(paper) + "</td>" : "") << "<td>" << Html(a)
+      << "</td><td>" << Html(b) << "</td></tr>\n";
   }
   h << "</table>\n<h2>Figures</h2>\n";
   for (const auto& f : figure_files) h << FigureHtml(f);

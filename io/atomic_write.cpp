@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -120,12 +121,13 @@ fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
   }
   const std::string ext = path.extension().string();
   const std::string suffix = ".tmp" + ext;
-  const fs::path pattern = path.parent_path() / ("." + path.stem().string() + ".XXXXXX" + suffix);
+  const fs::path pattern = path.parent_path() / ("." + path.stem().string() + ".uavform-XXXXXX" + suffix);
   const std::string text = pattern.string();
   std::vector<char> name(text.begin(), text.end());
   name.push_back('\0');
   SweepOnce(FolderOf(path));
-  const int fd = ::mkstemps(name.data(), static_cast<int>(suffix.size()));
+  // O_CLOEXEC: a child (ffmpeg) must not inherit the lock and keep it after we end.
+  const int fd = ::mkostemps(name.data(), static_cast<int>(suffix.size()), O_CLOEXEC);
   if (fd < 0) {
     const int err = errno;
     std::error_code ec;
@@ -140,12 +142,18 @@ fs::path CreateTemporaryBeside(const fs::path& path, std::string_view who) {
 }
 
 bool IsTemporaryName(const std::string& f) {
-  // .STEM.XXXXXX.tmp[.EXT]
-  if (f.size() < 12 || f[0] != '.') return false;
-  const size_t tmp = f.rfind(".tmp");
-  if (tmp == std::string::npos || tmp < 8) return false;
-  if (tmp + 4 != f.size() && f[tmp + 4] != '.') return false;
-  return f[tmp - 7] == '.';
+  // .STEM.uavform-XXXXXX.tmp[.EXT], XXXXXX six letters or digits
+  static constexpr std::string_view kMark = ".uavform-";
+  if (f.empty() || f[0] != '.') return false;
+  const size_t m = f.rfind(kMark);
+  if (m == std::string::npos || m == 0) return false;
+  const size_t x = m + kMark.size();
+  if (f.size() < x + 10) return false;
+  for (size_t k = x; k < x + 6; ++k) {
+    if (!std::isalnum(static_cast<unsigned char>(f[k]))) return false;
+  }
+  if (f.compare(x + 6, 4, ".tmp") != 0) return false;
+  return f.size() == x + 10 || f[x + 10] == '.';
 }
 
 void SyncPath(const fs::path& p, std::string_view who) {
@@ -180,7 +188,7 @@ fs::path UniqueFolderBeside(const fs::path& destination) {
   for (;;) {
     std::string x(6, 'x');
     for (char& c : x) c = kChars[rd() % (sizeof kChars - 1)];
-    const fs::path p = destination.parent_path() / ("." + destination.filename().string() + "." + x + ".tmp");
+    const fs::path p = destination.parent_path() / ("." + destination.filename().string() + ".uavform-" + x + ".tmp");
     std::error_code ec;
     if (!fs::exists(p, ec) && !ec) return p;
   }

@@ -5,7 +5,7 @@
 /// destination and renamed into place, so a reader never sees half a file
 /// and a failed write leaves nothing behind.
 ///
-///  - The temporary name is unique (mkstemps: DIR/.STEM.XXXXXX.tmp.EXT), so
+///  - The temporary name is unique (mkstemps: DIR/.STEM.uavform-XXXXXX.tmp.EXT), so
 ///    two processes or threads writing the same destination never share a
 ///    temporary file; the last rename wins, whole.
 ///  - The data is fsync'ed before the rename and the folder after it, so a
@@ -31,13 +31,15 @@
 namespace uavform::io {
 
 /// Creates an empty file with a unique temporary name beside path:
-/// DIR/.STEM.XXXXXX.tmp.EXT (the extension is kept, for writers that choose a
+/// DIR/.STEM.uavform-XXXXXX.tmp.EXT (the extension is kept, for writers that choose a
 /// format by it, such as ffmpeg). Throws BadInput when path is something
 /// other than a regular file (a link, folder, FIFO or device, which the
 /// rename would replace), std::runtime_error naming `who` otherwise.
 std::filesystem::path CreateTemporaryBeside(const std::filesystem::path& path, std::string_view who);
 
-/// True for a name CreateTemporaryBeside makes (".STEM.XXXXXX.tmp[.EXT]").
+/// True for a name CreateTemporaryBeside or StagingFolder makes
+/// (".STEM.uavform-XXXXXX.tmp[.EXT]", XXXXXX six letters or digits): the
+/// mark keeps a user's own hidden ".notes.abcdef.tmp" out of the sweep.
 bool IsTemporaryName(const std::string& filename);
 
 /// Removes the temporaries of dead writers in dir (files and staging folders
@@ -48,13 +50,13 @@ bool IsTemporaryName(const std::string& filename);
 int RemoveStaleTemporaries(const std::filesystem::path& dir, std::chrono::seconds min_age = std::chrono::seconds(10));
 
 /// A folder filled under a unique temporary name beside its destination
-/// (DIR/.STEM.XXXXXX.tmp) and put in place by Replace(): until then an
+/// (DIR/.STEM.uavform-XXXXXX.tmp) and put in place by Replace(): until then an
 /// existing folder of that name is untouched. Destroyed without Replace()
 /// (an exception, an interruption), it removes the temporary folder and
 /// everything in it.
 class StagingFolder {
  public:
-  /// Creates DIR/.STEM.XXXXXX.tmp for destination DIR/STEM; throws naming
+  /// Creates DIR/.STEM.uavform-XXXXXX.tmp for destination DIR/STEM; throws naming
   /// `who` and the reason.
   StagingFolder(const std::filesystem::path& destination, std::string who);
   ~StagingFolder();

@@ -245,6 +245,7 @@ struct FrameRenderer::Impl {
     style.margin_px = 0.02f * static_cast<float>(base);
     style.ink = {palette.ink.x(), palette.ink.y(), palette.ink.z(), 1.0f};
     style.faint = {palette.faint.x(), palette.faint.y(), palette.faint.z(), 1.0f};
+    style.conflict = {palette.conflict_text.x(), palette.conflict_text.y(), palette.conflict_text.z(), 1.0f};
     style.background = opt.background;
   }
 
@@ -779,8 +780,7 @@ struct FrameRenderer::Impl {
     if (p.separation.shown && now.size() >= 2) {
       const ClosestPair pair = ClosestPairOf(now);
       const double d = pair.distance_m;
-      const Vector4f c = d < run.conflict_distance_m ? Vector4f(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f)
-                                                     : style.ink;
+      const Vector4f c = d < run.conflict_distance_m ? style.conflict : style.ink;
       draw({OverlayKind::kSeparation, SeparationText(run, pair), p.separation.x, p.separation.y, 1.0f, false, c});
     }
     if (p.wind.shown) {

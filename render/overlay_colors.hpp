@@ -8,7 +8,8 @@
 /// AA contrast, at least 4.5:1, on any background: where the greys above
 /// would fall short (a mid-grey like #808080), ink goes to the grey of
 /// 7:1 or as far as black or white allow, faint to the grey of 4.6:1
-/// (a margin for the 8-bit levels drawn).
+/// (a margin for the 8-bit levels drawn), and the conflict red of text to
+/// the least darker or lighter red of 4.6:1.
 
 #include <Eigen/Core>
 
@@ -26,6 +27,7 @@ inline const Eigen::Vector3f kConflictColor{0.86f, 0.10f, 0.12f};
 struct OverlayColors {
   Eigen::Vector3f ink, faint, grid, axis, shadow;
   float shadow_alpha = 0.22f;
+  Eigen::Vector3f conflict_text = kConflictColor;  ///< the conflict red for text, legible on the background
 };
 
 /// WCAG 2 contrast ratio of two sRGB colours: (L1 + 0.05) / (L2 + 0.05), L1 the lighter.
@@ -50,6 +52,20 @@ inline Eigen::Vector3f TextColorWithContrast(const Eigen::Vector3f& preferred, c
   return Eigen::Vector3f::Constant(static_cast<float>(level));
 }
 
+/// `color` when it has `ratio` against the background, else the least mix
+/// of it toward black (on a light background) or white (on a dark one)
+/// that has: a red stays a red, darker or lighter, where it can.
+inline Eigen::Vector3f MixedForContrast(const Eigen::Vector3f& color, const Eigen::Vector3f& background, double ratio) {
+  if (ContrastRatio(color, background) >= ratio) return color;
+  const Eigen::Vector3f target = Eigen::Vector3f::Constant(image::IsDarkBackground(background) ? 1.0f : 0.0f);
+  float lo = 0.0f, hi = 1.0f;  // the mix at hi has the ratio (black or white always reach 4.58)
+  for (int i = 0; i < 24; ++i) {
+    const float mid = 0.5f * (lo + hi);
+    (ContrastRatio(color + mid * (target - color), background) >= ratio ? hi : lo) = mid;
+  }
+  return color + hi * (target - color);
+}
+
 inline OverlayColors OverlayColorsOn(const Eigen::Vector3f& background) {
   OverlayColors c;
   if (!image::IsDarkBackground(background)) {
@@ -65,6 +81,7 @@ inline OverlayColors OverlayColorsOn(const Eigen::Vector3f& background) {
   }
   c.ink = TextColorWithContrast(c.ink, background, 7.0);
   c.faint = TextColorWithContrast(c.faint, background, 4.6);
+  c.conflict_text = MixedForContrast(kConflictColor, background, 4.6);
   return c;
 }
 

@@ -471,7 +471,7 @@ void LayOutAxes(const AxesBox& box, const Camera& camera, const OverlayStyle& st
 std::vector<OverlayLabel> LayOutConflictLabels(const std::vector<ConflictOnScreen>& conflicts, const OverlayStyle& style,
                                                LabelLayout layout) {
   std::vector<OverlayLabel> out;
-  const Vector4f red(kConflictColor.x(), kConflictColor.y(), kConflictColor.z(), 1.0f);
+  const Vector4f red = style.conflict;
   const float ascender = static_cast<float>(style.Font(false).ascender);
   for (const ConflictOnScreen& c : conflicts) {
     char buf[48];

@@ -59,6 +59,7 @@ struct OverlayStyle {
   const GlyphAtlas* large_font = nullptr;
   float margin_px = 4;
   Eigen::Vector4f ink{0, 0, 0, 1}, faint{0, 0, 0, 1};
+  Eigen::Vector4f conflict{0.86f, 0.10f, 0.12f, 1};  ///< text of pairs closer than D (OverlayColors::conflict_text)
   Eigen::Vector3f background{1, 1, 1};
 
   const GlyphAtlas& Font(bool large) const { return large ? *large_font : *small_font; }

@@ -73,10 +73,15 @@ TEST(CompareCli, NonFiniteThresholdsAreBadInput) {
     const char* range;
   } cases[] = {{"--min-pass", "nan", "in [0, 1]"},  {"--min-pass", "inf", "in [0, 1]"},
                {"--min-pass", "-inf", "in [0, 1]"}, {"--max-mean", "nan", ">= 0"},
-               {"--max-mean", "inf", ">= 0"},       {"--max-mean", "-nan", ">= 0"}};
+               {"--max-mean", "inf", ">= 0"},       {"--max-mean", "-nan", ">= 0"},
+               {"--min-pass", "0x1p-1", "in [0, 1]"}, {"--max-mean", "0x10", ">= 0"},
+               {"--min-pass", "1e-400", "in [0, 1]"}, {"--max-mean", "1e400", ">= 0"},
+               {"--min-pass", "' 0.5'", "in [0, 1]"}};
   for (const auto& c : cases) {
+    std::string shown = c.value;
+    if (shown.front() == '\'') shown = shown.substr(1, shown.size() - 2);  // the shell's quotes
     const std::string want = std::string("uavform: error: ") + c.option + ": must be a finite number " + c.range + ", got " +
-                             c.value + " (see uavform --help)\n";
+                             shown + " (see uavform --help)\n";
     const CliResult cmp = Exec("compare " + A + "/same.png " + A + "/same.png " + c.option + " " + c.value);
     EXPECT_EQ(cmp.status, 2) << c.option << " " << c.value << ": " << cmp.out;
     EXPECT_EQ(cmp.err, want);

@@ -201,7 +201,7 @@ TEST_F(DiskFull, StudyMergeKeepsThePreviousMerge) {
   }
   ASSERT_TRUE(before.count("study.json"));
   const CliResult r = Exec("study merge " + out.string() + " --keep 4");
-  ExpectOutOfSpace(r, "o/\\.runs\\.[A-Za-z0-9]{6}\\.tmp/[0-9]+/[a-z]+\\.(csv|json|toml)");
+  ExpectOutOfSpace(r, "o/\\.runs\\.uavform-[A-Za-z0-9]{6}\\.tmp/[0-9]+/[a-z]+\\.(csv|json|toml)");
   EXPECT_TRUE(TemporaryFilesUnder(t.dir()).empty());
   std::map<std::string, std::string> after;
   for (const auto& e : fs::recursive_directory_iterator(out)) {

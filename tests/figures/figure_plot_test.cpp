@@ -14,6 +14,7 @@
 #include "figures/figure_plot.hpp"
 #include "figures/plot_layout.hpp"
 #include "../test_files.hpp"
+#include "io/bad_input.hpp"
 
 #include <unistd.h>
 
@@ -392,6 +393,20 @@ TEST(PlotFigure, PdfsAreTheSameBytesRunToRun) {
   unsetenv("SOURCE_DATE_EPOCH");
   EXPECT_NE(stamped.find("/CreationDate (D:20231114221320Z)"), std::string::npos);
   EXPECT_EQ(stamped.size(), first.size()) << "the date keeps its length: the cross-reference offsets stay right";
+  // Whatever the local time zone (cairo writes its offset after the date).
+  setenv("TZ", "Asia/Tokyo", 1);
+  tzset();
+  EXPECT_EQ(pdf_text(), first);
+  unsetenv("TZ");
+  tzset();
+  // Out of the four-digit year, overflowing, signed or padded: bad input, nothing written.
+  for (const char* bad : {"253402300800", "99999999999999999999", "-1", " 123", "123abc", "0x10"}) {
+    setenv("SOURCE_DATE_EPOCH", bad, 1);
+    std::filesystem::remove(dir / "line.pdf");
+    EXPECT_THROW(PlotFigure(f, dir.path(), {Format::kPdf}), BadInput) << bad;
+    EXPECT_FALSE(std::filesystem::exists(dir / "line.pdf")) << bad;
+  }
+  unsetenv("SOURCE_DATE_EPOCH");
 }
 
 }  // namespace

@@ -249,6 +249,29 @@ TEST(Report, TheAirAndTheSafetyFilterAreSettingsThatDifferFromThePaper) {
   }
 }
 
+// Side by side, rows are matched by quantity: B's own ς2 row does not push
+// its later numbers into A's rows.
+TEST(Report, ComparedRunsAreMatchedRowByRow) {
+  const TempDir dir("rows");
+  fs::create_directories(dir / "ab");
+  SimulateToFolder(dir / "a", Paper(1.0));
+  Scenario other = Paper(1.0);
+  other.converged_w_m2 = 5.0;
+  SimulateToFolder(dir / "b", other);
+  const run::RunData a = run::LoadRunFolder(dir / "a"), b = run::LoadRunFolder(dir / "b");
+  WriteComparisonReport(a, dir / "a", b, dir / "b", dir / "ab", {});
+  const std::string md = Slurp(dir / "ab" / "compare.md");
+  std::map<std::string, ReportRow> ra, rb;
+  for (const auto& r : CompareWithPaper(a)) ra[r.quantity] = r;
+  for (const auto& r : CompareWithPaper(b)) rb[r.quantity] = r;
+  ASSERT_EQ(rb.size(), ra.size() + 1);
+  for (const auto& [q, r] : rb) {
+    const std::string a_run = ra.count(q) ? ra.at(q).run : "–";
+    const std::string line = "| " + q + " | " + r.paper + " | " + a_run + " | " + r.run + " |";
+    EXPECT_NE(md.find(line), std::string::npos) << line << "\n" << md;
+  }
+}
+
 // Only the paper's scenario (its seven UAVs, starts and slots, whatever the
 // settings) is compared with the paper's Section 5: echelon_climb, and the
 // paper's scene with one start moved by 1 m, get their own numbers alone.

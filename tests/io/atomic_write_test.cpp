@@ -38,11 +38,17 @@ TEST(AtomicWrite, TemporarySitsBesideTheFileAndKeepsItsExtension) {
   const std::string f = a.filename().string();
   EXPECT_EQ(f.rfind(".inertial.", 0), 0u) << f;
   EXPECT_EQ(f.substr(f.size() - 8), ".tmp.mp4") << f;
-  EXPECT_EQ(f.size(), std::string(".inertial.XXXXXX.tmp.mp4").size()) << f;
+  EXPECT_EQ(f.size(), std::string(".inertial.uavform-XXXXXX.tmp.mp4").size()) << f;
   EXPECT_TRUE(IsTemporaryName(f));
   EXPECT_TRUE(IsTemporaryName(CreateTemporaryBeside(d / "README", "test").filename().string()));
   EXPECT_FALSE(IsTemporaryName("inertial.mp4"));
   EXPECT_FALSE(IsTemporaryName(".hidden"));
+  // A user's own hidden names that merely look temporary are not ours.
+  for (const char* user : {".notes.abcdef.tmp", ".config.backup.tmp", ".x.uavform-abc.tmp", ".x.uavform-abcdef.tmpx",
+                           ".x.uavform-ab_def.tmp", "x.uavform-abcdef.tmp"}) {
+    EXPECT_FALSE(IsTemporaryName(user)) << user;
+  }
+  EXPECT_TRUE(IsTemporaryName(".runs.uavform-a1B2c3.tmp"));
   EXPECT_EQ(fs::status(a).permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
 }
@@ -204,6 +210,21 @@ TEST(StaleTemporaries, ADeadWritersAreRemovedALiveWritersKept) {
   fs::remove(own);
   close(ready[0]);
   close(ready[1]);
+}
+
+// A user's own hidden files and folders named like temporaries (the
+// pattern before the uavform- mark) are never touched, however old.
+TEST(StaleTemporaries, AUsersOwnHiddenFilesAreLeft) {
+  const TempDir dir("stale_user");
+  fs::create_directories(dir / ".config.backup.tmp" / "sub");
+  std::ofstream(dir / ".config.backup.tmp" / "sub" / "file") << "secret\n";
+  std::ofstream(dir / ".notes.abcdef.tmp") << "notes\n";
+  MakeOld(dir / ".config.backup.tmp");
+  MakeOld(dir / ".notes.abcdef.tmp");
+  EXPECT_EQ(RemoveStaleTemporaries(dir), 0);
+  WriteFileAtomic(dir / "v3.toml", "x = 1\n", "test");
+  EXPECT_TRUE(fs::exists(dir / ".config.backup.tmp" / "sub" / "file"));
+  EXPECT_TRUE(fs::exists(dir / ".notes.abcdef.tmp"));
 }
 
 // The sweep comes with the next write into the folder, by itself.

@@ -31,6 +31,11 @@ void ExpectLegibleOn(const Eigen::Vector3f& bg) {
   const OverlayColors c = OverlayColorsOn(bg);
   EXPECT_GE(Contrast(c.ink, bg), 4.5) << "ink on " << bg.transpose() * 255.0f;
   EXPECT_GE(Contrast(c.faint, bg), 4.5) << "tick labels and notes on " << bg.transpose() * 255.0f;
+  EXPECT_GE(Contrast(c.conflict_text, bg), 4.5) << "the conflict distances on " << bg.transpose() * 255.0f;
+  // Still a red wherever black or white leave room (not near L = 0.18, where only they reach 4.5).
+  if (std::max(Contrast(Eigen::Vector3f::Zero(), bg), Contrast(Eigen::Vector3f::Ones(), bg)) >= 6.0) {
+    EXPECT_GT(c.conflict_text.x(), c.conflict_text.y() + 0.05f) << "still a red on " << bg.transpose() * 255.0f;
+  }
 }
 
 TEST(OverlayColors, TextIsLegibleOnEveryGrey) {
@@ -57,6 +62,7 @@ TEST(OverlayColors, WhiteAndBlackKeepTheirGreys) {
   const OverlayColors b = OverlayColorsOn(Eigen::Vector3f::Zero());
   EXPECT_TRUE(b.ink.isApprox(Eigen::Vector3f(0.94f, 0.94f, 0.96f)));
   EXPECT_TRUE(b.faint.isApprox(Eigen::Vector3f(0.74f, 0.76f, 0.80f)));
+  EXPECT_TRUE(w.conflict_text.isApprox(kConflictColor)) << "5:1 on white already";
 }
 
 }  // namespace
