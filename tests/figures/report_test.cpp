@@ -31,6 +31,14 @@ Scenario Paper(double t_end_s) {
   return s;
 }
 
+// The figures job that writes dir's figures and report into dir.
+FiguresJob JobIn(const fs::path& dir, std::vector<Format> formats) {
+  FiguresJob job;
+  job.run_dir = job.out_dir = dir;
+  job.formats = std::move(formats);
+  return job;
+}
+
 std::map<std::string, ReportRow> Rows(const fs::path& dir) {
   std::map<std::string, ReportRow> by;
   for (const auto& r : CompareWithPaper(run::LoadRunFolder(dir))) by[r.quantity] = r;
@@ -136,9 +144,7 @@ TEST(Report, StillsAndVideosAreFoundInTheRunFolder) {
 TEST(Report, PdfFiguresAreLinkedFromTheReport) {
   const TempDir dir("pdf");
   SimulateToFolder(dir, Paper(1.0));
-  FiguresJob job;
-  job.run_dir = job.out_dir = dir;
-  job.formats = {Format::kPdf};
+  FiguresJob job = JobIn(dir, {Format::kPdf});
   RunFiguresJob(job);
   const std::string md = Slurp(dir / "report.md"), html = Slurp(dir / "report.html");
   EXPECT_NE(md.find("- [figures/fig03_w.pdf](figures/fig03_w.pdf)"), std::string::npos) << md;
@@ -154,9 +160,7 @@ TEST(Report, PdfFiguresAreLinkedFromTheReport) {
 TEST(Report, ARunFolderWithoutSummaryKeysGetsAReport) {
   const TempDir dir("nokeys");
   SimulateToFolder(dir, Paper(1.0));
-  FiguresJob job;
-  job.run_dir = job.out_dir = dir;
-  job.formats = {Format::kSvg};
+  const FiguresJob job = JobIn(dir, {Format::kSvg});
   for (const char* summary : std::vector<const char*>{"{}", nullptr}) {
     if (summary) {
       std::ofstream(dir / "summary.json") << summary;
@@ -185,10 +189,7 @@ fs::path SimulatePaperWith(const fs::path& dir, const std::string& tables, doubl
 }
 
 std::string ReportOf(const fs::path& run_dir) {
-  FiguresJob job;
-  job.run_dir = job.out_dir = run_dir;
-  job.formats = {Format::kSvg};
-  RunFiguresJob(job);
+  RunFiguresJob(JobIn(run_dir, {Format::kSvg}));
   return Slurp(run_dir / "report.md");
 }
 

@@ -163,6 +163,16 @@ TEST(Study, ResultsAreTheSameBytesWhateverTheThreadsAndShards) {
   for (size_t i = 0; i < t.rows.size(); ++i) EXPECT_EQ(t.rows[i].index, static_cast<long>(i));
 }
 
+// o, stopped after n variants as SIGTERM would stop it (RunStudy throws
+// "interrupted"); finished counts the variants done.
+StudyRunOptions StoppedAfter(const StudyRunOptions& o, long n, std::atomic<long>& finished) {
+  StudyRunOptions stop = o;
+  stop.progress = [&finished](long done, long) { finished = done; };
+  stop.should_stop = [&finished, n] { return finished.load() >= n; };
+  stop.stop_error = [] { return std::make_exception_ptr(std::runtime_error("interrupted")); };
+  return stop;
+}
+
 TEST(Study, AStoppedRunResumesToTheSameResults) {
   const TempDir d("resume");
   const StudySpec s = Study(d, kStudy);
@@ -171,13 +181,10 @@ TEST(Study, AStoppedRunResumesToTheSameResults) {
   o.jobs = 2;
   RunStudy(s, o);
   // Stop after 5 variants, as SIGTERM would; then tear the last line as SIGKILL might.
-  StudyRunOptions stop = o;
-  stop.out_dir = d / "stopped";
   std::atomic<long> finished{0};
+  StudyRunOptions stop = StoppedAfter(o, 5, finished);
+  stop.out_dir = d / "stopped";
   stop.jobs = 1;
-  stop.progress = [&](long done, long) { finished = done; };
-  stop.should_stop = [&] { return finished.load() >= 5; };
-  stop.stop_error = [] { return std::make_exception_ptr(std::runtime_error("interrupted")); };
   EXPECT_THROW(RunStudy(s, stop), std::runtime_error);
   const fs::path shard = d / "stopped" / "shards" / "0-of-1.csv";
   const study::ResultsTable partial = study::ReadResults(shard);
@@ -206,11 +213,8 @@ TEST(Study, AFreshRunKeepsThePreviousMergeUntilItsOwn) {
   RunStudy(s, o);
   const std::string results = Slurp(d / "out" / "results.csv"), study_json = Slurp(d / "out" / "study.json");
   ASSERT_FALSE(results.empty());
-  StudyRunOptions stop = o;
   std::atomic<long> finished{0};
-  stop.progress = [&](long done, long) { finished = done; };
-  stop.should_stop = [&] { return finished.load() >= 3; };
-  stop.stop_error = [] { return std::make_exception_ptr(std::runtime_error("interrupted")); };
+  const StudyRunOptions stop = StoppedAfter(o, 3, finished);
   EXPECT_THROW(RunStudy(s, stop), std::runtime_error);
   EXPECT_EQ(Slurp(d / "out" / "results.csv"), results);
   EXPECT_EQ(Slurp(d / "out" / "study.json"), study_json);
