@@ -45,9 +45,10 @@ bool IsTemporaryName(const std::string& filename);
 /// Removes the temporaries of dead writers in dir (files and staging folders
 /// named as IsTemporaryName says): those no process holds locked and that
 /// were last written at least min_age ago (a writer locks its temporary a
-/// moment after making it). Returns how many it removed. CreateTemporaryBeside
+/// moment after making it; the margin also covers a file system whose locks
+/// a writer on another machine might not share). Returns how many it removed. CreateTemporaryBeside
 /// and StagingFolder call it for their folder, once per folder and process.
-int RemoveStaleTemporaries(const std::filesystem::path& dir, std::chrono::seconds min_age = std::chrono::seconds(10));
+int RemoveStaleTemporaries(const std::filesystem::path& dir, std::chrono::seconds min_age = std::chrono::seconds(60));
 
 /// A folder filled under a unique temporary name beside its destination
 /// (DIR/.STEM.uavform-XXXXXX.tmp) and put in place by Replace(): until then an
