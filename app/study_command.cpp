@@ -23,11 +23,9 @@ namespace {
 // "1 variant", "2 variants".
 std::string Count(long n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); }
 
-// The study file of the STUDY argument: the file itself when it exists, or
-// the shipped study of that name (`uavform study paper_robustness`, from any
-// folder: io/data_files.hpp says where it is looked for).
-// Only a file shadows a shipped study: a folder of that name in the current
-// folder (often the study's own output, out of `--out NAME`) does not.
+// Whether the STUDY argument names a shipped study: no '/', no extension,
+// and no file of that name here. Only a file shadows a shipped study: a
+// folder of that name (often the study's own output, `--out NAME`) does not.
 bool NamesAShippedStudy(const std::string& arg) {
   std::error_code ec;
   return !arg.empty() && !fs::is_regular_file(arg, ec) && arg.find('/') == std::string::npos &&
@@ -42,6 +40,9 @@ bool ShippedStudyExists(const std::string& file_name) {
   return false;
 }
 
+// The study file of the STUDY argument: the file itself, or the shipped
+// study of that name (`uavform study paper_robustness`, from any folder:
+// io/data_files.hpp says where it is looked for).
 fs::path StudyFileOf(const std::string& arg) {
   std::error_code ec;
   const fs::path p(arg);

@@ -58,7 +58,7 @@ inline Eigen::Vector3f TextColorWithContrast(const Eigen::Vector3f& preferred, c
 inline Eigen::Vector3f MixedForContrast(const Eigen::Vector3f& color, const Eigen::Vector3f& background, double ratio) {
   if (ContrastRatio(color, background) >= ratio) return color;
   const Eigen::Vector3f target = Eigen::Vector3f::Constant(image::IsDarkBackground(background) ? 1.0f : 0.0f);
-  float lo = 0.0f, hi = 1.0f;  // the mix at hi has the ratio (black or white always reach 4.58)
+  float lo = 0.0f, hi = 1.0f;  // black or white, at hi, is the most there is (4.58:1 at least)
   for (int i = 0; i < 24; ++i) {
     const float mid = 0.5f * (lo + hi);
     (ContrastRatio(color + mid * (target - color), background) >= ratio ? hi : lo) = mid;
