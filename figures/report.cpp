@@ -309,6 +309,7 @@ struct RunReportParts {
   double conflict_distance_m = 0;
   std::vector<ConflictEvent> conflicts;
   bool paper_scenario = true;  // IsPaperScenario: compared with the paper; else its own numbers alone
+  bool settings_recorded = true;  // summary.json has "settings"
 };
 
 constexpr size_t kConflictsListed = 50;
@@ -338,19 +339,28 @@ RunReportParts PartsOf(const run::RunData& run) {
   const run::RunSummary s = SummaryOf(run);
   return {s.scene.value_or(run.scene), s.description.value_or(""), Shown(s.status), s.status_message.value_or(""),
           ReproduceCommand(s), s.t_stop_s, s.wall_time_s, Deviations(s), NewerDeviations(s), PaperComparisonNote(s),
-          RowsAgainstPaper(s, run), run.conflict_distance_m, ConflictEvents(run), IsPaperScenario(run)};
+          RowsAgainstPaper(s, run), run.conflict_distance_m, ConflictEvents(run), IsPaperScenario(run),
+          !run::SettingEntries(s.settings).empty()};
 }
 
 constexpr const char* kNewerSettingsWhy =
     "The paper flies its game (Algorithm 1) in calm air with no safety filter; docs/scene-format.md describes the "
     "baseline controllers, the air and the filter.";
 
+// What the settings section says when it has no row: that nothing differs,
+// or, for a run folder whose summary.json records no settings, that there
+// was nothing to compare.
+std::string NoDifferenceText(const RunReportParts& p) {
+  return p.settings_recorded ? "None of the compared settings differ."
+                             : "Not recorded: this run folder's summary.json holds no settings to compare.";
+}
+
 // "Settings that differ from the paper": the paper's settings, then the controller, the air and the filter.
 std::string SettingsMarkdown(const RunReportParts& p) {
   std::ostringstream md;
   md << "## Settings that differ from the paper\n\n";
   if (p.deviations.empty() && p.newer.empty()) {
-    md << "None of the compared settings differ.\n\n";
+    md << NoDifferenceText(p) << "\n\n";
     return md.str();
   }
   md << "| setting | paper | this run |\n|---|---|---|\n";
@@ -370,7 +380,7 @@ std::string SettingsHtml(const RunReportParts& p) {
   std::ostringstream h;
   h << "<h2>Settings that differ from the paper</h2>\n";
   if (p.deviations.empty() && p.newer.empty()) {
-    h << "<p>None of the compared settings differ.</p>\n";
+    h << "<p>" << Html(NoDifferenceText(p)) << "</p>\n";
     return h.str();
   }
   h << "<table><tr><th>setting</th><th>paper</th><th>this run</th></tr>\n";

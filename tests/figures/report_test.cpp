@@ -174,6 +174,10 @@ TEST(Report, ARunFolderWithoutSummaryKeysGetsAReport) {
     EXPECT_EQ(by.at("trim α (deg), T (N)").run, "not recorded");
     EXPECT_NE(Slurp(dir / "report.md").find("| assignment cost (m) | not printed (147.36 for its mapping) | not recorded | – |"),
               std::string::npos);
+    // Nothing recorded is not "nothing differs".
+    EXPECT_NE(Slurp(dir / "report.md").find("Not recorded: this run folder's summary.json holds no settings to compare."),
+              std::string::npos);
+    EXPECT_EQ(Slurp(dir / "report.md").find("None of the compared settings differ."), std::string::npos);
   }
 }
 

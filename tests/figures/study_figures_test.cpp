@@ -558,14 +558,15 @@ TEST(StudyReport, ListsAreTheSlowestFastestAndClosestWithTheirCommands) {
   const TempDir d = GridStudy();
   const StudyFolderData s = LoadStudyFolderData(d);
   const Csv csv = ReadCsv(d / "results.csv");
-  // Worst: stopped early, then never converged, then the latest; ties by index.
+  // Worst: stopped early, then never converged (each by w_final_max, the
+  // largest first), then the latest; ties by index.
   std::vector<const Row*> ran;
   for (const Row& r : csv.rows) {
     if (r.ran()) ran.push_back(&r);
   }
   auto rank = [](const Row* r) {
     const int cls = r->f.at("status") != "completed" ? 0 : (!r->converged() ? 1 : 2);
-    return std::make_tuple(cls, r->converged() ? -r->num("t_converged_s") : 0.0, r->index);
+    return std::make_tuple(cls, r->converged() ? -r->num("t_converged_s") : -r->num("w_final_max_m2"), r->index);
   };
   std::vector<const Row*> worst = ran, best, closest = ran;
   std::sort(worst.begin(), worst.end(), [&](auto* a, auto* b) { return rank(a) < rank(b); });
