@@ -32,21 +32,14 @@ bool NamesAShippedStudy(const std::string& arg) {
          !fs::path(arg).has_extension() && arg != "." && arg != "..";
 }
 
-bool ShippedStudyExists(const std::string& file_name) {
-  for (const fs::path& dir : io::DataDirs()) {
-    std::error_code ec;
-    if (fs::is_regular_file(dir / "studies" / file_name, ec)) return true;
-  }
-  return false;
-}
-
 // The study file of the STUDY argument: the file itself, or the shipped
 // study of that name (`uavform study paper_robustness`, from any folder:
 // io/data_files.hpp says where it is looked for).
 fs::path StudyFileOf(const std::string& arg) {
   std::error_code ec;
   const fs::path p(arg);
-  if (!fs::exists(p, ec) && p.extension() == ".toml" && !p.has_parent_path() && ShippedStudyExists(arg)) {
+  if (!fs::exists(p, ec) && p.extension() == ".toml" && !p.has_parent_path() &&
+      io::LookUpDataFile(fs::path("studies") / arg)) {
     // `uavform study paper_robustness.toml` from another folder: say the name.
     throw BadInput(arg + ": no such file; the shipped study of that name is run as `uavform study " + p.stem().string() + "`");
   }

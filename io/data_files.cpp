@@ -36,13 +36,21 @@ std::vector<fs::path> DataDirs() {
   return dirs;
 }
 
+std::optional<fs::path> LookUpDataFile(const fs::path& relative) {
+  for (const fs::path& dir : DataDirs()) {
+    std::error_code ec;
+    if (fs::exists(dir / relative, ec)) return dir / relative;
+  }
+  return std::nullopt;
+}
+
 fs::path FindDataFile(const fs::path& relative, std::string_view what) {
+  if (auto found = LookUpDataFile(relative)) return *found;
   std::string looked;
   const char* variable = DataDirVariable();
   if (!variable) looked = "$UAVFORM_DATA_DIR (not set)";
   for (const fs::path& dir : DataDirs()) {
     std::error_code ec;
-    if (fs::exists(dir / relative, ec)) return dir / relative;
     std::string place = fs::absolute(dir, ec).lexically_normal().string();
     if (variable && dir == fs::path(variable)) {
       place = "$UAVFORM_DATA_DIR=" + place + (fs::is_directory(dir, ec) ? "" : " (not a folder)");

@@ -17,6 +17,7 @@
 /// renders. The font comes from Debian (fonts-dejavu-core).
 
 #include <filesystem>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -24,6 +25,9 @@ namespace uavform::io {
 
 /// The places above that apply here, in order (whether they exist or not).
 std::vector<std::filesystem::path> DataDirs();
+
+/// The first `<place>/relative` that exists, or nothing.
+std::optional<std::filesystem::path> LookUpDataFile(const std::filesystem::path& relative);
 
 /// The first `<place>/relative` that exists. Throws BadInput (exit 2), one
 /// line naming every place looked in, absolute: "no WHAT RELATIVE: looked
