@@ -224,6 +224,7 @@ add_executable(uavform
   app/simulate_command.cpp
   app/slurm_jobs.cpp
   app/snapshot_command.cpp
+  app/still_times.cpp
   app/study_command.cpp
 )
 target_link_libraries(uavform PRIVATE uavform_sim uavform_study uavform_render uavform_verify uavform_image uavform_figures uavform_slurm uavform_io

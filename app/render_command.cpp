@@ -15,6 +15,9 @@
 #include "app/progress.hpp"
 #include "app/render_options.hpp"
 #include "app/slurm_jobs.hpp"
+#include "app/still_times.hpp"
+#include "run/run_data.hpp"
+#include "verify/snapshot_manifest.hpp"
 #include "render/mesh.hpp"
 #include "render/render_job.hpp"
 
@@ -227,6 +230,25 @@ int Render(const render::RenderJob& job) {
   return 0;
 }
 
+// --at: one still per view and time, at the frame size, named after the time.
+int RenderAt(const render::RenderJob& job, const std::string& at) {
+  const run::RunData run = run::LoadRunFolder(job.run_dir);
+  const std::vector<double> times = TimesInRun("--at", at, run.t_begin_s, run.t_end_s);
+  std::vector<render::StillRequest> stills;
+  for (render::View v : job.views) {
+    for (double t : times) {
+      const std::string name = std::string(render::ToString(v)) + "_t" + verify::FormatSnapshotTime(t) + ".png";
+      stills.push_back({v, t, job.out_dir / name});
+    }
+  }
+  const render::RenderReport rep = render::RenderStillsAt(job, run, stills);
+  std::printf("  render       %d stills in %.2f s\n", rep.frames, rep.wall_s);
+  std::printf("               %s via %s; %d sample%s per pixel (--msaa %d)\n", rep.gl_description.c_str(),
+              render::ToString(rep.backend), rep.msaa_samples, rep.msaa_samples == 1 ? "" : "s", job.options.msaa_samples);
+  for (const auto& p : rep.stills) std::printf("  still        %s\n", p.string().c_str());
+  return 0;
+}
+
 }  // namespace
 
 Command AddRenderCommand(CLI::App& app) {
@@ -234,6 +256,7 @@ Command AddRenderCommand(CLI::App& app) {
     RenderArgs render;
     std::string target;
     std::optional<std::string> out;
+    std::optional<std::string> at;
     bool slurm = false;
     SlurmArgs slurm_args;
   };
@@ -243,11 +266,15 @@ Command AddRenderCommand(CLI::App& app) {
   c->add_option("TARGET", a->target, "a run folder holding trajectory.csv, or a scene file")->required();
   c->add_option("--out", a->out, "output folder. Default: the run folder (for a scene: out/<scene name>/)");
   AddRenderOptions(c, a->render, true);
+  CLI::Option* at = c->add_option("--at", a->at, "stills at these simulated times instead of frames (seconds, "
+                                                 "comma-separated): OUT/<view>_t<time>.png at --size, with the frames' overlay");
   AddRenderSlurmOptions(c, a->slurm, a->slurm_args);
+  for (const char* other : {"--frames", "--shard", "--resume", "--video", "--no-stills", "--slurm"}) at->excludes(other);
   return {c, [a, c] {
             // Every option is checked before a scene is simulated or a file written.
             render::RenderJob job = MakeJob(a->render);
             CheckRenderSlurmOptions(a->slurm, a->slurm_args, a->render);
+            if (a->at) ParseTimes("--at", *a->at);  // the syntax, before anything is simulated
             if (!a->slurm) ProbeBackend(job);  // the batch job's nodes start their own
             fs::path run_dir;
             const int code = ToRunFolder(a->target, a->out, run_dir);
@@ -255,6 +282,7 @@ Command AddRenderCommand(CLI::App& app) {
             job.run_dir = run_dir;
             job.out_dir = a->out ? fs::path(*a->out) : run_dir;
             if (a->slurm) return Combine(code, RenderOnSlurm(*c, job, a->slurm_args));
+            if (a->at) return Combine(code, RenderAt(job, *a->at));
             return Combine(code, Render(job));
           }};
 }

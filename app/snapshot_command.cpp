@@ -1,7 +1,6 @@
 // `uavform snapshot`: stills of a run at chosen simulated times, compared
 // with a baseline folder (or, with --update, written into it).
 
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +9,7 @@
 #include "app/cli.hpp"
 #include "app/compare_options.hpp"
 #include "app/render_options.hpp"
+#include "app/still_times.hpp"
 #include "io/atomic_write.hpp"
 #include "verify/folder_compare.hpp"
 #include "render/render_job.hpp"
@@ -26,7 +26,6 @@ namespace uavform::app {
 namespace {
 
 constexpr size_t kMaxTimes = 1000;
-constexpr double kTimeSlack_s = 1e-9;  // a time this far outside the run still counts as its end
 
 struct SnapshotArgs {
   RenderArgs render;
@@ -39,45 +38,17 @@ struct SnapshotArgs {
   verify::CompareTolerance tol;
 };
 
-// --at: comma-separated seconds, every entry a whole, finite number.
-std::vector<double> ParseTimes(const std::string& at) {
-  std::vector<double> out;
-  size_t k = 0;
-  for (size_t from = 0;; ++k) {
-    const size_t comma = at.find(',', from);
-    const std::string item = at.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
-    double t = 0;
-    const char* end = item.data() + item.size();
-    const auto r = std::from_chars(item.data(), end, t);
-    if (item.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(t)) {
-      throw BadInput("--at: \"" + item + "\" (entry " + std::to_string(k + 1) + " of \"" + at +
-                     "\") is not a time in seconds; give finite numbers separated by commas, e.g. --at 0,10,30.5");
-    }
-    out.push_back(t);
-    if (comma == std::string::npos) return out;
-    from = comma + 1;
-  }
-}
-
 // The times of the stills: --at, --every, or the run's start, middle and end.
 std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) {
   const double t0 = run.t_begin_s, t1 = run.t_end_s;
-  auto span = [&] {
-    return "the run spans " + verify::FormatSnapshotTime(t0) + " to " + verify::FormatSnapshotTime(t1) + " s";
-  };
+  if (a.at) return TimesInRun("--at", *a.at, t0, t1);
   std::vector<double> times;
-  if (a.at) {
-    for (double t : ParseTimes(*a.at)) {
-      if (t < t0 - kTimeSlack_s || t > t1 + kTimeSlack_s) {
-        throw BadInput("--at " + FormatNumber(t) + ": outside the run (" + span() + ")");
-      }
-      times.push_back(t);
-    }
-  } else if (a.every) {
+  if (a.every) {
     const double n = std::floor((t1 - t0) / *a.every + 1e-9) + 1;
     if (n > kMaxTimes) {
       throw BadInput("--every " + verify::FormatSnapshotTime(*a.every) + ": " + std::to_string(static_cast<long long>(n)) +
-                     " times (" + span() + "); at most " + std::to_string(kMaxTimes));
+                     " times (the run spans " + verify::FormatSnapshotTime(t0) + " to " + verify::FormatSnapshotTime(t1) +
+                     " s); at most " + std::to_string(kMaxTimes));
     }
     for (int k = 0; k < static_cast<int>(n); ++k) times.push_back(t0 + k * *a.every);
   } else {
@@ -87,12 +58,6 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
   std::vector<double> out;
   for (double t : times) {
     const double named = std::stod(verify::FormatSnapshotTime(t));
-    for (double o : out) {
-      if (o == named && a.at) {
-        throw BadInput("--at: two times give the same image name t_" + verify::FormatSnapshotTime(t) +
-                       ".png (times are rounded to the microsecond)");
-      }
-    }
     if (std::find(out.begin(), out.end(), named) == out.end()) out.push_back(named);
   }
   return out;
@@ -220,7 +185,7 @@ int Snapshot(const SnapshotArgs& a) {
   // Every option and the baseline are checked before a scene is simulated.
   render::RenderJob job = MakeJob(a.render);
   if (a.every && !(std::isfinite(*a.every) && *a.every > 0)) throw BadInput("--every: needs a time step > 0 s");
-  if (a.at) ParseTimes(*a.at);  // the syntax, before anything is simulated
+  if (a.at) ParseTimes("--at", *a.at);  // the syntax, before anything is simulated
   if (a.update && a.junit) throw BadInput("--junit: not with --update, which writes the baseline instead of testing it");
   const verify::Baseline base = verify::FindBaseline(a.baseline, a.update);
   verify::CheckReportFolder(a.report, {a.baseline});

@@ -2,10 +2,12 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <optional>
 
 #include "image/palette.hpp"
 #include "io/bad_input.hpp"
@@ -160,6 +162,46 @@ void Tube(Geometry& g, const std::vector<Vector3f>& pts, const std::vector<Vecto
   }
 }
 
+// The convex hull of points, counter-clockwise (Andrew's monotone chain).
+std::vector<Eigen::Vector2f> ConvexHull(std::vector<Eigen::Vector2f> p) {
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (p.size() < 3) return p;
+  auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2f> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// True if a convex polygon and a rectangle intersect (separating axes: the
+// rectangle's two and each edge's normal).
+bool ConvexOverlapsRect(const std::vector<Eigen::Vector2f>& hull, const PixelRect& r) {
+  if (hull.empty()) return false;
+  const Eigen::Vector2f corners[4] = {{r.x0, r.y0}, {r.x1, r.y0}, {r.x1, r.y1}, {r.x0, r.y1}};
+  std::vector<Eigen::Vector2f> axes{{1, 0}, {0, 1}};
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2f e = hull[(i + 1) % hull.size()] - hull[i];
+    axes.emplace_back(-e.y(), e.x());
+  }
+  for (const Eigen::Vector2f& a : axes) {
+    float h0 = 1e30f, h1 = -1e30f, r0 = 1e30f, r1 = -1e30f;
+    for (const auto& p : hull) h0 = std::min(h0, a.dot(p)), h1 = std::max(h1, a.dot(p));
+    for (const auto& p : corners) r0 = std::min(r0, a.dot(p)), r1 = std::max(r1, a.dot(p));
+    if (h1 < r0 || r1 < h0) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 
@@ -199,25 +241,44 @@ struct FrameRenderer::Impl {
   Vector3f box_lo, box_hi;       // the box in display coordinates
   float tube_radius = 0.1f;
   double formation_radius = 10.0;  // largest slot offset, m
-  // Overlay: laid out once; the chase camera's axes are laid out per frame.
+  // Overlay: laid out once; the axes are laid out per frame.
   OverlayPlan overlay;
   std::vector<OverlayItem> overlay_items;  // the last frame's overlay
   std::vector<ConflictOnScreen> conflicts_now;  // the last frame's conflicting pairs
+  std::vector<PixelRect> scene_boxes;           // the last frame's aircraft and rings on the image
+  Camera last_camera{Matrix4f::Identity(), Vector3f::Zero(), Vector3f::Zero()};
+  PixelRect scene_rect;  // where the auto camera frames the box: the image, or beside the legend
+  Vector3f mesh_lo = Vector3f::Zero(), mesh_hi = Vector3f::Zero();  // the mesh's bounding box, body axes
 
   Impl(const RunData& r, const MeshData& mesh, View v, const RenderOptions& o)
-      : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples) {
+      : run(r), view(v), opt(o), fbo(o.width, o.height, o.msaa_samples),
+        scene_rect{0, 0, static_cast<float>(o.width), static_cast<float>(o.height)} {
     // Colours: leader near black (near white on a dark background), followers by order of appearance.
     colors = image::UavColors(run.leader_flags(), o.background);
     palette = OverlayColorsOn(o.background);
     UploadMesh(mesh);
     MakeFonts();
     Frame();
-    if (opt.overlay) LayOutFixedOverlay();
+    if (opt.overlay) {
+      LayOutFixedOverlay();
+      // The flight drawn smaller beside the legend may need larger aircraft
+      // to stay visible (which the note states), which reach further out:
+      // twice round.
+      for (int round = 0; round < 2 && KeepTheSceneOffTheLegend(); ++round) {
+        if (opt.mesh_scale > 0 || opt.camera == CameraPreset::kChase) break;
+        const double before = scale_mesh;
+        RaiseScaleToVisible();
+        if (scale_mesh == before) break;
+        LayOutFixedOverlay();
+      }
+    }
   }
 
   void UploadMesh(const MeshData& mesh) {
     Geometry g;
     for (size_t i = 0; i < mesh.positions.size(); ++i) g.Add(mesh.positions[i], mesh.normals[i], Vector4f(1, 1, 1, 1));
+    if (!mesh.positions.empty()) mesh_lo = mesh_hi = mesh.positions[0];
+    for (const Vector3f& p : mesh.positions) mesh_lo = mesh_lo.cwiseMin(p), mesh_hi = mesh_hi.cwiseMax(p);
     g.idx = mesh.indices;
     mesh_buf.Upload(g.v, g.idx);
     // The shadow needs only the triangles facing up in body axes: half the
@@ -233,9 +294,11 @@ struct FrameRenderer::Impl {
   }
 
   // Text follows the smaller of the height and the height of a 16:9 frame
-  // of the same width, so a portrait frame does not get landscape-sized text.
+  // of the same width in a landscape frame, and the width in a portrait
+  // one: a frame turned on its side keeps its text size (1080 x 1920 reads
+  // as 1920 x 1080), and a wide strip does not get text taller than its width allows.
   void MakeFonts() {
-    const int base = std::min(opt.height, opt.width * 9 / 16);
+    const int base = opt.width >= opt.height ? std::min(opt.height, opt.width * 9 / 16) : opt.width;
     atlas_small = BuildGlyphAtlas(DefaultFontPath(), std::max(10, base / 50));
     atlas_large = BuildGlyphAtlas(DefaultFontPath(), std::max(12, base / 34));
     text_small = std::make_unique<TextRenderer>(atlas_small);
@@ -290,24 +353,14 @@ struct FrameRenderer::Impl {
     return 1.0;
   }
 
-  // The aircraft's visibility scale: asked for, 1 for the chase camera (true
-  // size, close up), or a fraction of the scene's extent; in the relative
-  // view neighbours in the target shape must not overlap: the span stays
-  // below 60 % of the closest pair of slots (the leader at 0).
+  // The aircraft's visibility scale before the camera is known: asked for,
+  // 1 for the chase camera (true size, close up), or a fraction of the
+  // scene's extent, which FitScaleToNeighboursAndScreen then bounds.
   double MeshScale(double extent) const {
     if (opt.mesh_scale > 0) return opt.mesh_scale;
     if (opt.camera == CameraPreset::kChase) return 1.0;
     const double fraction = view == View::kInertial ? 0.045 : 0.07;  // aircraft length / scene extent
-    double scale = std::max(1.0, std::round(fraction * extent / run.length_m));
-    if (view == View::kRelative && !run.slots_m.empty()) {
-      double spacing = 1e300;
-      for (size_t i = 0; i < run.slots_m.size(); ++i) {
-        spacing = std::min(spacing, run.slots_m[i].norm());
-        for (size_t j = i + 1; j < run.slots_m.size(); ++j) spacing = std::min(spacing, (run.slots_m[i] - run.slots_m[j]).norm());
-      }
-      scale = std::min(scale, std::max(1.0, std::floor(0.6 * spacing / (2 * run.semi_span_m))));
-    }
-    return scale;
+    return std::max(1.0, std::round(fraction * extent / run.length_m));
   }
 
   // The frames' mappings, the box, the scales and the grid.
@@ -333,50 +386,52 @@ struct FrameRenderer::Impl {
     axes.grid_step_m[0] = NiceStep(ext.x(), 8);
     axes.grid_step_m[1] = NiceStep(ext.y(), k > 1 ? 4 : 6);  // a stretched axis gets fewer lines
     axes.grid_step_m[2] = NiceStep(ext.z(), 4);
-    if (opt.mesh_scale <= 0 && !chase) CapScaleBySeparationOnScreen();
+    if (opt.mesh_scale <= 0 && !chase) FitScaleToNeighboursAndScreen();
     BuildStaticLines();
   }
 
-  // The automatic scale makes aircraft visible across the whole flight; in a
-  // dense formation that draws neighbours into one another. Cap it so that an
-  // aircraft's drawn length is at most 2.5 times the median distance on the
-  // screen from a UAV to its nearest neighbour at the end of the run (the
-  // cameras other than the chase camera do not move). Measured at 1280 x 720:
-  // the paper's hexagon has a median of 12.8 true-size lengths, so its x30
-  // stays; the 8 x 8 grid of swarm_64 has 6.5, so x49 (one block of colour)
-  // becomes x16 and the grid shows.
-  void CapScaleBySeparationOnScreen() {
-    if (run.uavs.size() < 2) return;
+  // The automatic scale (docs/rendering.md, "Aircraft scale"): at most the
+  // fraction of the scene's extent; at most 80 % of the largest scale at
+  // which no two aircraft of the run's end state overlap as drawn (the
+  // drawn boxes of two aircraft along the track are apart when they are
+  // apart along one display axis: |dx| >= s L, |dy| >= s S or |dz| >= s H,
+  // with L, S, H the mesh's length, span and height and d the display
+  // offset, stretch included); and at least the scale that draws an
+  // aircraft 1.6 % of the image's larger side long (12 px at least) at the
+  // formation's centre at the start, middle and end, which wins when the two disagree (a formation far
+  // smaller than its flight). The chase camera and a scale asked for are
+  // left alone.
+  void FitScaleToNeighboursAndScreen() {
     const std::vector<TrackSample> end = SamplesAt(run.t_end_s);
-    const Camera cam = MakeCamera(run.t_end_s, end);
-    const int W = opt.width, H = opt.height;
-    std::vector<Eigen::Vector2f> px;
-    Vector3f centroid = Vector3f::Zero();
-    for (const TrackSample& s : end) {
-      const Vector3f d = DisplayAt(s.position_m, run.t_end_s);
-      centroid += d;
-      Eigen::Vector2f p;
-      if (ProjectToPixels(cam.view_proj, d, W, H, p)) px.push_back(p);
+    std::vector<Vector3f> at;
+    for (const TrackSample& s : end) at.push_back(DisplayAt(s.position_m, run.t_end_s));
+    const Vector3f size = (mesh_hi - mesh_lo).cwiseMax(Vector3f::Constant(1e-3f));
+    double apart = 1e300;
+    for (size_t i = 0; i < at.size(); ++i) {
+      for (size_t j = i + 1; j < at.size(); ++j) apart = std::min(apart, static_cast<double>((at[i] - at[j]).cwiseAbs().cwiseQuotient(size).maxCoeff()));
     }
-    if (px.size() < 2) return;
-    centroid /= static_cast<float>(end.size());
-    std::vector<float> nearest(px.size(), 1e30f);
-    for (size_t i = 0; i < px.size(); ++i) {
-      for (size_t j = 0; j < px.size(); ++j) {
-        if (i != j) nearest[i] = std::min(nearest[i], (px[i] - px[j]).norm());
+    if (at.size() >= 2) scale_mesh = std::min(scale_mesh, std::max(1.0, std::floor(0.8 * apart)));
+    RaiseScaleToVisible();
+  }
+
+  void RaiseScaleToVisible() {
+    const float visible_px = std::max(12.0f, 0.016f * static_cast<float>(std::max(opt.width, opt.height)));
+    const std::vector<TrackSample> end = SamplesAt(run.t_end_s);
+    // A true-size aircraft as drawn where the formation is at the start, the
+    // middle and the end (in perspective the far end of a flight is drawn
+    // smaller): the shortest.
+    const Camera cam = MakeCamera(run.t_end_s, end);
+    float length_px = 1e30f;
+    for (double t : {run.t_begin_s, 0.5 * (run.t_begin_s + run.t_end_s), run.t_end_s}) {
+      Vector3f c = Vector3f::Zero();
+      for (const TrackSample& s : SamplesAt(t)) c += DisplayAt(s.position_m, t) / static_cast<float>(run.uavs.size());
+      Eigen::Vector2f a, b;
+      if (ProjectToPixels(cam.view_proj, c, opt.width, opt.height, a) &&
+          ProjectToPixels(cam.view_proj, c + Vector3f(static_cast<float>(run.length_m), 0, 0), opt.width, opt.height, b)) {
+        length_px = std::min(length_px, (b - a).norm());
       }
     }
-    std::sort(nearest.begin(), nearest.end());
-    const float median_nearest = nearest[nearest.size() / 2];
-    // Drawn length of a true-size aircraft along the track at the formation's centre.
-    Eigen::Vector2f a, b;
-    if (!ProjectToPixels(cam.view_proj, centroid, W, H, a) ||
-        !ProjectToPixels(cam.view_proj, centroid + Vector3f(static_cast<float>(run.length_m), 0, 0), W, H, b)) {
-      return;
-    }
-    const float length_px = (b - a).norm();
-    if (!(length_px > 0)) return;
-    scale_mesh = std::min(scale_mesh, std::max(1.0, std::floor(2.5 * median_nearest / length_px)));
+    if (length_px > 0 && length_px < 1e30f) scale_mesh = std::max(scale_mesh, static_cast<double>(std::ceil(visible_px / length_px)));
   }
 
   // Grid lines at multiples of the steps in track coordinates, which are
@@ -448,26 +503,44 @@ struct FrameRenderer::Impl {
   // track (display -y) with z up. The box's footprint fills the frame but
   // for bands kept for the text: the title, time and w rows above, the tick
   // labels, axis name and note below, the cross axis' ticks and name on the
-  // left.
+  // left. Looking down, a footprint drawn larger with the track running up
+  // the image (a long flight in a portrait frame) is drawn so, the
+  // cross-track axis (+y to the left) at the bottom and the along-track
+  // axis' labels on the right.
   Camera OrthographicCamera(bool top) const {
     const Vector3f c = 0.5f * (box_lo + box_hi);
     const Vector3f half = HalfBox();
     const float radius = half.norm();
     const Vector3f target = top ? c : Vector3f(c.x(), c.y(), 0.5f * (axes.floor_z + box_hi.z()));
     const Vector3f dir = top ? Vector3f(0, 0, 1) : Vector3f(0, -1, 0);  // from target to eye
-    const Vector3f up = top ? Vector3f(0, 1, 0) : Vector3f(0, 0, 1);
     const float W = static_cast<float>(opt.width), H = static_cast<float>(opt.height);
-    float x0 = 0, x1 = W, y0 = 0, y1 = H;
-    if (opt.overlay) {
-      const float ls = style.LineHeight(false), ll = style.LineHeight(true), margin = style.margin_px;
-      y0 = margin + ll + 2 * ls;
-      y1 = H - margin - 2.6f * ls;
-      x0 = margin + 6 * ls;
-      x1 = W - margin;
-      if (x1 - x0 < 0.5f * W || y1 - y0 < 0.5f * H) x0 = 0, x1 = W, y0 = 0, y1 = H;  // too small for bands
+    // The drawing area and scale with the track across (turned = false) or up the image.
+    auto fit = [&](bool turned, float& x0, float& x1, float& y0, float& y1) {
+      x0 = 0, x1 = W, y0 = 0, y1 = H;
+      if (opt.overlay) {
+        const float ls = style.LineHeight(false), ll = style.LineHeight(true), margin = style.margin_px;
+        y0 = margin + ll + 3.4f * ls;  // the time, w, the closest pair, the convergence line
+        y1 = H - margin - 2.6f * ls;
+        x0 = turned ? margin : margin + 6 * ls;
+        x1 = turned ? W - margin - 6 * ls : W - margin;
+        if (x1 - x0 < 0.5f * W || y1 - y0 < 0.5f * H) x0 = 0, x1 = W, y0 = 0, y1 = H;  // too small for bands
+      }
+      const float across = half.x(), up = top ? half.y() : half.z();
+      const float fx = turned ? up : across, fy = turned ? across : up;
+      return std::min((x1 - x0) / (2.08f * fx), (y1 - y0) / (2.08f * fy));
+    };
+    float x0, x1, y0, y1;
+    float px_per_unit = fit(false, x0, x1, y0, y1);
+    bool turned = false;
+    if (top) {
+      float tx0, tx1, ty0, ty1;
+      const float turned_px_per_unit = fit(true, tx0, tx1, ty0, ty1);
+      if (turned_px_per_unit > px_per_unit) {
+        turned = true;
+        px_per_unit = turned_px_per_unit, x0 = tx0, x1 = tx1, y0 = ty0, y1 = ty1;
+      }
     }
-    const float fx = half.x(), fy = top ? half.y() : half.z();
-    const float px_per_unit = std::min((x1 - x0) / (2.08f * fx), (y1 - y0) / (2.08f * fy));
+    const Vector3f up = top ? (turned ? Vector3f(1, 0, 0) : Vector3f(0, 1, 0)) : Vector3f(0, 0, 1);
     const float dist = 2 * radius + 1;
     const float n = 0.01f * dist, f = dist + 3 * radius;
     Matrix4f proj = Orthographic(1, 1, n, f);
@@ -510,19 +583,126 @@ struct FrameRenderer::Impl {
     return {proj * LookAt(eye, target, Vector3f::UnitZ()), eye, target};
   }
 
+  // The box's corners, floor included, display coordinates, grown by half
+  // an aircraft as drawn (one at the box's edge reaches that far out): what
+  // the auto camera frames.
+  std::array<Vector3f, 8> BoxCorners() const {
+    const float reach = 0.5f * static_cast<float>(scale_mesh) * (mesh_hi - mesh_lo).maxCoeff();
+    const Vector3f lo(box_lo.x() - reach, box_lo.y() - reach, std::min(axes.floor_z, box_lo.z() - reach));
+    const Vector3f hi = box_hi + Vector3f::Constant(reach);
+    std::array<Vector3f, 8> corners;
+    for (int i = 0; i < 8; ++i) {
+      corners[i] = Vector3f((i & 1) ? hi.x() : lo.x(), (i & 2) ? hi.y() : lo.y(), (i & 4) ? hi.z() : lo.z());
+    }
+    return corners;
+  }
+
+  // The share of the image the box's corners span under cam (their bounding
+  // rectangle's area over the image's).
+  float Fill(const Camera& cam) const {
+    float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+    for (const Vector3f& p : BoxCorners()) {
+      const Vector4f c = cam.view_proj * Vector4f(p.x(), p.y(), p.z(), 1.0f);
+      x0 = std::min(x0, c.x() / c.w()), x1 = std::max(x1, c.x() / c.w());
+      y0 = std::min(y0, c.y() / c.w()), y1 = std::max(y1, c.y() / c.w());
+    }
+    return std::min(x1 - x0, 2.0f) * std::min(y1 - y0, 2.0f) / 4.0f;
+  }
+
   // From the front right, 62 deg round and 32 deg up, as close as fits the
-  // box's corners in both directions of the frustum.
+  // box's corners in both directions of the frustum. An image of another
+  // aspect (portrait, square) may be filled better from nearer the front
+  // and higher up, where the long along-track axis runs up the image: in
+  // an image (or scene_rect) narrower than 1.3:1, of the directions below
+  // the one whose box fills the most of it, the first unless another fills
+  // 15 % more.
   Camera AutoCamera() const {
+    static constexpr std::pair<float, float> kDirections_deg[] = {{-62, 32}, {-50, 38}, {-40, 45}, {-30, 50}, {-20, 55}};
+    Camera best = AutoCameraFrom(kDirections_deg[0].first, kDirections_deg[0].second);
+    if ((scene_rect.x1 - scene_rect.x0) >= 1.3f * (scene_rect.y1 - scene_rect.y0)) return InSceneRect(best);
+    const float first = Fill(best);
+    float most = first;
+    for (const auto& [az, el] : kDirections_deg) {
+      const Camera c = AutoCameraFrom(az, el);
+      const float f = Fill(c);
+      if (f > most && f > 1.15f * first) best = c, most = f;
+    }
+    return InSceneRect(best);
+  }
+
+  // A camera framed for an image of scene_rect's size, moved into scene_rect.
+  Camera InSceneRect(Camera c) const {
+    const float W = static_cast<float>(opt.width), H = static_cast<float>(opt.height);
+    const PixelRect& r = scene_rect;
+    Matrix4f m = Matrix4f::Identity();
+    m(0, 0) = (r.x1 - r.x0) / W;
+    m(0, 3) = (r.x0 + r.x1) / W - 1;
+    m(1, 1) = (r.y1 - r.y0) / H;
+    m(1, 3) = 1 - (r.y0 + r.y1) / H;
+    c.view_proj = m * c.view_proj;
+    return c;
+  }
+
+  // The box's outline on the image under cam.
+  std::vector<Eigen::Vector2f> BoxOutline(const Camera& cam) const {
+    std::vector<Eigen::Vector2f> px;
+    for (const Vector3f& p : BoxCorners()) {
+      const Vector4f c = cam.view_proj * Vector4f(p.x(), p.y(), p.z(), 1.0f);
+      px.emplace_back((c.x() / c.w() * 0.5f + 0.5f) * opt.width, (0.5f - c.y() / c.w() * 0.5f) * opt.height);
+    }
+    return ConvexHull(px);
+  }
+
+  // The auto camera frames the box in the whole image, which in a small or
+  // portrait frame puts the legend over the flight. When the box's outline
+  // meets the legend, the box is framed beside it (right of the legend,
+  // below the rows at the top right) or below it (full width) instead,
+  // whichever draws it larger. Returns whether it moved the box.
+  bool KeepTheSceneOffTheLegend() {
+    if (opt.camera != CameraPreset::kAuto) return false;
+    PixelRect legend{1e30f, 1e30f, -1e30f, -1e30f};
+    auto take = [&](const PixelRect& b) {
+      legend = {std::min(legend.x0, b.x0), std::min(legend.y0, b.y0), std::max(legend.x1, b.x1), std::max(legend.y1, b.y1)};
+    };
+    for (const OverlayLabel& l : overlay.labels) {
+      if (l.kind == OverlayKind::kLegend) take(TextRect(style.Font(l.large), l.text, l.x, l.y, l.align));
+    }
+    for (const PixelRect& s : overlay.legend_swatches) take(s);
+    if (legend.x1 < legend.x0) return false;
+    const float pad = style.Pad(), W = static_cast<float>(opt.width), H = static_cast<float>(opt.height);
+    PixelRect grown{legend.x0 - pad, legend.y0 - pad, legend.x1 + pad, legend.y1 + pad};
+    if (!ConvexOverlapsRect(BoxOutline(AutoCamera()), grown)) return false;
+    // The rows at the top right (time, w, closest pair, ...): every box
+    // taken right of the legend that starts in the image's top half.
+    float rows_bottom = 0;
+    for (const PixelRect& b : overlay.taken.placed()) {
+      if (b.x0 >= grown.x1 && b.y0 < 0.5f * H) rows_bottom = std::max(rows_bottom, b.y1 + pad);
+    }
+    float best_area = -1;
+    PixelRect best = scene_rect;
+    for (const PixelRect& r : {PixelRect{grown.x1, rows_bottom, W, H}, PixelRect{0, grown.y1, W, H}}) {
+      if (r.x1 - r.x0 < 0.25f * W || r.y1 - r.y0 < 0.25f * H) continue;
+      scene_rect = r;
+      float x0 = 1e30f, y0 = 1e30f, x1 = -1e30f, y1 = -1e30f;
+      for (const auto& p : BoxOutline(AutoCamera())) x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+      const float area = (x1 - x0) * (y1 - y0);
+      if (area > best_area) best_area = area, best = r;
+    }
+    if (best_area < 0) return false;  // no room beside or below the legend: the image it is
+    scene_rect = best;
+    return true;
+  }
+
+  Camera AutoCameraFrom(float az_deg, float el_deg) const {
     const Vector3f c = 0.5f * (box_lo + box_hi);
-    const float radius = HalfBox().norm(), fov = kFovRad, aspect = Aspect();
-    const float az = -62.0f * static_cast<float>(M_PI) / 180, el = 32.0f * static_cast<float>(M_PI) / 180;
+    const float radius = HalfBox().norm(), fov = kFovRad;
+    const float aspect = (scene_rect.x1 - scene_rect.x0) / (scene_rect.y1 - scene_rect.y0);
+    const float az = az_deg * static_cast<float>(M_PI) / 180, el = el_deg * static_cast<float>(M_PI) / 180;
     const Vector3f dir(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
     const Vector3f fwd = -dir;
     const Vector3f right = fwd.cross(Vector3f::UnitZ()).normalized(), cam_up = right.cross(fwd);
     float need = 0;
-    for (int i = 0; i < 8; ++i) {
-      const Vector3f corner((i & 1) ? box_hi.x() : box_lo.x(), (i & 2) ? box_hi.y() : box_lo.y(),
-                            (i & 4) ? box_hi.z() : axes.floor_z);
+    for (const Vector3f& corner : BoxCorners()) {
       const Vector3f d = corner - c;
       const float depth = d.dot(fwd);
       need = std::max(need, std::abs(d.dot(right)) / (std::tan(fov / 2) * aspect) - depth);
@@ -571,6 +751,7 @@ struct FrameRenderer::Impl {
     gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     const std::vector<TrackSample> now = SamplesAt(t);
     const Camera cam = MakeCamera(t, now);
+    last_camera = cam;
     program.Use();
     gl.UniformMatrix4fv(program.Uniform("view_proj"), 1, GL_FALSE, cam.view_proj.data());
     const Vector3f light(0.35f, -0.45f, 1.0f);
@@ -644,8 +825,11 @@ struct FrameRenderer::Impl {
     Tube(g, pts, cols, r, false);
   }
 
-  // The relative view's rings: each follower's slot around the leader.
-  void AddSlotRings(Geometry& g, double t, const std::vector<TrackSample>& now) const {
+  // The relative view's rings at t: each follower's slot around the leader,
+  // 40 points, with the follower's index (none outside the relative view).
+  std::vector<std::pair<size_t, std::vector<Vector3f>>> SlotRings(double t, const std::vector<TrackSample>& now) const {
+    std::vector<std::pair<size_t, std::vector<Vector3f>>> rings;
+    if (view != View::kRelative || run.slots_m.empty()) return rings;
     const int li = run.leader_index();
     const Vector3d lp = ViewPoint(now[li].position_m, t);
     const float ring_r = static_cast<float>(std::max(1.2 * scale_mesh * run.semi_span_m, 2.5));
@@ -654,13 +838,58 @@ struct FrameRenderer::Impl {
       if (run.uavs[i].leader || slot < 1 || slot > static_cast<int>(run.slots_m.size())) continue;
       const Vector3f c = DisplayFromView(lp + run.slots_m[slot - 1]);
       std::vector<Vector3f> ring;
-      std::vector<Vector4f> rc;
       for (int k = 0; k < 40; ++k) {
         const float a = 2.0f * static_cast<float>(M_PI) * k / 40;
         ring.push_back(c + ring_r * Vector3f(std::cos(a), std::sin(a), 0));
-        rc.emplace_back(colors[i].x(), colors[i].y(), colors[i].z(), 0.9f);
       }
+      rings.emplace_back(i, std::move(ring));
+    }
+    return rings;
+  }
+
+  void AddSlotRings(Geometry& g, double t, const std::vector<TrackSample>& now) const {
+    for (const auto& [i, ring] : SlotRings(t, now)) {
+      const std::vector<Vector4f> rc(ring.size(), Vector4f(colors[i].x(), colors[i].y(), colors[i].z(), 0.9f));
       Tube(g, ring, rc, 0.6f * tube_radius, true);
+    }
+  }
+
+  // The pixel box around points (display coordinates) in front of the
+  // camera; nothing when one is behind it.
+  std::optional<PixelRect> BoxOnImage(const Camera& cam, const std::vector<Vector3f>& pts) const {
+    PixelRect r{1e30f, 1e30f, -1e30f, -1e30f};
+    for (const Vector3f& p : pts) {
+      const Vector4f c = cam.view_proj * Vector4f(p.x(), p.y(), p.z(), 1.0f);
+      if (c.w() <= 0) return std::nullopt;
+      const float x = (c.x() / c.w() * 0.5f + 0.5f) * opt.width, y = (0.5f - c.y() / c.w() * 0.5f) * opt.height;
+      r = {std::min(r.x0, x), std::min(r.y0, y), std::max(r.x1, x), std::max(r.y1, y)};
+    }
+    if (pts.empty()) return std::nullopt;
+    return r;
+  }
+
+  // What the axes' labels must not cover: each aircraft and each slot ring
+  // as the camera shows them at t. An aircraft is the box around its
+  // extremes (nose, tail, wing tips, top and bottom of its bounding box: the
+  // middles of the box's faces), tighter than the box's corners for an
+  // aircraft seen at an angle.
+  void FindSceneBoxes(const Camera& cam, double t, const std::vector<TrackSample>& now) {
+    scene_boxes.clear();
+    const Vector3f mid = 0.5f * (mesh_lo + mesh_hi);
+    for (const TrackSample& s : now) {
+      const Matrix4f m = Pose(s, t);
+      std::vector<Vector3f> extremes;
+      for (int axis = 0; axis < 3; ++axis) {
+        for (const Vector3f* end : {&mesh_lo, &mesh_hi}) {
+          Vector3f b = mid;
+          b[axis] = (*end)[axis];
+          extremes.push_back((m * b.homogeneous()).head<3>());
+        }
+      }
+      if (const auto r = BoxOnImage(cam, extremes)) scene_boxes.push_back(*r);
+    }
+    for (const auto& ring : SlotRings(t, now)) {
+      if (const auto r = BoxOnImage(cam, ring.second)) scene_boxes.push_back(*r);
     }
   }
 
@@ -722,11 +951,6 @@ struct FrameRenderer::Impl {
       }
     }
     overlay_quads.Upload(quads.v);
-    if (opt.camera != CameraPreset::kChase) {
-      // A camera that does not move: its axes are laid out once.
-      LabelLayout l = overlay.taken;
-      LayOutAxes(axes, MakeCamera(run.t_end_s, SamplesAt(run.t_end_s)), style, opt.width, opt.height, l, overlay.labels);
-    }
   }
 
   // The mean wind over the UAVs as an arrow (its direction on the screen)
@@ -798,24 +1022,26 @@ struct FrameRenderer::Impl {
     overlay_items.clear();
     auto draw = [&](const OverlayLabel& l) {
       (l.large ? *text_large : *text_small).Add(l.text, l.x, l.y, l.color, l.align);
-      overlay_items.push_back({l.kind, l.text, TextRect(style.Font(l.large), l.text, l.x, l.y, l.align)});
+      overlay_items.push_back({l.kind, l.text, TextRect(style.Font(l.large), l.text, l.x, l.y, l.align), l.axis});
     };
     for (const PixelRect& r : overlay.legend_swatches) overlay_items.push_back({OverlayKind::kSwatch, "", r});
     for (const OverlayLabel& l : overlay.labels) draw(l);
     frame_geometry.Clear();
     AddReadouts(cam, t, now, draw);
-    for (const OverlayLabel& l : LayOutConflictLabels(conflicts_now, style, overlay.taken)) {
-      AddConflictLabel(l);
-      draw(l);
+    LabelLayout l = overlay.taken;
+    for (const OverlayLabel& c : LayOutConflictLabels(conflicts_now, style, overlay.taken)) {
+      AddConflictLabel(c);
+      draw(c);
+      l.Reserve(TextRect(style.Font(c.large), c.text, c.x, c.y, c.align));
     }
     frame_quads.Upload(frame_geometry.v);
-    if (opt.camera == CameraPreset::kChase) {
-      // The chase camera moves: its axes are laid out anew in every frame.
-      LabelLayout l = overlay.taken;
-      std::vector<OverlayLabel> axis_labels;
-      LayOutAxes(axes, cam, style, W, H, l, axis_labels);
-      for (const OverlayLabel& a : axis_labels) draw(a);
-    }
+    // The axes are laid out anew in every frame, clear of the aircraft and
+    // rings where they are now.
+    FindSceneBoxes(cam, t, now);
+    for (const PixelRect& r : scene_boxes) l.Reserve(r);
+    std::vector<OverlayLabel> axis_labels;
+    LayOutAxes(axes, cam, style, W, H, l, axis_labels);
+    for (const OverlayLabel& a : axis_labels) draw(a);
 
     Matrix4f ortho = Matrix4f::Identity();
     ortho(0, 0) = 2.0f / W;
@@ -842,6 +1068,9 @@ double FrameRenderer::mesh_scale() const { return impl_->scale_mesh; }
 double FrameRenderer::stretch() const { return impl_->axes.display.stretch; }
 int FrameRenderer::msaa_samples() const { return impl_->fbo.samples(); }
 const std::vector<OverlayItem>& FrameRenderer::overlay_items() const { return impl_->overlay_items; }
+const std::vector<PixelRect>& FrameRenderer::scene_boxes() const { return impl_->scene_boxes; }
+const AxesBox& FrameRenderer::axes_box() const { return impl_->axes; }
+const Camera& FrameRenderer::camera() const { return impl_->last_camera; }
 
 void FrameRenderer::Render(double t, image::RgbImage& img) {
   const auto t0 = Clock::now();

@@ -81,6 +81,13 @@ class FrameRenderer {
   int msaa_samples() const;
   /// The overlay of the last Render() (empty before the first, or without overlay).
   const std::vector<OverlayItem>& overlay_items() const;
+  /// The aircraft's and slot rings' boxes on the image in the last Render(),
+  /// which the axes' labels keep clear of.
+  const std::vector<PixelRect>& scene_boxes() const;
+  /// The grid's box and its axes (for checks of where the axes are drawn).
+  const AxesBox& axes_box() const;
+  /// The camera of the last Render().
+  const Camera& camera() const;
 
  private:
   struct Impl;

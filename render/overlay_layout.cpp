@@ -326,12 +326,21 @@ class OverlayLayouter {
   float below_ = 0;  // the bottom of the right-aligned rows under the time
 };
 
+// One tick of an axis: its value (track metres), where it is on the image,
+// its label.
+struct AxisTick {
+  double v_m;
+  Vector2f px;
+  std::string label;
+};
+
 // An axis as the camera shows it: its ends and direction on the image, the
-// side its labels go (n), its ticks and how far their labels reach along n.
+// side its labels go (n, outward), its ticks and how far their labels reach
+// along n.
 struct AxisOnScreen {
   bool ok = false;
   Vector2f s0, s1, d, n;
-  std::vector<std::pair<Vector2f, std::string>> ticks;
+  std::vector<AxisTick> ticks;
   float tick_support = 0;
 };
 
@@ -377,32 +386,33 @@ AxisOnScreen ProjectAxis(const AxesBox& box, int a, const Camera& cam, const Ove
   const GlyphAtlas& font = style.Font(false);
   for (double v = std::ceil(box.lo_track_m[a] / st) * st; v <= box.hi_track_m[a] + 1e-9; v += st) {
     Vector2f px;
-    if (!ProjectToPixels(cam.view_proj, box.OnAxis(a, v), W, H, px)) continue;
+    if (!InFront(cam, box.OnAxis(a, v), W, H, px) || px.x() < 0 || px.y() < 0 || px.x() > W || px.y() > H) continue;
     std::string label = FormatTick(signs[a] * v, st);
     ax.tick_support = std::max(ax.tick_support, Support(static_cast<float>(font.Measure(label)), lh, ax.n));
-    ax.ticks.emplace_back(px, std::move(label));
+    ax.ticks.push_back({v, px, std::move(label)});
   }
   return ax;
 }
 
-// A text centred at c, if it fits.
-bool PlaceCentred(const OverlayStyle& style, LabelLayout& l, OverlayKind kind, const std::string& text, const Vector2f& c,
-                  std::vector<OverlayLabel>& out) {
+// A text centred at c: its label (not yet placed).
+OverlayLabel CentredLabel(const OverlayStyle& style, OverlayKind kind, int axis, const std::string& text, const Vector2f& c) {
   const GlyphAtlas& font = style.Font(false);
   const float w = static_cast<float>(font.Measure(text)), lh = style.LineHeight(false);
   const float x = c.x() - 0.5f * w, y = c.y() - 0.5f * lh + font.ascender;
-  if (!l.TryPlace(TextRect(font, text, x, y, 0.0f))) return false;
-  out.push_back({kind, text, x, y, 0.0f, false, kind == OverlayKind::kTick ? style.faint : style.ink});
-  return true;
+  return {kind, text, x, y, 0.0f, false, kind == OverlayKind::kTick ? style.faint : style.ink, axis};
 }
 
-// Where axis a's name may go, in order: beyond the end (first for the
-// vertical axis), then in the gaps between ticks nearest the middle.
-std::vector<Vector2f> AxisNamePlaces(const AxesBox& box, int a, const AxisOnScreen& ax, const std::string& name,
-                                     const Camera& cam, const OverlayStyle& style, int W, int H) {
+PixelRect BoxOf(const OverlayStyle& style, const OverlayLabel& l) { return TextRect(style.Font(l.large), l.text, l.x, l.y, l.align); }
+
+// Where axis a's name may go with its labels on side n, in order: beyond the
+// end (first for the vertical axis), then in the gaps between ticks nearest
+// the middle.
+std::vector<Vector2f> AxisNamePlaces(const AxesBox& box, int a, const AxisOnScreen& ax, const Vector2f& n,
+                                     const std::string& name, const Camera& cam, const OverlayStyle& style, int W, int H) {
   const float lh = style.LineHeight(false), gap = 0.35f * lh;
   const float w = static_cast<float>(style.Font(false).Measure(name));
-  const float out_n = ax.tick_support + 3 * gap + Support(w, lh, ax.n);
+  // Beyond the tick labels (each spans gap .. gap + 2 tick_support from its tick), two gaps clear.
+  const float out_n = 2 * ax.tick_support + 3 * gap + Support(w, lh, n);
   std::vector<Vector2f> cands;
   const Vector2f beyond = ax.s1 + (gap + Support(w, lh, ax.d)) * ax.d;
   if (a == 2) cands.push_back(beyond);
@@ -415,10 +425,96 @@ std::vector<Vector2f> AxisNamePlaces(const AxesBox& box, int a, const AxisOnScre
   std::stable_sort(gaps.begin(), gaps.end(), [&](double x, double y) { return std::abs(x - mid) < std::abs(y - mid); });
   for (double v : gaps) {
     Vector2f px;
-    if (ProjectToPixels(cam.view_proj, box.OnAxis(a, v), W, H, px)) cands.push_back(px + out_n * ax.n);
+    if (ProjectToPixels(cam.view_proj, box.OnAxis(a, v), W, H, px)) cands.push_back(px + out_n * n);
   }
   if (a != 2) cands.push_back(beyond);
   return cands;
+}
+
+// A corner an axis shares with another drawn axis, and how far (pixels)
+// the axis' ticks keep from it.
+struct SharedCorner {
+  Vector2f px;
+  float clear_px;
+};
+
+// The ticks of an axis at every multiple of step_m, but those near a shared corner.
+std::vector<const AxisTick*> TicksEvery(const AxisOnScreen& ax, double step_m, const std::vector<SharedCorner>& corners) {
+  std::vector<const AxisTick*> out;
+  for (const AxisTick& t : ax.ticks) {
+    const double k = t.v_m / step_m;
+    if (std::abs(k - std::round(k)) > 1e-6) continue;
+    bool near_corner = false;
+    for (const SharedCorner& c : corners) near_corner = near_corner || (t.px - c.px).norm() < c.clear_px;
+    if (!near_corner) out.push_back(&t);
+  }
+  return out;
+}
+
+// Tries one way of labelling an axis: its name at *name_at (none if null),
+// then each tick on side n. Succeeds, recording the boxes in l and the labels
+// in out, if the name fits and the ticks that fit are an unbroken run of the
+// sequence (only its ends may be cut), at least min_ticks long.
+bool TryAxisLabels(const OverlayStyle& style, LabelLayout& l, int a, const std::string& name, const Vector2f* name_at,
+                   const std::vector<const AxisTick*>& ticks, const Vector2f& n, size_t min_ticks,
+                   std::vector<OverlayLabel>& out) {
+  LabelLayout trial = l;
+  std::vector<OverlayLabel> placed;
+  if (name_at) {
+    OverlayLabel label = CentredLabel(style, OverlayKind::kAxisName, a, name, *name_at);
+    if (!trial.TryPlace(BoxOf(style, label))) return false;
+    placed.push_back(std::move(label));
+  }
+  const float lh = style.LineHeight(false), gap = 0.35f * lh;
+  int first = -1, last = -1;
+  for (size_t i = 0; i < ticks.size(); ++i) {
+    const float w = static_cast<float>(style.Font(false).Measure(ticks[i]->label));
+    OverlayLabel label = CentredLabel(style, OverlayKind::kTick, a, ticks[i]->label, ticks[i]->px + (gap + Support(w, lh, n)) * n);
+    if (!trial.TryPlace(BoxOf(style, label))) continue;
+    if (last >= 0 && static_cast<int>(i) != last + 1) return false;  // a hole in the sequence
+    if (first < 0) first = static_cast<int>(i);
+    last = static_cast<int>(i);
+    placed.push_back(std::move(label));
+  }
+  const size_t count = first < 0 ? 0 : static_cast<size_t>(last - first + 1);
+  if (count < min_ticks) return false;
+  l = std::move(trial);
+  out.insert(out.end(), placed.begin(), placed.end());
+  return true;
+}
+
+// Labels axis a: on the outward side if it can, else inward; with the name
+// and ticks at the finest regular step that fits, coarser steps (x2, x5,
+// x10, ...) when they crowd; then ticks without the name; then the name alone.
+void LabelAxis(const AxesBox& box, int a, const AxisOnScreen& ax, const std::vector<SharedCorner>& corners, const Camera& cam,
+               const OverlayStyle& style, int W, int H, LabelLayout& l, std::vector<OverlayLabel>& out) {
+  const std::string name = a == 2 ? "z (m)" : box.cruise.name[a] + " (m)";
+  const double st = box.grid_step_m[a];
+  const Vector2f sides[2] = {ax.n, -ax.n};
+  const double multiples[] = {1, 2, 5, 10, 20, 50, 100};
+  for (bool with_name : {true, false}) {
+    for (const Vector2f& n : sides) {
+      const std::vector<Vector2f> places = AxisNamePlaces(box, a, ax, n, name, cam, style, W, H);
+      for (double m : multiples) {
+        const std::vector<const AxisTick*> ticks = TicksEvery(ax, m * st, corners);
+        const size_t base = TicksEvery(ax, st, corners).size();
+        const size_t min_ticks = std::min<size_t>(base, 2);
+        if (ticks.size() < min_ticks) break;  // coarser steps have fewer still
+        if (!with_name) {
+          if (TryAxisLabels(style, l, a, name, nullptr, ticks, n, min_ticks, out)) return;
+          continue;
+        }
+        for (const Vector2f& at : places) {
+          if (TryAxisLabels(style, l, a, name, &at, ticks, n, min_ticks, out)) return;
+        }
+      }
+    }
+  }
+  for (const Vector2f& n : sides) {
+    for (const Vector2f& at : AxisNamePlaces(box, a, ax, n, name, cam, style, W, H)) {
+      if (TryAxisLabels(style, l, a, name, &at, {}, n, 0, out)) return;
+    }
+  }
 }
 
 }  // namespace
@@ -449,22 +545,27 @@ Vector3f AxesBox::AxisEnd(int a, int end) const {
 
 void LayOutAxes(const AxesBox& box, const Camera& camera, const OverlayStyle& style, int width_px, int height_px,
                 LabelLayout& layout, std::vector<OverlayLabel>& out) {
-  const float lh = style.LineHeight(false), gap = 0.35f * lh;
-  const std::string names[3] = {box.cruise.name[0] + " (m)", box.cruise.name[1] + " (m)", "z (m)"};
   AxisOnScreen axes[3];
   for (int a = 0; a < 3; ++a) axes[a] = ProjectAxis(box, a, camera, style, width_px, height_px);
+  // The corners two drawn axes share: along-track and cross-track at
+  // (lo, lo), kept 1.5 line heights from; cross-track and vertical at the
+  // vertical's foot, kept 1.5 line heights and the widest tick label from,
+  // where the cross-track labels run into the vertical's column.
+  const float lh = style.LineHeight(false);
+  float widest[3] = {0, 0, 0};
   for (int a = 0; a < 3; ++a) {
-    if (!axes[a].ok) continue;
-    for (const auto& c : AxisNamePlaces(box, a, axes[a], names[a], camera, style, width_px, height_px)) {
-      if (PlaceCentred(style, layout, OverlayKind::kAxisName, names[a], c, out)) break;
-    }
+    for (const AxisTick& t : axes[a].ticks) widest[a] = std::max(widest[a], static_cast<float>(style.Font(false).Measure(t.label)));
   }
-  for (const AxisOnScreen& ax : axes) {
-    if (!ax.ok) continue;
-    for (const auto& [px, label] : ax.ticks) {
-      const float w = static_cast<float>(style.Font(false).Measure(label));
-      PlaceCentred(style, layout, OverlayKind::kTick, label, px + (gap + Support(w, lh, ax.n)) * ax.n, out);
-    }
+  auto corners_of = [&](int a) {
+    std::vector<SharedCorner> c;
+    if (a == 0 && axes[1].ok) c.push_back({axes[1].s0, 1.5f * lh});
+    if (a == 1 && axes[0].ok) c.push_back({axes[0].s0, 1.5f * lh});
+    if (a == 1 && axes[2].ok) c.push_back({axes[2].s0, 1.5f * lh + widest[1]});
+    if (a == 2 && axes[1].ok) c.push_back({axes[1].s1, 1.5f * lh + widest[2]});
+    return c;
+  };
+  for (int a = 0; a < 3; ++a) {
+    if (axes[a].ok) LabelAxis(box, a, axes[a], corners_of(a), camera, style, width_px, height_px, layout, out);
   }
 }
 

@@ -27,6 +27,7 @@ struct OverlayItem {
   OverlayKind kind;
   std::string text;  ///< empty for a swatch
   PixelRect box;
+  int axis = -1;     ///< a tick's or axis name's axis: 0 along-track, 1 cross-track, 2 vertical
 };
 
 /// A text at a fixed place: baseline at y; x is its left end, centre or
@@ -37,6 +38,7 @@ struct OverlayLabel {
   float x, y, align;
   bool large;
   Eigen::Vector4f color;
+  int axis = -1;  ///< a tick's or axis name's axis (OverlayItem::axis)
 };
 
 /// Where a text that changes from frame to frame goes: right-aligned at x
@@ -109,10 +111,21 @@ struct AxesBox {
 };
 
 /// Axis names and tick labels (real metres) along the three axes as the
-/// camera shows them: ticks just outside each axis line, on the side away
-/// from the floor under the camera's target; the name further out in a gap
-/// between two ticks near the middle (the vertical axis' above its top), or
-/// beyond the axis' end. An axis seen end-on is left out. Appends to out.
+/// camera shows them, axis by axis, each clear of everything layout holds
+/// (the caller reserves the aircraft and rings of the frame there):
+///  - ticks just outside each axis line, on the side away from the floor
+///    under the camera's target (the other side when nothing fits there);
+///  - no tick near a corner the axis shares with another drawn axis: 1.5
+///    line heights from the floor's corner, 1.5 line heights and the axis'
+///    widest label from the vertical axis' foot, so that the cross-track
+///    axis' last tick is not read as a height;
+///  - the ticks drawn are an unbroken run of multiples of one step, at
+///    least two: when the grid's step crowds, every 2nd, 5th, 10th, ...
+///    grid line is labelled instead, never a sequence with a hole;
+///  - the name further out in a gap between two ticks near the middle (the
+///    vertical axis' above its top), or beyond the axis' end; left out when
+///    the ticks fit only without it.
+/// An axis seen end-on is left out. Appends to out.
 void LayOutAxes(const AxesBox& box, const Camera& camera, const OverlayStyle& style, int width_px, int height_px,
                 LabelLayout& layout, std::vector<OverlayLabel>& out);
 

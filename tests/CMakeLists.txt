@@ -74,7 +74,7 @@ gtest_discover_tests(uavform_study_tests PROPERTIES LABELS "study" DISCOVERY_TIM
 # Command-line tests that render (need an OpenGL context).
 add_executable(uavform_cli_gl_tests app/cli_gl_test.cpp app/slurm_cli_gl_test.cpp)
 target_link_libraries(uavform_cli_gl_tests PRIVATE GTest::gtest_main)
-target_compile_definitions(uavform_cli_gl_tests PRIVATE UAVFORM_EXE="$<TARGET_FILE:uavform>")
+target_compile_definitions(uavform_cli_gl_tests PRIVATE UAVFORM_EXE="$<TARGET_FILE:uavform>" UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(uavform_cli_gl_tests uavform)
 gtest_discover_tests(uavform_cli_gl_tests PROPERTIES LABELS "gl" DISCOVERY_TIMEOUT 60)
 

@@ -70,5 +70,41 @@ TEST(CliRender, CgFractionChangesTheRenderedAircraft) {
   EXPECT_TRUE(frames[0] != frames[1]) << "frames with cg_fraction 0.05 and 0.95 are byte-identical";
 }
 
+// `render --at T` writes a still of time T in each view, named after T,
+// with the overlay and mesh of the frames: with the full mesh given to both,
+// the still at t = 12 s is the pixels of frame 24 at 2 frames/s (the frame
+// path and the still path agree). Bad times are bad input before anything
+// is simulated or drawn.
+TEST(CliRender, RenderAtWritesStillsOfThoseTimesAsTheFramesDrawThem) {
+  const TempDir dir("render_at");
+  ASSERT_EQ(Exec("simulate --out " + (dir / "run").string()).status, 0);
+  const std::string mesh = " --mesh " + std::string(UAVFORM_SOURCE_DIR) + "/assets/cessna172_0p35.glb";
+  const std::string run = (dir / "run").string(), out = (dir / "o").string();
+  CliResult r = Exec("render " + run + " --out " + out + " --size 160x96 --at 12,0.5" + mesh);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* name : {"inertial_t12.png", "inertial_t0.5.png", "relative_t12.png", "relative_t0.5.png"}) {
+    EXPECT_TRUE(fs::exists(dir / "o" / name)) << name;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o" / "frames")) << "--at draws no frames";
+  EXPECT_FALSE(fs::exists(dir / "o" / "inertial.png")) << "--at draws no final still";
+  r = Exec("render " + run + " --out " + (dir / "f").string() + " --size 160x96 --fps 2 --frames 24:25 --no-stills" + mesh);
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const char* view : {"inertial", "relative"}) {
+    const std::string frame = (dir / "f" / "frames" / view / "frame_000024.png").string();
+    const std::string still = (dir / "o" / (std::string(view) + "_t12.png")).string();
+    const CliResult c = Exec("compare " + frame + " " + still + " --tolerance 0 --min-pass 1 --max-mean 0");
+    EXPECT_EQ(c.status, 0) << view << ": " << c.out << c.err;
+  }
+  r = Exec("render " + run + " --out " + out + " --at 75");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: --at 75: outside the run (the run spans 0 to 60 s)\n");
+  r = Exec("render " + run + " --out " + out + " --at 1,x");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--at: \"x\" (entry 2 of \"1,x\") is not a time in seconds"), std::string::npos) << r.err;
+  r = Exec("render " + run + " --out " + out + " --at 1 --frames 0:2");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("--at"), std::string::npos) << r.err;
+}
+
 }  // namespace
 }  // namespace uavform::test

@@ -9,8 +9,8 @@ add_executable(uavform_render_tests label_layout_test.cpp mesh_test.cpp overlay_
 target_link_libraries(uavform_render_tests PRIVATE uavform_render_test_util GTest::gtest_main)
 gtest_discover_tests(uavform_render_tests PROPERTIES LABELS "render" DISCOVERY_TIMEOUT 60)
 
-add_executable(uavform_gl_tests snapshot_test.cpp frame_renderer_test.cpp cruise_scenes_test.cpp render_job_test.cpp backend_test.cpp)
-# uavform_sim only for cruise_scenes_test, which simulates its scenes first.
+add_executable(uavform_gl_tests snapshot_test.cpp frame_renderer_test.cpp cruise_scenes_test.cpp shipped_scenes_axes_test.cpp render_job_test.cpp backend_test.cpp)
+# uavform_sim for cruise_scenes_test and shipped_scenes_axes_test, which simulate their scenes first.
 target_link_libraries(uavform_gl_tests PRIVATE uavform_render_test_util uavform_sim GTest::gtest_main)
 # Some tests run the executable as a user would (backends, start-up, ffmpeg).
 target_compile_definitions(uavform_gl_tests PRIVATE UAVFORM_EXE="$<TARGET_FILE:uavform>")

@@ -255,7 +255,9 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<LayoutCase>& i) { return Name(i.param); });
 
 // The font size follows both dimensions: following the height alone, a
-// 500 x 900 portrait frame would get bigger text than a 1280 x 720 one.
+// 500 x 900 portrait frame would get bigger text than a 1280 x 720 one;
+// following the 16:9 height of its width, a 1080 x 1920 one would get the
+// text of 1080 x 607, too small for a phone.
 TEST_F(FrameRendererTest, OverlayFontFollowsBothDimensions) {
   const RunData run = MakeRun("font", Trio(), TrioSlots());
   auto time_height = [&](int w, int h) {
@@ -269,6 +271,8 @@ TEST_F(FrameRendererTest, OverlayFontFollowsBothDimensions) {
   const float landscape = time_height(1280, 720), portrait = time_height(500, 900);
   EXPECT_GT(landscape, 0);
   EXPECT_LE(portrait, landscape);
+  // A frame turned on its side keeps its text size.
+  EXPECT_EQ(time_height(1080, 1920), time_height(1920, 1080));
 }
 
 // --msaa 1 is one sample, which draws hard edges: along a grid line every

@@ -104,10 +104,17 @@ TEST_F(Snapshot, FramebufferHonoursMaxSamples) {
   EXPECT_NO_THROW(Render(View::kInertial, o));
 }
 
-TEST_F(Snapshot, AutomaticScaleShrinksForDenseFormations) {
-  // 16 UAVs on a 4 x 4 grid covering 3 km in 2 s: the flight's length sets
-  // the automatic scale (about x44); a grid 10 m apart must be drawn much
-  // smaller than one 300 m apart so that neighbours stay apart on screen.
+TEST_F(Snapshot, AutomaticScaleKeepsNeighboursApartUnlessTooSmallToSee) {
+  // 16 UAVs on a 4 x 4 grid flying 3 km in 2 s, drawn at 1280 x 720 with
+  // the cross-track stretched x4 (so that the binding neighbours are those
+  // one spacing apart along the track). By hand (docs/rendering.md,
+  // "Aircraft scale"): the scene's extent is about 3.7 km, so a fraction
+  // 0.045 of it is about x55; two aircraft d apart along the track touch at
+  // d / 3.048 m, of which 80 % is allowed; a drawn aircraft must be
+  // 0.016 x 1280 = 20.5 px long, about x22 here.
+  //  - 300 m apart: 0.8 x 98 = 78 > 55, the fraction sets it;
+  //  - 150 m apart: floor(0.8 x 150 / 3.048) = 39;
+  //  - 10 m apart: 2 would be 2 px long, so visibility sets it (>= 20 px).
   auto grid = [](double spacing_m) {
     std::vector<test::HandUav> u;
     for (int i = 0; i < 16; ++i) {
@@ -116,21 +123,32 @@ TEST_F(Snapshot, AutomaticScaleShrinksForDenseFormations) {
     }
     return u;
   };
-  double scale[2] = {0, 0};
-  const double spacing[2] = {300.0, 10.0};
-  for (int k = 0; k < 2; ++k) {
-    const test::TempDir dir("dense" + std::to_string(k));
-    test::WriteHandRun(dir, grid(spacing[k]));
+  RenderOptions o;
+  o.stretch = 4;
+  o.msaa_samples = 1;
+  auto scale_of = [&](double spacing_m, float* drawn_px) {
+    const test::TempDir dir("grid" + std::to_string(static_cast<int>(spacing_m)));
+    test::WriteHandRun(dir, grid(spacing_m));
     const RunData run = LoadRunFolder(dir);
-    RenderOptions o = Small();
-    o.mesh_scale = 0;
-    scale[k] = FrameRenderer(run, *mesh_, View::kInertial, o).mesh_scale();
-  }
-  RecordProperty("scale_sparse", std::to_string(scale[0]));
-  RecordProperty("scale_dense", std::to_string(scale[1]));
-  EXPECT_GE(scale[0], 30.0);
-  EXPECT_LE(scale[1], scale[0] / 5);
-  EXPECT_GE(scale[1], 1.0);
+    FrameRenderer r(run, *mesh_, View::kInertial, o);
+    if (drawn_px) {
+      RgbImage img;
+      r.Render(2.0, img);
+      *drawn_px = 1e9f;
+      for (const PixelRect& b : r.scene_boxes()) *drawn_px = std::min(*drawn_px, std::max(b.x1 - b.x0, b.y1 - b.y0));
+    }
+    return r.mesh_scale();
+  };
+  const double sparse = scale_of(300, nullptr), medium = scale_of(150, nullptr);
+  float drawn_px = 0;
+  const double dense = scale_of(10, &drawn_px);
+  RecordProperty("scale_sparse", std::to_string(sparse));
+  RecordProperty("scale_dense", std::to_string(dense));
+  EXPECT_GE(sparse, 45.0);
+  EXPECT_LE(sparse, 78.0);
+  EXPECT_EQ(medium, 39.0);
+  EXPECT_GT(dense, 2.0);
+  EXPECT_GE(drawn_px, 0.9f * 0.016f * 1280) << "the dense grid's aircraft are too small to see";
 }
 
 TEST_F(Snapshot, ChaseCameraKeepsEveryUavInView) {

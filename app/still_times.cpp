@@ -1,0 +1,56 @@
+// Times of stills: parsed strictly, checked against the run, named.
+
+#include "app/still_times.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "app/cli.hpp"
+#include "verify/snapshot_manifest.hpp"
+
+namespace uavform::app {
+
+namespace {
+constexpr double kTimeSlack_s = 1e-9;  // a time this far outside the run still counts as its end
+}
+
+std::vector<double> ParseTimes(const std::string& option, const std::string& at) {
+  std::vector<double> out;
+  size_t k = 0;
+  for (size_t from = 0;; ++k) {
+    const size_t comma = at.find(',', from);
+    const std::string item = at.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    double t = 0;
+    const char* end = item.data() + item.size();
+    const auto r = std::from_chars(item.data(), end, t, std::chars_format::general);
+    if (item.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(t)) {
+      throw BadInput(option + ": \"" + item + "\" (entry " + std::to_string(k + 1) + " of \"" + at +
+                     "\") is not a time in seconds; give finite numbers separated by commas, e.g. " + option +
+                     " 0,10,30.5");
+    }
+    out.push_back(t);
+    if (comma == std::string::npos) return out;
+    from = comma + 1;
+  }
+}
+
+std::vector<double> TimesInRun(const std::string& option, const std::string& at, double t_begin_s, double t_end_s) {
+  std::vector<double> out;
+  for (double t : ParseTimes(option, at)) {
+    if (t < t_begin_s - kTimeSlack_s || t > t_end_s + kTimeSlack_s) {
+      throw BadInput(option + " " + FormatNumber(t) + ": outside the run (the run spans " +
+                     verify::FormatSnapshotTime(t_begin_s) + " to " + verify::FormatSnapshotTime(t_end_s) + " s)");
+    }
+    const double named = std::stod(verify::FormatSnapshotTime(t));
+    for (double o : out) {
+      if (o == named) {
+        throw BadInput(option + ": two times give the same image name t_" + verify::FormatSnapshotTime(t) +
+                       ".png (times are rounded to the microsecond)");
+      }
+    }
+    out.push_back(named);
+  }
+  return out;
+}
+
+}  // namespace uavform::app
