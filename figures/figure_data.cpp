@@ -262,12 +262,13 @@ void AddVelocityTracking(const RunData& run, std::vector<Figure>& figs) {
 void AddTopView(const RunData& run, std::vector<Figure>& figs) {
   const int li = run.leader_index();
   {
-    Figure f{"top_view", "Top view in the relative-motion frame: paths and assignment", "x (m)", {}};
+    Figure f{"top_view", "Top view, relative frame: \u25CB start, \u25CF end, \u25A1 slot at the end", "x (m)", {}};
     Panel p;
     p.y_label = "y (m)";
     p.equal_aspect = true;
     const TrackSample& l0 = run.uavs[li].samples.front();
     const Eigen::Vector3d lrel0 = Relative(run, l0);
+    const Eigen::Vector3d lrel_end = Relative(run, run.uavs[li].samples.back());
     const std::vector<Eigen::Vector3f> colors = image::UavColors(run.leader_flags());
     for (size_t i = 0; i < run.uavs.size(); ++i) {
       const auto& u = run.uavs[i];
@@ -281,11 +282,23 @@ void AddTopView(const RunData& run, std::vector<Figure>& figs) {
       }
       p.series.push_back(path);
       Series start{"", path.color, LineStyle::kSolid, true, {path.x.front()}, {path.y.front()}};
+      start.symbol = "\u25CB";
+      start.symbol_scale = 0.9;
+      Series end{"", path.color, LineStyle::kSolid, true, {path.x.back()}, {path.y.back()}};
+      end.symbol = "\u25CF";
+      end.symbol_scale = 0.6;
       p.series.push_back(start);
+      p.series.push_back(end);
       if (!u.leader && u.slot >= 1 && u.slot <= static_cast<int>(run.slots_m.size())) {
         const Eigen::Vector3d slot = lrel0 + run.slots_m[u.slot - 1];
         Series line{"", path.color, LineStyle::kDashed, false, {path.x.front(), slot.x()}, {path.y.front(), slot.y()}};
         p.series.push_back(line);
+        // The slot where it is at the end: about the leader's last position.
+        const Eigen::Vector3d at_end = lrel_end + run.slots_m[u.slot - 1];
+        Series target{"", path.color, LineStyle::kSolid, true, {at_end.x()}, {at_end.y()}};
+        target.symbol = "\u25A1";  // an open square: a follower in its slot is a dot inside it
+        target.symbol_scale = 1.5;
+        p.series.push_back(target);
       }
     }
     f.panels.push_back(p);

@@ -13,7 +13,8 @@
 ///   separation             minimum distance between any two UAVs, minimum marked
 ///   pi_iterations          Algorithm 1 iterations per call (runs whose controller called it)
 ///   velocity_tracking      leader's dV: the controller's (raw), after the limiter, achieved
-///   top_view               paths in the relative frame, starts, slots, assignment lines
+///   top_view               paths in the relative frame from start (open circle) to end (dot),
+///                          each follower's slot at the end (open square) and its assignment line
 ///   wind                   the air's velocity at each UAV (runs in wind, turbulence or gusts)
 ///   safety                 the safety filter's change of each command, and the separation against D (runs with the filter)
 
@@ -42,6 +43,10 @@ struct Series {
   /// Error bars (or an interval) at each x, from y_lo[k] to y_hi[k]; empty: none.
   std::vector<double> y_lo{}, y_hi{};
   bool markers = false;  ///< also mark each point of a line
+  /// The glyph (UTF-8) of a markers_only series' points, at symbol_scale
+  /// times the text size; empty: a filled circle.
+  std::string symbol{};
+  double symbol_scale = 1.0;
 };
 
 /// A heat map over two categorical axes (a grid of a study): cell (i, j) is

@@ -728,6 +728,10 @@ void DrawSeries(plstream& pls, const Panel& p, const Series& s, const PanelRange
     if (!s.y_lo.empty()) DrawErrorBars(pls, p, s, xs, vector);
     if (!s.markers_only) DrawLine(pls, xs, ys, s.style, vector);
     DrawMarkers(pls, xs, ys, char_scale);
+  } else if (s.markers_only && !s.symbol.empty()) {
+    pls.schr(0, s.symbol_scale * char_scale);
+    pls.string(static_cast<PLINT>(xs.size()), xs.data(), ys.data(), s.symbol.c_str());
+    pls.schr(0, char_scale);
   } else if (s.markers_only) {
     DrawMarkers(pls, xs, ys, char_scale);
   } else {

@@ -116,7 +116,9 @@ TEST_F(PaperFigures, EveryPromisedFigureIsBuiltWithItsPanelsAndSeries) {
     ASSERT_NO_THROW(f = &Fig(want.name)) << want.name;
     EXPECT_FALSE(f->title.empty()) << want.name;
     ASSERT_EQ(f->panels.size(), want.panels) << want.name;
-    if (want.series > 0) EXPECT_EQ(f->panels.front().series.size(), want.series) << want.name;
+    if (want.series > 0) {
+      EXPECT_EQ(f->panels.front().series.size(), want.series) << want.name;
+    }
     for (const Panel& p : f->panels) {
       EXPECT_FALSE(p.y_label.empty()) << want.name;
       for (const Series& s : p.series) {
@@ -186,6 +188,44 @@ TEST_F(PaperFigures, RelativeCoordinatesSubtractTheMovingOrigin) {
       EXPECT_NEAR(x.y[k], std::stod(r[t.Col("x_m")]) - (500.0 + 30.45 * ts), 1e-9);
     }
     ++k;
+  }
+}
+
+// The top view marks where each UAV ended (a dot) and, for each follower,
+// its slot about the leader's last position (a square), recomputed from the
+// raw CSV's last rows and summary.json's slots and relative frame
+// (x_rel = x - (500 + 30.45 t), y_rel = y).
+TEST_F(PaperFigures, TopViewMarksEachEndAndItsSlotAtTheEnd) {
+  const Csv t = ReadCsv(*dir_ / "trajectory.csv");
+  std::map<std::string, std::pair<double, double>> end;  // the last row of each UAV, relative
+  std::map<std::string, int> slot;
+  std::string leader;
+  for (const auto& r : t.rows) {
+    const double ts = std::stod(r[t.Col("t_s")]);
+    end[r[t.Col("uav")]] = {std::stod(r[t.Col("x_m")]) - (500.0 + 30.45 * ts), std::stod(r[t.Col("y_m")])};
+    slot[r[t.Col("uav")]] = std::stoi(r[t.Col("slot")]);
+    if (r[t.Col("role")] == "leader") leader = r[t.Col("uav")];
+  }
+  const std::ifstream summary(*dir_ / "summary.json");
+  std::stringstream text;
+  text << summary.rdbuf();
+  const nlohmann::json slots = nlohmann::json::parse(text.str())["slots_m"];
+  auto marked = [&](const char* symbol, double x, double y) {
+    for (const Series& s : Fig("top_view").panels[0].series) {
+      if (s.markers_only && s.symbol == symbol && s.x.size() == 1 && std::abs(s.x[0] - x) < 1e-6 &&
+          std::abs(s.y[0] - y) < 1e-6) {
+        return true;
+      }
+    }
+    return false;
+  };
+  ASSERT_EQ(end.size(), 7u);
+  for (const auto& [id, at] : end) {
+    EXPECT_TRUE(marked("\u25CF", at.first, at.second)) << id << "'s end";
+    if (id == leader) continue;
+    const auto& d = slots.at(slot[id] - 1);
+    EXPECT_TRUE(marked("\u25A1", end[leader].first + d[0].get<double>(), end[leader].second + d[1].get<double>()))
+        << id << "'s slot " << slot[id] << " at the end";
   }
 }
 
