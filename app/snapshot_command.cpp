@@ -6,6 +6,10 @@
 #include <cstdlib>
 #include <unistd.h>
 
+#include <charconv>
+#include <set>
+#include <type_traits>
+
 #include "app/cli.hpp"
 #include "app/compare_options.hpp"
 #include "app/render_options.hpp"
@@ -33,10 +37,68 @@ struct SnapshotArgs {
   std::optional<std::string> at;  ///< --at as given: comma-separated seconds
   std::optional<double> every;
   bool update = false;
+  bool strict = false;  ///< fail when the baseline's record of the inputs differs from this run's
   std::optional<std::string> report, junit, out;
   int jobs = DefaultJobs();
   verify::CompareTolerance tol;
+  std::set<std::string> given;  ///< the drawing and time options given on the command line
 };
+
+// The drawing options and times a baseline's snapshot.json records, which a
+// snapshot reuses unless they are given (options a.given holds): size,
+// views, times, camera, msaa, trail, background, mesh scale, stretch and
+// the mesh's axes. Returns the reused ones as command-line text.
+std::string ReuseRecorded(const verify::SnapshotManifest& m, SnapshotArgs& a) {
+  std::string reused;
+  auto reuse = [&](const char* option, std::string& into, const std::string& recorded) {
+    if (a.given.count(option) || recorded.empty()) return;
+    into = recorded;
+    reused += std::string(reused.empty() ? "" : " ") + option + " " + recorded;
+  };
+  auto recorded = [&](const std::string& key) {
+    for (const auto& [k, v] : m.options) {
+      if (k == key) return v;
+    }
+    return std::string();
+  };
+  reuse("--size", a.render.size, m.size);
+  const std::string views = m.views.size() == 2 ? "both" : m.views.empty() ? "" : m.views.front();
+  reuse("--view", a.render.view, views);
+  reuse("--camera", a.render.camera, recorded("camera"));
+  reuse("--background", a.render.background, recorded("background"));
+  reuse("--mesh-forward", a.render.mesh_forward, recorded("mesh_forward"));
+  reuse("--mesh-up", a.render.mesh_up, recorded("mesh_up"));
+  std::string msaa = std::to_string(a.render.msaa), trail = FormatNumber(a.render.trail_s);
+  std::string mesh_scale = FormatNumber(a.render.mesh_scale), stretch = FormatNumber(a.render.stretch);
+  reuse("--msaa", msaa, recorded("msaa"));
+  reuse("--trail", trail, recorded("trail_s"));
+  reuse("--mesh-scale", mesh_scale, recorded("mesh_scale"));
+  reuse("--stretch", stretch, recorded("stretch"));
+  // The recorded numbers as the options would take them: bad text is the baseline's fault.
+  auto number = [&](const char* option, const std::string& text, auto& into) {
+    double v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v, std::chars_format::general);
+    if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v) || v < 0) {
+      throw BadInput("--baseline " + a.baseline + ": snapshot.json records " + option + " \"" + text +
+                     "\", which is not a number >= 0; give " + option);
+    }
+    into = static_cast<std::remove_reference_t<decltype(into)>>(v);
+  };
+  number("--msaa", msaa, a.render.msaa);
+  if (a.render.msaa < 1 || a.render.msaa > 16) {
+    throw BadInput("--baseline " + a.baseline + ": snapshot.json records --msaa " + msaa + ", outside 1..16; give --msaa");
+  }
+  number("--trail", trail, a.render.trail_s);
+  number("--mesh-scale", mesh_scale, a.render.mesh_scale);
+  number("--stretch", stretch, a.render.stretch);
+  if (!a.given.count("--at") && !a.given.count("--every") && !m.times_s.empty()) {
+    std::string at;
+    for (double t : m.times_s) at += (at.empty() ? "" : ",") + verify::FormatSnapshotTime(t);
+    a.at = at;
+    reused += std::string(reused.empty() ? "" : " ") + "--at " + at;
+  }
+  return reused;
+}
 
 // The times of the stills: --at, --every, or the run's start, middle and end.
 std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) {
@@ -174,20 +236,37 @@ int Check(const SnapshotArgs& a, const verify::Baseline& base, const verify::Sna
   const verify::ReportText text{"uavform snapshot " + now.scene, "the baseline", "this run", c.notes};
   for (const std::string& n : text.notes) std::printf("  note         %s\n", n.c_str());
   std::printf("  baseline     %s: %s\n", a.baseline.c_str(), c.comparison.Summary().c_str());
+  const bool strict_fails = a.strict && !c.notes.empty();
+  if (strict_fails) {
+    std::printf("  strict       fails: the baseline was made from other inputs (%zu note%s above)\n", c.notes.size(),
+                c.notes.size() == 1 ? "" : "s");
+  }
   for (const std::string& l : c.comparison.FailureLines(text.expected_label, text.actual_label)) std::printf("  %s\n", l.c_str());
   WriteComparisonOutputs(c.comparison, text, a.report, a.junit, a.baseline);
   if (a.report) std::printf("  report       %s\n", (fs::path(*a.report) / "index.html").string().c_str());
   if (a.junit) std::printf("  junit        %s\n", a.junit->c_str());
-  return c.comparison.ok() ? 0 : 1;
+  return c.comparison.ok() && !strict_fails ? 0 : 1;
 }
 
-int Snapshot(const SnapshotArgs& a) {
+int Snapshot(SnapshotArgs a) {
   // Every option and the baseline are checked before a scene is simulated.
   render::RenderJob job = MakeJob(a.render);
   if (a.every && !(std::isfinite(*a.every) && *a.every > 0)) throw BadInput("--every: needs a time step > 0 s");
   if (a.at) ParseTimes("--at", *a.at);  // the syntax, before anything is simulated
   if (a.update && a.junit) throw BadInput("--junit: not with --update, which writes the baseline instead of testing it");
+  if (a.update && a.strict) throw BadInput("--strict: not with --update, which writes the baseline instead of testing it");
   const verify::Baseline base = verify::FindBaseline(a.baseline, a.update);
+  std::string reused;
+  if (base.exists) {
+    // What the baseline was drawn with, unless given now (then checked as given).
+    reused = ReuseRecorded(base.manifest, a);
+    try {
+      job = MakeJob(a.render);
+    } catch (const BadInput& e) {
+      throw BadInput("--baseline " + a.baseline + ": snapshot.json records options this uavform does not take: " + e.what());
+    }
+    if (!reused.empty()) std::printf("  options      as the baseline's snapshot.json records them: %s\n", reused.c_str());
+  }
   verify::CheckReportFolder(a.report, {a.baseline});
   ProbeBackend(job);
   fs::path run_dir;
@@ -218,7 +297,7 @@ int Snapshot(const SnapshotArgs& a) {
 
   std::string at;
   for (double t : times) at += (at.empty() ? "" : ", ") + verify::FormatSnapshotTime(t);
-  std::printf("  snapshot     %d images at t = %s s, %s, in %.2f s: %s/<view>/t_<time>.png\n", rep.frames, at.c_str(),
+  std::printf("  snapshot     %d image%s at t = %s s, %s, in %.2f s: %s/<view>/t_<time>.png\n", rep.frames, rep.frames == 1 ? "" : "s", at.c_str(),
               now.size.c_str(), rep.wall_s, fresh.string().c_str());
   std::printf("               %s via %s; %d sample%s per pixel (--msaa %d)\n", rep.gl_description.c_str(),
               render::ToString(rep.backend), rep.msaa_samples, rep.msaa_samples == 1 ? "" : "s", job.options.msaa_samples);
@@ -239,6 +318,8 @@ Command AddSnapshotCommand(CLI::App& app) {
   CLI::Option* every = c->add_option("--every", a->every, "a still every S simulated seconds from the run's start");
   at->excludes(every);
   c->add_flag("--update", a->update, "write (or replace) the baseline instead of comparing, and say what changed");
+  c->add_flag("--strict", a->strict, "also fail (exit 1) when the baseline's snapshot.json records other inputs: renderer, "
+                                     "options, scene or trajectory, uavform version");
   c->add_option("--report", a->report, "write DIR/index.html showing every failing image");
   c->add_option("--junit", a->junit, "write a JUnit XML file, one test case per image");
   c->add_option("--out", a->out,
@@ -247,7 +328,13 @@ Command AddSnapshotCommand(CLI::App& app) {
   c->add_option("--jobs", a->jobs, "PNG encoding and comparison threads (default: the number of CPUs)")->check(CLI::Range(1, 256));
   AddToleranceOptions(c, a->tol);
   AddDrawOptions(c, a->render, "image size WxH in pixels");
-  return {c, [a] { return Snapshot(*a); }};
+  return {c, [a, c] {
+            for (const char* o : {"--size", "--view", "--camera", "--background", "--mesh-forward", "--mesh-up", "--msaa", "--trail",
+                                  "--mesh-scale", "--stretch", "--at", "--every"}) {
+              if (c->count(o) > 0) a->given.insert(o);
+            }
+            return Snapshot(*a);
+          }};
 }
 
 }  // namespace uavform::app

@@ -75,6 +75,44 @@ TEST_F(SnapshotCli, UpdateThenSnapshotPasses) {
   EXPECT_FALSE(Contains(r.out, "note")) << r.out;
 }
 
+// A snapshot without drawing options draws what the baseline's
+// snapshot.json records (size, views, times, camera, trail, ...), and says
+// so; an option given wins. --strict also fails when the record of the
+// inputs differs though every image matches (a 2 s trail draws nothing at
+// t = 0).
+TEST_F(SnapshotCli, ReusesTheBaselinesOptionsAndStrictFailsOnOtherInputs) {
+  const fs::path base = root_ / "base";
+  const std::string target = "snapshot " + run_.string() + " --baseline " + base.string() + " --out " + (root_ / "out").string();
+  CliResult r = Exec(target + " --update --size 160x90 --view relative --at 0,30 --camera top --trail 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  r = Exec(target);
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_TRUE(Contains(r.out, "  options      as the baseline's snapshot.json records them: --size 160x90 --view relative "
+                              "--camera top --background #ffffff --mesh-forward +x --mesh-up +z --msaa 4 --trail 2 "
+                              "--mesh-scale 0 --stretch 0 --at 0,30\n"))
+      << r.out;
+  EXPECT_TRUE(Contains(r.out, ": 2 images: 2 matching (2 bit-identical), 0 differing, 0 missing, 0 extra\n")) << r.out;
+  EXPECT_FALSE(Contains(r.out, "note")) << r.out;
+  r = Exec(target + " --trail 0");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, "  note         options differ: trail_s 2 (baseline), 0 (this run).\n")) << r.out;
+  EXPECT_FALSE(Contains(r.out, "--trail 2")) << "a given option is not reused: " << r.out;
+
+  // At t = 0 the trail draws nothing: the images match, the inputs do not.
+  ASSERT_EQ(Exec(target + " --update --at 0 --trail 0").status, 0);
+  r = Exec(target + " --trail 2");
+  EXPECT_EQ(r.status, 0) << r.out;
+  EXPECT_TRUE(Contains(r.out, "options differ: trail_s 0 (baseline), 2 (this run).")) << r.out;
+  r = Exec(target + " --trail 2 --strict");
+  EXPECT_EQ(r.status, 1) << r.out;
+  EXPECT_TRUE(Contains(r.out, ": 1 image: 1 matching")) << r.out;  // the update reused 160x90, relative, top
+  EXPECT_TRUE(Contains(r.out, "  strict       fails: the baseline was made from other inputs (1 note above)\n")) << r.out;
+  EXPECT_EQ(Exec(target + " --strict").status, 0) << "the same inputs pass --strict";
+  r = Exec(target + " --update --strict");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_EQ(r.err, "uavform: error: --strict: not with --update, which writes the baseline instead of testing it\n");
+}
+
 TEST_F(SnapshotCli, DeliberateChangeFailsNamingTheImagesItChanges) {
   const fs::path base = root_ / "base";
   ASSERT_EQ(Snap(base, "--update").status, 0);
@@ -130,7 +168,8 @@ TEST_F(SnapshotCli, UpdateSaysWhatChanged) {
   EXPECT_TRUE(Contains(r.out, "  changed      inertial/t_30.png: ")) << r.out;
   EXPECT_EQ(Slurp(base / "inertial/t_0.png"), t0);
   EXPECT_EQ(Snap(base, "--trail 2").status, 0);
-  EXPECT_EQ(Snap(base).status, 1);
+  EXPECT_EQ(Snap(base).status, 0) << "the baseline's trail is reused";
+  EXPECT_EQ(Snap(base, "--trail 0").status, 1);
   // Fewer times: the images of the others leave the baseline.
   r = Snap(base, "--update --trail 2 --at 0,30,45");
   ASSERT_EQ(r.status, 0) << r.err;
