@@ -62,6 +62,17 @@ std::optional<double> MedianOf(std::vector<double> v, double p = 0.5) {
 
 bool Ran(const study::VariantRow& r) { return r.status != "invalid"; }
 
+// The type-7 median of the times of `ran` variants of which those in t
+// converged, the others counting as never (+infinity): none when it is never.
+std::optional<double> MedianCountingNever(std::vector<double> t, long ran) {
+  if (ran <= 0) return std::nullopt;
+  std::sort(t.begin(), t.end());
+  const double h = 0.5 * static_cast<double>(ran - 1);
+  const size_t lo = static_cast<size_t>(std::floor(h)), hi = static_cast<size_t>(std::ceil(h));
+  if (hi >= t.size()) return std::nullopt;
+  return t[lo] + (h - static_cast<double>(lo)) * (t[hi] - t[lo]);
+}
+
 // The study's settings from study.json (j, and st its "study").
 void ReadStudySummary(const json& j, const json& st, StudyFolderData& s) {
   s.name = st.at("name").get<std::string>();
@@ -300,7 +311,7 @@ bool PerValue(const study::ResultsTable& t, size_t c, bool grid) {
   return true;
 }
 
-std::vector<KeyBin> BinByColumn(const study::ResultsTable& t, size_t c, bool per_value) {
+std::vector<KeyBin> BinByColumn(const study::ResultsTable& t, size_t c, bool per_value, double wing_span_m) {
   std::vector<const study::VariantRow*> ran;
   for (const auto& r : t.rows) {
     if (Ran(r)) ran.push_back(&r);
@@ -337,6 +348,17 @@ std::vector<KeyBin> BinByColumn(const study::ResultsTable& t, size_t c, bool per
         ++k.converged;
         tc.push_back(*ran[i]->t_converged_s);
       }
+      if (const std::optional<double>& d = ran[i]->min_separation_m) {
+        ++k.with_separation;
+        k.below_wing_span += *d < wing_span_m;
+        k.min_separation_m = std::min(k.min_separation_m.value_or(*d), *d);
+      }
+    }
+    if (k.with_separation > 0) {
+      k.below_share = static_cast<double>(k.below_wing_span) / static_cast<double>(k.with_separation);
+      const stats::Interval b = stats::WilsonInterval(k.below_wing_span, k.with_separation);
+      k.below_lo = b.lo;
+      k.below_hi = b.hi;
     }
     k.lo = xs.front();
     k.hi = xs.back();
@@ -369,12 +391,14 @@ std::vector<HeatCell> HeatCells(const StudyFolderData& s, size_t a, size_t b) {
     }
     if (r.input_saturation_fraction) sat[c].push_back(*r.input_saturation_fraction);
     if (r.min_separation_m) {
+      ++h.with_separation;
       h.min_separation_m = std::min(h.min_separation_m.value_or(*r.min_separation_m), *r.min_separation_m);
       if (*r.min_separation_m < s.wing_span_m) ++h.below_wing_span;
     }
   }
   for (size_t c = 0; c < cells.size(); ++c) {
     cells[c].t_median_s = MedianOf(tc[c]);
+    cells[c].t_median_all_s = MedianCountingNever(tc[c], cells[c].ran);
     cells[c].saturation_median = MedianOf(sat[c]);
   }
   return cells;
@@ -482,10 +506,19 @@ Figure SeparationVsConvergenceFigure(const StudyFolderData& s, const StudyTotals
 }
 
 // What a heat map shows of a cell: its value (none: drawn grey) and its text.
-std::optional<double> MedianTime(const HeatCell& c) { return c.t_median_s; }
+std::optional<double> MedianTime(const HeatCell& c) { return c.t_median_all_s; }
 std::string MedianTimeText(const HeatCell& c) {
   const std::string n = std::to_string(c.converged) + "/" + std::to_string(c.ran) + " conv.";
-  return (c.t_median_s ? F("%.1f s", *c.t_median_s) : std::string("none")) + "\n" + n;
+  return (c.t_median_all_s ? F("%.1f s", *c.t_median_all_s) : std::string("never")) + "\n" + n;
+}
+std::optional<double> BelowSpanPercent(const HeatCell& c) {
+  if (c.with_separation == 0) return std::nullopt;
+  return 100.0 * static_cast<double>(c.below_wing_span) / static_cast<double>(c.with_separation);
+}
+std::string BelowSpanText(const HeatCell& c) {
+  const std::optional<double> p = BelowSpanPercent(c);
+  return (p ? F("%.0f %%", *p) : std::string("-")) + "\n" + std::to_string(c.below_wing_span) + "/" +
+         std::to_string(c.with_separation);
 }
 std::optional<double> SaturationPercent(const HeatCell& c) {
   return c.saturation_median ? std::optional<double>(100 * *c.saturation_median) : std::nullopt;
@@ -508,12 +541,14 @@ struct HeatMapKind {
   std::string (*text)(const HeatCell&);
 };
 const HeatMapKind kHeatMaps[] = {
-    {"heat_t_converged", "Median time to converge", "median t_converged (s)", MedianTime,
+    {"heat_t_converged", "Median time to converge (not converged: never)", "median t_converged (s)", MedianTime,
      MedianTimeText},
     {"heat_saturation", "Median share of saturated input samples", "median input saturation (%)",
      SaturationPercent, SaturationText},
     {"heat_min_separation", "Smallest separation", "smallest separation (m)", SmallestSeparation,
-     SmallestSeparationText}};
+     SmallestSeparationText},
+    {"heat_below_span", "Share of variants closer than the wing span", "closer than the wing span (%)", BelowSpanPercent,
+     BelowSpanText}};
 
 // A heat map of kind k over grid keys a (x) and b (y), from their cells.
 Figure HeatMapFigure(const StudyFolderData& s, size_t a, size_t b,
@@ -601,6 +636,20 @@ std::vector<std::pair<std::string, study::ResultsTable>> SeriesTables(const Stud
   return parts;
 }
 
+// Of each bin: the smallest separation into smallest, the share closer than
+// the wing span (with its interval) into below.
+void SeparationSeries(const std::vector<KeyBin>& bins, Series& smallest, Series& below) {
+  for (const auto& b : bins) {
+    if (!b.min_separation_m) continue;
+    smallest.x.push_back(b.x);
+    smallest.y.push_back(*b.min_separation_m);
+    below.x.push_back(b.x);
+    below.y.push_back(100 * b.below_share);
+    below.y_lo.push_back(100 * b.below_lo);
+    below.y_hi.push_back(100 * b.below_hi);
+  }
+}
+
 // The share converged (with its interval) of each bin into share, the median
 // t_converged (with its quartiles) of each bin with one into median.
 void ShareAndMedianSeries(const std::vector<KeyBin>& bins, Series& share, Series& median) {
@@ -629,40 +678,54 @@ bool NoPoints(const Panel& p) {
   return std::all_of(p.series.begin(), p.series.end(), [](const Series& x) { return x.x.empty(); });
 }
 
-// by_<column c>: the share converged and the median t_converged against the
-// column, a series per grid point with per_point; none when no series has
-// two points.
+// by_<column c>: the share converged, the median t_converged, the smallest
+// separation and the share closer than the wing span against the column, a
+// series per grid point with per_point; none when no series has two points.
+// The separation panels are left out when no variant recorded one.
 std::optional<Figure> ColumnFigure(const StudyFolderData& s, size_t c, bool per_point,
                                    size_t grid_points) {
   const StudyColumn& col = s.columns[c];
   const bool per_value = PerValue(s.table, c, col.grid);
   const auto parts = SeriesTables(s, per_point && !col.grid, grid_points);
-  Panel sp, tp;
+  Panel sp, tp, mp, bp;
   sp.y_label = "converged (%)";
-  sp.log_x = tp.log_x = col.log_scale;
-  sp.y_fixed = std::make_pair(-3.0, 105.0);
+  sp.log_x = tp.log_x = mp.log_x = bp.log_x = col.log_scale;
+  sp.y_fixed = bp.y_fixed = std::make_pair(-3.0, 105.0);
   tp.y_label = "median t_conv. (s)";
+  mp.y_label = "min sep. (m)";
+  bp.y_label = "< span (%)";
+  mp.refs.push_back({false, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
   std::vector<std::vector<KeyBin>> binned;
   size_t most_bins = 0;
   for (const auto& part : parts) {
-    binned.push_back(BinByColumn(part.second, c, per_value));
+    binned.push_back(BinByColumn(part.second, c, per_value, s.wing_span_m));
     if (binned.back().size() > most_bins) most_bins = binned.back().size();
   }
   for (size_t k = 0; k < parts.size(); ++k) {
-    Series share, median;
-    share.label = median.label = parts[k].first;
+    Series share, median, smallest, below;
+    share.label = median.label = smallest.label = below.label = parts[k].first;
     share.color = parts.size() == 1 ? kBlue : kTableau[k % 10];
     median.color = parts.size() == 1 ? kOrange : share.color;
-    share.markers = median.markers = true;
+    smallest.color = below.color = parts.size() == 1 ? kRed : share.color;
+    share.markers = median.markers = smallest.markers = below.markers = true;
     ShareAndMedianSeries(binned[k], share, median);
+    SeparationSeries(binned[k], smallest, below);
     sp.series.push_back(share);
     tp.series.push_back(median);
+    mp.series.push_back(smallest);
+    bp.series.push_back(below);
   }
   if (most_bins < 2) return std::nullopt;
-  sp.x_ticks = tp.x_ticks = CategoryNames(s, col);
+  sp.x_ticks = tp.x_ticks = mp.x_ticks = bp.x_ticks = CategoryNames(s, col);
   if (NoPoints(tp)) tp.note = "no variant converged";
   const std::string how = per_value ? "per value" : (parts.size() > 1 ? "binned per grid point" : std::to_string(most_bins) + " equal-count bins");
   Figure f{"by_" + ColumnStem(col.name), "Against " + col.name + " (" + how + ")", col.name, {sp, tp}};
+  if (!NoPoints(mp)) {
+    // Four panels on the page: labels short enough for a quarter of its height.
+    f.panels[0].y_label = "conv. (%)";
+    f.panels[1].y_label = "med. t (s)";
+    f.panels.insert(f.panels.end(), {mp, bp});
+  }
   f.legend = parts.size() > 1;
   return f;
 }

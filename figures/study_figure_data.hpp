@@ -106,9 +106,13 @@ struct KeyBin {
   long ran = 0, converged = 0;
   double share = 0, share_lo = 0, share_hi = 0;                 ///< converged / ran and its Wilson 95 % interval
   std::optional<double> t_median_s, t_q25_s, t_q75_s;           ///< over the converged
+  long with_separation = 0, below_wing_span = 0;                ///< variants with a min_separation_m; of them, closer than the span
+  std::optional<double> min_separation_m;                       ///< the smallest of the bin
+  double below_share = 0, below_lo = 0, below_hi = 0;           ///< below_wing_span / with_separation and its Wilson interval
 };
-/// The points of column c of the table (an index into varied_columns).
-std::vector<KeyBin> BinByColumn(const study::ResultsTable& table, size_t c, bool per_value);
+/// The points of column c of the table (an index into varied_columns);
+/// wing_span_m: the separation counted as "below span".
+std::vector<KeyBin> BinByColumn(const study::ResultsTable& table, size_t c, bool per_value, double wing_span_m);
 /// Whether column c is drawn per value: a grid column, or at most kMaxPerValue distinct values.
 bool PerValue(const study::ResultsTable& table, size_t c, bool grid);
 
@@ -117,9 +121,15 @@ bool PerValue(const study::ResultsTable& table, size_t c, bool grid);
 struct HeatCell {
   long ran = 0, converged = 0;
   std::optional<double> t_median_s;          ///< over the converged
+  /// The median over the variants that ran, one that did not converge
+  /// counting as never (+infinity): none when that median is never (fewer
+  /// than about half converged), so a cell where 3 of 8 converged cannot
+  /// look fast. What heat_t_converged colours.
+  std::optional<double> t_median_all_s;
   std::optional<double> saturation_median;   ///< input_saturation_fraction over the ran
   std::optional<double> min_separation_m;    ///< the smallest over the ran
   long below_wing_span = 0;
+  long with_separation = 0;                  ///< variants with a min_separation_m
 };
 /// cells[j * n_a + i]
 std::vector<HeatCell> HeatCells(const StudyFolderData& s, size_t a, size_t b);

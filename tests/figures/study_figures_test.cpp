@@ -382,6 +382,34 @@ void CheckByFigure(const Figure& f, size_t series, const std::vector<Bin>& bins,
     ++m;
   }
   EXPECT_EQ(med.x.size(), m) << f.name;
+  // The separation panels: the smallest closest approach of each bin and the
+  // share of its variants closer than the wing span, 3.658 m.
+  bool any_separation = false;
+  for (const Bin& b : bins) {
+    for (const Row* r : b.rows) any_separation = any_separation || r->has("min_separation_m");
+  }
+  ASSERT_EQ(f.panels.size(), any_separation ? 4u : 2u) << f.name;
+  if (!any_separation) return;
+  const Series& smallest = f.panels[2].series.at(series);
+  const Series& below = f.panels[3].series.at(series);
+  size_t j = 0;
+  for (size_t k = 0; k < bins.size(); ++k) {
+    std::vector<double> sep;
+    for (const Row* r : bins[k].rows) {
+      if (r->has("min_separation_m")) sep.push_back(r->num("min_separation_m"));
+    }
+    if (sep.empty()) continue;
+    ASSERT_LT(j, smallest.x.size()) << f.name;
+    const long close = std::count_if(sep.begin(), sep.end(), [](double d) { return d < 3.658; });
+    EXPECT_NEAR(smallest.x[j], share.x[k], kTol) << f.name << " bin " << k;
+    EXPECT_DOUBLE_EQ(smallest.y[j], *std::min_element(sep.begin(), sep.end())) << f.name << " bin " << k;
+    EXPECT_NEAR(below.y[j], 100.0 * close / static_cast<double>(sep.size()), kTol) << f.name << " bin " << k;
+    const auto [lo, hi] = Wilson(close, static_cast<double>(sep.size()));
+    EXPECT_NEAR(below.y_lo[j], 100 * lo, 1e-9) << f.name << " bin " << k;
+    EXPECT_NEAR(below.y_hi[j], 100 * hi, 1e-9) << f.name << " bin " << k;
+    ++j;
+  }
+  EXPECT_EQ(smallest.x.size(), j) << f.name;
 }
 
 TEST(StudyFigures, RandomKeysAreBinnedByEqualCountsWithTiesKeptTogether) {
@@ -420,6 +448,12 @@ TEST(StudyFigures, GridKeysArePerValueAndHeatMapsRecomputeEachCell) {
   const Figure& ht = Find(figs, "heat_t_converged_limiter.dv_max_mps_x_game.weight_scale");
   const Figure& hs = Find(figs, "heat_saturation_limiter.dv_max_mps_x_game.weight_scale");
   const Figure& hm = Find(figs, "heat_min_separation_limiter.dv_max_mps_x_game.weight_scale");
+  const Figure& hb = Find(figs, "heat_below_span_limiter.dv_max_mps_x_game.weight_scale");
+  auto buf_percent = [](double p) {
+    static char b[32];
+    std::snprintf(b, sizeof b, "%.0f %%", p);
+    return b;
+  };
   ASSERT_TRUE(ht.panels[0].heat_map);
   const HeatMap& h = *ht.panels[0].heat_map;
   EXPECT_EQ(h.x_ticks, (std::vector<std::string>{"2", "3", "5"}));
@@ -438,10 +472,26 @@ TEST(StudyFigures, GridKeysArePerValueAndHeatMapsRecomputeEachCell) {
         below += r.num("min_separation_m") < 3.658;
       }
       const size_t c = static_cast<size_t>(ws * 3 + dv);
-      EXPECT_NEAR(h.values[c], Percentile(t, 0.5), kTol) << dv << " " << ws;
+      // The median of the cell, a variant that did not converge counting as
+      // never: the middle value (odd count) or the mean of the two middle
+      // ones (even), infinite if one of them is never.
+      std::vector<double> all = t;
+      all.resize(static_cast<size_t>(ran), std::numeric_limits<double>::infinity());
+      std::sort(all.begin(), all.end());
+      const size_t n = all.size();
+      const double median = n % 2 ? all[n / 2] : 0.5 * (all[n / 2 - 1] + all[n / 2]);
       char text[64];
-      std::snprintf(text, sizeof text, "%.1f s\n%zu/%ld conv.", Percentile(t, 0.5), t.size(), ran);
+      if (std::isfinite(median)) {
+        EXPECT_NEAR(h.values[c], median, kTol) << dv << " " << ws;
+        std::snprintf(text, sizeof text, "%.1f s\n%zu/%ld conv.", median, t.size(), ran);
+      } else {
+        EXPECT_TRUE(std::isnan(h.values[c])) << dv << " " << ws << ": " << t.size() << " of " << ran << " converged";
+        std::snprintf(text, sizeof text, "never\n%zu/%ld conv.", t.size(), ran);
+      }
       EXPECT_EQ(h.cell_text[c], text);
+      EXPECT_NEAR(hb.panels[0].heat_map->values[c], 100.0 * below / ran, kTol);
+      EXPECT_EQ(hb.panels[0].heat_map->cell_text[c],
+                std::string(buf_percent(100.0 * below / ran)) + "\n" + std::to_string(below) + "/" + std::to_string(ran));
       EXPECT_NEAR(hs.panels[0].heat_map->values[c], 100 * Percentile(sat, 0.5), kTol);
       EXPECT_DOUBLE_EQ(hm.panels[0].heat_map->values[c], *std::min_element(sep.begin(), sep.end()));
       EXPECT_NE(hm.panels[0].heat_map->cell_text[c].find(std::to_string(below) + "/" + std::to_string(ran) + " below"), std::string::npos);
@@ -517,7 +567,7 @@ TEST(StudyFigures, CategoricalGridKeysAreDrawnByNameOneTickEach) {
   EXPECT_TRUE(s.grid[0].categorical);
   const auto figs = BuildStudyFigures(s);
   const Figure& kind = Find(figs, "by_controller.kind");
-  ASSERT_EQ(kind.panels.size(), 2u);
+  ASSERT_EQ(kind.panels.size(), 4u);  // converged, t_converged, smallest separation, below the span
   for (const Panel& p : kind.panels) EXPECT_EQ(p.x_ticks, (std::vector<std::string>{"sng", "pd_slot", "consensus"}));
   // The points sit at the places 0, 1, 2, and both panels span one unit per
   // category, the empty median panel too.
