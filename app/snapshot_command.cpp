@@ -42,6 +42,7 @@ struct SnapshotArgs {
   int jobs = DefaultJobs();
   verify::CompareTolerance tol;
   std::set<std::string> given;  ///< the drawing and time options given on the command line
+  bool at_from_baseline = false;  ///< at holds the baseline's recorded times
 };
 
 // The drawing options and times a baseline's snapshot.json records, which a
@@ -62,7 +63,16 @@ std::string ReuseRecorded(const verify::SnapshotManifest& m, SnapshotArgs& a) {
     return std::string();
   };
   reuse("--size", a.render.size, m.size);
-  const std::string views = m.views.size() == 2 ? "both" : m.views.empty() ? "" : m.views.front();
+  std::string views;
+  for (const std::string& v : m.views) views += (views.empty() ? "" : ",") + v;
+  if (!a.given.count("--view")) {
+    if (views == "inertial,relative") {
+      views = "both";
+    } else if (views != "inertial" && views != "relative") {
+      throw BadInput("--baseline " + a.baseline + ": snapshot.json records views [" + views +
+                     "], not inertial, relative or both; give --view");
+    }
+  }
   reuse("--view", a.render.view, views);
   reuse("--camera", a.render.camera, recorded("camera"));
   reuse("--background", a.render.background, recorded("background"));
@@ -84,10 +94,12 @@ std::string ReuseRecorded(const verify::SnapshotManifest& m, SnapshotArgs& a) {
     }
     into = static_cast<std::remove_reference_t<decltype(into)>>(v);
   };
-  number("--msaa", msaa, a.render.msaa);
-  if (a.render.msaa < 1 || a.render.msaa > 16) {
-    throw BadInput("--baseline " + a.baseline + ": snapshot.json records --msaa " + msaa + ", outside 1..16; give --msaa");
+  if (msaa.empty() || msaa.find_first_not_of("0123456789") != std::string::npos || msaa.size() > 2 ||
+      std::stoi(msaa) < 1 || std::stoi(msaa) > 16) {
+    throw BadInput("--baseline " + a.baseline + ": snapshot.json records --msaa \"" + msaa +
+                   "\", not a whole number from 1 to 16; give --msaa");
   }
+  a.render.msaa = std::stoi(msaa);
   number("--trail", trail, a.render.trail_s);
   number("--mesh-scale", mesh_scale, a.render.mesh_scale);
   number("--stretch", stretch, a.render.stretch);
@@ -95,6 +107,7 @@ std::string ReuseRecorded(const verify::SnapshotManifest& m, SnapshotArgs& a) {
     std::string at;
     for (double t : m.times_s) at += (at.empty() ? "" : ",") + verify::FormatSnapshotTime(t);
     a.at = at;
+    a.at_from_baseline = true;
     reused += std::string(reused.empty() ? "" : " ") + "--at " + at;
   }
   return reused;
@@ -103,7 +116,7 @@ std::string ReuseRecorded(const verify::SnapshotManifest& m, SnapshotArgs& a) {
 // The times of the stills: --at, --every, or the run's start, middle and end.
 std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) {
   const double t0 = run.t_begin_s, t1 = run.t_end_s;
-  if (a.at) return TimesInRun("--at", *a.at, t0, t1);
+  if (a.at) return TimesInRun(a.at_from_baseline ? "the baseline's snapshot.json times_s" : "--at", *a.at, t0, t1);
   std::vector<double> times;
   if (a.every) {
     const double n = std::floor((t1 - t0) / *a.every + 1e-9) + 1;
@@ -123,6 +136,11 @@ std::vector<double> ChooseTimes(const SnapshotArgs& a, const run::RunData& run) 
     if (std::find(out.begin(), out.end(), named) == out.end()) out.push_back(named);
   }
   return out;
+}
+
+std::string Lowercase(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
 }
 
 std::string ImageName(render::View v, double t_s) {
@@ -174,7 +192,7 @@ verify::SnapshotManifest MakeManifest(const SnapshotArgs& a, const render::Rende
   m.options = {{"camera", a.render.camera},
                {"msaa", std::to_string(a.render.msaa)},
                {"trail_s", FormatNumber(a.render.trail_s)},
-               {"background", a.render.background},
+               {"background", Lowercase(a.render.background)},
                {"mesh_scale", FormatNumber(a.render.mesh_scale)},
                {"stretch", FormatNumber(a.render.stretch)},
                {"mesh", job.mesh_path.empty() ? "(shipped) " + render::ShippedMeshName() : job.mesh_path.filename().string()},

@@ -44,8 +44,8 @@ std::vector<double> TimesInRun(const std::string& option, const std::string& at,
     const double named = std::stod(verify::FormatSnapshotTime(t));
     for (double o : out) {
       if (o == named) {
-        throw BadInput(option + ": two times give the same image name t_" + verify::FormatSnapshotTime(t) +
-                       ".png (times are rounded to the microsecond)");
+        throw BadInput(option + ": two times round to " + verify::FormatSnapshotTime(t) +
+                       " s, which names their images (times are rounded to the microsecond)");
       }
     }
     out.push_back(named);

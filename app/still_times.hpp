@@ -16,7 +16,7 @@ std::vector<double> ParseTimes(const std::string& option, const std::string& at)
 
 /// The times of at, each within [t_begin_s, t_end_s] (1 ns of slack) and
 /// rounded as its image name; BadInput for a time outside the run or two
-/// times that round to one name.
+/// times that round to one name. option names the source in messages.
 std::vector<double> TimesInRun(const std::string& option, const std::string& at, double t_begin_s, double t_end_s);
 
 }  // namespace uavform::app

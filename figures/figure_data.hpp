@@ -57,6 +57,8 @@ struct HeatMap {
   std::vector<double> values;
   std::vector<std::string> cell_text;  ///< drawn in each cell (same layout), may be empty
   std::string value_label;             ///< the colour bar's label
+  /// The colour bar's range whatever the values (a share: 0 to 100 %); none: the values'.
+  std::optional<std::pair<double, double>> range{};
 };
 
 /// A horizontal (y = value) or vertical (x = value) reference line.
@@ -95,6 +97,9 @@ struct Figure {
   std::string x_label;
   std::vector<Panel> panels;  ///< stacked vertically
   bool legend = true;
+  /// The page's height against the usual 1500 x 1000 px (540 x 360 pt): a
+  /// figure of four panels is taller, so that each keeps room for its label.
+  double height_scale = 1.0;
 };
 
 /// Input limits and trim from summary.json (absent ones stay empty).

@@ -411,6 +411,7 @@ constexpr double kHeatMapRight = 0.80;
 
 // Finite values of a heat map, as [lo, hi] (padded when they are all equal).
 std::pair<double, double> HeatRange(const HeatMap& h) {
+  if (h.range) return *h.range;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (double v : h.values) {
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
@@ -816,7 +817,8 @@ std::string DrawWithPlplot(const Figure& f, Format fmt, const PlotOptions& opt, 
     pls.sdev(fmt == Format::kPng ? "pngcairo" : (fmt == Format::kSvg ? "svgcairo" : "pdfcairo"));
     pls.sfile(file);
     const bool vector = fmt != Format::kPng;
-    pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, vector ? opt.vector_height : opt.png_height, 0, 0);
+    const int height = static_cast<int>(std::lround(f.height_scale * (vector ? opt.vector_height : opt.png_height)));
+    pls.spage(0, 0, vector ? opt.vector_width : opt.png_width, height, 0, 0);
     pls.scmap0n(256);
     pls.scolbg(255, 255, 255);
     pls.scol0(kAxisColor, 30, 30, 36);

@@ -62,12 +62,12 @@ std::optional<double> MedianOf(std::vector<double> v, double p = 0.5) {
 
 bool Ran(const study::VariantRow& r) { return r.status != "invalid"; }
 
-// The type-7 median of the times of `ran` variants of which those in t
+// The type-7 p-quantile of the times of `ran` variants of which those in t
 // converged, the others counting as never (+infinity): none when it is never.
-std::optional<double> MedianCountingNever(std::vector<double> t, long ran) {
+std::optional<double> QuantileCountingNever(std::vector<double> t, long ran, double p = 0.5) {
   if (ran <= 0) return std::nullopt;
   std::sort(t.begin(), t.end());
-  const double h = 0.5 * static_cast<double>(ran - 1);
+  const double h = p * static_cast<double>(ran - 1);
   const size_t lo = static_cast<size_t>(std::floor(h)), hi = static_cast<size_t>(std::ceil(h));
   if (hi >= t.size()) return std::nullopt;
   return t[lo] + (h - static_cast<double>(lo)) * (t[hi] - t[lo]);
@@ -367,9 +367,9 @@ std::vector<KeyBin> BinByColumn(const study::ResultsTable& t, size_t c, bool per
     const stats::Interval w = stats::WilsonInterval(k.converged, k.ran);
     k.share_lo = w.lo;
     k.share_hi = w.hi;
-    k.t_median_s = MedianOf(tc);
-    k.t_q25_s = MedianOf(tc, 0.25);
-    k.t_q75_s = MedianOf(tc, 0.75);
+    k.t_median_s = QuantileCountingNever(tc, k.ran);
+    k.t_q25_s = QuantileCountingNever(tc, k.ran, 0.25);
+    k.t_q75_s = QuantileCountingNever(tc, k.ran, 0.75);
     out.push_back(k);
   }
   return out;
@@ -398,7 +398,7 @@ std::vector<HeatCell> HeatCells(const StudyFolderData& s, size_t a, size_t b) {
   }
   for (size_t c = 0; c < cells.size(); ++c) {
     cells[c].t_median_s = MedianOf(tc[c]);
-    cells[c].t_median_all_s = MedianCountingNever(tc[c], cells[c].ran);
+    cells[c].t_median_all_s = QuantileCountingNever(tc[c], cells[c].ran);
     cells[c].saturation_median = MedianOf(sat[c]);
   }
   return cells;
@@ -539,6 +539,7 @@ struct HeatMapKind {
   const char* bar_label;
   std::optional<double> (*value)(const HeatCell&);
   std::string (*text)(const HeatCell&);
+  bool share = false;  ///< a percentage: the colour bar spans 0 to 100 %
 };
 const HeatMapKind kHeatMaps[] = {
     {"heat_t_converged", "Median time to converge (not converged: never)", "median t_converged (s)", MedianTime,
@@ -548,7 +549,7 @@ const HeatMapKind kHeatMaps[] = {
     {"heat_min_separation", "Smallest separation", "smallest separation (m)", SmallestSeparation,
      SmallestSeparationText},
     {"heat_below_span", "Share of variants closer than the wing span", "closer than the wing span (%)", BelowSpanPercent,
-     BelowSpanText}};
+     BelowSpanText, true}};
 
 // A heat map of kind k over grid keys a (x) and b (y), from their cells.
 Figure HeatMapFigure(const StudyFolderData& s, size_t a, size_t b,
@@ -561,6 +562,7 @@ Figure HeatMapFigure(const StudyFolderData& s, size_t a, size_t b,
   h.x_ticks = s.grid[a].labels;
   h.y_ticks = s.grid[b].labels;
   h.value_label = k.bar_label;
+  if (k.share) h.range = std::make_pair(0.0, 100.0);  // 0 % is the bottom of the bar, never its middle
   for (const HeatCell& cell : cells) {
     const std::optional<double> v = k.value(cell);
     h.values.push_back(v ? *v : std::numeric_limits<double>::quiet_NaN());
@@ -658,11 +660,11 @@ void ShareAndMedianSeries(const std::vector<KeyBin>& bins, Series& share, Series
     share.y.push_back(100 * b.share);
     share.y_lo.push_back(100 * b.share_lo);
     share.y_hi.push_back(100 * b.share_hi);
-    if (!b.t_median_s) continue;
+    if (!b.t_median_s) continue;  // never: fewer than about half converged
     median.x.push_back(b.x);
     median.y.push_back(*b.t_median_s);
     median.y_lo.push_back(*b.t_q25_s);
-    median.y_hi.push_back(*b.t_q75_s);
+    median.y_hi.push_back(b.t_q75_s.value_or(*b.t_median_s));  // a 75 % point of never: no upper bar
   }
 }
 
@@ -693,7 +695,7 @@ std::optional<Figure> ColumnFigure(const StudyFolderData& s, size_t c, bool per_
   sp.y_fixed = bp.y_fixed = std::make_pair(-3.0, 105.0);
   tp.y_label = "median t_conv. (s)";
   mp.y_label = "min sep. (m)";
-  bp.y_label = "< span (%)";
+  bp.y_label = "below span (%)";
   mp.refs.push_back({false, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
   std::vector<std::vector<KeyBin>> binned;
   size_t most_bins = 0;
@@ -717,14 +719,17 @@ std::optional<Figure> ColumnFigure(const StudyFolderData& s, size_t c, bool per_
   }
   if (most_bins < 2) return std::nullopt;
   sp.x_ticks = tp.x_ticks = mp.x_ticks = bp.x_ticks = CategoryNames(s, col);
-  if (NoPoints(tp)) tp.note = "no variant converged";
+  if (NoPoints(tp)) {
+    const bool any = std::any_of(s.table.rows.begin(), s.table.rows.end(), [](const study::VariantRow& r) { return r.converged; });
+    tp.note = any ? "under half converged at every value" : "no variant converged";
+  }
   const std::string how = per_value ? "per value" : (parts.size() > 1 ? "binned per grid point" : std::to_string(most_bins) + " equal-count bins");
   Figure f{"by_" + ColumnStem(col.name), "Against " + col.name + " (" + how + ")", col.name, {sp, tp}};
   if (!NoPoints(mp)) {
-    // Four panels on the page: labels short enough for a quarter of its height.
-    f.panels[0].y_label = "conv. (%)";
-    f.panels[1].y_label = "med. t (s)";
+    // Four panels: a taller page, and labels that fit a quarter of it.
+    f.panels[1].y_label = "median t (s)";
     f.panels.insert(f.panels.end(), {mp, bp});
+    f.height_scale = 1.5;
   }
   f.legend = parts.size() > 1;
   return f;

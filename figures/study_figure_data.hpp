@@ -7,9 +7,11 @@
 /// the figures).
 ///
 /// Shares are of the variants that ran (status other than invalid), as in
-/// study.json; medians and quartiles are type-7 quantiles
-/// (study/aggregates.hpp) over the converged variants; intervals of a share
-/// are Wilson score 95 % intervals.
+/// study.json; medians and quartiles of t_converged are type-7 quantiles
+/// (study/aggregates.hpp) over the variants that ran, one that did not
+/// converge counting as never (+infinity), so that a value where few
+/// converged cannot look fast; intervals of a share are Wilson score 95 %
+/// intervals.
 ///
 /// Binning of a varied value against which the share converged and the
 /// median t_converged are drawn:
@@ -105,7 +107,10 @@ struct KeyBin {
   double lo = 0, hi = 0;  ///< the smallest and largest value in the bin
   long ran = 0, converged = 0;
   double share = 0, share_lo = 0, share_hi = 0;                 ///< converged / ran and its Wilson 95 % interval
-  std::optional<double> t_median_s, t_q25_s, t_q75_s;           ///< over the converged
+  /// Quantiles of t_converged over the variants that ran, one that did not
+  /// converge counting as never: none where never (the median: fewer than
+  /// about half converged).
+  std::optional<double> t_median_s, t_q25_s, t_q75_s;
   long with_separation = 0, below_wing_span = 0;                ///< variants with a min_separation_m; of them, closer than the span
   std::optional<double> min_separation_m;                       ///< the smallest of the bin
   double below_share = 0, below_lo = 0, below_hi = 0;           ///< below_wing_span / with_separation and its Wilson interval

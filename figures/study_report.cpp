@@ -252,7 +252,7 @@ std::optional<Table> FilterCostTable(const StudyFolderData& s) {
 }
 
 Table VariantTable(const StudyFolderData& s, const std::vector<const study::VariantRow*>& rows) {
-  Table t{{"variant", "status", "t_converged (s)", "min separation (m)", "input saturation (%)"}, {}};
+  Table t{{"variant", "status", "t_converged (s)", "w_final max (m²)", "min separation (m)", "input saturation (%)"}, {}};
   // The grid values, and the other varied values when there are few.
   size_t others = 0;
   for (const auto& c : s.columns) others += !c.grid;
@@ -262,6 +262,7 @@ Table VariantTable(const StudyFolderData& s, const std::vector<const study::Vari
   for (const study::VariantRow* r : rows) {
     std::vector<std::string> row = {std::to_string(r->index), r->status + (r->message.empty() ? "" : " (" + r->message + ")"),
                                     r->t_converged_s ? Fmt("%.2f", *r->t_converged_s) : r->status == "invalid" ? "-" : "never",
+                                    r->w_final_max_m2 ? Fmt("%.3g", *r->w_final_max_m2) : "-",
                                     r->min_separation_m ? Fmt("%.2f", *r->min_separation_m) : "-",
                                     r->input_saturation_fraction ? Fmt("%.1f", 100 * *r->input_saturation_fraction) : "-"};
     if (show_varied) {

@@ -358,11 +358,13 @@ bool InFront(const Camera& cam, const Vector3f& p, int W, int H, Vector2f& px) {
 AxisOnScreen ProjectAxis(const AxesBox& box, int a, const Camera& cam, const OverlayStyle& style, int W, int H) {
   AxisOnScreen ax;
   const float lh = style.LineHeight(false);
-  // The labels go on the side away from the floor under the point looked at
-  // (the floor's centre but for the chase camera).
-  const Vector3f floor_centre(cam.target.x(), cam.target.y(), box.floor_z);
+  // The labels go on the side away from the box's middle under the point
+  // looked at (the box's centre but for the chase camera): halfway up from
+  // the floor, so that a floor seen edge-on (the side camera) has an inside too.
+  const float top_z = box.display.DisplayFromTrack(box.hi_track_m).z();
+  const Vector3f middle(cam.target.x(), cam.target.y(), 0.5f * (box.floor_z + top_z));
   Vector2f ref;
-  if (!InFront(cam, floor_centre, W, H, ref)) return ax;
+  if (!InFront(cam, middle, W, H, ref)) return ax;
   // An end behind the camera (the chase camera inside the box): the axis is
   // clipped to the part in front of it.
   Vector3f e0 = box.AxisEnd(a, 0), e1 = box.AxisEnd(a, 1);
@@ -438,12 +440,15 @@ struct SharedCorner {
   float clear_px;
 };
 
-// The ticks of an axis at every multiple of step_m, but those near a shared corner.
-std::vector<const AxisTick*> TicksEvery(const AxisOnScreen& ax, double step_m, const std::vector<SharedCorner>& corners) {
+// Every m-th tick of an axis whose grid steps are step_m apart, starting
+// from the grid lines whose number (value / step_m) is phase modulo m, but
+// those near a shared corner.
+std::vector<const AxisTick*> TicksEvery(const AxisOnScreen& ax, double step_m, long m, long phase,
+                                        const std::vector<SharedCorner>& corners) {
   std::vector<const AxisTick*> out;
   for (const AxisTick& t : ax.ticks) {
-    const double k = t.v_m / step_m;
-    if (std::abs(k - std::round(k)) > 1e-6) continue;
+    const long k = std::lround(t.v_m / step_m);
+    if (((k % m) + m) % m != phase) continue;
     bool near_corner = false;
     for (const SharedCorner& c : corners) near_corner = near_corner || (t.px - c.px).norm() < c.clear_px;
     if (!near_corner) out.push_back(&t);
@@ -452,9 +457,10 @@ std::vector<const AxisTick*> TicksEvery(const AxisOnScreen& ax, double step_m, c
 }
 
 // Tries one way of labelling an axis: its name at *name_at (none if null),
-// then each tick on side n. Succeeds, recording the boxes in l and the labels
-// in out, if the name fits and the ticks that fit are an unbroken run of the
-// sequence (only its ends may be cut), at least min_ticks long.
+// then the ticks on side n. Succeeds, recording the boxes in l and the
+// labels in out, if the name fits and the longest unbroken run of ticks
+// that fit (the first such run when two are as long) is at least min_ticks
+// long; only that run is drawn, so the ticks never have a hole.
 bool TryAxisLabels(const OverlayStyle& style, LabelLayout& l, int a, const std::string& name, const Vector2f* name_at,
                    const std::vector<const AxisTick*>& ticks, const Vector2f& n, size_t min_ticks,
                    std::vector<OverlayLabel>& out) {
@@ -466,52 +472,92 @@ bool TryAxisLabels(const OverlayStyle& style, LabelLayout& l, int a, const std::
     placed.push_back(std::move(label));
   }
   const float lh = style.LineHeight(false), gap = 0.35f * lh;
-  int first = -1, last = -1;
-  for (size_t i = 0; i < ticks.size(); ++i) {
-    const float w = static_cast<float>(style.Font(false).Measure(ticks[i]->label));
-    OverlayLabel label = CentredLabel(style, OverlayKind::kTick, a, ticks[i]->label, ticks[i]->px + (gap + Support(w, lh, n)) * n);
-    if (!trial.TryPlace(BoxOf(style, label))) continue;
-    if (last >= 0 && static_cast<int>(i) != last + 1) return false;  // a hole in the sequence
-    if (first < 0) first = static_cast<int>(i);
-    last = static_cast<int>(i);
-    placed.push_back(std::move(label));
+  std::vector<OverlayLabel> labels;
+  for (const AxisTick* t : ticks) {
+    const float w = static_cast<float>(style.Font(false).Measure(t->label));
+    labels.push_back(CentredLabel(style, OverlayKind::kTick, a, t->label, t->px + (gap + Support(w, lh, n)) * n));
   }
-  const size_t count = first < 0 ? 0 : static_cast<size_t>(last - first + 1);
-  if (count < min_ticks) return false;
+  // Which ticks fit, each against the name, the rest of the overlay and the
+  // ticks before it that fit; then the longest run of them.
+  LabelLayout probe = trial;
+  size_t best_first = 0, best_count = 0;
+  for (size_t i = 0, run = 0; i < labels.size(); ++i) {
+    run = probe.TryPlace(BoxOf(style, labels[i])) ? run + 1 : 0;
+    if (run > best_count) best_count = run, best_first = i + 1 - run;
+  }
+  if (best_count < min_ticks) return false;
+  for (size_t i = best_first; i < best_first + best_count; ++i) {
+    if (!trial.TryPlace(BoxOf(style, labels[i]))) return false;  // fits: it did with more placed
+    placed.push_back(labels[i]);
+  }
   l = std::move(trial);
   out.insert(out.end(), placed.begin(), placed.end());
   return true;
 }
 
-// Labels axis a: on the outward side if it can, else inward; with the name
-// and ticks at the finest regular step that fits, coarser steps (x2, x5,
-// x10, ...) when they crowd; then ticks without the name; then the name alone.
-void LabelAxis(const AxesBox& box, int a, const AxisOnScreen& ax, const std::vector<SharedCorner>& corners, const Camera& cam,
-               const OverlayStyle& style, int W, int H, LabelLayout& l, std::vector<OverlayLabel>& out) {
+// Labels axis a: on the outward side if it can, else (the vertical axis
+// only: a floor axis' inner side is the floor under the flight) inward;
+// with the name and ticks at the finest regular step that fits, coarser
+// steps (x2, x5, x10, ...) when they crowd; then ticks without the name;
+// then the name alone. The name goes in a gap beyond the ticks on the
+// outward side only, or past the axis' end: never out over the floor,
+// where it would sit by another axis.
+// Distance (pixels) from p to the segment of axis ax.
+float DistanceToAxis(const AxisOnScreen& ax, const Vector2f& p) {
+  const Vector2f d = ax.s1 - ax.s0;
+  const float u = std::clamp((p - ax.s0).dot(d) / std::max(d.squaredNorm(), 1e-6f), 0.0f, 1.0f);
+  return (ax.s0 + u * d - p).norm();
+}
+
+void LabelAxis(const AxesBox& box, int a, const AxisOnScreen* axes, const std::vector<SharedCorner>& corners,
+               const Camera& cam, const OverlayStyle& style, int W, int H, LabelLayout& l, std::vector<OverlayLabel>& out) {
+  const AxisOnScreen& ax = axes[a];
   const std::string name = a == 2 ? "z (m)" : box.cruise.name[a] + " (m)";
   const double st = box.grid_step_m[a];
-  const Vector2f sides[2] = {ax.n, -ax.n};
-  const double multiples[] = {1, 2, 5, 10, 20, 50, 100};
+  std::vector<Vector2f> sides{ax.n};
+  if (a == 2) sides.push_back(-ax.n);
+  const long multiples[] = {1, 2, 5, 10, 20, 50, 100};
+  // The name's places with the ticks on side n (inward: only past the
+  // end), each nearer its own axis than any other drawn one: the
+  // cross-track axis' end is the vertical axis' foot, a gap of a short axis
+  // may lie by another.
+  auto name_places = [&](const Vector2f& n) {
+    std::vector<Vector2f> p = AxisNamePlaces(box, a, ax, n, name, cam, style, W, H);
+    if (n != ax.n) p = {a == 2 ? p.front() : p.back()};
+    std::vector<Vector2f> own;
+    for (const Vector2f& c : p) {
+      bool nearest = true;
+      for (int o = 0; o < 3; ++o) nearest = nearest && (o == a || !axes[o].ok || DistanceToAxis(ax, c) < DistanceToAxis(axes[o], c));
+      if (nearest) own.push_back(c);
+    }
+    return own;
+  };
   for (bool with_name : {true, false}) {
     for (const Vector2f& n : sides) {
-      const std::vector<Vector2f> places = AxisNamePlaces(box, a, ax, n, name, cam, style, W, H);
-      for (double m : multiples) {
-        const std::vector<const AxisTick*> ticks = TicksEvery(ax, m * st, corners);
-        const size_t base = TicksEvery(ax, st, corners).size();
-        const size_t min_ticks = std::min<size_t>(base, 2);
-        if (ticks.size() < min_ticks) break;  // coarser steps have fewer still
-        if (!with_name) {
-          if (TryAxisLabels(style, l, a, name, nullptr, ticks, n, min_ticks, out)) return;
-          continue;
+      const std::vector<Vector2f> places = name_places(n);
+      const size_t min_ticks = std::min<size_t>(TicksEvery(ax, st, 1, 0, corners).size(), 2);
+      for (long m : multiples) {
+        // Every m-th grid line from each of the m first ones: 490, 510 when
+        // 500 alone is a multiple of 20.
+        bool any = false;
+        for (long phase = 0; phase < m; ++phase) {
+          const std::vector<const AxisTick*> ticks = TicksEvery(ax, st, m, phase, corners);
+          if (ticks.size() < min_ticks) continue;
+          any = true;
+          if (!with_name) {
+            if (TryAxisLabels(style, l, a, name, nullptr, ticks, n, min_ticks, out)) return;
+            continue;
+          }
+          for (const Vector2f& at : places) {
+            if (TryAxisLabels(style, l, a, name, &at, ticks, n, min_ticks, out)) return;
+          }
         }
-        for (const Vector2f& at : places) {
-          if (TryAxisLabels(style, l, a, name, &at, ticks, n, min_ticks, out)) return;
-        }
+        if (!any) break;  // coarser steps have fewer still
       }
     }
   }
   for (const Vector2f& n : sides) {
-    for (const Vector2f& at : AxisNamePlaces(box, a, ax, n, name, cam, style, W, H)) {
+    for (const Vector2f& at : name_places(n)) {
       if (TryAxisLabels(style, l, a, name, &at, {}, n, 0, out)) return;
     }
   }
@@ -559,13 +605,16 @@ void LayOutAxes(const AxesBox& box, const Camera& camera, const OverlayStyle& st
   auto corners_of = [&](int a) {
     std::vector<SharedCorner> c;
     if (a == 0 && axes[1].ok) c.push_back({axes[1].s0, 1.5f * lh});
+    // Where the cross-track axis is short on the image the vertical axis'
+    // foot is near the along-track axis' start too.
+    if (a == 0 && axes[2].ok) c.push_back({axes[2].s0, 1.5f * lh + widest[0]});
     if (a == 1 && axes[0].ok) c.push_back({axes[0].s0, 1.5f * lh});
     if (a == 1 && axes[2].ok) c.push_back({axes[2].s0, 1.5f * lh + widest[1]});
     if (a == 2 && axes[1].ok) c.push_back({axes[1].s1, 1.5f * lh + widest[2]});
     return c;
   };
   for (int a = 0; a < 3; ++a) {
-    if (axes[a].ok) LabelAxis(box, a, axes[a], corners_of(a), camera, style, width_px, height_px, layout, out);
+    if (axes[a].ok) LabelAxis(box, a, axes, corners_of(a), camera, style, width_px, height_px, layout, out);
   }
 }
 

@@ -114,17 +114,20 @@ struct AxesBox {
 /// camera shows them, axis by axis, each clear of everything layout holds
 /// (the caller reserves the aircraft and rings of the frame there):
 ///  - ticks just outside each axis line, on the side away from the floor
-///    under the camera's target (the other side when nothing fits there);
+///    under the camera's target (the vertical axis': the other side when
+///    nothing fits there; a floor axis' other side is under the flight);
 ///  - no tick near a corner the axis shares with another drawn axis: 1.5
 ///    line heights from the floor's corner, 1.5 line heights and the axis'
-///    widest label from the vertical axis' foot, so that the cross-track
-///    axis' last tick is not read as a height;
-///  - the ticks drawn are an unbroken run of multiples of one step, at
-///    least two: when the grid's step crowds, every 2nd, 5th, 10th, ...
-///    grid line is labelled instead, never a sequence with a hole;
-///  - the name further out in a gap between two ticks near the middle (the
-///    vertical axis' above its top), or beyond the axis' end; left out when
-///    the ticks fit only without it.
+///    widest label from the vertical axis' foot (for both floor axes), so
+///    that no floor tick is read as a height;
+///  - the ticks drawn are an unbroken, evenly spaced run of grid lines, at
+///    least two: the longest run that fits; when none does, every 2nd,
+///    5th, 10th, ... grid line is labelled instead (from whichever of the
+///    first ones fits: 490, 510 if 500 alone is a multiple of 20), never a
+///    sequence with a hole;
+///  - the name further out in a gap between two ticks near the middle on
+///    the outward side (the vertical axis' above its top), or beyond the
+///    axis' end; left out when the ticks fit only without it.
 /// An axis seen end-on is left out. Appends to out.
 void LayOutAxes(const AxesBox& box, const Camera& camera, const OverlayStyle& style, int width_px, int height_px,
                 LabelLayout& layout, std::vector<OverlayLabel>& out);

@@ -474,6 +474,7 @@ RenderReport RenderStillsAt(const RenderJob& job, const RunData& run, const std:
     report.msaa_samples = renderer.msaa_samples();
     for (const StillRequest& s : stills) {
       if (s.view != view) continue;
+      io::ThrowIfInterrupted();  // SIGINT or SIGTERM: stop before the next still
       image::RgbImage img;
       renderer.Render(s.t_s, img);
       pool.Submit(s.path, std::move(img));

@@ -120,6 +120,35 @@ TEST_P(Interrupt, RenderKeepsWholeFramesAndNoTemporaries) {
   EXPECT_FALSE(fs::exists(out / "inertial.png")) << "a still of a render that was stopped";
 }
 
+// `render --at` with a thousand times and `snapshot --update` with one still
+// every 0.025 s stop before their next still; the snapshot leaves no
+// baseline behind.
+TEST_P(Interrupt, StillsAtTimesStopAndSnapshotWritesNoBaseline) {
+  const int sig = GetParam();
+  const TempDir dir("int_stills_" + std::to_string(sig));
+  const fs::path run = MakeRunFolder(dir, 20.0), out = dir / "stills";
+  std::string at;
+  for (int k = 0; k < 1000; ++k) at += (k ? "," : "") + std::to_string(k * 0.02);
+  Child c({"render", run.string(), "--out", out.string(), "--size", "160x90", "--view", "inertial", "--at", at});
+  ASSERT_TRUE(WaitFor([&] { return FilesUnder(out, ".png").size() >= 5 || !c.Running(); }));
+  ASSERT_TRUE(c.Running()) << c.Stderr();
+  c.Signal(sig);
+  EXPECT_EQ(c.ExitCode(), ExpectedCode(sig));
+  EXPECT_EQ(c.Stderr(), kInterrupted);
+  EXPECT_LT(FilesUnder(out, ".png").size(), 1000u);
+  EXPECT_TRUE(TemporaryFilesUnder(dir).empty());
+  ExpectEveryPngDecodes(out, 5);
+
+  const fs::path base = dir / "base";
+  Child s({"snapshot", run.string(), "--baseline", base.string(), "--update", "--size", "160x90", "--every", "0.025",
+           "--out", (dir / "snap").string()});
+  ASSERT_TRUE(WaitFor([&] { return FilesUnder(dir / "snap", ".png").size() >= 5 || !s.Running(); }));
+  ASSERT_TRUE(s.Running()) << s.Stderr();
+  s.Signal(sig);
+  EXPECT_EQ(s.ExitCode(), ExpectedCode(sig));
+  EXPECT_FALSE(fs::exists(base / "snapshot.json")) << "a baseline from a snapshot that was stopped";
+}
+
 // A stand-in for ffmpeg that records its pid and waits, so that the signal
 // reliably arrives while the encoder runs.
 fs::path FakeFfmpeg(const fs::path& dir) {

@@ -111,6 +111,31 @@ TEST_F(SnapshotCli, ReusesTheBaselinesOptionsAndStrictFailsOnOtherInputs) {
   r = Exec(target + " --update --strict");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "uavform: error: --strict: not with --update, which writes the baseline instead of testing it\n");
+  // A colour is one whatever its case.
+  EXPECT_EQ(Exec(target + " --background '#FFFFFF' --strict").status, 0);
+
+  // A hand-edited snapshot.json: what this uavform does not take is bad
+  // input naming the option, before anything is rendered.
+  const std::string good = Slurp(base / "snapshot.json");
+  const struct {
+    std::string from, to, error;
+  } edits[] = {
+      {"\"msaa\": \"4\"", "\"msaa\": \"abc\"", "snapshot.json records --msaa \"abc\", not a whole number from 1 to 16; give --msaa"},
+      {"\"msaa\": \"4\"", "\"msaa\": \"0\"", "snapshot.json records --msaa \"0\", not a whole number from 1 to 16; give --msaa"},
+      {"\"relative\"\n  ]", "\"sideways\"\n  ]", "snapshot.json records views [sideways], not inertial, relative or both; give --view"},
+      {"\"times_s\": [\n    0.0\n  ]", "\"times_s\": [\n    100.0\n  ]",
+       "the baseline's snapshot.json times_s 100: outside the run (the run spans 0 to 60 s)"}};
+  for (const auto& e : edits) {
+    std::string text = good;
+    const size_t at = text.find(e.from);
+    ASSERT_NE(at, std::string::npos) << e.from << " in " << good;
+    text.replace(at, e.from.size(), e.to);
+    std::ofstream(base / "snapshot.json") << text;
+    r = Exec(target);
+    EXPECT_EQ(r.status, 2) << e.to;
+    EXPECT_TRUE(Contains(r.err, e.error)) << r.err;
+  }
+  std::ofstream(base / "snapshot.json") << good;
 }
 
 TEST_F(SnapshotCli, DeliberateChangeFailsNamingTheImagesItChanges) {
@@ -210,7 +235,7 @@ TEST_F(SnapshotCli, BadTimesAndOptionsAreBadInput) {
   EXPECT_EQ(r.err, "uavform: error: --at 75: outside the run (the run spans 0 to 60 s)\n");
   r = Snap(base, "--at 10,10.0000001");
   EXPECT_EQ(r.status, 2);
-  EXPECT_EQ(r.err, "uavform: error: --at: two times give the same image name t_10.png (times are rounded to the microsecond)\n");
+  EXPECT_EQ(r.err, "uavform: error: --at: two times round to 10 s, which names their images (times are rounded to the microsecond)\n");
   r = Snap(base, "--every 0");
   EXPECT_EQ(r.status, 2);
   EXPECT_EQ(r.err, "uavform: error: --every: needs a time step > 0 s\n");

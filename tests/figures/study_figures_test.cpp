@@ -373,12 +373,23 @@ void CheckByFigure(const Figure& f, size_t series, const std::vector<Bin>& bins,
     const auto [lo, hi] = Wilson(conv, n);
     EXPECT_NEAR(share.y_lo[k], 100 * lo, 1e-9) << f.name << " bin " << k;
     EXPECT_NEAR(share.y_hi[k], 100 * hi, 1e-9) << f.name << " bin " << k;
-    if (t.empty()) continue;
+    // Quantiles over the bin, a variant that did not converge counting as
+    // never: h = (n - 1) p; the value at h, or between its neighbours.
+    std::vector<double> all = t;
+    all.resize(bins[k].rows.size(), std::numeric_limits<double>::infinity());
+    std::sort(all.begin(), all.end());
+    auto q = [&](double p) {
+      const double h = p * static_cast<double>(all.size() - 1);
+      const size_t lo = static_cast<size_t>(h);
+      if (static_cast<double>(lo) == h) return all[lo];
+      return std::isinf(all[lo + 1]) ? all[lo + 1] : all[lo] + (h - static_cast<double>(lo)) * (all[lo + 1] - all[lo]);
+    };
+    if (std::isinf(q(0.5))) continue;  // no point: fewer than about half converged
     ASSERT_LT(m, med.x.size());
     EXPECT_NEAR(med.x[m], share.x[k], kTol);
-    EXPECT_NEAR(med.y[m], Percentile(t, 0.5), kTol) << f.name << " bin " << k;
-    EXPECT_NEAR(med.y_lo[m], Percentile(t, 0.25), kTol) << f.name << " bin " << k;
-    EXPECT_NEAR(med.y_hi[m], Percentile(t, 0.75), kTol) << f.name << " bin " << k;
+    EXPECT_NEAR(med.y[m], q(0.5), kTol) << f.name << " bin " << k;
+    EXPECT_NEAR(med.y_lo[m], q(0.25), kTol) << f.name << " bin " << k;
+    EXPECT_NEAR(med.y_hi[m], std::isinf(q(0.75)) ? q(0.5) : q(0.75), kTol) << f.name << " bin " << k;
     ++m;
   }
   EXPECT_EQ(med.x.size(), m) << f.name;
@@ -652,6 +663,10 @@ TEST(StudyReport, ListsAreTheSlowestFastestAndClosestWithTheirCommands) {
   for (const Row* r : std::vector<const Row*>(worst.begin(), worst.begin() + kReportListed)) {
     const size_t p = md.find("\n| " + std::to_string(r->index) + " | ", pos);
     ASSERT_NE(p, std::string::npos) << r->index;
+    // The row shows how far the variant ended: its w_final_max, to 3 digits.
+    char w[32];
+    std::snprintf(w, sizeof w, " | %.3g | ", r->num("w_final_max_m2"));
+    EXPECT_NE(md.substr(p, md.find('\n', p + 1) - p).find(w), std::string::npos) << r->index << " lacks" << w;
     pos = p + 1;
   }
   EXPECT_LT(pos, md.find("## Fastest variants"));
@@ -719,7 +734,9 @@ TEST_F(RealStudy, FigureFilesAreValidAndNotBlank) {
       stems.insert(f.stem().string());
       const image::RgbImage img = image::ReadPng(f);
       ASSERT_EQ(img.width, 900) << f;
-      ASSERT_EQ(img.height, 600) << f;
+      // A by_ figure with the separation panels is 1.5 times as tall: four panels.
+      const bool four_panels = f.stem().string().rfind("by_", 0) == 0 && img.height != 600;
+      ASSERT_EQ(img.height, four_panels ? 900 : 600) << f;
       size_t dark = 0, edge = 0;
       const int mx = img.width / 100, my = img.height / 100;
       for (int y = 0; y < img.height; ++y) {

@@ -81,6 +81,40 @@ std::array<int, 3> CheckAxes(const FrameRenderer& r, int W, int H) {
       }
     }
   }
+  // Each axis name stands by its own axis: nearer to it than to any other
+  // axis drawn on the image; a floor axis' ticks are on its outer side,
+  // away from the box's middle (halfway up above the floor's centre: its
+  // inner side is under the flight).
+  const float top_z = box.display.DisplayFromTrack(box.hi_track_m).z();
+  const Eigen::Vector2f middle = Pixel(cam, Eigen::Vector3f(cam.target.x(), cam.target.y(), 0.5f * (box.floor_z + top_z)), W, H);
+  Eigen::Vector2f ends[3][2];
+  for (int a = 0; a < 3; ++a) {
+    for (int e = 0; e < 2; ++e) ends[a][e] = Pixel(cam, box.AxisEnd(a, e), W, H);
+  }
+  auto distance = [&](int a, const Eigen::Vector2f& p) {
+    const Eigen::Vector2f d = ends[a][1] - ends[a][0];
+    const float u = std::clamp((p - ends[a][0]).dot(d) / std::max(d.squaredNorm(), 1e-6f), 0.0f, 1.0f);
+    return (ends[a][0] + u * d - p).norm();
+  };
+  auto side = [&](int a, const Eigen::Vector2f& p) {
+    const Eigen::Vector2f d = ends[a][1] - ends[a][0], q = p - ends[a][0];
+    return d.x() * q.y() - d.y() * q.x();
+  };
+  for (const OverlayItem& item : r.overlay_items()) {
+    if (item.axis < 0) continue;
+    const Eigen::Vector2f c(0.5f * (item.box.x0 + item.box.x1), 0.5f * (item.box.y0 + item.box.y1));
+    const float lh = item.box.y1 - item.box.y0;
+    if (item.kind == OverlayKind::kAxisName) {
+      for (int o = 0; o < 3; ++o) {
+        if (o == item.axis || (ends[o][1] - ends[o][0]).norm() < 2 * lh) continue;  // not drawn: seen end-on
+        EXPECT_LT(distance(item.axis, c), distance(o, c)) << "\"" << item.text << "\" stands nearer axis " << o;
+      }
+    }
+    if (item.kind == OverlayKind::kTick && item.axis < 2) {
+      EXPECT_LT(side(item.axis, c) * side(item.axis, middle), 0.0f)
+          << "tick " << item.text << " of axis " << item.axis << " is on the floor's side";
+    }
+  }
   return count;
 }
 
