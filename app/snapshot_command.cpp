@@ -284,6 +284,12 @@ int Snapshot(SnapshotArgs a) {
       throw BadInput("--baseline " + a.baseline + ": snapshot.json records options this uavform does not take: " + e.what());
     }
     if (!reused.empty()) std::printf("  options      as the baseline's snapshot.json records them: %s\n", reused.c_str());
+    for (const auto& [k, v] : base.manifest.options) {
+      // A mesh is recorded by name and hash, not by path: say how to use it again.
+      if (k == "mesh" && v.rfind("(shipped)", 0) != 0 && !a.given.count("--mesh")) {
+        std::printf("  note         the baseline was drawn with the mesh %s; give --mesh FILE to draw with it again\n", v.c_str());
+      }
+    }
   }
   verify::CheckReportFolder(a.report, {a.baseline});
   ProbeBackend(job);
@@ -348,7 +354,7 @@ Command AddSnapshotCommand(CLI::App& app) {
   AddDrawOptions(c, a->render, "image size WxH in pixels");
   return {c, [a, c] {
             for (const char* o : {"--size", "--view", "--camera", "--background", "--mesh-forward", "--mesh-up", "--msaa", "--trail",
-                                  "--mesh-scale", "--stretch", "--at", "--every"}) {
+                                  "--mesh-scale", "--stretch", "--at", "--every", "--mesh"}) {
               if (c->count(o) > 0) a->given.insert(o);
             }
             return Snapshot(*a);

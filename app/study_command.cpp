@@ -112,6 +112,7 @@ struct StudyArgs {
   std::optional<long> keep;
   std::string merge_dir;
   std::optional<long> merge_keep;
+  std::optional<std::string> merge_keep_by;
   std::string scene_dir;
   std::string scene_index_text;
   std::optional<std::string> scene_out;
@@ -134,9 +135,26 @@ void RefuseOptionsBeforeSubcommand(const CLI::App* study, const std::vector<cons
   }
 }
 
+// --keep-by t_converged,w_final: names of the rankings, each once.
+std::vector<std::string> ParseKeepBy(const std::string& text) {
+  std::vector<std::string> out;
+  for (size_t from = 0;;) {
+    const size_t comma = text.find(',', from);
+    const std::string v = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
+    if (v != "t_converged" && v != "w_final" && v != "min_separation") {
+      throw BadInput("--keep-by: \"" + v + "\" is not one of t_converged, w_final, min_separation (comma-separated)");
+    }
+    if (std::find(out.begin(), out.end(), v) != out.end()) throw BadInput("--keep-by: \"" + v + "\" is listed twice");
+    out.push_back(v);
+    if (comma == std::string::npos) return out;
+    from = comma + 1;
+  }
+}
+
 int MergeCommand(const StudyArgs& a) {
   study::MergeOptions m;
   m.keep = a.merge_keep;
+  if (a.merge_keep_by) m.keep_by = ParseKeepBy(*a.merge_keep_by);
   m.command_line = CommandLine();
   const study::MergeReport r = study::MergeStudy(a.merge_dir, m);
   PrintAggregates(r.aggregates, a.merge_dir);
@@ -239,6 +257,9 @@ Command AddStudyCommand(CLI::App& app) {
   CLI::App* merge = c->add_subcommand("merge", "Combine every shard of a study folder into results.csv and study.json");
   merge->add_option("DIR", a->merge_dir, "study folder")->required();
   merge->add_option("--keep", a->merge_keep, "as for study (default: what the shards were run with)")->check(CLI::Range(0L, 10000L));
+  merge->add_option("--keep-by", a->merge_keep_by, "the rankings --keep saves, comma-separated: t_converged, w_final, "
+                                                  "min_separation (default: the study file's keep_by, as the last shard "
+                                                  "to start recorded it)");
   CLI::App* scene = c->add_subcommand("scene", "Write the exact scene file of one variant (simulate reproduces its row)");
   scene->add_option("DIR", a->scene_dir, "study folder")->required();
   scene->add_option("INDEX", a->scene_index_text, "variant index, 0 to the study's count - 1")->required();

@@ -550,7 +550,8 @@ void CommitMerge(const fs::path& dir, const ShardContents& shards, const MergeRe
 // this one is complete: the new kept runs are made in a staging folder, and
 // everything is replaced only after they all are.
 MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
-  const StudySpec spec = LoadStudyFolder(dir);
+  StudySpec spec = LoadStudyFolder(dir);
+  if (o.keep_by) spec.keep_by = *o.keep_by;
   const VariantMaker maker(spec);
   ShardContents shards = ReadShards(dir, spec, maker);
   RequireEveryVariant(dir, spec, shards);

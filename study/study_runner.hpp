@@ -45,6 +45,9 @@ struct StudyRunOptions {
 
 struct MergeOptions {
   std::optional<long> keep;  ///< default: the largest keep the shards recorded
+  /// The rankings keep saves; default: the folder's study.resolved.json
+  /// (written by the last shard to start).
+  std::optional<std::vector<std::string>> keep_by;
   std::vector<std::string> command_line;
 };
 

@@ -136,20 +136,48 @@ SnapshotManifest ParseManifest(const std::string& text, const std::string& where
     if (!j.is_object() || j.value("format", "") != kFormat) {
       throw ManifestError(where + ": not a uavform snapshot.json: \"format\" is not \"" + kFormat + "\"");
     }
+    // A member of o by its dotted path from the top, of the kind wanted:
+    // a missing one or one of another type is named.
+    auto member = [&](const json& o, const std::string& path, const char* key, json::value_t kind, const char* kind_name) -> const json& {
+      const auto it = o.find(key);
+      if (it == o.end()) throw ManifestError(where + ": not a uavform snapshot.json: " + path + " is missing");
+      if (it->type() != kind && !(kind == json::value_t::number_float && it->is_number())) {
+        throw ManifestError(where + ": not a uavform snapshot.json: " + path + " is " + it->type_name() + ", not " + kind_name);
+      }
+      return *it;
+    };
+    auto text_of = [&](const json& o, const std::string& path, const char* key) {
+      return member(o, path, key, json::value_t::string, "a string").get<std::string>();
+    };
+    auto texts = [&](const json& o, const std::string& path, const char* key) {
+      std::vector<std::string> out;
+      for (const json& v : member(o, path, key, json::value_t::array, "an array")) {
+        if (!v.is_string()) throw ManifestError(where + ": not a uavform snapshot.json: " + path + " holds " + v.type_name() + ", not strings");
+        out.push_back(v.get<std::string>());
+      }
+      return out;
+    };
     SnapshotManifest m;
-    m.uavform_version = j.at("uavform_version").get<std::string>();
-    const json& r = j.at("renderer");
-    auto text = [](const json& o, const char* key) { return o.at(key).get<std::string>(); };
-    m.renderer = {text(r, "backend"),          text(r, "gl"),          text(r, "mesa_version"),
-                  text(r, "llvm_version"),     text(r, "llvmpipe_threads"), text(r, "environment"),
-                  text(r, "freetype_version"), text(r, "font"),        text(r, "font_fnv1a64")};
-    m.size = j.at("size").get<std::string>();
-    m.views = j.at("views").get<std::vector<std::string>>();
-    m.times_s = j.at("times_s").get<std::vector<double>>();
-    for (const auto& [k, v] : j.at("options").items()) m.options.emplace_back(k, v.get<std::string>());
-    m.scene = j.at("input").at("scene").get<std::string>();
-    m.trajectory_fnv1a64 = j.at("input").at("trajectory_fnv1a64").get<std::string>();
-    m.images = j.at("images").get<std::vector<std::string>>();
+    m.uavform_version = text_of(j, "uavform_version", "uavform_version");
+    const json& r = member(j, "renderer", "renderer", json::value_t::object, "an object");
+    auto renderer = [&](const char* key) { return text_of(r, std::string("renderer.") + key, key); };
+    m.renderer = {renderer("backend"),          renderer("gl"),          renderer("mesa_version"),
+                  renderer("llvm_version"),     renderer("llvmpipe_threads"), renderer("environment"),
+                  renderer("freetype_version"), renderer("font"),        renderer("font_fnv1a64")};
+    m.size = text_of(j, "size", "size");
+    m.views = texts(j, "views", "views");
+    for (const json& t : member(j, "times_s", "times_s", json::value_t::array, "an array")) {
+      if (!t.is_number()) throw ManifestError(where + ": not a uavform snapshot.json: times_s holds " + std::string(t.type_name()) + ", not numbers");
+      m.times_s.push_back(t.get<double>());
+    }
+    for (const auto& [k, v] : member(j, "options", "options", json::value_t::object, "an object").items()) {
+      if (!v.is_string()) throw ManifestError(where + ": not a uavform snapshot.json: options." + k + " is " + v.type_name() + ", not a string");
+      m.options.emplace_back(k, v.get<std::string>());
+    }
+    const json& input = member(j, "input", "input", json::value_t::object, "an object");
+    m.scene = text_of(input, "input.scene", "scene");
+    m.trajectory_fnv1a64 = text_of(input, "input.trajectory_fnv1a64", "trajectory_fnv1a64");
+    m.images = texts(j, "images", "images");
     // The list names files to replace or remove: only snapshot image names
     // inside the folder ("<view>/t_<time>.png"), never a path elsewhere.
     for (const std::string& img : m.images) {

@@ -136,6 +136,16 @@ TEST_F(SnapshotCli, ReusesTheBaselinesOptionsAndStrictFailsOnOtherInputs) {
     EXPECT_TRUE(Contains(r.err, e.error)) << r.err;
   }
   std::ofstream(base / "snapshot.json") << good;
+
+  // A baseline drawn with a mesh file: the path is not recorded, so the
+  // command says how to draw with it again.
+  const std::string mesh = std::string(UAVFORM_SOURCE_DIR) + "/assets/cessna172_0p35.glb";
+  ASSERT_EQ(Exec(target + " --update --mesh " + mesh).status, 0);
+  r = Exec(target);
+  EXPECT_TRUE(Contains(r.out, "  note         the baseline was drawn with the mesh cessna172_0p35.glb; give --mesh FILE to draw "
+                              "with it again\n"))
+      << r.out;
+  EXPECT_FALSE(Contains(Exec(target + " --mesh " + mesh).out, "give --mesh"));
 }
 
 TEST_F(SnapshotCli, DeliberateChangeFailsNamingTheImagesItChanges) {

@@ -120,6 +120,29 @@ TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
   EXPECT_EQ(Exec("study merge " + (dir / "o").string()).status, 0);
   EXPECT_TRUE(fs::exists(dir / "o" / "results.csv"));
   EXPECT_TRUE(fs::exists(dir / "o" / "study.json"));
+  // --keep-by chooses the rankings at the merge: 1 of w_final keeps the
+  // variant that ended farthest from its slots (read from results.csv).
+  ASSERT_EQ(Exec("study merge " + (dir / "o").string() + " --keep 1 --keep-by w_final").status, 0);
+  std::istringstream csv(Slurp(dir / "o" / "results.csv"));
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> header;
+  for (std::stringstream h(line); std::getline(h, line, ',');) header.push_back(line);
+  const size_t w_col = std::find(header.begin(), header.end(), "w_final_max_m2") - header.begin();
+  ASSERT_LT(w_col, header.size());
+  long farthest = -1;
+  double w_max = -1;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    for (std::stringstream row(line); std::getline(row, line, ',');) f.push_back(line);
+    if (std::stod(f[w_col]) > w_max) w_max = std::stod(f[w_col]), farthest = std::stol(f[0]);
+  }
+  const std::string json = Slurp(dir / "o" / "study.json");
+  EXPECT_NE(json.find("\"kept\": [\n    " + std::to_string(farthest) + "\n  ]"), std::string::npos) << farthest << " in " << json;
+  EXPECT_TRUE(fs::exists(dir / "o" / "runs" / std::to_string(farthest) / "trajectory.csv"));
+  const CliResult bad = Exec("study merge " + (dir / "o").string() + " --keep-by w_final,speed");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_EQ(bad.err, "uavform: error: --keep-by: \"speed\" is not one of t_converged, w_final, min_separation (comma-separated)\n");
 }
 
 // Options and STUDY given before a subcommand are refused, naming where

@@ -51,7 +51,7 @@ expect "uavform study paper_r" "paper_robustness paper_robustness_safe"
 expect "uavform study slurm paper_g" "paper_gains"
 expect "uavform run --view=r" "relative"
 expect "uavform render --camera=" "auto chase top side"
-expect "uavform study merge --k" "--keep"
+expect "uavform study merge --k" "--keep --keep-by"
 expect "uavform study slurm --sub" "--submit"
 expect "uavform --help study scene --o" "--out"
 touch simulate_notes.txt

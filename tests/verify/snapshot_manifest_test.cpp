@@ -51,6 +51,30 @@ TEST(SnapshotManifest, RejectsOtherFilesWithTheirName) {
   EXPECT_THROW(ParseManifest("{\"format\": \"uavform snapshot 1\"}", "x"), ManifestError);  // keys missing
 }
 
+// A hand-edited manifest: the key that is missing or of the wrong type is
+// named by its path, not left to the JSON library's words.
+TEST(SnapshotManifest, AMissingOrMistypedKeyIsNamed) {
+  const std::string good = ManifestJson(Sample());
+  auto error = [&](const std::string& from, const std::string& to) {
+    std::string text = good;
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at == std::string::npos) return std::string();
+    text.replace(at, from.size(), to);
+    try {
+      ParseManifest(text, "b/snapshot.json");
+    } catch (const ManifestError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(parsed)");
+  };
+  EXPECT_EQ(error("\"size\":", "\"sizes\":"), "b/snapshot.json: not a uavform snapshot.json: size is missing");
+  EXPECT_EQ(error("\"size\": \"", "\"size\": 1, \"x\": \""), "b/snapshot.json: not a uavform snapshot.json: size is number, not a string");
+  EXPECT_EQ(error("\"backend\":", "\"back\":"), "b/snapshot.json: not a uavform snapshot.json: renderer.backend is missing");
+  EXPECT_EQ(error("\"scene\": \"", "\"scene\": [], \"y\": \""), "b/snapshot.json: not a uavform snapshot.json: input.scene is array, not a string");
+  EXPECT_EQ(error("\"camera\": \"", "\"camera\": 3, \"z\": \""), "b/snapshot.json: not a uavform snapshot.json: options.camera is number, not a string");
+}
+
 // A snapshot.json that is not a file is refused unread: a FIFO would block
 // `snapshot` in open(), and /dev/zero would be read until memory ran out.
 TEST(SnapshotManifest, AManifestThatIsNotAFileIsRefusedUnread) {
