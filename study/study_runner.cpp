@@ -399,9 +399,9 @@ void ReadShardRows(const fs::path& csv, const StudySpec& spec, const VariantMake
       throw StudyError(at + "variant " + std::to_string(r.index) + " is not in the study (it has " +
                        std::to_string(spec.variant_count()) + ")");
     }
-    const Variant v = maker.Make(r.index);
-    if (v.varied.size() != r.varied.size() ||
-        !std::equal(v.varied.begin(), v.varied.end(), r.varied.begin(),
+    const std::vector<double> varied = maker.Varied(r.index);
+    if (varied.size() != r.varied.size() ||
+        !std::equal(varied.begin(), varied.end(), r.varied.begin(),
                     [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; })) {
       throw StudyError(at + "variant " + std::to_string(r.index) + "'s varied values are not this study's (a shard of another study?)");
     }

@@ -259,7 +259,7 @@ void ApplyTurbulenceSeed(const StudySpec& s, long index, Draft& d) {
 }
 
 // The variant from its draft: its own name and description, and its values.
-Variant Finish(const StudySpec& s, long index, Draft& d) {
+Variant Finish(const StudySpec& s, long index, Draft& d, bool scene_text) {
   Variant v;
   v.index = index;
   // Each variant is its own scene: its own name (the default output folder).
@@ -271,6 +271,7 @@ Variant Finish(const StudySpec& s, long index, Draft& d) {
     v.varied.push_back(d.cloud_n);
     v.varied.push_back(d.cloud_scale);
   }
+  if (!scene_text) return v;
   v.scene_toml = "# Variant " + std::to_string(index) + " of study " + s.name + " (" + s.source +
                  "), made by uavform study scene.\n";
   if (!d.cloud_problem.empty()) {
@@ -285,7 +286,11 @@ Variant Finish(const StudySpec& s, long index, Draft& d) {
 
 }  // namespace
 
-Variant VariantMaker::Make(long index) const {
+Variant VariantMaker::Make(long index) const { return Build(index, true); }
+
+std::vector<double> VariantMaker::Varied(long index) const { return Build(index, false).varied; }
+
+Variant VariantMaker::Build(long index, bool scene_text) const {
   const StudySpec& s = impl_->spec;
   if (index < 0 || index >= s.variant_count()) {
     throw std::out_of_range("study " + s.name + " has variants 0.." + std::to_string(s.variant_count() - 1) + ", not " +
@@ -305,7 +310,7 @@ Variant VariantMaker::Make(long index) const {
   ApplyTurbulenceSeed(s, index, d);
   // After the grid and the random keys, which may have set c and d.
   if (s.cloud && d.cloud_problem.empty()) d.cloud_scale = ScaleCouplingForCloud(*s.cloud, impl_->base_scene, d.t, d.cloud_n);
-  return Finish(s, index, d);
+  return Finish(s, index, d, scene_text);
 }
 
 }  // namespace uavform::study

@@ -46,8 +46,12 @@ class VariantMaker {
   /// (a cloud that does not fit its box) still gets its values; the scene
   /// then fails to parse and the study records it as invalid.
   Variant Make(long index) const;
+  /// Make(index).varied without writing the scene's text, which is most of
+  /// Make's time (a merge checks every row's values against the study).
+  std::vector<double> Varied(long index) const;
 
  private:
+  Variant Build(long index, bool scene_text) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -5,6 +5,8 @@
 #include "study/study_runner.hpp"
 
 #include <gtest/gtest.h>
+
+#include <cstring>
 #include <unistd.h>
 
 #include <cmath>
@@ -86,6 +88,12 @@ TEST(Study, AVariantIsAFunctionOfTheStudyAndItsIndex) {
   EXPECT_EQ(cols[4], "game.weight_scale");
   EXPECT_EQ(cols[5], "uav[a].position_m[0]");
   EXPECT_EQ(cols[13], "uav[c].position_m[2]");
+  // Varied() is Make()'s values without the scene text, bit for bit.
+  for (long i = 0; i < s.variant_count(); ++i) {
+    const std::vector<double> a = m1.Varied(i), b = m2.Make(i).varied;
+    ASSERT_EQ(a.size(), b.size()) << i;
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0) << i;
+  }
   // Variant 7 is grid point 1 (dv_max 4), draw 1.
   const Variant v = m1.Make(7);
   EXPECT_DOUBLE_EQ(v.varied[0], 4.0);
