@@ -18,9 +18,14 @@
 ///    velocity (origin from summary.json), true aspect unless a stretch is
 ///    asked for (then shown), with the target slots drawn as rings around
 ///    the leader (Fig. 5).
-/// Cameras: auto and chase are perspective; top and side orthographic.
+/// Cameras: auto and chase are perspective; top and side orthographic. The
+/// auto camera is framed to the image's aspect and, where the legend would
+/// cover the flight, beside it; the top camera turns a long flight up a
+/// portrait image (docs/rendering.md, "Framing").
 /// The aircraft is drawn larger than life by a visibility scale, shown on the
 /// image: at true scale a 3 m aircraft over a 1.2 km flight is one pixel.
+/// The automatic scale keeps neighbours apart unless that would make them
+/// too small to see (docs/rendering.md, "Aircraft scale").
 /// The overlay's text is laid out by overlay_layout.hpp with
 /// label_layout.hpp's rule: nothing overlaps other text or leaves the image.
 
