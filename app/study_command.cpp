@@ -156,8 +156,11 @@ int MergeCommand(const StudyArgs& a) {
   m.keep = a.merge_keep;
   if (a.merge_keep_by) m.keep_by = ParseKeepBy(*a.merge_keep_by);
   m.command_line = CommandLine();
-  const study::MergeReport r = study::MergeStudy(a.merge_dir, m);
-  PrintAggregates(r.aggregates, a.merge_dir);
+  {
+    // The merged table is let go before the figures read results.csv again.
+    const study::MergeReport r = study::MergeStudy(a.merge_dir, m);
+    PrintAggregates(r.aggregates, a.merge_dir);
+  }
   WriteFigures(a.merge_dir);
   return 0;
 }
@@ -225,12 +228,13 @@ int RunCommand(const StudyArgs& a) {
               Count(spec.variant_count(), "variant", "variants").c_str(), Count(spec.grid_points(), "grid point", "grid points").c_str(),
               Count(spec.samples, "sample", "samples").c_str(), o.shard_index, o.shard_count,
               Count(jobs, "thread", "threads").c_str());
-  const study::StudyRunReport rep = RunWithProgress(spec, o);
+  study::StudyRunReport rep = RunWithProgress(spec, o);
   std::printf("  ran          %ld variants in %.1f s (%.1f variants/s; %ld already done); thread time: simulate %.1f s, "
               "make %.2f s, write %.2f s\n",
               rep.ran, rep.wall_s, rep.wall_s > 0 ? rep.ran / rep.wall_s : 0.0, rep.skipped, rep.simulate_s, rep.make_s, rep.write_s);
   if (rep.merge) {
     PrintAggregates(rep.merge->aggregates, o.out_dir);
+    rep.merge->table = {};  // let go before the figures read results.csv again
     WriteFigures(o.out_dir);
   } else {
     std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),
