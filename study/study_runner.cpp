@@ -390,10 +390,10 @@ std::vector<fs::path> ShardDescriptions(const fs::path& dir) {
 // One shard's rows: each must be a variant of this study with its varied
 // values, and a variant in two shards must have the same result in both.
 void ReadShardRows(const fs::path& csv, const StudySpec& spec, const VariantMaker& maker, ShardContents& out) {
-  const study::ResultsTable t = study::ReadResults(csv, true);
+  study::ResultsTable t = study::ReadResults(csv, true);
   if (t.varied_columns != maker.columns()) throw StudyError(csv.string() + ": its columns are not this study's");
   for (size_t k = 0; k < t.rows.size(); ++k) {
-    const study::VariantRow& r = t.rows[k];
+    study::VariantRow& r = t.rows[k];
     const std::string at = csv.string() + ":" + std::to_string(k + 2) + ": index: ";
     if (r.index >= spec.variant_count()) {
       throw StudyError(at + "variant " + std::to_string(r.index) + " is not in the study (it has " +
@@ -405,13 +405,16 @@ void ReadShardRows(const fs::path& csv, const StudySpec& spec, const VariantMake
                     [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; })) {
       throw StudyError(at + "variant " + std::to_string(r.index) + "'s varied values are not this study's (a shard of another study?)");
     }
-    const auto [it, fresh] = out.rows.emplace(r.index, r);
-    if (!fresh) {
-      std::string a, b;
-      study::AppendResultRow(a, it->second);
-      study::AppendResultRow(b, r);
-      if (a != b) throw StudyError(at + "variant " + std::to_string(r.index) + " has two different results in the shards");
+    // Moved, not copied: the shard's table and the merged rows are not held twice.
+    const auto found = out.rows.find(r.index);
+    if (found == out.rows.end()) {
+      out.rows.emplace(r.index, std::move(r));
+      continue;
     }
+    std::string a, b;
+    study::AppendResultRow(a, found->second);
+    study::AppendResultRow(b, r);
+    if (a != b) throw StudyError(at + "variant " + std::to_string(r.index) + " has two different results in the shards");
   }
 }
 
