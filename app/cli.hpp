@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <string_view>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -65,6 +66,9 @@ inline int Combine(int simulate_code, int command_code) { return command_code !=
 /// false with every bound) and infinities through: finite and in [lo, hi];
 /// hi = the largest double reads ">= lo" in the message.
 CLI::Validator FiniteIn(double lo, double hi);
+/// A finite decimal number that is the whole text (no sign but '-', no
+/// space, no hex; one that underflows or overflows is none), or nothing.
+std::optional<double> ParseFiniteDecimal(std::string_view text);
 
 Command AddSimulateCommand(CLI::App& app);
 Command AddRenderCommand(CLI::App& app);

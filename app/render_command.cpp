@@ -25,6 +25,14 @@ namespace fs = std::filesystem;
 
 namespace uavform::app {
 
+std::optional<double> ParseFiniteDecimal(std::string_view text) {
+  double v = 0;
+  const char* first = text.data();
+  const auto [end, ec] = std::from_chars(first, first + text.size(), v, std::chars_format::general);
+  if (ec != std::errc() || end != first + text.size() || text.empty() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
 CLI::Validator FiniteIn(double lo, double hi) {
   char range[64];
   if (hi == std::numeric_limits<double>::max()) {
@@ -35,13 +43,9 @@ CLI::Validator FiniteIn(double lo, double hi) {
   const std::string in = range;
   return CLI::Validator(
       [lo, hi, in](std::string& text) -> std::string {
-        // A decimal number, whole text, no sign but '-', no space, no hex;
-        // one that underflows or overflows (1e-400, 1e400) is out of range too.
-        double v = 0;
-        const char* first = text.data();
-        const auto [end, ec] = std::from_chars(first, first + text.size(), v, std::chars_format::general);
-        const bool parsed = ec == std::errc() && end == first + text.size() && !text.empty();
-        if (parsed && std::isfinite(v) && v >= lo && v <= hi) return {};
+        // One that underflows or overflows (1e-400, 1e400) is out of range too.
+        const std::optional<double> v = ParseFiniteDecimal(text);
+        if (v && *v >= lo && *v <= hi) return {};
         return "must be a finite number " + in + ", got " + text;
       },
       in);

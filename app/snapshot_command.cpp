@@ -6,9 +6,7 @@
 #include <cstdlib>
 #include <unistd.h>
 
-#include <charconv>
 #include <set>
-#include <type_traits>
 
 #include "app/cli.hpp"
 #include "app/compare_options.hpp"
@@ -85,14 +83,13 @@ std::string ReuseRecorded(const verify::SnapshotManifest& m, SnapshotArgs& a) {
   reuse("--mesh-scale", mesh_scale, recorded("mesh_scale"));
   reuse("--stretch", stretch, recorded("stretch"));
   // The recorded numbers as the options would take them: bad text is the baseline's fault.
-  auto number = [&](const char* option, const std::string& text, auto& into) {
-    double v = 0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v, std::chars_format::general);
-    if (ec != std::errc() || end != text.data() + text.size() || !std::isfinite(v) || v < 0) {
+  auto number = [&](const char* option, const std::string& text, double& into) {
+    const std::optional<double> v = ParseFiniteDecimal(text);
+    if (!v || *v < 0) {
       throw BadInput("--baseline " + a.baseline + ": snapshot.json records " + option + " \"" + text +
                      "\", which is not a number >= 0; give " + option);
     }
-    into = static_cast<std::remove_reference_t<decltype(into)>>(v);
+    into = *v;
   };
   if (msaa.empty() || msaa.find_first_not_of("0123456789") != std::string::npos || msaa.size() > 2 ||
       std::stoi(msaa) < 1 || std::stoi(msaa) > 16) {

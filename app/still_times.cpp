@@ -2,8 +2,6 @@
 
 #include "app/still_times.hpp"
 
-#include <charconv>
-#include <cmath>
 
 #include "app/cli.hpp"
 #include "verify/snapshot_manifest.hpp"
@@ -20,15 +18,13 @@ std::vector<double> ParseTimes(const std::string& option, const std::string& at)
   for (size_t from = 0;; ++k) {
     const size_t comma = at.find(',', from);
     const std::string item = at.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
-    double t = 0;
-    const char* end = item.data() + item.size();
-    const auto r = std::from_chars(item.data(), end, t, std::chars_format::general);
-    if (item.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(t)) {
+    const std::optional<double> t = ParseFiniteDecimal(item);
+    if (!t) {
       throw BadInput(option + ": \"" + item + "\" (entry " + std::to_string(k + 1) + " of \"" + at +
                      "\") is not a time in seconds; give finite numbers separated by commas, e.g. " + option +
                      " 0,10,30.5");
     }
-    out.push_back(t);
+    out.push_back(*t);
     if (comma == std::string::npos) return out;
     from = comma + 1;
   }

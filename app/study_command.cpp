@@ -141,8 +141,8 @@ std::vector<std::string> ParseKeepBy(const std::string& text) {
   for (size_t from = 0;;) {
     const size_t comma = text.find(',', from);
     const std::string v = text.substr(from, comma == std::string::npos ? std::string::npos : comma - from);
-    if (v != "t_converged" && v != "w_final" && v != "min_separation") {
-      throw BadInput("--keep-by: \"" + v + "\" is not one of t_converged, w_final, min_separation (comma-separated)");
+    if (!study::IsKeepByName(v)) {
+      throw BadInput("--keep-by: \"" + v + "\" is not one of " + study::kKeepByChoices + " (comma-separated)");
     }
     if (std::find(out.begin(), out.end(), v) != out.end()) throw BadInput("--keep-by: \"" + v + "\" is listed twice");
     out.push_back(v);

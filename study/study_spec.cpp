@@ -85,8 +85,6 @@ class Reader {
   std::string file_;
 };
 
-constexpr const char* kKeepByChoices = "t_converged, w_final, min_separation";
-
 // keep_by = ["t_converged", "min_separation"]: what `keep` saves, each once.
 std::vector<std::string> KeepBy(const Reader& r, const toml::node& node) {
   const toml::array* a = node.as_array();
@@ -95,7 +93,7 @@ std::vector<std::string> KeepBy(const Reader& r, const toml::node& node) {
   std::vector<std::string> out;
   for (const toml::node& e : *a) {
     const std::string v = r.String(e, "keep_by");
-    if (v != "t_converged" && v != "w_final" && v != "min_separation") {
+    if (!IsKeepByName(v)) {
       r.Fail(LineOf(e), "keep_by", "\"" + v + "\" is not one of " + kKeepByChoices);
     }
     if (std::find(out.begin(), out.end(), v) != out.end()) r.Fail(LineOf(e), "keep_by", "\"" + v + "\" is listed twice");

@@ -77,6 +77,13 @@ struct CloudSpec {
   int line = 0;
 };
 
+/// The rankings `keep` can save (keep_by), as listed in messages.
+inline constexpr const char* kKeepByChoices = "t_converged, w_final, min_separation";
+/// Whether name is one of kKeepByChoices.
+inline bool IsKeepByName(const std::string& name) {
+  return name == "t_converged" || name == "w_final" || name == "min_separation";
+}
+
 struct StudySpec {
   std::string name;
   std::string description;
