@@ -121,12 +121,13 @@ target_link_libraries(uavform_sim
 
 # --- study/: sweeps and Monte Carlo over scenes, on a thread pool, in shards ---
 # The results table (results.csv) on its own: figures/ reads it without the simulator.
-add_library(uavform_study_table STATIC study/results_table.cpp)
+add_library(uavform_study_table STATIC study/results_table.cpp study/rankings.cpp)
 target_include_directories(uavform_study_table PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(uavform_study_table PUBLIC uavform_io PRIVATE uavform_run)
 
 add_library(uavform_study STATIC
   study/aggregates.cpp
+  study/index_ordered_lines.cpp
   study/scene_edit.cpp
   study/study_runner.cpp
   study/study_spec.cpp

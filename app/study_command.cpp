@@ -156,11 +156,7 @@ int MergeCommand(const StudyArgs& a) {
   m.keep = a.merge_keep;
   if (a.merge_keep_by) m.keep_by = ParseKeepBy(*a.merge_keep_by);
   m.command_line = CommandLine();
-  {
-    // The merged table is let go before the figures read results.csv again.
-    const study::MergeReport r = study::MergeStudy(a.merge_dir, m);
-    PrintAggregates(r.aggregates, a.merge_dir);
-  }
+  PrintAggregates(study::MergeStudy(a.merge_dir, m).aggregates, a.merge_dir);
   WriteFigures(a.merge_dir);
   return 0;
 }
@@ -234,7 +230,6 @@ int RunCommand(const StudyArgs& a) {
               rep.ran, rep.wall_s, rep.wall_s > 0 ? rep.ran / rep.wall_s : 0.0, rep.skipped, rep.simulate_s, rep.make_s, rep.write_s);
   if (rep.merge) {
     PrintAggregates(rep.merge->aggregates, o.out_dir);
-    rep.merge->table = {};  // let go before the figures read results.csv again
     WriteFigures(o.out_dir);
   } else {
     std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),

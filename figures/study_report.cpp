@@ -10,6 +10,7 @@
 #include "figures/report_text.hpp"
 #include "io/atomic_write.hpp"
 #include "stats/statistics.hpp"
+#include "study/rankings.hpp"
 
 namespace uavform::figures {
 

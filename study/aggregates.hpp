@@ -52,6 +52,21 @@ struct StudyAggregates {
   std::map<std::string, long> statuses;
 };
 
+/// The aggregates of rows that arrive one at a time (a streaming merge):
+/// counts as they come, and the two quantile columns (t_converged_s of the
+/// converged, min_separation_m of the variants that ran) held as 8 bytes per
+/// value, sorted at the end, so the quantiles are exact.
+class AggregateBuilder {
+ public:
+  explicit AggregateBuilder(double wing_span_m);
+  void Add(const VariantRow& row);
+  StudyAggregates Finish();
+
+ private:
+  StudyAggregates a_;
+  std::vector<double> t_converged_s_, min_separation_m_;
+};
+
 StudyAggregates Aggregate(const study::ResultsTable& table, double wing_span_m);
 
 }  // namespace uavform::study

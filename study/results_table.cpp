@@ -140,52 +140,53 @@ void AppendResultRow(std::string& out, const VariantRow& r) {
   out += '\n';
 }
 
-ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
-  LineReader in(csv);
-  std::string_view line;
-  if (!in.Next(line)) Fail(csv, 1, "header", "the file is empty");
+std::vector<std::string> ParseResultsHeader(std::string_view line, const fs::path& csv) {
   std::vector<std::string> f;
   if (!SplitQuoted(line, f) || f.empty() || f[0] != "index") Fail(csv, 1, "header", "expected a results header starting with index");
   const size_t fixed = kResultColumns.size();
   if (f.size() < 1 + fixed) Fail(csv, 1, "header", "expected the columns index, the varied keys, then status ... safety_infeasible_samples");
-  ResultsTable t;
-  t.varied_columns.assign(f.begin() + 1, f.end() - static_cast<long>(fixed));
+  std::vector<std::string> varied(f.begin() + 1, f.end() - static_cast<long>(fixed));
   for (size_t c = 0; c < fixed; ++c) {
-    if (f[1 + t.varied_columns.size() + c] != kResultColumns[c]) {
-      Fail(csv, 1, f[1 + t.varied_columns.size() + c], "expected column " + std::string(kResultColumns[c]) + " here");
+    if (f[1 + varied.size() + c] != kResultColumns[c]) {
+      Fail(csv, 1, f[1 + varied.size() + c], "expected column " + std::string(kResultColumns[c]) + " here");
     }
   }
-  const size_t ncols = f.size();
-  while (in.Next(line)) {
-    const size_t ln = in.line_number();
-    if (in.last_line_unterminated() && allow_torn_tail) break;
-    if (line.empty()) continue;
-    if (!SplitQuoted(line, f)) Fail(csv, ln, "row", "unterminated quote");
-    if (f.size() != ncols) Fail(csv, ln, "row", "expected " + std::to_string(ncols) + " fields, got " + std::to_string(f.size()));
-    VariantRow r;
+  return varied;
+}
+
+void ParseResultRow(std::string_view line, const std::vector<std::string>& varied_columns, LineReader& in,
+                    std::vector<std::string>& f, VariantRow& r) {
+  const fs::path& csv = in.path();
+  // The line number only for an error (after a Seek it is counted from the file).
+  const auto ln = [&in] { return in.line_number(); };
+  const size_t ncols = 1 + varied_columns.size() + kResultColumns.size();
+  {
+    if (!SplitQuoted(line, f)) Fail(csv, ln(), "row", "unterminated quote");
+    if (f.size() != ncols) Fail(csv, ln(), "row", "expected " + std::to_string(ncols) + " fields, got " + std::to_string(f.size()));
+    r = VariantRow{};
     const auto idx = ParseInt(f[0]);
-    if (!idx || *idx < 0) Fail(csv, ln, "index", "\"" + f[0] + "\" is not an index");
+    if (!idx || *idx < 0) Fail(csv, ln(), "index", "\"" + f[0] + "\" is not an index");
     r.index = static_cast<long>(*idx);
     size_t c = 1;
     auto number = [&](std::string_view name) -> std::optional<double> {
       const std::string& s = f[c++];
       if (s.empty()) return std::nullopt;
       const auto v = ParseDouble(s);
-      if (!v || !std::isfinite(*v)) Fail(csv, ln, name, "\"" + s + "\" is not a finite number");
+      if (!v || !std::isfinite(*v)) Fail(csv, ln(), name, "\"" + s + "\" is not a finite number");
       return v;
     };
-    for (const auto& name : t.varied_columns) {
+    for (const auto& name : varied_columns) {
       const auto v = number(name);
-      if (!v) Fail(csv, ln, name, "a varied value cannot be empty");
+      if (!v) Fail(csv, ln(), name, "a varied value cannot be empty");
       r.varied.push_back(*v);
     }
     r.status = f[c++];
     if (r.status != "completed" && r.status != "envelope_exit" && r.status != "integrator_failure" && r.status != "invalid") {
-      Fail(csv, ln, "status", "\"" + r.status + "\" is not completed, envelope_exit, integrator_failure or invalid");
+      Fail(csv, ln(), "status", "\"" + r.status + "\" is not completed, envelope_exit, integrator_failure or invalid");
     }
     const std::string conv = f[c++];
     if (r.status == "invalid" ? !conv.empty() : (conv != "0" && conv != "1")) {
-      Fail(csv, ln, "converged", r.status == "invalid" ? "must be empty for an invalid variant, got \"" + conv + "\""
+      Fail(csv, ln(), "converged", r.status == "invalid" ? "must be empty for an invalid variant, got \"" + conv + "\""
                                                          : "expected 0 or 1, got \"" + conv + "\"");
     }
     r.converged = conv == "1";
@@ -202,7 +203,7 @@ ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
       const std::string& s = f[c++];
       if (s.empty()) continue;
       const auto v = ParseInt(s);
-      if (!v || *v < 0) Fail(csv, ln, slot == &r.pi_iterations_max ? "pi_iterations_max" : "pi_unconverged_calls", "\"" + s + "\" is not a count");
+      if (!v || *v < 0) Fail(csv, ln(), slot == &r.pi_iterations_max ? "pi_iterations_max" : "pi_unconverged_calls", "\"" + s + "\" is not a count");
       *slot = *v;
     }
     r.message = f[c++];
@@ -212,12 +213,33 @@ ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
     r.safety_active_fraction = number("safety_active_fraction");
     if (const std::string& s = f[c++]; !s.empty()) {
       const auto v = ParseInt(s);
-      if (!v || *v < 0) Fail(csv, ln, "safety_infeasible_samples", "\"" + s + "\" is not a count");
+      if (!v || *v < 0) Fail(csv, ln(), "safety_infeasible_samples", "\"" + s + "\" is not a count");
       r.safety_infeasible_samples = *v;
     }
-    if (r.converged != r.t_converged_s.has_value()) Fail(csv, ln, "t_converged_s", "must be given exactly when converged is 1");
-    t.rows.push_back(std::move(r));
+    if (r.converged != r.t_converged_s.has_value()) Fail(csv, ln(), "t_converged_s", "must be given exactly when converged is 1");
   }
+}
+
+std::vector<std::string> ForEachResult(const fs::path& csv, bool allow_torn_tail,
+                                       const std::function<void(VariantRow&)>& each_row) {
+  LineReader in(csv);
+  std::string_view line;
+  if (!in.Next(line)) Fail(csv, 1, "header", "the file is empty");
+  const std::vector<std::string> varied = ParseResultsHeader(line, csv);
+  std::vector<std::string> fields;
+  VariantRow row;
+  while (in.Next(line)) {
+    if (in.last_line_unterminated() && allow_torn_tail) break;
+    if (line.empty()) continue;
+    ParseResultRow(line, varied, in, fields, row);
+    each_row(row);
+  }
+  return varied;
+}
+
+ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
+  ResultsTable t;
+  t.varied_columns = ForEachResult(csv, allow_torn_tail, [&t](VariantRow& r) { t.rows.push_back(std::move(r)); });
   return t;
 }
 
@@ -235,56 +257,6 @@ void WriteResults(const fs::path& csv, const ResultsTable& t) {
   io::StreamingFile f(csv, "WriteResults()");
   WriteResults(f, t);
   f.Commit();
-}
-
-std::vector<const VariantRow*> SlowestFirst(const ResultsTable& t) {
-  std::vector<const VariantRow*> ran;
-  for (const auto& r : t.rows) {
-    if (r.status != "invalid") ran.push_back(&r);
-  }
-  // Within the stopped-early and the never-converged, the farthest from the
-  // formation at the end first (a missing w_final_max counts as the farthest).
-  auto slowness = [](const VariantRow* r) {
-    const int failed = r->status != "completed" ? 2 : (!r->converged ? 1 : 0);
-    const double how_slow = failed ? r->w_final_max_m2.value_or(std::numeric_limits<double>::infinity())
-                                   : r->t_converged_s.value_or(0.0);
-    return std::make_tuple(failed, how_slow, -r->index);
-  };
-  std::stable_sort(ran.begin(), ran.end(), [&](auto* a, auto* b) { return slowness(a) > slowness(b); });
-  return ran;
-}
-
-std::vector<const VariantRow*> LargestFinalWFirst(const ResultsTable& t) {
-  std::vector<const VariantRow*> ran;
-  for (const auto& r : t.rows) {
-    if (r.status != "invalid" && r.w_final_max_m2) ran.push_back(&r);
-  }
-  std::stable_sort(ran.begin(), ran.end(), [](auto* a, auto* b) {
-    return std::make_pair(-*a->w_final_max_m2, a->index) < std::make_pair(-*b->w_final_max_m2, b->index);
-  });
-  return ran;
-}
-
-std::vector<const VariantRow*> ClosestFirst(const ResultsTable& t) {
-  std::vector<const VariantRow*> sep;
-  for (const auto& r : t.rows) {
-    if (r.status != "invalid" && r.min_separation_m) sep.push_back(&r);
-  }
-  std::stable_sort(sep.begin(), sep.end(), [](auto* a, auto* b) {
-    return std::make_pair(*a->min_separation_m, a->index) < std::make_pair(*b->min_separation_m, b->index);
-  });
-  return sep;
-}
-
-std::vector<const VariantRow*> FastestFirst(const ResultsTable& t) {
-  std::vector<const VariantRow*> fast;
-  for (const auto& r : t.rows) {
-    if (r.status == "completed" && r.converged && r.t_converged_s) fast.push_back(&r);
-  }
-  std::stable_sort(fast.begin(), fast.end(), [](auto* a, auto* b) {
-    return std::make_pair(*a->t_converged_s, a->index) < std::make_pair(*b->t_converged_s, b->index);
-  });
-  return fast;
 }
 
 }  // namespace uavform::study

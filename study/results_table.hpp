@@ -13,6 +13,7 @@
 
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -22,6 +23,9 @@
 
 namespace uavform::io {
 class StreamingFile;
+}
+namespace uavform::run {
+class LineReader;
 }
 
 namespace uavform::study {
@@ -69,29 +73,29 @@ std::string ResultsHeader(const std::vector<std::string>& varied_columns);
 /// Appends one row (with '\n') to out.
 void AppendResultRow(std::string& out, const VariantRow& row);
 
+/// The varied columns named by a results header line (line 1 of csv);
+/// ResultsError "FILE:1: header: ..." for a line that is not one.
+std::vector<std::string> ParseResultsHeader(std::string_view line, const std::filesystem::path& csv);
+/// Parses the row `line` of a table with those varied columns into row,
+/// checking every field (ResultsError "FILE:LINE: COLUMN: reason", the line
+/// number from `in`, which read the line). fields is scratch space.
+void ParseResultRow(std::string_view line, const std::vector<std::string>& varied_columns, run::LineReader& in,
+                    std::vector<std::string>& fields, VariantRow& row);
+
 /// Reads a results or shard file, checking every field (ResultsError
 /// "FILE:LINE: COLUMN: reason"). With allow_torn_tail, a last line without
 /// its '\n' (a study killed while writing it) is ignored instead of an error.
 ResultsTable ReadResults(const std::filesystem::path& csv, bool allow_torn_tail = false);
+/// The same checks, one row at a time: calls each_row(row) for every row
+/// (which may move from it) and returns the varied columns, holding one row
+/// in memory.
+std::vector<std::string> ForEachResult(const std::filesystem::path& csv, bool allow_torn_tail,
+                                       const std::function<void(VariantRow&)>& each_row);
 
 /// Writes the table atomically (io/atomic_write.hpp).
 void WriteResults(const std::filesystem::path& csv, const ResultsTable& table);
 /// The same text into f, not committed (for a caller that commits several
 /// files together).
 void WriteResults(io::StreamingFile& f, const ResultsTable& table);
-
-/// The variants that ran (status other than invalid), slowest first: those
-/// that stopped early (envelope exit, integrator failure), then those that
-/// completed without converging, each of the two by how far they ended
-/// (w_final_max_m2, the largest first; missing counts as the largest), then
-/// the converged by t_converged_s, latest first; ties by index, lowest
-/// first. (`--keep` and the study report.)
-std::vector<const VariantRow*> SlowestFirst(const ResultsTable& table);
-/// The variants that completed and converged, fastest first; ties by index.
-std::vector<const VariantRow*> FastestFirst(const ResultsTable& table);
-/// The variants that ran, by w_final_max_m2, the largest first; ties by index.
-std::vector<const VariantRow*> LargestFinalWFirst(const ResultsTable& table);
-/// The variants that ran, by min_separation_m, the smallest first; ties by index.
-std::vector<const VariantRow*> ClosestFirst(const ResultsTable& table);
 
 }  // namespace uavform::study

@@ -27,6 +27,8 @@
 #include "sim/closed_loop.hpp"
 #include "sim/run_output.hpp"
 #include "sim/scene_file.hpp"
+#include "study/index_ordered_lines.hpp"
+#include "study/rankings.hpp"
 #include "study/variants.hpp"
 
 namespace uavform::study {
@@ -341,35 +343,18 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
 }
 
 std::vector<long> SelectKept(const study::ResultsTable& t, long keep, const std::vector<std::string>& keep_by) {
-  std::vector<long> out;
-  std::set<long> seen;
-  auto take = [&](const std::vector<const study::VariantRow*>& ranked) {
-    for (long k = 0; k < keep && k < static_cast<long>(ranked.size()); ++k) {
-      if (seen.insert(ranked[k]->index).second) out.push_back(ranked[k]->index);
-    }
-  };
-  for (const std::string& by : keep_by) {
-    if (by == "t_converged") {
-      take(study::SlowestFirst(t));
-      take(study::FastestFirst(t));
-    } else if (by == "w_final") {
-      take(study::LargestFinalWFirst(t));
-    } else if (by == "min_separation") {
-      take(study::ClosestFirst(t));
-    } else {
-      throw std::logic_error("SelectKept(): unknown keep_by \"" + by + "\"");
-    }
-  }
-  return out;
+  KeptSelection kept(keep, keep_by);
+  for (const auto& r : t.rows) kept.Add(r);
+  return kept.Indices();
 }
 
 namespace {
 
-// What the shards of a study folder hold, whatever the sharding that made
-// them: every row (by index), every timing line, and the largest keep.
-struct ShardContents {
-  std::map<long, study::VariantRow> rows;
-  std::map<long, std::string> timings;
+// The shard files of a study folder, whatever the sharding that made them:
+// each shard description's rows and timings (in name order), and the
+// largest keep they recorded.
+struct ShardFiles {
+  std::vector<fs::path> rows, timings;
   long keep = 0;
 };
 
@@ -387,53 +372,9 @@ std::vector<fs::path> ShardDescriptions(const fs::path& dir) {
   return metas;
 }
 
-// One shard's rows: each must be a variant of this study with its varied
-// values, and a variant in two shards must have the same result in both.
-void ReadShardRows(const fs::path& csv, const StudySpec& spec, const VariantMaker& maker, ShardContents& out) {
-  study::ResultsTable t = study::ReadResults(csv, true);
-  if (t.varied_columns != maker.columns()) throw StudyError(csv.string() + ": its columns are not this study's");
-  for (size_t k = 0; k < t.rows.size(); ++k) {
-    study::VariantRow& r = t.rows[k];
-    const std::string at = csv.string() + ":" + std::to_string(k + 2) + ": index: ";
-    if (r.index >= spec.variant_count()) {
-      throw StudyError(at + "variant " + std::to_string(r.index) + " is not in the study (it has " +
-                       std::to_string(spec.variant_count()) + ")");
-    }
-    const std::vector<double> varied = maker.Varied(r.index);
-    if (varied.size() != r.varied.size() ||
-        !std::equal(varied.begin(), varied.end(), r.varied.begin(),
-                    [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; })) {
-      throw StudyError(at + "variant " + std::to_string(r.index) + "'s varied values are not this study's (a shard of another study?)");
-    }
-    // Moved, not copied: the shard's table and the merged rows are not held twice.
-    const auto found = out.rows.find(r.index);
-    if (found == out.rows.end()) {
-      out.rows.emplace(r.index, std::move(r));
-      continue;
-    }
-    std::string a, b;
-    study::AppendResultRow(a, found->second);
-    study::AppendResultRow(b, r);
-    if (a != b) throw StudyError(at + "variant " + std::to_string(r.index) + " has two different results in the shards");
-  }
-}
-
-// One shard's timing lines, by index (a torn last line is left out).
-void ReadShardTimings(const fs::path& tcsv, ShardContents& out) {
-  run::LineReader in(tcsv);
-  std::string_view line;
-  in.Next(line);
-  while (in.Next(line)) {
-    if (in.last_line_unterminated()) break;
-    const size_t c = line.find(',');
-    if (c == std::string_view::npos) continue;
-    if (const auto idx = run::ParseInt(line.substr(0, c))) out.timings.emplace(static_cast<long>(*idx), std::string(line));
-  }
-}
-
-ShardContents ReadShards(const fs::path& dir, const StudySpec& spec, const VariantMaker& maker) {
+ShardFiles FindShards(const fs::path& dir, const StudySpec& spec) {
   const std::string hash = StudyHash(spec);
-  ShardContents out;
+  ShardFiles out;
   std::error_code ec;
   for (const fs::path& meta : ShardDescriptions(dir)) {
     nlohmann::json j;
@@ -449,24 +390,117 @@ ShardContents ReadShards(const fs::path& dir, const StudySpec& spec, const Varia
     out.keep = std::max<long>(out.keep, j.value("keep", 0L));
     const fs::path csv = meta.parent_path() / (meta.stem().string() + ".csv");
     if (!fs::exists(csv, ec)) continue;
-    ReadShardRows(csv, spec, maker, out);
+    out.rows.push_back(csv);
     const fs::path tcsv = meta.parent_path() / (meta.stem().string() + ".timings.csv");
-    if (fs::exists(tcsv, ec)) ReadShardTimings(tcsv, out);
+    if (fs::exists(tcsv, ec)) out.timings.push_back(tcsv);
   }
   return out;
 }
 
-void RequireEveryVariant(const fs::path& dir, const StudySpec& spec, const ShardContents& shards) {
-  std::vector<long> missing;
-  for (long i = 0; i < spec.variant_count(); ++i) {
-    if (!shards.rows.count(i)) missing.push_back(i);
-  }
-  if (missing.empty()) return;
+// Every reader of a merge gets a share of kMergeBufferBytes (at most 1 MiB,
+// at least 64 KiB each): a merge of thousands of shards stays within a few
+// tens of MB.
+constexpr size_t kMergeBufferBytes = size_t{64} << 20;
+
+IndexMerge OpenMerge(const std::vector<fs::path>& files, IndexOrderedLines::BadIndex bad) {
+  const size_t block = std::clamp<size_t>(kMergeBufferBytes / std::max<size_t>(1, 2 * files.size()), 64 << 10, 1 << 20);
+  std::vector<std::unique_ptr<IndexOrderedLines>> sources;
+  for (const fs::path& f : files) sources.push_back(std::make_unique<IndexOrderedLines>(f, bad, block));
+  return IndexMerge(std::move(sources));
+}
+
+// The variants with no row, counted, and the first 20 named.
+struct Missing {
+  long count = 0, listed = 0;
   std::string list;
-  for (size_t k = 0; k < missing.size() && k < 20; ++k) list += (k ? ", " : "") + std::to_string(missing[k]);
-  if (missing.size() > 20) list += ", ...";
-  throw StudyError(dir.string() + ": " + std::to_string(missing.size()) + " of " + std::to_string(spec.variant_count()) +
-                   " variants have no result yet: " + list + " (run the missing shards, or `uavform study ... --resume`)");
+  void Add(long from, long to) {  // [from, to)
+    for (long i = from; i < to && listed < 20; ++i, ++listed) list += (listed ? ", " : "") + std::to_string(i);
+    count += std::max(0L, to - from);
+  }
+};
+
+// What the pass over the rows found.
+struct MergedRows {
+  StudyAggregates aggregates;
+  std::vector<long> kept;
+};
+
+// Every shard's rows in index order into results (the header first), each
+// checked as a row of this study (its index in the study, its varied
+// values), a variant in two shards with the same result in both, and every
+// variant there; the aggregates and the kept variants taken on the way.
+MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMaker& maker, const ShardFiles& shards,
+                     long keep, io::StreamingFile& results) {
+  IndexMerge rows = OpenMerge(shards.rows, IndexOrderedLines::BadIndex::kRefuse);
+  for (size_t s = 0; s < rows.size(); ++s) {
+    IndexOrderedLines& src = rows.source(s);
+    if (src.empty_file()) throw ResultsError(src.path().string() + ":1: header: the file is empty");
+    if (study::ParseResultsHeader(src.header(), src.path()) != maker.columns()) {
+      throw StudyError(src.path().string() + ": its columns are not this study's");
+    }
+  }
+  results.Append(study::ResultsHeader(maker.columns()));
+  const Scenario base = ParseScene(spec.base_text, spec.base_source);
+  AggregateBuilder aggregates(2 * base.airframe.semi_span_m);
+  KeptSelection kept(keep, spec.keep_by);
+  std::vector<std::string> fields;
+  VariantRow row;
+  std::string text, previous;
+  long expected = 0, previous_index = -1, index = 0;
+  std::string_view line;
+  size_t s = 0;
+  Missing missing;
+  while (rows.Next(index, line, s)) {
+    run::LineReader& in = rows.source(s).reader();
+    study::ParseResultRow(line, maker.columns(), in, fields, row);
+    const auto at = [&in] { return in.path().string() + ":" + std::to_string(in.line_number()) + ": index: "; };
+    if (row.index >= spec.variant_count()) {
+      throw StudyError(at() + "variant " + std::to_string(row.index) + " is not in the study (it has " +
+                       std::to_string(spec.variant_count()) + ")");
+    }
+    const std::vector<double> varied = maker.Varied(row.index);
+    if (varied.size() != row.varied.size() ||
+        !std::equal(varied.begin(), varied.end(), row.varied.begin(),
+                    [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; })) {
+      throw StudyError(at() + "variant " + std::to_string(row.index) + "'s varied values are not this study's (a shard of another study?)");
+    }
+    text.clear();
+    study::AppendResultRow(text, row);
+    if (row.index == previous_index) {
+      if (text != previous) throw StudyError(at() + "variant " + std::to_string(row.index) + " has two different results in the shards");
+      continue;
+    }
+    missing.Add(expected, row.index);
+    expected = row.index + 1;
+    results.Append(text);
+    aggregates.Add(row);
+    kept.Add(row);
+    previous_index = row.index;
+    std::swap(previous, text);
+  }
+  missing.Add(expected, spec.variant_count());
+  if (missing.count > 0) {
+    throw StudyError(dir.string() + ": " + std::to_string(missing.count) + " of " + std::to_string(spec.variant_count()) +
+                     " variants have no result yet: " + missing.list + (missing.count > 20 ? ", ..." : "") +
+                     " (run the missing shards, or `uavform study ... --resume`)");
+  }
+  return {aggregates.Finish(), kept.Indices()};
+}
+
+// Every shard's timing lines in index order, the first of an index that
+// appears twice (a line without an index is left out).
+void MergeTimings(const ShardFiles& shards, io::StreamingFile& timings) {
+  timings.Append("index,wall_s\n");
+  IndexMerge lines = OpenMerge(shards.timings, IndexOrderedLines::BadIndex::kSkip);
+  long index = 0, previous = -1;
+  std::string_view line;
+  size_t s = 0;
+  while (lines.Next(index, line, s)) {
+    if (index == previous) continue;
+    previous = index;
+    timings.Append(line);
+    timings.Append("\n");
+  }
 }
 
 // Kept run folders, simulated again into the staging folder (a variant is a
@@ -520,19 +554,9 @@ std::string StudyJson(const StudySpec& spec, const MergeReport& rep) {
 // removal of the old study.json until the new one is in place the folder is
 // not a merged study: runs/, timings.csv, results.csv, then study.json,
 // whose presence marks a merged study.
-void CommitMerge(const fs::path& dir, const ShardContents& shards, const MergeReport& rep, const std::string& study_json,
-                 io::StagingFolder& staging) {
-  std::string timing_text = "index,wall_s\n";
-  for (const auto& [i, line] : shards.timings) timing_text += line + "\n";
-  io::StreamingFile timings_file(dir / "timings.csv", "MergeStudy()");
-  timings_file.Append(timing_text);
-  timings_file.Finish();
-  io::StreamingFile results_file(dir / "results.csv", "MergeStudy()");
-  study::WriteResults(results_file, rep.table);
-  results_file.Finish();
-  io::StreamingFile study_file(dir / "study.json", "MergeStudy()");
-  study_file.Append(study_json);
-  study_file.Finish();
+void CommitMerge(const fs::path& dir, const MergeReport& rep, io::StreamingFile& results, io::StreamingFile& timings,
+                 io::StreamingFile& study, io::StagingFolder& staging) {
+  for (io::StreamingFile* f : {&timings, &results, &study}) f->Finish();
   io::ThrowIfInterrupted();
   std::error_code ec;
   fs::remove(dir / "study.json", ec);
@@ -542,32 +566,33 @@ void CommitMerge(const fs::path& dir, const ShardContents& shards, const MergeRe
   } else {
     staging.Replace();
   }
-  timings_file.Commit();
-  results_file.Commit();
-  study_file.Commit();
+  for (io::StreamingFile* f : {&timings, &results, &study}) f->Commit();
 }
 
 }  // namespace
 
 // The previous merge (study.json, results.csv, runs/) stays as it was until
-// this one is complete: the new kept runs are made in a staging folder, and
+// this one is complete: results.csv and timings.csv are streamed to
+// temporary files, the new kept runs are made in a staging folder, and
 // everything is replaced only after they all are.
 MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   StudySpec spec = LoadStudyFolder(dir);
   if (o.keep_by) spec.keep_by = *o.keep_by;
   const VariantMaker maker(spec);
-  ShardContents shards = ReadShards(dir, spec, maker);
-  RequireEveryVariant(dir, spec, shards);
+  const ShardFiles shards = FindShards(dir, spec);
+  io::StreamingFile results(dir / "results.csv", "MergeStudy()");
+  MergedRows merged = MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.keep), results);
+  io::StreamingFile timings(dir / "timings.csv", "MergeStudy()");
+  MergeTimings(shards, timings);
   MergeReport rep;
   rep.variants = spec.variant_count();
-  rep.table.varied_columns = maker.columns();
-  for (auto& [i, r] : shards.rows) rep.table.rows.push_back(std::move(r));
-  const Scenario base = ParseScene(spec.base_text, spec.base_source);
-  rep.aggregates = Aggregate(rep.table, 2 * base.airframe.semi_span_m);
-  rep.kept = SelectKept(rep.table, o.keep.value_or(shards.keep), spec.keep_by);
+  rep.aggregates = std::move(merged.aggregates);
+  rep.kept = std::move(merged.kept);
   io::StagingFolder staging(dir / "runs", "MergeStudy()");
   SimulateKeptRuns(dir, maker, rep.kept, staging);
-  CommitMerge(dir, shards, rep, StudyJson(spec, rep), staging);
+  io::StreamingFile study(dir / "study.json", "MergeStudy()");
+  study.Append(StudyJson(spec, rep));
+  CommitMerge(dir, rep, results, timings, study, staging);
   return rep;
 }
 

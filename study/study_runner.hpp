@@ -51,9 +51,10 @@ struct MergeOptions {
   std::vector<std::string> command_line;
 };
 
+/// What a merge found. The rows themselves are in results.csv: a merge holds
+/// one row per shard in memory, not the table (study/index_ordered_lines.hpp).
 struct MergeReport {
   long variants = 0;
-  study::ResultsTable table;
   StudyAggregates aggregates;
   std::vector<long> kept;  ///< indices written under runs/
 };
@@ -86,10 +87,7 @@ StudySpec LoadStudyFolder(const std::filesystem::path& dir);
 study::VariantRow RunVariant(long index, const std::vector<double>& varied, const std::string& scene_toml,
                            const std::string& problem, const std::function<void(double)>& progress = {});
 
-/// The kept variants, `keep` of each ranking that keep_by names, in its
-/// order, without repeats: "t_converged" the slowest to converge (failed and
-/// never converged first, SlowestFirst) and the fastest; "w_final" the
-/// largest final w; "min_separation" the closest approaches.
+/// The kept variants of a table (KeptSelection, study/rankings.hpp).
 std::vector<long> SelectKept(const study::ResultsTable& table, long keep, const std::vector<std::string>& keep_by);
 
 }  // namespace uavform::study

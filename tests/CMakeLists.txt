@@ -67,8 +67,9 @@ add_executable(uavform_stats_tests stats/statistics_test.cpp)
 target_link_libraries(uavform_stats_tests PRIVATE uavform_stats GTest::gtest_main)
 gtest_discover_tests(uavform_stats_tests PROPERTIES LABELS "stats" DISCOVERY_TIMEOUT 60)
 
-add_executable(uavform_study_tests study/study_test.cpp)
-target_link_libraries(uavform_study_tests PRIVATE uavform_study uavform_run GTest::gtest_main)
+add_executable(uavform_study_tests study/study_test.cpp study/shard_merge_test.cpp)
+target_link_libraries(uavform_study_tests PRIVATE uavform_study uavform_run GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(uavform_study_tests PRIVATE UAVFORM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(uavform_study_tests PROPERTIES LABELS "study" DISCOVERY_TIMEOUT 60)
 
 # Command-line tests that render (need an OpenGL context).

@@ -5,7 +5,8 @@
 //   io/    <-  image/ <-  render/ (GL, reads run/), verify/ (image checking, no GL)
 //   stats/ <-  study/, figures/
 //   run/, image/, stats/  <-  figures/, which reads a study's results table
-//                             through study/results_table.hpp alone (no simulator)
+//                             through study/results_table.hpp and its rankings
+//                             (study/rankings.hpp) alone (no simulator)
 //   io/    <-  slurm/ (batch scripts, sbatch)
 //   app/ may include everything.
 
@@ -37,7 +38,7 @@ const std::map<std::string, std::set<std::string>> kAllowed = {
 
 // Single headers a module may include from a module it is otherwise kept from.
 const std::map<std::string, std::set<std::string>> kAllowedHeaders = {
-    {"figures", {"study/results_table.hpp"}},
+    {"figures", {"study/results_table.hpp", "study/rankings.hpp"}},
 };
 
 TEST(Layering, ModulesIncludeOnlyTheModulesBelowThem) {

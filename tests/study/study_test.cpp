@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "study/results_table.hpp"
+#include "study/rankings.hpp"
 #include "sim/scene_file.hpp"
 #include "study/aggregates.hpp"
 #include "study/variants.hpp"

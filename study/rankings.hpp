@@ -1,0 +1,79 @@
+#pragma once
+/// @file rankings.hpp
+/// The orders in which a study ranks its variants (the kept runs, the
+/// report's lists), and the first k of a ranking kept as rows stream past,
+/// so that neither needs the whole table in memory.
+///
+/// Each ranking gives a row a key (RankOf), the smallest first, or none when
+/// the row is not in it. Keys end in the index, so no two rows tie:
+///  - kSlowest: the variants that ran, those that stopped early (envelope
+///    exit, integrator failure), then those that completed without
+///    converging, each of the two by how far they ended (w_final_max_m2,
+///    the largest first; missing counts as the largest), then the
+///    converged by t_converged_s, latest first;
+///  - kFastest: the variants that completed and converged, by t_converged_s;
+///  - kLargestFinalW: the variants that ran with a w_final_max_m2, the largest first;
+///  - kClosest: the variants that ran with a min_separation_m, the smallest first.
+
+#include <optional>
+#include <queue>
+#include <set>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "study/results_table.hpp"
+
+namespace uavform::study {
+
+enum class Ranking { kSlowest, kFastest, kLargestFinalW, kClosest };
+
+using RankKey = std::tuple<double, double, long>;
+
+/// The row's key in the ranking (smaller ranks first), or none.
+std::optional<RankKey> RankOf(Ranking ranking, const VariantRow& row);
+
+/// The rows of the table in the ranking, first first.
+std::vector<const VariantRow*> Ranked(const ResultsTable& table, Ranking ranking);
+inline std::vector<const VariantRow*> SlowestFirst(const ResultsTable& t) { return Ranked(t, Ranking::kSlowest); }
+inline std::vector<const VariantRow*> FastestFirst(const ResultsTable& t) { return Ranked(t, Ranking::kFastest); }
+inline std::vector<const VariantRow*> LargestFinalWFirst(const ResultsTable& t) { return Ranked(t, Ranking::kLargestFinalW); }
+inline std::vector<const VariantRow*> ClosestFirst(const ResultsTable& t) { return Ranked(t, Ranking::kClosest); }
+
+/// The first k rows of a ranking among the rows added, in memory for k rows
+/// (a heap whose top is the last of the k so far): what Ranked() gives the
+/// first k of, for rows that arrive one at a time.
+class TopRows {
+ public:
+  TopRows(Ranking ranking, long k) : ranking_(ranking), k_(k) {}
+  void Add(const VariantRow& row);
+  /// The rows kept, first first.
+  std::vector<VariantRow> Sorted() const;
+
+ private:
+  struct Entry {
+    RankKey key;
+    VariantRow row;
+    bool operator<(const Entry& o) const { return key < o.key; }
+  };
+  Ranking ranking_;
+  long k_;
+  std::priority_queue<Entry> heap_;
+};
+
+/// The kept variants (study.toml `keep`, `keep_by`), chosen as rows stream
+/// past: `keep` of each ranking that keep_by names, in its order, without
+/// repeats: "t_converged" the slowest to converge (kSlowest) and the
+/// fastest; "w_final" the largest final w; "min_separation" the closest
+/// approaches. Throws std::logic_error for another keep_by name.
+class KeptSelection {
+ public:
+  KeptSelection(long keep, const std::vector<std::string>& keep_by);
+  void Add(const VariantRow& row);
+  std::vector<long> Indices() const;
+
+ private:
+  std::vector<TopRows> rankings_;  ///< in keep_by order
+};
+
+}  // namespace uavform::study

@@ -1,0 +1,256 @@
+// study/index_ordered_lines.hpp and the streaming merge (MergeStudy): shard
+// files read in index order whatever order they were written in, and merges
+// of every shipped study checked against the in-memory merge they replace
+// (every shard read into one table, sorted) and against the shards' lines
+// concatenated and sorted as text.
+
+#include "study/index_ordered_lines.hpp"
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "run/number_text.hpp"
+#include "sim/scene_file.hpp"
+#include "study/aggregates.hpp"
+#include "study/rankings.hpp"
+#include "study/results_table.hpp"
+#include "study/study_runner.hpp"
+#include "../test_files.hpp"
+#include "synthetic_shards.hpp"
+
+namespace uavform::study {
+namespace {
+
+namespace fs = std::filesystem;
+using ::uavform::test::Slurp;
+using ::uavform::test::TempDir;
+
+std::vector<std::pair<long, std::string>> ReadAll(IndexOrderedLines& in) {
+  std::vector<std::pair<long, std::string>> out;
+  long i = 0;
+  std::string_view line;
+  while (in.Next(i, line)) out.emplace_back(i, std::string(line));
+  return out;
+}
+
+TEST(IndexOrderedLines, ReadsAFileInIndexOrderWhateverOrderItWasWrittenIn) {
+  const TempDir d("ordered");
+  std::ofstream(d / "in_order.csv") << "index,x\n0,a\n1,b\n\n1,c\n4,d\n";
+  std::ofstream(d / "shuffled.csv") << "index,x\n3,a\n1,b\n2,c\n\n1,d\n0,e\n5,torn";
+  IndexOrderedLines straight(d / "in_order.csv", IndexOrderedLines::BadIndex::kRefuse);
+  EXPECT_TRUE(straight.in_order());
+  EXPECT_EQ(straight.header(), "index,x");
+  EXPECT_EQ(ReadAll(straight), (std::vector<std::pair<long, std::string>>{{0, "0,a"}, {1, "1,b"}, {1, "1,c"}, {4, "4,d"}}));
+  // Small blocks: most reads are outside the block in memory.
+  IndexOrderedLines shuffled(d / "shuffled.csv", IndexOrderedLines::BadIndex::kRefuse, 16);
+  EXPECT_FALSE(shuffled.in_order());
+  EXPECT_EQ(shuffled.lines(), 5u);  // not the empty line, not the torn last one
+  long i = 0;
+  std::string_view line;
+  std::vector<std::pair<std::string, size_t>> seen;
+  while (shuffled.Next(i, line)) seen.emplace_back(std::string(line), shuffled.reader().line_number());
+  // A repeated index keeps file order; each line knows its line number.
+  EXPECT_EQ(seen, (std::vector<std::pair<std::string, size_t>>{{"0,e", 7}, {"1,b", 3}, {"1,d", 6}, {"2,c", 4}, {"3,a", 2}}));
+}
+
+TEST(IndexOrderedLines, ABadIndexIsNamedOrSkipped) {
+  const TempDir d("badindex");
+  std::ofstream(d / "bad.csv") << "index,x\n2,a\n1,b\nx1,c\n";
+  try {
+    IndexOrderedLines in(d / "bad.csv", IndexOrderedLines::BadIndex::kRefuse);
+    ADD_FAILURE() << "read an index x1";
+  } catch (const ResultsError& e) {
+    EXPECT_EQ(std::string(e.what()), (d / "bad.csv").string() + ":4: index: \"x1\" is not an index");
+  }
+  IndexOrderedLines skip(d / "bad.csv", IndexOrderedLines::BadIndex::kSkip);
+  EXPECT_EQ(ReadAll(skip), (std::vector<std::pair<long, std::string>>{{1, "1,b"}, {2, "2,a"}}));
+  std::ofstream(d / "empty.csv").flush();
+  IndexOrderedLines empty(d / "empty.csv", IndexOrderedLines::BadIndex::kRefuse);
+  EXPECT_TRUE(empty.empty_file());
+  EXPECT_EQ(ReadAll(empty).size(), 0u);
+}
+
+TEST(IndexMerge, InterleavesSourcesByIndexEqualIndicesInSourceOrder) {
+  const TempDir d("imerge");
+  std::ofstream(d / "a.csv") << "h\n4,a4\n1,a1\n2,a2\n";
+  std::ofstream(d / "b.csv") << "h\n0,b0\n2,b2\n5,b5\n";
+  std::ofstream(d / "c.csv") << "h\n2,c2\n";
+  std::vector<std::unique_ptr<IndexOrderedLines>> sources;
+  for (const char* f : {"a.csv", "b.csv", "c.csv"}) sources.push_back(std::make_unique<IndexOrderedLines>(d / f, IndexOrderedLines::BadIndex::kRefuse));
+  IndexMerge m(std::move(sources));
+  long i = 0;
+  std::string_view line;
+  size_t s = 0;
+  std::string got;
+  while (m.Next(i, line, s)) got += std::string(line) + "@" + std::to_string(s) + " ";
+  EXPECT_EQ(got, "0,b0@1 1,a1@0 2,a2@0 2,b2@1 2,c2@2 4,a4@0 5,b5@1 ");
+}
+
+// The in-memory merge that the streaming one replaces: every shard read
+// whole (torn tails dropped), the first row of each index, sorted.
+ResultsTable InMemoryMerge(const fs::path& dir) {
+  ResultsTable t;
+  std::map<long, VariantRow> rows;
+  for (const auto& e : fs::directory_iterator(dir / "shards")) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() != ".csv" || name.find(".timings") != std::string::npos) continue;
+    ResultsTable s = ReadResults(e.path(), true);
+    t.varied_columns = s.varied_columns;
+    for (auto& r : s.rows) rows.emplace(r.index, std::move(r));
+  }
+  for (auto& [i, r] : rows) t.rows.push_back(std::move(r));
+  return t;
+}
+
+// The shards' data lines as text, concatenated, sorted by the number before
+// the first comma (stable), one line per index: no CSV parsing at all.
+std::string ConcatenatedAndSorted(const fs::path& dir, const std::string& suffix, const std::string& header) {
+  std::vector<std::pair<long, std::string>> lines;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "shards")) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+        (suffix != ".csv" || name.find(".timings") == std::string::npos)) {
+      files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files) {
+    std::istringstream in(Slurp(f));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // the torn last line has no '\n'
+      lines.emplace_back(std::stol(line.substr(0, line.find(','))), line);
+    }
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string out = header;
+  for (size_t k = 0; k < lines.size(); ++k) {
+    if (k == 0 || lines[k].first != lines[k - 1].first) out += lines[k].second + "\n";
+  }
+  return out;
+}
+
+void ExpectQuantiles(const nlohmann::json& j, const std::optional<Quantiles>& q, const std::string& what) {
+  ASSERT_TRUE(q.has_value()) << what;
+  const char* names[5] = {"p05", "p25", "p50", "p75", "p95"};
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(j.at(names[k]).get<double>(), q->q[k]) << what << " " << names[k];
+  EXPECT_EQ(j.at("n").get<long>(), q->n) << what;
+}
+
+TEST(StreamingMerge, GivesTheInMemoryMergesBytesForEveryShippedStudy) {
+  const TempDir d("shipped");
+  for (const auto& e : fs::directory_iterator(fs::path(UAVFORM_SOURCE_DIR) / "studies")) {
+    if (e.path().extension() != ".toml") continue;
+    SCOPED_TRACE(e.path().filename().string());
+    const StudySpec spec = LoadStudyFile(e.path());
+    const fs::path dir = d / e.path().stem();
+    // 3 shards: one in order, two in a completion order; each torn at the end.
+    test::WriteSyntheticShards(dir, spec, 3, 8, true);
+    MergeOptions o;
+    o.keep = 0;  // the kept runs would be simulated: TopRowsAreTheFirstOfTheRanking checks the choice
+    const MergeReport rep = MergeStudy(dir, o);
+    const ResultsTable t = InMemoryMerge(dir);
+    ASSERT_EQ(static_cast<long>(t.rows.size()), spec.variant_count());
+    WriteResults(d / "reference.csv", t);
+    EXPECT_EQ(Slurp(dir / "results.csv"), Slurp(d / "reference.csv"));
+    EXPECT_EQ(Slurp(dir / "results.csv"), ConcatenatedAndSorted(dir, ".csv", ResultsHeader(t.varied_columns)));
+    EXPECT_EQ(Slurp(dir / "timings.csv"), ConcatenatedAndSorted(dir, ".timings.csv", "index,wall_s\n"));
+    const Scenario base = ParseScene(spec.base_text, spec.base_source);
+    const StudyAggregates a = Aggregate(t, 2 * base.airframe.semi_span_m);
+    const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "study.json")).at("aggregates");
+    EXPECT_EQ(j.at("variants").get<long>(), a.variants);
+    EXPECT_EQ(j.at("ran").get<long>(), a.ran);
+    EXPECT_EQ(j.at("converged").get<long>(), a.converged);
+    EXPECT_EQ(j.at("share_converged").get<double>(), a.share_converged);
+    EXPECT_EQ(j.at("below_wing_span").get<long>(), a.below_wing_span);
+    EXPECT_EQ(j.at("below_wing_span_from_outside").get<long>(), a.below_wing_span_from_outside);
+    const auto statuses = j.at("statuses").get<std::map<std::string, long>>();
+    EXPECT_EQ(statuses, a.statuses);
+    EXPECT_EQ(a.statuses.size(), 4u);  // every status is in the made-up rows
+    ExpectQuantiles(j.at("t_converged_s"), a.t_converged_s, "t_converged_s");
+    ExpectQuantiles(j.at("min_separation_m"), a.min_separation_m, "min_separation_m");
+    EXPECT_EQ(rep.aggregates.variants, a.variants);
+  }
+}
+
+// Each ranking's first k as rows stream past in any order are the first k of
+// the sorted ranking.
+TEST(StreamingMerge, TopRowsAreTheFirstOfTheRanking) {
+  ResultsTable t;
+  for (long i = 0; i < 500; ++i) t.rows.push_back(test::SyntheticRow((i * 7919) % 500, {0.0}));
+  for (Ranking r : {Ranking::kSlowest, Ranking::kFastest, Ranking::kLargestFinalW, Ranking::kClosest}) {
+    const auto ranked = Ranked(t, r);
+    ASSERT_GT(ranked.size(), 10u);
+    for (long k : {0L, 1L, 7L, 2000L}) {
+      TopRows top(r, k);
+      for (const auto& row : t.rows) top.Add(row);
+      const auto got = top.Sorted();
+      ASSERT_EQ(got.size(), std::min<size_t>(static_cast<size_t>(k), ranked.size()));
+      for (size_t n = 0; n < got.size(); ++n) EXPECT_EQ(got[n].index, ranked[n]->index) << static_cast<int>(r) << " k " << k;
+    }
+  }
+  // Ranked by hand: the fastest are the converged by t_converged_s.
+  std::vector<std::pair<double, long>> fast;
+  for (const auto& row : t.rows) {
+    if (row.status == "completed" && row.converged) fast.emplace_back(*row.t_converged_s, row.index);
+  }
+  std::sort(fast.begin(), fast.end());
+  const auto ranked = FastestFirst(t);
+  ASSERT_EQ(ranked.size(), fast.size());
+  for (size_t n = 0; n < fast.size(); ++n) EXPECT_EQ(ranked[n]->index, fast[n].second);
+}
+
+// A field error in a shard written out of order names its line in the file.
+TEST(StreamingMerge, ABadFieldInAShuffledShardNamesItsLine) {
+  const TempDir d("badfield");
+  const StudySpec spec = LoadStudyFile(fs::path(UAVFORM_SOURCE_DIR) / "studies" / "paper_gains.toml");
+  test::WriteSyntheticShards(d, spec, 2, 5);
+  const fs::path shard = d / "shards" / "1-of-2.csv";
+  std::istringstream in(Slurp(shard));
+  std::string text, line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (n == 4) line.replace(line.find(',', line.find(',') + 1), 0, "x");  // the second varied value gets an x
+    text += line + "\n";
+  }
+  std::ofstream(shard) << text;
+  try {
+    MergeStudy(d);
+    ADD_FAILURE() << "merged a bad number";
+  } catch (const ResultsError& e) {
+    EXPECT_NE(std::string(e.what()).find(shard.string() + ":4: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is not a finite number"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(d / "results.csv"));
+}
+
+// More than 20 missing: the count, the first 20 and "...".
+TEST(StreamingMerge, ManyMissingVariantsAreCountedAndTheFirstNamed) {
+  const TempDir d("missing");
+  const StudySpec spec = LoadStudyFile(fs::path(UAVFORM_SOURCE_DIR) / "studies" / "paper_gains.toml");
+  test::WriteSyntheticShards(d, spec, 4);
+  fs::remove(d / "shards" / "1-of-4.csv");
+  const long n = spec.variant_count();
+  std::string list;
+  for (long i = 1, k = 0; k < 20; i += 4, ++k) list += (k ? ", " : "") + std::to_string(i);
+  try {
+    MergeStudy(d);
+    ADD_FAILURE() << "merged without shard 1";
+  } catch (const StudyError& e) {
+    EXPECT_EQ(std::string(e.what()), d.path().string() + ": " + std::to_string((n + 2) / 4) + " of " + std::to_string(n) +
+                                         " variants have no result yet: " + list +
+                                         ", ... (run the missing shards, or `uavform study ... --resume`)");
+  }
+  EXPECT_FALSE(fs::exists(d / "results.csv"));
+  EXPECT_FALSE(fs::exists(d / "study.json"));
+}
+
+}  // namespace
+}  // namespace uavform::study
