@@ -11,4 +11,6 @@ add_executable(uavform_run_bench run_bench.cpp)
 target_link_libraries(uavform_run_bench PRIVATE uavform_run benchmark::benchmark)
 
 add_executable(uavform_study_bench study_bench.cpp)
-target_link_libraries(uavform_study_bench PRIVATE uavform_study benchmark::benchmark)
+target_link_libraries(uavform_study_bench PRIVATE uavform_study benchmark::benchmark nlohmann_json::nlohmann_json)
+# The merge benchmark writes its shards with the tests' synthetic shard maker.
+target_include_directories(uavform_study_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -1,19 +1,27 @@
 // Study benchmarks: 1000 variants of the paper's scene (60 s simulated each)
 // on 1 and 2 threads, and the peak memory of a 10 000-variant study. Each
 // runs the whole study once (RunStudy: the thread pool, the shard file, the
-// merge into results.csv and study.json) into a temporary folder. Run:
+// merge into results.csv and study.json) into a temporary folder. And the
+// merge alone (MergeStudy) of made-up shards of 10^5 and 10^6 rows. Run:
 //   build/bench/uavform_study_bench --benchmark_filter=BM_StudyPaper1000
 //   build/bench/uavform_study_bench --benchmark_filter=BM_Study10kPeakMemory
-// The peak is the process's (getrusage), so run the memory benchmark in a
-// process of its own, as above; it fails (SkipWithError) above 200 MB.
+//   build/bench/uavform_study_bench --benchmark_filter=BM_StudyMerge/1000000/
+// The peak is the process's (getrusage), so run a memory benchmark in a
+// process of its own, as above; BM_Study10kPeakMemory fails (SkipWithError)
+// above 200 MB.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
+#include <vector>
 
 #include "study/study_runner.hpp"
+#include "study/synthetic_shards.hpp"  // tests/study/
 
 namespace uavform {
 namespace {
@@ -68,6 +76,67 @@ void BM_Study10kPeakMemory(benchmark::State& state) {
   if (PeakRssMb() > 200.0) state.SkipWithError("peak resident memory above 200 MB");
 }
 BENCHMARK(BM_Study10kPeakMemory)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+// The shards' data lines concatenated and sorted by index as text (stable,
+// the first line of an index kept), the header first: what results.csv must be.
+std::string SortedShardText(const fs::path& dir, const std::string& header) {
+  std::vector<std::pair<long, std::string>> lines;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir / "shards")) {
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".csv" && name.find(".timings") == std::string::npos) files.push_back(e.path());
+  }
+  std::sort(files.begin(), files.end());
+  for (const fs::path& f : files) {
+    std::ifstream in(f);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) lines.emplace_back(std::stol(line.substr(0, line.find(','))), line);
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string out = header;
+  for (size_t k = 0; k < lines.size(); ++k) {
+    if (k == 0 || lines[k].first != lines[k - 1].first) out += lines[k].second + "\n";
+  }
+  return out;
+}
+
+// `study merge` of made-up shards (tests/study/synthetic_shards.hpp) of the
+// tiny study of issue-sized merges: paper_hexagon, simulation.t_end_s
+// uniform, keep 0; 4 shards, three written in a two-thread completion
+// order. Arg: rows. Counters: rows_per_s (target >= 100 000 at 10^6),
+// peak_rss_MB (the process's, taken before the check), shard_MB. Then
+// checks results.csv against the shards' lines sorted as text (fails on a
+// difference).
+void BM_StudyMerge(benchmark::State& state) {
+  const long rows = state.range(0);
+  const fs::path dir = fs::temp_directory_path() / ("uavform_merge_bench_" + std::to_string(::getpid()));
+  const study::StudySpec spec = study::ParseStudy(
+      "name = \"tiny\"\nbase = \"paper_hexagon\"\nsamples = " + std::to_string(rows) +
+          "\nseed = 1\nkeep = 0\n[random]\n\"simulation.t_end_s\" = { uniform = [0.02, 0.04] }\n",
+      "tiny.toml", fs::temp_directory_path());
+  fs::remove_all(dir);
+  test::WriteSyntheticShards(dir, spec, 4, 2);
+  double shard_bytes = 0;
+  for (const auto& e : fs::directory_iterator(dir / "shards")) shard_bytes += static_cast<double>(e.file_size());
+  double wall_s = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const study::MergeReport rep = study::MergeStudy(dir);
+    wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(rep.variants);
+  }
+  state.counters["rows_per_s"] = static_cast<double>(rows) / wall_s;
+  state.counters["peak_rss_MB"] = PeakRssMb();
+  state.counters["shard_MB"] = shard_bytes / 1e6;
+  std::ifstream in(dir / "results.csv");
+  const std::string merged((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (merged != SortedShardText(dir, study::ResultsHeader(study::VariantMaker(spec).columns()))) {
+    state.SkipWithError("results.csv is not the shards' lines sorted by index");
+  }
+  fs::remove_all(dir);
+}
+BENCHMARK(BM_StudyMerge)->Arg(100000)->Arg(1000000)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
 }  // namespace uavform

@@ -89,6 +89,9 @@ struct Panel {
   std::vector<std::string> x_ticks{};
   /// Text drawn in the middle of the panel (why it shows nothing, say). Empty: none.
   std::string note{};
+  /// Draw the reference lines over the series instead of under them (a
+  /// density that covers the plot).
+  bool refs_on_top = false;
 };
 
 struct Figure {

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "io/read_file.hpp"
+#include "run/line_reader.hpp"
 #include "stats/statistics.hpp"
 
 namespace uavform::figures {
@@ -60,7 +61,7 @@ std::optional<double> MedianOf(std::vector<double> v, double p = 0.5) {
   return stats::Quantile(v, p);
 }
 
-bool Ran(const study::VariantRow& r) { return r.status != "invalid"; }
+bool Ran(const StudyRow& r) { return r.status != "invalid"; }
 
 // The type-7 p-quantile of the times of `ran` variants of which those in t
 // converged, the others counting as never (+infinity): none when it is never.
@@ -145,7 +146,7 @@ std::set<std::string> LogUniformKeys(const json& st) {
 // How each varied column of t was varied: a grid key's column takes a log
 // axis when its values are positive and a factor >= 10 apart, another
 // column when its key is drawn log-uniformly.
-std::vector<StudyColumn> DescribeColumns(const study::ResultsTable& t,
+std::vector<StudyColumn> DescribeColumns(const StudyRows& t,
                                          const std::set<std::string>& grid_keys,
                                          const std::set<std::string>& log_keys) {
   std::vector<StudyColumn> columns;
@@ -185,6 +186,61 @@ std::string ColumnStem(const std::string& column) {
   return o;
 }
 
+namespace {
+
+// The four statuses as static text (StudyRow::status views one of them).
+std::string_view StaticStatus(const std::string& status) {
+  for (std::string_view s : {"completed", "envelope_exit", "integrator_failure", "invalid"}) {
+    if (status == s) return s;
+  }
+  throw std::logic_error("StudyRows: status \"" + status + "\" (ReadResults checks it)");
+}
+
+}  // namespace
+
+void StudyRows::Add(const study::VariantRow& r) {
+  StudyRow row;
+  row.index = r.index;
+  row.status = StaticStatus(r.status);
+  row.converged = r.converged;
+  row.t_converged_s = r.t_converged_s;
+  row.w_final_max_m2 = r.w_final_max_m2;
+  row.min_separation_m = r.min_separation_m;
+  row.input_saturation_fraction = r.input_saturation_fraction;
+  row.start_separation_m = r.start_separation_m;
+  row.message = r.message;
+  rows.push_back(std::move(row));
+  if (varied_.capacity() == 0) varied_.reserve(rows.capacity() * r.varied.size());
+  varied_.insert(varied_.end(), r.varied.begin(), r.varied.end());
+}
+
+void StudyRows::Finish() {
+  for (size_t k = 0; k < rows.size(); ++k) rows[k].varied = varied_.data() + k * varied_columns.size();
+}
+
+StudyRows StudyRows::From(const study::ResultsTable& t) {
+  StudyRows out;
+  out.varied_columns = t.varied_columns;
+  for (const auto& r : t.rows) out.Add(r);
+  out.Finish();
+  return out;
+}
+
+StudyRows StudyRows::Read(const fs::path& csv) {
+  StudyRows out;
+  {
+    // The rows counted first: a growing vector would hold up to twice them.
+    run::LineReader count(csv);
+    std::string_view line;
+    size_t lines = 0;
+    while (count.Next(line)) ++lines;
+    out.rows.reserve(lines > 0 ? lines - 1 : 0);
+  }
+  out.varied_columns = study::ForEachResult(csv, false, [&out](study::VariantRow& r) { out.Add(r); });
+  out.Finish();
+  return out;
+}
+
 StudyFolderData LoadStudyFolderData(const fs::path& dir) {
   StudyFolderData s;
   s.dir = dir;
@@ -204,7 +260,7 @@ StudyFolderData LoadStudyFolderData(const fs::path& dir) {
       grid_keys.insert(s.grid.back().key);
     }
     const std::set<std::string> log_keys = LogUniformKeys(st);
-    s.table = study::ReadResults(dir / "results.csv");
+    s.table = StudyRows::Read(dir / "results.csv");
     s.columns = DescribeColumns(s.table, grid_keys, log_keys);
   } catch (const json::exception& e) {
     throw std::runtime_error(sj.string() + ": not a study summary: " + e.what());
@@ -233,7 +289,7 @@ std::string GridPointLabel(const StudyFolderData& s, size_t g) {
   return o;
 }
 
-Series EcdfSeries(const study::ResultsTable& t) {
+Series EcdfSeries(const StudyRows& t) {
   Series e;
   e.label = "t_converged";
   e.color = kBlue;
@@ -249,8 +305,13 @@ Series EcdfSeries(const study::ResultsTable& t) {
   std::sort(tc.begin(), tc.end());
   e.x.push_back(tc.front());
   e.y.push_back(0.0);
+  // More than kMaxScatterPoints steps: a step is drawn only where x has moved
+  // a kMaxScatterPoints-th of the range since the last one drawn (and the
+  // last), so the staircase is off by under that in x.
+  const double min_step = tc.size() > static_cast<size_t>(kMaxScatterPoints) ? (tc.back() - tc.front()) / kMaxScatterPoints : 0.0;
   for (size_t k = 0; k < tc.size(); ++k) {
     if (k + 1 < tc.size() && tc[k + 1] == tc[k]) continue;  // the last of equal values
+    if (k + 1 < tc.size() && min_step > 0 && e.x.size() > 1 && tc[k] - e.x.back() < min_step) continue;
     e.x.push_back(tc[k]);
     e.y.push_back(100.0 * static_cast<double>(k + 1) / static_cast<double>(ran));
   }
@@ -300,7 +361,7 @@ Histogram MakeHistogram(const std::vector<double>& values) {
   return h;
 }
 
-bool PerValue(const study::ResultsTable& t, size_t c, bool grid) {
+bool PerValue(const StudyRows& t, size_t c, bool grid) {
   if (grid) return true;
   std::set<double> distinct;
   for (const auto& r : t.rows) {
@@ -311,10 +372,18 @@ bool PerValue(const study::ResultsTable& t, size_t c, bool grid) {
   return true;
 }
 
-std::vector<KeyBin> BinByColumn(const study::ResultsTable& t, size_t c, bool per_value, double wing_span_m) {
-  std::vector<const study::VariantRow*> ran;
-  for (const auto& r : t.rows) {
-    if (Ran(r)) ran.push_back(&r);
+std::vector<KeyBin> BinByColumn(const StudyRows& t, size_t c, bool per_value, double wing_span_m) {
+  std::vector<const StudyRow*> rows;
+  rows.reserve(t.rows.size());
+  for (const auto& r : t.rows) rows.push_back(&r);
+  return BinByColumn(rows, c, per_value, wing_span_m);
+}
+
+std::vector<KeyBin> BinByColumn(const std::vector<const StudyRow*>& rows, size_t c, bool per_value, double wing_span_m) {
+  std::vector<const StudyRow*> ran;
+  ran.reserve(rows.size());
+  for (const StudyRow* r : rows) {
+    if (Ran(*r)) ran.push_back(r);
   }
   std::stable_sort(ran.begin(), ran.end(), [&](auto* a, auto* b) { return a->varied[c] < b->varied[c]; });
   // Runs [begin, end) of ran, one per point.
@@ -484,7 +553,46 @@ Figure SeparationHistogramFigure(const StudyFolderData& s, const StudyTotals& n)
                         "minimum separation (m)", p);
 }
 
-// min_separation_vs_t_converged: a point per converged variant, the wing span marked.
+}  // namespace
+
+std::vector<Series> DensitySeries(const std::vector<double>& x, const std::vector<double>& y) {
+  const auto [x0, x1] = std::minmax_element(x.begin(), x.end());
+  const auto [y0, y1] = std::minmax_element(y.begin(), y.end());
+  const double wx = (*x1 - *x0) / kDensityCellsX, wy = (*y1 - *y0) / kDensityCellsY;
+  auto cell = [](double v, double lo, double w, int n) { return w > 0 ? std::min(n - 1, static_cast<int>((v - lo) / w)) : 0; };
+  std::vector<long> counts(static_cast<size_t>(kDensityCellsX * kDensityCellsY), 0);
+  for (size_t k = 0; k < x.size(); ++k) {
+    ++counts[static_cast<size_t>(cell(y[k], *y0, wy, kDensityCellsY) * kDensityCellsX + cell(x[k], *x0, wx, kDensityCellsX))];
+  }
+  // Light to dark blue, one series per decade of the count.
+  const Eigen::Vector3f light{0.75f, 0.85f, 0.95f};
+  std::vector<Series> out;
+  const long most = *std::max_element(counts.begin(), counts.end());
+  for (long lo = 1; lo <= most; lo *= 10) {
+    Series d;
+    d.label = lo == 1 ? "1-9 per cell" : std::to_string(lo) + "-" + std::to_string(10 * lo - 1) + " per cell";
+    const float f = std::min(1.0f, static_cast<float>(out.size()) / 3.0f);
+    d.color = light + f * (kBlue - light);
+    d.markers_only = true;
+    d.symbol = "\u25A0";  // a filled square
+    d.symbol_scale = 0.8;
+    for (int j = 0; j < kDensityCellsY; ++j) {
+      for (int i = 0; i < kDensityCellsX; ++i) {
+        const long c = counts[static_cast<size_t>(j * kDensityCellsX + i)];
+        if (c < lo || c >= 10 * lo) continue;
+        d.x.push_back(*x0 + (i + 0.5) * wx);
+        d.y.push_back(*y0 + (j + 0.5) * wy);
+      }
+    }
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+namespace {
+
+// min_separation_vs_t_converged: a point per converged variant, the wing
+// span marked; above kMaxScatterPoints, the points binned (DensitySeries).
 Figure SeparationVsConvergenceFigure(const StudyFolderData& s, const StudyTotals& n) {
   Panel p;
   p.y_label = "minimum separation (m)";
@@ -497,12 +605,21 @@ Figure SeparationVsConvergenceFigure(const StudyFolderData& s, const StudyTotals
     sc.x.push_back(*r.t_converged_s);
     sc.y.push_back(*r.min_separation_m);
   }
-  p.series.push_back(sc);
+  const bool binned = sc.x.size() > static_cast<size_t>(kMaxScatterPoints);
+  if (binned) {
+    p.series = DensitySeries(sc.x, sc.y);
+    p.refs_on_top = true;
+  } else {
+    p.series.push_back(sc);
+  }
   p.refs.push_back({false, s.wing_span_m, "wing span " + F("%.2f", s.wing_span_m) + " m", kRed, LineStyle::kDashed});
-  return OnePanelFigure(
+  Figure f = OnePanelFigure(
       "min_separation_vs_t_converged",
-      "Closest approach against time to converge (" + std::to_string(n.converged) + " converged)",
+      "Closest approach against time to converge (" + std::to_string(n.converged) + " converged" +
+          (binned ? ", binned" : "") + ")",
       "t_converged (s)", p);
+  f.legend = binned;
+  return f;
 }
 
 // What a heat map shows of a cell: its value (none: drawn grey) and its text.
@@ -607,33 +724,30 @@ std::vector<size_t> ColumnFigureOrder(const StudyFolderData& s) {
 // Whether column c is set together with an earlier one of its key (a scalar
 // range or grid value on a 3-vector) in every row: its figure would repeat that one's.
 bool RepeatsEarlierColumn(const StudyFolderData& s, size_t c) {
-  const study::ResultsTable& t = s.table;
+  const StudyRows& t = s.table;
   for (size_t e = 0; e < c; ++e) {
     if (s.columns[e].key != s.columns[c].key) continue;
-    const auto alike = [&](const study::VariantRow& r) { return r.varied[e] == r.varied[c]; };
+    const auto alike = [&](const StudyRow& r) { return r.varied[e] == r.varied[c]; };
     if (std::all_of(t.rows.begin(), t.rows.end(), alike)) return true;
   }
   return false;
 }
 
-// The tables a column's series are drawn from: the whole study (unlabelled),
-// or with per_point each of the grid_points grid points, labelled by its values.
-std::vector<std::pair<std::string, study::ResultsTable>> SeriesTables(const StudyFolderData& s,
-                                                                      bool per_point,
-                                                                      size_t grid_points) {
-  const study::ResultsTable& t = s.table;
-  std::vector<std::pair<std::string, study::ResultsTable>> parts;
+// The rows a column's series are drawn from: the whole study (unlabelled),
+// or with per_point each of the grid_points grid points, labelled by its
+// values. Pointers into s.table: the rows are not copied.
+std::vector<std::pair<std::string, std::vector<const StudyRow*>>> SeriesRows(const StudyFolderData& s, bool per_point,
+                                                                                     size_t grid_points) {
+  std::vector<std::pair<std::string, std::vector<const StudyRow*>>> parts;
   if (!per_point) {
-    parts.push_back({"", t});
+    parts.emplace_back();
+    for (const auto& r : s.table.rows) parts.back().second.push_back(&r);
     return parts;
   }
-  for (size_t g = 0; g < grid_points; ++g) {
-    study::ResultsTable part;
-    part.varied_columns = t.varied_columns;
-    for (const auto& r : t.rows) {
-      if (static_cast<size_t>(r.index / std::max(1L, s.samples)) == g) part.rows.push_back(r);
-    }
-    parts.push_back({GridPointLabel(s, g), std::move(part)});
+  for (size_t g = 0; g < grid_points; ++g) parts.emplace_back(GridPointLabel(s, g), std::vector<const StudyRow*>{});
+  for (const auto& r : s.table.rows) {
+    const size_t g = static_cast<size_t>(r.index / std::max(1L, s.samples));
+    if (g < grid_points) parts[g].second.push_back(&r);
   }
   return parts;
 }
@@ -688,7 +802,7 @@ std::optional<Figure> ColumnFigure(const StudyFolderData& s, size_t c, bool per_
                                    size_t grid_points) {
   const StudyColumn& col = s.columns[c];
   const bool per_value = PerValue(s.table, c, col.grid);
-  const auto parts = SeriesTables(s, per_point && !col.grid, grid_points);
+  const auto parts = SeriesRows(s, per_point && !col.grid, grid_points);
   Panel sp, tp, mp, bp;
   sp.y_label = "converged (%)";
   sp.log_x = tp.log_x = mp.log_x = bp.log_x = col.log_scale;
@@ -720,7 +834,7 @@ std::optional<Figure> ColumnFigure(const StudyFolderData& s, size_t c, bool per_
   if (most_bins < 2) return std::nullopt;
   sp.x_ticks = tp.x_ticks = mp.x_ticks = bp.x_ticks = CategoryNames(s, col);
   if (NoPoints(tp)) {
-    const bool any = std::any_of(s.table.rows.begin(), s.table.rows.end(), [](const study::VariantRow& r) { return r.converged; });
+    const bool any = std::any_of(s.table.rows.begin(), s.table.rows.end(), [](const StudyRow& r) { return r.converged; });
     tp.note = any ? "under half converged at every value" : "no variant converged";
   }
   const std::string how = per_value ? "per value" : (parts.size() > 1 ? "binned per grid point" : std::to_string(most_bins) + " equal-count bins");

@@ -31,6 +31,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "figures/figure_data.hpp"
@@ -43,6 +44,11 @@ inline constexpr int kMinPerBin = 20;
 inline constexpr int kMaxBins = 10;
 /// Most grid points that get a series of their own in the figures of the other keys.
 inline constexpr int kMaxGridSeries = 6;
+/// Most points a scatter plot draws one by one; above, it draws how many
+/// fall in each of kDensityCellsX x kDensityCellsY equal cells over the
+/// points' range (DensitySeries), so drawing does not grow with the study.
+inline constexpr int kMaxScatterPoints = 5000;
+inline constexpr int kDensityCellsX = 60, kDensityCellsY = 40;
 
 /// One grid key of the study (study.json "grid"): its values, as labels.
 struct StudyGridAxis {
@@ -62,6 +68,42 @@ struct StudyColumn {
   bool log_scale = false; ///< spread over decades (log_uniform; positive grid values a factor >= 10 apart): log x axis
 };
 
+/// One variant as the figures and the report need it, a third of a
+/// study::VariantRow (152 bytes and its varied values): its outcome, the
+/// reason it stopped or is invalid, and its varied values (in the table's
+/// StudyRows::varied). The field names are VariantRow's.
+struct StudyRow {
+  long index = 0;
+  const double* varied = nullptr;  ///< StudyRows::varied_columns.size() values
+  std::string_view status;         ///< completed, envelope_exit, integrator_failure or invalid (static text)
+  bool converged = false;
+  std::optional<double> t_converged_s, w_final_max_m2, min_separation_m, input_saturation_fraction, start_separation_m;
+  std::string message;
+};
+
+/// A study's results as the figures hold them: the rows, and every row's
+/// varied values in one array. Moved, not copied (the rows point into it).
+class StudyRows {
+ public:
+  StudyRows() = default;
+  StudyRows(StudyRows&&) = default;
+  StudyRows& operator=(StudyRows&&) = default;
+  StudyRows(const StudyRows&) = delete;
+  StudyRows& operator=(const StudyRows&) = delete;
+  /// The rows of a table (as read by study::ReadResults).
+  static StudyRows From(const study::ResultsTable& table);
+  /// results.csv read one row at a time (study::ForEachResult's checks and errors).
+  static StudyRows Read(const std::filesystem::path& csv);
+
+  std::vector<std::string> varied_columns;
+  std::vector<StudyRow> rows;
+
+ private:
+  void Add(const study::VariantRow& r);
+  void Finish();  ///< points each row at its varied values
+  std::vector<double> varied_;
+};
+
 /// A merged study folder, as the figures and the report need it.
 struct StudyFolderData {
   std::filesystem::path dir;
@@ -74,7 +116,7 @@ struct StudyFolderData {
   std::vector<long> kept;                ///< study.json "kept": run folders under runs/
   std::vector<StudyGridAxis> grid;       ///< in study order (the last varies fastest)
   std::vector<StudyColumn> columns;      ///< one per table.varied_columns
-  study::ResultsTable table;
+  StudyRows table;
   std::string study_json;                ///< study.json's text
 };
 
@@ -91,7 +133,15 @@ std::string GridPointLabel(const StudyFolderData& s, size_t g);
 /// The empirical CDF of t_converged_s as a staircase: x = the distinct
 /// values, sorted, with the first repeated; y = 0, then the percentage of
 /// the variants that ran converged at or before each value. Empty if none.
-Series EcdfSeries(const study::ResultsTable& table);
+/// Above kMaxScatterPoints values, a step is kept only where x has moved a
+/// kMaxScatterPoints-th of the range since the last kept (and the last).
+Series EcdfSeries(const StudyRows& table);
+
+/// A 2-D density of the points (x[k], y[k]) as markers at the centres of the
+/// kDensityCellsX x kDensityCellsY cells that hold any: one series per
+/// decade of the count (1-9, 10-99, ... per cell), lighter to darker. A
+/// point on the upper edge counts in the last cell.
+std::vector<Series> DensitySeries(const std::vector<double>& x, const std::vector<double>& y);
 
 /// A histogram's bins (see the file comment).
 struct Histogram {
@@ -117,9 +167,11 @@ struct KeyBin {
 };
 /// The points of column c of the table (an index into varied_columns);
 /// wing_span_m: the separation counted as "below span".
-std::vector<KeyBin> BinByColumn(const study::ResultsTable& table, size_t c, bool per_value, double wing_span_m);
+std::vector<KeyBin> BinByColumn(const StudyRows& table, size_t c, bool per_value, double wing_span_m);
+/// The same over some of a table's rows.
+std::vector<KeyBin> BinByColumn(const std::vector<const StudyRow*>& rows, size_t c, bool per_value, double wing_span_m);
 /// Whether column c is drawn per value: a grid column, or at most kMaxPerValue distinct values.
-bool PerValue(const study::ResultsTable& table, size_t c, bool grid);
+bool PerValue(const StudyRows& table, size_t c, bool grid);
 
 /// One cell of a heat map over two grid keys (a, b): the variants at value
 /// i of a and value j of b, over every value of the other keys.
@@ -145,7 +197,7 @@ std::string ColumnStem(const std::string& column);
 /// Every figure of the study:
 ///   t_converged_ecdf, t_converged_hist        (when a variant converged)
 ///   min_separation_hist                       (the wing span marked)
-///   min_separation_vs_t_converged             (the converged variants)
+///   min_separation_vs_t_converged             (the converged variants; binned above kMaxScatterPoints)
 ///   heat_t_converged_<a>_x_<b>, heat_saturation_<a>_x_<b>, heat_min_separation_<a>_x_<b>
 ///                                             for each pair of grid keys with more than one value each
 ///   by_<column>                               share converged (Wilson 95 %) and median t_converged (25-75 %)

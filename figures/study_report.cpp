@@ -208,8 +208,12 @@ std::optional<Table> FilterCostTable(const StudyFolderData& s) {
   const auto& labels = s.grid[axis].labels;
   const auto off = std::find(labels.begin(), labels.end(), "false"), on = std::find(labels.begin(), labels.end(), "true");
   if (off == labels.end() || on == labels.end()) return std::nullopt;
-  std::map<long, const study::VariantRow*> by_index;
-  for (const auto& r : s.table.rows) by_index[r.index] = &r;
+  // results.csv is sorted by index: a variant is found by bisection.
+  const auto& rows = s.table.rows;
+  auto find = [&rows](long index) -> const StudyRow* {
+    const auto it = std::lower_bound(rows.begin(), rows.end(), index, [](const StudyRow& r, long i) { return r.index < i; });
+    return it != rows.end() && it->index == index ? &*it : nullptr;
+  };
   struct Cell {
     long pairs = 0, conv_off = 0, conv_on = 0, below_off = 0, below_on = 0, below_on_from_outside = 0;
     std::vector<double> dt;
@@ -222,9 +226,9 @@ std::optional<Table> FilterCostTable(const StudyFolderData& s) {
     idx[axis] = static_cast<size_t>(on - labels.begin());
     long g = 0;
     for (size_t k = 0; k < s.grid.size(); ++k) g = g * static_cast<long>(s.grid[k].labels.size()) + static_cast<long>(idx[k]);
-    const auto it = by_index.find(g * s.samples + r.index % s.samples);
-    if (it == by_index.end() || it->second->status == "invalid") continue;
-    const study::VariantRow& q = *it->second;
+    const StudyRow* partner = find(g * s.samples + r.index % s.samples);
+    if (!partner || partner->status == "invalid") continue;
+    const StudyRow& q = *partner;
     std::string other;
     for (size_t k = 0; k < s.grid.size(); ++k) {
       if (k != axis) other += (other.empty() ? "" : ", ") + s.grid[k].labels[idx[k]];
@@ -252,7 +256,7 @@ std::optional<Table> FilterCostTable(const StudyFolderData& s) {
   return t;
 }
 
-Table VariantTable(const StudyFolderData& s, const std::vector<const study::VariantRow*>& rows) {
+Table VariantTable(const StudyFolderData& s, const std::vector<const StudyRow*>& rows) {
   Table t{{"variant", "status", "t_converged (s)", "w_final max (m²)", "min separation (m)", "input saturation (%)"}, {}};
   // The grid values, and the other varied values when there are few.
   size_t others = 0;
@@ -260,8 +264,8 @@ Table VariantTable(const StudyFolderData& s, const std::vector<const study::Vari
   const bool show_varied = !s.grid.empty() || (others > 0 && others <= kMaxVariedShown);
   if (show_varied) t.header.push_back("varied");
   t.header.push_back("render it with");
-  for (const study::VariantRow* r : rows) {
-    std::vector<std::string> row = {std::to_string(r->index), r->status + (r->message.empty() ? "" : " (" + r->message + ")"),
+  for (const StudyRow* r : rows) {
+    std::vector<std::string> row = {std::to_string(r->index), std::string(r->status) + (r->message.empty() ? "" : " (" + r->message + ")"),
                                     r->t_converged_s ? Fmt("%.2f", *r->t_converged_s) : r->status == "invalid" ? "-" : "never",
                                     r->w_final_max_m2 ? Fmt("%.3g", *r->w_final_max_m2) : "-",
                                     r->min_separation_m ? Fmt("%.2f", *r->min_separation_m) : "-",
@@ -312,13 +316,11 @@ std::string RenderCommand(const StudyFolderData& s, long index) {
          detail::ShellCommand({"uavform", "run", "v" + i + ".toml"});
 }
 
-StudyLists ReportLists(const study::ResultsTable& t) {
+StudyLists ReportLists(const StudyRows& t) {
   StudyLists l;
-  const auto slow = study::SlowestFirst(t), fast = study::FastestFirst(t);
-  l.worst.assign(slow.begin(), slow.begin() + std::min<size_t>(slow.size(), kReportListed));
-  l.best.assign(fast.begin(), fast.begin() + std::min<size_t>(fast.size(), kReportListed));
-  const auto sep = study::ClosestFirst(t);
-  l.closest.assign(sep.begin(), sep.begin() + std::min<size_t>(sep.size(), kReportListed));
+  l.worst = study::FirstRanked(t.rows, study::Ranking::kSlowest, kReportListed);
+  l.best = study::FirstRanked(t.rows, study::Ranking::kFastest, kReportListed);
+  l.closest = study::FirstRanked(t.rows, study::Ranking::kClosest, kReportListed);
   for (const auto& r : t.rows) {
     if (r.status == "invalid" && l.invalid.size() < kReportListed) l.invalid.push_back(&r);
   }
@@ -337,7 +339,7 @@ struct Section {
 // The variants that started with two UAVs closer than the wing span: how
 // many, and the first kReportListed by index.
 Section StartsWithinWingSpanSection(const StudyFolderData& s) {
-  std::vector<const study::VariantRow*> within;
+  std::vector<const StudyRow*> within;
   long within_count = 0;
   for (const auto& r : s.table.rows) {
     if (r.status == "invalid" || !r.start_separation_m || !(*r.start_separation_m < s.wing_span_m)) continue;

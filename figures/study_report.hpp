@@ -29,9 +29,9 @@ std::string RenderCommand(const StudyFolderData& s, long index);
 /// the variants whose scene was invalid (by index, with the reason);
 /// kReportListed of each at most.
 struct StudyLists {
-  std::vector<const study::VariantRow*> worst, best, closest, invalid;
+  std::vector<const StudyRow*> worst, best, closest, invalid;
 };
-StudyLists ReportLists(const study::ResultsTable& table);
+StudyLists ReportLists(const StudyRows& table);
 
 /// Writes report.md and report.html into s.dir; figure_files are relative
 /// to it ("figures/t_converged_ecdf.png").

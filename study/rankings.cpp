@@ -6,32 +6,6 @@
 
 namespace uavform::study {
 
-std::optional<RankKey> RankOf(Ranking ranking, const VariantRow& r) {
-  const bool ran = r.status != "invalid";
-  switch (ranking) {
-    case Ranking::kSlowest: {
-      if (!ran) return std::nullopt;
-      // Within the stopped-early and the never-converged, the farthest from
-      // the formation at the end first (a missing w_final_max counts as the
-      // farthest).
-      const int failed = r.status != "completed" ? 2 : (!r.converged ? 1 : 0);
-      const double how_slow =
-          failed ? r.w_final_max_m2.value_or(std::numeric_limits<double>::infinity()) : r.t_converged_s.value_or(0.0);
-      return RankKey{-failed, -how_slow, r.index};
-    }
-    case Ranking::kFastest:
-      if (r.status != "completed" || !r.converged || !r.t_converged_s) return std::nullopt;
-      return RankKey{*r.t_converged_s, 0.0, r.index};
-    case Ranking::kLargestFinalW:
-      if (!ran || !r.w_final_max_m2) return std::nullopt;
-      return RankKey{-*r.w_final_max_m2, 0.0, r.index};
-    case Ranking::kClosest:
-      if (!ran || !r.min_separation_m) return std::nullopt;
-      return RankKey{*r.min_separation_m, 0.0, r.index};
-  }
-  return std::nullopt;
-}
-
 std::vector<const VariantRow*> Ranked(const ResultsTable& t, Ranking ranking) {
   std::vector<std::pair<RankKey, const VariantRow*>> keyed;
   for (const VariantRow& r : t.rows) {

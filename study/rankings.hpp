@@ -15,6 +15,7 @@
 ///  - kLargestFinalW: the variants that ran with a w_final_max_m2, the largest first;
 ///  - kClosest: the variants that ran with a min_separation_m, the smallest first.
 
+#include <limits>
 #include <optional>
 #include <queue>
 #include <set>
@@ -30,11 +31,58 @@ enum class Ranking { kSlowest, kFastest, kLargestFinalW, kClosest };
 
 using RankKey = std::tuple<double, double, long>;
 
-/// The row's key in the ranking (smaller ranks first), or none.
-std::optional<RankKey> RankOf(Ranking ranking, const VariantRow& row);
+/// The row's key in the ranking (smaller ranks first), or none. Row: a
+/// VariantRow, or any row with its index, status, converged,
+/// t_converged_s, w_final_max_m2 and min_separation_m (figures/ keeps a
+/// smaller one).
+template <class Row>
+std::optional<RankKey> RankOf(Ranking ranking, const Row& r) {
+  const bool ran = r.status != "invalid";
+  switch (ranking) {
+    case Ranking::kSlowest: {
+      if (!ran) return std::nullopt;
+      // Within the stopped-early and the never-converged, the farthest from
+      // the formation at the end first (a missing w_final_max counts as the
+      // farthest).
+      const int failed = r.status != "completed" ? 2 : (!r.converged ? 1 : 0);
+      const double how_slow =
+          failed ? r.w_final_max_m2.value_or(std::numeric_limits<double>::infinity()) : r.t_converged_s.value_or(0.0);
+      return RankKey{-failed, -how_slow, r.index};
+    }
+    case Ranking::kFastest:
+      if (r.status != "completed" || !r.converged || !r.t_converged_s) return std::nullopt;
+      return RankKey{*r.t_converged_s, 0.0, r.index};
+    case Ranking::kLargestFinalW:
+      if (!ran || !r.w_final_max_m2) return std::nullopt;
+      return RankKey{-*r.w_final_max_m2, 0.0, r.index};
+    case Ranking::kClosest:
+      if (!ran || !r.min_separation_m) return std::nullopt;
+      return RankKey{*r.min_separation_m, 0.0, r.index};
+  }
+  return std::nullopt;
+}
 
 /// The rows of the table in the ranking, first first.
 std::vector<const VariantRow*> Ranked(const ResultsTable& table, Ranking ranking);
+/// The first k rows of `rows` in the ranking, first first, in memory for k
+/// (a bounded heap).
+template <class Row>
+std::vector<const Row*> FirstRanked(const std::vector<Row>& rows, Ranking ranking, size_t k) {
+  std::priority_queue<std::pair<RankKey, const Row*>> heap;  // the top: the last of the first k so far
+  for (const Row& r : rows) {
+    const auto key = RankOf(ranking, r);
+    if (!key || k == 0) continue;
+    if (heap.size() < k) {
+      heap.emplace(*key, &r);
+    } else if (*key < heap.top().first) {
+      heap.pop();
+      heap.emplace(*key, &r);
+    }
+  }
+  std::vector<const Row*> out(heap.size());
+  for (size_t i = out.size(); i-- > 0; heap.pop()) out[i] = heap.top().second;
+  return out;
+}
 inline std::vector<const VariantRow*> SlowestFirst(const ResultsTable& t) { return Ranked(t, Ranking::kSlowest); }
 inline std::vector<const VariantRow*> FastestFirst(const ResultsTable& t) { return Ranked(t, Ranking::kFastest); }
 inline std::vector<const VariantRow*> LargestFinalWFirst(const ResultsTable& t) { return Ranked(t, Ranking::kLargestFinalW); }

@@ -81,12 +81,28 @@ class AppendFile {
   int fd_ = -1;
 };
 
-// Cuts a torn last line (no '\n') off a file appended to by a killed run.
+// Cuts a torn last line (no '\n') off a file appended to by a killed run,
+// reading the file backwards a block at a time from its end.
 void DropTornTail(const fs::path& p) {
-  const std::string text = io::ReadWholeFile(p);
-  const size_t nl = text.rfind('\n');
-  const size_t keep = nl == std::string::npos ? 0 : nl + 1;
-  if (keep != text.size() && ::truncate(p.c_str(), static_cast<off_t>(keep)) != 0) {
+  if (const std::string why = io::WhyNotAFile(p); !why.empty()) throw BadInput(p.string() + ": cannot read: " + why);
+  std::ifstream in(p, std::ios::binary | std::ios::ate);
+  if (!in) throw BadInput(p.string() + ": cannot read: " + std::strerror(errno));
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  std::uint64_t end = size, keep = 0;
+  std::string block(std::size_t{1} << 16, '\0');
+  while (end > 0) {
+    const std::uint64_t begin = end > block.size() ? end - block.size() : 0;
+    in.seekg(static_cast<std::streamoff>(begin));
+    in.read(block.data(), static_cast<std::streamsize>(end - begin));
+    if (!in) throw std::runtime_error("RunStudy(): cannot read " + p.string() + ": " + std::strerror(errno));
+    const size_t nl = std::string_view(block.data(), end - begin).rfind('\n');
+    if (nl != std::string_view::npos) {
+      keep = begin + nl + 1;
+      break;
+    }
+    end = begin;
+  }
+  if (keep != size && ::truncate(p.c_str(), static_cast<off_t>(keep)) != 0) {
     throw std::runtime_error("RunStudy(): cannot truncate " + p.string() + ": " + std::strerror(errno));
   }
 }
@@ -189,11 +205,12 @@ namespace {
 // the shard (whose torn last lines go); otherwise what an earlier run of the
 // shard left is removed. A previous merge (results.csv, study.json,
 // timings.csv, runs/) of this study stays as it was until the next merge
-// replaces it, staged: a run stopped part-way leaves it whole.
-std::set<long> PrepareShard(const StudyRunOptions& o, const VariantMaker& maker, const fs::path& shard_csv,
-                            const fs::path& timings_csv) {
+// replaces it, staged: a run stopped part-way leaves it whole. The files are
+// read a row at a time; what is done is one bit per variant of the study.
+std::vector<bool> PrepareShard(const StudyRunOptions& o, const VariantMaker& maker, long variants, const fs::path& shard_csv,
+                               const fs::path& timings_csv) {
   std::error_code ec;
-  std::set<long> done;
+  std::vector<bool> done(static_cast<size_t>(variants), false);
   if (!o.resume) {
     for (const fs::path& p : {shard_csv, timings_csv}) fs::remove(p, ec);
     return done;
@@ -202,11 +219,12 @@ std::set<long> PrepareShard(const StudyRunOptions& o, const VariantMaker& maker,
     // An empty shard is one whose header was never written (the disk was
     // full when it was created): it holds no rows.
     if (!fs::exists(p, ec) || (fs::is_regular_file(p, ec) && fs::file_size(p, ec) == 0)) continue;
-    const study::ResultsTable t = study::ReadResults(p, true);
-    if (t.varied_columns != maker.columns()) {
+    const std::vector<std::string> columns = study::ForEachResult(p, true, [&done](study::VariantRow& r) {
+      if (r.index < static_cast<long>(done.size())) done[static_cast<size_t>(r.index)] = true;
+    });
+    if (columns != maker.columns()) {
       throw StudyError(p.string() + ": its columns are not this study's; it cannot be resumed (remove it, or use another --out)");
     }
-    for (const auto& r : t.rows) done.insert(r.index);
   }
   if (fs::exists(shard_csv, ec)) DropTornTail(shard_csv);
   if (fs::exists(timings_csv, ec)) DropTornTail(timings_csv);
@@ -218,13 +236,15 @@ std::set<long> PrepareShard(const StudyRunOptions& o, const VariantMaker& maker,
 // next control sample of every thread.
 class ShardWorkers {
  public:
-  ShardWorkers(const StudyRunOptions& o, const VariantMaker& maker, const std::vector<long>& todo, AppendFile& rows,
-               AppendFile& times, StudyRunReport& rep)
-      : o_(o), maker_(maker), todo_(todo), rows_(rows), times_(times), rep_(rep), finished_(rep.skipped) {}
+  // The variants shard_index, shard_index + shard_count, ... below
+  // `variants` that are not done.
+  ShardWorkers(const StudyRunOptions& o, const VariantMaker& maker, long variants, const std::vector<bool>& done,
+               AppendFile& rows, AppendFile& times, StudyRunReport& rep)
+      : o_(o), maker_(maker), variants_(variants), done_(done), rows_(rows), times_(times), rep_(rep), finished_(rep.skipped) {}
 
   void Run(int jobs) {
     std::vector<std::thread> pool;
-    for (int j = 0; j < jobs && static_cast<size_t>(j) < todo_.size(); ++j) pool.emplace_back(&ShardWorkers::Work, this);
+    for (long j = 0; j < jobs && j < rep_.in_shard - rep_.skipped; ++j) pool.emplace_back(&ShardWorkers::Work, this);
     for (auto& t : pool) t.join();
     rows_.Sync();
     times_.Sync();
@@ -246,10 +266,11 @@ class ShardWorkers {
         stop_.store(true);
         return;
       }
-      const size_t k = next_.fetch_add(1);
-      if (k >= todo_.size()) return;
+      const long index = o_.shard_index + next_.fetch_add(1) * o_.shard_count;
+      if (index >= variants_) return;
+      if (done_[static_cast<size_t>(index)]) continue;
       try {
-        RunOne(todo_[k], line);
+        RunOne(index, line);
       } catch (const Stopped&) {
         stop_.store(true);
         return;
@@ -289,10 +310,11 @@ class ShardWorkers {
 
   const StudyRunOptions& o_;
   const VariantMaker& maker_;
-  const std::vector<long>& todo_;
+  const long variants_;
+  const std::vector<bool>& done_;
   AppendFile &rows_, &times_;
   StudyRunReport& rep_;
-  std::atomic<size_t> next_{0};
+  std::atomic<long> next_{0};
   std::atomic<bool> stop_{false};
   std::mutex mu_;  // guards the files, the sums, the report and failure_
   std::exception_ptr failure_;
@@ -312,25 +334,20 @@ StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& o) {
   const std::string shard = ShardName(o.shard_index, o.shard_count);
   const fs::path shard_csv = o.out_dir / "shards" / (shard + ".csv");
   const fs::path timings_csv = o.out_dir / "shards" / (shard + ".timings.csv");
-  const std::set<long> done = PrepareShard(o, maker, shard_csv, timings_csv);
+  const std::vector<bool> done = PrepareShard(o, maker, spec.variant_count(), shard_csv, timings_csv);
   const long keep = o.keep.value_or(spec.keep);
   io::WriteFileAtomic(o.out_dir / "shards" / (shard + ".json"),
                       nlohmann::json{{"study_hash", StudyHash(spec)}, {"shard", o.shard_index}, {"of", o.shard_count}, {"keep", keep}}.dump(2) + "\n",
                       "RunStudy()");
-  std::vector<long> todo;
   StudyRunReport rep;
   rep.shard_csv = shard_csv;
   for (long i = o.shard_index; i < spec.variant_count(); i += o.shard_count) {
     ++rep.in_shard;
-    if (done.count(i)) {
-      ++rep.skipped;
-    } else {
-      todo.push_back(i);
-    }
+    rep.skipped += done[static_cast<size_t>(i)];
   }
   AppendFile rows(shard_csv, study::ResultsHeader(maker.columns())), times(timings_csv, "index,wall_s\n");
   const int jobs = std::max(1, o.jobs > 0 ? o.jobs : static_cast<int>(std::thread::hardware_concurrency()));
-  ShardWorkers(o, maker, todo, rows, times, rep).Run(jobs);
+  ShardWorkers(o, maker, spec.variant_count(), done, rows, times, rep).Run(jobs);
   if (o.shard_count == 1) {
     MergeOptions m;
     m.keep = keep;

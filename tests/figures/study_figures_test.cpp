@@ -891,5 +891,73 @@ TEST(StudyFigures, AFolderThatIsNotMergedSaysSo) {
   }
 }
 
+// Above kMaxScatterPoints, the scatter of separation against time becomes a
+// density: each cell's count, recounted here by hand, sits in the series of
+// its decade; and the ECDF keeps at most about kMaxScatterPoints steps, each
+// still at the share of the variants converged by then.
+TEST(StudyFigures, ABigStudyDrawsDensitiesNotOnePointPerVariant) {
+  const TempDir d("dense");
+  study::ResultsTable t;
+  t.varied_columns = {"game.weight_scale"};
+  const long n = kMaxScatterPoints + 3000;
+  for (long i = 0; i < n; ++i) {
+    study::VariantRow r = MakeRow(i, {std::fmod(i * 0.6180339887498949, 1.0)});
+    r.status = "completed";
+    r.message.clear();
+    r.converged = true;
+    r.t_converged_s = 10.0 + std::fmod(i * 0.7548776662466927, 1.0) * 40.0;
+    r.min_separation_m = 1.0 + std::pow(std::fmod(i * 0.5698402909980532, 1.0), 3) * 20.0;  // crowded low: several decades
+    t.rows.push_back(r);
+  }
+  study::WriteResults(d / "results.csv", t);
+  const json random = json::array({{{"key", {{"key", "game.weight_scale"}, {"kind", "number"}, {"per_uav", false}}},
+                                    {"distribution", "uniform"}, {"params", {0.0, 1.0}}}});
+  std::ofstream(d / "study.json") << StudyJson("dense", n, n, json::array(), random, {}).dump(2);
+  const StudyFolderData s = LoadStudyFolderData(d);
+  const auto figs = BuildStudyFigures(s);
+  const Figure& f = Find(figs, "min_separation_vs_t_converged");
+  const auto& series = f.panels.at(0).series;
+  ASSERT_GE(series.size(), 2u);
+  EXPECT_TRUE(f.legend);
+  // Hand count of the cells.
+  double x0 = 1e9, x1 = -1e9, y0 = 1e9, y1 = -1e9;
+  for (const auto& r : t.rows) {
+    x0 = std::min(x0, *r.t_converged_s), x1 = std::max(x1, *r.t_converged_s);
+    y0 = std::min(y0, *r.min_separation_m), y1 = std::max(y1, *r.min_separation_m);
+  }
+  const double wx = (x1 - x0) / kDensityCellsX, wy = (y1 - y0) / kDensityCellsY;
+  std::map<std::pair<int, int>, long> count;
+  for (const auto& r : t.rows) {
+    const int i = std::min(kDensityCellsX - 1, static_cast<int>((*r.t_converged_s - x0) / wx));
+    const int j = std::min(kDensityCellsY - 1, static_cast<int>((*r.min_separation_m - y0) / wy));
+    ++count[{i, j}];
+  }
+  size_t drawn = 0;
+  for (size_t k = 0; k < series.size(); ++k) {
+    const long lo = static_cast<long>(std::pow(10, k));
+    for (size_t p = 0; p < series[k].x.size(); ++p) {
+      const int i = static_cast<int>(std::floor((series[k].x[p] - x0) / wx));
+      const int j = static_cast<int>(std::floor((series[k].y[p] - y0) / wy));
+      const long c = count.at({i, j});
+      EXPECT_TRUE(c >= lo && c < 10 * lo) << "cell " << i << "," << j << " holds " << c << ", drawn in the series from " << lo;
+      ++drawn;
+    }
+  }
+  EXPECT_EQ(drawn, count.size());  // every cell with a variant, once
+  // The ECDF: fewer steps than variants, each at the share converged by its time.
+  const Figure& e = Find(figs, "t_converged_ecdf");
+  const Series& st = e.panels.at(0).series.at(0);
+  EXPECT_LE(st.x.size(), static_cast<size_t>(kMaxScatterPoints) + 2);
+  std::vector<double> tc;
+  for (const auto& r : t.rows) tc.push_back(*r.t_converged_s);
+  std::sort(tc.begin(), tc.end());
+  for (size_t p = 1; p < st.x.size(); ++p) {
+    const double by = 100.0 * static_cast<double>(std::upper_bound(tc.begin(), tc.end(), st.x[p]) - tc.begin()) / static_cast<double>(n);
+    EXPECT_NEAR(st.y[p], by, 1e-9) << st.x[p];
+  }
+  EXPECT_EQ(st.x.back(), tc.back());
+  EXPECT_DOUBLE_EQ(st.y.back(), 100.0);
+}
+
 }  // namespace
 }  // namespace uavform::figures

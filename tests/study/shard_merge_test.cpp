@@ -194,7 +194,12 @@ TEST(StreamingMerge, TopRowsAreTheFirstOfTheRanking) {
       for (const auto& row : t.rows) top.Add(row);
       const auto got = top.Sorted();
       ASSERT_EQ(got.size(), std::min<size_t>(static_cast<size_t>(k), ranked.size()));
-      for (size_t n = 0; n < got.size(); ++n) EXPECT_EQ(got[n].index, ranked[n]->index) << static_cast<int>(r) << " k " << k;
+      const auto first = FirstRanked(t.rows, r, static_cast<size_t>(k));
+      ASSERT_EQ(first.size(), got.size());
+      for (size_t n = 0; n < got.size(); ++n) {
+        EXPECT_EQ(got[n].index, ranked[n]->index) << static_cast<int>(r) << " k " << k;
+        EXPECT_EQ(first[n], ranked[n]) << static_cast<int>(r) << " k " << k;
+      }
     }
   }
   // Ranked by hand: the fastest are the converged by t_converged_s.
