@@ -113,6 +113,7 @@ struct StudyArgs {
   std::string merge_dir;
   std::optional<long> merge_keep;
   std::optional<std::string> merge_keep_by;
+  bool merge_no_figures = false;
   std::string scene_dir;
   std::string scene_index_text;
   std::optional<std::string> scene_out;
@@ -157,7 +158,15 @@ int MergeCommand(const StudyArgs& a) {
   if (a.merge_keep_by) m.keep_by = ParseKeepBy(*a.merge_keep_by);
   m.command_line = CommandLine();
   PrintAggregates(study::MergeStudy(a.merge_dir, m).aggregates, a.merge_dir);
-  WriteFigures(a.merge_dir);
+  if (a.merge_no_figures) {
+    // An earlier merge's figures and report would describe other results.
+    std::error_code ec;
+    bool removed = fs::remove_all(fs::path(a.merge_dir) / "figures", ec) > 0;
+    for (const char* f : {"report.md", "report.html"}) removed = fs::remove(fs::path(a.merge_dir) / f, ec) || removed;
+    std::printf("  figures      not drawn (--no-figures)%s\n", removed ? "; the previous merge's figures and report removed" : "");
+  } else {
+    WriteFigures(a.merge_dir);
+  }
   return 0;
 }
 
@@ -259,6 +268,9 @@ Command AddStudyCommand(CLI::App& app) {
   merge->add_option("--keep-by", a->merge_keep_by, "the rankings --keep saves, comma-separated: t_converged, w_final, "
                                                   "min_separation (default: the study file's keep_by, as the last shard "
                                                   "to start recorded it)");
+  merge->add_flag("--no-figures", a->merge_no_figures,
+                  "results.csv, study.json and the kept runs only: no figures/ and no report (they hold 152 bytes a variant "
+                  "in memory; the merge itself does not grow with the rows)");
   CLI::App* scene = c->add_subcommand("scene", "Write the exact scene file of one variant (simulate reproduces its row)");
   scene->add_option("DIR", a->scene_dir, "study folder")->required();
   scene->add_option("INDEX", a->scene_index_text, "variant index, 0 to the study's count - 1")->required();

@@ -10,11 +10,10 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <map>
 #include <mutex>
-#include <set>
 #include <sstream>
 #include <thread>
 

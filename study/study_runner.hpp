@@ -13,7 +13,10 @@
 ///  - after the merge: results.csv (sorted by index, the same bytes whatever
 ///    the sharding or threads), timings.csv, study.json (the resolved study
 ///    and its aggregates), runs/<index>/ for the kept variants.
-/// Only the variants running now are in memory; no trajectory is kept.
+/// Only the variants running now are in memory; no trajectory is kept. The
+/// merge streams the shards (study/index_ordered_lines.hpp): it holds one
+/// row per shard, the two quantile columns and, for a shard written out of
+/// order, 16 bytes a row; never the table (docs/studies.md, Scale).
 
 #include <filesystem>
 #include <functional>

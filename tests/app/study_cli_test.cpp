@@ -140,6 +140,17 @@ TEST(CliStudy, MergeOfAnIncompleteStudyNamesTheMissingVariants) {
   const std::string json = Slurp(dir / "o" / "study.json");
   EXPECT_NE(json.find("\"kept\": [\n    " + std::to_string(farthest) + "\n  ]"), std::string::npos) << farthest << " in " << json;
   EXPECT_TRUE(fs::exists(dir / "o" / "runs" / std::to_string(farthest) / "trajectory.csv"));
+  // --no-figures: the results again, and no figures or report that would
+  // describe the earlier merge.
+  ASSERT_TRUE(fs::exists(dir / "o" / "figures"));
+  const std::string results = Slurp(dir / "o" / "results.csv");
+  const CliResult plain = Exec("study merge " + (dir / "o").string() + " --no-figures");
+  EXPECT_EQ(plain.status, 0) << plain.err;
+  EXPECT_NE(plain.out.find("not drawn (--no-figures); the previous merge's figures and report removed"), std::string::npos) << plain.out;
+  EXPECT_FALSE(fs::exists(dir / "o" / "figures"));
+  EXPECT_FALSE(fs::exists(dir / "o" / "report.md"));
+  EXPECT_FALSE(fs::exists(dir / "o" / "report.html"));
+  EXPECT_EQ(Slurp(dir / "o" / "results.csv"), results);
   const CliResult bad = Exec("study merge " + (dir / "o").string() + " --keep-by w_final,speed");
   EXPECT_EQ(bad.status, 2);
   EXPECT_EQ(bad.err, "uavform: error: --keep-by: \"speed\" is not one of t_converged, w_final, min_separation (comma-separated)\n");
