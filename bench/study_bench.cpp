@@ -77,32 +77,8 @@ void BM_Study10kPeakMemory(benchmark::State& state) {
 }
 BENCHMARK(BM_Study10kPeakMemory)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
-// The shards' data lines concatenated and sorted by index as text (stable,
-// the first line of an index kept), the header first: what results.csv must be.
-std::string SortedShardText(const fs::path& dir, const std::string& header) {
-  std::vector<std::pair<long, std::string>> lines;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir / "shards")) {
-    const std::string name = e.path().filename().string();
-    if (e.path().extension() == ".csv" && name.find(".timings") == std::string::npos) files.push_back(e.path());
-  }
-  std::sort(files.begin(), files.end());
-  for (const fs::path& f : files) {
-    std::ifstream in(f);
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) lines.emplace_back(std::stol(line.substr(0, line.find(','))), line);
-  }
-  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::string out = header;
-  for (size_t k = 0; k < lines.size(); ++k) {
-    if (k == 0 || lines[k].first != lines[k - 1].first) out += lines[k].second + "\n";
-  }
-  return out;
-}
-
 // `study merge` of made-up shards (tests/study/synthetic_shards.hpp) of the
-// tiny study of issue-sized merges: paper_hexagon, simulation.t_end_s
+// tiny study of docs/studies.md (Scale): paper_hexagon, simulation.t_end_s
 // uniform, keep 0; 4 shards, three written in a two-thread completion
 // order. Arg: rows. Counters: rows_per_s (target >= 100 000 at 10^6),
 // peak_rss_MB (the process's, taken before the check), shard_MB. Then
@@ -131,7 +107,7 @@ void BM_StudyMerge(benchmark::State& state) {
   state.counters["shard_MB"] = shard_bytes / 1e6;
   std::ifstream in(dir / "results.csv");
   const std::string merged((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (merged != SortedShardText(dir, study::ResultsHeader(study::VariantMaker(spec).columns()))) {
+  if (merged != test::ConcatenatedAndSorted(dir, ".csv", study::ResultsHeader(study::VariantMaker(spec).columns()))) {
     state.SkipWithError("results.csv is not the shards' lines sorted by index");
   }
   fs::remove_all(dir);

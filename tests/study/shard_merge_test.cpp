@@ -108,36 +108,6 @@ ResultsTable InMemoryMerge(const fs::path& dir) {
   return t;
 }
 
-// The shards' data lines as text, concatenated, sorted by the number before
-// the first comma (stable), one line per index: no CSV parsing at all.
-std::string ConcatenatedAndSorted(const fs::path& dir, const std::string& suffix, const std::string& header) {
-  std::vector<std::pair<long, std::string>> lines;
-  std::vector<fs::path> files;
-  for (const auto& e : fs::directory_iterator(dir / "shards")) {
-    const std::string name = e.path().filename().string();
-    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
-        (suffix != ".csv" || name.find(".timings") == std::string::npos)) {
-      files.push_back(e.path());
-    }
-  }
-  std::sort(files.begin(), files.end());
-  for (const fs::path& f : files) {
-    std::istringstream in(Slurp(f));
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      if (in.eof()) break;  // the torn last line has no '\n'
-      lines.emplace_back(std::stol(line.substr(0, line.find(','))), line);
-    }
-  }
-  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  std::string out = header;
-  for (size_t k = 0; k < lines.size(); ++k) {
-    if (k == 0 || lines[k].first != lines[k - 1].first) out += lines[k].second + "\n";
-  }
-  return out;
-}
-
 void ExpectQuantiles(const nlohmann::json& j, const std::optional<Quantiles>& q, const std::string& what) {
   ASSERT_TRUE(q.has_value()) << what;
   const char* names[5] = {"p05", "p25", "p50", "p75", "p95"};
@@ -161,8 +131,8 @@ TEST(StreamingMerge, GivesTheInMemoryMergesBytesForEveryShippedStudy) {
     ASSERT_EQ(static_cast<long>(t.rows.size()), spec.variant_count());
     WriteResults(d / "reference.csv", t);
     EXPECT_EQ(Slurp(dir / "results.csv"), Slurp(d / "reference.csv"));
-    EXPECT_EQ(Slurp(dir / "results.csv"), ConcatenatedAndSorted(dir, ".csv", ResultsHeader(t.varied_columns)));
-    EXPECT_EQ(Slurp(dir / "timings.csv"), ConcatenatedAndSorted(dir, ".timings.csv", "index,wall_s\n"));
+    EXPECT_EQ(Slurp(dir / "results.csv"), test::ConcatenatedAndSorted(dir, ".csv", ResultsHeader(t.varied_columns)));
+    EXPECT_EQ(Slurp(dir / "timings.csv"), test::ConcatenatedAndSorted(dir, ".timings.csv", "index,wall_s\n"));
     const Scenario base = ParseScene(spec.base_text, spec.base_source);
     const StudyAggregates a = Aggregate(t, 2 * base.airframe.semi_span_m);
     const nlohmann::json j = nlohmann::json::parse(Slurp(dir / "study.json")).at("aggregates");

@@ -7,10 +7,13 @@
 // index order (one thread), the others in a completion order of several
 // threads (each block of `shuffle_block` rows reversed).
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -99,6 +102,39 @@ inline void WriteSyntheticShards(const std::filesystem::path& dir, const study::
       times << order.back() << ",0.0";
     }
   }
+}
+
+// The data lines of the shard files whose names end in suffix (".csv": the
+// rows; ".timings.csv"), as text, concatenated in name order, sorted by the
+// number before the first comma (stable), the first line of each index
+// kept, a torn last line (no '\n') left out, after header: what the merged
+// file must be, with no CSV parsing at all.
+inline std::string ConcatenatedAndSorted(const std::filesystem::path& dir, const std::string& suffix, const std::string& header) {
+  std::vector<std::pair<long, std::string>> lines;
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "shards")) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0 &&
+        (suffix != ".csv" || name.find(".timings") == std::string::npos)) {
+      files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  for (const std::filesystem::path& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      if (in.eof()) break;  // the torn last line has no '\n'
+      lines.emplace_back(std::stol(line.substr(0, line.find(','))), line);
+    }
+  }
+  std::stable_sort(lines.begin(), lines.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::string out = header;
+  for (size_t k = 0; k < lines.size(); ++k) {
+    if (k == 0 || lines[k].first != lines[k - 1].first) out += lines[k].second + "\n";
+  }
+  return out;
 }
 
 }  // namespace uavform::test
