@@ -129,7 +129,7 @@ void CheckSlurmOptions(const SlurmArgs& a) {
 }
 
 int StudyOnSlurm(const fs::path& study_file, bool shipped, const study::StudySpec& spec, const fs::path& dir_given,
-                 const SlurmArgs& a) {
+                 const SlurmArgs& a, bool no_figures) {
   CheckSlurmOptions(a);
   const int n = Tasks(a, spec.variant_count(), "variants");
   const fs::path dir = Absolute(dir_given), study = shipped ? study_file : Absolute(study_file);
@@ -169,7 +169,7 @@ int StudyOnSlurm(const fs::path& study_file, bool shipped, const study::StudySpe
       "study.json (written last, so its presence marks a finished study).",
       "Submit after the array: sbatch --dependency=afterok:<array job id> THIS_FILE",
   };
-  p.final.command = exe + " study merge " + ShellQuote(dir.string());
+  p.final.command = exe + " study merge " + ShellQuote(dir.string()) + (no_figures ? " --no-figures" : "");
   std::printf("uavform study slurm %s: %ld variants in %d tasks (about %ld variants each) into %s\n", spec.name.c_str(),
               spec.variant_count(), n, (spec.variant_count() + n - 1) / n, dir.c_str());
   return WriteAndSubmit(std::move(p), a);

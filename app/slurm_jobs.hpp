@@ -39,12 +39,12 @@ void CheckSlurmOptions(const SlurmArgs& a);
 
 /// Writes DIR/slurm/array.sbatch (task K: `uavform study STUDY --out DIR
 /// --shard K/N --resume`) and DIR/slurm/merge.sbatch (`uavform study merge
-/// DIR`), and submits them with --submit. Refuses (StudyError) a DIR that
+/// DIR`, with `--no-figures` when no_figures), and submits them with --submit. Refuses (StudyError) a DIR that
 /// holds another study. STUDY is the absolute study_file, or, when
 /// `shipped`, the shipped study's name as given (each node's binary finds it
 /// beside itself). Returns the exit code.
 int StudyOnSlurm(const std::filesystem::path& study_file, bool shipped, const study::StudySpec& spec, const std::filesystem::path& dir,
-                 const SlurmArgs& a);
+                 const SlurmArgs& a, bool no_figures = false);
 
 /// Writes OUT/slurm/render-array.sbatch (task K: the render of frames
 /// k = K mod N with --resume and no stills) and OUT/slurm/render-final.sbatch

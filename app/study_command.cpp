@@ -97,8 +97,16 @@ void PrintAggregates(const study::StudyAggregates& a, const fs::path& dir) {
   std::printf("  results      %s/{results.csv, study.json, timings.csv}\n", dir.string().c_str());
 }
 
-// After a merge: the study's figures and report.
-void WriteFigures(const fs::path& dir) {
+// After a merge: the study's figures and report; with no_figures none, and
+// those of an earlier merge, which would describe other results, removed.
+void WriteFigures(const fs::path& dir, bool no_figures) {
+  if (no_figures) {
+    std::error_code ec;
+    bool removed = fs::remove_all(dir / "figures", ec) > 0;
+    for (const char* f : {"report.md", "report.html"}) removed = fs::remove(dir / f, ec) || removed;
+    std::printf("  figures      not drawn (--no-figures)%s\n", removed ? "; the previous merge's figures and report removed" : "");
+    return;
+  }
   const figures::StudyFiguresReport f = figures::WriteStudyFigures(dir);
   std::printf("  figures      %zu files in %.1f s under %s/figures/\n  report       %s/report.md, report.html\n", f.files.size() - 2,
               f.wall_s, dir.string().c_str(), dir.string().c_str());
@@ -109,6 +117,7 @@ struct StudyArgs {
   std::optional<std::string> out, shard;
   int jobs = 0;
   bool resume = false;
+  bool no_figures = false;
   std::optional<long> keep;
   std::string merge_dir;
   std::optional<long> merge_keep;
@@ -119,6 +128,7 @@ struct StudyArgs {
   std::optional<std::string> scene_out;
   std::string slurm_study;
   std::optional<std::string> slurm_out;
+  bool slurm_no_figures = false;
   SlurmArgs slurm;
 };
 
@@ -127,7 +137,7 @@ struct StudyArgs {
 void RefuseOptionsBeforeSubcommand(const CLI::App* study, const std::vector<const CLI::App*>& subs) {
   for (const CLI::App* sub : subs) {
     if (!sub->parsed()) continue;
-    for (const char* name : {"STUDY", "--out", "--jobs", "--shard", "--resume", "--keep"}) {
+    for (const char* name : {"STUDY", "--out", "--jobs", "--shard", "--resume", "--keep", "--no-figures"}) {
       if (study->get_option(name)->count() == 0) continue;
       throw BadInput(std::string(name) + " comes before `" + sub->get_name() + "`, where it belongs to `study` itself; " +
                      "give the options of `study " + sub->get_name() + "` after it (see uavform study " + sub->get_name() +
@@ -158,15 +168,7 @@ int MergeCommand(const StudyArgs& a) {
   if (a.merge_keep_by) m.keep_by = ParseKeepBy(*a.merge_keep_by);
   m.command_line = CommandLine();
   PrintAggregates(study::MergeStudy(a.merge_dir, m).aggregates, a.merge_dir);
-  if (a.merge_no_figures) {
-    // An earlier merge's figures and report would describe other results.
-    std::error_code ec;
-    bool removed = fs::remove_all(fs::path(a.merge_dir) / "figures", ec) > 0;
-    for (const char* f : {"report.md", "report.html"}) removed = fs::remove(fs::path(a.merge_dir) / f, ec) || removed;
-    std::printf("  figures      not drawn (--no-figures)%s\n", removed ? "; the previous merge's figures and report removed" : "");
-  } else {
-    WriteFigures(a.merge_dir);
-  }
+  WriteFigures(a.merge_dir, a.merge_no_figures);
   return 0;
 }
 
@@ -239,7 +241,7 @@ int RunCommand(const StudyArgs& a) {
               rep.ran, rep.wall_s, rep.wall_s > 0 ? rep.ran / rep.wall_s : 0.0, rep.skipped, rep.simulate_s, rep.make_s, rep.write_s);
   if (rep.merge) {
     PrintAggregates(rep.merge->aggregates, o.out_dir);
-    WriteFigures(o.out_dir);
+    WriteFigures(o.out_dir, a.no_figures);
   } else {
     std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),
                 o.out_dir.string().c_str());
@@ -248,6 +250,10 @@ int RunCommand(const StudyArgs& a) {
 }
 
 }  // namespace
+
+constexpr const char* kNoFiguresHelp =
+    "merge into results.csv, timings.csv, study.json and runs/ only, without figures/ and the report, and remove those "
+    "of an earlier merge (the figures hold 152 bytes a variant in memory; docs/studies.md, Scale)";
 
 Command AddStudyCommand(CLI::App& app) {
   auto a = std::make_shared<StudyArgs>();
@@ -258,6 +264,7 @@ Command AddStudyCommand(CLI::App& app) {
   c->add_option("--jobs", a->jobs, "threads; 0 = every core")->check(CLI::Range(0, 1024))->capture_default_str();
   c->add_option("--shard", a->shard, "run only the variants with index = K (mod N), into DIR/shards/K-of-N.csv; "
                                      "combine with `study merge`");
+  c->add_flag("--no-figures", a->no_figures, std::string(kNoFiguresHelp) + " (at the merge that ends a run without --shard)");
   c->add_flag("--resume", a->resume, "skip variants already in results.csv or the shard file (after a kill or a time limit)");
   c->add_option("--keep", a->keep, "also write run folders DIR/runs/<index>/ of N variants of each ranking of the study's "
                                    "keep_by (default: the N slowest or failed, the N fastest, the N closest approaches)")
@@ -268,9 +275,7 @@ Command AddStudyCommand(CLI::App& app) {
   merge->add_option("--keep-by", a->merge_keep_by, "the rankings --keep saves, comma-separated: t_converged, w_final, "
                                                   "min_separation (default: the study file's keep_by, as the last shard "
                                                   "to start recorded it)");
-  merge->add_flag("--no-figures", a->merge_no_figures,
-                  "results.csv, study.json and the kept runs only: no figures/ and no report (they hold 152 bytes a variant "
-                  "in memory; the merge itself does not grow with the rows)");
+  merge->add_flag("--no-figures", a->merge_no_figures, kNoFiguresHelp);
   CLI::App* scene = c->add_subcommand("scene", "Write the exact scene file of one variant (simulate reproduces its row)");
   scene->add_option("DIR", a->scene_dir, "study folder")->required();
   scene->add_option("INDEX", a->scene_index_text, "variant index, 0 to the study's count - 1")->required();
@@ -279,6 +284,7 @@ Command AddStudyCommand(CLI::App& app) {
                                                 "--submit submits them; see docs/studies.md");
   slurm->add_option("STUDY", a->slurm_study, "study file (TOML), or the name of a shipped study")->required();
   slurm->add_option("--out", a->slurm_out, "study folder, on a file system every node sees. Default: out/<study name>/");
+  slurm->add_flag("--no-figures", a->slurm_no_figures, "merge.sbatch merges with --no-figures: " + std::string(kNoFiguresHelp));
   AddSlurmOptions(slurm, a->slurm);
   c->require_subcommand(0, 1);
 
@@ -296,7 +302,7 @@ Command AddStudyCommand(CLI::App& app) {
               // The jobs run a shipped study by its name too: the binary finds it
               // beside itself on every node, and each shard records the name.
               const bool shipped = NamesAShippedStudy(a->slurm_study);
-              return StudyOnSlurm(shipped ? fs::path(a->slurm_study) : file, shipped, spec, dir, a->slurm);
+              return StudyOnSlurm(shipped ? fs::path(a->slurm_study) : file, shipped, spec, dir, a->slurm, a->slurm_no_figures);
             }
             if (merge->parsed()) return MergeCommand(*a);
             if (scene->parsed()) return SceneCommand(*a);

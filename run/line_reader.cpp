@@ -44,7 +44,12 @@ bool LineReader::Fill() {
                          std::to_string(kMaxLineBytes >> 20) + " MiB without a newline (not a CSV of uavform's)");
   }
   if (end_ == buf_.size()) buf_.resize(buf_.size() * 2);  // a line longer than the buffer
-  const size_t n = std::fread(buf_.data() + end_, 1, buf_.size() - end_, file_);
+  size_t want = buf_.size() - end_;
+  if (short_read_ > 0) {  // the first read after a Seek away from the block
+    want = std::min(want, short_read_);
+    short_read_ = 0;
+  }
+  const size_t n = std::fread(buf_.data() + end_, 1, want, file_);
   if (n == 0) {
     if (std::ferror(file_)) throw RunFolderError(path_.string() + ": cannot read: " + std::strerror(errno));
     eof_ = true;
@@ -93,6 +98,9 @@ void LineReader::Seek(std::uint64_t offset, size_t line) {
   buf_offset_ = offset;
   begin_ = end_ = 0;
   eof_ = false;
+  // Reads at offsets in no order would each read a whole block for one
+  // line: the first read after the seek is short, later ones whole.
+  short_read_ = kSeekReadBytes;
 }
 
 size_t LineReader::line_number() const {

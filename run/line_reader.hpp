@@ -19,6 +19,8 @@ class LineReader {
 
   /// Largest read block (a small file is read in one block of its size).
   static constexpr size_t kDefaultBlockBytes = size_t{1} << 20;
+  /// What the first read after a Seek outside the block reads.
+  static constexpr size_t kSeekReadBytes = size_t{16} << 10;
 
   /// Throws RunFolderError "FILE: cannot read: <reason>". block_bytes: the
   /// most read at once (a reader of many files at a time gives less).
@@ -53,6 +55,7 @@ class LineReader {
   size_t begin_ = 0, end_ = 0;
   std::uint64_t buf_offset_ = 0;  ///< file offset of buf_[0]
   std::uint64_t line_offset_ = 0;
+  size_t short_read_ = 0;  ///< the next read's size after a Seek outside the block; 0: the block
   mutable size_t line_ = 0;
   mutable bool line_known_ = true;  ///< false after a Seek to an unknown line, until asked
   bool eof_ = false, unterminated_ = false;

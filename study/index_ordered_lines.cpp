@@ -9,45 +9,70 @@ namespace uavform::study {
 
 namespace {
 
-// The first field as an index, or none.
-std::optional<long> LeadingIndex(std::string_view line) {
-  const auto v = run::ParseInt(line.substr(0, line.find(',')));
+// The first field (quoted or not, as RFC 4180 allows) as an index, or none;
+// with need_comma, none for a line with no comma (not a timing line).
+std::optional<long> LeadingIndex(std::string_view line, bool need_comma) {
+  const size_t comma = line.find(',');
+  if (need_comma && comma == std::string_view::npos) return std::nullopt;
+  std::string_view field = line.substr(0, comma);
+  if (field.size() >= 2 && field.front() == '"' && field.back() == '"') field = field.substr(1, field.size() - 2);
+  const auto v = run::ParseInt(field);
   if (!v || *v < 0) return std::nullopt;
   return static_cast<long>(*v);
 }
 
+// The first field for a message: at most 40 bytes, anything unprintable as '?'.
+std::string Shown(std::string_view line) {
+  std::string s(line.substr(0, std::min<size_t>(line.find(','), 40)));
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) c = '?';
+  }
+  return s;
+}
+
 }  // namespace
 
-IndexOrderedLines::IndexOrderedLines(const std::filesystem::path& csv, BadIndex bad, size_t block_bytes)
+IndexOrderedLines::IndexOrderedLines(const std::filesystem::path& csv, BadIndex bad, size_t block_bytes,
+                                     const std::function<void(const std::string& header)>& check_header)
     : reader_(csv, block_bytes), bad_(bad) {
-  run::LineReader scan(csv, block_bytes);
   std::string_view line;
-  if (!scan.Next(line)) {
+  if (!reader_.Next(line)) {
     empty_file_ = true;
     return;
   }
   header_ = std::string(line);
-  std::vector<At> all;
+  if (check_header) check_header(header_);
+  // A pass over the indices alone: whether they rise, and how many lines.
   bool rising = true;
   long last = -1;
+  ForEachIndex(csv, block_bytes, [&](long index, std::uint64_t) {
+    rising = rising && index >= last;
+    last = index;
+    ++lines_;
+  });
+  if (rising) return;
+  // Out of order: a second pass keeps every line's index and offset. Sorted
+  // by (index, offset), a repeated index keeps file order.
+  order_.reserve(lines_);
+  ForEachIndex(csv, block_bytes, [&](long index, std::uint64_t offset) { order_.push_back({index, offset}); });
+  std::sort(order_.begin(), order_.end(),
+            [](const At& a, const At& b) { return a.index != b.index ? a.index < b.index : a.offset < b.offset; });
+}
+
+void IndexOrderedLines::ForEachIndex(const std::filesystem::path& csv, size_t block_bytes,
+                                     const std::function<void(long index, std::uint64_t offset)>& each) const {
+  run::LineReader scan(csv, block_bytes);
+  std::string_view line;
+  scan.Next(line);  // the header
   while (scan.Next(line)) {
     if (scan.last_line_unterminated() || line.empty()) continue;
-    const auto index = LeadingIndex(line);
+    const auto index = LeadingIndex(line, bad_ == BadIndex::kSkip);
     if (!index) {
-      if (bad == BadIndex::kSkip) continue;
-      const std::string field(line.substr(0, line.find(',')));
-      throw ResultsError(csv.string() + ":" + std::to_string(scan.line_number()) + ": index: \"" + field + "\" is not an index");
+      if (bad_ == BadIndex::kSkip) continue;
+      throw ResultsError(csv.string() + ":" + std::to_string(scan.line_number()) + ": index: \"" + Shown(line) + "\" is not an index");
     }
-    rising = rising && *index >= last;
-    last = *index;
-    all.push_back({*index, scan.line_offset()});
+    each(*index, scan.line_offset());
   }
-  lines_ = all.size();
-  if (!rising) {
-    std::stable_sort(all.begin(), all.end(), [](const At& a, const At& b) { return a.index < b.index; });
-    order_ = std::move(all);
-  }
-  reader_.Next(line);  // the header
 }
 
 bool IndexOrderedLines::Next(long& index, std::string_view& line) {
@@ -62,7 +87,7 @@ bool IndexOrderedLines::Next(long& index, std::string_view& line) {
   // kSkip, lines without an index are passed over as they were then).
   while (reader_.Next(line)) {
     if (line.empty()) continue;
-    const auto i = LeadingIndex(line);
+    const auto i = LeadingIndex(line, bad_ == BadIndex::kSkip);
     if (!i) continue;
     index = *i;
     ++next_;

@@ -7,12 +7,12 @@
 ///
 /// A shard run on one thread is written in index order; one run on several
 /// threads in the order its variants finished. IndexOrderedLines reads the
-/// first field of every line once (nothing else is parsed); if the indices
-/// rise, it then reads the file straight through. Otherwise it keeps the
-/// index and byte offset of each line (16 bytes a line), sorts them (stable:
-/// a repeated index keeps file order) and reads each line at its offset;
-/// the lines of a file written by a few threads are nearly in order, so
-/// those reads fall in the block already in memory.
+/// first field of every line once (nothing else is parsed, nothing kept);
+/// if the indices rise, it then reads the file straight through. Otherwise a
+/// second pass keeps the index and byte offset of each line (16 bytes a
+/// line), sorts them (a repeated index keeps file order) and each line is
+/// read at its offset; the lines of a file written by a few threads are
+/// nearly in order, so those reads fall in the block already in memory.
 ///
 /// IndexMerge interleaves several of them with a heap of one cursor each:
 /// the merged order is by index, equal indices in source order.
@@ -22,6 +22,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <queue>
 #include <string>
@@ -37,12 +38,15 @@ class IndexOrderedLines {
   /// What a line whose first field is not an index does.
   enum class BadIndex { kRefuse, kSkip };
 
-  /// Reads the indices (the first pass). With kRefuse, a line whose first
-  /// field is not a non-negative integer throws ResultsError
-  /// "FILE:LINE: index: \"TEXT\" is not an index"; with kSkip it is left
-  /// out. An empty file has no header and no lines. block_bytes: the most
-  /// read at once (a merge of many files gives each less).
-  IndexOrderedLines(const std::filesystem::path& csv, BadIndex bad, size_t block_bytes = run::LineReader::kDefaultBlockBytes);
+  /// Reads the header, calls check_header with it (which may throw), then
+  /// the indices (the first pass; a second one for a file out of order).
+  /// With kRefuse, a line whose first field is not a non-negative integer
+  /// (quoted or not) throws ResultsError "FILE:LINE: index: \"TEXT\" is not
+  /// an index"; with kSkip it is left out, as is a line with no comma. An
+  /// empty file has no header and no lines. block_bytes: the most read at
+  /// once (a merge of many files gives each less).
+  IndexOrderedLines(const std::filesystem::path& csv, BadIndex bad, size_t block_bytes = run::LineReader::kDefaultBlockBytes,
+                    const std::function<void(const std::string& header)>& check_header = {});
 
   const std::filesystem::path& path() const { return reader_.path(); }
   /// The first line (empty for an empty file).
@@ -63,6 +67,9 @@ class IndexOrderedLines {
     long index;
     std::uint64_t offset;
   };
+  void ForEachIndex(const std::filesystem::path& csv, size_t block_bytes,
+                    const std::function<void(long index, std::uint64_t offset)>& each) const;
+
   run::LineReader reader_;
   std::string header_;
   bool empty_file_ = false;

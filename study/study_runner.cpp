@@ -1,6 +1,7 @@
 #include "study/study_runner.hpp"
 
 #include <fcntl.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <nlohmann/json.hpp>
@@ -418,10 +419,30 @@ ShardFiles FindShards(const fs::path& dir, const StudySpec& spec) {
 // tens of MB.
 constexpr size_t kMergeBufferBytes = size_t{64} << 20;
 
-IndexMerge OpenMerge(const std::vector<fs::path>& files, IndexOrderedLines::BadIndex bad) {
+// A merge holds every shard open: the soft limit on open files (often 1024)
+// is raised to what it needs if the hard limit allows.
+void AllowOpenFiles(size_t files) {
+  const rlim_t need = static_cast<rlim_t>(files) + 64;  // and the outputs, the libraries, the kept runs
+  rlimit r{};
+  if (getrlimit(RLIMIT_NOFILE, &r) != 0 || r.rlim_cur == RLIM_INFINITY || r.rlim_cur >= need) return;
+  rlimit raised = r;
+  raised.rlim_cur = r.rlim_max == RLIM_INFINITY ? need : std::min(need, r.rlim_max);
+  if (setrlimit(RLIMIT_NOFILE, &raised) == 0 && raised.rlim_cur >= need) return;
+  throw std::runtime_error("MergeStudy(): the merge reads " + std::to_string(files) + " shard files at once, but this process may open " +
+                           std::to_string(r.rlim_max) + " files at most (ulimit -Hn): raise the limit to " + std::to_string(need) +
+                           " or more and merge again");
+}
+
+IndexMerge OpenMerge(const std::vector<fs::path>& files, IndexOrderedLines::BadIndex bad,
+                     const std::function<void(const fs::path&, const std::string&)>& check_header = {}) {
+  AllowOpenFiles(files.size());
   const size_t block = std::clamp<size_t>(kMergeBufferBytes / std::max<size_t>(1, 2 * files.size()), 64 << 10, 1 << 20);
   std::vector<std::unique_ptr<IndexOrderedLines>> sources;
-  for (const fs::path& f : files) sources.push_back(std::make_unique<IndexOrderedLines>(f, bad, block));
+  for (const fs::path& f : files) {
+    std::function<void(const std::string&)> check;
+    if (check_header) check = [&check_header, &f](const std::string& header) { check_header(f, header); };
+    sources.push_back(std::make_unique<IndexOrderedLines>(f, bad, block, check));
+  }
   return IndexMerge(std::move(sources));
 }
 
@@ -447,14 +468,11 @@ struct MergedRows {
 // variant there; the aggregates and the kept variants taken on the way.
 MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMaker& maker, const ShardFiles& shards,
                      long keep, io::StreamingFile& results) {
-  IndexMerge rows = OpenMerge(shards.rows, IndexOrderedLines::BadIndex::kRefuse);
-  for (size_t s = 0; s < rows.size(); ++s) {
-    IndexOrderedLines& src = rows.source(s);
-    if (src.empty_file()) throw ResultsError(src.path().string() + ":1: header: the file is empty");
-    if (study::ParseResultsHeader(src.header(), src.path()) != maker.columns()) {
-      throw StudyError(src.path().string() + ": its columns are not this study's");
-    }
-  }
+  // An empty shard file is one whose header was never written (the disk
+  // was full when it was made): it holds no rows, as for --resume.
+  IndexMerge rows = OpenMerge(shards.rows, IndexOrderedLines::BadIndex::kRefuse, [&maker](const fs::path& f, const std::string& header) {
+    if (study::ParseResultsHeader(header, f) != maker.columns()) throw StudyError(f.string() + ": its columns are not this study's");
+  });
   results.Append(study::ResultsHeader(maker.columns()));
   const Scenario base = ParseScene(spec.base_text, spec.base_source);
   AggregateBuilder aggregates(2 * base.airframe.semi_span_m);
@@ -504,14 +522,17 @@ MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMa
 }
 
 // Every shard's timing lines in index order, the first of an index that
-// appears twice (a line without an index is left out).
-void MergeTimings(const ShardFiles& shards, io::StreamingFile& timings) {
+// appears twice. A line that is not "INDEX,SECONDS" of a variant of the
+// study is left out.
+void MergeTimings(const ShardFiles& shards, long variants, io::StreamingFile& timings) {
   timings.Append("index,wall_s\n");
   IndexMerge lines = OpenMerge(shards.timings, IndexOrderedLines::BadIndex::kSkip);
   long index = 0, previous = -1;
   std::string_view line;
   size_t s = 0;
   while (lines.Next(index, line, s)) {
+    const auto wall_s = run::ParseDouble(line.substr(line.find(',') + 1));
+    if (index >= variants || !wall_s || !std::isfinite(*wall_s) || *wall_s < 0) continue;
     if (index == previous) continue;
     previous = index;
     timings.Append(line);
@@ -599,7 +620,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   io::StreamingFile results(dir / "results.csv", "MergeStudy()");
   MergedRows merged = MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.keep), results);
   io::StreamingFile timings(dir / "timings.csv", "MergeStudy()");
-  MergeTimings(shards, timings);
+  MergeTimings(shards, spec.variant_count(), timings);
   MergeReport rep;
   rep.variants = spec.variant_count();
   rep.aggregates = std::move(merged.aggregates);

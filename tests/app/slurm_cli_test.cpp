@@ -77,6 +77,20 @@ TEST(CliSlurm, StudyScriptsRunByBashGiveTheLocalResultsByteForByte) {
   ASSERT_EQ(RunScript(array, "SLURM_ARRAY_TASK_ID=1", log), 0) << Slurp(log);
   EXPECT_NE(Slurp(log).find("0 variants in"), std::string::npos) << Slurp(log);
   EXPECT_EQ(Slurp(out / "shards" / "1-of-4.csv"), shard);
+  EXPECT_TRUE(fs::exists(out / "figures"));
+  // --no-figures: the merge script merges without them, as `study --no-figures` does.
+  const fs::path plain = dir / "plain";
+  ASSERT_EQ(Exec("study slurm " + Quote(study.string()) + " --out " + Quote(plain.string()) + " --tasks 2 --no-figures").status, 0);
+  for (int k = 0; k < 2; ++k) ASSERT_EQ(RunScript(plain / "slurm" / "array.sbatch", "SLURM_ARRAY_TASK_ID=" + std::to_string(k), log), 0);
+  ASSERT_EQ(RunScript(plain / "slurm" / "merge.sbatch", "", log), 0) << Slurp(log);
+  EXPECT_NE(Slurp(log).find("not drawn (--no-figures)"), std::string::npos) << Slurp(log);
+  EXPECT_EQ(Slurp(plain / "results.csv"), expected);
+  EXPECT_FALSE(fs::exists(plain / "figures"));
+  const CliResult one = Exec("study " + Quote(study.string()) + " --out " + Quote((dir / "one").string()) + " --no-figures");
+  ASSERT_EQ(one.status, 0) << one.err;
+  EXPECT_EQ(Slurp(dir / "one" / "results.csv"), expected);
+  EXPECT_FALSE(fs::exists(dir / "one" / "figures"));
+  EXPECT_FALSE(fs::exists(dir / "one" / "report.md"));
 }
 
 TEST(CliSlurm, ABadStudyExitsTwoLikeStudyAndWritesNothing) {

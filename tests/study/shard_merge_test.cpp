@@ -10,6 +10,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <fstream>
 #include <map>
@@ -74,6 +78,37 @@ TEST(IndexOrderedLines, ABadIndexIsNamedOrSkipped) {
   IndexOrderedLines empty(d / "empty.csv", IndexOrderedLines::BadIndex::kRefuse);
   EXPECT_TRUE(empty.empty_file());
   EXPECT_EQ(ReadAll(empty).size(), 0u);
+}
+
+// A quoted index is an index (a shard saved by a spreadsheet); the header is
+// checked before any index is read; what is not an index is shown short and
+// printable; with kSkip a line with no comma is not a line of the file.
+TEST(IndexOrderedLines, QuotedIndicesHeaderFirstAndJunk) {
+  const TempDir d("quoted");
+  std::ofstream(d / "quoted.csv") << "index,x\n\"2\",a\n0,b\n";
+  IndexOrderedLines quoted(d / "quoted.csv", IndexOrderedLines::BadIndex::kRefuse);
+  EXPECT_EQ(ReadAll(quoted), (std::vector<std::pair<long, std::string>>{{0, "0,b"}, {2, "\"2\",a"}}));
+  std::string junk = "\x01\x02" "binary";
+  junk += std::string(100, 'z') + ",1\n";
+  std::ofstream(d / "junk.csv") << "not,a,header\n" << junk;
+  const auto refuse_header = [](const std::string& h) {
+    if (h != "index,x") throw ResultsError("header: " + h);
+  };
+  try {
+    IndexOrderedLines in(d / "junk.csv", IndexOrderedLines::BadIndex::kRefuse, 1 << 20, refuse_header);
+    ADD_FAILURE() << "read a file with another header";
+  } catch (const ResultsError& e) {
+    EXPECT_EQ(std::string(e.what()), "header: not,a,header");
+  }
+  try {
+    IndexOrderedLines in(d / "junk.csv", IndexOrderedLines::BadIndex::kRefuse);
+    ADD_FAILURE() << "read junk as an index";
+  } catch (const ResultsError& e) {
+    EXPECT_EQ(std::string(e.what()), (d / "junk.csv").string() + ":2: index: \"??binary" + std::string(32, 'z') + "\" is not an index");
+  }
+  std::ofstream(d / "times.csv") << "index,wall_s\n5\n3,0.1\n";
+  IndexOrderedLines times(d / "times.csv", IndexOrderedLines::BadIndex::kSkip);
+  EXPECT_EQ(ReadAll(times), (std::vector<std::pair<long, std::string>>{{3, "3,0.1"}}));
 }
 
 TEST(IndexMerge, InterleavesSourcesByIndexEqualIndicesInSourceOrder) {
@@ -181,6 +216,75 @@ TEST(StreamingMerge, TopRowsAreTheFirstOfTheRanking) {
   const auto ranked = FastestFirst(t);
   ASSERT_EQ(ranked.size(), fast.size());
   for (size_t n = 0; n < fast.size(); ++n) EXPECT_EQ(ranked[n]->index, fast[n].second);
+}
+
+// Timing lines that are not "INDEX,SECONDS" of a variant of the study do not
+// take the place of a real one; an empty shard file (its header never
+// written) holds no rows.
+TEST(StreamingMerge, JunkTimingsAreLeftOutAndAnEmptyShardHoldsNoRows) {
+  const TempDir d("junk");
+  const StudySpec spec = LoadStudyFile(fs::path(UAVFORM_SOURCE_DIR) / "studies" / "paper_gains.toml");
+  test::WriteSyntheticShards(d / "clean", spec, 3);
+  MergeOptions o;
+  o.keep = 0;
+  MergeStudy(d / "clean", o);
+  test::WriteSyntheticShards(d / "junk", spec, 3);
+  // Shard 1 comes before shard 2, whose lines hold variants 2 and 5.
+  const fs::path t = d / "junk" / "shards" / "1-of-3.timings.csv";
+  std::string text = Slurp(t);
+  text.insert(text.find('\n') + 1, "5\n2,not-a-time\n99999,0.5\n8,-1\n");
+  std::ofstream(t) << text;
+  // Every variant of shard 0 again in a shard 3 of 4, and shard 0 emptied.
+  fs::copy_file(d / "junk" / "shards" / "0-of-3.csv", d / "junk" / "shards" / "3-of-4.csv");
+  fs::copy_file(d / "junk" / "shards" / "0-of-3.json", d / "junk" / "shards" / "3-of-4.json");
+  std::ofstream(d / "junk" / "shards" / "0-of-3.csv", std::ios::trunc).flush();
+  fs::copy_file(d / "junk" / "shards" / "0-of-3.timings.csv", d / "junk" / "shards" / "3-of-4.timings.csv");
+  MergeStudy(d / "junk", o);
+  EXPECT_EQ(Slurp(d / "junk" / "timings.csv"), Slurp(d / "clean" / "timings.csv"));
+  EXPECT_EQ(Slurp(d / "junk" / "results.csv"), Slurp(d / "clean" / "results.csv"));
+}
+
+// Thousands of shards: the merge raises the soft limit on open files to what
+// it needs, and says what to do when the hard limit is below it.
+TEST(StreamingMerge, ManyShardsRaiseTheOpenFileLimitOrSayWhy) {
+  const TempDir d("many");
+  const StudySpec spec = LoadStudyFile(fs::path(UAVFORM_SOURCE_DIR) / "studies" / "paper_gains.toml");
+  test::WriteSyntheticShards(d, spec, 100);
+  MergeOptions o;
+  o.keep = 0;
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // Soft 40: raised to 164. Then hard 60: refused, naming the limit.
+    rlimit r{};
+    getrlimit(RLIMIT_NOFILE, &r);
+    r.rlim_cur = 40;
+    setrlimit(RLIMIT_NOFILE, &r);
+    int code = 0;
+    try {
+      MergeStudy(d, o);
+    } catch (...) {
+      code |= 1;
+    }
+    r.rlim_cur = r.rlim_max = 60;
+    setrlimit(RLIMIT_NOFILE, &r);
+    try {
+      MergeStudy(d, o);
+      code |= 2;
+    } catch (const std::runtime_error& e) {
+      const std::string m = e.what();
+      if (m.find("reads 100 shard files at once, but this process may open 60 files at most (ulimit -Hn): raise the limit to 164") ==
+          std::string::npos) {
+        code |= 4;
+      }
+    }
+    std::_Exit(code);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "1: a soft limit of 40 was not raised; 2: a hard limit of 60 merged; 4: another message";
+  EXPECT_EQ(Slurp(d / "results.csv"), test::ConcatenatedAndSorted(d, ".csv", ResultsHeader(VariantMaker(spec).columns())));
 }
 
 // A field error in a shard written out of order names its line in the file.
