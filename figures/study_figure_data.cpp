@@ -571,7 +571,7 @@ std::vector<Series> DensitySeries(const std::vector<double>& x, const std::vecto
   for (long lo = 1; lo <= most; lo *= 10) {
     Series d;
     d.label = lo == 1 ? "1-9 per cell" : std::to_string(lo) + "-" + std::to_string(10 * lo - 1) + " per cell";
-    const float f = std::min(1.0f, static_cast<float>(out.size()) / 3.0f);
+    const float f = std::min(1.0f, static_cast<float>(std::log10(static_cast<double>(lo))) / 3.0f);
     d.color = light + f * (kBlue - light);
     d.markers_only = true;
     d.symbol = "\u25A0";  // a filled square
@@ -584,7 +584,7 @@ std::vector<Series> DensitySeries(const std::vector<double>& x, const std::vecto
         d.y.push_back(*y0 + (j + 0.5) * wy);
       }
     }
-    out.push_back(std::move(d));
+    if (!d.x.empty()) out.push_back(std::move(d));  // no cell of that decade: not in the legend
   }
   return out;
 }

@@ -139,7 +139,8 @@ Series EcdfSeries(const StudyRows& table);
 
 /// A 2-D density of the points (x[k], y[k]) as markers at the centres of the
 /// kDensityCellsX x kDensityCellsY cells that hold any: one series per
-/// decade of the count (1-9, 10-99, ... per cell), lighter to darker. A
+/// decade of the count that some cell has (1-9, 10-99, ... per cell),
+/// lighter to darker, named by it ("10-99 per cell"). A
 /// point on the upper edge counts in the last cell.
 std::vector<Series> DensitySeries(const std::vector<double>& x, const std::vector<double>& y);
 

@@ -934,7 +934,9 @@ TEST(StudyFigures, ABigStudyDrawsDensitiesNotOnePointPerVariant) {
   }
   size_t drawn = 0;
   for (size_t k = 0; k < series.size(); ++k) {
-    const long lo = static_cast<long>(std::pow(10, k));
+    const long lo = std::stol(series[k].label);  // "10-99 per cell"
+    EXPECT_EQ(series[k].label, (lo == 1 ? "1-9" : std::to_string(lo) + "-" + std::to_string(10 * lo - 1)) + " per cell");
+    EXPECT_FALSE(series[k].x.empty());
     for (size_t p = 0; p < series[k].x.size(); ++p) {
       const int i = static_cast<int>(std::floor((series[k].x[p] - x0) / wx));
       const int j = static_cast<int>(std::floor((series[k].y[p] - y0) / wy));
