@@ -6,11 +6,13 @@
 //   build/bench/uavform_study_bench --benchmark_filter=BM_StudyPaper1000
 //   build/bench/uavform_study_bench --benchmark_filter=BM_Study10kPeakMemory
 //   build/bench/uavform_study_bench --benchmark_filter=BM_StudyMerge/1000000/
+//   build/bench/uavform_study_bench --benchmark_filter=BM_StudyThreadsVsProcesses
 // The peak is the process's (getrusage), so run a memory benchmark in a
 // process of its own, as above; BM_Study10kPeakMemory fails (SkipWithError)
 // above 200 MB.
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -76,6 +78,59 @@ void BM_Study10kPeakMemory(benchmark::State& state) {
   if (PeakRssMb() > 200.0) state.SkipWithError("peak resident memory above 200 MB");
 }
 BENCHMARK(BM_Study10kPeakMemory)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+
+// The same variants on N threads of one process and in N single-thread
+// shard processes side by side (fork; each RunStudy --shard k/N, --jobs 1),
+// back to back in one run. Arg: N. Counters: threads_s, processes_s (until
+// the last child exits; the shards are not merged) and threads_over_processes
+// (target <= 1.05). 400 jittered paper variants, 60 s simulated each.
+void BM_StudyThreadsVsProcesses(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const study::StudySpec spec = Spec(400, "");
+  const fs::path dir = fs::temp_directory_path() / ("uavform_jobs_bench_" + std::to_string(::getpid()));
+  double threads_s = 0, processes_s = 0;
+  for (auto _ : state) {
+    fs::remove_all(dir);
+    study::StudyRunOptions o;
+    o.out_dir = dir / "threads";
+    o.jobs = n;
+    const auto t0 = std::chrono::steady_clock::now();
+    study::RunStudy(spec, o);
+    threads_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto t1 = std::chrono::steady_clock::now();
+    std::vector<pid_t> children;
+    for (int k = 0; k < n; ++k) {
+      const pid_t c = fork();
+      if (c == 0) {
+        study::StudyRunOptions s;
+        s.out_dir = dir / "processes";
+        s.jobs = 1;
+        s.shard_index = k;
+        s.shard_count = n;
+        int code = 0;
+        try {
+          study::RunStudy(spec, s);
+        } catch (...) {
+          code = 1;
+        }
+        std::_Exit(code);
+      }
+      children.push_back(c);
+    }
+    bool failed = false;
+    for (pid_t c : children) {
+      int status = 0;
+      failed = failed || waitpid(c, &status, 0) != c || !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+    }
+    processes_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    if (failed) state.SkipWithError("a shard process failed");
+  }
+  fs::remove_all(dir);
+  state.counters["threads_s"] = threads_s;
+  state.counters["processes_s"] = processes_s;
+  state.counters["threads_over_processes"] = processes_s > 0 ? threads_s / processes_s : 0;
+}
+BENCHMARK(BM_StudyThreadsVsProcesses)->Arg(2)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 // `study merge` of made-up shards (tests/study/synthetic_shards.hpp) of the
 // tiny study of docs/studies.md (Scale): paper_hexagon, simulation.t_end_s
