@@ -498,21 +498,22 @@ StudyFiguresReport WriteStudyFigures(const fs::path& dir, const std::vector<Form
   const auto t0 = std::chrono::steady_clock::now();
   const StudyFolderData s = LoadStudyFolderData(dir);
   const std::vector<Figure> figs = BuildStudyFigures(s);
-  const fs::path fig_dir = dir / "figures";
-  std::error_code ec;
-  fs::remove_all(fig_dir, ec);  // figures of an earlier merge (the study's own folder)
-  fs::create_directories(fig_dir, ec);
-  if (ec) throw std::runtime_error("cannot create output folder " + fig_dir.string() + ": " + ec.message());
+  // Drawn into a staging folder that replaces figures/ (an earlier merge's,
+  // the study's own folder) when every figure is there: an interruption
+  // leaves the earlier figures whole.
+  io::StagingFolder staging(dir / "figures", "WriteStudyFigures()");
+  const fs::path fig_dir = staging.path();
   auto drawn = [&](Format f) { return std::find(formats.begin(), formats.end(), f) != formats.end(); };
   const std::string shown = drawn(Format::kPng) ? ".png" : (drawn(Format::kSvg) ? ".svg" : "");
   StudyFiguresReport rep;
   std::vector<std::string> rel;
   for (const Figure& f : figs) {
     for (const auto& p : PlotFigure(f, fig_dir, formats, plot)) {
-      rep.files.push_back(p);
+      rep.files.push_back(dir / "figures" / p.filename());
       if (p.extension() == shown) rel.push_back("figures/" + p.filename().string());
     }
   }
+  staging.Replace();
   WriteStudyReport(s, rel);
   rep.files.push_back(dir / "report.md");
   rep.files.push_back(dir / "report.html");

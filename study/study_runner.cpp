@@ -411,6 +411,12 @@ ShardFiles FindShards(const fs::path& dir, const StudySpec& spec) {
     const fs::path tcsv = meta.parent_path() / (meta.stem().string() + ".timings.csv");
     if (fs::exists(tcsv, ec)) out.timings.push_back(tcsv);
   }
+  // A previous merge's files are one more source, after the shards (a row
+  // in both must agree): its shards may have been removed to save the disk.
+  // Without shard descriptions, keep is the study's.
+  if (out.rows.empty()) out.keep = spec.keep;
+  if (fs::is_regular_file(dir / "results.csv", ec)) out.rows.push_back(dir / "results.csv");
+  if (fs::is_regular_file(dir / "timings.csv", ec)) out.timings.push_back(dir / "timings.csv");
   return out;
 }
 
@@ -428,7 +434,7 @@ void AllowOpenFiles(size_t files) {
   rlimit raised = r;
   raised.rlim_cur = r.rlim_max == RLIM_INFINITY ? need : std::min(need, r.rlim_max);
   if (setrlimit(RLIMIT_NOFILE, &raised) == 0 && raised.rlim_cur >= need) return;
-  throw std::runtime_error("MergeStudy(): the merge reads " + std::to_string(files) + " shard files at once, but this process may open " +
+  throw std::runtime_error("MergeStudy(): the merge reads " + std::to_string(files) + " files at once (the shards), but this process may open " +
                            std::to_string(r.rlim_max) + " files at most (ulimit -Hn): raise the limit to " + std::to_string(need) +
                            " or more and merge again");
 }

@@ -7,6 +7,7 @@
 #include "figures/study_report.hpp"
 
 #include <gtest/gtest.h>
+#include <csignal>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,6 +23,7 @@
 #include "figures/plot_layout.hpp"
 #include "figures/study_figure_data.hpp"
 #include "image/png_io.hpp"
+#include "io/interrupt.hpp"
 #include "study/results_table.hpp"
 #include "study/study_runner.hpp"
 #include "../test_files.hpp"
@@ -959,6 +961,27 @@ TEST(StudyFigures, ABigStudyDrawsDensitiesNotOnePointPerVariant) {
   }
   EXPECT_EQ(st.x.back(), tc.back());
   EXPECT_DOUBLE_EQ(st.y.back(), 100.0);
+}
+
+// Figures are drawn into a staging folder: a merge interrupted while it
+// draws them leaves the earlier merge's figures and report as they were.
+TEST(StudyFigures, AnInterruptionWhileDrawingLeavesTheEarlierFigures) {
+  const TempDir d = RandomStudy();
+  WriteStudyFigures(d);
+  std::map<std::string, std::string> before;
+  for (const auto& e : fs::directory_iterator(d / "figures")) before[e.path().filename().string()] = Slurp(e.path());
+  ASSERT_FALSE(before.empty());
+  const std::string report = Slurp(d / "report.md");
+  io::SimulateInterruptForTesting(SIGINT);
+  EXPECT_THROW(WriteStudyFigures(d), io::Interrupted);
+  io::SimulateInterruptForTesting(0);
+  std::map<std::string, std::string> after;
+  for (const auto& e : fs::directory_iterator(d / "figures")) after[e.path().filename().string()] = Slurp(e.path());
+  EXPECT_EQ(after, before);
+  EXPECT_EQ(Slurp(d / "report.md"), report);
+  for (const auto& e : fs::directory_iterator(d)) {
+    EXPECT_EQ(e.path().filename().string().find(".uavform-"), std::string::npos) << "left behind: " << e.path();
+  }
 }
 
 }  // namespace

@@ -255,7 +255,8 @@ TEST(StreamingMerge, ManyShardsRaiseTheOpenFileLimitOrSayWhy) {
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
-    // Soft 40: raised to 164. Then hard 60: refused, naming the limit.
+    // Soft 40: raised to 164. Then hard 60: refused, naming the limit (the
+    // first merge's results.csv is a 101st file).
     rlimit r{};
     getrlimit(RLIMIT_NOFILE, &r);
     r.rlim_cur = 40;
@@ -273,7 +274,7 @@ TEST(StreamingMerge, ManyShardsRaiseTheOpenFileLimitOrSayWhy) {
       code |= 2;
     } catch (const std::runtime_error& e) {
       const std::string m = e.what();
-      if (m.find("reads 100 shard files at once, but this process may open 60 files at most (ulimit -Hn): raise the limit to 164") ==
+      if (m.find("reads 101 files at once (the shards), but this process may open 60 files at most (ulimit -Hn): raise the limit to 165") ==
           std::string::npos) {
         code |= 4;
       }
@@ -285,6 +286,36 @@ TEST(StreamingMerge, ManyShardsRaiseTheOpenFileLimitOrSayWhy) {
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << "1: a soft limit of 40 was not raised; 2: a hard limit of 60 merged; 4: another message";
   EXPECT_EQ(Slurp(d / "results.csv"), test::ConcatenatedAndSorted(d, ".csv", ResultsHeader(VariantMaker(spec).columns())));
+}
+
+// A merged study whose shards were removed (to save the disk) merges again
+// from its results.csv and timings.csv: the same bytes.
+TEST(StreamingMerge, AMergedStudyWithoutItsShardsMergesAgain) {
+  const TempDir d("noshards");
+  const StudySpec spec = LoadStudyFile(fs::path(UAVFORM_SOURCE_DIR) / "studies" / "paper_gains.toml");
+  test::WriteSyntheticShards(d, spec, 3, 8, true);
+  MergeOptions o;
+  o.keep = 0;
+  MergeStudy(d, o);
+  const std::string results = Slurp(d / "results.csv"), timings = Slurp(d / "timings.csv"), summary = Slurp(d / "study.json");
+  fs::remove_all(d / "shards");
+  MergeStudy(d, o);
+  EXPECT_EQ(Slurp(d / "results.csv"), results);
+  EXPECT_EQ(Slurp(d / "timings.csv"), timings);
+  EXPECT_EQ(Slurp(d / "study.json"), summary);
+  // With shards again, a row that disagrees with the merged one is refused.
+  test::WriteSyntheticShards(d, spec, 3);
+  std::string edited = Slurp(d / "results.csv");
+  const size_t at = edited.find(",completed,");
+  ASSERT_NE(at, std::string::npos);
+  edited.replace(at, 11, ",envelope_exit,");
+  std::ofstream(d / "results.csv") << edited;
+  try {
+    MergeStudy(d, o);
+    ADD_FAILURE() << "merged a results.csv that disagrees with the shards";
+  } catch (const StudyError& e) {
+    EXPECT_NE(std::string(e.what()).find("has two different results in the shards"), std::string::npos) << e.what();
+  }
 }
 
 // A field error in a shard written out of order names its line in the file.
