@@ -74,7 +74,8 @@ std::pair<int, int> ParseShard(const std::string& s) {
   return {k, n};
 }
 
-void PrintAggregates(const study::StudyAggregates& a, const fs::path& dir) {
+void PrintAggregates(const study::MergeReport& m, const fs::path& dir) {
+  const study::StudyAggregates& a = m.aggregates;
   std::printf("  variants     %ld (%ld ran", a.variants, a.ran);
   for (const auto& [status, n] : a.statuses) std::printf(", %ld %s", n, status.c_str());
   std::printf(")\n");
@@ -95,6 +96,10 @@ void PrintAggregates(const study::StudyAggregates& a, const fs::path& dir) {
                 q[2], q[0], a.below_wing_span, a.wing_span_m, a.below_wing_span - a.below_wing_span_from_outside);
   }
   std::printf("  results      %s/{results.csv, study.json, timings.csv}\n", dir.string().c_str());
+  if (m.timed < m.variants) {
+    std::printf("  timings      %ld of %ld variants have a wall time in timings.csv: a shard's .timings.csv is missing or short\n",
+                m.timed, m.variants);
+  }
 }
 
 // After a merge: the study's figures and report; with no_figures none, and
@@ -167,7 +172,7 @@ int MergeCommand(const StudyArgs& a) {
   m.keep = a.merge_keep;
   if (a.merge_keep_by) m.keep_by = ParseKeepBy(*a.merge_keep_by);
   m.command_line = CommandLine();
-  PrintAggregates(study::MergeStudy(a.merge_dir, m).aggregates, a.merge_dir);
+  PrintAggregates(study::MergeStudy(a.merge_dir, m), a.merge_dir);
   WriteFigures(a.merge_dir, a.merge_no_figures);
   return 0;
 }
@@ -240,7 +245,7 @@ int RunCommand(const StudyArgs& a) {
               "make %.2f s, write %.2f s\n",
               rep.ran, rep.wall_s, rep.wall_s > 0 ? rep.ran / rep.wall_s : 0.0, rep.skipped, rep.simulate_s, rep.make_s, rep.write_s);
   if (rep.merge) {
-    PrintAggregates(rep.merge->aggregates, o.out_dir);
+    PrintAggregates(*rep.merge, o.out_dir);
     WriteFigures(o.out_dir, a.no_figures);
   } else {
     std::printf("  shard        %s (merge all shards with: uavform study merge %s)\n", rep.shard_csv.string().c_str(),

@@ -22,17 +22,17 @@ using run::SplitFields;
 
 namespace {
 
+// A text field: quoted (RFC 4180) when it holds a comma or a quote; a line
+// break becomes a space, so that every row is one line (the readers read
+// lines).
 void AppendText(std::string& out, std::string_view s) {
-  if (s.find_first_of(",\"\n\r") == std::string_view::npos) {
-    out += s;
-    return;
-  }
-  out += '"';
+  const bool quoted = s.find_first_of(",\"") != std::string_view::npos;
+  if (quoted) out += '"';
   for (char c : s) {
     if (c == '"') out += '"';
-    out += c;
+    out += c == '\n' || c == '\r' ? ' ' : c;
   }
-  out += '"';
+  if (quoted) out += '"';
 }
 
 void AppendDouble(std::string& out, double v) {

@@ -7,7 +7,8 @@
 /// kResultColumns. Numbers are the shortest round-trip text; a value that
 /// does not apply (an invalid variant's outcomes, t_converged_s of a
 /// variant that never converged) is an empty field. Text fields are quoted
-/// (RFC 4180) when they hold a comma, a quote or a line break. Nothing that
+/// (RFC 4180) when they hold a comma or a quote; a line break in one is
+/// written as a space, so that a row is one line. Nothing that
 /// changes from run to run (wall time, host, date) is in it, so one study
 /// gives the same bytes everywhere.
 

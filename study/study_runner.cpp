@@ -529,11 +529,11 @@ MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMa
 
 // Every shard's timing lines in index order, the first of an index that
 // appears twice. A line that is not "INDEX,SECONDS" of a variant of the
-// study is left out.
-void MergeTimings(const ShardFiles& shards, long variants, io::StreamingFile& timings) {
+// study is left out. Returns the lines written.
+long MergeTimings(const ShardFiles& shards, long variants, io::StreamingFile& timings) {
   timings.Append("index,wall_s\n");
   IndexMerge lines = OpenMerge(shards.timings, IndexOrderedLines::BadIndex::kSkip);
-  long index = 0, previous = -1;
+  long index = 0, previous = -1, timed = 0;
   std::string_view line;
   size_t s = 0;
   while (lines.Next(index, line, s)) {
@@ -543,7 +543,9 @@ void MergeTimings(const ShardFiles& shards, long variants, io::StreamingFile& ti
     previous = index;
     timings.Append(line);
     timings.Append("\n");
+    ++timed;
   }
+  return timed;
 }
 
 // Kept run folders, simulated again into the staging folder (a variant is a
@@ -626,8 +628,8 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   io::StreamingFile results(dir / "results.csv", "MergeStudy()");
   MergedRows merged = MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.keep), results);
   io::StreamingFile timings(dir / "timings.csv", "MergeStudy()");
-  MergeTimings(shards, spec.variant_count(), timings);
   MergeReport rep;
+  rep.timed = MergeTimings(shards, spec.variant_count(), timings);
   rep.variants = spec.variant_count();
   rep.aggregates = std::move(merged.aggregates);
   rep.kept = std::move(merged.kept);

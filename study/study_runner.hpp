@@ -58,6 +58,7 @@ struct MergeOptions {
 /// one row per shard in memory, not the table (study/index_ordered_lines.hpp).
 struct MergeReport {
   long variants = 0;
+  long timed = 0;  ///< variants with a line in timings.csv (fewer: a shard's timings file is missing or short)
   StudyAggregates aggregates;
   std::vector<long> kept;  ///< indices written under runs/
 };

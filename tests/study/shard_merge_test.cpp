@@ -227,7 +227,11 @@ TEST(StreamingMerge, JunkTimingsAreLeftOutAndAnEmptyShardHoldsNoRows) {
   test::WriteSyntheticShards(d / "clean", spec, 3);
   MergeOptions o;
   o.keep = 0;
-  MergeStudy(d / "clean", o);
+  EXPECT_EQ(MergeStudy(d / "clean", o).timed, spec.variant_count());
+  // A shard without its timings file: the merge counts the variants timed.
+  test::WriteSyntheticShards(d / "short", spec, 3);
+  fs::remove(d / "short" / "shards" / "1-of-3.timings.csv");
+  EXPECT_EQ(MergeStudy(d / "short", o).timed, spec.variant_count() - (spec.variant_count() + 1) / 3);
   test::WriteSyntheticShards(d / "junk", spec, 3);
   // Shard 1 comes before shard 2, whose lines hold variants 2 and 5.
   const fs::path t = d / "junk" / "shards" / "1-of-3.timings.csv";
@@ -316,6 +320,27 @@ TEST(StreamingMerge, AMergedStudyWithoutItsShardsMergesAgain) {
   } catch (const StudyError& e) {
     EXPECT_NE(std::string(e.what()).find("has two different results in the shards"), std::string::npos) << e.what();
   }
+}
+
+// Text fields with commas and quotes read back as written; a line break
+// (a reader's message may hold one) is written as a space, so that the row
+// stays one line and the file reads back.
+TEST(StreamingMerge, TextFieldsReadBackWithCommasQuotesAndLineBreaks) {
+  const TempDir d("text");
+  VariantRow r = test::SyntheticRow(0, {1.5});
+  r.status = "envelope_exit";
+  r.message = "line one, \"quoted\"\nline two\r\nthree";
+  ResultsTable t;
+  t.varied_columns = {"game.c"};
+  t.rows = {r, test::SyntheticRow(1, {2.5})};
+  WriteResults(d / "r.csv", t);
+  const std::string text = Slurp(d / "r.csv");
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3) << text;
+  EXPECT_NE(text.find(",\"line one, \"\"quoted\"\" line two  three\","), std::string::npos) << text;
+  const ResultsTable back = ReadResults(d / "r.csv");
+  ASSERT_EQ(back.rows.size(), 2u);
+  EXPECT_EQ(back.rows[0].message, "line one, \"quoted\" line two  three");
+  EXPECT_EQ(back.rows[1].message, t.rows[1].message);
 }
 
 // A field error in a shard written out of order names its line in the file.
