@@ -97,7 +97,7 @@ void PrintAggregates(const study::MergeReport& m, const fs::path& dir) {
   }
   std::printf("  results      %s/{results.csv, study.json, timings.csv}\n", dir.string().c_str());
   if (m.timed < m.variants) {
-    std::printf("  timings      %ld of %ld variants have a wall time in timings.csv: a shard's .timings.csv is missing or short\n",
+    std::printf("  timings      %ld of %ld variants have a wall time in timings.csv: timing lines of some shards are missing or malformed\n",
                 m.timed, m.variants);
   }
 }
@@ -269,7 +269,7 @@ Command AddStudyCommand(CLI::App& app) {
   c->add_option("--jobs", a->jobs, "threads; 0 = every core")->check(CLI::Range(0, 1024))->capture_default_str();
   c->add_option("--shard", a->shard, "run only the variants with index = K (mod N), into DIR/shards/K-of-N.csv; "
                                      "combine with `study merge`");
-  c->add_flag("--no-figures", a->no_figures, std::string(kNoFiguresHelp) + " (at the merge that ends a run without --shard)");
+  c->add_flag("--no-figures", a->no_figures, std::string("at the merge that ends a run without --shard: ") + kNoFiguresHelp);
   c->add_flag("--resume", a->resume, "skip variants already in results.csv or the shard file (after a kill or a time limit)");
   c->add_option("--keep", a->keep, "also write run folders DIR/runs/<index>/ of N variants of each ranking of the study's "
                                    "keep_by (default: the N slowest or failed, the N fastest, the N closest approaches)")

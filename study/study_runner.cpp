@@ -371,8 +371,15 @@ namespace {
 // each shard description's rows and timings (in name order), and the
 // largest keep they recorded.
 struct ShardFiles {
-  std::vector<fs::path> rows, timings;
+  std::vector<fs::path> rows, timings;  ///< the shards', then the previous merge's (with `previous`)
   long keep = 0;
+  bool described = false;  ///< a shard description was there (its keep counts)
+  /// The previous merge's results.csv and timings.csv are the last of rows
+  /// and timings. They only fill in variants no shard has (a fresh run
+  /// replaces what they say), and are used only when that merge's
+  /// study.json is of this study and its results.csv has this study's columns.
+  bool previous = false;
+  std::optional<std::vector<long>> previous_kept;  ///< that study.json's "kept"
 };
 
 // The shard descriptions (shards/*.json), in name order.
@@ -387,6 +394,29 @@ std::vector<fs::path> ShardDescriptions(const fs::path& dir) {
   }
   std::sort(metas.begin(), metas.end());
   return metas;
+}
+
+// The previous merge as the last source (ShardFiles::previous): its shards
+// may have been removed to save the disk.
+void AddPreviousMerge(const fs::path& dir, const StudySpec& spec, ShardFiles& out) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "study.json", ec) || !fs::is_regular_file(dir / "results.csv", ec)) return;
+  nlohmann::json j = nlohmann::json::parse(io::ReadWholeFile(dir / "study.json"), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("study_hash", "") != StudyHash(spec)) return;
+  run::LineReader in(dir / "results.csv");
+  std::string_view header;
+  if (!in.Next(header) || std::string(header) + "\n" != study::ResultsHeader(VariantMaker(spec).columns())) return;
+  out.previous = true;
+  out.rows.push_back(dir / "results.csv");
+  if (fs::is_regular_file(dir / "timings.csv", ec)) out.timings.push_back(dir / "timings.csv");
+  if (j.contains("kept") && j["kept"].is_array()) {
+    std::vector<long> kept;
+    for (const auto& k : j["kept"]) {
+      if (!k.is_number_integer()) return;
+      kept.push_back(k.get<long>());
+    }
+    out.previous_kept = kept;
+  }
 }
 
 ShardFiles FindShards(const fs::path& dir, const StudySpec& spec) {
@@ -405,18 +435,14 @@ ShardFiles FindShards(const fs::path& dir, const StudySpec& spec) {
                        hash + ")");
     }
     out.keep = std::max<long>(out.keep, j.value("keep", 0L));
+    out.described = true;
     const fs::path csv = meta.parent_path() / (meta.stem().string() + ".csv");
     if (!fs::exists(csv, ec)) continue;
     out.rows.push_back(csv);
     const fs::path tcsv = meta.parent_path() / (meta.stem().string() + ".timings.csv");
     if (fs::exists(tcsv, ec)) out.timings.push_back(tcsv);
   }
-  // A previous merge's files are one more source, after the shards (a row
-  // in both must agree): its shards may have been removed to save the disk.
-  // Without shard descriptions, keep is the study's.
-  if (out.rows.empty()) out.keep = spec.keep;
-  if (fs::is_regular_file(dir / "results.csv", ec)) out.rows.push_back(dir / "results.csv");
-  if (fs::is_regular_file(dir / "timings.csv", ec)) out.timings.push_back(dir / "timings.csv");
+  AddPreviousMerge(dir, spec, out);
   return out;
 }
 
@@ -434,7 +460,7 @@ void AllowOpenFiles(size_t files) {
   rlimit raised = r;
   raised.rlim_cur = r.rlim_max == RLIM_INFINITY ? need : std::min(need, r.rlim_max);
   if (setrlimit(RLIMIT_NOFILE, &raised) == 0 && raised.rlim_cur >= need) return;
-  throw std::runtime_error("MergeStudy(): the merge reads " + std::to_string(files) + " files at once (the shards), but this process may open " +
+  throw std::runtime_error("MergeStudy(): the merge reads " + std::to_string(files) + " files at once, but this process may open " +
                            std::to_string(r.rlim_max) + " files at most (ulimit -Hn): raise the limit to " + std::to_string(need) +
                            " or more and merge again");
 }
@@ -491,6 +517,9 @@ MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMa
   size_t s = 0;
   Missing missing;
   while (rows.Next(index, line, s)) {
+    // The previous merge fills in only what no shard has: a fresh run
+    // replaces it.
+    if (shards.previous && s + 1 == rows.size() && index == previous_index) continue;
     run::LineReader& in = rows.source(s).reader();
     study::ParseResultRow(line, maker.columns(), in, fields, row);
     const auto at = [&in] { return in.path().string() + ":" + std::to_string(in.line_number()) + ": index: "; };
@@ -541,8 +570,9 @@ long MergeTimings(const ShardFiles& shards, long variants, io::StreamingFile& ti
     if (index >= variants || !wall_s || !std::isfinite(*wall_s) || *wall_s < 0) continue;
     if (index == previous) continue;
     previous = index;
-    timings.Append(line);
-    timings.Append("\n");
+    // Rewritten, not copied: "007" or a quoted index reads as 7.
+    char number[run::kMaxDoubleChars];
+    timings.Append(std::to_string(index) + "," + std::string(number, run::FormatDouble(number, *wall_s)) + "\n");
     ++timed;
   }
   return timed;
@@ -626,7 +656,10 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   const VariantMaker maker(spec);
   const ShardFiles shards = FindShards(dir, spec);
   io::StreamingFile results(dir / "results.csv", "MergeStudy()");
-  MergedRows merged = MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.keep), results);
+  MergedRows merged = MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.described ? shards.keep : spec.keep), results);
+  // No shard description left (removed after a merge): the previous merge's
+  // kept runs stay the kept runs, unless --keep or --keep-by chooses again.
+  if (!shards.described && shards.previous_kept && !o.keep && !o.keep_by) merged.kept = *shards.previous_kept;
   io::StreamingFile timings(dir / "timings.csv", "MergeStudy()");
   MergeReport rep;
   rep.timed = MergeTimings(shards, spec.variant_count(), timings);

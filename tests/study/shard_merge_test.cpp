@@ -17,6 +17,7 @@
 #include <algorithm>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "run/number_text.hpp"
@@ -278,7 +279,7 @@ TEST(StreamingMerge, ManyShardsRaiseTheOpenFileLimitOrSayWhy) {
       code |= 2;
     } catch (const std::runtime_error& e) {
       const std::string m = e.what();
-      if (m.find("reads 101 files at once (the shards), but this process may open 60 files at most (ulimit -Hn): raise the limit to 165") ==
+      if (m.find("reads 101 files at once, but this process may open 60 files at most (ulimit -Hn): raise the limit to 165") ==
           std::string::npos) {
         code |= 4;
       }
@@ -293,32 +294,53 @@ TEST(StreamingMerge, ManyShardsRaiseTheOpenFileLimitOrSayWhy) {
 }
 
 // A merged study whose shards were removed (to save the disk) merges again
-// from its results.csv and timings.csv: the same bytes.
+// from its results.csv and timings.csv: the same bytes and the same kept
+// runs. The previous merge only fills in what no shard has: a fresh run's
+// shards replace it, and one of another study (its study.json's hash) is
+// not read.
 TEST(StreamingMerge, AMergedStudyWithoutItsShardsMergesAgain) {
   const TempDir d("noshards");
   const StudySpec spec = LoadStudyFile(fs::path(UAVFORM_SOURCE_DIR) / "studies" / "paper_gains.toml");
+  ASSERT_GT(spec.keep, 1);
   test::WriteSyntheticShards(d, spec, 3, 8, true);
-  MergeOptions o;
-  o.keep = 0;
-  MergeStudy(d, o);
+  // A --keep other than the study's, which only the shard descriptions record.
+  MergeOptions one;
+  one.keep = 1;
+  const MergeReport first = MergeStudy(d, one);
+  ASSERT_FALSE(first.kept.empty());
   const std::string results = Slurp(d / "results.csv"), timings = Slurp(d / "timings.csv"), summary = Slurp(d / "study.json");
+  auto runs = [&d] {
+    std::set<std::string> r;
+    for (const auto& e : fs::directory_iterator(d / "runs")) r.insert(e.path().filename().string());
+    return r;
+  };
+  const std::set<std::string> kept_runs = runs();
+  EXPECT_EQ(kept_runs.size(), first.kept.size());
   fs::remove_all(d / "shards");
-  MergeStudy(d, o);
+  MergeStudy(d);
   EXPECT_EQ(Slurp(d / "results.csv"), results);
   EXPECT_EQ(Slurp(d / "timings.csv"), timings);
   EXPECT_EQ(Slurp(d / "study.json"), summary);
-  // With shards again, a row that disagrees with the merged one is refused.
+  EXPECT_EQ(runs(), kept_runs);
+  // Shards again, and a results.csv that disagrees: the shards win.
   test::WriteSyntheticShards(d, spec, 3);
   std::string edited = Slurp(d / "results.csv");
   const size_t at = edited.find(",completed,");
   ASSERT_NE(at, std::string::npos);
   edited.replace(at, 11, ",envelope_exit,");
   std::ofstream(d / "results.csv") << edited;
+  MergeStudy(d);
+  EXPECT_EQ(Slurp(d / "results.csv"), results);
+  // A study.json of another study: its results.csv is not a source.
+  std::string other = Slurp(d / "study.json");
+  other.replace(other.find("\"study_hash\": \"") + 15, 4, "0000");
+  std::ofstream(d / "study.json") << other;
+  fs::remove_all(d / "shards");
   try {
-    MergeStudy(d, o);
-    ADD_FAILURE() << "merged a results.csv that disagrees with the shards";
+    MergeStudy(d);
+    ADD_FAILURE() << "merged the rows of a study.json of another study";
   } catch (const StudyError& e) {
-    EXPECT_NE(std::string(e.what()).find("has two different results in the shards"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("variants have no result yet"), std::string::npos) << e.what();
   }
 }
 
