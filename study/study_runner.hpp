@@ -80,8 +80,10 @@ struct StudyRunReport {
 StudyRunReport RunStudy(const StudySpec& spec, const StudyRunOptions& options);
 
 /// Combines every shard of the study in dir into results.csv, timings.csv
-/// and study.json, and writes the kept run folders. Throws StudyError (exit
-/// 2) naming the missing variants, or a shard of another study.
+/// and study.json, and writes the kept run folders. A previous merge of the
+/// study in dir fills in the variants no shard has (its shards may have been
+/// removed). Throws StudyError (exit 2) naming the missing variants, or a
+/// shard of another study.
 MergeReport MergeStudy(const std::filesystem::path& dir, const MergeOptions& options = {});
 
 /// The study stored in dir (study.resolved.json). Throws StudyError.
