@@ -172,7 +172,14 @@ int MergeCommand(const StudyArgs& a) {
   m.keep = a.merge_keep;
   if (a.merge_keep_by) m.keep_by = ParseKeepBy(*a.merge_keep_by);
   m.command_line = CommandLine();
-  PrintAggregates(study::MergeStudy(a.merge_dir, m), a.merge_dir);
+  ProgressBar bar("merge " + a.merge_dir, 1.0);
+  m.progress = [&bar](long merged, long variants) {
+    bar.Update(variants > 0 ? static_cast<double>(merged) / variants : 1.0,
+               std::to_string(merged) + "/" + std::to_string(variants) + " rows");
+  };
+  const study::MergeReport rep = study::MergeStudy(a.merge_dir, m);
+  bar.Finish();
+  PrintAggregates(rep, a.merge_dir);
   WriteFigures(a.merge_dir, a.merge_no_figures);
   return 0;
 }

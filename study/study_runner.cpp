@@ -499,7 +499,7 @@ struct MergedRows {
 // values), a variant in two shards with the same result in both, and every
 // variant there; the aggregates and the kept variants taken on the way.
 MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMaker& maker, const ShardFiles& shards,
-                     long keep, io::StreamingFile& results) {
+                     long keep, io::StreamingFile& results, const std::function<void(long, long)>& progress) {
   // An empty shard file is one whose header was never written (the disk
   // was full when it was made): it holds no rows, as for --resume.
   IndexMerge rows = OpenMerge(shards.rows, IndexOrderedLines::BadIndex::kRefuse, [&maker](const fs::path& f, const std::string& header) {
@@ -516,7 +516,13 @@ MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMa
   std::string_view line;
   size_t s = 0;
   Missing missing;
+  long merged = 0;
   while (rows.Next(index, line, s)) {
+    if ((++merged & 4095) == 0) {
+      // A long merge stops on SIGINT (the temporary files go) and shows how far it is.
+      io::ThrowIfInterrupted();
+      if (progress) progress(expected, spec.variant_count());
+    }
     // The previous merge fills in only what no shard has: a fresh run
     // replaces it.
     if (shards.previous && s + 1 == rows.size() && index == previous_index) continue;
@@ -548,6 +554,7 @@ MergedRows MergeRows(const fs::path& dir, const StudySpec& spec, const VariantMa
     std::swap(previous, text);
   }
   missing.Add(expected, spec.variant_count());
+  if (progress) progress(expected, spec.variant_count());
   if (missing.count > 0) {
     throw StudyError(dir.string() + ": " + std::to_string(missing.count) + " of " + std::to_string(spec.variant_count()) +
                      " variants have no result yet: " + missing.list + (missing.count > 20 ? ", ..." : "") +
@@ -656,7 +663,8 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   const VariantMaker maker(spec);
   const ShardFiles shards = FindShards(dir, spec);
   io::StreamingFile results(dir / "results.csv", "MergeStudy()");
-  MergedRows merged = MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.described ? shards.keep : spec.keep), results);
+  MergedRows merged =
+      MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.described ? shards.keep : spec.keep), results, o.progress);
   // No shard description left (removed after a merge): the previous merge's
   // kept runs stay the kept runs, unless --keep or --keep-by chooses again.
   if (!shards.described && shards.previous_kept && !o.keep && !o.keep_by) merged.kept = *shards.previous_kept;

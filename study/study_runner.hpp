@@ -52,6 +52,9 @@ struct MergeOptions {
   /// (written by the last shard to start).
   std::optional<std::vector<std::string>> keep_by;
   std::vector<std::string> command_line;
+  /// Called every few thousand rows merged (and after the last), with the
+  /// rows so far and the study's variant count.
+  std::function<void(long merged, long variants)> progress;
 };
 
 /// What a merge found. The rows themselves are in results.csv: a merge holds

@@ -15,11 +15,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
+#include "io/interrupt.hpp"
 #include "run/number_text.hpp"
 #include "sim/scene_file.hpp"
 #include "study/aggregates.hpp"
@@ -363,6 +365,29 @@ TEST(StreamingMerge, TextFieldsReadBackWithCommasQuotesAndLineBreaks) {
   ASSERT_EQ(back.rows.size(), 2u);
   EXPECT_EQ(back.rows[0].message, "line one, \"quoted\" line two  three");
   EXPECT_EQ(back.rows[1].message, t.rows[1].message);
+}
+
+// A long merge shows how far it is and stops on SIGINT, leaving nothing.
+TEST(StreamingMerge, ALongMergeReportsProgressAndStopsWhenInterrupted) {
+  const TempDir d("progress");
+  const StudySpec spec = ParseStudy("name = \"tiny\"\nbase = \"paper_hexagon\"\nsamples = 10000\nseed = 1\nkeep = 0\n"
+                                    "[random]\n\"simulation.t_end_s\" = { uniform = [0.02, 0.04] }\n",
+                                    "tiny.toml", d.path());
+  test::WriteSyntheticShards(d, spec, 2);
+  MergeOptions o;
+  std::vector<std::pair<long, long>> calls;
+  o.progress = [&calls](long merged, long variants) { calls.emplace_back(merged, variants); };
+  io::SimulateInterruptForTesting(SIGINT);
+  EXPECT_THROW(MergeStudy(d, o), io::Interrupted);
+  io::SimulateInterruptForTesting(0);
+  EXPECT_TRUE(calls.empty()) << "stopped only after the rows, at " << calls.back().first;
+  EXPECT_FALSE(fs::exists(d / "results.csv"));
+  for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".uavform-"), std::string::npos) << e.path();
+  calls.clear();
+  MergeStudy(d, o);
+  ASSERT_GE(calls.size(), 3u);  // every 4096 rows and at the end
+  for (size_t k = 1; k < calls.size(); ++k) EXPECT_LE(calls[k - 1].first, calls[k].first);
+  EXPECT_EQ(calls.back(), std::make_pair(10000L, 10000L));
 }
 
 // A field error in a shard written out of order names its line in the file.
