@@ -748,16 +748,15 @@ void DrawPanel(plstream& pls, const Figure& f, size_t i, const PageLayout& l, co
   const Panel& p = f.panels[i];
   SetPanelWindow(pls, l, i, p, w);
   DrawPanelFrame(pls, f, i, w, y_label_disp, vector, char_scale);
-  if (!p.refs_on_top) {
+  const auto refs = [&] {
     for (const auto& r : p.refs) DrawRefLine(pls, p, r, w, vector);
-  }
+  };
+  if (!p.refs_on_top) refs();
   pls.lsty(1);
   for (size_t k = 0; k < p.series.size(); ++k) {
     DrawSeries(pls, p, p.series[k], w, SeriesColorIndex(series_before + k), vector, char_scale);
   }
-  if (p.refs_on_top) {
-    for (const auto& r : p.refs) DrawRefLine(pls, p, r, w, vector);
-  }
+  if (p.refs_on_top) refs();
 }
 
 // The legend outside the plots on the right: beside the single panel, or

@@ -218,24 +218,10 @@ void StudyRows::Finish() {
   for (size_t k = 0; k < rows.size(); ++k) rows[k].varied = varied_.data() + k * varied_columns.size();
 }
 
-StudyRows StudyRows::From(const study::ResultsTable& t) {
-  StudyRows out;
-  out.varied_columns = t.varied_columns;
-  for (const auto& r : t.rows) out.Add(r);
-  out.Finish();
-  return out;
-}
-
 StudyRows StudyRows::Read(const fs::path& csv) {
   StudyRows out;
-  {
-    // The rows counted first: a growing vector would hold up to twice them.
-    run::LineReader count(csv);
-    std::string_view line;
-    size_t lines = 0;
-    while (count.Next(line)) ++lines;
-    out.rows.reserve(lines > 0 ? lines - 1 : 0);
-  }
+  // The rows counted first: a growing vector would hold up to twice them.
+  if (const size_t lines = run::CountLines(csv); lines > 1) out.rows.reserve(lines - 1);
   out.varied_columns = study::ForEachResult(csv, false, [&out](study::VariantRow& r) { out.Add(r); });
   out.Finish();
   return out;

@@ -90,8 +90,6 @@ class StudyRows {
   StudyRows& operator=(StudyRows&&) = default;
   StudyRows(const StudyRows&) = delete;
   StudyRows& operator=(const StudyRows&) = delete;
-  /// The rows of a table (as read by study::ReadResults).
-  static StudyRows From(const study::ResultsTable& table);
   /// results.csv read one row at a time (study::ForEachResult's checks and errors).
   static StudyRows Read(const std::filesystem::path& csv);
 

@@ -125,6 +125,14 @@ size_t LineReader::line_number() const {
   return n;
 }
 
+size_t CountLines(const std::filesystem::path& path) {
+  LineReader in(path);
+  std::string_view line;
+  size_t lines = 0;
+  while (in.Next(line)) ++lines;
+  return lines;
+}
+
 size_t SplitFields(std::string_view line, std::string_view* fields, size_t max) {
   size_t n = 0, start = 0;
   for (;;) {

@@ -61,6 +61,10 @@ class LineReader {
   bool eof_ = false, unterminated_ = false;
 };
 
+/// The lines of a file (as LineReader reads them), for a caller that
+/// reserves room before reading it.
+size_t CountLines(const std::filesystem::path& path);
+
 /// Splits line at commas into at most max fields; returns the number of
 /// fields the line has (which may exceed max: the extra ones are not stored).
 size_t SplitFields(std::string_view line, std::string_view* fields, size_t max);

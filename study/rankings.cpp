@@ -18,22 +18,9 @@ std::vector<const VariantRow*> Ranked(const ResultsTable& t, Ranking ranking) {
   return out;
 }
 
-void TopRows::Add(const VariantRow& row) {
-  if (k_ <= 0) return;
-  const auto key = RankOf(ranking_, row);
-  if (!key) return;
-  if (static_cast<long>(heap_.size()) < k_) {
-    heap_.push({*key, row});
-  } else if (*key < heap_.top().key) {
-    heap_.pop();
-    heap_.push({*key, row});
-  }
-}
-
-std::vector<VariantRow> TopRows::Sorted() const {
-  std::priority_queue<Entry> h = heap_;
-  std::vector<VariantRow> out(h.size());
-  for (size_t i = out.size(); i-- > 0; h.pop()) out[i] = h.top().row;
+std::vector<long> TopRows::Indices() const {
+  std::vector<long> out;
+  for (const RankKey& key : first_.Sorted()) out.push_back(std::get<2>(key));
   return out;
 }
 
@@ -60,8 +47,8 @@ std::vector<long> KeptSelection::Indices() const {
   std::vector<long> out;
   std::set<long> seen;
   for (const TopRows& t : rankings_) {
-    for (const VariantRow& r : t.Sorted()) {
-      if (seen.insert(r.index).second) out.push_back(r.index);
+    for (long i : t.Indices()) {
+      if (seen.insert(i).second) out.push_back(i);
     }
   }
   return out;

@@ -15,6 +15,7 @@
 ///  - kLargestFinalW: the variants that ran with a w_final_max_m2, the largest first;
 ///  - kClosest: the variants that ran with a min_separation_m, the smallest first.
 
+#include <algorithm>
 #include <limits>
 #include <optional>
 #include <queue>
@@ -62,25 +63,44 @@ std::optional<RankKey> RankOf(Ranking ranking, const Row& r) {
   return std::nullopt;
 }
 
-/// The rows of the table in the ranking, first first.
-std::vector<const VariantRow*> Ranked(const ResultsTable& table, Ranking ranking);
-/// The first k rows of `rows` in the ranking, first first, in memory for k
-/// (a bounded heap).
-template <class Row>
-std::vector<const Row*> FirstRanked(const std::vector<Row>& rows, Ranking ranking, size_t k) {
-  std::priority_queue<std::pair<RankKey, const Row*>> heap;  // the top: the last of the first k so far
-  for (const Row& r : rows) {
-    const auto key = RankOf(ranking, r);
-    if (!key || k == 0) continue;
-    if (heap.size() < k) {
-      heap.emplace(*key, &r);
-    } else if (*key < heap.top().first) {
-      heap.pop();
-      heap.emplace(*key, &r);
+/// The k smallest of the values offered, in memory for k: a heap whose top
+/// is the largest of the k so far.
+template <class T>
+class SmallestK {
+ public:
+  explicit SmallestK(size_t k) : k_(k) {}
+  void Offer(const T& v) {
+    if (heap_.size() < k_) {
+      heap_.push(v);
+    } else if (k_ > 0 && v < heap_.top()) {
+      heap_.pop();
+      heap_.push(v);
     }
   }
-  std::vector<const Row*> out(heap.size());
-  for (size_t i = out.size(); i-- > 0; heap.pop()) out[i] = heap.top().second;
+  /// The values kept, the smallest first.
+  std::vector<T> Sorted() const {
+    std::priority_queue<T> h = heap_;
+    std::vector<T> out(h.size());
+    for (size_t i = out.size(); i-- > 0; h.pop()) out[i] = h.top();
+    return out;
+  }
+
+ private:
+  size_t k_;
+  std::priority_queue<T> heap_;
+};
+
+/// The rows of the table in the ranking, first first.
+std::vector<const VariantRow*> Ranked(const ResultsTable& table, Ranking ranking);
+/// The first k rows of `rows` in the ranking, first first, in memory for k.
+template <class Row>
+std::vector<const Row*> FirstRanked(const std::vector<Row>& rows, Ranking ranking, size_t k) {
+  SmallestK<std::pair<RankKey, const Row*>> first(k);  // keys end in the index: no two tie
+  for (const Row& r : rows) {
+    if (const auto key = RankOf(ranking, r)) first.Offer({*key, &r});
+  }
+  std::vector<const Row*> out;
+  for (const auto& [key, r] : first.Sorted()) out.push_back(r);
   return out;
 }
 inline std::vector<const VariantRow*> SlowestFirst(const ResultsTable& t) { return Ranked(t, Ranking::kSlowest); }
@@ -88,25 +108,21 @@ inline std::vector<const VariantRow*> FastestFirst(const ResultsTable& t) { retu
 inline std::vector<const VariantRow*> LargestFinalWFirst(const ResultsTable& t) { return Ranked(t, Ranking::kLargestFinalW); }
 inline std::vector<const VariantRow*> ClosestFirst(const ResultsTable& t) { return Ranked(t, Ranking::kClosest); }
 
-/// The first k rows of a ranking among the rows added, in memory for k rows
-/// (a heap whose top is the last of the k so far): what Ranked() gives the
-/// first k of, for rows that arrive one at a time.
+/// The first k variants of a ranking among the rows added, in memory for k
+/// keys (a key ends in the row's index): what Ranked() gives the first k
+/// of, for rows that arrive one at a time.
 class TopRows {
  public:
-  TopRows(Ranking ranking, long k) : ranking_(ranking), k_(k) {}
-  void Add(const VariantRow& row);
-  /// The rows kept, first first.
-  std::vector<VariantRow> Sorted() const;
+  TopRows(Ranking ranking, long k) : ranking_(ranking), first_(static_cast<size_t>(std::max(0L, k))) {}
+  void Add(const VariantRow& row) {
+    if (const auto key = RankOf(ranking_, row)) first_.Offer(*key);
+  }
+  /// The indices of the variants kept, first first.
+  std::vector<long> Indices() const;
 
  private:
-  struct Entry {
-    RankKey key;
-    VariantRow row;
-    bool operator<(const Entry& o) const { return key < o.key; }
-  };
   Ranking ranking_;
-  long k_;
-  std::priority_queue<Entry> heap_;
+  SmallestK<RankKey> first_;
 };
 
 /// The kept variants (study.toml `keep`, `keep_by`), chosen as rows stream

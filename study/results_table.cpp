@@ -239,14 +239,8 @@ std::vector<std::string> ForEachResult(const fs::path& csv, bool allow_torn_tail
 
 ResultsTable ReadResults(const fs::path& csv, bool allow_torn_tail) {
   ResultsTable t;
-  {
-    // The rows counted first: a growing vector would hold up to twice them.
-    LineReader count(csv);
-    std::string_view line;
-    size_t lines = 0;
-    while (count.Next(line)) ++lines;
-    t.rows.reserve(lines > 0 ? lines - 1 : 0);
-  }
+  // The rows counted first: a growing vector would hold up to twice them.
+  if (const size_t lines = run::CountLines(csv); lines > 1) t.rows.reserve(lines - 1);
   t.varied_columns = ForEachResult(csv, allow_torn_tail, [&t](VariantRow& r) { t.rows.push_back(std::move(r)); });
   return t;
 }

@@ -398,14 +398,14 @@ std::vector<fs::path> ShardDescriptions(const fs::path& dir) {
 
 // The previous merge as the last source (ShardFiles::previous): its shards
 // may have been removed to save the disk.
-void AddPreviousMerge(const fs::path& dir, const StudySpec& spec, ShardFiles& out) {
+void AddPreviousMerge(const fs::path& dir, const StudySpec& spec, const std::vector<std::string>& columns, ShardFiles& out) {
   std::error_code ec;
   if (!fs::is_regular_file(dir / "study.json", ec) || !fs::is_regular_file(dir / "results.csv", ec)) return;
   nlohmann::json j = nlohmann::json::parse(io::ReadWholeFile(dir / "study.json"), nullptr, false);
   if (j.is_discarded() || !j.is_object() || j.value("study_hash", "") != StudyHash(spec)) return;
   run::LineReader in(dir / "results.csv");
   std::string_view header;
-  if (!in.Next(header) || std::string(header) + "\n" != study::ResultsHeader(VariantMaker(spec).columns())) return;
+  if (!in.Next(header) || std::string(header) + "\n" != study::ResultsHeader(columns)) return;
   out.previous = true;
   out.rows.push_back(dir / "results.csv");
   if (fs::is_regular_file(dir / "timings.csv", ec)) out.timings.push_back(dir / "timings.csv");
@@ -419,7 +419,7 @@ void AddPreviousMerge(const fs::path& dir, const StudySpec& spec, ShardFiles& ou
   }
 }
 
-ShardFiles FindShards(const fs::path& dir, const StudySpec& spec) {
+ShardFiles FindShards(const fs::path& dir, const StudySpec& spec, const std::vector<std::string>& columns) {
   const std::string hash = StudyHash(spec);
   ShardFiles out;
   std::error_code ec;
@@ -442,7 +442,7 @@ ShardFiles FindShards(const fs::path& dir, const StudySpec& spec) {
     const fs::path tcsv = meta.parent_path() / (meta.stem().string() + ".timings.csv");
     if (fs::exists(tcsv, ec)) out.timings.push_back(tcsv);
   }
-  AddPreviousMerge(dir, spec, out);
+  AddPreviousMerge(dir, spec, columns, out);
   return out;
 }
 
@@ -661,7 +661,7 @@ MergeReport MergeStudy(const fs::path& dir, const MergeOptions& o) {
   StudySpec spec = LoadStudyFolder(dir);
   if (o.keep_by) spec.keep_by = *o.keep_by;
   const VariantMaker maker(spec);
-  const ShardFiles shards = FindShards(dir, spec);
+  const ShardFiles shards = FindShards(dir, spec, maker.columns());
   io::StreamingFile results(dir / "results.csv", "MergeStudy()");
   MergedRows merged =
       MergeRows(dir, spec, maker, shards, o.keep.value_or(shards.described ? shards.keep : spec.keep), results, o.progress);

@@ -200,12 +200,12 @@ TEST(StreamingMerge, TopRowsAreTheFirstOfTheRanking) {
     for (long k : {0L, 1L, 7L, 2000L}) {
       TopRows top(r, k);
       for (const auto& row : t.rows) top.Add(row);
-      const auto got = top.Sorted();
+      const auto got = top.Indices();
       ASSERT_EQ(got.size(), std::min<size_t>(static_cast<size_t>(k), ranked.size()));
       const auto first = FirstRanked(t.rows, r, static_cast<size_t>(k));
       ASSERT_EQ(first.size(), got.size());
       for (size_t n = 0; n < got.size(); ++n) {
-        EXPECT_EQ(got[n].index, ranked[n]->index) << static_cast<int>(r) << " k " << k;
+        EXPECT_EQ(got[n], ranked[n]->index) << static_cast<int>(r) << " k " << k;
         EXPECT_EQ(first[n], ranked[n]) << static_cast<int>(r) << " k " << k;
       }
     }
